@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(cylcast VERSION 1.0.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# lavapipe neither contracts a*b+c into a fused multiply-add nor reassociates, so the
+# CPU backend, built the same way, computes the very same floats as the shader.
+# {VK_STRUCTURE_TYPE_...} zero-fills the other members on purpose, hence -Wno-missing-field-initializers.
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+
+find_package(Threads REQUIRED)
+find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+# --- Shaders: compiled at build time, embedded as a uint32_t array -------------
+set(shader_header ${CMAKE_BINARY_DIR}/generated/render_comp_spv.h)
+add_custom_command(
+  OUTPUT ${shader_header}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
+  COMMAND Vulkan::glslangValidator --quiet --target-env vulkan1.1 -I${CMAKE_SOURCE_DIR}/src
+          --vn render_comp_spv --depfile ${shader_header}.d -o ${shader_header}
+          ${CMAKE_SOURCE_DIR}/shaders/render.comp
+  MAIN_DEPENDENCY ${CMAKE_SOURCE_DIR}/shaders/render.comp
+  DEPFILE ${shader_header}.d
+  COMMENT "Compiling shaders/render.comp to SPIR-V")
+add_custom_target(shaders DEPENDS ${shader_header})
+
+# --- The library: everything but main() -----------------------------------------
+add_library(cylcast_core STATIC
+  src/scene/scene_file.cpp
+  src/render/frame_setup.cpp
+  src/render/renderer.cpp
+  src/cpu/cpu_renderer.cpp
+  src/vulkan/vk_check.cpp
+  src/vulkan/vk_context.cpp
+  src/vulkan/vulkan_renderer.cpp
+  src/image/image.cpp
+  src/image/image_file.cpp
+  src/image/image_diff.cpp
+  src/cli/commands.cpp)
+add_dependencies(cylcast_core shaders)
+target_include_directories(cylcast_core PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Vulkan nlohmann_json::nlohmann_json CLI11::CLI11
+                                          PkgConfig::STB Threads::Threads)
+
+add_executable(cylcast src/cli/main.cpp)
+target_link_libraries(cylcast PRIVATE cylcast_core)
+
+add_executable(cylcast_bench bench/bench.cpp)
+target_link_libraries(cylcast_bench PRIVATE cylcast_core)
+
+# --- Tests -----------------------------------------------------------------------
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,312 @@
+#include "cli/commands.h"
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <string>
+
+#include "image/image_diff.h"
+#include "image/image_file.h"
+#include "scene/scene_file.h"
+#include "util/error.h"
+#include "vulkan/vk_context.h"
+
+namespace cylcast {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Options shared by the commands that render.
+struct RenderFlags {
+    std::string scene;
+    ImageOverrides overrides;
+    unsigned threads = 0;
+    std::optional<unsigned> device;
+    bool validate = false;
+    double timeout = 120;
+    bool quiet = false;
+
+    void add_to(CLI::App &cmd) {
+        cmd.add_option("scene", scene, "Scene file (JSON)")->required();
+        cmd.add_option("--width", overrides.width, "Override the image width");
+        cmd.add_option("--height", overrides.height, "Override the image height");
+        cmd.add_option("--spp", overrides.spp, "Override the samples per pixel");
+        cmd.add_option("--threads", threads, "CPU backend threads (default: all cores)")->check(CLI::Range(1u, 1024u));
+        cmd.add_option("--device", device, "Vulkan device index, as listed by `cylcast devices`");
+        cmd.add_flag("--validate", validate, "Enable the Khronos validation layer; any message fails the run");
+        cmd.add_option("--timeout", timeout, "Longest wait for one GPU submission, seconds")
+            ->check(CLI::Range(0.001, 1e6));
+        cmd.add_flag("-q,--quiet", quiet, "Print nothing on success");
+    }
+
+    RendererOptions options(Backend backend) const {
+        RendererOptions o;
+        o.backend = backend;
+        o.threads = threads;
+        o.device = device;
+        // Tests set CYLCAST_VALIDATE=1 so that every Vulkan run in them is validated.
+        const char *env = std::getenv("CYLCAST_VALIDATE");
+        o.validate = validate || (env != nullptr && std::string(env) == "1");
+        o.timeout_seconds = timeout;
+        return o;
+    }
+
+    DeviceScene load() const {
+        Scene s = load_scene(scene);
+        apply_overrides(s, overrides);
+        return prepare_scene(s);
+    }
+};
+
+// The validation layer reports through a callback; a run that drew any message fails.
+void check_validation() {
+    std::size_t messages = validation_message_count();
+    if (messages > 0) {
+        throw RenderError("the Vulkan validation layer reported " + std::to_string(messages) + " message(s)");
+    }
+}
+
+Frame render_with(Backend backend, const RenderFlags &flags, const DeviceScene &scene, std::string &description) {
+    std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend));
+    description = renderer->description();
+    return renderer->render(scene);
+}
+
+// ---- render ---------------------------------------------------------------------
+
+struct RenderCommand {
+    RenderFlags flags;
+    std::string output;
+    std::string aov_name = "color";
+    std::string backend_name = "vulkan";
+
+    void add_to(CLI::App &app) {
+        CLI::App *cmd = app.add_subcommand("render", "Render a scene to an image file");
+        flags.add_to(*cmd);
+        cmd->add_option("-o,--output", output, "Output image: .png (8-bit) or .pfm (32-bit float)")->required();
+        cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal")
+            ->check(CLI::IsMember({"color", "id", "depth", "normal"}));
+        cmd->add_option("--backend", backend_name, "vulkan (default) or cpu")->check(CLI::IsMember({"vulkan", "cpu"}));
+        cmd->final_callback([this] { run(); });
+    }
+
+    void run() {
+        Aov aov = *parse_aov(aov_name);
+        bool eight_bit = file_format(output) == FileFormat::png;
+        check_aov_encoding(aov, eight_bit);  // before the render, not after
+        DeviceScene scene = flags.load();
+        auto start = Clock::now();
+        std::string description;
+        Frame frame = render_with(backend_name == "cpu" ? Backend::cpu : Backend::vulkan, flags, scene, description);
+        double elapsed = ms_since(start);
+        check_validation();
+        write_image(output, aov_image(frame, aov, eight_bit));
+        if (!flags.quiet) {
+            std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", output.c_str(), frame.width, frame.height,
+                        aov_name.c_str(), scene.frame.cylinder_count, description.c_str(), elapsed);
+        }
+    }
+};
+
+// ---- check ----------------------------------------------------------------------
+
+// What "agree" means. exact: every AOV bit for bit (what lavapipe reaches). gpu:
+// for devices that fuse multiply-adds: ids may differ on silhouettes only, on at
+// most 0.1% of pixels, and where ids agree at most 0.1% of pixels may exceed
+// 2/255 in colour, 1e-4 relative in depth, 1e-3 in normals.
+struct Tolerance {
+    bool exact = true;
+    static constexpr double kFraction = 0.001;
+    static constexpr double kColor = 2.0 / 255.0;
+    static constexpr double kDepth = 1e-4;
+    static constexpr double kNormal = 1e-3;
+};
+
+struct AovReport {
+    const char *name;
+    DiffStats stats;
+    bool pass;
+};
+
+bool within(const DiffStats &s, const Tolerance &tol) {
+    if (tol.exact) return s.different == 0;
+    return s.off_silhouette == 0 && double(s.beyond) <= Tolerance::kFraction * double(s.compared);
+}
+
+std::vector<AovReport> compare_frames(const Frame &a, const Frame &b, const Tolerance &tol) {
+    std::vector<std::uint32_t> ids_a = frame_ids(a), ids_b = frame_ids(b);
+    DiffStats ids = diff_ids(a.width, a.height, ids_a, ids_b);
+    std::vector<std::uint8_t> same_id(ids_a.size());
+    for (std::size_t i = 0; i < same_id.size(); ++i) same_id[i] = ids_a[i] == ids_b[i];
+    // Where ids differ the other AOVs differ of course; count them there only when exact.
+    std::span<const std::uint8_t> mask = tol.exact ? std::span<const std::uint8_t>{} : same_id;
+    auto values = [&](Aov aov, double limit, bool relative) {
+        DiffStats s = diff_values(aov_image(a, aov, false), aov_image(b, aov, false), tol.exact ? 0 : limit, relative, mask);
+        return AovReport{aov_name(aov), s, within(s, tol)};
+    };
+    return {values(Aov::color, Tolerance::kColor, false), {"id", ids, within(ids, tol)},
+            values(Aov::depth, Tolerance::kDepth, true), values(Aov::normal, Tolerance::kNormal, false)};
+}
+
+void print_reports(const std::vector<AovReport> &reports) {
+    std::printf("  %-7s %10s %10s %10s %15s\n", "aov", "compared", "identical", "different", "max difference");
+    for (const AovReport &r : reports) {
+        std::printf("  %-7s %10zu %10zu %10zu %15.9g", r.name, r.stats.compared, r.stats.identical, r.stats.different,
+                    r.stats.max_difference);
+        if (std::string(r.name) == "id") std::printf("   %zu off silhouettes", r.stats.off_silhouette);
+        std::printf("   %s\n", r.pass ? "ok" : "FAIL");
+    }
+}
+
+struct CheckCommand {
+    RenderFlags flags;
+    std::string tolerance = "auto";
+    int result = kExitOk;
+
+    void add_to(CLI::App &app) {
+        CLI::App *cmd = app.add_subcommand("check", "Render with both backends and compare every AOV");
+        flags.add_to(*cmd);
+        cmd->add_option("--tolerance", tolerance,
+                        "exact: bit-identical; gpu: silhouettes and rounding may differ; "
+                        "auto (default): exact on a CPU Vulkan device such as lavapipe, gpu otherwise")
+            ->check(CLI::IsMember({"auto", "exact", "gpu"}));
+        cmd->final_callback([this] { run(); });
+    }
+
+    void run() {
+        DeviceScene scene = flags.load();
+        std::unique_ptr<Renderer> vulkan = make_renderer(flags.options(Backend::vulkan));
+        auto start = Clock::now();
+        Frame gpu = vulkan->render(scene);
+        double gpu_ms = ms_since(start);
+        std::string gpu_name = vulkan->description();
+        bool cpu_device = gpu_name.find("llvmpipe") != std::string::npos || gpu_name.find("lavapipe") != std::string::npos;
+        vulkan.reset();
+        check_validation();
+
+        std::unique_ptr<Renderer> cpu = make_renderer(flags.options(Backend::cpu));
+        start = Clock::now();
+        Frame reference = cpu->render(scene);
+        double cpu_ms = ms_since(start);
+
+        Tolerance tol;
+        tol.exact = tolerance == "exact" || (tolerance == "auto" && cpu_device);
+        std::vector<AovReport> reports = compare_frames(reference, gpu, tol);
+        bool pass = std::all_of(reports.begin(), reports.end(), [](const AovReport &r) { return r.pass; });
+        result = pass ? kExitOk : kExitDiffers;
+        if (flags.quiet && pass) return;
+        std::printf("%s: %ux%u, %u spp, %u cylinders, %u lights\n", flags.scene.c_str(), scene.width(), scene.height(),
+                    kernel::sample_count(scene.frame), scene.frame.cylinder_count, scene.frame.light_count);
+        std::printf("  %s (%.1f ms) against %s (%.1f ms), tolerance %s\n", cpu->description().c_str(), cpu_ms,
+                    gpu_name.c_str(), gpu_ms, tol.exact ? "exact" : "gpu");
+        print_reports(reports);
+        std::printf("%s\n", pass ? "agree" : "DIFFER");
+    }
+};
+
+// ---- diff -----------------------------------------------------------------------
+
+struct DiffCommand {
+    std::string first, second, heat;
+    bool ids = false;
+    double tolerance = 0;
+    double max_fraction = 0;
+    int result = kExitOk;
+
+    void add_to(CLI::App &app) {
+        CLI::App *cmd = app.add_subcommand("diff", "Compare two images of the same size");
+        cmd->add_option("a", first, "First image (.png or .pfm)")->required();
+        cmd->add_option("b", second, "Second image")->required();
+        cmd->add_option("-o,--output", heat, "Write a heat map of the differences (.png)");
+        cmd->add_flag("--id", ids, "The images are id AOVs: report differences away from silhouettes");
+        cmd->add_option("--tolerance", tolerance, "Largest per-channel difference that counts as equal (file units)")
+            ->check(CLI::NonNegativeNumber);
+        cmd->add_option("--max-fraction", max_fraction, "Fraction of pixels allowed beyond the tolerance")
+            ->check(CLI::Range(0.0, 1.0));
+        cmd->final_callback([this] { run(); });
+    }
+
+    void run() {
+        if (!heat.empty()) file_format(heat);
+        Image a = read_image(first), b = read_image(second);
+        DiffStats s;
+        if (ids) {
+            if (a.width != b.width || a.height != b.height) throw InputError("the id images differ in size");
+            s = diff_ids(a.width, a.height, decode_ids(a), decode_ids(b));
+        } else {
+            s = diff_values(a, b, tolerance);
+        }
+        bool pass = double(s.beyond) <= max_fraction * double(s.compared) && s.off_silhouette == 0;
+        if (!heat.empty()) write_image(heat, heat_map(a, b));
+        std::printf("compared %zu pixels: %zu identical, %zu different, max difference %.9g, %zu beyond tolerance",
+                    s.compared, s.identical, s.different, s.max_difference, s.beyond);
+        if (ids) std::printf(", %zu off silhouettes", s.off_silhouette);
+        std::printf("\n%s\n", pass ? "agree" : "DIFFER");
+        result = pass ? kExitOk : kExitDiffers;
+    }
+};
+
+// ---- devices --------------------------------------------------------------------
+
+void list_devices() {
+    const char *env = std::getenv("CYLCAST_VALIDATE");
+    Instance instance(env != nullptr && std::string(env) == "1");
+    std::vector<PhysicalDeviceInfo> devices = instance.physical_devices();
+    if (devices.empty()) throw RenderError("no Vulkan device found (is mesa-vulkan-drivers installed?)");
+    unsigned chosen = default_device(devices);
+    for (unsigned i = 0; i < devices.size(); ++i) {
+        const PhysicalDeviceInfo &d = devices[i];
+        std::printf("%c %u: %s (%s, Vulkan %u.%u.%u)%s\n", i == chosen ? '*' : ' ', i, d.name.c_str(),
+                    device_type_name(d.type), VK_API_VERSION_MAJOR(d.api_version), VK_API_VERSION_MINOR(d.api_version),
+                    VK_API_VERSION_PATCH(d.api_version), d.compute_family ? "" : " [no compute queue]");
+    }
+    std::printf("(* the default; pick another with --device N)\n");
+}
+
+int run(int argc, char **argv) {
+    CLI::App app{"cylcast: a headless Vulkan compute ray-caster of capped cylinders, cross-checked on the CPU"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "cylcast 1.0.0");
+    RenderCommand render;
+    CheckCommand check;
+    DiffCommand diff;
+    render.add_to(app);
+    check.add_to(app);
+    diff.add_to(app);
+    app.add_subcommand("devices", "List the Vulkan devices; * marks the default")->final_callback(list_devices);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::Success &e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError &e) {
+        app.exit(e);
+        return kExitBadInput;
+    }
+    check_validation();
+    return check.result != kExitOk ? check.result : diff.result;
+}
+
+}  // namespace
+
+int run_cli(int argc, char **argv) {
+    try {
+        return run(argc, argv);
+    } catch (const InputError &e) {
+        std::fprintf(stderr, "cylcast: %s\n", e.what());
+        return kExitBadInput;
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "cylcast: error: %s\n", e.what());
+        return kExitFailed;
+    }
+}
+
+}  // namespace cylcast

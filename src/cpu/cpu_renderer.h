@@ -1,0 +1,19 @@
+// The CPU backend: the kernel headers compiled as C++, one row of pixels at a time
+// per thread.
+#pragma once
+
+#include "render/renderer.h"
+
+namespace cylcast {
+
+class CpuRenderer final : public Renderer {
+public:
+    explicit CpuRenderer(unsigned threads);  // 0: one per hardware thread
+    std::string description() const override;
+    Frame render(const DeviceScene &scene) override;
+
+private:
+    unsigned threads_;
+};
+
+}  // namespace cylcast

@@ -1,0 +1,91 @@
+#include "image/image.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "util/error.h"
+
+namespace cylcast {
+namespace {
+
+constexpr const char *kAovNames[] = {"color", "id", "depth", "normal"};
+
+float unit_to_byte(float v) {
+    return std::round(std::clamp(v, 0.0f, 1.0f) * 255.0f);
+}
+
+Image blank(const Frame &frame, unsigned channels, bool eight_bit) {
+    Image image{frame.width, frame.height, channels, eight_bit, {}};
+    image.samples.reserve(image.pixel_count() * channels);
+    return image;
+}
+
+}  // namespace
+
+std::optional<Aov> parse_aov(std::string_view name) {
+    for (int i = 0; i < 4; ++i) {
+        if (name == kAovNames[i]) return Aov(i);
+    }
+    return std::nullopt;
+}
+
+const char *aov_name(Aov aov) {
+    return kAovNames[int(aov)];
+}
+
+std::uint8_t srgb_encode(float linear) {
+    double c = std::clamp(double(linear), 0.0, 1.0);
+    double encoded = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+    return std::uint8_t(std::lround(encoded * 255.0));
+}
+
+void check_aov_encoding(Aov aov, bool eight_bit) {
+    if (aov == Aov::id && !eight_bit) throw InputError("the id AOV is written as an 8-bit PNG, not a float image");
+    if (aov == Aov::depth && eight_bit) throw InputError("the depth AOV is written as a float image (.pfm), not 8-bit");
+}
+
+Image aov_image(const Frame &frame, Aov aov, bool eight_bit) {
+    check_aov_encoding(aov, eight_bit);
+    Image image = blank(frame, aov == Aov::depth ? 1 : 3, eight_bit);
+    for (const kernel::PixelOut &p : frame.pixels) {
+        switch (aov) {
+            case Aov::color:
+                for (int c = 0; c < 3; ++c) image.samples.push_back(eight_bit ? srgb_encode(p.color[c]) : p.color[c]);
+                break;
+            case Aov::id:
+                for (int c = 0; c < 3; ++c) image.samples.push_back(float((p.id >> (8 * c)) & 0xffu));
+                break;
+            case Aov::depth:
+                image.samples.push_back(p.depth);
+                break;
+            case Aov::normal:
+                for (int c = 0; c < 3; ++c) {
+                    image.samples.push_back(eight_bit ? unit_to_byte(p.normal[c] * 0.5f + 0.5f) : p.normal[c]);
+                }
+                break;
+        }
+    }
+    return image;
+}
+
+std::vector<std::uint32_t> frame_ids(const Frame &frame) {
+    std::vector<std::uint32_t> ids;
+    ids.reserve(frame.pixels.size());
+    for (const kernel::PixelOut &p : frame.pixels) ids.push_back(p.id);
+    return ids;
+}
+
+std::vector<std::uint32_t> decode_ids(const Image &image) {
+    if (!image.eight_bit || image.channels < 3) {
+        throw InputError("an id image must be an 8-bit RGB PNG, got " + std::to_string(image.channels) + " channel(s)" +
+                         (image.eight_bit ? "" : " of floats"));
+    }
+    std::vector<std::uint32_t> ids(image.pixel_count());
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        const float *p = image.pixel(i);
+        ids[i] = std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16;
+    }
+    return ids;
+}
+
+}  // namespace cylcast

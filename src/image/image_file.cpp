@@ -1,0 +1,171 @@
+#include "image/image_file.h"
+
+#include <stb_image.h>
+#include <stb_image_write.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "util/error.h"
+
+namespace cylcast {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "PFM files are written little-endian");
+
+std::string lowercase_extension(const std::filesystem::path &path) {
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+std::string encode_png(const Image &image) {
+    std::vector<unsigned char> bytes(image.samples.size());
+    std::transform(image.samples.begin(), image.samples.end(), bytes.begin(),
+                   [](float v) { return (unsigned char)std::clamp(v, 0.0f, 255.0f); });
+    std::string out;
+    auto append = [](void *context, void *data, int size) {
+        static_cast<std::string *>(context)->append(static_cast<const char *>(data), std::size_t(size));
+    };
+    int ok = stbi_write_png_to_func(append, &out, int(image.width), int(image.height), int(image.channels),
+                                    bytes.data(), int(image.width * image.channels));
+    if (!ok) throw RenderError("stbi_write_png_to_func failed to encode the PNG");
+    return out;
+}
+
+// PFM: "PF" (RGB) or "Pf" (grey), width height, a negative scale for little-endian,
+// then rows from the bottom up.
+std::string encode_pfm(const Image &image) {
+    std::string out = std::string(image.channels == 1 ? "Pf" : "PF") + "\n" + std::to_string(image.width) + " " +
+                      std::to_string(image.height) + "\n-1.0\n";
+    std::size_t row_bytes = std::size_t(image.width) * image.channels * sizeof(float);
+    for (unsigned y = image.height; y-- > 0;) {
+        out.append(reinterpret_cast<const char *>(image.samples.data() + std::size_t(y) * image.width * image.channels),
+                   row_bytes);
+    }
+    return out;
+}
+
+void check_writable_as(const Image &image, FileFormat format, const std::filesystem::path &path) {
+    if (format == FileFormat::png && !image.eight_bit) {
+        throw InputError(path.string() + ": this image holds floats: write it as .pfm");
+    }
+    if (format == FileFormat::pfm && (image.eight_bit || (image.channels != 1 && image.channels != 3))) {
+        throw InputError(path.string() + ": this image is 8-bit: write it as .png");
+    }
+}
+
+std::string system_error(const std::filesystem::path &path, const char *what) {
+    return path.string() + ": " + what + ": " + std::strerror(errno);
+}
+
+// Writes `bytes` to a fresh temporary file in the target's folder, then renames
+// it over the target (atomic on POSIX file systems).
+void write_atomically(const std::filesystem::path &path, const std::string &bytes) {
+    std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
+    std::string temp = (folder / ("." + path.filename().string() + ".XXXXXX")).string();
+    int fd = mkstemp(temp.data());
+    if (fd < 0) throw InputError(system_error(path, "cannot create the output file"));
+    // mkstemp makes the file private; give it the permissions a plain create would.
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            std::string message = system_error(path, "cannot write the output file");
+            ::close(fd);
+            std::remove(temp.c_str());
+            throw RenderError(message);
+        }
+        done += std::size_t(n);
+    }
+    bool closed = ::close(fd) == 0;
+    if (!closed || std::rename(temp.c_str(), path.c_str()) != 0) {
+        std::string message = system_error(path, closed ? "cannot replace the output file" : "cannot write the output file");
+        std::remove(temp.c_str());
+        throw InputError(message);
+    }
+}
+
+std::string read_file(const std::filesystem::path &path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw InputError(path.string() + ": is a directory, not an image");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(system_error(path, "cannot open"));
+    std::ostringstream content;
+    content << in.rdbuf();
+    return content.str();
+}
+
+Image decode_png(const std::string &bytes, const std::filesystem::path &path) {
+    int w = 0, h = 0, channels = 0;
+    std::unique_ptr<stbi_uc, void (*)(void *)> data(
+        stbi_load_from_memory(reinterpret_cast<const stbi_uc *>(bytes.data()), int(bytes.size()), &w, &h, &channels, 0),
+        stbi_image_free);
+    if (!data) throw InputError(path.string() + ": not a readable PNG: " + stbi_failure_reason());
+    Image image{unsigned(w), unsigned(h), unsigned(channels), true, {}};
+    image.samples.assign(data.get(), data.get() + std::size_t(w) * h * channels);
+    return image;
+}
+
+Image decode_pfm(const std::string &bytes, const std::filesystem::path &path) {
+    std::istringstream in(bytes);
+    std::string magic;
+    long long w = 0, h = 0;
+    double scale = 0;
+    in >> magic >> w >> h >> scale;
+    auto bad = [&](const std::string &why) { return InputError(path.string() + ": not a valid PFM: " + why); };
+    if (!in || (magic != "PF" && magic != "Pf")) throw bad("the header must start with PF or Pf");
+    if (w < 1 || h < 1 || w > 65536 || h > 65536) throw bad("size " + std::to_string(w) + "x" + std::to_string(h));
+    if (scale >= 0) throw bad("big-endian data (positive scale) is not supported");
+    in.get();  // the single whitespace character after the header
+    unsigned channels = magic == "PF" ? 3 : 1;
+    std::size_t count = std::size_t(w) * std::size_t(h) * channels;
+    std::size_t offset = std::size_t(in.tellg());
+    if (bytes.size() - offset != count * sizeof(float)) {
+        throw bad("expected " + std::to_string(count * sizeof(float)) + " bytes of pixels, got " +
+                  std::to_string(bytes.size() - offset));
+    }
+    Image image{unsigned(w), unsigned(h), channels, false, std::vector<float>(count)};
+    std::size_t row = std::size_t(w) * channels;
+    for (long long y = 0; y < h; ++y) {
+        std::memcpy(image.samples.data() + std::size_t(h - 1 - y) * row, bytes.data() + offset + y * row * sizeof(float),
+                    row * sizeof(float));
+    }
+    return image;
+}
+
+}  // namespace
+
+FileFormat file_format(const std::filesystem::path &path) {
+    std::string ext = lowercase_extension(path);
+    if (ext == ".png") return FileFormat::png;
+    if (ext == ".pfm") return FileFormat::pfm;
+    throw InputError(path.string() + ": unknown image format '" + ext + "': use .png or .pfm");
+}
+
+void write_image(const std::filesystem::path &path, const Image &image) {
+    FileFormat format = file_format(path);
+    check_writable_as(image, format, path);
+    write_atomically(path, format == FileFormat::png ? encode_png(image) : encode_pfm(image));
+}
+
+Image read_image(const std::filesystem::path &path) {
+    FileFormat format = file_format(path);
+    std::string bytes = read_file(path);
+    return format == FileFormat::png ? decode_png(bytes, path) : decode_pfm(bytes, path);
+}
+
+}  // namespace cylcast

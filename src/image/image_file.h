@@ -1,0 +1,20 @@
+// Image files: 8-bit PNG (stb) and 32-bit float PFM, chosen by the extension.
+// Writes go to a temporary file beside the target, renamed over it only when
+// complete: a failed run never leaves a partial file or clobbers an old one.
+#pragma once
+
+#include <filesystem>
+
+#include "image/image.h"
+
+namespace cylcast {
+
+enum class FileFormat { png, pfm };
+
+// .png or .pfm (any case); anything else is an InputError naming the path.
+FileFormat file_format(const std::filesystem::path &path);
+
+void write_image(const std::filesystem::path &path, const Image &image);
+Image read_image(const std::filesystem::path &path);
+
+}  // namespace cylcast

@@ -1,0 +1,45 @@
+// The kernel headers compiled as C++: once in single precision, the code both
+// backends run (the compute shader includes the same files as GLSL), and once in
+// double precision, the reference the tests measure the single-precision math against.
+#pragma once
+
+#include "kernel/bridge.h"
+
+namespace cylcast::kernel {
+using real = float;
+using vec3 = glm::vec3;
+using uint = std::uint32_t;
+using glm::abs;
+using glm::dot;
+using glm::max;
+using glm::min;
+using glm::sqrt;
+using glm::uintBitsToFloat;
+
+#include "kernel/layout.h"
+#include "kernel/ray.h"
+#include "kernel/cylinder.h"
+#include "kernel/camera.h"
+#include "kernel/shading.h"
+
+struct SceneData {
+    const Cylinder *cylinders;
+    const Light *lights;
+};
+
+#include "kernel/trace.h"
+}  // namespace cylcast::kernel
+
+namespace cylcast::reference {
+using real = double;
+using vec3 = glm::dvec3;
+using glm::abs;
+using glm::dot;
+using glm::max;
+using glm::min;
+using glm::sqrt;
+
+#include "kernel/ray.h"
+#include "kernel/cylinder.h"
+#include "kernel/shading.h"
+}  // namespace cylcast::reference

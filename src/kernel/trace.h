@@ -1,0 +1,142 @@
+// One pixel's work, in stages that both backends run: the compute shader runs one
+// stage per dispatch over a slice of the cylinder list (lavapipe silently cuts any
+// invocation off after 65535 loop iterations, so no dispatch may loop over every
+// cylinder), the CPU runs the same stages back to back over the whole list.
+// Kernel header, single precision only: it reads the device layout (layout.h).
+//
+// The scene's arrays are reached through CYLINDER(i) and LIGHT(i), and functions
+// that need them take SCENE_IN / pass SCENE_ARG: globals in GLSL, a SceneData in C++.
+#ifdef __cplusplus
+#define SCENE_IN const SceneData &scene,
+#define SCENE_ARG scene,
+#define CYLINDER(i) scene.cylinders[i]
+#define LIGHT(i) scene.lights[i]
+#endif
+
+INLINE CylinderShape shape_of(IN(Cylinder) c) {
+    CylinderShape s;
+    s.base = c.base;
+    s.axis = c.axis;
+    s.height = c.height;
+    s.radius = c.radius;
+    s.capped = (c.flags & CYLINDER_CAPPED) != 0u;
+    return s;
+}
+
+INLINE Ray sample_ray(IN(FrameParams) frame, uint px, uint py, uint sample_index) {
+    if (sample_index == SAMPLE_CENTRE) {
+        return camera_ray(frame.camera, real(px) + real(0.5), real(py) + real(0.5));
+    }
+    uint cx = sample_index % frame.samples_x;
+    uint cy = sample_index / frame.samples_x;
+    return camera_ray(frame.camera, stratum_centre(px, cx, frame.samples_x), stratum_centre(py, cy, frame.samples_y));
+}
+
+INLINE uint sample_count(IN(FrameParams) frame) {
+    return frame.samples_x * frame.samples_y;
+}
+
+// The centre ray feeds the id, depth and normal images; with one sample per pixel
+// that sample is the centre ray.
+INLINE bool writes_aovs(IN(FrameParams) frame, uint sample_index) {
+    return sample_index == SAMPLE_CENTRE || sample_count(frame) == 1u;
+}
+
+// The hit that STAGE_NEAREST found, with its normal, recomputed from the cylinder's
+// id: the same function on the same inputs gives the same t.
+INLINE Hit recorded_hit(SCENE_IN IN(Ray) ray, IN(TraceState) state) {
+    Hit hit;
+    intersect_cylinder(ray, shape_of(CYLINDER(state.hit_id - 1u)), real(0), UNBOUNDED, hit);
+    return hit;
+}
+
+// Nearest hit over cylinders [first, last); ties keep the lower index.
+INLINE void stage_nearest(SCENE_IN IN(Ray) ray, IN(DispatchParams) d, INOUT(TraceState) state) {
+    if (d.first == 0u) {
+        state.hit_id = 0u;
+        state.t = UNBOUNDED;
+        state.lit = vec3(real(0));
+    }
+    for (uint i = d.first; i < d.last; ++i) {
+        Hit hit;
+        if (intersect_cylinder(ray, shape_of(CYLINDER(i)), real(0), state.t, hit)) {
+            state.t = hit.t;
+            state.hit_id = i + 1u;
+        }
+    }
+}
+
+INLINE bool occluded_by_slice(SCENE_IN IN(Ray) shadow_ray, uint first, uint last, uint self) {
+    for (uint i = first; i < last; ++i) {
+        Hit hit;
+        if (i != self && intersect_cylinder(shadow_ray, shape_of(CYLINDER(i)), real(0), UNBOUNDED, hit)) {
+            return true;
+        }
+    }
+    return false;
+}
+
+// Visibility of light d.light from the hit, over cylinders [first, last). The first
+// slice decides what needs no other cylinder (facing away, blocked by itself), the
+// last adds the light's contribution if nothing blocked it.
+INLINE void stage_shadow(SCENE_IN IN(FrameParams) frame, IN(Ray) ray, IN(DispatchParams) d, INOUT(TraceState) state) {
+    if (state.hit_id == 0u) {
+        return;
+    }
+    Light light = LIGHT(d.light);
+    Hit hit = recorded_hit(SCENE_ARG ray, state);
+    real cosine = lambert(facing_normal(hit.normal, ray.dir), light.to_light);
+    uint self = state.hit_id - 1u;
+    Ray shadow_ray;
+    shadow_ray.origin = point_at(ray, hit.t);
+    shadow_ray.dir = light.to_light;
+    if (d.first == 0u) {
+        bool self_blocked = frame.shadows != 0u && blocks_itself(shape_of(CYLINDER(self)), shadow_ray.origin,
+                                                                  hit.normal, light.to_light);
+        state.occluded = cosine == real(0) || self_blocked ? 1u : 0u;
+    }
+    if (state.occluded == 0u && frame.shadows != 0u && occluded_by_slice(SCENE_ARG shadow_ray, d.first, d.last, self)) {
+        state.occluded = 1u;
+    }
+    if (d.last == frame.cylinder_count && state.occluded == 0u) {
+        state.lit = state.lit + light.color * cosine;
+    }
+}
+
+// Shade the sample, add it to the pixel's colour, and write the AOVs from the centre ray.
+INLINE void stage_resolve(SCENE_IN IN(FrameParams) frame, IN(Ray) ray, IN(DispatchParams) d, IN(TraceState) state,
+                          INOUT(PixelOut) pixel) {
+    bool hit_something = state.hit_id != 0u;
+    Hit hit;
+    hit.t = real(0);
+    hit.normal = vec3(real(0));
+    if (hit_something) {
+        hit = recorded_hit(SCENE_ARG ray, state);
+    }
+    if (writes_aovs(frame, d.sample_index)) {
+        pixel.id = state.hit_id;
+        pixel.depth = hit_something ? hit.t : uintBitsToFloat(NO_HIT_DEPTH_BITS);
+        pixel.normal = hit.normal;
+    }
+    if (d.sample_index == SAMPLE_CENTRE) {
+        return;
+    }
+    vec3 color = hit_something ? shade(CYLINDER(state.hit_id - 1u).albedo, frame.ambient, state.lit) : frame.background;
+    pixel.color = d.sample_index == 0u ? color : pixel.color + color;
+    uint count = sample_count(frame);
+    if (count > 1u && d.sample_index == count - 1u) {
+        pixel.color = pixel.color / real(count);
+    }
+}
+
+INLINE void run_stage(SCENE_IN IN(FrameParams) frame, IN(DispatchParams) d, uint px, uint py, INOUT(TraceState) state,
+                      INOUT(PixelOut) pixel) {
+    Ray ray = sample_ray(frame, px, py, d.sample_index);
+    if (d.stage == STAGE_NEAREST) {
+        stage_nearest(SCENE_ARG ray, d, state);
+    } else if (d.stage == STAGE_SHADOW) {
+        stage_shadow(SCENE_ARG frame, ray, d, state);
+    } else {
+        stage_resolve(SCENE_ARG frame, ray, d, state, pixel);
+    }
+}

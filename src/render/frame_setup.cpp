@@ -1,0 +1,80 @@
+#include "render/frame_setup.h"
+
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <numbers>
+
+namespace cylcast {
+namespace {
+
+glm::vec3 to_float(const glm::dvec3 &v) { return glm::vec3(v); }
+
+kernel::CameraRays camera_rays(const CameraDesc &cam, unsigned width, unsigned height) {
+    glm::dvec3 eye(cam.eye);
+    glm::dvec3 forward = glm::normalize(glm::dvec3(cam.target) - eye);
+    glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(cam.up)));
+    glm::dvec3 up = glm::cross(right, forward);
+    double half_height = std::tan(double(cam.fov_degrees) * std::numbers::pi / 360.0);
+    double half_width = half_height * double(width) / double(height);
+
+    kernel::CameraRays rays{};
+    rays.eye = to_float(eye);
+    rays.corner = to_float(forward - right * half_width + up * half_height);
+    rays.step_x = to_float(right * (2.0 * half_width / double(width)));
+    rays.step_y = to_float(-up * (2.0 * half_height / double(height)));
+    return rays;
+}
+
+kernel::Cylinder device_cylinder(const CylinderDesc &c) {
+    glm::dvec3 span = glm::dvec3(c.top) - glm::dvec3(c.base);
+    double height = glm::length(span);
+    kernel::Cylinder out{};
+    out.base = c.base;
+    out.radius = c.radius;
+    out.axis = to_float(span / height);
+    out.height = float(height);
+    out.albedo = c.color;
+    out.flags = c.caps ? kernel::CYLINDER_CAPPED : 0u;
+    return out;
+}
+
+kernel::Light device_light(const LightDesc &l) {
+    kernel::Light out{};
+    out.to_light = to_float(-glm::normalize(glm::dvec3(l.direction)));
+    out.color = l.color;
+    return out;
+}
+
+}  // namespace
+
+SampleGrid sample_grid(int spp) {
+    unsigned n = unsigned(spp);
+    unsigned x = 1;
+    for (unsigned d = 1; d * d <= n; ++d) {
+        if (n % d == 0) x = d;
+    }
+    return {x, n / x};
+}
+
+DeviceScene prepare_scene(const Scene &scene) {
+    DeviceScene out;
+    kernel::FrameParams &f = out.frame;
+    f.width = unsigned(scene.image.width);
+    f.height = unsigned(scene.image.height);
+    f.camera = camera_rays(scene.camera, f.width, f.height);
+    f.background = scene.background;
+    f.ambient = scene.ambient;
+    f.cylinder_count = unsigned(scene.cylinders.size());
+    f.light_count = unsigned(scene.lights.size());
+    SampleGrid grid = sample_grid(scene.image.spp);
+    f.samples_x = grid.x;
+    f.samples_y = grid.y;
+    f.shadows = scene.shadows ? 1u : 0u;
+
+    out.cylinders.reserve(scene.cylinders.size());
+    for (const CylinderDesc &c : scene.cylinders) out.cylinders.push_back(device_cylinder(c));
+    for (const LightDesc &l : scene.lights) out.lights.push_back(device_light(l));
+    return out;
+}
+
+}  // namespace cylcast

@@ -1,0 +1,20 @@
+// The two kinds of failure the command line tells apart by exit code.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace cylcast {
+
+// The user's input is wrong: a scene file, an image, a flag. Exit code 2. The message
+// names the file, the field and the value: "scene.json: cylinders[3].radius must be > 0, got -1".
+struct InputError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// The input was fine but rendering failed: a Vulkan call, a device, the file system. Exit code 3.
+struct RenderError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+}  // namespace cylcast

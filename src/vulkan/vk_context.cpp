@@ -1,0 +1,224 @@
+#include "vulkan/vk_context.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+
+#include "util/error.h"
+#include "vulkan/vk_check.h"
+
+namespace cylcast {
+namespace {
+
+constexpr const char *kValidationLayer = "VK_LAYER_KHRONOS_validation";
+std::atomic<std::size_t> g_validation_messages{0};
+
+bool layer_available(const char *name) {
+    uint32_t count = 0;
+    vk_check(vkEnumerateInstanceLayerProperties(&count, nullptr), "vkEnumerateInstanceLayerProperties");
+    std::vector<VkLayerProperties> layers(count);
+    vk_check(vkEnumerateInstanceLayerProperties(&count, layers.data()), "vkEnumerateInstanceLayerProperties");
+    return std::any_of(layers.begin(), layers.end(),
+                       [&](const VkLayerProperties &l) { return std::strcmp(l.layerName, name) == 0; });
+}
+
+VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                     VkDebugUtilsMessageTypeFlagsEXT,
+                                                     const VkDebugUtilsMessengerCallbackDataEXT *data, void *) {
+    if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+        ++g_validation_messages;
+        std::fprintf(stderr, "cylcast: vulkan validation: %s\n", data->pMessage);
+    }
+    return VK_FALSE;
+}
+
+VkDebugUtilsMessengerCreateInfoEXT messenger_info() {
+    VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                       VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    info.pfnUserCallback = on_validation_message;
+    return info;
+}
+
+std::optional<uint32_t> compute_family(VkPhysicalDevice device) {
+    uint32_t count = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
+    std::vector<VkQueueFamilyProperties> families(count);
+    vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
+    // Any family with compute will do; lavapipe has exactly one (graphics|compute|transfer).
+    for (uint32_t i = 0; i < count; ++i) {
+        if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) return i;
+    }
+    return std::nullopt;
+}
+
+int preference(VkPhysicalDeviceType type) {
+    switch (type) {
+        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
+        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 1;
+        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+        case VK_PHYSICAL_DEVICE_TYPE_CPU: return 3;
+        default: return 4;
+    }
+}
+
+}  // namespace
+
+std::size_t validation_message_count() {
+    return g_validation_messages;
+}
+
+const char *device_type_name(VkPhysicalDeviceType type) {
+    switch (type) {
+        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
+        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
+        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
+        case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
+        default: return "other";
+    }
+}
+
+unsigned default_device(const std::vector<PhysicalDeviceInfo> &devices) {
+    std::optional<unsigned> best;
+    for (unsigned i = 0; i < devices.size(); ++i) {
+        if (!devices[i].compute_family) continue;
+        if (!best || preference(devices[i].type) < preference(devices[*best].type)) best = i;
+    }
+    if (!best) throw RenderError("no Vulkan device with a compute queue (is mesa-vulkan-drivers installed?)");
+    return *best;
+}
+
+Instance::Instance(bool validate) {
+    if (validate && !layer_available(kValidationLayer)) {
+        throw RenderError(std::string("validation requested but ") + kValidationLayer +
+                          " is not installed (Debian package vulkan-validationlayers)");
+    }
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "cylcast";
+    app.apiVersion = VK_API_VERSION_1_1;
+
+    std::array<VkValidationFeatureEnableEXT, 1> enables{VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+    VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+    features.enabledValidationFeatureCount = uint32_t(enables.size());
+    features.pEnabledValidationFeatures = enables.data();
+    // Chained on the instance too, so instance creation and destruction are checked.
+    VkDebugUtilsMessengerCreateInfoEXT messenger = messenger_info();
+    features.pNext = &messenger;
+
+    const char *extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+    VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    info.pApplicationInfo = &app;
+    if (validate) {
+        info.pNext = &features;
+        info.enabledLayerCount = 1;
+        info.ppEnabledLayerNames = &kValidationLayer;
+        info.enabledExtensionCount = 1;
+        info.ppEnabledExtensionNames = extensions;
+    }
+    VkResult created = vkCreateInstance(&info, nullptr, &instance_);
+    if (created == VK_ERROR_INCOMPATIBLE_DRIVER) {
+        throw RenderError("vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER: no Vulkan driver found "
+                          "(install mesa-vulkan-drivers; VK_LOADER_DEBUG=error,warn explains)");
+    }
+    vk_check(created, "vkCreateInstance");
+    if (!validate) return;
+
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+    if (create == nullptr) {
+        vkDestroyInstance(instance_, nullptr);
+        throw RenderError("vkGetInstanceProcAddr: vkCreateDebugUtilsMessengerEXT is missing");
+    }
+    VkResult made = create(instance_, &messenger, nullptr, &messenger_);
+    if (made != VK_SUCCESS) vkDestroyInstance(instance_, nullptr);
+    vk_check(made, "vkCreateDebugUtilsMessengerEXT");
+}
+
+Instance::~Instance() {
+    if (messenger_ != VK_NULL_HANDLE) {
+        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+        if (destroy != nullptr) destroy(instance_, messenger_, nullptr);
+    }
+    vkDestroyInstance(instance_, nullptr);
+}
+
+std::vector<PhysicalDeviceInfo> Instance::physical_devices() const {
+    uint32_t count = 0;
+    vk_check(vkEnumeratePhysicalDevices(instance_, &count, nullptr), "vkEnumeratePhysicalDevices");
+    std::vector<VkPhysicalDevice> handles(count);
+    vk_check(vkEnumeratePhysicalDevices(instance_, &count, handles.data()), "vkEnumeratePhysicalDevices");
+    std::vector<PhysicalDeviceInfo> devices;
+    for (VkPhysicalDevice handle : handles) {
+        VkPhysicalDeviceProperties props;
+        vkGetPhysicalDeviceProperties(handle, &props);
+        devices.push_back({handle, props.deviceName, props.deviceType, props.apiVersion, compute_family(handle)});
+    }
+    return devices;
+}
+
+Device::Device(const Instance &, const PhysicalDeviceInfo &physical)
+    : physical_(physical.handle), queue_family_(physical.compute_family.value()) {
+    vkGetPhysicalDeviceProperties(physical_, &properties_);
+    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    float priority = 1.0f;
+    VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    queue.queueFamilyIndex = queue_family_;
+    queue.queueCount = 1;
+    queue.pQueuePriorities = &priority;
+    VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    info.queueCreateInfoCount = 1;
+    info.pQueueCreateInfos = &queue;
+    vk_check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
+    vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+}
+
+Device::~Device() {
+    vkDestroyDevice(device_, nullptr);
+}
+
+uint32_t Device::host_visible_memory_type(uint32_t allowed_types) const {
+    const VkMemoryPropertyFlags needed = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    std::optional<uint32_t> found;
+    for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
+        VkMemoryPropertyFlags flags = memory_.memoryTypes[i].propertyFlags;
+        if (!(allowed_types & (1u << i)) || (flags & needed) != needed) continue;
+        if (!found || (flags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)) found = i;
+        if (flags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT) break;
+    }
+    if (!found) throw RenderError("no host-visible, coherent Vulkan memory type for a buffer");
+    return *found;
+}
+
+Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what) const {
+    Buffer out;
+    out.size = size;
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = size;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VkBuffer buffer = VK_NULL_HANDLE;
+    vk_check(vkCreateBuffer(device_, &info, nullptr, &buffer), "vkCreateBuffer");
+    out.buffer = {device_, buffer};
+
+    VkMemoryRequirements needs;
+    vkGetBufferMemoryRequirements(device_, buffer, &needs);
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.allocationSize = needs.size;
+    alloc.memoryTypeIndex = host_visible_memory_type(needs.memoryTypeBits);
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    VkResult allocated = vkAllocateMemory(device_, &alloc, nullptr, &memory);
+    if (allocated != VK_SUCCESS) {
+        throw RenderError(std::string("vkAllocateMemory: ") + vk_result_name(allocated) + " for the " + what +
+                          " buffer (" + std::to_string(needs.size) + " bytes)");
+    }
+    out.memory = {device_, memory};
+    vk_check(vkBindBufferMemory(device_, buffer, memory, 0), "vkBindBufferMemory");
+    vk_check(vkMapMemory(device_, memory, 0, VK_WHOLE_SIZE, 0, &out.mapped), "vkMapMemory");
+    return out;
+}
+
+}  // namespace cylcast

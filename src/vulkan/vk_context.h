@@ -1,0 +1,109 @@
+// A thin RAII layer over the Vulkan objects cylcast needs for headless compute: an
+// instance (with the validation layer when asked), a physical device choice, a
+// logical device with its compute queue, and host-visible buffers.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cylcast {
+
+// Owns one handle created from a VkDevice; destroyed with `destroy`.
+template <typename T, void (*destroy)(VkDevice, T, const VkAllocationCallbacks *)>
+class DeviceHandle {
+public:
+    DeviceHandle() = default;
+    DeviceHandle(VkDevice device, T handle) : device_(device), handle_(handle) {}
+    DeviceHandle(DeviceHandle &&other) noexcept
+        : device_(other.device_), handle_(std::exchange(other.handle_, VK_NULL_HANDLE)) {}
+    DeviceHandle &operator=(DeviceHandle &&other) noexcept {
+        std::swap(device_, other.device_);
+        std::swap(handle_, other.handle_);
+        return *this;
+    }
+    ~DeviceHandle() {
+        if (handle_ != VK_NULL_HANDLE) destroy(device_, handle_, nullptr);
+    }
+    T get() const { return handle_; }
+
+private:
+    VkDevice device_ = VK_NULL_HANDLE;
+    T handle_ = VK_NULL_HANDLE;
+};
+
+struct PhysicalDeviceInfo {
+    VkPhysicalDevice handle = VK_NULL_HANDLE;
+    std::string name;
+    VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
+    uint32_t api_version = 0;
+    std::optional<uint32_t> compute_family;  // none: the device cannot run cylcast
+};
+
+const char *device_type_name(VkPhysicalDeviceType type);
+
+// The device used when --device is not given: a discrete GPU, else an integrated
+// or virtual one, else a CPU implementation such as lavapipe. Throws if none can compute.
+unsigned default_device(const std::vector<PhysicalDeviceInfo> &devices);
+
+class Instance {
+public:
+    // With `validate`, enables VK_LAYER_KHRONOS_validation (synchronization checks
+    // included) and counts every warning or error it reports.
+    explicit Instance(bool validate);
+    ~Instance();
+    Instance(const Instance &) = delete;
+    Instance &operator=(const Instance &) = delete;
+
+    VkInstance get() const { return instance_; }
+    std::vector<PhysicalDeviceInfo> physical_devices() const;
+
+private:
+    VkInstance instance_ = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+};
+
+// Warnings and errors the validation layer reported in this process so far, by any
+// instance, including those reported while objects were destroyed (leaks).
+std::size_t validation_message_count();
+
+// Memory that the host can map and the device can read and write: the only kind
+// lavapipe has, and on a GPU the device-local kind when there is one.
+struct Buffer {
+    DeviceHandle<VkDeviceMemory, vkFreeMemory> memory;  // declared first: freed after the buffer
+    DeviceHandle<VkBuffer, vkDestroyBuffer> buffer;
+    void *mapped = nullptr;
+    VkDeviceSize size = 0;
+};
+
+class Device {
+public:
+    Device(const Instance &instance, const PhysicalDeviceInfo &physical);
+    ~Device();
+    Device(const Device &) = delete;
+    Device &operator=(const Device &) = delete;
+
+    VkDevice get() const { return device_; }
+    VkQueue queue() const { return queue_; }
+    uint32_t queue_family() const { return queue_family_; }
+    const VkPhysicalDeviceLimits &limits() const { return properties_.limits; }
+    std::string name() const { return properties_.deviceName; }
+
+    Buffer create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what) const;
+
+private:
+    uint32_t host_visible_memory_type(uint32_t allowed_types) const;
+
+    VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+    VkPhysicalDeviceProperties properties_{};
+    VkPhysicalDeviceMemoryProperties memory_{};
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkQueue queue_ = VK_NULL_HANDLE;
+    uint32_t queue_family_ = 0;
+};
+
+}  // namespace cylcast

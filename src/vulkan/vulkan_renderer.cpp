@@ -1,0 +1,356 @@
+#include "vulkan/vulkan_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+#include "render_comp_spv.h"  // generated at build time from shaders/render.comp
+#include "util/error.h"
+#include "vulkan/vk_check.h"
+
+namespace cylcast {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+constexpr unsigned kWorkgroupSide = 8;  // local_size in render.comp; 8x8 measured as fast as 16x16 or 64x1
+constexpr uint32_t kBindingCount = 5;   // frame, cylinders, lights, states, pixels
+
+// A stride coprime to `count` near its golden section: neighbouring workgroups land
+// far apart in lavapipe's contiguous split of workgroups over threads.
+uint32_t shuffle_stride(uint32_t count) {
+    uint32_t stride = std::max(1u, uint32_t(std::lround(count * 0.618)));
+    while (std::gcd(stride, count) != 1) --stride;
+    return stride;
+}
+
+}  // namespace
+
+struct VulkanRenderer::Pipeline {
+    DeviceHandle<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout> set_layout;
+    DeviceHandle<VkPipelineLayout, vkDestroyPipelineLayout> layout;
+    DeviceHandle<VkPipeline, vkDestroyPipeline> pipeline;
+    DeviceHandle<VkDescriptorPool, vkDestroyDescriptorPool> descriptor_pool;
+    VkDescriptorSet descriptor_set = VK_NULL_HANDLE;  // freed with the pool
+    DeviceHandle<VkCommandPool, vkDestroyCommandPool> command_pool;
+    VkCommandBuffer commands = VK_NULL_HANDLE;  // freed with the pool
+    DeviceHandle<VkFence, vkDestroyFence> fence;
+    bool stuck = false;  // a submission outlived its timeout: the device may still use everything
+};
+
+struct VulkanRenderer::SceneBuffers {
+    Buffer frame, cylinders, lights, states, pixels;
+};
+
+namespace {
+
+DeviceHandle<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout> make_set_layout(VkDevice device) {
+    VkDescriptorSetLayoutBinding bindings[kBindingCount]{};
+    for (uint32_t i = 0; i < kBindingCount; ++i) {
+        bindings[i].binding = i;
+        bindings[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        bindings[i].descriptorCount = 1;
+        bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    }
+    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    info.bindingCount = kBindingCount;
+    info.pBindings = bindings;
+    VkDescriptorSetLayout layout;
+    vk_check(vkCreateDescriptorSetLayout(device, &info, nullptr, &layout), "vkCreateDescriptorSetLayout");
+    return {device, layout};
+}
+
+DeviceHandle<VkPipelineLayout, vkDestroyPipelineLayout> make_pipeline_layout(VkDevice device,
+                                                                              VkDescriptorSetLayout set_layout) {
+    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(kernel::DispatchParams)};
+    VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    info.setLayoutCount = 1;
+    info.pSetLayouts = &set_layout;
+    info.pushConstantRangeCount = 1;
+    info.pPushConstantRanges = &push;
+    VkPipelineLayout layout;
+    vk_check(vkCreatePipelineLayout(device, &info, nullptr, &layout), "vkCreatePipelineLayout");
+    return {device, layout};
+}
+
+DeviceHandle<VkPipeline, vkDestroyPipeline> make_compute_pipeline(VkDevice device, VkPipelineLayout layout) {
+    VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    module_info.codeSize = sizeof(render_comp_spv);
+    module_info.pCode = render_comp_spv;
+    VkShaderModule raw_module;
+    vk_check(vkCreateShaderModule(device, &module_info, nullptr, &raw_module), "vkCreateShaderModule");
+    DeviceHandle<VkShaderModule, vkDestroyShaderModule> module(device, raw_module);
+
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+    info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    info.stage.module = module.get();
+    info.stage.pName = "main";
+    info.layout = layout;
+    VkPipeline pipeline;
+    vk_check(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline), "vkCreateComputePipelines");
+    return {device, pipeline};
+}
+
+DeviceHandle<VkDescriptorPool, vkDestroyDescriptorPool> make_descriptor_pool(VkDevice device) {
+    VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
+                                    {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kBindingCount - 1}};
+    VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    info.maxSets = 1;
+    info.poolSizeCount = 2;
+    info.pPoolSizes = sizes;
+    VkDescriptorPool pool;
+    vk_check(vkCreateDescriptorPool(device, &info, nullptr, &pool), "vkCreateDescriptorPool");
+    return {device, pool};
+}
+
+VkDescriptorSet allocate_descriptor_set(VkDevice device, VkDescriptorPool pool, VkDescriptorSetLayout layout) {
+    VkDescriptorSetAllocateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    info.descriptorPool = pool;
+    info.descriptorSetCount = 1;
+    info.pSetLayouts = &layout;
+    VkDescriptorSet set;
+    vk_check(vkAllocateDescriptorSets(device, &info, &set), "vkAllocateDescriptorSets");
+    return set;
+}
+
+DeviceHandle<VkCommandPool, vkDestroyCommandPool> make_command_pool(VkDevice device, uint32_t family) {
+    VkCommandPoolCreateInfo info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    info.queueFamilyIndex = family;
+    VkCommandPool pool;
+    vk_check(vkCreateCommandPool(device, &info, nullptr, &pool), "vkCreateCommandPool");
+    return {device, pool};
+}
+
+VkCommandBuffer allocate_command_buffer(VkDevice device, VkCommandPool pool) {
+    VkCommandBufferAllocateInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    info.commandPool = pool;
+    info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    info.commandBufferCount = 1;
+    VkCommandBuffer commands;
+    vk_check(vkAllocateCommandBuffers(device, &info, &commands), "vkAllocateCommandBuffers");
+    return commands;
+}
+
+DeviceHandle<VkFence, vkDestroyFence> make_fence(VkDevice device) {
+    VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VkFence fence;
+    vk_check(vkCreateFence(device, &info, nullptr, &fence), "vkCreateFence");
+    return {device, fence};
+}
+
+// Makes every shader write before it visible to what comes after: each dispatch
+// reads and writes the per-pixel state the previous one left.
+void barrier(VkCommandBuffer commands, VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
+    VkMemoryBarrier memory{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    memory.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+    memory.dstAccessMask = dst_access;
+    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, dst_stage, 0, 1, &memory, 0, nullptr, 0,
+                         nullptr);
+}
+
+template <typename T>
+Buffer upload(const Device &device, const T *data, std::size_t count, VkBufferUsageFlags usage, const char *what) {
+    // Vulkan has no empty buffers: an empty array still gets one (unread) element.
+    Buffer buffer = device.create_buffer(std::max<std::size_t>(count, 1) * sizeof(T), usage, what);
+    if (count > 0) std::memcpy(buffer.mapped, data, count * sizeof(T));
+    return buffer;
+}
+
+void check_fits(const Device &device, std::size_t count, std::size_t element_size, const char *what) {
+    std::size_t limit = device.limits().maxStorageBufferRange;
+    if (count * element_size > limit) {
+        throw RenderError(std::string("the scene's ") + what + " need " + std::to_string(count * element_size) +
+                          " bytes, over this device's maxStorageBufferRange of " + std::to_string(limit) +
+                          " bytes: at most " + std::to_string(limit / element_size) + " fit");
+    }
+}
+
+void write_descriptors(VkDevice device, VkDescriptorSet set, const Buffer *const (&buffers)[kBindingCount]) {
+    VkDescriptorBufferInfo infos[kBindingCount];
+    VkWriteDescriptorSet writes[kBindingCount];
+    for (uint32_t i = 0; i < kBindingCount; ++i) {
+        infos[i] = {buffers[i]->buffer.get(), 0, VK_WHOLE_SIZE};
+        writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[i].dstSet = set;
+        writes[i].dstBinding = i;
+        writes[i].descriptorCount = 1;
+        writes[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        writes[i].pBufferInfo = &infos[i];
+    }
+    vkUpdateDescriptorSets(device, kBindingCount, writes, 0, nullptr);
+}
+
+}  // namespace
+
+VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options) {
+    auto start = Clock::now();
+    instance_ = std::make_unique<Instance>(options.validate);
+    timings_.instance = ms_since(start);
+
+    std::vector<PhysicalDeviceInfo> devices = instance_->physical_devices();
+    if (devices.empty()) throw RenderError("no Vulkan device found (is mesa-vulkan-drivers installed?)");
+    unsigned index = options.device.value_or(default_device(devices));
+    if (index >= devices.size()) {
+        throw InputError("--device " + std::to_string(index) + " does not exist: there are " +
+                         std::to_string(devices.size()) + " devices (see `cylcast devices`)");
+    }
+    if (!devices[index].compute_family) {
+        throw InputError("--device " + std::to_string(index) + " (" + devices[index].name + ") has no compute queue");
+    }
+    start = Clock::now();
+    device_ = std::make_unique<Device>(*instance_, devices[index]);
+    timings_.device = ms_since(start);
+
+    start = Clock::now();
+    VkDevice dev = device_->get();
+    pipeline_ = std::make_unique<Pipeline>();
+    Pipeline &p = *pipeline_;
+    p.set_layout = make_set_layout(dev);
+    p.layout = make_pipeline_layout(dev, p.set_layout.get());
+    p.pipeline = make_compute_pipeline(dev, p.layout.get());
+    p.descriptor_pool = make_descriptor_pool(dev);
+    p.descriptor_set = allocate_descriptor_set(dev, p.descriptor_pool.get(), p.set_layout.get());
+    p.command_pool = make_command_pool(dev, device_->queue_family());
+    p.commands = allocate_command_buffer(dev, p.command_pool.get());
+    p.fence = make_fence(dev);
+    timings_.pipeline = ms_since(start);
+}
+
+VulkanRenderer::~VulkanRenderer() {
+    if (pipeline_ && pipeline_->stuck) {
+        // Destroying objects a running submission uses is undefined; the process is
+        // about to report the timeout and exit, so leave them to it.
+        (void)pipeline_.release();
+        (void)device_.release();
+        (void)instance_.release();
+    }
+}
+
+std::string VulkanRenderer::description() const {
+    return "vulkan: " + device_->name();
+}
+
+void VulkanRenderer::submit_and_wait() {
+    Pipeline &p = *pipeline_;
+    VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &p.commands;
+    VkFence fence = p.fence.get();
+    vk_check(vkResetFences(device_->get(), 1, &fence), "vkResetFences");
+    vk_check(vkQueueSubmit(device_->queue(), 1, &submit, fence), "vkQueueSubmit");
+    auto timeout = uint64_t(options_.timeout_seconds * 1e9);
+    VkResult waited = vkWaitForFences(device_->get(), 1, &fence, VK_TRUE, timeout);
+    if (waited == VK_TIMEOUT) {
+        p.stuck = true;
+        throw RenderError("vkWaitForFences: VK_TIMEOUT: a submission ran longer than " +
+                          std::to_string(options_.timeout_seconds) + " s (raise --timeout)");
+    }
+    vk_check(waited, "vkWaitForFences");
+}
+
+void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned y, unsigned w, unsigned h) {
+    Pipeline &p = *pipeline_;
+    VkCommandBuffer cmd = p.commands;
+    vk_check(vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    vk_check(vkBeginCommandBuffer(cmd, &begin), "vkBeginCommandBuffer");
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline.get());
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout.get(), 0, 1, &p.descriptor_set, 0, nullptr);
+
+    kernel::DispatchParams d{};
+    d.tile_x = x;
+    d.tile_y = y;
+    d.tile_width = w;
+    d.tile_height = h;
+    d.workgroups_x = std::max(1u, (w + kWorkgroupSide - 1) / kWorkgroupSide);
+    d.workgroups_y = std::max(1u, (h + kWorkgroupSide - 1) / kWorkgroupSide);
+    d.shuffle_stride = shuffle_stride(d.workgroups_x * d.workgroups_y);
+    auto dispatch = [&] {
+        barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+        vkCmdPushConstants(cmd, p.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(d), &d);
+        vkCmdDispatch(cmd, d.workgroups_x, d.workgroups_y, 1);
+    };
+    // Each slice of the cylinder list is one dispatch; an empty list is still one.
+    auto over_slices = [&] {
+        unsigned count = scene.frame.cylinder_count;
+        for (d.first = 0; d.first == 0 || d.first < count; d.first += kCylindersPerDispatch) {
+            d.last = std::min(count, d.first + kCylindersPerDispatch);
+            dispatch();
+        }
+    };
+
+    unsigned samples = kernel::sample_count(scene.frame);
+    for (unsigned s = 0; s < samples + (samples > 1 ? 1 : 0); ++s) {
+        d.sample_index = s < samples ? s : kernel::SAMPLE_CENTRE;
+        d.stage = kernel::STAGE_NEAREST;
+        over_slices();
+        d.stage = kernel::STAGE_SHADOW;
+        for (d.light = 0; d.sample_index != kernel::SAMPLE_CENTRE && d.light < scene.frame.light_count; ++d.light) {
+            over_slices();
+        }
+        d.stage = kernel::STAGE_RESOLVE;
+        d.first = d.last = 0;
+        dispatch();
+    }
+    barrier(cmd, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    vk_check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
+}
+
+Frame VulkanRenderer::render(const DeviceScene &scene) {
+    const Device &dev = *device_;
+    check_fits(dev, scene.cylinders.size(), sizeof(kernel::Cylinder), "cylinders");
+    check_fits(dev, scene.lights.size(), sizeof(kernel::Light), "lights");
+
+    auto start = Clock::now();
+    const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    std::size_t tile_pixels = std::size_t(std::min(kTileSide, scene.width())) * std::min(kTileSide, scene.height());
+    SceneBuffers b{
+        upload(dev, &scene.frame, 1, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, "frame parameters"),
+        upload(dev, scene.cylinders.data(), scene.cylinders.size(), storage, "cylinder"),
+        upload(dev, scene.lights.data(), scene.lights.size(), storage, "light"),
+        dev.create_buffer(tile_pixels * sizeof(kernel::TraceState), storage, "trace state"),
+        dev.create_buffer(tile_pixels * sizeof(kernel::PixelOut), storage, "pixel"),
+    };
+    write_descriptors(dev.get(), pipeline_->descriptor_set, {&b.frame, &b.cylinders, &b.lights, &b.states, &b.pixels});
+    timings_.upload = ms_since(start);
+
+    start = Clock::now();
+    record_tile(scene, 0, 0, 0, 0);  // every invocation returns at once: only the driver's compile is left
+    submit_and_wait();
+    timings_.first_dispatch = ms_since(start);
+
+    Frame frame;
+    frame.width = scene.width();
+    frame.height = scene.height();
+    frame.pixels.resize(std::size_t(frame.width) * frame.height);
+    timings_.trace = timings_.readback = 0;
+    for (unsigned y = 0; y < frame.height; y += kTileSide) {
+        for (unsigned x = 0; x < frame.width; x += kTileSide) {
+            unsigned w = std::min(kTileSide, frame.width - x);
+            unsigned h = std::min(kTileSide, frame.height - y);
+            start = Clock::now();
+            record_tile(scene, x, y, w, h);
+            submit_and_wait();
+            timings_.trace += ms_since(start);
+
+            start = Clock::now();
+            auto *tile = static_cast<const kernel::PixelOut *>(b.pixels.mapped);
+            for (unsigned row = 0; row < h; ++row) {
+                std::copy_n(tile + std::size_t(row) * w, w, frame.pixels.begin() + std::size_t(y + row) * frame.width + x);
+            }
+            timings_.readback += ms_since(start);
+        }
+    }
+    return frame;
+}
+
+}  // namespace cylcast

@@ -1,0 +1,57 @@
+// The Vulkan backend: uploads the device scene, runs shaders/render.comp over the
+// image tile by tile, and reads the pixels back.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "render/renderer.h"
+#include "vulkan/vk_context.h"
+
+namespace cylcast {
+
+struct VulkanOptions {
+    std::optional<unsigned> device;  // index in Instance::physical_devices(); default: default_device()
+    bool validate = false;
+    double timeout_seconds = 120;  // longest wait for one submission
+};
+
+// Where the time of a Vulkan render goes, in milliseconds; the benchmark prints it.
+struct VulkanTimings {
+    double instance = 0;        // vkCreateInstance (and the validation layer)
+    double device = 0;          // vkCreateDevice
+    double pipeline = 0;        // shader module, layouts, vkCreateComputePipelines
+    double upload = 0;          // buffers created and filled
+    double first_dispatch = 0;  // an empty dispatch: the driver's compile (lavapipe JITs here)
+    double trace = 0;           // submissions of the real work, waited for
+    double readback = 0;        // copying pixels out of mapped memory
+};
+
+// Cylinders one dispatch tests per invocation: lavapipe silently ends an invocation
+// after 65535 loop iterations, so each dispatch loops over a slice of this size.
+inline constexpr unsigned kCylindersPerDispatch = 16384;
+// Pixels per tile side: buffers stay small and each submission short.
+inline constexpr unsigned kTileSide = 512;
+
+class VulkanRenderer final : public Renderer {
+public:
+    explicit VulkanRenderer(const VulkanOptions &options);
+    ~VulkanRenderer() override;
+    std::string description() const override;
+    Frame render(const DeviceScene &scene) override;
+    const VulkanTimings &timings() const { return timings_; }
+
+private:
+    struct Pipeline;
+    struct SceneBuffers;
+    void record_tile(const DeviceScene &scene, unsigned x, unsigned y, unsigned w, unsigned h);
+    void submit_and_wait();
+
+    VulkanOptions options_;
+    VulkanTimings timings_;
+    std::unique_ptr<Instance> instance_;
+    std::unique_ptr<Device> device_;
+    std::unique_ptr<Pipeline> pipeline_;
+};
+
+}  // namespace cylcast

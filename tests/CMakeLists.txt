@@ -1,0 +1,13 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per subsystem of src/; test_main.cpp sets up lavapipe and validation,
+# cli_test runs the cylcast binary on the scenes of the source tree.
+foreach(name kernel scene image cpu vulkan cli)
+  add_executable(${name}_test ${name}_test.cpp test_main.cpp)
+  target_link_libraries(${name}_test PRIVATE cylcast_core GTest::gtest)
+  target_compile_definitions(${name}_test PRIVATE CYLCAST_BINARY="$<TARGET_FILE:cylcast>"
+                                                  CYLCAST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(${name}_test cylcast)
+  gtest_discover_tests(${name}_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+endforeach()

@@ -1,0 +1,191 @@
+// The command line (src/cli), run as a user would: exit codes, messages, output
+// files, and `cylcast check` on every scene in scenes/ under lavapipe with the
+// validation layer on (CYLCAST_VALIDATE=1 comes from ctest).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+    int code;
+    std::string out;
+    std::string err;
+};
+
+// Where CMake built cylcast, and the source tree with scenes/.
+const std::string kBinary = CYLCAST_BINARY;
+const fs::path kSource = CYLCAST_SOURCE_DIR;
+
+std::string slurp(const fs::path &path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+class Cli : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("cylcast_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+
+    Outcome run(const std::string &args) {
+        std::string command = kBinary + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
+                              (dir_ / "stderr").string() + " </dev/null";
+        int status = std::system(command.c_str());
+        return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
+    }
+
+    fs::path write(const std::string &name, const std::string &content) {
+        std::ofstream(dir_ / name) << content;
+        return dir_ / name;
+    }
+
+    std::string path(const std::string &name) const { return (dir_ / name).string(); }
+
+    fs::path dir_;
+};
+
+const char *kSmallScene = R"({"camera": {"eye": [0, 0, 6], "target": [0, 0, 0]},
+  "image": {"width": 32, "height": 24},
+  "lights": [{"direction": [-1, -1, -1]}],
+  "cylinders": [{"base": [0, -1, 0], "top": [0, 1, 0], "radius": 0.8}]})";
+
+TEST_F(Cli, RendersEveryAovOnBothBackends) {
+    fs::path scene = write("s.json", kSmallScene);
+    for (const char *backend : {"vulkan", "cpu"}) {
+        for (const char *file : {"color.png", "color.pfm", "id.png", "depth.pfm", "normal.png", "normal.pfm"}) {
+            std::string name = file;
+            std::string aov = name.substr(0, name.find('.'));
+            std::string out = path(std::string(backend) + "_" + file);
+            Outcome r = run("render " + scene.string() + " -o " + out + " --aov " + aov + " --backend " + backend);
+            EXPECT_EQ(r.code, 0) << r.err;
+            EXPECT_TRUE(fs::exists(out)) << out;
+            EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
+        }
+    }
+    // The two backends' files are byte-identical.
+    EXPECT_EQ(slurp(path("vulkan_depth.pfm")), slurp(path("cpu_depth.pfm")));
+    EXPECT_EQ(slurp(path("vulkan_id.png")), slurp(path("cpu_id.png")));
+}
+
+TEST_F(Cli, OverridesChangeTheImageSize) {
+    fs::path scene = write("s.json", kSmallScene);
+    Outcome r = run("render " + scene.string() + " -o " + path("o.pfm") + " --aov depth --width 10 --height 3 --backend cpu");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(slurp(path("o.pfm")).substr(0, 8), "Pf\n10 3\n");
+    Outcome bad = run("render " + scene.string() + " -o " + path("o.png") + " --width 0");
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--width"), std::string::npos) << bad.err;
+}
+
+TEST_F(Cli, BadSceneNamesFileFieldAndValueAndWritesNothing) {
+    fs::path scene = write("bad.json", R"({"camera": {"eye": [0, 0, 6], "target": [0, 0, 0]},
+      "cylinders": [{"base": [0, 0, 0], "top": [0, 1, 0], "radius": 0.5},
+                    {"base": [0, 0, 0], "top": [0, 1, 0], "radius": -1}]})");
+    Outcome r = run("render " + scene.string() + " -o " + path("out.png"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("bad.json"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("cylinders[1].radius"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("-1"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(path("out.png")));
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 3);  // bad.json, stdout, stderr
+}
+
+TEST_F(Cli, FailedRunKeepsTheOldOutput) {
+    write("out.png", "previous contents");
+    fs::path scene = write("broken.json", "{\"camera\": ");
+    Outcome r = run("render " + scene.string() + " -o " + path("out.png"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("broken.json"), std::string::npos) << r.err;
+    EXPECT_EQ(slurp(path("out.png")), "previous contents");
+}
+
+TEST_F(Cli, BadArgumentsAndPaths) {
+    fs::path scene = write("s.json", kSmallScene);
+    EXPECT_EQ(run("").code, 2);
+    EXPECT_EQ(run("render").code, 2);
+    EXPECT_EQ(run("render " + scene.string()).code, 2);  // no -o
+    EXPECT_EQ(run("render " + scene.string() + " -o " + path("x.png") + " --backend metal").code, 2);
+    Outcome missing = run("render " + path("none.json") + " -o " + path("x.png"));
+    EXPECT_EQ(missing.code, 2);
+    EXPECT_NE(missing.err.find("none.json"), std::string::npos);
+    EXPECT_EQ(run("render " + dir_.string() + " -o " + path("x.png")).code, 2);
+    Outcome format = run("render " + scene.string() + " -o " + path("x.jpg"));
+    EXPECT_EQ(format.code, 2);
+    EXPECT_NE(format.err.find("x.jpg"), std::string::npos);
+    EXPECT_EQ(run("render " + scene.string() + " -o " + path("d.png") + " --aov depth").code, 2);
+    Outcome folder = run("render " + scene.string() + " -o " + path("no/such/dir/x.png") + " --backend cpu");
+    EXPECT_EQ(folder.code, 2);
+    EXPECT_NE(folder.err.find("no/such/dir/x.png"), std::string::npos) << folder.err;
+    EXPECT_EQ(run("render " + scene.string() + " -o " + path("x.png") + " --device 42").code, 2);
+    EXPECT_EQ(run("--help").code, 0);
+    EXPECT_EQ(run("--version").code, 0);
+}
+
+TEST_F(Cli, DiffExitCodesAndHeatMap) {
+    fs::path scene = write("s.json", kSmallScene);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("a.png") + " --backend cpu").code, 0);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("b.png") + " --backend cpu --width 31").code, 0);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("c.png") + " --backend cpu --spp 4").code, 0);
+    Outcome same = run("diff " + path("a.png") + " " + path("a.png"));
+    EXPECT_EQ(same.code, 0);
+    EXPECT_NE(same.out.find("768 identical"), std::string::npos) << same.out;
+    Outcome differ = run("diff " + path("a.png") + " " + path("c.png") + " -o " + path("heat.png"));
+    EXPECT_EQ(differ.code, 1);
+    EXPECT_TRUE(fs::exists(path("heat.png")));
+    EXPECT_EQ(run("diff " + path("a.png") + " " + path("c.png") + " --tolerance 255").code, 0);
+    EXPECT_EQ(run("diff " + path("a.png") + " " + path("b.png")).code, 2);  // sizes differ
+    EXPECT_EQ(run("diff " + path("a.png") + " " + path("none.png")).code, 2);
+}
+
+TEST_F(Cli, DiffOfIdImagesCountsSilhouettes) {
+    fs::path scene = write("s.json", kSmallScene);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("a.png") + " --aov id --backend cpu").code, 0);
+    Outcome r = run("diff --id " + path("a.png") + " " + path("a.png"));
+    EXPECT_EQ(r.code, 0);
+    EXPECT_NE(r.out.find("0 off silhouettes"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, DevicesMarksTheDefault) {
+    Outcome r = run("devices");
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("* 0: llvmpipe"), std::string::npos) << r.out;
+}
+
+// The promise of the cross-check: on lavapipe, every scene in scenes/ renders to the
+// same bits on both backends, and the validation layer says nothing.
+TEST_F(Cli, CheckAgreesOnEveryShippedScene) {
+    int scenes = 0;
+    for (const fs::directory_entry &entry : fs::directory_iterator(kSource / "scenes")) {
+        if (entry.path().extension() != ".json") continue;
+        ++scenes;
+        Outcome r = run("check " + entry.path().string() + " --tolerance exact");
+        EXPECT_EQ(r.code, 0) << entry.path() << "\n" << r.out << r.err;
+        EXPECT_NE(r.out.find("agree"), std::string::npos) << r.out;
+        EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
+    }
+    EXPECT_GE(scenes, 10);
+}
+
+TEST_F(Cli, CheckOfABadSceneIsExitTwo) {
+    fs::path scene = write("bad.json", R"({"camera": {"eye": [0, 0, 6], "target": [0, 0, 6]}, "cylinders": []})");
+    Outcome r = run("check " + scene.string());
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("bad.json"), std::string::npos);
+}
+
+}  // namespace

@@ -1,0 +1,194 @@
+// Images (src/image): AOV encodings, PNG and PFM files, atomic writes, and the diff.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "image/image_diff.h"
+#include "image/image_file.h"
+#include "util/error.h"
+
+namespace {
+
+using namespace cylcast;
+namespace fs = std::filesystem;
+
+fs::path temp_dir() {
+    fs::path dir = fs::temp_directory_path() / ("cylcast_image_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    return dir;
+}
+
+Frame two_pixel_frame() {
+    Frame f;
+    f.width = 2;
+    f.height = 1;
+    f.pixels.resize(2);
+    f.pixels[0] = {glm::vec3(1, 0.5f, 0), 3.5f, glm::vec3(0, 0, 1), 1 + 2 * 256 + 3 * 65536};
+    f.pixels[1] = {glm::vec3(0.2f), std::numeric_limits<float>::infinity(), glm::vec3(0), 0};
+    return f;
+}
+
+TEST(Aov, IdsAreRgbLittleEndian) {
+    Image ids = aov_image(two_pixel_frame(), Aov::id, true);
+    ASSERT_EQ(ids.channels, 3u);
+    EXPECT_EQ(ids.samples[0], 1);
+    EXPECT_EQ(ids.samples[1], 2);
+    EXPECT_EQ(ids.samples[2], 3);
+    EXPECT_EQ(decode_ids(ids), (std::vector<std::uint32_t>{1 + 2 * 256 + 3 * 65536, 0}));
+}
+
+TEST(Aov, ColorIsSrgbEncoded) {
+    EXPECT_EQ(srgb_encode(0), 0);
+    EXPECT_EQ(srgb_encode(1), 255);
+    EXPECT_EQ(srgb_encode(0.5f), 188);  // 1.055 * 0.5^(1/2.4) - 0.055 = 0.7354
+    EXPECT_EQ(srgb_encode(0.001f), 3);  // linear segment: 12.92 * 0.001 * 255 = 3.29
+    EXPECT_EQ(srgb_encode(7), 255);
+    Image c = aov_image(two_pixel_frame(), Aov::color, true);
+    EXPECT_EQ(c.samples[0], 255);
+    EXPECT_EQ(c.samples[1], 188);
+}
+
+TEST(Aov, NormalsAndDepth) {
+    Image n = aov_image(two_pixel_frame(), Aov::normal, true);
+    EXPECT_EQ(n.samples[0], 128);  // 0 -> 127.5, rounded
+    EXPECT_EQ(n.samples[2], 255);
+    Image d = aov_image(two_pixel_frame(), Aov::depth, false);
+    ASSERT_EQ(d.channels, 1u);
+    EXPECT_EQ(d.samples[0], 3.5f);
+    EXPECT_TRUE(std::isinf(d.samples[1]));
+}
+
+TEST(Aov, LossyEncodingsAreRefused) {
+    EXPECT_THROW(aov_image(two_pixel_frame(), Aov::depth, true), InputError);
+    EXPECT_THROW(aov_image(two_pixel_frame(), Aov::id, false), InputError);
+}
+
+TEST(ImageFile, PngAndPfmRoundTrip) {
+    fs::path dir = temp_dir();
+    Image c = aov_image(two_pixel_frame(), Aov::color, true);
+    write_image(dir / "c.png", c);
+    Image back = read_image(dir / "c.png");
+    EXPECT_EQ(back.samples, c.samples);
+    EXPECT_TRUE(back.eight_bit);
+
+    Frame tall;
+    tall.width = 1;
+    tall.height = 2;
+    tall.pixels = two_pixel_frame().pixels;
+    Image d = aov_image(tall, Aov::depth, false);
+    write_image(dir / "d.PFM", d);
+    Image dback = read_image(dir / "d.PFM");
+    ASSERT_EQ(dback.samples.size(), 2u);
+    EXPECT_EQ(dback.samples[0], 3.5f);  // rows come back in top-down order
+    EXPECT_TRUE(std::isinf(dback.samples[1]));
+    fs::remove_all(dir);
+}
+
+TEST(ImageFile, PfmIsBottomUpLittleEndian) {
+    fs::path dir = temp_dir();
+    Image d{1, 2, 1, false, {1.0f, 2.0f}};
+    write_image(dir / "d.pfm", d);
+    std::ifstream in(dir / "d.pfm", std::ios::binary);
+    std::string content((std::istreambuf_iterator<char>(in)), {});
+    ASSERT_EQ(content.substr(0, 12), "Pf\n1 2\n-1.0\n");
+    float first;
+    std::memcpy(&first, content.data() + 12, 4);
+    EXPECT_EQ(first, 2.0f);
+    fs::remove_all(dir);
+}
+
+TEST(ImageFile, WritesAreAtomicAndKeepPermissions) {
+    fs::path dir = temp_dir();
+    Image c = aov_image(two_pixel_frame(), Aov::color, true);
+    write_image(dir / "out.png", c);
+    struct stat st {};
+    ASSERT_EQ(::stat((dir / "out.png").c_str(), &st), 0);
+    mode_t mask = umask(0);
+    umask(mask);
+    EXPECT_EQ(st.st_mode & 0777, 0666 & ~mask);
+    // A float image cannot go to a PNG: the old file stays, and no temporary is left.
+    EXPECT_THROW(write_image(dir / "out.png", aov_image(two_pixel_frame(), Aov::depth, false)), InputError);
+    EXPECT_EQ(read_image(dir / "out.png").samples, c.samples);
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+    fs::remove_all(dir);
+}
+
+TEST(ImageFile, BadPathsAndFiles) {
+    fs::path dir = temp_dir();
+    Image c = aov_image(two_pixel_frame(), Aov::color, true);
+    EXPECT_THROW(write_image(dir / "missing" / "out.png", c), InputError);
+    EXPECT_THROW(write_image(dir / "out.jpg", c), InputError);
+    EXPECT_THROW(read_image(dir / "none.png"), InputError);
+    EXPECT_THROW(read_image(dir), InputError);
+    std::ofstream(dir / "junk.png") << "not a png";
+    EXPECT_THROW(read_image(dir / "junk.png"), InputError);
+    std::ofstream(dir / "short.pfm") << "PF\n4 4\n-1.0\n1234";
+    try {
+        read_image(dir / "short.pfm");
+        ADD_FAILURE() << "a truncated PFM was accepted";
+    } catch (const InputError &e) {
+        EXPECT_NE(std::string(e.what()).find("short.pfm"), std::string::npos);
+    }
+    fs::remove_all(dir);
+}
+
+TEST(Diff, CountsAndMaxDifference) {
+    Image a{3, 1, 1, false, {1, 2, 3}};
+    Image b{3, 1, 1, false, {1, 2.5f, 3}};
+    DiffStats s = diff_values(a, b, 0.1);
+    EXPECT_EQ(s.compared, 3u);
+    EXPECT_EQ(s.identical, 2u);
+    EXPECT_EQ(s.different, 1u);
+    EXPECT_DOUBLE_EQ(s.max_difference, 0.5);
+    EXPECT_EQ(s.beyond, 1u);
+    EXPECT_EQ(diff_values(a, b, 0.5).beyond, 0u);
+    std::vector<std::uint8_t> mask{1, 0, 1};
+    EXPECT_EQ(diff_values(a, b, 0, false, mask).different, 0u);
+    Image c{2, 1, 1, false, {1, 2}};
+    EXPECT_THROW(diff_values(a, c, 0), InputError);
+}
+
+TEST(Diff, NegativeZeroAndInfinity) {
+    float inf = std::numeric_limits<float>::infinity();
+    Image a{2, 1, 1, false, {0.0f, inf}};
+    Image b{2, 1, 1, false, {-0.0f, 5.0f}};
+    DiffStats s = diff_values(a, b, 0);
+    EXPECT_EQ(s.different, 2u);  // bit for bit, -0 is not 0
+    EXPECT_TRUE(std::isinf(s.max_difference));
+}
+
+TEST(Diff, IdsOnAndOffSilhouettes) {
+    // 4x4: cylinder 1 fills the left half, the background the right.
+    std::vector<std::uint32_t> a{1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0};
+    std::vector<std::uint32_t> b = a;
+    b[2] = 1;  // the edge moved right by a pixel: a silhouette difference
+    DiffStats edge = diff_ids(4, 4, a, b);
+    EXPECT_EQ(edge.different, 1u);
+    EXPECT_EQ(edge.off_silhouette, 0u);
+    b[12] = 2;  // a cylinder that is nowhere near in the other image: off silhouette
+    DiffStats speck = diff_ids(4, 4, a, b);
+    EXPECT_EQ(speck.different, 2u);
+    EXPECT_EQ(speck.off_silhouette, 1u);
+    // A wrong id in the middle of a surface, as a loop cut short would leave.
+    std::vector<std::uint32_t> plain(64, 1), holed = plain;
+    holed[27] = 0;
+    EXPECT_EQ(diff_ids(8, 8, plain, holed).off_silhouette, 1u);
+}
+
+TEST(Diff, HeatMapShowsEveryDifference) {
+    Image a{3, 1, 1, false, {0, 0, 0}};
+    Image b{3, 1, 1, false, {0, 1e-6f, 1}};
+    Image h = heat_map(a, b);
+    ASSERT_EQ(h.channels, 3u);
+    EXPECT_EQ(h.samples[0] + h.samples[1] + h.samples[2], 0);  // identical: black
+    EXPECT_GT(h.samples[3], 0);                                // a tiny difference still shows
+    EXPECT_EQ(h.samples[6], 255);                              // the largest is white
+    EXPECT_EQ(h.samples[8], 255);
+}
+
+}  // namespace

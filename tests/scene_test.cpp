@@ -1,0 +1,537 @@
+#include "scene/scene_file.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cfloat>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "util/error.h"
+
+namespace cylcast {
+namespace {
+
+using json = nlohmann::json;
+
+// Every field set, none to its default, so a parse that ignores a key shows.
+const char *const kFullScene = R"({
+  "version": 1,
+  "camera": {"eye": [0, 2, 10], "target": [0, 0.5, 0], "up": [0, 1, 0.25], "fov": 30},
+  "image": {"width": 320, "height": 200, "spp": 4},
+  "background": [0.1, 0.2, 0.3],
+  "ambient": 0.25,
+  "lights": [{"direction": [-1, -2, -3], "color": [1, 0.5, 0.25]},
+             {"direction": [0, -1, 0], "color": [0, 0, 2]}],
+  "shadows": false,
+  "cylinders": [
+    {"base": [0, 0, 0], "top": [0, 1, 0], "radius": 0.5, "color": [0.8, 0.2, 0.2], "caps": false},
+    {"base": [1, 2, 3], "top": [4, 5, 6], "radius": 2, "color": [0, 0.5, 1], "caps": true}
+  ]
+})";
+
+// The message of the InputError that parsing `text` throws; a test failure if none.
+std::string error_for(std::string_view text) {
+    try {
+        parse_scene(text, "scene.json");
+    } catch (const InputError &error) {
+        return error.what();
+    }
+    ADD_FAILURE() << "no InputError for: " << text;
+    return "";
+}
+
+std::string error_for_overrides(const ImageOverrides &overrides) {
+    Scene scene;
+    try {
+        apply_overrides(scene, overrides);
+    } catch (const InputError &error) {
+        return error.what();
+    }
+    ADD_FAILURE() << "no InputError";
+    return "";
+}
+
+void expect_vec3(glm::vec3 actual, float x, float y, float z) {
+    EXPECT_EQ(actual.x, x);
+    EXPECT_EQ(actual.y, y);
+    EXPECT_EQ(actual.z, z);
+}
+
+void expect_same(const Scene &a, const Scene &b) {
+    EXPECT_EQ(a.camera.eye, b.camera.eye);
+    EXPECT_EQ(a.camera.target, b.camera.target);
+    EXPECT_EQ(a.camera.up, b.camera.up);
+    EXPECT_EQ(a.camera.fov_degrees, b.camera.fov_degrees);
+    EXPECT_EQ(a.image.width, b.image.width);
+    EXPECT_EQ(a.image.height, b.image.height);
+    EXPECT_EQ(a.image.spp, b.image.spp);
+    EXPECT_EQ(a.background, b.background);
+    EXPECT_EQ(a.ambient, b.ambient);
+    EXPECT_EQ(a.shadows, b.shadows);
+    ASSERT_EQ(a.lights.size(), b.lights.size());
+    for (std::size_t i = 0; i < a.lights.size(); ++i) {
+        EXPECT_EQ(a.lights[i].direction, b.lights[i].direction);
+        EXPECT_EQ(a.lights[i].color, b.lights[i].color);
+    }
+    ASSERT_EQ(a.cylinders.size(), b.cylinders.size());
+    for (std::size_t i = 0; i < a.cylinders.size(); ++i) {
+        EXPECT_EQ(a.cylinders[i].base, b.cylinders[i].base);
+        EXPECT_EQ(a.cylinders[i].top, b.cylinders[i].top);
+        EXPECT_EQ(a.cylinders[i].radius, b.cylinders[i].radius);
+        EXPECT_EQ(a.cylinders[i].color, b.cylinders[i].color);
+        EXPECT_EQ(a.cylinders[i].caps, b.cylinders[i].caps);
+    }
+}
+
+// --- Valid scenes -------------------------------------------------------------------
+
+TEST(ParseScene, ReadsEveryField) {
+    const Scene scene = parse_scene(kFullScene, "scene.json");
+    expect_vec3(scene.camera.eye, 0, 2, 10);
+    expect_vec3(scene.camera.target, 0, 0.5f, 0);
+    expect_vec3(scene.camera.up, 0, 1, 0.25f);
+    EXPECT_EQ(scene.camera.fov_degrees, 30);
+    EXPECT_EQ(scene.image.width, 320);
+    EXPECT_EQ(scene.image.height, 200);
+    EXPECT_EQ(scene.image.spp, 4);
+    expect_vec3(scene.background, 0.1f, 0.2f, 0.3f);
+    EXPECT_EQ(scene.ambient, 0.25f);
+    EXPECT_FALSE(scene.shadows);
+    ASSERT_EQ(scene.lights.size(), 2u);
+    expect_vec3(scene.lights[0].direction, -1, -2, -3);
+    expect_vec3(scene.lights[0].color, 1, 0.5f, 0.25f);
+    expect_vec3(scene.lights[1].direction, 0, -1, 0);
+    expect_vec3(scene.lights[1].color, 0, 0, 2);
+    ASSERT_EQ(scene.cylinders.size(), 2u);
+    expect_vec3(scene.cylinders[0].base, 0, 0, 0);
+    expect_vec3(scene.cylinders[0].top, 0, 1, 0);
+    EXPECT_EQ(scene.cylinders[0].radius, 0.5f);
+    expect_vec3(scene.cylinders[0].color, 0.8f, 0.2f, 0.2f);
+    EXPECT_FALSE(scene.cylinders[0].caps);
+    expect_vec3(scene.cylinders[1].base, 1, 2, 3);
+    expect_vec3(scene.cylinders[1].top, 4, 5, 6);
+    EXPECT_EQ(scene.cylinders[1].radius, 2);
+    expect_vec3(scene.cylinders[1].color, 0, 0.5f, 1);
+    EXPECT_TRUE(scene.cylinders[1].caps);
+}
+
+TEST(ParseScene, AppliesDefaults) {
+    const Scene scene = parse_scene(R"({"camera": {"eye": [1, 2, 3], "target": [0, 0, 0]},
+        "lights": [{"direction": [0, 0, -1]}],
+        "image": {"height": 100},
+        "cylinders": [{"base": [0, 0, 0], "top": [0, 0, 1], "radius": 3}]})",
+                                    "scene.json");
+    expect_vec3(scene.camera.up, 0, 1, 0);
+    EXPECT_EQ(scene.camera.fov_degrees, 45);
+    EXPECT_EQ(scene.image.width, 640);
+    EXPECT_EQ(scene.image.height, 100);
+    EXPECT_EQ(scene.image.spp, 1);
+    expect_vec3(scene.background, 0, 0, 0);
+    EXPECT_EQ(scene.ambient, 0.1f);
+    EXPECT_TRUE(scene.shadows);
+    ASSERT_EQ(scene.lights.size(), 1u);
+    expect_vec3(scene.lights[0].color, 1, 1, 1);
+    ASSERT_EQ(scene.cylinders.size(), 1u);
+    expect_vec3(scene.cylinders[0].color, 0.8f, 0.8f, 0.8f);
+    EXPECT_TRUE(scene.cylinders[0].caps);
+}
+
+TEST(ParseScene, NoLightsAndNoCylindersAreFine) {
+    const Scene scene = parse_scene(R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": []})",
+                                    "scene.json");
+    EXPECT_TRUE(scene.cylinders.empty());
+    EXPECT_TRUE(scene.lights.empty());
+}
+
+TEST(ParseScene, WhitespaceAndKeyOrderDoNotMatter) {
+    const json compact = json::parse(kFullScene);
+    const std::string spread = "\r\n\t " + compact.dump(7, '\t') + " \n\n";
+    // nlohmann keeps keys sorted; writing them in reverse order exercises the parser.
+    std::string reversed = "{";
+    for (auto it = compact.rbegin(); it != compact.rend(); ++it)
+        reversed += (reversed.size() > 1 ? "," : "") + json(it.key()).dump() + ":" + it.value().dump();
+    reversed += "}";
+    const Scene expected = parse_scene(kFullScene, "scene.json");
+    expect_same(parse_scene(spread, "scene.json"), expected);
+    expect_same(parse_scene(reversed, "scene.json"), expected);
+}
+
+TEST(ParseScene, AcceptsValuesAtTheLimits) {
+    const Scene scene = parse_scene(R"({"version": 1,
+        "camera": {"eye": [1e9, -1e9, 0], "target": [0, 0, 0], "up": [0, 0, 1], "fov": 179.5},
+        "image": {"width": 16384, "height": 1, "spp": 4096},
+        "background": [0, 0, 3.4028234663852886e38], "ambient": 0,
+        "cylinders": [{"base": [-1e9, 0, 0], "top": [1e9, 0, 0], "radius": 1e9, "color": [0, 0, 0]},
+                      {"base": [0, 0, 0], "top": [0, 0, 1e-30], "radius": 1e-30}]})",
+                                    "scene.json");
+    expect_vec3(scene.camera.eye, 1e9f, -1e9f, 0);
+    EXPECT_EQ(scene.camera.fov_degrees, 179.5f);
+    EXPECT_EQ(scene.image.width, kMaxImageSide);
+    EXPECT_EQ(scene.image.height, 1);
+    EXPECT_EQ(scene.image.spp, kMaxSpp);
+    EXPECT_EQ(scene.background.z, FLT_MAX);
+    EXPECT_EQ(scene.cylinders[0].radius, 1e9f);
+    EXPECT_EQ(scene.cylinders[1].radius, 1e-30f);
+}
+
+TEST(ParseScene, UpNearlyButNotQuiteParallelIsFine) {
+    // The view direction is -z; this up leans 1e-3 off it, far above the 1e-6 threshold.
+    const Scene scene = parse_scene(
+        R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "up": [1e-3, 0, 1]}, "cylinders": []})",
+        "scene.json");
+    expect_vec3(scene.camera.up, 1e-3f, 0, 1);
+}
+
+// --- Invalid fields, one rule per case ------------------------------------------------
+
+// `literal` is JSON text put at `pointer` in the full scene; empty removes the key.
+struct BadField {
+    const char *name;
+    const char *pointer;
+    std::string literal;
+    const char *message;
+};
+
+// Failures then name the case rather than dump its bytes.
+void PrintTo(const BadField &field, std::ostream *out) { *out << field.name; }
+
+std::string with_field(const std::string &pointer, const std::string &literal) {
+    json scene = json::parse(kFullScene);
+    const json::json_pointer where(pointer);
+    if (literal.empty()) {
+        scene.at(where.parent_pointer()).erase(where.back());
+        return scene.dump();
+    }
+    // Through a placeholder, so literals json cannot hold (1e400) still get in.
+    scene[where] = "@placeholder@";
+    std::string text = scene.dump();
+    text.replace(text.find("\"@placeholder@\""), 15, literal);
+    return text;
+}
+
+class BadFieldTest : public testing::TestWithParam<BadField> {};
+
+TEST_P(BadFieldTest, IsRejectedNamingSourceFieldAndValue) {
+    EXPECT_EQ(error_for(with_field(GetParam().pointer, GetParam().literal)), GetParam().message);
+}
+
+const BadField kBadFields[] = {
+    // Missing required keys.
+    {"NoCamera", "/camera", "", "scene.json: camera is missing"},
+    {"NoCylinders", "/cylinders", "", "scene.json: cylinders is missing"},
+    {"NoEye", "/camera/eye", "", "scene.json: camera.eye is missing"},
+    {"NoTarget", "/camera/target", "", "scene.json: camera.target is missing"},
+    {"NoBase", "/cylinders/0/base", "", "scene.json: cylinders[0].base is missing"},
+    {"NoTop", "/cylinders/1/top", "", "scene.json: cylinders[1].top is missing"},
+    {"NoRadius", "/cylinders/1/radius", "", "scene.json: cylinders[1].radius is missing"},
+    {"NoDirection", "/lights/1/direction", "", "scene.json: lights[1].direction is missing"},
+
+    // Unknown keys.
+    {"UnknownTopLevel", "/extra", "1",
+     "scene.json: extra is not a known key (known: version, camera, image, background, ambient, lights, "
+     "shadows, cylinders)"},
+    {"UnknownCamera", "/camera/position", "[0,0,0]",
+     "scene.json: camera.position is not a known key (known: eye, target, up, fov)"},
+    {"UnknownImage", "/image/samples", "4",
+     "scene.json: image.samples is not a known key (known: width, height, spp)"},
+    {"UnknownLight", "/lights/1/intensity", "2",
+     "scene.json: lights[1].intensity is not a known key (known: direction, color)"},
+    {"UnknownCylinder", "/cylinders/0/colour", "[1,1,1]",
+     "scene.json: cylinders[0].colour is not a known key (known: base, top, radius, color, caps)"},
+    {"UnknownOddKey", "/cylinders/0/a b\nc", "1",
+     "scene.json: cylinders[0].\"a b\\nc\" is not a known key (known: base, top, radius, color, caps)"},
+
+    // Wrong types.
+    {"TopLevelCameraNotObject", "/camera", "[]", "scene.json: camera must be an object, got []"},
+    {"ImageNotObject", "/image", "5", "scene.json: image must be an object, got 5"},
+    {"LightsNotArray", "/lights", "{}", "scene.json: lights must be an array, got {}"},
+    {"CylindersNotArray", "/cylinders", "{\"a\":1}", "scene.json: cylinders must be an array, got {\"a\":1}"},
+    {"LightNotObject", "/lights/0", "3", "scene.json: lights[0] must be an object, got 3"},
+    {"CylinderNotObject", "/cylinders/1", "null", "scene.json: cylinders[1] must be an object, got null"},
+    {"Vec3TooShort", "/camera/eye", "[1,2]", "scene.json: camera.eye must be an array of 3 numbers, got [1,2]"},
+    {"Vec3TooLong", "/cylinders/1/base", "[1,2,3,4]",
+     "scene.json: cylinders[1].base must be an array of 3 numbers, got [1,2,3,4]"},
+    {"Vec3AsString", "/background", "\"0,0,0\"",
+     "scene.json: background must be an array of 3 numbers, got \"0,0,0\""},
+    {"Vec3StringComponent", "/camera/target/1", "\"1\"",
+     "scene.json: camera.target[1] must be a number, got \"1\""},
+    {"Vec3NullComponent", "/lights/0/direction/2", "null",
+     "scene.json: lights[0].direction[2] must be a number, got null"},
+    {"RadiusString", "/cylinders/0/radius", "\"1\"", "scene.json: cylinders[0].radius must be a number, got \"1\""},
+    {"FovBool", "/camera/fov", "true", "scene.json: camera.fov must be a number, got true"},
+    {"AmbientString", "/ambient", "\"0.1\"", "scene.json: ambient must be a number, got \"0.1\""},
+    {"CapsNumber", "/cylinders/1/caps", "1", "scene.json: cylinders[1].caps must be true or false, got 1"},
+    {"ShadowsString", "/shadows", "\"yes\"", "scene.json: shadows must be true or false, got \"yes\""},
+    {"WidthFraction", "/image/width", "2.5", "scene.json: image.width must be an integer, got 2.5"},
+    {"WidthPointZero", "/image/width", "2.0", "scene.json: image.width must be an integer, got 2.0"},
+    {"HeightString", "/image/height", "\"2\"", "scene.json: image.height must be an integer, got \"2\""},
+    {"SppExponent", "/image/spp", "1e1", "scene.json: image.spp must be an integer, got 10.0"},
+    {"VersionFraction", "/version", "1.5", "scene.json: version must be an integer, got 1.5"},
+
+    // Numbers beyond a float, or a double.
+    {"ColorBeyondFloat", "/cylinders/0/color/0", "1e39",
+     "scene.json: cylinders[0].color[0] must be within float range, got 1e+39"},
+    {"AmbientBeyondFloat", "/ambient", "-1e39", "scene.json: ambient must be within float range, got -1e+39"},
+    {"DirectionBeyondFloat", "/lights/1/direction/2", "3.5e38",
+     "scene.json: lights[1].direction[2] must be within float range, got 3.5e+38"},
+    {"FovBeyondDouble", "/camera/fov", "1e400", "scene.json: camera.fov must be within float range, got 1e400"},
+    {"BaseBeyondDouble", "/cylinders/1/base/2", "-1e400",
+     "scene.json: cylinders[1].base[2] must be within float range, got -1e400"},
+
+    // Positions and radius within kMaxCoordinate.
+    {"EyeTooFar", "/camera/eye/0", "2000000000",
+     "scene.json: camera.eye[0] must be between -1e9 and 1e9, got 2000000000"},
+    {"TargetTooFar", "/camera/target/2", "-1.5e9",
+     "scene.json: camera.target[2] must be between -1e9 and 1e9, got -1500000000.0"},
+    {"BaseTooFar", "/cylinders/1/base/1", "1e10",
+     "scene.json: cylinders[1].base[1] must be between -1e9 and 1e9, got 10000000000.0"},
+    {"TopTooFar", "/cylinders/0/top/0", "-2e9",
+     "scene.json: cylinders[0].top[0] must be between -1e9 and 1e9, got -2000000000.0"},
+    {"RadiusTooBig", "/cylinders/0/radius", "1.5e9",
+     "scene.json: cylinders[0].radius must be between -1e9 and 1e9, got 1500000000.0"},
+
+    // Value rules.
+    {"RadiusNegative", "/cylinders/1/radius", "-1", "scene.json: cylinders[1].radius must be > 0, got -1"},
+    {"RadiusZero", "/cylinders/0/radius", "0", "scene.json: cylinders[0].radius must be > 0, got 0"},
+    {"RadiusZeroAsFloat", "/cylinders/0/radius", "1e-50", "scene.json: cylinders[0].radius must be > 0, got 1e-50"},
+    {"BaseEqualsTop", "/cylinders/1/top", "[1,2,3]", "scene.json: cylinders[1].top must differ from base, got [1,2,3]"},
+    {"BaseEqualsTopAsFloat", "/cylinders/0/top", "[0,1e-50,0]",
+     "scene.json: cylinders[0].top must differ from base, got [0,1e-50,0]"},
+    {"CylinderColorNegative", "/cylinders/0/color/1", "-0.5",
+     "scene.json: cylinders[0].color[1] must be >= 0, got -0.5"},
+    {"BackgroundNegative", "/background/2", "-1", "scene.json: background[2] must be >= 0, got -1"},
+    {"LightColorNegative", "/lights/1/color/0", "-2", "scene.json: lights[1].color[0] must be >= 0, got -2"},
+    {"AmbientNegative", "/ambient", "-0.1", "scene.json: ambient must be >= 0, got -0.1"},
+    {"FovZero", "/camera/fov", "0", "scene.json: camera.fov must be > 0 and < 180, got 0"},
+    {"FovNegative", "/camera/fov", "-10", "scene.json: camera.fov must be > 0 and < 180, got -10"},
+    {"Fov180", "/camera/fov", "180", "scene.json: camera.fov must be > 0 and < 180, got 180"},
+    {"FovAbove180", "/camera/fov", "200.5", "scene.json: camera.fov must be > 0 and < 180, got 200.5"},
+    {"EyeEqualsTarget", "/camera/target", "[0,2,10]",
+     "scene.json: camera.target must differ from camera.eye, got [0,2,10]"},
+    {"UpZero", "/camera/up", "[0,0,0]", "scene.json: camera.up must not be the zero vector, got [0,0,0]"},
+    {"UpAlongView", "/camera/up", "[0,-1.5,-10]",
+     "scene.json: camera.up must not be parallel to the view direction (target - eye), got [0,-1.5,-10]"},
+    {"UpAgainstView", "/camera/up", "[0,3,20]",
+     "scene.json: camera.up must not be parallel to the view direction (target - eye), got [0,3,20]"},
+    {"LightDirectionZero", "/lights/1/direction", "[0,0,0]",
+     "scene.json: lights[1].direction must not be the zero vector, got [0,0,0]"},
+    {"WidthZero", "/image/width", "0", "scene.json: image.width must be in 1..16384, got 0"},
+    {"WidthTooBig", "/image/width", "16385", "scene.json: image.width must be in 1..16384, got 16385"},
+    {"HeightNegative", "/image/height", "-1", "scene.json: image.height must be in 1..16384, got -1"},
+    {"SppZero", "/image/spp", "0", "scene.json: image.spp must be in 1..4096, got 0"},
+    {"SppTooBig", "/image/spp", "4097", "scene.json: image.spp must be in 1..4096, got 4097"},
+    // 2^32 + 1 and -(2^32 - 1) both become 1 if narrowed to int before the check.
+    {"WidthWrapsToOne", "/image/width", "4294967297",
+     "scene.json: image.width must be in 1..16384, got 4294967297"},
+    {"HeightWrapsToOne", "/image/height", "-4294967295",
+     "scene.json: image.height must be in 1..16384, got -4294967295"},
+    {"WidthBeyondUint64", "/image/width", "99999999999999999999",
+     "scene.json: image.width must be an integer, got 1e+20"},
+    {"VersionTwo", "/version", "2", "scene.json: version must be 1, got 2"},
+    {"VersionZero", "/version", "0", "scene.json: version must be 1, got 0"},
+};
+
+INSTANTIATE_TEST_SUITE_P(ParseScene, BadFieldTest, testing::ValuesIn(kBadFields),
+                         [](const testing::TestParamInfo<BadField> &info) { return std::string(info.param.name); });
+
+TEST(ParseScene, DefaultUpParallelToViewIsRejected) {
+    EXPECT_EQ(error_for(R"({"camera": {"eye": [0, 5, 0], "target": [0, 0, 0]}, "cylinders": []})"),
+              "scene.json: camera.up must not be parallel to the view direction (target - eye), got [0,1,0]");
+}
+
+TEST(ParseScene, UpWithinThresholdOfViewIsRejected) {
+    // 1e-8 off the -z view direction: below the 1e-6 threshold, so parallel.
+    EXPECT_EQ(error_for(R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "up": [1e-8, 0, 1]},
+                            "cylinders": []})"),
+              "scene.json: camera.up must not be parallel to the view direction (target - eye), got [1e-08,0,1]");
+}
+
+TEST(ParseScene, TooManyCylindersIsRejected) {
+    // The count is checked before the elements, so placeholders suffice.
+    std::string text = R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": [0)";
+    text.reserve(text.size() + 2 * (kMaxCylinders + 1) + 2);
+    for (unsigned i = 0; i < kMaxCylinders; ++i) text += ",0";
+    text += "]}";
+    EXPECT_EQ(error_for(text), "scene.json: cylinders must have at most 16777215 entries, got 16777216");
+}
+
+TEST(ParseScene, TopLevelMustBeAnObject) {
+    EXPECT_EQ(error_for("[1, 2]"), "scene.json: top level must be an object, got [1,2]");
+    EXPECT_EQ(error_for("\"scene\""), "scene.json: top level must be an object, got \"scene\"");
+}
+
+TEST(ParseScene, HugeLiteralAtTopLevelIsRejected) {
+    EXPECT_EQ(error_for("1e400"), "scene.json: top level must be within float range, got 1e400");
+}
+
+// --- Duplicate keys -------------------------------------------------------------------
+
+TEST(ParseScene, DuplicateKeysAreRejectedWithTheirPath) {
+    EXPECT_EQ(error_for(R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0], "fov": 30, "fov": 40},
+                            "cylinders": []})"),
+              "scene.json: camera.fov appears twice");
+    EXPECT_EQ(error_for(R"({"cylinders": [], "camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": []})"),
+              "scene.json: cylinders appears twice");
+    EXPECT_EQ(error_for(R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": [
+                              {"base": [0, 0, 0], "top": [0, 1, 0], "radius": 1},
+                              {"base": [0, 0, 0], "top": [0, 1, 0], "radius": 1, "radius": 2}]})"),
+              "scene.json: cylinders[1].radius appears twice");
+    EXPECT_EQ(error_for(R"({"lights": [[], {"a": {"b": [{}, {"x": 1, "x": 1}]}}]})"),
+              "scene.json: lights[1].a.b[1].x appears twice");
+}
+
+TEST(ParseScene, SameKeyInSiblingObjectsIsFine) {
+    const Scene scene = parse_scene(
+        R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "lights": [{"direction": [0, 0, 1]},
+            {"direction": [0, 1, 0]}], "cylinders": []})",
+        "scene.json");
+    EXPECT_EQ(scene.lights.size(), 2u);
+}
+
+// --- JSON syntax ----------------------------------------------------------------------
+
+void expect_syntax_error(std::string_view text, const std::string &position) {
+    const std::string message = error_for(text);
+    EXPECT_EQ(message.rfind("scene.json: invalid JSON: ", 0), 0u) << message;
+    EXPECT_NE(message.find("(" + position + ")"), std::string::npos) << message;
+    EXPECT_EQ(message.find("json.exception"), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+TEST(ParseScene, SyntaxErrorsNameTheSourceAndPosition) {
+    expect_syntax_error("{\n  \"cylinders\": [],\n}", "line 3, column 1");
+    expect_syntax_error("", "line 1, column 1");
+    expect_syntax_error("{\"cylinders\": []} x", "line 1, column 19");
+    expect_syntax_error("{\"a\": [1 2]}", "line 1, column 10");
+}
+
+// nlohmann alone would stop at a NUL and accept the scene before it.
+TEST(ParseScene, NulBytesAreRejected) {
+    EXPECT_EQ(error_for(std::string_view("{\"cylinders\": []}\0x", 19)),
+              "scene.json: invalid JSON: NUL byte (line 1, column 18)");
+    EXPECT_EQ(error_for(std::string_view("{\n  \"cylinders\": [\0]}", 20)),
+              "scene.json: invalid JSON: NUL byte (line 2, column 17)");
+}
+
+TEST(ParseScene, SyntaxErrorKeepsNlohmannsExplanation) {
+    EXPECT_EQ(error_for("{\n  \"cylinders\": [],\n}"),
+              "scene.json: invalid JSON: syntax error while parsing object key - unexpected '}'; "
+              "expected string literal (line 3, column 1)");
+}
+
+// --- Messages stay short and on one line --------------------------------------------
+
+TEST(ParseScene, LongValuesAreAbbreviated) {
+    std::string many = "[0";
+    for (int i = 0; i < 1000; ++i) many += ",0";
+    many += "]";
+    const std::string message = error_for(with_field("/cylinders/0/color", many));
+    EXPECT_EQ(message.rfind("scene.json: cylinders[0].color must be an array of 3 numbers, got [0,0,0,", 0), 0u)
+        << message;
+    EXPECT_LT(message.size(), 200u);
+    EXPECT_EQ(message.substr(message.size() - 3), "...");
+}
+
+TEST(ParseScene, DeeplyNestedValuesAreShownShallowly) {
+    const std::string nested = std::string(100000, '[') + std::string(100000, ']');
+    EXPECT_EQ(error_for(with_field("/background", nested)),
+              "scene.json: background must be an array of 3 numbers, got [...]");
+}
+
+// --- load_scene -----------------------------------------------------------------------
+
+std::filesystem::path write_temp(const std::string &name, const std::string &text) {
+    const std::filesystem::path path = std::filesystem::path(testing::TempDir()) / name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+}
+
+std::string load_error(const std::filesystem::path &path) {
+    try {
+        load_scene(path);
+    } catch (const InputError &error) {
+        return error.what();
+    }
+    ADD_FAILURE() << "no InputError for " << path;
+    return "";
+}
+
+TEST(LoadScene, ReadsAFile) {
+    const auto path = write_temp("cylcast_scene_ok.json", kFullScene);
+    expect_same(load_scene(path), parse_scene(kFullScene, "scene.json"));
+    std::filesystem::remove(path);
+}
+
+TEST(LoadScene, NamesTheFileInContentErrors) {
+    const auto path = write_temp("cylcast_scene_bad.json", with_field("/cylinders/1/radius", "-1"));
+    EXPECT_EQ(load_error(path), path.string() + ": cylinders[1].radius must be > 0, got -1");
+    std::filesystem::remove(path);
+}
+
+TEST(LoadScene, MissingFileIsAnInputError) {
+    EXPECT_EQ(load_error("/nonexistent-cylcast-dir/scene.json"),
+              "/nonexistent-cylcast-dir/scene.json: cannot open: No such file or directory");
+}
+
+TEST(LoadScene, DirectoryIsAnInputError) {
+    EXPECT_EQ(load_error("/tmp"), "/tmp: cannot read: Is a directory");
+}
+
+TEST(LoadScene, PathThroughAFileIsAnInputError) {
+    const auto file = write_temp("cylcast_scene_plain.json", "{}");
+    EXPECT_EQ(load_error(file / "scene.json"), (file / "scene.json").string() + ": cannot open: Not a directory");
+    std::filesystem::remove(file);
+}
+
+TEST(LoadScene, EveryShippedSceneLoads) {
+    std::size_t loaded = 0;
+    for (const auto &entry : std::filesystem::directory_iterator(std::filesystem::path(CYLCAST_SOURCE_DIR) / "scenes")) {
+        if (entry.path().extension() != ".json") continue;
+        SCOPED_TRACE(entry.path().string());
+        EXPECT_NO_THROW(load_scene(entry.path()));
+        ++loaded;
+    }
+    EXPECT_GT(loaded, 0u);
+}
+
+// --- apply_overrides ------------------------------------------------------------------
+
+TEST(ApplyOverrides, ReplacesOnlyWhatIsGiven) {
+    Scene scene = parse_scene(kFullScene, "scene.json");
+    apply_overrides(scene, {.width = 1024, .height = std::nullopt, .spp = std::nullopt});
+    EXPECT_EQ(scene.image.width, 1024);
+    EXPECT_EQ(scene.image.height, 200);
+    EXPECT_EQ(scene.image.spp, 4);
+    apply_overrides(scene, {.width = std::nullopt, .height = 16384, .spp = 4096});
+    EXPECT_EQ(scene.image.width, 1024);
+    EXPECT_EQ(scene.image.height, 16384);
+    EXPECT_EQ(scene.image.spp, 4096);
+    apply_overrides(scene, {.width = 1, .height = 1, .spp = 1});
+    EXPECT_EQ(scene.image.width, 1);
+    EXPECT_EQ(scene.image.height, 1);
+    EXPECT_EQ(scene.image.spp, 1);
+}
+
+TEST(ApplyOverrides, RejectsOutOfRangeValues) {
+    EXPECT_EQ(error_for_overrides({.width = 0, .height = {}, .spp = {}}), "--width must be in 1..16384, got 0");
+    EXPECT_EQ(error_for_overrides({.width = 16385, .height = {}, .spp = {}}),
+              "--width must be in 1..16384, got 16385");
+    EXPECT_EQ(error_for_overrides({.width = {}, .height = -3, .spp = {}}), "--height must be in 1..16384, got -3");
+    EXPECT_EQ(error_for_overrides({.width = {}, .height = {}, .spp = 0}), "--spp must be in 1..4096, got 0");
+    EXPECT_EQ(error_for_overrides({.width = {}, .height = {}, .spp = 4097}), "--spp must be in 1..4096, got 4097");
+}
+
+TEST(ApplyOverrides, RejectedOverridesLeaveTheSceneAlone) {
+    Scene scene = parse_scene(kFullScene, "scene.json");
+    EXPECT_THROW(apply_overrides(scene, {.width = 800, .height = 600, .spp = 0}), InputError);
+    EXPECT_EQ(scene.image.width, 320);
+    EXPECT_EQ(scene.image.height, 200);
+    EXPECT_EQ(scene.image.spp, 4);
+}
+
+}  // namespace
+}  // namespace cylcast

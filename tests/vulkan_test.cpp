@@ -1,0 +1,89 @@
+// The Vulkan backend (src/vulkan) under lavapipe with the validation layer: every
+// frame must equal the CPU backend's bit for bit, and the layer must stay silent.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "cpu/cpu_renderer.h"
+#include "test_scenes.h"
+#include "util/error.h"
+#include "vulkan/vulkan_renderer.h"
+
+namespace {
+
+using namespace cylcast;
+
+VulkanOptions validated() {
+    VulkanOptions o;
+    o.validate = true;
+    return o;
+}
+
+// Renders on both backends and expects the very same bytes.
+Frame expect_identical(const Scene &scene) {
+    DeviceScene device = prepare_scene(scene);
+    Frame gpu = VulkanRenderer(validated()).render(device);
+    Frame cpu = CpuRenderer(2).render(device);
+    EXPECT_EQ(gpu.width, cpu.width);
+    EXPECT_EQ(gpu.height, cpu.height);
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < cpu.pixels.size(); ++i) {
+        differing += std::memcmp(&cpu.pixels[i], &gpu.pixels[i], sizeof(kernel::PixelOut)) != 0;
+    }
+    EXPECT_EQ(differing, 0u);
+    EXPECT_EQ(validation_message_count(), 0u);
+    return gpu;
+}
+
+TEST(VulkanRenderer, RandomSceneWithShadowsAndTubes) {
+    Frame f = expect_identical(test::random_scene(500, 50, 80, 60, 11));
+    EXPECT_GT(std::count_if(f.pixels.begin(), f.pixels.end(), [](auto &p) { return p.id != 0; }), 300);
+}
+
+TEST(VulkanRenderer, Multisampling) {
+    Scene s = test::random_scene(200, 20, 40, 30, 12);
+    s.image.spp = 6;  // a 2x3 grid, plus the centre ray for the AOVs
+    expect_identical(s);
+}
+
+TEST(VulkanRenderer, EmptyScene) {
+    Scene s = test::empty_scene(9, 7);
+    s.background = {0.1f, 0.2f, 0.3f};
+    Frame f = expect_identical(s);
+    EXPECT_EQ(f.pixels[0].color, s.background);
+    EXPECT_EQ(f.pixels[0].id, 0u);
+}
+
+// Wider than three tiles and not a multiple of the workgroup size.
+TEST(VulkanRenderer, ManyTilesAndRaggedEdges) {
+    expect_identical(test::random_scene(100, 20, 3 * int(kTileSide) + 13, 11, 13));
+}
+
+// lavapipe ends any invocation after 65535 loop iterations, silently: a scene with
+// more cylinders than that only renders right because each dispatch takes a slice.
+// The front cylinders have the highest ids, so a cut-off loop would lose them.
+TEST(VulkanRenderer, MoreCylindersThanOneInvocationMayLoopOver) {
+    Scene s = test::random_scene(70000, 600, 40, 30, 14);
+    s.lights.resize(1);
+    Frame f = expect_identical(s);
+    std::uint32_t highest = 0;
+    for (const kernel::PixelOut &p : f.pixels) highest = std::max(highest, p.id);
+    EXPECT_GT(highest, 65536u);
+}
+
+TEST(VulkanRenderer, MissingDeviceIsAnInputError) {
+    VulkanOptions o = validated();
+    o.device = 99;
+    EXPECT_THROW(VulkanRenderer{o}, InputError);
+}
+
+TEST(VulkanRenderer, TimingsAreMeasured) {
+    VulkanRenderer r(validated());
+    r.render(prepare_scene(test::random_scene(50, 5, 32, 32, 15)));
+    EXPECT_GT(r.timings().instance, 0);
+    EXPECT_GT(r.timings().trace, 0);
+    EXPECT_NE(r.description().find("vulkan: "), std::string::npos);
+}
+
+}  // namespace

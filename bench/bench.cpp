@@ -1,1 +1,135 @@
-int main(){}
+// cylcast_bench: ray-casting throughput of both backends on random scenes, and the
+// fixed costs of the Vulkan path. A program that prints its figures, not a test.
+//
+//   build/cylcast_bench                 # N = 1, 16, 256, 4096 at 1920x1080, 1 spp
+//   build/cylcast_bench --counts 1,256 --width 640 --height 360
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "cpu/cpu_renderer.h"
+#include "vulkan/vulkan_renderer.h"
+
+namespace {
+
+using namespace cylcast;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// N cylinders of random size and direction in a 20-unit box that fills the view,
+// one directional light, shadows on.
+Scene random_scene(int count, int width, int height) {
+    Scene s;
+    s.image = {width, height, 1};
+    s.camera.eye = {0, 0, 32};
+    s.camera.fov_degrees = 40;
+    s.lights = {{{-1, -2, -1.5f}, {1, 1, 1}}};
+    std::mt19937 rng(2026);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (int i = 0; i < count; ++i) {
+        CylinderDesc c;
+        c.base = {u(rng) * 10, u(rng) * 10, u(rng) * 10};
+        glm::vec3 dir(u(rng), u(rng), u(rng));
+        c.top = c.base + dir * (count == 1 ? 6.0f : 1.5f) + glm::vec3(0.001f);
+        c.radius = count == 1 ? 3.0f : 0.1f + 0.2f * (u(rng) + 1);
+        c.color = {0.5f + 0.4f * u(rng), 0.5f + 0.4f * u(rng), 0.5f + 0.4f * u(rng)};
+        c.caps = i % 4 != 0;
+        s.cylinders.push_back(c);
+    }
+    return s;
+}
+
+std::string cpu_model() {
+    std::ifstream in("/proc/cpuinfo");
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+    }
+    return "unknown CPU";
+}
+
+struct Rays {
+    double camera = 0;
+    double shadow = 0;  // one per hit pixel and light (an upper bound: those facing away are skipped)
+};
+
+Rays count_rays(const Frame &f, const DeviceScene &scene) {
+    Rays r;
+    r.camera = double(f.pixels.size()) * kernel::sample_count(scene.frame);
+    for (const kernel::PixelOut &p : f.pixels) r.shadow += p.id != 0 ? scene.frame.light_count : 0;
+    return r;
+}
+
+void print_row(int n, const char *backend, double total_ms, double trace_ms, const Rays &rays, const char *same) {
+    double seconds = trace_ms / 1000;
+    double rays_per_s = (rays.camera + rays.shadow) / seconds;
+    double tests_per_s = (rays.camera + rays.shadow) * n / seconds;
+    std::printf("%6d  %-7s %10.1f %10.1f %9.2f %10.3f   %s\n", n, backend, total_ms, trace_ms, rays_per_s / 1e6,
+                tests_per_s / 1e9, same);
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    CLI::App app{"cylcast benchmark: both backends on random scenes of N cylinders"};
+    std::vector<int> counts{1, 16, 256, 4096};
+    int width = 1920, height = 1080;
+    unsigned threads = 0;
+    app.add_option("--counts", counts, "Cylinder counts")->delimiter(',');
+    app.add_option("--width", width)->check(CLI::Range(1, 16384));
+    app.add_option("--height", height)->check(CLI::Range(1, 16384));
+    app.add_option("--threads", threads, "CPU backend threads (default: all)");
+    CLI11_PARSE(app, argc, argv);
+
+    try {
+        CpuRenderer cpu(threads);
+        std::printf("cylcast_bench: %dx%d, 1 spp, 1 directional light with shadows, random cylinders in a 20-unit box\n",
+                    width, height);
+        std::printf("machine: %s, %u hardware threads; %s\n", cpu_model().c_str(), std::thread::hardware_concurrency(),
+                    cpu.description().c_str());
+        std::printf("Mrays/s counts camera rays and one shadow ray per hit pixel; Gtests/s is rays x N per second\n");
+        std::printf("(ray-cylinder pairs considered: a bounding-sphere test rejects most before the full test)\n\n");
+        std::printf("%6s  %-7s %10s %10s %9s %10s   %s\n", "N", "backend", "total ms", "trace ms", "Mrays/s", "Gtests/s",
+                    "frames");
+        std::vector<std::string> fixed;
+        for (int n : counts) {
+            DeviceScene scene = prepare_scene(random_scene(n, width, height));
+
+            auto start = Clock::now();
+            VulkanRenderer vulkan{VulkanOptions{}};
+            Frame gpu = vulkan.render(scene);
+            double vulkan_total = ms_since(start);
+            const VulkanTimings &t = vulkan.timings();
+
+            start = Clock::now();
+            Frame reference = cpu.render(scene);
+            double cpu_ms = ms_since(start);
+
+            bool same = std::memcmp(gpu.pixels.data(), reference.pixels.data(),
+                                    gpu.pixels.size() * sizeof(kernel::PixelOut)) == 0;
+            Rays rays = count_rays(reference, scene);
+            print_row(n, "vulkan", vulkan_total, t.trace, rays, same ? "identical" : "DIFFERENT");
+            print_row(n, "cpu", cpu_ms, cpu_ms, rays, "");
+            char line[512];
+            std::snprintf(line, sizeof line,
+                          "%6d  instance %.1f, device %.1f, pipeline %.1f, upload %.1f, first dispatch %.1f, "
+                          "readback %.1f ms  (%s)",
+                          n, t.instance, t.device, t.pipeline, t.upload, t.first_dispatch, t.readback,
+                          vulkan.description().c_str());
+            fixed.push_back(line);
+        }
+        std::printf("\nVulkan fixed costs:\n");
+        for (const std::string &line : fixed) std::printf("%s\n", line.c_str());
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "cylcast_bench: %s\n", e.what());
+        return 3;
+    }
+    return 0;
+}

@@ -1,7 +1,8 @@
 #version 460
-// The GPU side of cylcast: one invocation per pixel of a tile runs one stage of
-// src/kernel/trace.h. The host (src/vulkan/vulkan_renderer.cpp) records the stages
-// and slices of the cylinder list as a sequence of dispatches.
+// The GPU side of cylcast: one invocation per pixel of a tile runs the whole pixel
+// (small scenes) or one stage of src/kernel/trace.h. The host
+// (src/vulkan/vulkan_renderer.cpp) records the stages and slices of the cylinder
+// list as a sequence of dispatches.
 #extension GL_GOOGLE_include_directive : require
 
 #define real float
@@ -43,9 +44,17 @@ void main() {
         return;
     }
     uint index = local.y * dispatch.tile_width + local.x;
+    uint px = dispatch.tile_x + local.x;
+    uint py = dispatch.tile_y + local.y;
+    if (dispatch.stage == STAGE_WHOLE_PIXEL) {
+        PixelOut pixel;
+        trace_pixel(frame, px, py, pixel);
+        pixels[index] = pixel;
+        return;
+    }
     TraceState state = states[index];
     PixelOut pixel = pixels[index];
-    run_stage(frame, dispatch, dispatch.tile_x + local.x, dispatch.tile_y + local.y, state, pixel);
+    run_stage(frame, dispatch, px, py, state, pixel);
     states[index] = state;
     pixels[index] = pixel;
 }

@@ -72,6 +72,14 @@ TEST(VulkanRenderer, MoreCylindersThanOneInvocationMayLoopOver) {
     EXPECT_GT(highest, 65536u);
 }
 
+// Past the per-invocation budget the stages run as separate dispatches, each over a
+// slice of the cylinders; with several samples and lights that is every stage kind.
+TEST(VulkanRenderer, StagedDispatchesWithSamplesLightsAndSlices) {
+    Scene s = test::random_scene(int(kCylindersPerDispatch) + 3000, 200, 24, 16, 16);
+    s.image.spp = 4;
+    expect_identical(s);
+}
+
 TEST(VulkanRenderer, MissingDeviceIsAnInputError) {
     VulkanOptions o = validated();
     o.device = 99;

@@ -7,39 +7,9 @@
 namespace cylcast {
 namespace {
 
-using kernel::DispatchParams;
-using kernel::PixelOut;
-using kernel::TraceState;
-
-// One sample of one pixel, in the order the Vulkan backend records its dispatches.
-void trace_sample(const DeviceScene &scene, unsigned sample_index, unsigned px, unsigned py, PixelOut &pixel) {
-    const kernel::FrameParams &frame = scene.frame;
+void trace_row(const DeviceScene &scene, unsigned py, kernel::PixelOut *row) {
     kernel::SceneData data = scene.data();
-    DispatchParams d{};
-    d.sample_index = sample_index;
-    d.first = 0;
-    d.last = frame.cylinder_count;
-    TraceState state{};
-
-    d.stage = kernel::STAGE_NEAREST;
-    kernel::run_stage(data, frame, d, px, py, state, pixel);
-    if (sample_index != kernel::SAMPLE_CENTRE) {
-        d.stage = kernel::STAGE_SHADOW;
-        for (d.light = 0; d.light < frame.light_count; ++d.light) {
-            kernel::run_stage(data, frame, d, px, py, state, pixel);
-        }
-    }
-    d.stage = kernel::STAGE_RESOLVE;
-    kernel::run_stage(data, frame, d, px, py, state, pixel);
-}
-
-void trace_row(const DeviceScene &scene, unsigned py, PixelOut *row) {
-    unsigned samples = kernel::sample_count(scene.frame);
-    for (unsigned px = 0; px < scene.width(); ++px) {
-        PixelOut &pixel = row[px];
-        for (unsigned s = 0; s < samples; ++s) trace_sample(scene, s, px, py, pixel);
-        if (samples > 1) trace_sample(scene, kernel::SAMPLE_CENTRE, px, py, pixel);
-    }
+    for (unsigned px = 0; px < scene.width(); ++px) kernel::trace_pixel(data, scene.frame, px, py, row[px]);
 }
 
 }  // namespace
@@ -55,7 +25,7 @@ Frame CpuRenderer::render(const DeviceScene &scene) {
     Frame frame;
     frame.width = scene.width();
     frame.height = scene.height();
-    frame.pixels.assign(std::size_t(frame.width) * frame.height, PixelOut{});
+    frame.pixels.assign(std::size_t(frame.width) * frame.height, kernel::PixelOut{});
 
     // Rows are handed out one at a time, so an expensive band of the image does not
     // leave the other threads idle.

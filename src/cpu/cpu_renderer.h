@@ -1,5 +1,5 @@
-// The CPU backend: the kernel headers compiled as C++, one row of pixels at a time
-// per thread.
+// The CPU backend: the kernel headers compiled as C++ (kernel::trace_pixel), one
+// row of pixels at a time per thread.
 #pragma once
 
 #include "render/renderer.h"

@@ -71,6 +71,7 @@ struct DispatchParams {
 const uint STAGE_NEAREST = 0u;  // nearest hit of the sample's camera ray
 const uint STAGE_SHADOW = 1u;   // is the hit point occluded from one light
 const uint STAGE_RESOLVE = 2u;  // shade the sample, accumulate, write the AOVs
+const uint STAGE_WHOLE_PIXEL = 3u;  // every stage of every sample over all cylinders: trace_pixel()
 const uint SAMPLE_CENTRE = 0xffffffffu;  // the pixel-centre ray that feeds the AOVs when spp > 1
 const uint NO_HIT_DEPTH_BITS = 0x7f800000u;  // +infinity, the depth of the background, set as bits
 

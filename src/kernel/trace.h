@@ -1,7 +1,8 @@
-// One pixel's work, in stages that both backends run: the compute shader runs one
-// stage per dispatch over a slice of the cylinder list (lavapipe silently cuts any
-// invocation off after 65535 loop iterations, so no dispatch may loop over every
-// cylinder), the CPU runs the same stages back to back over the whole list.
+// One pixel's work, in stages that both backends run. The CPU, and the compute
+// shader when the scene is small, run them back to back over the whole cylinder list
+// (trace_pixel). For larger scenes the shader runs one stage per dispatch over a
+// slice of the list: lavapipe silently cuts any invocation off after 65535 loop
+// iterations. Both orders do the same arithmetic, so the results are the same bits.
 // Kernel header, single precision only: it reads the device layout (layout.h).
 //
 // The scene's arrays are reached through CYLINDER(i) and LIGHT(i), and functions
@@ -129,8 +130,32 @@ INLINE void stage_resolve(SCENE_IN IN(FrameParams) frame, IN(Ray) ray, IN(Dispat
     }
 }
 
+// Every sample of a pixel, in the order the staged dispatches follow: the colour
+// samples, then (when there are several) the centre ray for the AOVs.
+INLINE void trace_pixel(SCENE_IN IN(FrameParams) frame, uint px, uint py, INOUT(PixelOut) pixel) {
+    uint count = sample_count(frame);
+    uint passes = count > 1u ? count + 1u : count;
+    DispatchParams d;
+    d.first = 0u;
+    d.last = frame.cylinder_count;
+    for (uint s = 0u; s < passes; ++s) {
+        d.sample_index = s < count ? s : SAMPLE_CENTRE;
+        Ray ray = sample_ray(frame, px, py, d.sample_index);
+        TraceState state;
+        stage_nearest(SCENE_ARG ray, d, state);
+        for (d.light = 0u; d.sample_index != SAMPLE_CENTRE && d.light < frame.light_count; ++d.light) {
+            stage_shadow(SCENE_ARG frame, ray, d, state);
+        }
+        stage_resolve(SCENE_ARG frame, ray, d, state, pixel);
+    }
+}
+
 INLINE void run_stage(SCENE_IN IN(FrameParams) frame, IN(DispatchParams) d, uint px, uint py, INOUT(TraceState) state,
                       INOUT(PixelOut) pixel) {
+    if (d.stage == STAGE_WHOLE_PIXEL) {
+        trace_pixel(SCENE_ARG frame, px, py, pixel);
+        return;
+    }
     Ray ray = sample_ray(frame, px, py, d.sample_index);
     if (d.stage == STAGE_NEAREST) {
         stage_nearest(SCENE_ARG ray, d, state);

@@ -24,6 +24,14 @@ constexpr uint32_t kBindingCount = 5;   // frame, cylinders, lights, states, pix
 
 // A stride coprime to `count` near its golden section: neighbouring workgroups land
 // far apart in lavapipe's contiguous split of workgroups over threads.
+// The loop iterations of kernel::trace_pixel in one invocation: samples x (the
+// nearest-hit loop + per light the shadow loop), plus the sample and light loops.
+std::uint64_t whole_pixel_iterations(const kernel::FrameParams &f) {
+    std::uint64_t samples = kernel::sample_count(f);
+    std::uint64_t passes = samples > 1 ? samples + 1 : samples;
+    return passes * (1 + std::uint64_t(f.light_count)) * (std::uint64_t(f.cylinder_count) + 1) + passes;
+}
+
 uint32_t shuffle_stride(uint32_t count) {
     uint32_t stride = std::max(1u, uint32_t(std::lround(count * 0.618)));
     while (std::gcd(stride, count) != 1) --stride;
@@ -188,6 +196,32 @@ void write_descriptors(VkDevice device, VkDescriptorSet set, const Buffer *const
     vkUpdateDescriptorSets(device, kBindingCount, writes, 0, nullptr);
 }
 
+// The dispatches of trace_pixel taken apart: per sample, the nearest hit and each
+// light's shadow test slice by slice over the cylinders, then the resolve.
+template <typename Dispatch>
+void record_stages(const DeviceScene &scene, kernel::DispatchParams &d, const Dispatch &dispatch) {
+    const unsigned count = scene.frame.cylinder_count;
+    auto over_slices = [&] {  // an empty list is still one dispatch: the first slice resets the state
+        for (d.first = 0; d.first == 0 || d.first < count; d.first += kCylindersPerDispatch) {
+            d.last = std::min(count, d.first + kCylindersPerDispatch);
+            dispatch();
+        }
+    };
+    unsigned samples = kernel::sample_count(scene.frame);
+    for (unsigned s = 0; s < samples + (samples > 1 ? 1 : 0); ++s) {
+        d.sample_index = s < samples ? s : kernel::SAMPLE_CENTRE;
+        d.stage = kernel::STAGE_NEAREST;
+        over_slices();
+        d.stage = kernel::STAGE_SHADOW;
+        for (d.light = 0; d.sample_index != kernel::SAMPLE_CENTRE && d.light < scene.frame.light_count; ++d.light) {
+            over_slices();
+        }
+        d.stage = kernel::STAGE_RESOLVE;
+        d.first = d.last = 0;
+        dispatch();
+    }
+}
+
 }  // namespace
 
 VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options) {
@@ -279,27 +313,11 @@ void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned 
         vkCmdPushConstants(cmd, p.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(d), &d);
         vkCmdDispatch(cmd, d.workgroups_x, d.workgroups_y, 1);
     };
-    // Each slice of the cylinder list is one dispatch; an empty list is still one.
-    auto over_slices = [&] {
-        unsigned count = scene.frame.cylinder_count;
-        for (d.first = 0; d.first == 0 || d.first < count; d.first += kCylindersPerDispatch) {
-            d.last = std::min(count, d.first + kCylindersPerDispatch);
-            dispatch();
-        }
-    };
-
-    unsigned samples = kernel::sample_count(scene.frame);
-    for (unsigned s = 0; s < samples + (samples > 1 ? 1 : 0); ++s) {
-        d.sample_index = s < samples ? s : kernel::SAMPLE_CENTRE;
-        d.stage = kernel::STAGE_NEAREST;
-        over_slices();
-        d.stage = kernel::STAGE_SHADOW;
-        for (d.light = 0; d.sample_index != kernel::SAMPLE_CENTRE && d.light < scene.frame.light_count; ++d.light) {
-            over_slices();
-        }
-        d.stage = kernel::STAGE_RESOLVE;
-        d.first = d.last = 0;
+    if (whole_pixel_iterations(scene.frame) <= kMaxLoopIterations) {
+        d.stage = kernel::STAGE_WHOLE_PIXEL;
         dispatch();
+    } else {
+        record_stages(scene, d, dispatch);
     }
     barrier(cmd, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     vk_check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");

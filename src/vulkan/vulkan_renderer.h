@@ -27,8 +27,10 @@ struct VulkanTimings {
     double readback = 0;        // copying pixels out of mapped memory
 };
 
-// Cylinders one dispatch tests per invocation: lavapipe silently ends an invocation
-// after 65535 loop iterations, so each dispatch loops over a slice of this size.
+// lavapipe silently ends an invocation after 65535 loop iterations, all loops
+// counted. Scenes whose whole pixel fits under this bound run in one dispatch per
+// tile; larger ones run stage by stage, each dispatch over a slice of the cylinders.
+inline constexpr std::uint64_t kMaxLoopIterations = 60000;
 inline constexpr unsigned kCylindersPerDispatch = 16384;
 // Pixels per tile side: buffers stay small and each submission short.
 inline constexpr unsigned kTileSide = 512;

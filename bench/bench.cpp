@@ -87,6 +87,7 @@ int main(int argc, char **argv) {
     app.add_option("--height", height)->check(CLI::Range(1, 16384));
     app.add_option("--threads", threads, "CPU backend threads (default: all)");
     CLI11_PARSE(app, argc, argv);
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);  // rows appear as they are measured, also into a file
 
     try {
         CpuRenderer cpu(threads);

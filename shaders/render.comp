@@ -13,7 +13,7 @@
 #include "kernel/camera.h"
 #include "kernel/shading.h"
 
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = WORKGROUP_WIDTH, local_size_y = WORKGROUP_HEIGHT) in;
 
 layout(std140, binding = 0) uniform Frame { FrameParams frame; };
 layout(std430, binding = 1) readonly buffer Cylinders { Cylinder cylinders[]; };

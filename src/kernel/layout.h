@@ -1,3 +1,8 @@
+// The compute shader's workgroup, one invocation per pixel. 8x8 measured as fast as
+// 16x16, 32x2 and 64x1 on lavapipe (bench/bench.cpp, N = 256 at 960x540).
+#define WORKGROUP_WIDTH 8
+#define WORKGROUP_HEIGHT 8
+
 // Host-device structs: the exact bytes the CPU writes into Vulkan buffers and the
 // compute shader reads. std430 rules: a vec3 aligns to 16 bytes, so each vec3 is
 // followed by a 4-byte scalar that fills the gap; the static_asserts pin it down.

@@ -19,7 +19,6 @@ double ms_since(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-constexpr unsigned kWorkgroupSide = 8;  // local_size in render.comp; 8x8 measured as fast as 16x16 or 64x1
 constexpr uint32_t kBindingCount = 5;   // frame, cylinders, lights, states, pixels
 
 // A stride coprime to `count` near its golden section: neighbouring workgroups land
@@ -305,8 +304,8 @@ void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned 
     d.tile_y = y;
     d.tile_width = w;
     d.tile_height = h;
-    d.workgroups_x = std::max(1u, (w + kWorkgroupSide - 1) / kWorkgroupSide);
-    d.workgroups_y = std::max(1u, (h + kWorkgroupSide - 1) / kWorkgroupSide);
+    d.workgroups_x = std::max(1u, (w + WORKGROUP_WIDTH - 1) / WORKGROUP_WIDTH);
+    d.workgroups_y = std::max(1u, (h + WORKGROUP_HEIGHT - 1) / WORKGROUP_HEIGHT);
     d.shuffle_stride = shuffle_stride(d.workgroups_x * d.workgroups_y);
     auto dispatch = [&] {
         barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);

@@ -136,6 +136,16 @@ TEST_F(Cli, BadArgumentsAndPaths) {
     EXPECT_EQ(run("--version").code, 0);
 }
 
+// A submission that outlives --timeout is reported and the run ends, never hangs.
+TEST_F(Cli, FenceTimeoutIsAFailureWithoutOutput) {
+    Outcome r = run("render " + (kSource / "scenes" / "random_1000.json").string() + " -o " + path("t.png") +
+                    " --timeout 0.001");
+    EXPECT_EQ(r.code, 3);
+    EXPECT_NE(r.err.find("vkWaitForFences: VK_TIMEOUT"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("0.001 s"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(path("t.png")));
+}
+
 TEST_F(Cli, DiffExitCodesAndHeatMap) {
     fs::path scene = write("s.json", kSmallScene);
     ASSERT_EQ(run("render " + scene.string() + " -o " + path("a.png") + " --backend cpu").code, 0);

@@ -13,7 +13,7 @@
 #include "image/image_file.h"
 #include "scene/scene_file.h"
 #include "util/error.h"
-#include "vulkan/vk_context.h"
+#include "vulkan/vulkan_renderer.h"
 
 namespace cylcast {
 namespace {
@@ -23,6 +23,12 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Tests set CYLCAST_VALIDATE=1 so that every Vulkan run in them is validated.
+bool validation_requested_by_environment() {
+    const char *env = std::getenv("CYLCAST_VALIDATE");
+    return env != nullptr && std::string(env) == "1";
 }
 
 // Options shared by the commands that render.
@@ -52,11 +58,9 @@ struct RenderFlags {
         RendererOptions o;
         o.backend = backend;
         o.threads = threads;
-        o.device = device;
-        // Tests set CYLCAST_VALIDATE=1 so that every Vulkan run in them is validated.
-        const char *env = std::getenv("CYLCAST_VALIDATE");
-        o.validate = validate || (env != nullptr && std::string(env) == "1");
-        o.timeout_seconds = timeout;
+        o.vulkan.device = device;
+        o.vulkan.validate = validate || validation_requested_by_environment();
+        o.vulkan.timeout_seconds = timeout;
         return o;
     }
 
@@ -184,12 +188,12 @@ struct CheckCommand {
 
     void run() {
         DeviceScene scene = flags.load();
-        std::unique_ptr<Renderer> vulkan = make_renderer(flags.options(Backend::vulkan));
+        auto vulkan = std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
         auto start = Clock::now();
         Frame gpu = vulkan->render(scene);
         double gpu_ms = ms_since(start);
         std::string gpu_name = vulkan->description();
-        bool cpu_device = gpu_name.find("llvmpipe") != std::string::npos || gpu_name.find("lavapipe") != std::string::npos;
+        bool cpu_device = vulkan->is_cpu_device();
         vulkan.reset();
         check_validation();
 
@@ -257,9 +261,8 @@ struct DiffCommand {
 
 // ---- devices --------------------------------------------------------------------
 
-void list_devices() {
-    const char *env = std::getenv("CYLCAST_VALIDATE");
-    Instance instance(env != nullptr && std::string(env) == "1");
+void list_devices(bool validate) {
+    Instance instance(validate || validation_requested_by_environment());
     std::vector<PhysicalDeviceInfo> devices = instance.physical_devices();
     if (devices.empty()) throw RenderError("no Vulkan device found (is mesa-vulkan-drivers installed?)");
     unsigned chosen = default_device(devices);
@@ -282,7 +285,10 @@ int run(int argc, char **argv) {
     render.add_to(app);
     check.add_to(app);
     diff.add_to(app);
-    app.add_subcommand("devices", "List the Vulkan devices; * marks the default")->final_callback(list_devices);
+    bool validate_devices = false;
+    CLI::App *devices = app.add_subcommand("devices", "List the Vulkan devices; * marks the default");
+    devices->add_flag("--validate", validate_devices, "Enable the Khronos validation layer");
+    devices->final_callback([&] { list_devices(validate_devices); });
     try {
         app.parse(argc, argv);
     } catch (const CLI::Success &e) {

@@ -9,11 +9,7 @@ std::unique_ptr<Renderer> make_renderer(const RendererOptions &options) {
     if (options.backend == Backend::cpu) {
         return std::make_unique<CpuRenderer>(options.threads);
     }
-    VulkanOptions vk;
-    vk.device = options.device;
-    vk.validate = options.validate;
-    vk.timeout_seconds = options.timeout_seconds;
-    return std::make_unique<VulkanRenderer>(vk);
+    return std::make_unique<VulkanRenderer>(options.vulkan);
 }
 
 }  // namespace cylcast

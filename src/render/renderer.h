@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "render/frame_setup.h"
+#include "vulkan/vulkan_options.h"
 
 namespace cylcast {
 
@@ -30,10 +31,8 @@ enum class Backend { vulkan, cpu };
 
 struct RendererOptions {
     Backend backend = Backend::vulkan;
-    unsigned threads = 0;            // cpu: 0 means one per hardware thread
-    std::optional<unsigned> device;  // vulkan: index in `cylcast devices`; default: a GPU before a CPU device
-    bool validate = false;           // vulkan: Khronos validation layer; fail on any message
-    double timeout_seconds = 120;    // vulkan: longest wait for one submission
+    unsigned threads = 0;  // cpu: 0 means one per hardware thread
+    VulkanOptions vulkan;
 };
 
 std::unique_ptr<Renderer> make_renderer(const RendererOptions &options);

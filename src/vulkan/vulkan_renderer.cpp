@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <numeric>
 
@@ -238,6 +239,7 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     if (!devices[index].compute_family) {
         throw InputError("--device " + std::to_string(index) + " (" + devices[index].name + ") has no compute queue");
     }
+    device_type_ = devices[index].type;
     start = Clock::now();
     device_ = std::make_unique<Device>(*instance_, devices[index]);
     timings_.device = ms_since(start);
@@ -283,8 +285,10 @@ void VulkanRenderer::submit_and_wait() {
     VkResult waited = vkWaitForFences(device_->get(), 1, &fence, VK_TRUE, timeout);
     if (waited == VK_TIMEOUT) {
         p.stuck = true;
-        throw RenderError("vkWaitForFences: VK_TIMEOUT: a submission ran longer than " +
-                          std::to_string(options_.timeout_seconds) + " s (raise --timeout)");
+        char limit[32];
+        std::snprintf(limit, sizeof limit, "%g", options_.timeout_seconds);
+        throw RenderError(std::string("vkWaitForFences: VK_TIMEOUT: a submission ran longer than ") + limit +
+                          " s (raise --timeout)");
     }
     vk_check(waited, "vkWaitForFences");
 }

@@ -7,14 +7,9 @@
 
 #include "render/renderer.h"
 #include "vulkan/vk_context.h"
+#include "vulkan/vulkan_options.h"
 
 namespace cylcast {
-
-struct VulkanOptions {
-    std::optional<unsigned> device;  // index in Instance::physical_devices(); default: default_device()
-    bool validate = false;
-    double timeout_seconds = 120;  // longest wait for one submission
-};
 
 // Where the time of a Vulkan render goes, in milliseconds; the benchmark prints it.
 struct VulkanTimings {
@@ -42,6 +37,9 @@ public:
     std::string description() const override;
     Frame render(const DeviceScene &scene) override;
     const VulkanTimings &timings() const { return timings_; }
+    // A CPU implementation such as lavapipe: no fused multiply-adds, so its frames
+    // match the CPU backend's bit for bit.
+    bool is_cpu_device() const { return device_type_ == VK_PHYSICAL_DEVICE_TYPE_CPU; }
 
 private:
     struct Pipeline;
@@ -51,6 +49,7 @@ private:
 
     VulkanOptions options_;
     VulkanTimings timings_;
+    VkPhysicalDeviceType device_type_ = VK_PHYSICAL_DEVICE_TYPE_OTHER;
     std::unique_ptr<Instance> instance_;
     std::unique_ptr<Device> device_;
     std::unique_ptr<Pipeline> pipeline_;

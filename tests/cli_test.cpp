@@ -144,6 +144,9 @@ TEST_F(Cli, FenceTimeoutIsAFailureWithoutOutput) {
     EXPECT_NE(r.err.find("vkWaitForFences: VK_TIMEOUT"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("0.001 s"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(path("t.png")));
+    // What the stuck submission uses stays alive: the validation layer sees no buffer
+    // destroyed under it.
+    EXPECT_EQ(r.err.find("VUID"), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, DiffExitCodesAndHeatMap) {
@@ -189,6 +192,22 @@ TEST_F(Cli, CheckAgreesOnEveryShippedScene) {
         EXPECT_EQ(r.err.find("validation"), std::string::npos) << r.err;
     }
     EXPECT_GE(scenes, 10);
+}
+
+// Big images are rendered and compared a band of rows at a time; the bands must
+// join seamlessly, silhouettes across a band's edge included.
+TEST_F(Cli, BandsGiveTheSameResult) {
+    fs::path scene = kSource / "scenes" / "abutting_crossing.json";
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("whole.png")).code, 0);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("bands.png") + " --band-rows 7").code, 0);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("bands_cpu.png") + " --band-rows 1 --backend cpu").code, 0);
+    EXPECT_EQ(slurp(path("whole.png")), slurp(path("bands.png")));
+    EXPECT_EQ(slurp(path("whole.png")), slurp(path("bands_cpu.png")));
+    Outcome whole = run("check " + scene.string());
+    Outcome banded = run("check " + scene.string() + " --band-rows 3");
+    EXPECT_EQ(banded.code, 0) << banded.out << banded.err;
+    auto table = [](const std::string &out) { return out.substr(out.find("aov")); };
+    EXPECT_EQ(table(whole.out), table(banded.out));
 }
 
 TEST_F(Cli, CheckOfABadSceneIsExitTwo) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <random>
+#include <set>
 
 #include "kernel/kernel.h"
 
@@ -157,9 +158,35 @@ TEST(Camera, CentreRayAndStrata) {
     k::Ray centre = k::camera_ray(cam, 2, 2);  // corner + (1, -1, 0) = (0, 0, -1)
     EXPECT_EQ(centre.origin, cam.eye);
     EXPECT_EQ(centre.dir, glm::vec3(0, 0, -1));
-    EXPECT_EQ(k::stratum_centre(7, 0, 1), 7.5f);
-    EXPECT_EQ(k::stratum_centre(7, 0, 2), 7.25f);
-    EXPECT_EQ(k::stratum_centre(7, 1, 2), 7.75f);
+}
+
+TEST(Camera, SamplePattern) {
+    float x, y;
+    k::sample_position(0, 1, x, y);  // one sample: the pixel centre
+    EXPECT_EQ(x, 0.5f);
+    EXPECT_EQ(y, 0.5f);
+    // Four samples: one in each quadrant, and one in each quarter along either edge.
+    std::set<int> columns, rows, quadrants;
+    for (unsigned i = 0; i < 4; ++i) {
+        k::sample_position(i, 4, x, y);
+        columns.insert(int(x * 4));
+        rows.insert(int(y * 4));
+        quadrants.insert(int(x * 2) + 2 * int(y * 2));
+    }
+    EXPECT_EQ(columns.size(), 4u);
+    EXPECT_EQ(rows.size(), 4u);
+    EXPECT_EQ(quadrants.size(), 4u);
+    // Any count, prime ones too, spreads over both axes and stays inside the pixel.
+    for (unsigned count : {2u, 3u, 7u, 4096u}) {
+        float min_y = 1, max_y = 0;
+        for (unsigned i = 0; i < count; ++i) {
+            k::sample_position(i, count, x, y);
+            ASSERT_TRUE(x > 0 && x < 1 && y >= 0 && y < 1) << count << " " << i;
+            min_y = std::min(min_y, y);
+            max_y = std::max(max_y, y);
+        }
+        EXPECT_GT(max_y - min_y, 0.4f) << count;
+    }
 }
 
 TEST(Shading, LambertAmbientAndFacing) {
@@ -266,6 +293,29 @@ TEST(Precision, FloatAgainstDoubleOnRandomRays) {
     EXPECT_LT(near_boundary, kRays / 20);
     EXPECT_EQ(disagreements, 0);
     EXPECT_LE(worst, 16.0);
+}
+
+// Far from the world's origin every coordinate is coarse (ulp 64 at 1e9), but the
+// differences the kernel works with are small and exact: rays aimed at a cylinder
+// there must all hit it, as the double reference says.
+TEST(Precision, FarFromTheOrigin) {
+    const float x0 = 999999872.0f;  // a float near 1e9
+    k::CylinderShape c{glm::vec3(x0, 0, 0), glm::vec3(1, 0, 0), 64.0f, 2.0f, true};
+    glm::vec3 eye(x0 + 16, 0, 100);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0, 1);
+    int hits = 0;
+    for (int i = 0; i < 1000; ++i) {
+        glm::vec3 aim(x0 + 64 * (0.05f + 0.9f * u(rng)), 1.8f * (u(rng) * 2 - 1), 0);
+        k::Ray r = ray(eye, aim - eye);
+        k::Hit fh;
+        ref::Hit dh;
+        bool fhit = k::intersect_cylinder(r, c, 0, k::UNBOUNDED, fh);
+        ASSERT_TRUE(ref::intersect_cylinder(to_double(r), to_double(c), 0, ref::UNBOUNDED, dh)) << i;
+        hits += fhit;
+        if (fhit) EXPECT_NEAR(fh.t, dh.t, 1e-3 * dh.t) << i;
+    }
+    EXPECT_EQ(hits, 1000);
 }
 
 // A thin cylinder 10^4 away: the discriminant keeps its digits (the textbook

@@ -164,7 +164,7 @@ TEST(ParseScene, AcceptsValuesAtTheLimits) {
     const Scene scene = parse_scene(R"({"version": 1,
         "camera": {"eye": [1e9, -1e9, 0], "target": [0, 0, 0], "up": [0, 0, 1], "fov": 179.5},
         "image": {"width": 16384, "height": 1, "spp": 4096},
-        "background": [0, 0, 3.4028234663852886e38], "ambient": 0,
+        "background": [0, 0, 1e6], "ambient": 0,
         "cylinders": [{"base": [-1e9, 0, 0], "top": [1e9, 0, 0], "radius": 1e9, "color": [0, 0, 0]},
                       {"base": [0, 0, 0], "top": [0, 0, 1e-30], "radius": 1e-30}]})",
                                     "scene.json");
@@ -173,7 +173,7 @@ TEST(ParseScene, AcceptsValuesAtTheLimits) {
     EXPECT_EQ(scene.image.width, kMaxImageSide);
     EXPECT_EQ(scene.image.height, 1);
     EXPECT_EQ(scene.image.spp, kMaxSpp);
-    EXPECT_EQ(scene.background.z, FLT_MAX);
+    EXPECT_EQ(scene.background.z, 1e6f);
     EXPECT_EQ(scene.cylinders[0].radius, 1e9f);
     EXPECT_EQ(scene.cylinders[1].radius, 1e-30f);
 }
@@ -306,6 +306,11 @@ const BadField kBadFields[] = {
     {"BackgroundNegative", "/background/2", "-1", "scene.json: background[2] must be >= 0, got -1"},
     {"LightColorNegative", "/lights/1/color/0", "-2", "scene.json: lights[1].color[0] must be >= 0, got -2"},
     {"AmbientNegative", "/ambient", "-0.1", "scene.json: ambient must be >= 0, got -0.1"},
+    // Bounded so that shading cannot overflow to inf (and 0 * inf to NaN).
+    {"CylinderColorHuge", "/cylinders/0/color/0", "3e38", "scene.json: cylinders[0].color[0] must be <= 1e6, got 3e+38"},
+    {"LightColorHuge", "/lights/0/color/2", "1000001", "scene.json: lights[0].color[2] must be <= 1e6, got 1000001"},
+    {"BackgroundHuge", "/background/0", "1e7", "scene.json: background[0] must be <= 1e6, got 10000000.0"},
+    {"AmbientHuge", "/ambient", "2e6", "scene.json: ambient must be <= 1e6, got 2000000.0"},
     {"FovZero", "/camera/fov", "0", "scene.json: camera.fov must be > 0 and < 180, got 0"},
     {"FovNegative", "/camera/fov", "-10", "scene.json: camera.fov must be > 0 and < 180, got -10"},
     {"Fov180", "/camera/fov", "180", "scene.json: camera.fov must be > 0 and < 180, got 180"},
@@ -357,6 +362,13 @@ TEST(ParseScene, TooManyCylindersIsRejected) {
     for (unsigned i = 0; i < kMaxCylinders; ++i) text += ",0";
     text += "]}";
     EXPECT_EQ(error_for(text), "scene.json: cylinders must have at most 16777215 entries, got 16777216");
+}
+
+TEST(ParseScene, TooManyLightsIsRejected) {
+    std::string text = R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": [], "lights": [0)";
+    for (unsigned i = 0; i < kMaxLights; ++i) text += ",0";
+    text += "]}";
+    EXPECT_EQ(error_for(text), "scene.json: lights must have at most 1024 entries, got 1025");
 }
 
 TEST(ParseScene, TopLevelMustBeAnObject) {

@@ -43,7 +43,7 @@ TEST(VulkanRenderer, RandomSceneWithShadowsAndTubes) {
 
 TEST(VulkanRenderer, Multisampling) {
     Scene s = test::random_scene(200, 20, 40, 30, 12);
-    s.image.spp = 6;  // a 2x3 grid, plus the centre ray for the AOVs
+    s.image.spp = 6;  // six colour samples, plus the centre ray for the AOVs
     expect_identical(s);
 }
 

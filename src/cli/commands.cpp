@@ -39,6 +39,7 @@ struct RenderFlags {
     std::optional<unsigned> device;
     bool validate = false;
     double timeout = 120;
+    unsigned band_rows = 0;
     bool quiet = false;
 
     void add_to(CLI::App &cmd) {
@@ -51,6 +52,8 @@ struct RenderFlags {
         cmd.add_flag("--validate", validate, "Enable the Khronos validation layer; any message fails the run");
         cmd.add_option("--timeout", timeout, "Longest wait for one GPU submission, seconds")
             ->check(CLI::Range(0.001, 1e6));
+        cmd.add_option("--band-rows", band_rows, "Rows rendered at a time (default: as many as fit 256 MiB)")
+            ->check(CLI::Range(1u, unsigned(kMaxImageSide)));
         cmd.add_flag("-q,--quiet", quiet, "Print nothing on success");
     }
 
@@ -79,12 +82,6 @@ void check_validation() {
     }
 }
 
-Frame render_with(Backend backend, const RenderFlags &flags, const DeviceScene &scene, std::string &description) {
-    std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend));
-    description = renderer->description();
-    return renderer->render(scene);
-}
-
 // ---- render ---------------------------------------------------------------------
 
 struct RenderCommand {
@@ -109,13 +106,18 @@ struct RenderCommand {
         check_aov_encoding(aov, eight_bit);  // before the render, not after
         DeviceScene scene = flags.load();
         auto start = Clock::now();
-        std::string description;
-        Frame frame = render_with(backend_name == "cpu" ? Backend::cpu : Backend::vulkan, flags, scene, description);
+        std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend_name == "cpu" ? Backend::cpu : Backend::vulkan));
+        std::string description = renderer->description();
+        Image image;
+        for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
+            append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
+        }
+        renderer.reset();
         double elapsed = ms_since(start);
         check_validation();
-        write_image(output, aov_image(frame, aov, eight_bit));
+        write_image(output, image);
         if (!flags.quiet) {
-            std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", output.c_str(), frame.width, frame.height,
+            std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", output.c_str(), image.width, image.height,
                         aov_name.c_str(), scene.frame.cylinder_count, description.c_str(), elapsed);
         }
     }
@@ -146,19 +148,27 @@ bool within(const DiffStats &s, const Tolerance &tol) {
     return s.off_silhouette == 0 && double(s.beyond) <= Tolerance::kFraction * double(s.compared);
 }
 
-std::vector<AovReport> compare_frames(const Frame &a, const Frame &b, const Tolerance &tol) {
+// The band `core` of two frames that hold it with a row of context above and below
+// (for the silhouette test), compared AOV by AOV: color, id, depth, normal.
+std::vector<DiffStats> compare_band(const Frame &a, const Frame &b, const Tolerance &tol, RowRange core) {
     std::vector<std::uint32_t> ids_a = frame_ids(a), ids_b = frame_ids(b);
-    DiffStats ids = diff_ids(a.width, a.height, ids_a, ids_b);
-    std::vector<std::uint8_t> same_id(ids_a.size());
-    for (std::size_t i = 0; i < same_id.size(); ++i) same_id[i] = ids_a[i] == ids_b[i];
+    unsigned first = core.first - a.first_row;
+    DiffStats ids = diff_ids(a.width, a.height, ids_a, ids_b, first, core.count);
     // Where ids differ the other AOVs differ of course; count them there only when exact.
-    std::span<const std::uint8_t> mask = tol.exact ? std::span<const std::uint8_t>{} : same_id;
+    std::vector<std::uint8_t> mask(ids_a.size(), 0);
+    for (std::size_t i = std::size_t(first) * a.width; i < std::size_t(first + core.count) * a.width; ++i) {
+        mask[i] = tol.exact || ids_a[i] == ids_b[i];
+    }
     auto values = [&](Aov aov, double limit, bool relative) {
-        DiffStats s = diff_values(aov_image(a, aov, false), aov_image(b, aov, false), tol.exact ? 0 : limit, relative, mask);
-        return AovReport{aov_name(aov), s, within(s, tol)};
+        return diff_values(aov_image(a, aov, false), aov_image(b, aov, false), tol.exact ? 0 : limit, relative, mask);
     };
-    return {values(Aov::color, Tolerance::kColor, false), {"id", ids, within(ids, tol)},
-            values(Aov::depth, Tolerance::kDepth, true), values(Aov::normal, Tolerance::kNormal, false)};
+    return {values(Aov::color, Tolerance::kColor, false), ids, values(Aov::depth, Tolerance::kDepth, true),
+            values(Aov::normal, Tolerance::kNormal, false)};
+}
+
+RowRange with_context(RowRange band, unsigned height) {
+    unsigned first = band.first > 0 ? band.first - 1 : 0;
+    return {first, std::min(height, band.first + band.count + 1) - first};
 }
 
 void print_reports(const std::vector<AovReport> &reports) {
@@ -181,7 +191,7 @@ struct CheckCommand {
         flags.add_to(*cmd);
         cmd->add_option("--tolerance", tolerance,
                         "exact: bit-identical; gpu: silhouettes and rounding may differ; "
-                        "auto (default): exact on a CPU Vulkan device such as lavapipe, gpu otherwise")
+                        "auto (default): exact on lavapipe, gpu on any other device")
             ->check(CLI::IsMember({"auto", "exact", "gpu"}));
         cmd->final_callback([this] { run(); });
     }
@@ -189,22 +199,33 @@ struct CheckCommand {
     void run() {
         DeviceScene scene = flags.load();
         auto vulkan = std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
-        auto start = Clock::now();
-        Frame gpu = vulkan->render(scene);
-        double gpu_ms = ms_since(start);
+        std::unique_ptr<Renderer> cpu = make_renderer(flags.options(Backend::cpu));
+        Tolerance tol;
+        tol.exact = tolerance == "exact" || (tolerance == "auto" && vulkan->is_lavapipe());
+
+        // Band by band, so that a 16384x16384 check holds two bands, not two images.
+        std::vector<DiffStats> totals(4);
+        double gpu_ms = 0, cpu_ms = 0;
+        for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
+            RowRange rows = with_context(band, scene.height());
+            auto start = Clock::now();
+            Frame gpu = vulkan->render_rows(scene, rows);
+            gpu_ms += ms_since(start);
+            start = Clock::now();
+            Frame reference = cpu->render_rows(scene, rows);
+            cpu_ms += ms_since(start);
+            std::vector<DiffStats> stats = compare_band(reference, gpu, tol, band);
+            for (std::size_t i = 0; i < totals.size(); ++i) totals[i] += stats[i];
+        }
         std::string gpu_name = vulkan->description();
-        bool cpu_device = vulkan->is_cpu_device();
         vulkan.reset();
         check_validation();
 
-        std::unique_ptr<Renderer> cpu = make_renderer(flags.options(Backend::cpu));
-        start = Clock::now();
-        Frame reference = cpu->render(scene);
-        double cpu_ms = ms_since(start);
-
-        Tolerance tol;
-        tol.exact = tolerance == "exact" || (tolerance == "auto" && cpu_device);
-        std::vector<AovReport> reports = compare_frames(reference, gpu, tol);
+        std::vector<AovReport> reports;
+        for (Aov aov : {Aov::color, Aov::id, Aov::depth, Aov::normal}) {
+            const DiffStats &s = totals[reports.size()];
+            reports.push_back({aov_name(aov), s, within(s, tol)});
+        }
         bool pass = std::all_of(reports.begin(), reports.end(), [](const AovReport &r) { return r.pass; });
         result = pass ? kExitOk : kExitDiffers;
         if (flags.quiet && pass) return;

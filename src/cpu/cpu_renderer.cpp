@@ -21,10 +21,11 @@ std::string CpuRenderer::description() const {
     return "cpu, " + std::to_string(threads_) + (threads_ == 1 ? " thread" : " threads");
 }
 
-Frame CpuRenderer::render(const DeviceScene &scene) {
+Frame CpuRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
     Frame frame;
     frame.width = scene.width();
-    frame.height = scene.height();
+    frame.height = rows.count;
+    frame.first_row = rows.first;
     frame.pixels.assign(std::size_t(frame.width) * frame.height, kernel::PixelOut{});
 
     // Rows are handed out one at a time, so an expensive band of the image does not
@@ -32,7 +33,7 @@ Frame CpuRenderer::render(const DeviceScene &scene) {
     std::atomic<unsigned> next_row{0};
     auto worker = [&] {
         for (unsigned y = next_row++; y < frame.height; y = next_row++) {
-            trace_row(scene, y, frame.pixels.data() + std::size_t(y) * frame.width);
+            trace_row(scene, rows.first + y, frame.pixels.data() + std::size_t(y) * frame.width);
         }
     };
     {

@@ -10,7 +10,7 @@ class CpuRenderer final : public Renderer {
 public:
     explicit CpuRenderer(unsigned threads);  // 0: one per hardware thread
     std::string description() const override;
-    Frame render(const DeviceScene &scene) override;
+    Frame render_rows(const DeviceScene &scene, RowRange rows) override;
 
 private:
     unsigned threads_;

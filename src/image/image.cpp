@@ -68,6 +68,15 @@ Image aov_image(const Frame &frame, Aov aov, bool eight_bit) {
     return image;
 }
 
+void append_rows(Image &image, const Image &below) {
+    if (image.samples.empty()) {
+        image = below;
+        return;
+    }
+    image.height += below.height;
+    image.samples.insert(image.samples.end(), below.samples.begin(), below.samples.end());
+}
+
 std::vector<std::uint32_t> frame_ids(const Frame &frame) {
     std::vector<std::uint32_t> ids;
     ids.reserve(frame.pixels.size());

@@ -37,6 +37,9 @@ struct Image {
 Image aov_image(const Frame &frame, Aov aov, bool eight_bit);
 void check_aov_encoding(Aov aov, bool eight_bit);  // the same check, before rendering
 
+// Puts `below`'s rows under `image`'s (an empty image takes them as they are).
+void append_rows(Image &image, const Image &below);
+
 std::uint8_t srgb_encode(float linear);
 
 std::vector<std::uint32_t> frame_ids(const Frame &frame);

@@ -70,14 +70,25 @@ DiffStats diff_values(const Image &a, const Image &b, double tolerance, bool rel
     return stats;
 }
 
+DiffStats &DiffStats::operator+=(const DiffStats &other) {
+    compared += other.compared;
+    identical += other.identical;
+    different += other.different;
+    max_difference = std::max(max_difference, other.max_difference);
+    beyond += other.beyond;
+    off_silhouette += other.off_silhouette;
+    return *this;
+}
+
 DiffStats diff_ids(unsigned width, unsigned height, std::span<const std::uint32_t> a,
-                   std::span<const std::uint32_t> b) {
+                   std::span<const std::uint32_t> b, unsigned first_row, unsigned row_count) {
     if (a.size() != b.size() || a.size() != std::size_t(width) * height) {
         throw InputError("the id images differ in size");
     }
+    unsigned last_row = first_row + std::min(row_count, height - std::min(first_row, height));
     DiffStats stats;
-    stats.compared = a.size();
-    for (unsigned y = 0; y < height; ++y) {
+    stats.compared = std::size_t(last_row - first_row) * width;
+    for (unsigned y = first_row; y < last_row; ++y) {
         for (unsigned x = 0; x < width; ++x) {
             std::size_t i = std::size_t(y) * width + x;
             if (a[i] == b[i]) {

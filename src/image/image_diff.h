@@ -21,6 +21,8 @@ struct DiffStats {
     double max_difference = 0;      // largest |a - b| over channels (ids: 0)
     std::size_t beyond = 0;         // pixels with a channel differing by more than the tolerance
     std::size_t off_silhouette = 0; // ids only: differing pixels that are not a moved silhouette
+
+    DiffStats &operator+=(const DiffStats &other);  // the two parts of one image together
 };
 
 // Compares the pixels where `mask` is non-zero (all pixels if it is empty). A
@@ -29,8 +31,10 @@ struct DiffStats {
 DiffStats diff_values(const Image &a, const Image &b, double tolerance, bool relative = false,
                       std::span<const std::uint8_t> mask = {});
 
+// Counts the pixels of rows [first_row, first_row + row_count); the rows around
+// them only serve as neighbours.
 DiffStats diff_ids(unsigned width, unsigned height, std::span<const std::uint32_t> a,
-                   std::span<const std::uint32_t> b);
+                   std::span<const std::uint32_t> b, unsigned first_row = 0, unsigned row_count = ~0u);
 
 // 8-bit RGB: black where the pixels are identical, then dark red to yellow to white
 // as the difference grows towards the largest one in the image.

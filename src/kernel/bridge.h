@@ -15,6 +15,7 @@
 #ifdef __cplusplus
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <glm/integer.hpp>
 #include <glm/gtc/type_precision.hpp>
 #define IN(T) const T &
 #define OUT(T) T &

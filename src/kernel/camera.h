@@ -10,8 +10,17 @@ INLINE Ray camera_ray(IN(CameraRays) cam, real x, real y) {
     return ray;
 }
 
-// Sample `cell` of `cells` strata along one pixel edge sits at the centre of its
-// stratum: a deterministic stratified pattern, which is the pixel centre for 1x1.
-INLINE real stratum_centre(uint pixel, uint cell, uint cells) {
-    return real(pixel) + (real(cell) + real(0.5)) / real(cells);
+// Where colour sample `index` of `count` falls within its pixel, in [0, 1)^2: a
+// Hammersley point set shifted by half a stratum. x takes the centre of stratum
+// `index` of `count`; y is the bit-reversed index (the base-2 radical inverse),
+// which for a power-of-two count puts one sample in every stratum of every dyadic
+// split of the pixel. Deterministic; one sample is the pixel's centre. Exact in
+// both languages: the reversed index has at most 12 significant bits (spp <= 4096).
+INLINE void sample_position(uint index, uint count, OUT(real) x, OUT(real) y) {
+    real half_stratum = real(0.5) / real(count);
+    x = real(index) / real(count) + half_stratum;
+    y = real(bitfieldReverse(index)) * real(2.3283064365386963e-10) + half_stratum;  // 2^-32
+    if (y >= real(1)) {
+        y = y - real(1);
+    }
 }

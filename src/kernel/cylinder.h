@@ -68,8 +68,10 @@ INLINE Span empty_span() {
 // to n. The discriminant k^2 - a c is rewritten as a (r - l)(r + l), with l the
 // distance from the axis at the ray's closest approach, so it does not lose all
 // its digits when the cylinder is far away (k^2 and a c are then huge and nearly
-// equal). The roots come from q = -(k + sign(k) sqrt(disc)), t = q / a and c / q:
-// no subtraction of nearly equal numbers.
+// equal). The roots come from q = -(k + sign(k) sqrt(disc)), t = q / a and c / q,
+// so neither root subtracts nearly equal numbers. (c itself does, for a ray that
+// starts on the surface: that root is then near 0, where an absolute error of the
+// size of the coordinates is all that float can offer anyway.)
 INLINE Span lateral_span(IN(AxisFrame) f, real radius) {
     real a = dot(f.dp, f.dp);
     real c = dot(f.xp, f.xp) - radius * radius;
@@ -94,7 +96,10 @@ INLINE Span lateral_span(IN(AxisFrame) f, real radius) {
         return s;
     }
     real t0 = q / a;
-    real t1 = c / q;
+    // c / q may exceed the float range for a tangent ray far from its closest point:
+    // such a root lies beyond UNBOUNDED, and is taken to be there.
+    // (abs(c) * TINY < abs(q) is |c / q| < UNBOUNDED, written so that nothing overflows.)
+    real t1 = abs(c) * TINY < abs(q) ? c / q : ((c < real(0)) == (q < real(0)) ? UNBOUNDED : -UNBOUNDED);
     s.lo = min(t0, t1);
     s.hi = max(t0, t1);
     return s;
@@ -103,8 +108,9 @@ INLINE Span lateral_span(IN(AxisFrame) f, real radius) {
 // Where the ray is between the cap planes: 0 <= alpha <= h, with alpha = t D.n + X.n
 // (eq. 4); each plane is crossed at t = (plane - X.n) / D.n (eq. 8).
 INLINE Span slab_span(IN(AxisFrame) f, real height) {
-    if (abs(f.dn) < TINY) {
-        // Perpendicular to the axis (D.n = 0): alpha is X.n for every t.
+    if (abs(f.dn) * UNBOUNDED <= abs(f.xn) + height) {
+        // Perpendicular to the axis (D.n = 0), or so nearly that both planes are
+        // crossed beyond UNBOUNDED: alpha is X.n for every t that matters.
         return f.xn >= real(0) && f.xn <= height ? unbounded_span(PART_NONE) : empty_span();
     }
     real t_bottom = -f.xn / f.dn;
@@ -178,16 +184,19 @@ INLINE vec3 outward_normal(IN(CylinderShape) cyl, IN(AxisFrame) f, real t, int p
 // A cheap test that rejects most misses before any division or square root: the
 // ray against the cylinder's bounding sphere. The distance from the centre to the
 // ray is |v x D|, which, unlike |v|^2 - (v.D)^2, does not cancel when the sphere is
-// far away. The slack keeps the test conservative under rounding: it never rejects
-// a ray that the exact test below would accept.
+// far away. v is formed from C_B - O first, the small difference of two possibly
+// large coordinates, and the slack covers the rounding of what follows, which grows
+// with |v|: the test never rejects a ray that the exact test below would accept.
 INLINE bool may_hit_bounds(IN(Ray) ray, IN(CylinderShape) cyl, real tmin, real tmax) {
     real half_height = cyl.height * real(0.5);
-    vec3 v = cyl.base + cyl.axis * half_height - ray.origin;
-    real bound_sq = (half_height * half_height + cyl.radius * cyl.radius) * real(1.0001);
+    vec3 v = (cyl.base - ray.origin) + cyl.axis * half_height;
+    real slack = real(1e-5) * (abs(v.x) + abs(v.y) + abs(v.z));
+    real bound_sq = (half_height * half_height + cyl.radius * cyl.radius) * real(1.0001) + slack * slack +
+                    real(2) * slack * (half_height + cyl.radius);
     vec3 d = ray.dir;
     vec3 across = vec3(v.y * d.z - v.z * d.y, v.z * d.x - v.x * d.z, v.x * d.y - v.y * d.x);
     real along = dot(v, d);
-    // Along the ray the sphere spans along +- bound; compare squares to avoid a sqrt.
+    // Along the ray the sphere spans along +- bound; squares spare the square root.
     bool ahead = along >= tmin || (along - tmin) * (along - tmin) <= bound_sq;
     bool near_enough = along <= tmax || (along - tmax) * (along - tmax) <= bound_sq;
     return dot(across, across) <= bound_sq && ahead && near_enough;

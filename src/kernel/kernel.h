@@ -10,6 +10,7 @@ using real = float;
 using vec3 = glm::vec3;
 using uint = std::uint32_t;
 using glm::abs;
+using glm::bitfieldReverse;
 using glm::dot;
 using glm::max;
 using glm::min;

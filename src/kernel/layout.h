@@ -51,8 +51,8 @@ struct FrameParams {
     uint height;
     uint cylinder_count;
     uint light_count;
-    uint samples_x;   // colour samples form a samples_x * samples_y grid in each pixel
-    uint samples_y;
+    uint samples;     // colour samples per pixel (camera.h: sample_position)
+    uint pad1;
     uint shadows;     // 0 or 1
     uint pad0;
 };
@@ -65,7 +65,7 @@ struct DispatchParams {
     uint tile_width;
     uint tile_height;
     uint stage;        // STAGE_*
-    uint sample_index; // SAMPLE_CENTRE, or a colour sample 0 .. samples_x*samples_y-1
+    uint sample_index; // SAMPLE_CENTRE, or a colour sample 0 .. samples-1
     uint first;        // cylinders [first, last) are tested by this dispatch
     uint last;
     uint light;        // the light a STAGE_SHADOW dispatch tests

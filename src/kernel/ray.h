@@ -21,9 +21,10 @@ struct Hit {
 // validated to |x| <= 1e9, so no real hit distance comes near it.
 const real UNBOUNDED = real(1.0e30);
 
-// Below this a direction component is treated as zero: a plane or wall it would
-// reach lies beyond 1e9 / TINY, far outside any validated scene.
-const real TINY = real(1.0e-30);
+// Below this the squared length of a ray direction's part across a cylinder axis
+// (|u|^2 < 1e-30, so |u| < 1e-15) counts as zero: the ray is parallel to the axis,
+// and a wall it would reach lies beyond any validated coordinate.
+const real TINY = real(1.0e-30);  // = 1 / UNBOUNDED
 
 INLINE vec3 point_at(IN(Ray) ray, real t) {
     return ray.origin + ray.dir * t;

@@ -28,13 +28,14 @@ INLINE Ray sample_ray(IN(FrameParams) frame, uint px, uint py, uint sample_index
     if (sample_index == SAMPLE_CENTRE) {
         return camera_ray(frame.camera, real(px) + real(0.5), real(py) + real(0.5));
     }
-    uint cx = sample_index % frame.samples_x;
-    uint cy = sample_index / frame.samples_x;
-    return camera_ray(frame.camera, stratum_centre(px, cx, frame.samples_x), stratum_centre(py, cy, frame.samples_y));
+    real x;
+    real y;
+    sample_position(sample_index, frame.samples, x, y);
+    return camera_ray(frame.camera, real(px) + x, real(py) + y);
 }
 
 INLINE uint sample_count(IN(FrameParams) frame) {
-    return frame.samples_x * frame.samples_y;
+    return frame.samples;
 }
 
 // The centre ray feeds the id, depth and normal images; with one sample per pixel

@@ -47,15 +47,6 @@ kernel::Light device_light(const LightDesc &l) {
 
 }  // namespace
 
-SampleGrid sample_grid(int spp) {
-    unsigned n = unsigned(spp);
-    unsigned x = 1;
-    for (unsigned d = 1; d * d <= n; ++d) {
-        if (n % d == 0) x = d;
-    }
-    return {x, n / x};
-}
-
 DeviceScene prepare_scene(const Scene &scene) {
     DeviceScene out;
     kernel::FrameParams &f = out.frame;
@@ -66,9 +57,7 @@ DeviceScene prepare_scene(const Scene &scene) {
     f.ambient = scene.ambient;
     f.cylinder_count = unsigned(scene.cylinders.size());
     f.light_count = unsigned(scene.lights.size());
-    SampleGrid grid = sample_grid(scene.image.spp);
-    f.samples_x = grid.x;
-    f.samples_y = grid.y;
+    f.samples = unsigned(scene.image.spp);
     f.shadows = scene.shadows ? 1u : 0u;
 
     out.cylinders.reserve(scene.cylinders.size());

@@ -9,13 +9,6 @@
 
 namespace cylcast {
 
-// spp samples as a grid x * y = spp, as square as spp's divisors allow.
-struct SampleGrid {
-    unsigned x = 1;
-    unsigned y = 1;
-};
-SampleGrid sample_grid(int spp);
-
 struct DeviceScene {
     kernel::FrameParams frame{};
     std::vector<kernel::Cylinder> cylinders;

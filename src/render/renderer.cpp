@@ -1,9 +1,19 @@
 #include "render/renderer.h"
 
+#include <algorithm>
+
 #include "cpu/cpu_renderer.h"
 #include "vulkan/vulkan_renderer.h"
 
 namespace cylcast {
+
+std::vector<RowRange> bands(unsigned width, unsigned height, unsigned rows) {
+    const std::size_t budget = std::size_t(256) << 20;
+    if (rows == 0) rows = unsigned(std::max<std::size_t>(1, budget / (std::size_t(width) * sizeof(kernel::PixelOut))));
+    std::vector<RowRange> out;
+    for (unsigned first = 0; first < height; first += rows) out.push_back({first, std::min(rows, height - first)});
+    return out;
+}
 
 std::unique_ptr<Renderer> make_renderer(const RendererOptions &options) {
     if (options.backend == Backend::cpu) {

@@ -13,10 +13,17 @@
 
 namespace cylcast {
 
-// The rendered pixels, row-major from the top-left, with every AOV.
+// Rows [first, first + count) of the image.
+struct RowRange {
+    unsigned first = 0;
+    unsigned count = 0;
+};
+
+// Rendered pixels with every AOV, row-major from the top-left of the rows rendered.
 struct Frame {
     unsigned width = 0;
-    unsigned height = 0;
+    unsigned height = 0;     // rows in this frame
+    unsigned first_row = 0;  // of the image
     std::vector<kernel::PixelOut> pixels;
 };
 
@@ -24,8 +31,13 @@ class Renderer {
 public:
     virtual ~Renderer() = default;
     virtual std::string description() const = 0;  // "cpu, 2 threads", "vulkan: llvmpipe (LLVM 15.0.6, 256 bits)"
-    virtual Frame render(const DeviceScene &scene) = 0;
+    virtual Frame render_rows(const DeviceScene &scene, RowRange rows) = 0;
+    Frame render(const DeviceScene &scene) { return render_rows(scene, {0, scene.height()}); }
 };
+
+// The image cut into bands of `rows` rows; by default (0) each band's Frame (32 bytes
+// a pixel) stays near 256 MiB, so a 16384x16384 image is never held whole in that form.
+std::vector<RowRange> bands(unsigned width, unsigned height, unsigned rows = 0);
 
 enum class Backend { vulkan, cpu };
 

@@ -50,5 +50,10 @@ inline constexpr int kMaxImageSide = 16384;
 inline constexpr int kMaxSpp = 4096;
 inline constexpr double kMaxCoordinate = 1e9;  // |x| of every position and the radius
 inline constexpr unsigned kMaxCylinders = (1u << 24) - 1;  // ids are 24-bit in the id image
+// Colours, light colours, the background and ambient: with at most kMaxLights
+// lights a shaded colour stays below 1e6 * (1e6 + 1024 * 1e6) ~ 1e15, far from
+// float overflow, so no inf (and no 0 * inf = NaN) can reach a pixel.
+inline constexpr double kMaxColor = 1e6;
+inline constexpr unsigned kMaxLights = 1024;
 
 }  // namespace cylcast

@@ -239,6 +239,13 @@ public:
         return x;
     }
 
+    float color_component() const {
+        static_assert(kMaxColor == 1e6, "the message below states the limit");
+        const float x = non_negative();
+        if (x > kMaxColor) fail("must be <= 1e6");
+        return x;
+    }
+
     float positive_coordinate() const {
         const float x = coordinate();
         // Checked after rounding: 1e-50 is positive but becomes a float zero.
@@ -316,7 +323,7 @@ LightDesc read_light(const Field &field) {
     const Field direction = field.at("direction");
     light.direction = direction.vec3();
     if (light.direction == glm::vec3(0)) direction.fail("must not be the zero vector");
-    if (auto color = field.find("color")) light.color = color->vec3(&Field::non_negative);
+    if (auto color = field.find("color")) light.color = color->vec3(&Field::color_component);
     return light;
 }
 
@@ -328,16 +335,26 @@ CylinderDesc read_cylinder(const Field &field) {
     cylinder.top = top.vec3(&Field::coordinate);
     if (cylinder.top == cylinder.base) top.fail("must differ from base");
     cylinder.radius = field.at("radius").positive_coordinate();
-    if (auto color = field.find("color")) cylinder.color = color->vec3(&Field::non_negative);
+    if (auto color = field.find("color")) cylinder.color = color->vec3(&Field::color_component);
     if (auto caps = field.find("caps")) cylinder.caps = caps->boolean();
     return cylinder;
 }
 
-std::vector<CylinderDesc> read_cylinders(const Field &field) {
-    // Checked before the elements, so an oversized file fails fast.
+// Checked before the elements, so an oversized file fails fast.
+void check_count(const Field &field, std::size_t limit) {
     const std::size_t count = field.array_size();
-    if (count > kMaxCylinders)
-        field.fail("must have at most " + std::to_string(kMaxCylinders) + " entries", std::to_string(count));
+    if (count > limit) field.fail("must have at most " + std::to_string(limit) + " entries", std::to_string(count));
+}
+
+std::vector<LightDesc> read_lights(const Field &field) {
+    check_count(field, kMaxLights);
+    std::vector<LightDesc> lights;
+    for (const Field &element : field.elements()) lights.push_back(read_light(element));
+    return lights;
+}
+
+std::vector<CylinderDesc> read_cylinders(const Field &field) {
+    check_count(field, kMaxCylinders);
     std::vector<CylinderDesc> cylinders;
     for (const Field &element : field.elements()) cylinders.push_back(read_cylinder(element));
     return cylinders;
@@ -379,10 +396,9 @@ Scene parse_scene(std::string_view json_text, const std::string &source) {
     Scene scene;
     scene.camera = read_camera(root.at("camera"));
     if (auto image = root.find("image")) scene.image = read_image(*image);
-    if (auto background = root.find("background")) scene.background = background->vec3(&Field::non_negative);
-    if (auto ambient = root.find("ambient")) scene.ambient = ambient->non_negative();
-    if (auto lights = root.find("lights"))
-        for (const Field &light : lights->elements()) scene.lights.push_back(read_light(light));
+    if (auto background = root.find("background")) scene.background = background->vec3(&Field::color_component);
+    if (auto ambient = root.find("ambient")) scene.ambient = ambient->color_component();
+    if (auto lights = root.find("lights")) scene.lights = read_lights(*lights);
     if (auto shadows = root.find("shadows")) scene.shadows = shadows->boolean();
     scene.cylinders = read_cylinders(root.at("cylinders"));
     return scene;

@@ -55,6 +55,15 @@ std::optional<uint32_t> compute_family(VkPhysicalDevice device) {
     return std::nullopt;
 }
 
+VkDriverId driver_id(VkPhysicalDevice device, const VkPhysicalDeviceProperties &props) {
+    if (props.apiVersion < VK_API_VERSION_1_2) return VkDriverId(0);
+    VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    props2.pNext = &driver;
+    vkGetPhysicalDeviceProperties2(device, &props2);
+    return driver.driverID;
+}
+
 int preference(VkPhysicalDeviceType type) {
     switch (type) {
         case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
@@ -98,7 +107,7 @@ Instance::Instance(bool validate) {
     }
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
     app.pApplicationName = "cylcast";
-    app.apiVersion = VK_API_VERSION_1_1;
+    app.apiVersion = VK_API_VERSION_1_2;  // devices below 1.2 still work; 1.2 adds the driver id
 
     std::array<VkValidationFeatureEnableEXT, 1> enables{VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
     VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
@@ -155,7 +164,8 @@ std::vector<PhysicalDeviceInfo> Instance::physical_devices() const {
     for (VkPhysicalDevice handle : handles) {
         VkPhysicalDeviceProperties props;
         vkGetPhysicalDeviceProperties(handle, &props);
-        devices.push_back({handle, props.deviceName, props.deviceType, props.apiVersion, compute_family(handle)});
+        devices.push_back({handle, props.deviceName, props.deviceType, props.apiVersion, driver_id(handle, props),
+                           compute_family(handle)});
     }
     return devices;
 }

@@ -41,6 +41,7 @@ struct PhysicalDeviceInfo {
     std::string name;
     VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
     uint32_t api_version = 0;
+    VkDriverId driver = VkDriverId(0);  // 0 where the device predates Vulkan 1.2 and does not say
     std::optional<uint32_t> compute_family;  // none: the device cannot run cylcast
 };
 

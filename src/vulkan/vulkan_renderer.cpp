@@ -22,8 +22,6 @@ double ms_since(Clock::time_point start) {
 
 constexpr uint32_t kBindingCount = 5;   // frame, cylinders, lights, states, pixels
 
-// A stride coprime to `count` near its golden section: neighbouring workgroups land
-// far apart in lavapipe's contiguous split of workgroups over threads.
 // The loop iterations of kernel::trace_pixel in one invocation: samples x (the
 // nearest-hit loop + per light the shadow loop), plus the sample and light loops.
 std::uint64_t whole_pixel_iterations(const kernel::FrameParams &f) {
@@ -32,6 +30,8 @@ std::uint64_t whole_pixel_iterations(const kernel::FrameParams &f) {
     return passes * (1 + std::uint64_t(f.light_count)) * (std::uint64_t(f.cylinder_count) + 1) + passes;
 }
 
+// A stride coprime to `count` near its golden section: neighbouring workgroups land
+// far apart in lavapipe's contiguous split of workgroups over threads.
 uint32_t shuffle_stride(uint32_t count) {
     uint32_t stride = std::max(1u, uint32_t(std::lround(count * 0.618)));
     while (std::gcd(stride, count) != 1) --stride;
@@ -165,7 +165,7 @@ void barrier(VkCommandBuffer commands, VkPipelineStageFlags dst_stage, VkAccessF
 }
 
 template <typename T>
-Buffer upload(const Device &device, const T *data, std::size_t count, VkBufferUsageFlags usage, const char *what) {
+Buffer upload_array(const Device &device, const T *data, std::size_t count, VkBufferUsageFlags usage, const char *what) {
     // Vulkan has no empty buffers: an empty array still gets one (unread) element.
     Buffer buffer = device.create_buffer(std::max<std::size_t>(count, 1) * sizeof(T), usage, what);
     if (count > 0) std::memcpy(buffer.mapped, data, count * sizeof(T));
@@ -239,7 +239,7 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     if (!devices[index].compute_family) {
         throw InputError("--device " + std::to_string(index) + " (" + devices[index].name + ") has no compute queue");
     }
-    device_type_ = devices[index].type;
+    driver_ = devices[index].driver;
     start = Clock::now();
     device_ = std::make_unique<Device>(*instance_, devices[index]);
     timings_.device = ms_since(start);
@@ -263,6 +263,7 @@ VulkanRenderer::~VulkanRenderer() {
     if (pipeline_ && pipeline_->stuck) {
         // Destroying objects a running submission uses is undefined; the process is
         // about to report the timeout and exit, so leave them to it.
+        (void)buffers_.release();
         (void)pipeline_.release();
         (void)device_.release();
         (void)instance_.release();
@@ -293,17 +294,16 @@ void VulkanRenderer::submit_and_wait() {
     vk_check(waited, "vkWaitForFences");
 }
 
-void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned y, unsigned w, unsigned h) {
+void VulkanRenderer::begin_commands(kernel::DispatchParams &d, unsigned x, unsigned y, unsigned w, unsigned h) {
     Pipeline &p = *pipeline_;
-    VkCommandBuffer cmd = p.commands;
-    vk_check(vkResetCommandBuffer(cmd, 0), "vkResetCommandBuffer");
+    vk_check(vkResetCommandBuffer(p.commands, 0), "vkResetCommandBuffer");
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    vk_check(vkBeginCommandBuffer(cmd, &begin), "vkBeginCommandBuffer");
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline.get());
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout.get(), 0, 1, &p.descriptor_set, 0, nullptr);
-
-    kernel::DispatchParams d{};
+    vk_check(vkBeginCommandBuffer(p.commands, &begin), "vkBeginCommandBuffer");
+    vkCmdBindPipeline(p.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline.get());
+    vkCmdBindDescriptorSets(p.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout.get(), 0, 1, &p.descriptor_set, 0,
+                            nullptr);
+    d = {};
     d.tile_x = x;
     d.tile_y = y;
     d.tile_width = w;
@@ -311,60 +311,82 @@ void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned 
     d.workgroups_x = std::max(1u, (w + WORKGROUP_WIDTH - 1) / WORKGROUP_WIDTH);
     d.workgroups_y = std::max(1u, (h + WORKGROUP_HEIGHT - 1) / WORKGROUP_HEIGHT);
     d.shuffle_stride = shuffle_stride(d.workgroups_x * d.workgroups_y);
-    auto dispatch = [&] {
-        barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-        vkCmdPushConstants(cmd, p.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(d), &d);
-        vkCmdDispatch(cmd, d.workgroups_x, d.workgroups_y, 1);
-    };
-    if (whole_pixel_iterations(scene.frame) <= kMaxLoopIterations) {
-        d.stage = kernel::STAGE_WHOLE_PIXEL;
-        dispatch();
-    } else {
-        record_stages(scene, d, dispatch);
-    }
-    barrier(cmd, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
-    vk_check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
 }
 
-Frame VulkanRenderer::render(const DeviceScene &scene) {
+void VulkanRenderer::dispatch(const kernel::DispatchParams &d) {
+    Pipeline &p = *pipeline_;
+    barrier(p.commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    vkCmdPushConstants(p.commands, p.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(d), &d);
+    vkCmdDispatch(p.commands, d.workgroups_x, d.workgroups_y, 1);
+}
+
+void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned y, unsigned w, unsigned h) {
+    kernel::DispatchParams d;
+    begin_commands(d, x, y, w, h);
+    if (whole_pixel_iterations(scene.frame) <= kMaxLoopIterations) {
+        d.stage = kernel::STAGE_WHOLE_PIXEL;
+        dispatch(d);
+    } else {
+        record_stages(scene, d, [&] { dispatch(d); });
+    }
+    barrier(pipeline_->commands, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    vk_check(vkEndCommandBuffer(pipeline_->commands), "vkEndCommandBuffer");
+}
+
+// One dispatch over an empty tile: every invocation returns at once, so what it
+// costs is the driver's work on first use of the pipeline.
+void VulkanRenderer::warm_up() {
+    auto start = Clock::now();
+    kernel::DispatchParams d;
+    begin_commands(d, 0, 0, 0, 0);
+    d.stage = kernel::STAGE_WHOLE_PIXEL;
+    dispatch(d);
+    vk_check(vkEndCommandBuffer(pipeline_->commands), "vkEndCommandBuffer");
+    submit_and_wait();
+    timings_.first_dispatch = ms_since(start);
+    warmed_up_ = true;
+}
+
+void VulkanRenderer::upload(const DeviceScene &scene, std::size_t tile_pixels) {
     const Device &dev = *device_;
     check_fits(dev, scene.cylinders.size(), sizeof(kernel::Cylinder), "cylinders");
     check_fits(dev, scene.lights.size(), sizeof(kernel::Light), "lights");
-
     auto start = Clock::now();
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-    std::size_t tile_pixels = std::size_t(std::min(kTileSide, scene.width())) * std::min(kTileSide, scene.height());
-    SceneBuffers b{
-        upload(dev, &scene.frame, 1, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, "frame parameters"),
-        upload(dev, scene.cylinders.data(), scene.cylinders.size(), storage, "cylinder"),
-        upload(dev, scene.lights.data(), scene.lights.size(), storage, "light"),
+    buffers_.reset();  // the last submission was waited for: nothing uses them
+    buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
+        upload_array(dev, &scene.frame, 1, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, "frame parameters"),
+        upload_array(dev, scene.cylinders.data(), scene.cylinders.size(), storage, "cylinder"),
+        upload_array(dev, scene.lights.data(), scene.lights.size(), storage, "light"),
         dev.create_buffer(tile_pixels * sizeof(kernel::TraceState), storage, "trace state"),
         dev.create_buffer(tile_pixels * sizeof(kernel::PixelOut), storage, "pixel"),
-    };
+    });
+    const SceneBuffers &b = *buffers_;
     write_descriptors(dev.get(), pipeline_->descriptor_set, {&b.frame, &b.cylinders, &b.lights, &b.states, &b.pixels});
     timings_.upload = ms_since(start);
+}
 
-    start = Clock::now();
-    record_tile(scene, 0, 0, 0, 0);  // every invocation returns at once: only the driver's compile is left
-    submit_and_wait();
-    timings_.first_dispatch = ms_since(start);
+Frame VulkanRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
+    upload(scene, std::size_t(std::min(kTileSide, scene.width())) * std::min(kTileSide, std::max(1u, rows.count)));
+    if (!warmed_up_) warm_up();
 
     Frame frame;
     frame.width = scene.width();
-    frame.height = scene.height();
+    frame.height = rows.count;
+    frame.first_row = rows.first;
     frame.pixels.resize(std::size_t(frame.width) * frame.height);
     timings_.trace = timings_.readback = 0;
     for (unsigned y = 0; y < frame.height; y += kTileSide) {
         for (unsigned x = 0; x < frame.width; x += kTileSide) {
             unsigned w = std::min(kTileSide, frame.width - x);
             unsigned h = std::min(kTileSide, frame.height - y);
-            start = Clock::now();
-            record_tile(scene, x, y, w, h);
+            auto start = Clock::now();
+            record_tile(scene, x, rows.first + y, w, h);
             submit_and_wait();
             timings_.trace += ms_since(start);
 
             start = Clock::now();
-            auto *tile = static_cast<const kernel::PixelOut *>(b.pixels.mapped);
+            auto *tile = static_cast<const kernel::PixelOut *>(buffers_->pixels.mapped);
             for (unsigned row = 0; row < h; ++row) {
                 std::copy_n(tile + std::size_t(row) * w, w, frame.pixels.begin() + std::size_t(y + row) * frame.width + x);
             }

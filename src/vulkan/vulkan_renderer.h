@@ -35,24 +35,30 @@ public:
     explicit VulkanRenderer(const VulkanOptions &options);
     ~VulkanRenderer() override;
     std::string description() const override;
-    Frame render(const DeviceScene &scene) override;
+    Frame render_rows(const DeviceScene &scene, RowRange rows) override;
     const VulkanTimings &timings() const { return timings_; }
-    // A CPU implementation such as lavapipe: no fused multiply-adds, so its frames
-    // match the CPU backend's bit for bit.
-    bool is_cpu_device() const { return device_type_ == VK_PHYSICAL_DEVICE_TYPE_CPU; }
+    // lavapipe rounds every operation as IEEE single precision does and never fuses
+    // a multiply-add: its frames match the CPU backend's bit for bit.
+    bool is_lavapipe() const { return driver_ == VK_DRIVER_ID_MESA_LLVMPIPE; }
 
 private:
     struct Pipeline;
     struct SceneBuffers;
+    void upload(const DeviceScene &scene, std::size_t tile_pixels);
+    void warm_up();
+    void begin_commands(kernel::DispatchParams &d, unsigned x, unsigned y, unsigned w, unsigned h);
+    void dispatch(const kernel::DispatchParams &d);
     void record_tile(const DeviceScene &scene, unsigned x, unsigned y, unsigned w, unsigned h);
     void submit_and_wait();
 
     VulkanOptions options_;
     VulkanTimings timings_;
-    VkPhysicalDeviceType device_type_ = VK_PHYSICAL_DEVICE_TYPE_OTHER;
+    VkDriverId driver_ = VkDriverId(0);
     std::unique_ptr<Instance> instance_;
     std::unique_ptr<Device> device_;
     std::unique_ptr<Pipeline> pipeline_;
+    std::unique_ptr<SceneBuffers> buffers_;  // kept: a timed-out submission may still read them
+    bool warmed_up_ = false;
 };
 
 }  // namespace cylcast

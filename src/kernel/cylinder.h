@@ -182,24 +182,26 @@ INLINE vec3 outward_normal(IN(CylinderShape) cyl, IN(AxisFrame) f, real t, int p
 }
 
 // A cheap test that rejects most misses before any division or square root: the
-// ray against the cylinder's bounding sphere. The distance from the centre to the
-// ray is |v x D|, which, unlike |v|^2 - (v.D)^2, does not cancel when the sphere is
-// far away. v is formed from C_B - O first, the small difference of two possibly
-// large coordinates, and the slack covers the rounding of what follows, which grows
-// with |v|: the test never rejects a ray that the exact test below would accept.
+// ray against the cylinder's bounding sphere, of centre C and radius R. The distance
+// from C to the ray is |v x D|, which, unlike |v|^2 - (v.D)^2, does not cancel when
+// the sphere is far away; v is formed from C_B - O first, the small difference of
+// two possibly large coordinates. The test must never reject a ray that the exact
+// test below accepts, so R grows by a slack s = 1e-5 |v|, some 20 times what the
+// rounding of v and v x D can reach, through (R + s)^2 <= 1.001 R^2 + 1001 s^2 and
+// |v|^2 = (v.D)^2 + |v x D|^2.
 INLINE bool may_hit_bounds(IN(Ray) ray, IN(CylinderShape) cyl, real tmin, real tmax) {
     real half_height = cyl.height * real(0.5);
     vec3 v = (cyl.base - ray.origin) + cyl.axis * half_height;
-    real slack = real(1e-5) * (abs(v.x) + abs(v.y) + abs(v.z));
-    real bound_sq = (half_height * half_height + cyl.radius * cyl.radius) * real(1.0001) + slack * slack +
-                    real(2) * slack * (half_height + cyl.radius);
     vec3 d = ray.dir;
     vec3 across = vec3(v.y * d.z - v.z * d.y, v.z * d.x - v.x * d.z, v.x * d.y - v.y * d.x);
+    real across_sq = dot(across, across);
     real along = dot(v, d);
-    // Along the ray the sphere spans along +- bound; squares spare the square root.
+    real bound_sq = (half_height * half_height + cyl.radius * cyl.radius) * real(1.001) +
+                    real(1.001e-7) * (along * along + across_sq);
+    // Along the ray the sphere spans along +- R; squares spare the square root.
     bool ahead = along >= tmin || (along - tmin) * (along - tmin) <= bound_sq;
     bool near_enough = along <= tmax || (along - tmax) * (along - tmax) <= bound_sq;
-    return dot(across, across) <= bound_sq && ahead && near_enough;
+    return across_sq <= bound_sq && ahead && near_enough;
 }
 
 // The nearest surface point with tmin < t < tmax, if any.

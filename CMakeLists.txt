@@ -21,17 +21,23 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
-# --- Shaders: compiled at build time, embedded as a uint32_t array -------------
+# --- Shaders: compiled at build time, every float operation made exact, embedded --
+add_executable(spirv_embed tools/spirv_embed.cpp)
+set(shader_spv ${CMAKE_BINARY_DIR}/generated/render.comp.spv)
 set(shader_header ${CMAKE_BINARY_DIR}/generated/render_comp_spv.h)
 add_custom_command(
-  OUTPUT ${shader_header}
+  OUTPUT ${shader_spv}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
   COMMAND Vulkan::glslangValidator --quiet --target-env vulkan1.1 -I${CMAKE_SOURCE_DIR}/src
-          --vn render_comp_spv --depfile ${shader_header}.d -o ${shader_header}
-          ${CMAKE_SOURCE_DIR}/shaders/render.comp
+          --depfile ${shader_spv}.d -o ${shader_spv} ${CMAKE_SOURCE_DIR}/shaders/render.comp
   MAIN_DEPENDENCY ${CMAKE_SOURCE_DIR}/shaders/render.comp
-  DEPFILE ${shader_header}.d
+  DEPFILE ${shader_spv}.d
   COMMENT "Compiling shaders/render.comp to SPIR-V")
+add_custom_command(
+  OUTPUT ${shader_header}
+  COMMAND spirv_embed ${shader_spv} ${shader_header} render_comp_spv
+  DEPENDS spirv_embed ${shader_spv}
+  COMMENT "Embedding the SPIR-V, NoContraction on every float operation")
 add_custom_target(shaders DEPENDS ${shader_header})
 
 # --- The library: everything but main() -----------------------------------------

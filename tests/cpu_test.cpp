@@ -89,7 +89,7 @@ TEST(CpuRenderer, NoSelfShadowAcne) {
         for (std::size_t i = 0; i < f.pixels.size(); ++i) {
             const kernel::PixelOut &p = f.pixels[i];
             if (p.id == 0) continue;
-            kernel::Ray view = kernel::camera_ray(device.frame.camera, float(i % 96) + 0.5f, float(i / 96) + 0.5f);
+            kernel::Ray view = kernel::camera_ray(device.frame.camera, unsigned(i % 96), unsigned(i / 96), 0.5f, 0.5f);
             if (glm::dot(view.dir, p.normal) > 0) continue;  // the inside of the tube
             float facing = glm::dot(p.normal, -light_dir);
             if (facing < 1e-3f) continue;  // facing away from the light

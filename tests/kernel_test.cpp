@@ -155,7 +155,7 @@ TEST(Camera, CentreRayAndStrata) {
     cam.corner = glm::vec3(-1, 1, -1);
     cam.step_x = glm::vec3(0.5f, 0, 0);
     cam.step_y = glm::vec3(0, -0.5f, 0);
-    k::Ray centre = k::camera_ray(cam, 2, 2);  // corner + (1, -1, 0) = (0, 0, -1)
+    k::Ray centre = k::camera_ray(cam, 1, 1, 1, 1);  // corner + (1, -1, 0) = (0, 0, -1)
     EXPECT_EQ(centre.origin, cam.eye);
     EXPECT_EQ(centre.dir, glm::vec3(0, 0, -1));
 }
@@ -313,7 +313,9 @@ TEST(Precision, FarFromTheOrigin) {
         bool fhit = k::intersect_cylinder(r, c, 0, k::UNBOUNDED, fh);
         ASSERT_TRUE(ref::intersect_cylinder(to_double(r), to_double(c), 0, ref::UNBOUNDED, dh)) << i;
         hits += fhit;
-        if (fhit) EXPECT_NEAR(fh.t, dh.t, 1e-3 * dh.t) << i;
+        if (fhit) {
+            EXPECT_NEAR(fh.t, dh.t, 1e-3 * dh.t) << i;
+        }
     }
     EXPECT_EQ(hits, 1000);
 }

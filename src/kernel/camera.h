@@ -1,9 +1,12 @@
 // Camera rays and the sample pattern. Kernel header: see bridge.h for the rules.
 
-// The ray through image position (x, y), in pixels from the top-left corner.
-// The host reduced the pinhole camera to corner and per-pixel steps (layout.h).
-INLINE Ray camera_ray(IN(CameraRays) cam, real x, real y) {
-    vec3 dir = cam.corner + cam.step_x * x + cam.step_y * y;
+// The ray through image position (px + x, py + y), in pixels from the top-left
+// corner, with (x, y) the position inside pixel (px, py). The host reduced the
+// pinhole camera to corner and per-pixel steps (layout.h). The offset inside the
+// pixel is added on its own: px + x rounded in float would merge neighbouring
+// samples of a pixel far from the image's left edge.
+INLINE Ray camera_ray(IN(CameraRays) cam, uint px, uint py, real x, real y) {
+    vec3 dir = cam.corner + cam.step_x * real(px) + cam.step_y * real(py) + (cam.step_x * x + cam.step_y * y);
     Ray ray;
     ray.origin = cam.eye;
     ray.dir = dir / norm(dir);
@@ -19,8 +22,7 @@ INLINE Ray camera_ray(IN(CameraRays) cam, real x, real y) {
 INLINE void sample_position(uint index, uint count, OUT(real) x, OUT(real) y) {
     real half_stratum = real(0.5) / real(count);
     x = real(index) / real(count) + half_stratum;
+    // Below 1 with no wrap needed: r(index) <= 1 - 2^-m with 2^m < 2 count, so
+    // r(index) + 0.5 / count < 1.
     y = real(bitfieldReverse(index)) * real(2.3283064365386963e-10) + half_stratum;  // 2^-32
-    if (y >= real(1)) {
-        y = y - real(1);
-    }
 }

@@ -68,15 +68,20 @@ struct DispatchParams {
     uint sample_index; // SAMPLE_CENTRE, or a colour sample 0 .. samples-1
     uint first;        // cylinders [first, last) are tested by this dispatch
     uint last;
-    uint light;        // the light a STAGE_SHADOW dispatch tests
+    uint first_light;  // lights [first_light, last_light) are tested by a STAGE_SHADOW dispatch
+    uint last_light;
     uint workgroups_x; // of this dispatch, for the workgroup shuffle
     uint workgroups_y;
     uint shuffle_stride; // coprime to workgroups_x * workgroups_y
+    uint pad0;
+    uint pad1;
+    uint pad2;
 };
 const uint STAGE_NEAREST = 0u;  // nearest hit of the sample's camera ray
-const uint STAGE_SHADOW = 1u;   // is the hit point occluded from one light
+const uint STAGE_SHADOW = 1u;   // is the hit point occluded from some lights
 const uint STAGE_RESOLVE = 2u;  // shade the sample, accumulate, write the AOVs
-const uint STAGE_WHOLE_PIXEL = 3u;  // every stage of every sample over all cylinders: trace_pixel()
+const uint STAGE_WHOLE_PIXEL = 3u;   // every stage of every sample over all cylinders: trace_pixel()
+const uint STAGE_WHOLE_SAMPLE = 4u;  // every stage of one sample over all cylinders: trace_sample()
 const uint SAMPLE_CENTRE = 0xffffffffu;  // the pixel-centre ray that feeds the AOVs when spp > 1
 const uint NO_HIT_DEPTH_BITS = 0x7f800000u;  // +infinity, the depth of the background, set as bits
 
@@ -107,7 +112,8 @@ static_assert(sizeof(CameraRays) == 64 && offsetof(CameraRays, corner) == 16 && 
 static_assert(sizeof(FrameParams) == 112 && offsetof(FrameParams, background) == 64 &&
               offsetof(FrameParams, ambient) == 76 && offsetof(FrameParams, width) == 80 &&
               offsetof(FrameParams, shadows) == 104);
-static_assert(sizeof(DispatchParams) == 48 && offsetof(DispatchParams, light) == 32);
+static_assert(sizeof(DispatchParams) == 64 && offsetof(DispatchParams, first_light) == 32 &&
+              offsetof(DispatchParams, shuffle_stride) == 48);
 static_assert(sizeof(TraceState) == 32 && offsetof(TraceState, lit) == 16);
 static_assert(sizeof(PixelOut) == 32 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&
               offsetof(PixelOut, id) == 28);

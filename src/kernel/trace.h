@@ -25,13 +25,12 @@ INLINE CylinderShape shape_of(IN(Cylinder) c) {
 }
 
 INLINE Ray sample_ray(IN(FrameParams) frame, uint px, uint py, uint sample_index) {
-    if (sample_index == SAMPLE_CENTRE) {
-        return camera_ray(frame.camera, real(px) + real(0.5), real(py) + real(0.5));
+    real x = real(0.5);
+    real y = real(0.5);
+    if (sample_index != SAMPLE_CENTRE) {
+        sample_position(sample_index, frame.samples, x, y);
     }
-    real x;
-    real y;
-    sample_position(sample_index, frame.samples, x, y);
-    return camera_ray(frame.camera, real(px) + x, real(py) + y);
+    return camera_ray(frame.camera, px, py, x, y);
 }
 
 INLINE uint sample_count(IN(FrameParams) frame) {
@@ -78,15 +77,12 @@ INLINE bool occluded_by_slice(SCENE_IN IN(Ray) shadow_ray, uint first, uint last
     return false;
 }
 
-// Visibility of light d.light from the hit, over cylinders [first, last). The first
+// Visibility of one light from the hit, over cylinders [first, last). The first
 // slice decides what needs no other cylinder (facing away, blocked by itself), the
 // last adds the light's contribution if nothing blocked it.
-INLINE void stage_shadow(SCENE_IN IN(FrameParams) frame, IN(Ray) ray, IN(DispatchParams) d, INOUT(TraceState) state) {
-    if (state.hit_id == 0u) {
-        return;
-    }
-    Light light = LIGHT(d.light);
-    Hit hit = recorded_hit(SCENE_ARG ray, state);
+INLINE void shadow_test(SCENE_IN IN(FrameParams) frame, IN(Ray) ray, IN(Hit) hit, IN(DispatchParams) d, uint light_index,
+                        INOUT(TraceState) state) {
+    Light light = LIGHT(light_index);
     real cosine = lambert(facing_normal(hit.normal, ray.dir), light.to_light);
     uint self = state.hit_id - 1u;
     Ray shadow_ray;
@@ -102,6 +98,18 @@ INLINE void stage_shadow(SCENE_IN IN(FrameParams) frame, IN(Ray) ray, IN(Dispatc
     }
     if (d.last == frame.cylinder_count && state.occluded == 0u) {
         state.lit = state.lit + light.color * cosine;
+    }
+}
+
+// Lights [first_light, last_light), in order. Several lights share a dispatch only
+// when it covers the whole cylinder list (state.occluded holds one light's answer).
+INLINE void stage_shadow(SCENE_IN IN(FrameParams) frame, IN(Ray) ray, IN(DispatchParams) d, INOUT(TraceState) state) {
+    if (state.hit_id == 0u) {
+        return;
+    }
+    Hit hit = recorded_hit(SCENE_ARG ray, state);
+    for (uint l = d.first_light; l < d.last_light; ++l) {
+        shadow_test(SCENE_ARG frame, ray, hit, d, l, state);
     }
 }
 
@@ -131,23 +139,29 @@ INLINE void stage_resolve(SCENE_IN IN(FrameParams) frame, IN(Ray) ray, IN(Dispat
     }
 }
 
-// Every sample of a pixel, in the order the staged dispatches follow: the colour
-// samples, then (when there are several) the centre ray for the AOVs.
-INLINE void trace_pixel(SCENE_IN IN(FrameParams) frame, uint px, uint py, INOUT(PixelOut) pixel) {
-    uint count = sample_count(frame);
-    uint passes = count > 1u ? count + 1u : count;
+// One sample of a pixel, every stage over the whole cylinder list. The centre ray
+// (when spp > 1) only feeds the AOVs and tests no light.
+INLINE void trace_sample(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint sample_index, INOUT(PixelOut) pixel) {
     DispatchParams d;
     d.first = 0u;
     d.last = frame.cylinder_count;
+    d.sample_index = sample_index;
+    d.first_light = 0u;
+    d.last_light = sample_index == SAMPLE_CENTRE ? 0u : frame.light_count;
+    Ray ray = sample_ray(frame, px, py, sample_index);
+    TraceState state;
+    stage_nearest(SCENE_ARG ray, d, state);
+    stage_shadow(SCENE_ARG frame, ray, d, state);
+    stage_resolve(SCENE_ARG frame, ray, d, state, pixel);
+}
+
+// Every sample of a pixel, in the order the dispatches follow: the colour samples,
+// then (when there are several) the centre ray for the AOVs.
+INLINE void trace_pixel(SCENE_IN IN(FrameParams) frame, uint px, uint py, INOUT(PixelOut) pixel) {
+    uint count = sample_count(frame);
+    uint passes = count > 1u ? count + 1u : count;
     for (uint s = 0u; s < passes; ++s) {
-        d.sample_index = s < count ? s : SAMPLE_CENTRE;
-        Ray ray = sample_ray(frame, px, py, d.sample_index);
-        TraceState state;
-        stage_nearest(SCENE_ARG ray, d, state);
-        for (d.light = 0u; d.sample_index != SAMPLE_CENTRE && d.light < frame.light_count; ++d.light) {
-            stage_shadow(SCENE_ARG frame, ray, d, state);
-        }
-        stage_resolve(SCENE_ARG frame, ray, d, state, pixel);
+        trace_sample(SCENE_ARG frame, px, py, s < count ? s : SAMPLE_CENTRE, pixel);
     }
 }
 
@@ -155,6 +169,10 @@ INLINE void run_stage(SCENE_IN IN(FrameParams) frame, IN(DispatchParams) d, uint
                       INOUT(PixelOut) pixel) {
     if (d.stage == STAGE_WHOLE_PIXEL) {
         trace_pixel(SCENE_ARG frame, px, py, pixel);
+        return;
+    }
+    if (d.stage == STAGE_WHOLE_SAMPLE) {
+        trace_sample(SCENE_ARG frame, px, py, d.sample_index, pixel);
         return;
     }
     Ray ray = sample_ray(frame, px, py, d.sample_index);

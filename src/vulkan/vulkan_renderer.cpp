@@ -22,12 +22,16 @@ double ms_since(Clock::time_point start) {
 
 constexpr uint32_t kBindingCount = 5;   // frame, cylinders, lights, states, pixels
 
-// The loop iterations of kernel::trace_pixel in one invocation: samples x (the
-// nearest-hit loop + per light the shadow loop), plus the sample and light loops.
-std::uint64_t whole_pixel_iterations(const kernel::FrameParams &f) {
+// Rays traced per pixel: the colour samples, and the centre ray when there are several.
+std::uint64_t passes(const kernel::FrameParams &f) {
     std::uint64_t samples = kernel::sample_count(f);
-    std::uint64_t passes = samples > 1 ? samples + 1 : samples;
-    return passes * (1 + std::uint64_t(f.light_count)) * (std::uint64_t(f.cylinder_count) + 1) + passes;
+    return samples > 1 ? samples + 1 : samples;
+}
+
+// Loop iterations of kernel::trace_sample in one invocation: the nearest-hit loop,
+// and per light the light loop and the shadow loop over the cylinders.
+std::uint64_t sample_iterations(const kernel::FrameParams &f) {
+    return (1 + std::uint64_t(f.light_count)) * (std::uint64_t(f.cylinder_count) + 1);
 }
 
 // A stride coprime to `count` near its golden section: neighbouring workgroups land
@@ -196,8 +200,9 @@ void write_descriptors(VkDevice device, VkDescriptorSet set, const Buffer *const
     vkUpdateDescriptorSets(device, kBindingCount, writes, 0, nullptr);
 }
 
-// The dispatches of trace_pixel taken apart: per sample, the nearest hit and each
-// light's shadow test slice by slice over the cylinders, then the resolve.
+// The dispatches of one sample taken apart: the nearest hit slice by slice over the
+// cylinders, the shadow tests (as many lights a dispatch as the loop budget allows
+// when one slice holds every cylinder, else one light slice by slice), the resolve.
 template <typename Dispatch>
 void record_stages(const DeviceScene &scene, kernel::DispatchParams &d, const Dispatch &dispatch) {
     const unsigned count = scene.frame.cylinder_count;
@@ -207,19 +212,19 @@ void record_stages(const DeviceScene &scene, kernel::DispatchParams &d, const Di
             dispatch();
         }
     };
-    unsigned samples = kernel::sample_count(scene.frame);
-    for (unsigned s = 0; s < samples + (samples > 1 ? 1 : 0); ++s) {
-        d.sample_index = s < samples ? s : kernel::SAMPLE_CENTRE;
-        d.stage = kernel::STAGE_NEAREST;
+    d.stage = kernel::STAGE_NEAREST;
+    over_slices();
+    d.stage = kernel::STAGE_SHADOW;
+    unsigned lights = d.sample_index == kernel::SAMPLE_CENTRE ? 0 : scene.frame.light_count;
+    unsigned per_dispatch =
+        count <= kCylindersPerDispatch ? unsigned(std::max<std::uint64_t>(1, kMaxLoopIterations / (count + 1))) : 1;
+    for (d.first_light = 0; d.first_light < lights; d.first_light = d.last_light) {
+        d.last_light = std::min(lights, d.first_light + per_dispatch);
         over_slices();
-        d.stage = kernel::STAGE_SHADOW;
-        for (d.light = 0; d.sample_index != kernel::SAMPLE_CENTRE && d.light < scene.frame.light_count; ++d.light) {
-            over_slices();
-        }
-        d.stage = kernel::STAGE_RESOLVE;
-        d.first = d.last = 0;
-        dispatch();
     }
+    d.stage = kernel::STAGE_RESOLVE;
+    d.first = d.last = 0;
+    dispatch();
 }
 
 }  // namespace
@@ -323,11 +328,21 @@ void VulkanRenderer::dispatch(const kernel::DispatchParams &d) {
 void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned y, unsigned w, unsigned h) {
     kernel::DispatchParams d;
     begin_commands(d, x, y, w, h);
-    if (whole_pixel_iterations(scene.frame) <= kMaxLoopIterations) {
+    // As much of the pixel per dispatch as lavapipe's loop limit allows.
+    const kernel::FrameParams &f = scene.frame;
+    if (passes(f) * (sample_iterations(f) + 1) <= kMaxLoopIterations) {
         d.stage = kernel::STAGE_WHOLE_PIXEL;
         dispatch(d);
     } else {
-        record_stages(scene, d, [&] { dispatch(d); });
+        for (std::uint64_t s = 0; s < passes(f); ++s) {
+            d.sample_index = s < kernel::sample_count(f) ? unsigned(s) : kernel::SAMPLE_CENTRE;
+            if (sample_iterations(f) <= kMaxLoopIterations) {
+                d.stage = kernel::STAGE_WHOLE_SAMPLE;
+                dispatch(d);
+            } else {
+                record_stages(scene, d, [&] { dispatch(d); });
+            }
+        }
     }
     barrier(pipeline_->commands, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     vk_check(vkEndCommandBuffer(pipeline_->commands), "vkEndCommandBuffer");

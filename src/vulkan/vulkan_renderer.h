@@ -24,7 +24,8 @@ struct VulkanTimings {
 
 // lavapipe silently ends an invocation after 65535 loop iterations, all loops
 // counted. Scenes whose whole pixel fits under this bound run in one dispatch per
-// tile; larger ones run stage by stage, each dispatch over a slice of the cylinders.
+// tile, those whose sample fits one dispatch per sample; larger ones run stage by
+// stage, each dispatch over a slice of the cylinders.
 inline constexpr std::uint64_t kMaxLoopIterations = 60000;
 inline constexpr unsigned kCylindersPerDispatch = 16384;
 // Pixels per tile side: buffers stay small and each submission short.

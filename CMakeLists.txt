@@ -52,6 +52,7 @@ add_library(cylcast_core STATIC
   src/image/image.cpp
   src/image/image_file.cpp
   src/image/image_diff.cpp
+  src/image/frame_compare.cpp
   src/cli/commands.cpp)
 add_dependencies(cylcast_core shaders)
 target_include_directories(cylcast_core PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)

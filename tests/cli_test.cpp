@@ -208,6 +208,7 @@ TEST_F(Cli, BandsGiveTheSameResult) {
     EXPECT_EQ(banded.code, 0) << banded.out << banded.err;
     auto table = [](const std::string &out) { return out.substr(out.find("aov")); };
     EXPECT_EQ(table(whole.out), table(banded.out));
+    EXPECT_NE(banded.out.find("tolerance exact"), std::string::npos) << banded.out;  // auto, on lavapipe
 }
 
 TEST_F(Cli, CheckOfABadSceneIsExitTwo) {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 
+#include "image/frame_compare.h"
 #include "image/image_diff.h"
 #include "image/image_file.h"
 #include "util/error.h"
@@ -127,6 +128,10 @@ TEST(ImageFile, BadPathsAndFiles) {
     EXPECT_THROW(read_image(dir), InputError);
     std::ofstream(dir / "junk.png") << "not a png";
     EXPECT_THROW(read_image(dir / "junk.png"), InputError);
+    for (const char *header_only : {"PF 1 1 -1.0", "PF\n1 1\n", "PF", "Pf\n0 1\n-1.0\n", "PF\n1 1\n1.0\n"}) {
+        std::ofstream(dir / "header.pfm") << header_only;
+        EXPECT_THROW(read_image(dir / "header.pfm"), InputError) << header_only;
+    }
     std::ofstream(dir / "short.pfm") << "PF\n4 4\n-1.0\n1234";
     try {
         read_image(dir / "short.pfm");
@@ -189,6 +194,71 @@ TEST(Diff, HeatMapShowsEveryDifference) {
     EXPECT_GT(h.samples[3], 0);                                // a tiny difference still shows
     EXPECT_EQ(h.samples[6], 255);                              // the largest is white
     EXPECT_EQ(h.samples[8], 255);
+}
+
+// ---- FrameComparison: the cross-check of `cylcast check` --------------------------
+
+// Rows [first, first + count) of a 4-wide image whose ids are 1 above `edge` and 0
+// from it down.
+Frame frame_with_edge(unsigned edge, RowRange rows) {
+    Frame f;
+    f.width = 4;
+    f.height = rows.count;
+    f.first_row = rows.first;
+    for (unsigned y = rows.first; y < rows.first + rows.count; ++y) {
+        for (unsigned x = 0; x < 4; ++x) {
+            bool hit = y < edge;
+            f.pixels.push_back({glm::vec3(hit ? 0.5f : 0.1f), hit ? 3.0f : std::numeric_limits<float>::infinity(),
+                                glm::vec3(0, 0, hit ? 1.0f : 0.0f), hit ? 1u : 0u});
+        }
+    }
+    return f;
+}
+
+FrameComparison compare_in_bands(unsigned edge_a, unsigned edge_b, unsigned band_rows, Tolerance tol) {
+    FrameComparison c(tol);
+    for (RowRange band : bands(4, 6, band_rows)) {
+        RowRange rows = FrameComparison::rows_for(band, 6);
+        c.add(frame_with_edge(edge_a, rows), frame_with_edge(edge_b, rows), band);
+    }
+    return c;
+}
+
+TEST(FrameComparison, ContextRowsKeepSilhouettesAcrossBandEdges) {
+    EXPECT_EQ(FrameComparison::rows_for({3, 3}, 6).first, 2u);
+    EXPECT_EQ(FrameComparison::rows_for({3, 3}, 6).count, 3u + 1u);
+    EXPECT_EQ(FrameComparison::rows_for({0, 3}, 6).count, 4u);
+    Tolerance gpu;
+    gpu.exact = false;
+    // The edge moves from row 3 to row 4: row 3 differs, the first row of the second
+    // band, whose context row 2 shows that the silhouette merely moved.
+    for (unsigned band_rows : {6u, 3u, 1u}) {
+        FrameComparison c = compare_in_bands(3, 4, band_rows, gpu);
+        AovComparison ids = c.results()[1];
+        EXPECT_EQ(ids.aov, Aov::id);
+        EXPECT_EQ(ids.stats.compared, 24u) << band_rows;
+        EXPECT_EQ(ids.stats.different, 4u) << band_rows;
+        EXPECT_EQ(ids.stats.off_silhouette, 0u) << band_rows;
+    }
+}
+
+TEST(FrameComparison, ExactAndGpuTolerances) {
+    Tolerance exact, gpu;
+    gpu.exact = false;
+    EXPECT_TRUE(compare_in_bands(3, 3, 2, exact).pass());
+    EXPECT_FALSE(compare_in_bands(3, 4, 2, exact).pass());
+    // A moved edge on 4 of 24 pixels is beyond the 0.1% that gpu allows.
+    EXPECT_FALSE(compare_in_bands(3, 4, 2, gpu).pass());
+
+    // A slight colour difference where the ids agree: fine for gpu, not for exact.
+    Frame a = frame_with_edge(3, {0, 6}), b = a;
+    b.pixels[5].color.r += 1.0f / 255.0f;
+    FrameComparison slight(gpu), strict(exact);
+    slight.add(a, b, {0, 6});
+    strict.add(a, b, {0, 6});
+    EXPECT_TRUE(slight.pass());
+    EXPECT_FALSE(strict.pass());
+    EXPECT_EQ(strict.results()[0].stats.different, 1u);
 }
 
 }  // namespace

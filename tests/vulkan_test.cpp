@@ -80,6 +80,23 @@ TEST(VulkanRenderer, StagedDispatchesWithSamplesLightsAndSlices) {
     expect_identical(s);
 }
 
+// A band of rows, as render and check use them, is those rows of the whole image.
+TEST(VulkanRenderer, RowsOfTheImage) {
+    DeviceScene scene = prepare_scene(test::random_scene(300, 30, 37, 29, 17));
+    VulkanRenderer vulkan(validated());
+    Frame whole = vulkan.render(scene);
+    Frame band = vulkan.render_rows(scene, {11, 7});
+    Frame cpu_band = CpuRenderer(2).render_rows(scene, {11, 7});
+    ASSERT_EQ(band.pixels.size(), 37u * 7u);
+    EXPECT_EQ(band.first_row, 11u);
+    EXPECT_EQ(std::memcmp(band.pixels.data(), whole.pixels.data() + 37 * 11, band.pixels.size() * sizeof(kernel::PixelOut)), 0);
+    EXPECT_EQ(std::memcmp(band.pixels.data(), cpu_band.pixels.data(), band.pixels.size() * sizeof(kernel::PixelOut)), 0);
+}
+
+TEST(VulkanRenderer, LavapipeIsRecognised) {
+    EXPECT_TRUE(VulkanRenderer(validated()).is_lavapipe());  // the tests force lavapipe (test_main.cpp)
+}
+
 TEST(VulkanRenderer, MissingDeviceIsAnInputError) {
     VulkanOptions o = validated();
     o.device = 99;

@@ -9,7 +9,7 @@
 #include <map>
 #include <string>
 
-#include "image/image_diff.h"
+#include "image/frame_compare.h"
 #include "image/image_file.h"
 #include "scene/scene_file.h"
 #include "util/error.h"
@@ -125,58 +125,12 @@ struct RenderCommand {
 
 // ---- check ----------------------------------------------------------------------
 
-// What "agree" means. exact: every AOV bit for bit (what lavapipe reaches). gpu:
-// for devices that fuse multiply-adds: ids may differ on silhouettes only, on at
-// most 0.1% of pixels, and where ids agree at most 0.1% of pixels may exceed
-// 2/255 in colour, 1e-4 relative in depth, 1e-3 in normals.
-struct Tolerance {
-    bool exact = true;
-    static constexpr double kFraction = 0.001;
-    static constexpr double kColor = 2.0 / 255.0;
-    static constexpr double kDepth = 1e-4;
-    static constexpr double kNormal = 1e-3;
-};
-
-struct AovReport {
-    const char *name;
-    DiffStats stats;
-    bool pass;
-};
-
-bool within(const DiffStats &s, const Tolerance &tol) {
-    if (tol.exact) return s.different == 0;
-    return s.off_silhouette == 0 && double(s.beyond) <= Tolerance::kFraction * double(s.compared);
-}
-
-// The band `core` of two frames that hold it with a row of context above and below
-// (for the silhouette test), compared AOV by AOV: color, id, depth, normal.
-std::vector<DiffStats> compare_band(const Frame &a, const Frame &b, const Tolerance &tol, RowRange core) {
-    std::vector<std::uint32_t> ids_a = frame_ids(a), ids_b = frame_ids(b);
-    unsigned first = core.first - a.first_row;
-    DiffStats ids = diff_ids(a.width, a.height, ids_a, ids_b, first, core.count);
-    // Where ids differ the other AOVs differ of course; count them there only when exact.
-    std::vector<std::uint8_t> mask(ids_a.size(), 0);
-    for (std::size_t i = std::size_t(first) * a.width; i < std::size_t(first + core.count) * a.width; ++i) {
-        mask[i] = tol.exact || ids_a[i] == ids_b[i];
-    }
-    auto values = [&](Aov aov, double limit, bool relative) {
-        return diff_values(aov_image(a, aov, false), aov_image(b, aov, false), tol.exact ? 0 : limit, relative, mask);
-    };
-    return {values(Aov::color, Tolerance::kColor, false), ids, values(Aov::depth, Tolerance::kDepth, true),
-            values(Aov::normal, Tolerance::kNormal, false)};
-}
-
-RowRange with_context(RowRange band, unsigned height) {
-    unsigned first = band.first > 0 ? band.first - 1 : 0;
-    return {first, std::min(height, band.first + band.count + 1) - first};
-}
-
-void print_reports(const std::vector<AovReport> &reports) {
+void print_reports(const std::vector<AovComparison> &reports) {
     std::printf("  %-7s %10s %10s %10s %15s\n", "aov", "compared", "identical", "different", "max difference");
-    for (const AovReport &r : reports) {
-        std::printf("  %-7s %10zu %10zu %10zu %15.9g", r.name, r.stats.compared, r.stats.identical, r.stats.different,
-                    r.stats.max_difference);
-        if (std::string(r.name) == "id") std::printf("   %zu off silhouettes", r.stats.off_silhouette);
+    for (const AovComparison &r : reports) {
+        std::printf("  %-7s %10zu %10zu %10zu %15.9g", aov_name(r.aov), r.stats.compared, r.stats.identical,
+                    r.stats.different, r.stats.max_difference);
+        if (r.aov == Aov::id) std::printf("   %zu off silhouettes", r.stats.off_silhouette);
         std::printf("   %s\n", r.pass ? "ok" : "FAIL");
     }
 }
@@ -204,29 +158,24 @@ struct CheckCommand {
         tol.exact = tolerance == "exact" || (tolerance == "auto" && vulkan->is_lavapipe());
 
         // Band by band, so that a 16384x16384 check holds two bands, not two images.
-        std::vector<DiffStats> totals(4);
+        FrameComparison comparison(tol);
         double gpu_ms = 0, cpu_ms = 0;
         for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
-            RowRange rows = with_context(band, scene.height());
+            RowRange rows = FrameComparison::rows_for(band, scene.height());
             auto start = Clock::now();
             Frame gpu = vulkan->render_rows(scene, rows);
             gpu_ms += ms_since(start);
             start = Clock::now();
             Frame reference = cpu->render_rows(scene, rows);
             cpu_ms += ms_since(start);
-            std::vector<DiffStats> stats = compare_band(reference, gpu, tol, band);
-            for (std::size_t i = 0; i < totals.size(); ++i) totals[i] += stats[i];
+            comparison.add(reference, gpu, band);
         }
         std::string gpu_name = vulkan->description();
         vulkan.reset();
         check_validation();
 
-        std::vector<AovReport> reports;
-        for (Aov aov : {Aov::color, Aov::id, Aov::depth, Aov::normal}) {
-            const DiffStats &s = totals[reports.size()];
-            reports.push_back({aov_name(aov), s, within(s, tol)});
-        }
-        bool pass = std::all_of(reports.begin(), reports.end(), [](const AovReport &r) { return r.pass; });
+        std::vector<AovComparison> reports = comparison.results();
+        bool pass = comparison.pass();
         result = pass ? kExitOk : kExitDiffers;
         if (flags.quiet && pass) return;
         std::printf("%s: %ux%u, %u spp, %u cylinders, %u lights\n", flags.scene.c_str(), scene.width(), scene.height(),

@@ -130,7 +130,9 @@ Image decode_pfm(const std::string &bytes, const std::filesystem::path &path) {
     if (!in || (magic != "PF" && magic != "Pf")) throw bad("the header must start with PF or Pf");
     if (w < 1 || h < 1 || w > 65536 || h > 65536) throw bad("size " + std::to_string(w) + "x" + std::to_string(h));
     if (scale >= 0) throw bad("big-endian data (positive scale) is not supported");
-    in.get();  // the single whitespace character after the header
+    // The single whitespace character after the header; a file that ends before it
+    // has no pixels at all.
+    if (in.get() == std::char_traits<char>::eof() || in.tellg() < 0) throw bad("the file ends in its header");
     unsigned channels = magic == "PF" ? 3 : 1;
     std::size_t count = std::size_t(w) * std::size_t(h) * channels;
     std::size_t offset = std::size_t(in.tellg());

@@ -4,9 +4,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
-#include <iostream>
-#include <map>
 #include <string>
 
 #include "image/frame_compare.h"
@@ -18,14 +15,14 @@
 namespace cylcast {
 namespace {
 
-namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-// Tests set CYLCAST_VALIDATE=1 so that every Vulkan run in them is validated.
+// CYLCAST_VALIDATE=1 validates every Vulkan run, as if --validate were given: the
+// tests set it for every command they run.
 bool validation_requested_by_environment() {
     const char *env = std::getenv("CYLCAST_VALIDATE");
     return env != nullptr && std::string(env) == "1";

@@ -28,12 +28,15 @@ inline CylinderDesc cylinder(glm::vec3 base, glm::vec3 top, float radius, bool c
 
 // `count` cylinders in a box, with the `front` last ones larger and nearer the
 // camera, so that the highest ids are visible; half are open tubes.
-inline Scene random_scene(int count, int front, int width, int height, unsigned seed) {
+inline Scene random_scene(int count, int front, int width, int height, unsigned seed, int lights = 2) {
     Scene s = empty_scene(width, height);
     s.camera.eye = {0, 0, 30};
-    s.lights = {{{-1, -2, -1}, {0.8f, 0.8f, 0.7f}}, {{1, -0.5f, -1}, {0.3f, 0.3f, 0.5f}}};
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(-1, 1);
+    for (int i = 0; i < lights; ++i) {
+        float strength = 1.0f / float(lights);
+        s.lights.push_back({{u(rng), -1.5f, u(rng) - 1}, {strength, strength, 0.9f * strength}});
+    }
     for (int i = 0; i < count; ++i) {
         bool in_front = i >= count - front;
         float spread = in_front ? 8.0f : 10.0f;

@@ -36,7 +36,12 @@ Frame expect_identical(const Scene &scene) {
     return gpu;
 }
 
+DispatchPlan plan_for(const Scene &s) {
+    return plan_dispatches(prepare_scene(s).frame);
+}
+
 TEST(VulkanRenderer, RandomSceneWithShadowsAndTubes) {
+    ASSERT_EQ(plan_for(test::random_scene(500, 50, 80, 60, 11)), DispatchPlan::whole_pixel);
     Frame f = expect_identical(test::random_scene(500, 50, 80, 60, 11));
     EXPECT_GT(std::count_if(f.pixels.begin(), f.pixels.end(), [](auto &p) { return p.id != 0; }), 300);
 }
@@ -64,19 +69,35 @@ TEST(VulkanRenderer, ManyTilesAndRaggedEdges) {
 // more cylinders than that only renders right because each dispatch takes a slice.
 // The front cylinders have the highest ids, so a cut-off loop would lose them.
 TEST(VulkanRenderer, MoreCylindersThanOneInvocationMayLoopOver) {
-    Scene s = test::random_scene(70000, 600, 40, 30, 14);
-    s.lights.resize(1);
+    Scene s = test::random_scene(70000, 600, 40, 30, 14, 1);
+    ASSERT_EQ(plan_for(s), DispatchPlan::staged);
     Frame f = expect_identical(s);
     std::uint32_t highest = 0;
     for (const kernel::PixelOut &p : f.pixels) highest = std::max(highest, p.id);
     EXPECT_GT(highest, 65536u);
 }
 
+TEST(VulkanRenderer, WholeSamplePerDispatch) {
+    Scene s = test::random_scene(10000, 200, 24, 16, 18);
+    s.image.spp = 4;
+    ASSERT_EQ(plan_for(s), DispatchPlan::whole_sample);
+    expect_identical(s);
+}
+
 // Past the per-invocation budget the stages run as separate dispatches, each over a
 // slice of the cylinders; with several samples and lights that is every stage kind.
 TEST(VulkanRenderer, StagedDispatchesWithSamplesLightsAndSlices) {
-    Scene s = test::random_scene(int(kCylindersPerDispatch) + 3000, 200, 24, 16, 16);
+    Scene s = test::random_scene(int(kCylindersPerDispatch) + 3000, 200, 24, 16, 16, 3);
     s.image.spp = 4;
+    ASSERT_EQ(plan_for(s), DispatchPlan::staged);
+    expect_identical(s);
+}
+
+// Few cylinders but many lights: a shadow dispatch takes as many lights as fit.
+TEST(VulkanRenderer, StagedDispatchesWithLightGroups) {
+    Scene s = test::random_scene(200, 20, 16, 12, 19, 400);
+    s.image.spp = 2;
+    ASSERT_EQ(plan_for(s), DispatchPlan::staged);
     expect_identical(s);
 }
 

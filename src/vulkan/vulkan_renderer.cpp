@@ -44,6 +44,11 @@ uint32_t shuffle_stride(uint32_t count) {
 
 }  // namespace
 
+DispatchPlan plan_dispatches(const kernel::FrameParams &frame) {
+    if (passes(frame) * (sample_iterations(frame) + 1) <= kMaxLoopIterations) return DispatchPlan::whole_pixel;
+    return sample_iterations(frame) <= kMaxLoopIterations ? DispatchPlan::whole_sample : DispatchPlan::staged;
+}
+
 struct VulkanRenderer::Pipeline {
     DeviceHandle<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout> set_layout;
     DeviceHandle<VkPipelineLayout, vkDestroyPipelineLayout> layout;
@@ -328,20 +333,19 @@ void VulkanRenderer::dispatch(const kernel::DispatchParams &d) {
 void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned y, unsigned w, unsigned h) {
     kernel::DispatchParams d;
     begin_commands(d, x, y, w, h);
-    // As much of the pixel per dispatch as lavapipe's loop limit allows.
     const kernel::FrameParams &f = scene.frame;
-    if (passes(f) * (sample_iterations(f) + 1) <= kMaxLoopIterations) {
+    DispatchPlan plan = plan_dispatches(f);
+    if (plan == DispatchPlan::whole_pixel) {
         d.stage = kernel::STAGE_WHOLE_PIXEL;
         dispatch(d);
-    } else {
-        for (std::uint64_t s = 0; s < passes(f); ++s) {
-            d.sample_index = s < kernel::sample_count(f) ? unsigned(s) : kernel::SAMPLE_CENTRE;
-            if (sample_iterations(f) <= kMaxLoopIterations) {
-                d.stage = kernel::STAGE_WHOLE_SAMPLE;
-                dispatch(d);
-            } else {
-                record_stages(scene, d, [&] { dispatch(d); });
-            }
+    }
+    for (std::uint64_t s = 0; plan != DispatchPlan::whole_pixel && s < passes(f); ++s) {
+        d.sample_index = s < kernel::sample_count(f) ? unsigned(s) : kernel::SAMPLE_CENTRE;
+        if (plan == DispatchPlan::whole_sample) {
+            d.stage = kernel::STAGE_WHOLE_SAMPLE;
+            dispatch(d);
+        } else {
+            record_stages(scene, d, [&] { dispatch(d); });
         }
     }
     barrier(pipeline_->commands, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);

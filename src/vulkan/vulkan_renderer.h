@@ -28,6 +28,10 @@ struct VulkanTimings {
 // stage, each dispatch over a slice of the cylinders.
 inline constexpr std::uint64_t kMaxLoopIterations = 60000;
 inline constexpr unsigned kCylindersPerDispatch = 16384;
+
+// As much of a pixel per dispatch as that limit allows.
+enum class DispatchPlan { whole_pixel, whole_sample, staged };
+DispatchPlan plan_dispatches(const kernel::FrameParams &frame);
 // Pixels per tile side: buffers stay small and each submission short.
 inline constexpr unsigned kTileSide = 512;
 

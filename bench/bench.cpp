@@ -4,7 +4,6 @@
 //   build/cylcast_bench                 # N = 1, 16, 256, 4096 at 1920x1080, 1 spp
 //   build/cylcast_bench --counts 1,256 --width 640 --height 360
 #include <CLI/CLI.hpp>
-#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -13,17 +12,12 @@
 #include <thread>
 
 #include "cpu/cpu_renderer.h"
+#include "util/stopwatch.h"
 #include "vulkan/vulkan_renderer.h"
 
 namespace {
 
 using namespace cylcast;
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
 // N cylinders of random size and direction in a 20-unit box that fills the view,
 // one directional light, shadows on.
 Scene random_scene(int count, int width, int height) {
@@ -103,15 +97,15 @@ int main(int argc, char **argv) {
         for (int n : counts) {
             DeviceScene scene = prepare_scene(random_scene(n, width, height));
 
-            auto start = Clock::now();
+            Stopwatch watch;
             VulkanRenderer vulkan{VulkanOptions{}};
             Frame gpu = vulkan.render(scene);
-            double vulkan_total = ms_since(start);
+            double vulkan_total = watch.milliseconds();
             const VulkanTimings &t = vulkan.timings();
 
-            start = Clock::now();
+            watch.restart();
             Frame reference = cpu.render(scene);
-            double cpu_ms = ms_since(start);
+            double cpu_ms = watch.milliseconds();
 
             bool same = std::memcmp(gpu.pixels.data(), reference.pixels.data(),
                                     gpu.pixels.size() * sizeof(kernel::PixelOut)) == 0;

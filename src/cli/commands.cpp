@@ -1,7 +1,6 @@
 #include "cli/commands.h"
 
 #include <CLI/CLI.hpp>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -10,16 +9,11 @@
 #include "image/image_file.h"
 #include "scene/scene_file.h"
 #include "util/error.h"
+#include "util/stopwatch.h"
 #include "vulkan/vulkan_renderer.h"
 
 namespace cylcast {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 // CYLCAST_VALIDATE=1 validates every Vulkan run, as if --validate were given: the
 // tests set it for every command they run.
@@ -102,7 +96,7 @@ struct RenderCommand {
         bool eight_bit = file_format(output) == FileFormat::png;
         check_aov_encoding(aov, eight_bit);  // before the render, not after
         DeviceScene scene = flags.load();
-        auto start = Clock::now();
+        Stopwatch watch;
         std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend_name == "cpu" ? Backend::cpu : Backend::vulkan));
         std::string description = renderer->description();
         Image image;
@@ -110,7 +104,7 @@ struct RenderCommand {
             append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
         }
         renderer.reset();
-        double elapsed = ms_since(start);
+        double elapsed = watch.milliseconds();
         check_validation();
         write_image(output, image);
         if (!flags.quiet) {
@@ -159,12 +153,12 @@ struct CheckCommand {
         double gpu_ms = 0, cpu_ms = 0;
         for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
             RowRange rows = FrameComparison::rows_for(band, scene.height());
-            auto start = Clock::now();
+            Stopwatch watch;
             Frame gpu = vulkan->render_rows(scene, rows);
-            gpu_ms += ms_since(start);
-            start = Clock::now();
+            gpu_ms += watch.milliseconds();
+            watch.restart();
             Frame reference = cpu->render_rows(scene, rows);
-            cpu_ms += ms_since(start);
+            cpu_ms += watch.milliseconds();
             comparison.add(reference, gpu, band);
         }
         std::string gpu_name = vulkan->description();

@@ -1,7 +1,6 @@
 #include "vulkan/vulkan_renderer.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -9,16 +8,11 @@
 
 #include "render_comp_spv.h"  // generated at build time from shaders/render.comp
 #include "util/error.h"
+#include "util/stopwatch.h"
 #include "vulkan/vk_check.h"
 
 namespace cylcast {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 constexpr uint32_t kBindingCount = 5;   // frame, cylinders, lights, states, pixels
 
@@ -235,9 +229,9 @@ void record_stages(const DeviceScene &scene, kernel::DispatchParams &d, const Di
 }  // namespace
 
 VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options) {
-    auto start = Clock::now();
+    Stopwatch watch;
     instance_ = std::make_unique<Instance>(options.validate);
-    timings_.instance = ms_since(start);
+    timings_.instance = watch.milliseconds();
 
     std::vector<PhysicalDeviceInfo> devices = instance_->physical_devices();
     if (devices.empty()) throw RenderError("no Vulkan device found (is mesa-vulkan-drivers installed?)");
@@ -250,11 +244,11 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
         throw InputError("--device " + std::to_string(index) + " (" + devices[index].name + ") has no compute queue");
     }
     driver_ = devices[index].driver;
-    start = Clock::now();
+    watch.restart();
     device_ = std::make_unique<Device>(*instance_, devices[index]);
-    timings_.device = ms_since(start);
+    timings_.device = watch.milliseconds();
 
-    start = Clock::now();
+    watch.restart();
     VkDevice dev = device_->get();
     pipeline_ = std::make_unique<Pipeline>();
     Pipeline &p = *pipeline_;
@@ -266,7 +260,7 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     p.command_pool = make_command_pool(dev, device_->queue_family());
     p.commands = allocate_command_buffer(dev, p.command_pool.get());
     p.fence = make_fence(dev);
-    timings_.pipeline = ms_since(start);
+    timings_.pipeline = watch.milliseconds();
 }
 
 VulkanRenderer::~VulkanRenderer() {
@@ -355,14 +349,14 @@ void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned 
 // One dispatch over an empty tile: every invocation returns at once, so what it
 // costs is the driver's work on first use of the pipeline.
 void VulkanRenderer::warm_up() {
-    auto start = Clock::now();
+    Stopwatch watch;
     kernel::DispatchParams d;
     begin_commands(d, 0, 0, 0, 0);
     d.stage = kernel::STAGE_WHOLE_PIXEL;
     dispatch(d);
     vk_check(vkEndCommandBuffer(pipeline_->commands), "vkEndCommandBuffer");
     submit_and_wait();
-    timings_.first_dispatch = ms_since(start);
+    timings_.first_dispatch = watch.milliseconds();
     warmed_up_ = true;
 }
 
@@ -370,7 +364,7 @@ void VulkanRenderer::upload(const DeviceScene &scene, std::size_t tile_pixels) {
     const Device &dev = *device_;
     check_fits(dev, scene.cylinders.size(), sizeof(kernel::Cylinder), "cylinders");
     check_fits(dev, scene.lights.size(), sizeof(kernel::Light), "lights");
-    auto start = Clock::now();
+    Stopwatch watch;
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     buffers_.reset();  // the last submission was waited for: nothing uses them
     buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
@@ -382,7 +376,7 @@ void VulkanRenderer::upload(const DeviceScene &scene, std::size_t tile_pixels) {
     });
     const SceneBuffers &b = *buffers_;
     write_descriptors(dev.get(), pipeline_->descriptor_set, {&b.frame, &b.cylinders, &b.lights, &b.states, &b.pixels});
-    timings_.upload = ms_since(start);
+    timings_.upload = watch.milliseconds();
 }
 
 Frame VulkanRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
@@ -399,17 +393,17 @@ Frame VulkanRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
         for (unsigned x = 0; x < frame.width; x += kTileSide) {
             unsigned w = std::min(kTileSide, frame.width - x);
             unsigned h = std::min(kTileSide, frame.height - y);
-            auto start = Clock::now();
+            Stopwatch watch;
             record_tile(scene, x, rows.first + y, w, h);
             submit_and_wait();
-            timings_.trace += ms_since(start);
+            timings_.trace += watch.milliseconds();
 
-            start = Clock::now();
+            watch.restart();
             auto *tile = static_cast<const kernel::PixelOut *>(buffers_->pixels.mapped);
             for (unsigned row = 0; row < h; ++row) {
                 std::copy_n(tile + std::size_t(row) * w, w, frame.pixels.begin() + std::size_t(y + row) * frame.width + x);
             }
-            timings_.readback += ms_since(start);
+            timings_.readback += watch.milliseconds();
         }
     }
     return frame;

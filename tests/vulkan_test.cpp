@@ -77,6 +77,19 @@ TEST(VulkanRenderer, MoreCylindersThanOneInvocationMayLoopOver) {
     EXPECT_GT(highest, 65536u);
 }
 
+// Many samples of few cylinders under several lights: the light loop's own
+// iterations count against lavapipe's limit too.
+TEST(VulkanRenderer, LoopBudgetCountsEveryLoop) {
+    Scene s = test::empty_scene(3, 2);
+    s.image.spp = 4096;
+    s.camera.fov_degrees = 5;
+    s.cylinders = {test::cylinder({0, -1, 0}, {0, 1, 0}, 1.0f)};
+    for (int i = 0; i < 4; ++i) s.lights.push_back({{float(i) - 1.5f, -1, -1}, {0.2f, 0.2f, 0.2f}});
+    ASSERT_EQ(plan_for(s), DispatchPlan::whole_sample);  // 4097 x 5 x 3 iterations would pass 65535
+    Frame f = expect_identical(s);
+    EXPECT_EQ(f.pixels[0].id, 1u);
+}
+
 TEST(VulkanRenderer, WholeSamplePerDispatch) {
     Scene s = test::random_scene(10000, 200, 24, 16, 18);
     s.image.spp = 4;

@@ -20,6 +20,8 @@
 namespace {
 
 constexpr uint32_t kMagic = 0x07230203;
+constexpr uint32_t kOpExtInstImport = 11;
+constexpr uint32_t kOpExtInst = 12;
 constexpr uint32_t kOpDecorate = 71;
 constexpr uint32_t kDecorationNoContraction = 42;
 
@@ -43,6 +45,25 @@ bool is_float_arithmetic(uint32_t opcode) {
             return true;
         default:
             return false;
+    }
+}
+
+// GLSL.std.450 instructions that drivers expand into multiplies and adds of their
+// own choosing, beyond the reach of NoContraction: the kernel must spell them out
+// (src/kernel/bridge.h), and the build fails if one slips in.
+const char *expanded_ext_inst(uint32_t instruction) {
+    switch (instruction) {
+        case 46: return "FMix";
+        case 49: return "SmoothStep";
+        case 50: return "Fma";
+        case 66: return "Length";
+        case 67: return "Distance";
+        case 68: return "Cross";
+        case 69: return "Normalize";
+        case 70: return "FaceForward";
+        case 71: return "Reflect";
+        case 72: return "Refract";
+        default: return nullptr;
     }
 }
 
@@ -71,9 +92,20 @@ std::vector<uint32_t> read_words(const char *path) {
 std::vector<uint32_t> with_no_contraction(const std::vector<uint32_t> &words) {
     std::set<uint32_t> decorated, arithmetic;
     std::size_t insert_at = 0;
+    uint32_t glsl_set = 0;
     for (std::size_t i = 5; i < words.size();) {
         uint32_t count = words[i] >> 16, opcode = words[i] & 0xffff;
         if (count == 0 || i + count > words.size()) fail("malformed instruction stream");
+        if (opcode == kOpExtInstImport && count >= 3 &&
+            std::string(reinterpret_cast<const char *>(&words[i + 2])).rfind("GLSL.std.450", 0) == 0) {
+            glsl_set = words[i + 1];
+        }
+        if (opcode == kOpExtInst && count >= 5 && words[i + 3] == glsl_set) {
+            if (const char *name = expanded_ext_inst(words[i + 4])) {
+                fail(std::string("the shader uses GLSL.std.450 ") + name +
+                     ", whose rounding the driver chooses: spell it out (src/kernel/bridge.h)");
+            }
+        }
         if (opcode == kOpDecorate && count >= 3 && words[i + 2] == kDecorationNoContraction) decorated.insert(words[i + 1]);
         if (is_annotation(opcode)) insert_at = i + count;
         if (is_float_arithmetic(opcode)) arithmetic.insert(words[i + 2]);

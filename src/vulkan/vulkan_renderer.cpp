@@ -22,10 +22,22 @@ std::uint64_t passes(const kernel::FrameParams &f) {
     return samples > 1 ? samples + 1 : samples;
 }
 
-// Loop iterations of kernel::trace_sample in one invocation: the nearest-hit loop,
-// and per light the light loop and the shadow loop over the cylinders.
+// Bounds on the loop iterations of one invocation, counting each loop's exit test as
+// one more. kernel::trace_sample: the nearest-hit loop (N + 1), the light loop
+// (L + 1) and per light a shadow loop (N + 1), together (L + 1)(N + 2).
 std::uint64_t sample_iterations(const kernel::FrameParams &f) {
-    return (1 + std::uint64_t(f.light_count)) * (std::uint64_t(f.cylinder_count) + 1);
+    return (std::uint64_t(f.light_count) + 1) * (std::uint64_t(f.cylinder_count) + 2);
+}
+
+// kernel::trace_pixel: the sample loop around trace_sample.
+std::uint64_t pixel_iterations(const kernel::FrameParams &f) {
+    return passes(f) * (sample_iterations(f) + 1) + 1;
+}
+
+// Lights one shadow dispatch over all `cylinders` may test: the light loop (g + 1)
+// and g shadow loops (N + 1), g (N + 2) + 1 in all.
+unsigned lights_per_dispatch(unsigned cylinders) {
+    return unsigned(std::max<std::uint64_t>(1, (kMaxLoopIterations - 1) / (std::uint64_t(cylinders) + 2)));
 }
 
 // A stride coprime to `count` near its golden section: neighbouring workgroups land
@@ -39,7 +51,7 @@ uint32_t shuffle_stride(uint32_t count) {
 }  // namespace
 
 DispatchPlan plan_dispatches(const kernel::FrameParams &frame) {
-    if (passes(frame) * (sample_iterations(frame) + 1) <= kMaxLoopIterations) return DispatchPlan::whole_pixel;
+    if (pixel_iterations(frame) <= kMaxLoopIterations) return DispatchPlan::whole_pixel;
     return sample_iterations(frame) <= kMaxLoopIterations ? DispatchPlan::whole_sample : DispatchPlan::staged;
 }
 
@@ -215,8 +227,7 @@ void record_stages(const DeviceScene &scene, kernel::DispatchParams &d, const Di
     over_slices();
     d.stage = kernel::STAGE_SHADOW;
     unsigned lights = d.sample_index == kernel::SAMPLE_CENTRE ? 0 : scene.frame.light_count;
-    unsigned per_dispatch =
-        count <= kCylindersPerDispatch ? unsigned(std::max<std::uint64_t>(1, kMaxLoopIterations / (count + 1))) : 1;
+    unsigned per_dispatch = count <= kCylindersPerDispatch ? lights_per_dispatch(count) : 1;
     for (d.first_light = 0; d.first_light < lights; d.first_light = d.last_light) {
         d.last_light = std::min(lights, d.first_light + per_dispatch);
         over_slices();

@@ -22,7 +22,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 # --- Shaders: compiled at build time, every float operation made exact, embedded --
-add_executable(spirv_embed tools/spirv_embed.cpp)
+add_executable(spirv_embed shaders/spirv_embed.cpp)
 set(shader_spv ${CMAKE_BINARY_DIR}/generated/render.comp.spv)
 set(shader_header ${CMAKE_BINARY_DIR}/generated/render_comp_spv.h)
 add_custom_command(

@@ -73,9 +73,6 @@ struct DispatchParams {
     uint workgroups_x; // of this dispatch, for the workgroup shuffle
     uint workgroups_y;
     uint shuffle_stride; // coprime to workgroups_x * workgroups_y
-    uint pad0;
-    uint pad1;
-    uint pad2;
 };
 const uint STAGE_NEAREST = 0u;  // nearest hit of the sample's camera ray
 const uint STAGE_SHADOW = 1u;   // is the hit point occluded from some lights
@@ -112,7 +109,7 @@ static_assert(sizeof(CameraRays) == 64 && offsetof(CameraRays, corner) == 16 && 
 static_assert(sizeof(FrameParams) == 112 && offsetof(FrameParams, background) == 64 &&
               offsetof(FrameParams, ambient) == 76 && offsetof(FrameParams, width) == 80 &&
               offsetof(FrameParams, shadows) == 104);
-static_assert(sizeof(DispatchParams) == 64 && offsetof(DispatchParams, first_light) == 32 &&
+static_assert(sizeof(DispatchParams) == 52 && offsetof(DispatchParams, first_light) == 32 &&
               offsetof(DispatchParams, shuffle_stride) == 48);
 static_assert(sizeof(TraceState) == 32 && offsetof(TraceState, lit) == 16);
 static_assert(sizeof(PixelOut) == 32 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&

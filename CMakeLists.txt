@@ -43,6 +43,7 @@ add_custom_target(shaders DEPENDS ${shader_header})
 # --- The library: everything but main() -----------------------------------------
 add_library(cylcast_core STATIC
   src/scene/scene_file.cpp
+  src/accel/bvh_builder.cpp
   src/render/frame_setup.cpp
   src/render/renderer.cpp
   src/cpu/cpu_renderer.cpp
@@ -53,6 +54,7 @@ add_library(cylcast_core STATIC
   src/image/image_file.cpp
   src/image/image_diff.cpp
   src/image/frame_compare.cpp
+  src/cli/progress.cpp
   src/cli/commands.cpp)
 add_dependencies(cylcast_core shaders)
 target_include_directories(cylcast_core PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)

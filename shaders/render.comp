@@ -1,8 +1,7 @@
 #version 460
-// The GPU side of cylcast: one invocation per pixel of a tile runs the whole pixel
-// (small scenes) or one stage of src/kernel/trace.h. The host
-// (src/vulkan/vulkan_renderer.cpp) records the stages and slices of the cylinder
-// list as a sequence of dispatches.
+// The GPU side of cylcast: one invocation per pixel runs the pixel's task of
+// src/kernel/trace.h for a budget of steps, and stores it if the budget runs out;
+// the host (src/vulkan/vulkan_renderer.cpp) then dispatches again to resume it.
 #extension GL_GOOGLE_include_directive : require
 
 #define real float
@@ -16,45 +15,95 @@
 layout(local_size_x = WORKGROUP_WIDTH, local_size_y = WORKGROUP_HEIGHT) in;
 
 layout(std140, binding = 0) uniform Frame { FrameParams frame; };
-layout(std430, binding = 1) readonly buffer Cylinders { Cylinder cylinders[]; };
+// Cylinders and nodes as texels of four uints (vulkan_renderer.cpp says why).
+layout(binding = 1) uniform usamplerBuffer cylinder_texels;
 layout(std430, binding = 2) readonly buffer Lights { Light lights[]; };
-layout(std430, binding = 3) buffer States { TraceState states[]; };
-layout(std430, binding = 4) buffer Pixels { PixelOut pixels[]; };
+layout(binding = 3) uniform usamplerBuffer node_texels;
+layout(std430, binding = 4) buffer Tasks { PixelTask tasks[]; };
+layout(std430, binding = 5) buffer Pixels { PixelOut pixels[]; };
+layout(std430, binding = 6) buffer Suspended { uint suspended; };
 layout(push_constant) uniform Dispatch { DispatchParams dispatch; };
 
 #define SCENE_IN
 #define SCENE_ARG
-#define CYLINDER(i) cylinders[i]
+Cylinder load_cylinder(uint i) {
+    uvec4 a = texelFetch(cylinder_texels, int(3u * i));
+    uvec4 b = texelFetch(cylinder_texels, int(3u * i + 1u));
+    uvec4 c = texelFetch(cylinder_texels, int(3u * i + 2u));
+    Cylinder cylinder;
+    cylinder.base = uintBitsToFloat(a.xyz);
+    cylinder.radius = uintBitsToFloat(a.w);
+    cylinder.axis = uintBitsToFloat(b.xyz);
+    cylinder.height = uintBitsToFloat(b.w);
+    cylinder.albedo = uintBitsToFloat(c.xyz);
+    cylinder.flags = c.w;
+    return cylinder;
+}
+
+BvhNode load_node(uint i) {
+    uvec4 a = texelFetch(node_texels, int(2u * i));
+    uvec4 b = texelFetch(node_texels, int(2u * i + 1u));
+    BvhNode node;
+    node.lo = uintBitsToFloat(a.xyz);
+    node.first = a.w;
+    node.hi = uintBitsToFloat(b.xyz);
+    node.count = b.w;
+    return node;
+}
+
+#define CYLINDER(i) load_cylinder(i)
 #define LIGHT(i) lights[i]
+#define NODE(i) load_node(i)
+uint stack_node[BVH_STACK_SIZE];
+float stack_entry[BVH_STACK_SIZE];
+#define STACK_NODE(i) stack_node[i]
+#define STACK_ENTRY(i) stack_entry[i]
 #include "kernel/trace.h"
 
-// lavapipe hands each thread a contiguous run of workgroups, so neighbouring
-// workgroups (one expensive region of the image) would land on one thread.
-// A stride coprime to the count, chosen by the host, spreads them out.
-uvec2 shuffled_workgroup() {
-    uint count = dispatch.workgroups_x * dispatch.workgroups_y;
-    uint linear = gl_WorkGroupID.y * dispatch.workgroups_x + gl_WorkGroupID.x;
-    uint spread = (linear * dispatch.shuffle_stride) % count;
-    return uvec2(spread % dispatch.workgroups_x, spread / dispatch.workgroups_x);
+// The frame workgroup this invocation's workgroup stands for: the j-th of dispatch
+// k is k + K * ((j * stride) mod J). Products stay below 2^32: J <= 4096 (host).
+uint frame_workgroup() {
+    uint j = gl_WorkGroupID.x;
+    uint shuffled = (j * dispatch.shuffle_stride) % dispatch.dispatch_workgroups;
+    return dispatch.dispatch_index + dispatch.dispatch_count * shuffled;
 }
 
 void main() {
-    uvec2 local = shuffled_workgroup() * gl_WorkGroupSize.xy + gl_LocalInvocationID.xy;
-    if (local.x >= dispatch.tile_width || local.y >= dispatch.tile_height) {
+    uint workgroup = frame_workgroup();
+    uint px = (workgroup % dispatch.workgroups_x) * WORKGROUP_WIDTH + gl_LocalInvocationID.x;
+    uint row = (workgroup / dispatch.workgroups_x) * WORKGROUP_HEIGHT + gl_LocalInvocationID.y;
+    if (workgroup >= dispatch.workgroup_count || px >= frame.width || row >= dispatch.rows) {
         return;
     }
-    uint index = local.y * dispatch.tile_width + local.x;
-    uint px = dispatch.tile_x + local.x;
-    uint py = dispatch.tile_y + local.y;
-    if (dispatch.stage == STAGE_WHOLE_PIXEL) {
-        PixelOut pixel;
-        trace_pixel(frame, px, py, pixel);
-        pixels[index] = pixel;
-        return;
+    uint py = dispatch.first_row + row;
+    uint slot = gl_WorkGroupID.x * (WORKGROUP_WIDTH * WORKGROUP_HEIGHT) + gl_LocalInvocationIndex;
+    TaskState task;
+    PixelOut pixel;
+    if (dispatch.resume == 0u) {
+        start_task(frame, px, py, task);
+        pixel.color = vec3(0.0);
+        pixel.depth = 0.0;
+        pixel.normal = vec3(0.0);
+        pixel.id = 0u;
+    } else {
+        if (tasks[slot].state.phase == PHASE_DONE) {
+            return;
+        }
+        task = tasks[slot].state;
+        for (uint i = 0u; i < task.depth; ++i) {
+            stack_node[i] = tasks[slot].stack[i];
+            stack_entry[i] = tasks[slot].entry[i];
+        }
+        pixel = pixels[slot];
     }
-    TraceState state = states[index];
-    PixelOut pixel = pixels[index];
-    run_stage(frame, dispatch, px, py, state, pixel);
-    states[index] = state;
-    pixels[index] = pixel;
+    run_task(frame, px, py, dispatch.step_budget, task, pixel);
+    pixels[slot] = pixel;
+    if (task.phase != PHASE_DONE) {
+        for (uint i = 0u; i < task.depth; ++i) {
+            tasks[slot].stack[i] = stack_node[i];
+            tasks[slot].entry[i] = stack_entry[i];
+        }
+        atomicAdd(suspended, 1u);
+    }
+    tasks[slot].state = task;
 }

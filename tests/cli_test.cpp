@@ -3,6 +3,7 @@
 // validation layer on (CYLCAST_VALIDATE=1 comes from ctest).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -35,8 +36,10 @@ std::string slurp(const fs::path &path) {
 class Cli : public ::testing::Test {
 protected:
     void SetUp() override {
+        // The process id keeps test runs of two build trees on one machine apart.
         dir_ = fs::temp_directory_path() /
-               ("cylcast_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+               ("cylcast_cli_" + std::to_string(getpid()) + "_" +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }

@@ -36,12 +36,7 @@ Frame expect_identical(const Scene &scene) {
     return gpu;
 }
 
-DispatchPlan plan_for(const Scene &s) {
-    return plan_dispatches(prepare_scene(s).frame);
-}
-
 TEST(VulkanRenderer, RandomSceneWithShadowsAndTubes) {
-    ASSERT_EQ(plan_for(test::random_scene(500, 50, 80, 60, 11)), DispatchPlan::whole_pixel);
     Frame f = expect_identical(test::random_scene(500, 50, 80, 60, 11));
     EXPECT_GT(std::count_if(f.pixels.begin(), f.pixels.end(), [](auto &p) { return p.id != 0; }), 300);
 }
@@ -60,57 +55,59 @@ TEST(VulkanRenderer, EmptyScene) {
     EXPECT_EQ(f.pixels[0].id, 0u);
 }
 
-// Wider than three tiles and not a multiple of the workgroup size.
-TEST(VulkanRenderer, ManyTilesAndRaggedEdges) {
-    expect_identical(test::random_scene(100, 20, 3 * int(kTileSide) + 13, 11, 13));
+// More pixels than one dispatch holds, in a frame not a multiple of the workgroup size.
+TEST(VulkanRenderer, SeveralDispatchesAndRaggedEdges) {
+    const int width = 253, height = 3 * int(kWorkgroupsPerDispatch) * 64 / 253 + 5;
+    VulkanRenderer vulkan(validated());
+    DeviceScene scene = prepare_scene(test::random_scene(100, 20, width, height, 13));
+    Frame gpu = vulkan.render(scene);
+    Frame cpu = CpuRenderer(2).render(scene);
+    EXPECT_GE(vulkan.timings().submissions, 4u);
+    EXPECT_EQ(std::memcmp(gpu.pixels.data(), cpu.pixels.data(), cpu.pixels.size() * sizeof(kernel::PixelOut)), 0);
+    EXPECT_EQ(validation_message_count(), 0u);
 }
 
-// lavapipe ends any invocation after 65535 loop iterations, silently: a scene with
-// more cylinders than that only renders right because each dispatch takes a slice.
-// The front cylinders have the highest ids, so a cut-off loop would lose them.
-TEST(VulkanRenderer, MoreCylindersThanOneInvocationMayLoopOver) {
-    Scene s = test::random_scene(70000, 600, 40, 30, 14, 1);
-    ASSERT_EQ(plan_for(s), DispatchPlan::staged);
-    Frame f = expect_identical(s);
-    std::uint32_t highest = 0;
-    for (const kernel::PixelOut &p : f.pixels) highest = std::max(highest, p.id);
-    EXPECT_GT(highest, 65536u);
+// lavapipe ends any invocation after 65535 loop iterations, silently. Identical
+// cylinders defeat any hierarchy: every ray that meets one visits all 2 x 40000
+// nodes, so each pixel is suspended and resumed several times, and the ties all go
+// to the cylinder first in the file, as the plain loop over the cylinders would have it.
+TEST(VulkanRenderer, PixelsLongerThanOneInvocationMayLoopAreResumed) {
+    Scene s = test::empty_scene(16, 12);
+    s.camera.fov_degrees = 20;
+    s.shadows = true;
+    s.lights = {{{0.3f, -1, -0.5f}, {1, 1, 1}}};
+    s.cylinders.assign(40000, test::cylinder({-1, -1, 0}, {1, 1, 0}, 1.5f));
+    s.cylinders.push_back(test::cylinder({-9, -9, 0}, {-9, -8, 0}, 0.1f));  // outside the view
+    VulkanRenderer vulkan(validated());
+    DeviceScene scene = prepare_scene(s);
+    Frame gpu = vulkan.render(scene);
+    Frame cpu = CpuRenderer(2).render(scene);
+    EXPECT_GT(vulkan.timings().submissions, 3u);
+    EXPECT_EQ(std::memcmp(gpu.pixels.data(), cpu.pixels.data(), cpu.pixels.size() * sizeof(kernel::PixelOut)), 0);
+    EXPECT_EQ(gpu.pixels[6 * 16 + 8].id, 1u);
+    EXPECT_EQ(validation_message_count(), 0u);
 }
 
-// Many samples of few cylinders under several lights: the light loop's own
-// iterations count against lavapipe's limit too.
-TEST(VulkanRenderer, LoopBudgetCountsEveryLoop) {
+// Many samples of few cylinders under several lights: thousands of passes per pixel.
+TEST(VulkanRenderer, ManySamplesAndLights) {
     Scene s = test::empty_scene(3, 2);
     s.image.spp = 4096;
     s.camera.fov_degrees = 5;
     s.cylinders = {test::cylinder({0, -1, 0}, {0, 1, 0}, 1.0f)};
     for (int i = 0; i < 4; ++i) s.lights.push_back({{float(i) - 1.5f, -1, -1}, {0.2f, 0.2f, 0.2f}});
-    ASSERT_EQ(plan_for(s), DispatchPlan::whole_sample);  // 4097 x 5 x 3 iterations would pass 65535
     Frame f = expect_identical(s);
     EXPECT_EQ(f.pixels[0].id, 1u);
 }
 
-TEST(VulkanRenderer, WholeSamplePerDispatch) {
-    Scene s = test::random_scene(10000, 200, 24, 16, 18);
+TEST(VulkanRenderer, SamplesLightsAndManyCylinders) {
+    Scene s = test::random_scene(20000, 200, 24, 16, 16, 3);
     s.image.spp = 4;
-    ASSERT_EQ(plan_for(s), DispatchPlan::whole_sample);
     expect_identical(s);
 }
 
-// Past the per-invocation budget the stages run as separate dispatches, each over a
-// slice of the cylinders; with several samples and lights that is every stage kind.
-TEST(VulkanRenderer, StagedDispatchesWithSamplesLightsAndSlices) {
-    Scene s = test::random_scene(int(kCylindersPerDispatch) + 3000, 200, 24, 16, 16, 3);
-    s.image.spp = 4;
-    ASSERT_EQ(plan_for(s), DispatchPlan::staged);
-    expect_identical(s);
-}
-
-// Few cylinders but many lights: a shadow dispatch takes as many lights as fit.
-TEST(VulkanRenderer, StagedDispatchesWithLightGroups) {
+TEST(VulkanRenderer, ManyLights) {
     Scene s = test::random_scene(200, 20, 16, 12, 19, 400);
     s.image.spp = 2;
-    ASSERT_EQ(plan_for(s), DispatchPlan::staged);
     expect_identical(s);
 }
 

@@ -1,10 +1,13 @@
 #include "cli/commands.h"
 
+#include <sys/resource.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
+#include "cli/progress.h"
 #include "image/frame_compare.h"
 #include "image/image_file.h"
 #include "scene/scene_file.h"
@@ -32,6 +35,7 @@ struct RenderFlags {
     double timeout = 120;
     unsigned band_rows = 0;
     bool quiet = false;
+    bool stats = false;
 
     void add_to(CLI::App &cmd) {
         cmd.add_option("scene", scene, "Scene file (JSON)")->required();
@@ -45,7 +49,8 @@ struct RenderFlags {
             ->check(CLI::Range(0.001, 1e6));
         cmd.add_option("--band-rows", band_rows, "Rows rendered at a time (default: as many as fit 256 MiB)")
             ->check(CLI::Range(1u, unsigned(kMaxImageSide)));
-        cmd.add_flag("-q,--quiet", quiet, "Print nothing on success");
+        cmd.add_flag("-q,--quiet", quiet, "Print nothing on success, and no progress bar");
+        cmd.add_flag("--stats", stats, "Print where the time and memory went, on stderr");
     }
 
     RendererOptions options(Backend backend) const {
@@ -58,12 +63,31 @@ struct RenderFlags {
         return o;
     }
 
-    DeviceScene load() const {
+    // The scene file read and validated (load_ms), then reduced to the device layout
+    // with its BVH (build_ms); the Scene itself is freed before the render.
+    DeviceScene load(double &load_ms, double &build_ms) const {
+        Stopwatch watch;
         Scene s = load_scene(scene);
         apply_overrides(s, overrides);
-        return prepare_scene(s);
+        load_ms = watch.milliseconds();
+        watch.restart();
+        DeviceScene device = prepare_scene(s, threads);
+        build_ms = watch.milliseconds();
+        return device;
     }
 };
+
+// Hooks a renderer up to the progress bar and to Ctrl-C.
+void attach(Renderer &renderer, ProgressBar &bar) {
+    renderer.control.progress = [&bar](std::uint64_t pixels) { bar.add(pixels); };
+    renderer.control.cancel = &interrupt_requested();
+}
+
+double peak_memory_mb() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_maxrss) / 1024;  // kilobytes on Linux
+}
 
 // The validation layer reports through a callback; a run that drew any message fails.
 void check_validation() {
@@ -95,21 +119,32 @@ struct RenderCommand {
         Aov aov = *parse_aov(aov_name);
         bool eight_bit = file_format(output) == FileFormat::png;
         check_aov_encoding(aov, eight_bit);  // before the render, not after
-        DeviceScene scene = flags.load();
+        double load_ms = 0, build_ms = 0;
+        DeviceScene scene = flags.load(load_ms, build_ms);
         Stopwatch watch;
         std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend_name == "cpu" ? Backend::cpu : Backend::vulkan));
         std::string description = renderer->description();
         Image image;
-        for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
-            append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
+        {
+            ProgressBar bar(std::uint64_t(scene.width()) * scene.height(), !flags.quiet);
+            attach(*renderer, bar);
+            for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
+                append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
+            }
         }
         renderer.reset();
         double elapsed = watch.milliseconds();
         check_validation();
+        watch.restart();
         write_image(output, image);
+        double write_ms = watch.milliseconds();
         if (!flags.quiet) {
             std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", output.c_str(), image.width, image.height,
                         aov_name.c_str(), scene.frame.cylinder_count, description.c_str(), elapsed);
+        }
+        if (flags.stats) {
+            std::fprintf(stderr, "stats: load %.1f ms, build %.1f ms, render %.1f ms, write %.1f ms, peak %.0f MB\n",
+                         load_ms, build_ms, elapsed, write_ms, peak_memory_mb());
         }
     }
 };
@@ -142,7 +177,8 @@ struct CheckCommand {
     }
 
     void run() {
-        DeviceScene scene = flags.load();
+        double load_ms = 0, build_ms = 0;
+        DeviceScene scene = flags.load(load_ms, build_ms);
         auto vulkan = std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
         std::unique_ptr<Renderer> cpu = make_renderer(flags.options(Backend::cpu));
         Tolerance tol;
@@ -151,15 +187,20 @@ struct CheckCommand {
         // Band by band, so that a 16384x16384 check holds two bands, not two images.
         FrameComparison comparison(tol);
         double gpu_ms = 0, cpu_ms = 0;
-        for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
-            RowRange rows = FrameComparison::rows_for(band, scene.height());
-            Stopwatch watch;
-            Frame gpu = vulkan->render_rows(scene, rows);
-            gpu_ms += watch.milliseconds();
-            watch.restart();
-            Frame reference = cpu->render_rows(scene, rows);
-            cpu_ms += watch.milliseconds();
-            comparison.add(reference, gpu, band);
+        {
+            ProgressBar bar(2 * std::uint64_t(scene.width()) * scene.height(), !flags.quiet);
+            attach(*vulkan, bar);
+            attach(*cpu, bar);
+            for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
+                RowRange rows = FrameComparison::rows_for(band, scene.height());
+                Stopwatch watch;
+                Frame gpu = vulkan->render_rows(scene, rows);
+                gpu_ms += watch.milliseconds();
+                watch.restart();
+                Frame reference = cpu->render_rows(scene, rows);
+                cpu_ms += watch.milliseconds();
+                comparison.add(reference, gpu, band);
+            }
         }
         std::string gpu_name = vulkan->description();
         vulkan.reset();
@@ -265,8 +306,12 @@ int run(int argc, char **argv) {
 }  // namespace
 
 int run_cli(int argc, char **argv) {
+    install_interrupt_handler();
     try {
         return run(argc, argv);
+    } catch (const Cancelled &) {
+        std::fprintf(stderr, "\ncylcast: interrupted; no file written\n");
+        return kExitInterrupted;
     } catch (const InputError &e) {
         std::fprintf(stderr, "cylcast: %s\n", e.what());
         return kExitBadInput;

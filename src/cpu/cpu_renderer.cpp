@@ -4,12 +4,15 @@
 #include <atomic>
 #include <thread>
 
+#include "util/error.h"
+
 namespace cylcast {
 namespace {
 
 void trace_row(const DeviceScene &scene, unsigned py, kernel::PixelOut *row) {
     kernel::SceneData data = scene.data();
-    for (unsigned px = 0; px < scene.width(); ++px) kernel::trace_pixel(data, scene.frame, px, py, row[px]);
+    kernel::TraversalStack stack;
+    for (unsigned px = 0; px < scene.width(); ++px) kernel::trace_pixel(data, stack, scene.frame, px, py, row[px]);
 }
 
 }  // namespace
@@ -29,18 +32,30 @@ Frame CpuRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
     frame.pixels.assign(std::size_t(frame.width) * frame.height, kernel::PixelOut{});
 
     // Rows are handed out one at a time, so an expensive band of the image does not
-    // leave the other threads idle.
+    // leave the other threads idle. Progress is reported by the calling thread only.
     std::atomic<unsigned> next_row{0};
-    auto worker = [&] {
-        for (unsigned y = next_row++; y < frame.height; y = next_row++) {
+    std::atomic<unsigned> rows_done{0};
+    unsigned rows_reported = 0;
+    auto worker = [&](bool reports) {
+        for (unsigned y = next_row++; y < frame.height && !control.cancelled(); y = next_row++) {
             trace_row(scene, rows.first + y, frame.pixels.data() + std::size_t(y) * frame.width);
+            ++rows_done;
+            if (reports && control.progress) {
+                unsigned done = rows_done.load();
+                control.progress(std::uint64_t(done - rows_reported) * frame.width);
+                rows_reported = done;
+            }
         }
     };
     {
         std::vector<std::jthread> pool;
-        for (unsigned i = 1; i < threads_; ++i) pool.emplace_back(worker);
-        worker();
+        for (unsigned i = 1; i < threads_; ++i) pool.emplace_back(worker, false);
+        worker(true);
     }  // joined here, before the frame is handed out
+    if (control.cancelled()) throw Cancelled();
+    if (control.progress && rows_done.load() > rows_reported) {
+        control.progress(std::uint64_t(rows_done.load() - rows_reported) * frame.width);
+    }
     return frame;
 }
 

@@ -12,6 +12,7 @@ using uint = std::uint32_t;
 using glm::abs;
 using glm::bitfieldReverse;
 using glm::dot;
+using glm::floatBitsToUint;
 using glm::max;
 using glm::min;
 using glm::sqrt;
@@ -24,8 +25,14 @@ using glm::uintBitsToFloat;
 #include "kernel/shading.h"
 
 struct SceneData {
-    const Cylinder *cylinders;
+    const Cylinder *cylinders;  // in BVH order
     const Light *lights;
+    const BvhNode *nodes;
+};
+
+struct TraversalStack {
+    uint node[BVH_STACK_SIZE];
+    real entry[BVH_STACK_SIZE];
 };
 
 #include "kernel/trace.h"

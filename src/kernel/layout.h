@@ -16,9 +16,24 @@ struct Cylinder {
     vec3 axis;    // unit axis from bottom to top, n in the note
     real height;  // |top - base|
     vec3 albedo;  // linear RGB
-    uint flags;   // CYLINDER_CAPPED
+    uint flags;   // CYLINDER_CAPPED, and the cylinder's index in the scene file (cylinder_index)
 };
 const uint CYLINDER_CAPPED = 1u;
+// The BVH reorders the cylinders; the id image and ties between equal hits still
+// follow the scene file's order, kept in the upper 24 bits (kMaxCylinders < 2^24).
+const uint CYLINDER_INDEX_SHIFT = 8u;
+
+// A node of the bounding volume hierarchy (src/accel/bvh_builder.h), 32 bytes.
+// A leaf (count > 0) holds cylinders [first, first + count) of the reordered array;
+// an inner node's two children are nodes first and first + 1, so they are fetched
+// together. Boxes are padded outwards (bvh_builder.cpp), so a box test never rejects
+// a ray that the cylinder test in float would accept.
+struct BvhNode {
+    vec3 lo;
+    uint first;
+    vec3 hi;
+    uint count;
+};
 
 // A directional light. `to_light` points towards the light (unit), the opposite of
 // the scene file's direction of travel.
@@ -52,44 +67,71 @@ struct FrameParams {
     uint cylinder_count;
     uint light_count;
     uint samples;     // colour samples per pixel (camera.h: sample_position)
-    uint pad1;
+    uint node_count;  // of the BVH; 0 when there are no cylinders
     uint shadows;     // 0 or 1
     uint pad0;
 };
 
-// What one dispatch does (push constants): which pixels, which sample, which
-// stage of the trace and which slice of the cylinder list.
+// What one dispatch does (push constants). A frame of `rows` image rows is cut into
+// workgroups of 8x8 pixels, numbered row-major; dispatch k of K covers workgroups
+// k, k + K, k + 2K, ... in the shuffled order of render.comp, so every dispatch
+// samples the whole frame and lavapipe's contiguous split of a dispatch over its
+// threads gets an even share of the expensive parts. Its pixels' tasks and outputs
+// live in slots [0, 64 * dispatch_workgroups) of the task and pixel buffers.
 struct DispatchParams {
-    uint tile_x;
-    uint tile_y;
-    uint tile_width;
-    uint tile_height;
-    uint stage;        // STAGE_*
-    uint sample_index; // SAMPLE_CENTRE, or a colour sample 0 .. samples-1
-    uint first;        // cylinders [first, last) are tested by this dispatch
-    uint last;
-    uint first_light;  // lights [first_light, last_light) are tested by a STAGE_SHADOW dispatch
-    uint last_light;
-    uint workgroups_x; // of this dispatch, for the workgroup shuffle
-    uint workgroups_y;
-    uint shuffle_stride; // coprime to workgroups_x * workgroups_y
+    uint first_row;        // of the image
+    uint rows;
+    uint workgroups_x;     // of the frame
+    uint workgroup_count;  // of the frame
+    uint dispatch_index;   // k
+    uint dispatch_count;   // K
+    uint dispatch_workgroups;  // ceil(workgroup_count / K)
+    uint shuffle_stride;   // coprime to dispatch_workgroups
+    uint resume;           // 0: every pixel starts afresh; 1: suspended pixels go on
+    uint step_budget;      // loop iterations each invocation may spend, at most MAX_STEP_BUDGET
 };
-const uint STAGE_NEAREST = 0u;  // nearest hit of the sample's camera ray
-const uint STAGE_SHADOW = 1u;   // is the hit point occluded from some lights
-const uint STAGE_RESOLVE = 2u;  // shade the sample, accumulate, write the AOVs
-const uint STAGE_WHOLE_PIXEL = 3u;   // every stage of every sample over all cylinders: trace_pixel()
-const uint STAGE_WHOLE_SAMPLE = 4u;  // every stage of one sample over all cylinders: trace_sample()
+
+// lavapipe silently ends an invocation after 65535 loop iterations, every loop
+// counted; trace.h counts its own and suspends well before that.
+const uint MAX_STEP_BUDGET = 60000u;
+
+// Where a pixel's work stands (PixelTask.phase).
+const uint PHASE_NEAREST = 0u;  // nearest hit of the current sample's camera ray
+const uint PHASE_SHADOW = 1u;   // is the hit point occluded from the current light
+const uint PHASE_DONE = 2u;
 const uint SAMPLE_CENTRE = 0xffffffffu;  // the pixel-centre ray that feeds the AOVs when spp > 1
 const uint NO_HIT_DEPTH_BITS = 0x7f800000u;  // +infinity, the depth of the background, set as bits
+const uint NO_NODE = 0xffffffffu;
 
-// Per-pixel state carried from one stage to the next within a tile.
-struct TraceState {
-    real t;          // nearest hit so far (valid when hit_id != 0)
-    uint hit_id;     // cylinder index + 1; 0: no hit yet
-    uint occluded;   // the light being tested is blocked
-    uint pad0;
-    vec3 lit;        // sum over visible lights of max(0, N.L) * light colour
-    real pad1;
+// The builder keeps every leaf within this depth, so an ordered traversal, which
+// stacks at most one node per level, never needs more entries.
+const uint BVH_MAX_DEPTH = 30u;
+const uint BVH_STACK_SIZE = 30u;
+
+// One pixel's work in progress: with the traversal stack (PixelTask), everything
+// needed to resume it exactly. The kernel keeps the stack apart from the rest, in
+// arrays of its own (STACK_NODE, STACK_ENTRY in trace.h): a struct holding arrays that
+// are indexed at run time would be copied whole into and out of every function.
+struct TaskState {
+    uint phase;    // PHASE_*
+    uint pass;     // colour samples 0 .. spp-1, then the centre ray when spp > 1
+    uint light;    // PHASE_SHADOW: the light being tested
+    uint hit;      // reordered index + 1 of the nearest hit so far; 0: none
+    vec3 lit;      // sum over visible lights of max(0, N.L) * light colour
+    real hit_t;    // t of that hit (UNBOUNDED when none)
+    uint node;     // next node to visit; NO_NODE when the traversal is over
+    uint depth;    // entries on the stack
+    uint blocked;  // PHASE_SHADOW: something blocks the light
+    real node_entry;  // the ray's entry t into `node`
+    vec3 normal;   // outward normal at the nearest hit
+    real cosine;   // PHASE_SHADOW: the light's max(0, N.L) at the hit
+};
+
+// A suspended pixel, as the task buffer keeps it between dispatches.
+struct PixelTask {
+    TaskState state;
+    uint stack[BVH_STACK_SIZE];  // nodes still to visit, the nearest on top
+    real entry[BVH_STACK_SIZE];  // the ray's entry t into each of them
 };
 
 // The finished pixel; the host converts it to the output images.
@@ -109,9 +151,13 @@ static_assert(sizeof(CameraRays) == 64 && offsetof(CameraRays, corner) == 16 && 
 static_assert(sizeof(FrameParams) == 112 && offsetof(FrameParams, background) == 64 &&
               offsetof(FrameParams, ambient) == 76 && offsetof(FrameParams, width) == 80 &&
               offsetof(FrameParams, shadows) == 104);
-static_assert(sizeof(DispatchParams) == 52 && offsetof(DispatchParams, first_light) == 32 &&
-              offsetof(DispatchParams, shuffle_stride) == 48);
-static_assert(sizeof(TraceState) == 32 && offsetof(TraceState, lit) == 16);
+static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, hi) == 16 &&
+              offsetof(BvhNode, count) == 28);
+static_assert(sizeof(DispatchParams) == 40 && offsetof(DispatchParams, step_budget) == 36);
+static_assert(sizeof(TaskState) == 64 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
+              offsetof(TaskState, node) == 32 && offsetof(TaskState, normal) == 48 && offsetof(TaskState, cosine) == 60);
+static_assert(sizeof(PixelTask) == 64 + 8 * BVH_STACK_SIZE && offsetof(PixelTask, stack) == 64 &&
+              offsetof(PixelTask, entry) == 64 + 4 * BVH_STACK_SIZE);
 static_assert(sizeof(PixelOut) == 32 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&
               offsetof(PixelOut, id) == 28);
 #endif

@@ -1,5 +1,7 @@
 #include "render/frame_setup.h"
 
+#include "accel/bvh_builder.h"
+
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <numbers>
@@ -25,7 +27,7 @@ kernel::CameraRays camera_rays(const CameraDesc &cam, unsigned width, unsigned h
     return rays;
 }
 
-kernel::Cylinder device_cylinder(const CylinderDesc &c) {
+kernel::Cylinder device_cylinder(const CylinderDesc &c, std::uint32_t index) {
     glm::dvec3 span = glm::dvec3(c.top) - glm::dvec3(c.base);
     double height = glm::length(span);
     kernel::Cylinder out{};
@@ -34,7 +36,7 @@ kernel::Cylinder device_cylinder(const CylinderDesc &c) {
     out.axis = to_float(span / height);
     out.height = float(height);
     out.albedo = c.color;
-    out.flags = c.caps ? kernel::CYLINDER_CAPPED : 0u;
+    out.flags = index << kernel::CYLINDER_INDEX_SHIFT | (c.caps ? kernel::CYLINDER_CAPPED : 0u);
     return out;
 }
 
@@ -47,7 +49,21 @@ kernel::Light device_light(const LightDesc &l) {
 
 }  // namespace
 
-DeviceScene prepare_scene(const Scene &scene) {
+// The cylinders in the order the BVH's leaves name them, each keeping its index.
+void build_hierarchy(const Scene &scene, unsigned threads, DeviceScene &out) {
+    std::vector<kernel::Cylinder> cylinders;
+    cylinders.reserve(scene.cylinders.size());
+    for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
+        cylinders.push_back(device_cylinder(scene.cylinders[i], std::uint32_t(i)));
+    }
+    Bvh bvh = build_bvh(cylinders, threads);
+    out.cylinders.reserve(cylinders.size());
+    for (std::uint32_t index : bvh.order) out.cylinders.push_back(cylinders[index]);
+    out.nodes = std::move(bvh.nodes);
+    out.bvh_depth = bvh.depth;
+}
+
+DeviceScene prepare_scene(const Scene &scene, unsigned threads) {
     DeviceScene out;
     kernel::FrameParams &f = out.frame;
     f.width = unsigned(scene.image.width);
@@ -60,9 +76,9 @@ DeviceScene prepare_scene(const Scene &scene) {
     f.samples = unsigned(scene.image.spp);
     f.shadows = scene.shadows ? 1u : 0u;
 
-    out.cylinders.reserve(scene.cylinders.size());
-    for (const CylinderDesc &c : scene.cylinders) out.cylinders.push_back(device_cylinder(c));
     for (const LightDesc &l : scene.lights) out.lights.push_back(device_light(l));
+    build_hierarchy(scene, threads, out);
+    f.node_count = unsigned(out.nodes.size());
     return out;
 }
 

@@ -11,14 +11,17 @@ namespace cylcast {
 
 struct DeviceScene {
     kernel::FrameParams frame{};
-    std::vector<kernel::Cylinder> cylinders;
+    std::vector<kernel::Cylinder> cylinders;  // in the order of the BVH's leaves
     std::vector<kernel::Light> lights;
+    std::vector<kernel::BvhNode> nodes;
+    unsigned bvh_depth = 0;
 
     unsigned width() const { return frame.width; }
     unsigned height() const { return frame.height; }
-    kernel::SceneData data() const { return {cylinders.data(), lights.data()}; }
+    kernel::SceneData data() const { return {cylinders.data(), lights.data(), nodes.data()}; }
 };
 
-DeviceScene prepare_scene(const Scene &scene);
+// `threads` builds the BVH (0: one per hardware thread).
+DeviceScene prepare_scene(const Scene &scene, unsigned threads = 0);
 
 }  // namespace cylcast

@@ -3,6 +3,9 @@
 // same kernel, so their frames can be compared bit for bit (image/image_diff.h).
 #pragma once
 
+#include <atomic>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,9 +30,18 @@ struct Frame {
     std::vector<kernel::PixelOut> pixels;
 };
 
+// What a long render reports and obeys while it runs: progress in pixels finished
+// (increments, from the rendering thread), and a flag that stops it with Cancelled.
+struct RenderControl {
+    std::function<void(std::uint64_t pixels)> progress;
+    const std::atomic<bool> *cancel = nullptr;
+    bool cancelled() const { return cancel != nullptr && cancel->load(std::memory_order_relaxed); }
+};
+
 class Renderer {
 public:
     virtual ~Renderer() = default;
+    RenderControl control;
     virtual std::string description() const = 0;  // "cpu, 2 threads", "vulkan: llvmpipe (LLVM 15.0.6, 256 bits)"
     virtual Frame render_rows(const DeviceScene &scene, RowRange rows) = 0;
     Frame render(const DeviceScene &scene) { return render_rows(scene, {0, scene.height()}); }

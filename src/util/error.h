@@ -17,4 +17,10 @@ struct RenderError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+// The user stopped the render (Ctrl-C): nothing is written. Exit code 130, as a shell
+// reports a process ended by SIGINT.
+struct Cancelled : std::runtime_error {
+    Cancelled() : std::runtime_error("interrupted") {}
+};
+
 }  // namespace cylcast

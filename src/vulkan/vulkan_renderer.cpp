@@ -14,31 +14,18 @@
 namespace cylcast {
 namespace {
 
-constexpr uint32_t kBindingCount = 5;   // frame, cylinders, lights, states, pixels
-
-// Rays traced per pixel: the colour samples, and the centre ray when there are several.
-std::uint64_t passes(const kernel::FrameParams &f) {
-    std::uint64_t samples = kernel::sample_count(f);
-    return samples > 1 ? samples + 1 : samples;
-}
-
-// Bounds on the loop iterations of one invocation, counting each loop's exit test as
-// one more. kernel::trace_sample: the nearest-hit loop (N + 1), the light loop
-// (L + 1) and per light a shadow loop (N + 1), together (L + 1)(N + 2).
-std::uint64_t sample_iterations(const kernel::FrameParams &f) {
-    return (std::uint64_t(f.light_count) + 1) * (std::uint64_t(f.cylinder_count) + 2);
-}
-
-// kernel::trace_pixel: the sample loop around trace_sample.
-std::uint64_t pixel_iterations(const kernel::FrameParams &f) {
-    return passes(f) * (sample_iterations(f) + 1) + 1;
-}
-
-// Lights one shadow dispatch over all `cylinders` may test: the light loop (g + 1)
-// and g shadow loops (N + 1), g (N + 2) + 1 in all.
-unsigned lights_per_dispatch(unsigned cylinders) {
-    return unsigned(std::max<std::uint64_t>(1, (kMaxLoopIterations - 1) / (std::uint64_t(cylinders) + 2)));
-}
+constexpr uint32_t kBindingCount = 7;
+// frame, cylinders, lights, nodes, tasks, pixels, suspended count. lavapipe turns an
+// SSBO load at an address that differs between lanes into a loop over the lanes, but
+// a texel fetch into a gather: the BVH walk, all incoherent loads, took about 10% less
+// time with cylinders and nodes in texel buffers. Their range is far larger too:
+// lavapipe allows 2^27 texels (2 GiB) against 128 MiB for a storage buffer.
+constexpr VkDescriptorType kBindingTypes[kBindingCount] = {
+    VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+    VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+    VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+constexpr VkFormat kTexelFormat = VK_FORMAT_R32G32B32A32_UINT;  // exact bits, reinterpreted in the shader
+constexpr std::size_t kTexelSize = 16;
 
 // A stride coprime to `count` near its golden section: neighbouring workgroups land
 // far apart in lavapipe's contiguous split of workgroups over threads.
@@ -49,11 +36,6 @@ uint32_t shuffle_stride(uint32_t count) {
 }
 
 }  // namespace
-
-DispatchPlan plan_dispatches(const kernel::FrameParams &frame) {
-    if (pixel_iterations(frame) <= kMaxLoopIterations) return DispatchPlan::whole_pixel;
-    return sample_iterations(frame) <= kMaxLoopIterations ? DispatchPlan::whole_sample : DispatchPlan::staged;
-}
 
 struct VulkanRenderer::Pipeline {
     DeviceHandle<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout> set_layout;
@@ -68,7 +50,9 @@ struct VulkanRenderer::Pipeline {
 };
 
 struct VulkanRenderer::SceneBuffers {
-    Buffer frame, cylinders, lights, states, pixels;
+    Buffer frame, cylinders, lights, nodes, tasks, pixels, suspended;
+    // Declared after the buffers: destroyed before them.
+    DeviceHandle<VkBufferView, vkDestroyBufferView> cylinder_texels, node_texels;
 };
 
 namespace {
@@ -77,7 +61,7 @@ DeviceHandle<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout> make_set_layou
     VkDescriptorSetLayoutBinding bindings[kBindingCount]{};
     for (uint32_t i = 0; i < kBindingCount; ++i) {
         bindings[i].binding = i;
-        bindings[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        bindings[i].descriptorType = kBindingTypes[i];
         bindings[i].descriptorCount = 1;
         bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
     }
@@ -122,11 +106,11 @@ DeviceHandle<VkPipeline, vkDestroyPipeline> make_compute_pipeline(VkDevice devic
 }
 
 DeviceHandle<VkDescriptorPool, vkDestroyDescriptorPool> make_descriptor_pool(VkDevice device) {
-    VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
-                                    {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kBindingCount - 1}};
+    VkDescriptorPoolSize sizes[kBindingCount];
+    for (uint32_t i = 0; i < kBindingCount; ++i) sizes[i] = {kBindingTypes[i], 1};
     VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     info.maxSets = 1;
-    info.poolSizeCount = 2;
+    info.poolSizeCount = kBindingCount;
     info.pPoolSizes = sizes;
     VkDescriptorPool pool;
     vk_check(vkCreateDescriptorPool(device, &info, nullptr, &pool), "vkCreateDescriptorPool");
@@ -187,54 +171,77 @@ Buffer upload_array(const Device &device, const T *data, std::size_t count, VkBu
     return buffer;
 }
 
-void check_fits(const Device &device, std::size_t count, std::size_t element_size, const char *what) {
-    std::size_t limit = device.limits().maxStorageBufferRange;
-    if (count * element_size > limit) {
-        throw RenderError(std::string("the scene's ") + what + " need " + std::to_string(count * element_size) +
-                          " bytes, over this device's maxStorageBufferRange of " + std::to_string(limit) +
-                          " bytes: at most " + std::to_string(limit / element_size) + " fit");
+void check_fits(std::size_t bytes, std::size_t limit, std::size_t element_size, const char *what, const char *limit_name) {
+    if (bytes > limit) {
+        throw RenderError(std::string("the scene's ") + what + " need " + std::to_string(bytes) + " bytes, over this device's " +
+                          limit_name + " of " + std::to_string(limit) + " bytes: at most " +
+                          std::to_string(limit / element_size) + " fit");
     }
 }
 
-void write_descriptors(VkDevice device, VkDescriptorSet set, const Buffer *const (&buffers)[kBindingCount]) {
+// The array as a texel buffer of R32G32B32A32_UINT texels, checked against the
+// device's texel and allocation limits before anything is allocated.
+template <typename T>
+void check_texels(const Device &device, std::size_t count, const char *what) {
+    static_assert(sizeof(T) % kTexelSize == 0);
+    const VkPhysicalDeviceLimits &limits = device.limits();
+    check_fits(count * sizeof(T), std::size_t(limits.maxTexelBufferElements) * kTexelSize, sizeof(T), what,
+               "maxTexelBufferElements (in 16-byte texels)");
+}
+
+DeviceHandle<VkBufferView, vkDestroyBufferView> texel_view(VkDevice device, const Buffer &buffer) {
+    VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    info.buffer = buffer.buffer.get();
+    info.format = kTexelFormat;
+    info.offset = 0;
+    info.range = VK_WHOLE_SIZE;
+    VkBufferView view;
+    vk_check(vkCreateBufferView(device, &info, nullptr, &view), "vkCreateBufferView");
+    return {device, view};
+}
+
+// What binding i is given: a buffer, or a texel view of one.
+struct Binding {
+    const Buffer *buffer;
+    VkBufferView view = VK_NULL_HANDLE;
+};
+
+void write_descriptors(VkDevice device, VkDescriptorSet set, const Binding (&bindings)[kBindingCount]) {
     VkDescriptorBufferInfo infos[kBindingCount];
     VkWriteDescriptorSet writes[kBindingCount];
     for (uint32_t i = 0; i < kBindingCount; ++i) {
-        infos[i] = {buffers[i]->buffer.get(), 0, VK_WHOLE_SIZE};
+        infos[i] = {bindings[i].buffer->buffer.get(), 0, VK_WHOLE_SIZE};
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[i].dstSet = set;
         writes[i].dstBinding = i;
         writes[i].descriptorCount = 1;
-        writes[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        writes[i].pBufferInfo = &infos[i];
+        writes[i].descriptorType = kBindingTypes[i];
+        if (kBindingTypes[i] == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
+            writes[i].pTexelBufferView = &bindings[i].view;
+        } else {
+            writes[i].pBufferInfo = &infos[i];
+        }
     }
     vkUpdateDescriptorSets(device, kBindingCount, writes, 0, nullptr);
 }
 
-// The dispatches of one sample taken apart: the nearest hit slice by slice over the
-// cylinders, the shadow tests (as many lights a dispatch as the loop budget allows
-// when one slice holds every cylinder, else one light slice by slice), the resolve.
-template <typename Dispatch>
-void record_stages(const DeviceScene &scene, kernel::DispatchParams &d, const Dispatch &dispatch) {
-    const unsigned count = scene.frame.cylinder_count;
-    auto over_slices = [&] {  // an empty list is still one dispatch: the first slice resets the state
-        for (d.first = 0; d.first == 0 || d.first < count; d.first += kCylindersPerDispatch) {
-            d.last = std::min(count, d.first + kCylindersPerDispatch);
-            dispatch();
-        }
-    };
-    d.stage = kernel::STAGE_NEAREST;
-    over_slices();
-    d.stage = kernel::STAGE_SHADOW;
-    unsigned lights = d.sample_index == kernel::SAMPLE_CENTRE ? 0 : scene.frame.light_count;
-    unsigned per_dispatch = count <= kCylindersPerDispatch ? lights_per_dispatch(count) : 1;
-    for (d.first_light = 0; d.first_light < lights; d.first_light = d.last_light) {
-        d.last_light = std::min(lights, d.first_light + per_dispatch);
-        over_slices();
-    }
-    d.stage = kernel::STAGE_RESOLVE;
-    d.first = d.last = 0;
-    dispatch();
+// The frame's 8x8 workgroups dealt out over as few dispatches as the task buffer's
+// slots allow; dispatch_index is filled in by the caller.
+kernel::DispatchParams frame_dispatches(unsigned width, RowRange rows) {
+    kernel::DispatchParams d{};
+    d.first_row = rows.first;
+    d.rows = rows.count;
+    d.workgroups_x = (width + WORKGROUP_WIDTH - 1) / WORKGROUP_WIDTH;
+    d.workgroup_count = d.workgroups_x * ((rows.count + WORKGROUP_HEIGHT - 1) / WORKGROUP_HEIGHT);
+    d.dispatch_count = std::max(1u, (d.workgroup_count + kWorkgroupsPerDispatch - 1) / kWorkgroupsPerDispatch);
+    d.dispatch_workgroups = std::max(1u, (d.workgroup_count + d.dispatch_count - 1) / d.dispatch_count);
+    d.shuffle_stride = shuffle_stride(d.dispatch_workgroups);
+    return d;
+}
+
+// The frame workgroup that the j-th workgroup of dispatch d stands for (render.comp).
+std::uint64_t frame_workgroup(const kernel::DispatchParams &d, std::uint64_t j) {
+    return d.dispatch_index + std::uint64_t(d.dispatch_count) * (j * d.shuffle_stride % d.dispatch_workgroups);
 }
 
 }  // namespace
@@ -309,7 +316,9 @@ void VulkanRenderer::submit_and_wait() {
     vk_check(waited, "vkWaitForFences");
 }
 
-void VulkanRenderer::begin_commands(kernel::DispatchParams &d, unsigned x, unsigned y, unsigned w, unsigned h) {
+// One dispatch, on its own in the command buffer: the barrier before it makes the
+// host's reset of the suspended count and the last dispatch's tasks visible.
+void VulkanRenderer::record(const kernel::DispatchParams &d) {
     Pipeline &p = *pipeline_;
     vk_check(vkResetCommandBuffer(p.commands, 0), "vkResetCommandBuffer");
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -318,80 +327,98 @@ void VulkanRenderer::begin_commands(kernel::DispatchParams &d, unsigned x, unsig
     vkCmdBindPipeline(p.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline.get());
     vkCmdBindDescriptorSets(p.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout.get(), 0, 1, &p.descriptor_set, 0,
                             nullptr);
-    d = {};
-    d.tile_x = x;
-    d.tile_y = y;
-    d.tile_width = w;
-    d.tile_height = h;
-    d.workgroups_x = std::max(1u, (w + WORKGROUP_WIDTH - 1) / WORKGROUP_WIDTH);
-    d.workgroups_y = std::max(1u, (h + WORKGROUP_HEIGHT - 1) / WORKGROUP_HEIGHT);
-    d.shuffle_stride = shuffle_stride(d.workgroups_x * d.workgroups_y);
-}
-
-void VulkanRenderer::dispatch(const kernel::DispatchParams &d) {
-    Pipeline &p = *pipeline_;
     barrier(p.commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     vkCmdPushConstants(p.commands, p.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(d), &d);
-    vkCmdDispatch(p.commands, d.workgroups_x, d.workgroups_y, 1);
+    vkCmdDispatch(p.commands, d.dispatch_workgroups, 1, 1);
+    barrier(p.commands, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    vk_check(vkEndCommandBuffer(p.commands), "vkEndCommandBuffer");
 }
 
-void VulkanRenderer::record_tile(const DeviceScene &scene, unsigned x, unsigned y, unsigned w, unsigned h) {
-    kernel::DispatchParams d;
-    begin_commands(d, x, y, w, h);
-    const kernel::FrameParams &f = scene.frame;
-    DispatchPlan plan = plan_dispatches(f);
-    if (plan == DispatchPlan::whole_pixel) {
-        d.stage = kernel::STAGE_WHOLE_PIXEL;
-        dispatch(d);
-    }
-    for (std::uint64_t s = 0; plan != DispatchPlan::whole_pixel && s < passes(f); ++s) {
-        d.sample_index = s < kernel::sample_count(f) ? unsigned(s) : kernel::SAMPLE_CENTRE;
-        if (plan == DispatchPlan::whole_sample) {
-            d.stage = kernel::STAGE_WHOLE_SAMPLE;
-            dispatch(d);
-        } else {
-            record_stages(scene, d, [&] { dispatch(d); });
-        }
-    }
-    barrier(pipeline_->commands, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
-    vk_check(vkEndCommandBuffer(pipeline_->commands), "vkEndCommandBuffer");
-}
-
-// One dispatch over an empty tile: every invocation returns at once, so what it
-// costs is the driver's work on first use of the pipeline.
+// One dispatch over no workgroup of the frame: every invocation returns at once, so
+// what it costs is the driver's work on first use of the pipeline.
 void VulkanRenderer::warm_up() {
     Stopwatch watch;
-    kernel::DispatchParams d;
-    begin_commands(d, 0, 0, 0, 0);
-    d.stage = kernel::STAGE_WHOLE_PIXEL;
-    dispatch(d);
-    vk_check(vkEndCommandBuffer(pipeline_->commands), "vkEndCommandBuffer");
+    kernel::DispatchParams d{};
+    d.dispatch_count = d.dispatch_workgroups = d.shuffle_stride = 1;
+    record(d);
     submit_and_wait();
     timings_.first_dispatch = watch.milliseconds();
     warmed_up_ = true;
 }
 
-void VulkanRenderer::upload(const DeviceScene &scene, std::size_t tile_pixels) {
+void VulkanRenderer::upload(const DeviceScene &scene) {
     const Device &dev = *device_;
-    check_fits(dev, scene.cylinders.size(), sizeof(kernel::Cylinder), "cylinders");
-    check_fits(dev, scene.lights.size(), sizeof(kernel::Light), "lights");
+    check_texels<kernel::Cylinder>(dev, scene.cylinders.size(), "cylinders");
+    check_texels<kernel::BvhNode>(dev, scene.nodes.size(), "BVH nodes");
+    check_fits(scene.lights.size() * sizeof(kernel::Light), dev.limits().maxStorageBufferRange, sizeof(kernel::Light),
+               "lights", "maxStorageBufferRange");
     Stopwatch watch;
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    const VkBufferUsageFlags texels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+    const std::size_t slots = std::size_t(kWorkgroupsPerDispatch) * WORKGROUP_WIDTH * WORKGROUP_HEIGHT;
     buffers_.reset();  // the last submission was waited for: nothing uses them
     buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
         upload_array(dev, &scene.frame, 1, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, "frame parameters"),
-        upload_array(dev, scene.cylinders.data(), scene.cylinders.size(), storage, "cylinder"),
+        upload_array(dev, scene.cylinders.data(), scene.cylinders.size(), texels, "cylinder"),
         upload_array(dev, scene.lights.data(), scene.lights.size(), storage, "light"),
-        dev.create_buffer(tile_pixels * sizeof(kernel::TraceState), storage, "trace state"),
-        dev.create_buffer(tile_pixels * sizeof(kernel::PixelOut), storage, "pixel"),
+        upload_array(dev, scene.nodes.data(), scene.nodes.size(), texels, "BVH node"),
+        dev.create_buffer(slots * sizeof(kernel::PixelTask), storage, "pixel task"),
+        dev.create_buffer(slots * sizeof(kernel::PixelOut), storage, "pixel"),
+        dev.create_buffer(sizeof(std::uint32_t), storage, "suspended count"),
     });
-    const SceneBuffers &b = *buffers_;
-    write_descriptors(dev.get(), pipeline_->descriptor_set, {&b.frame, &b.cylinders, &b.lights, &b.states, &b.pixels});
+    SceneBuffers &b = *buffers_;
+    b.cylinder_texels = texel_view(dev.get(), b.cylinders);
+    b.node_texels = texel_view(dev.get(), b.nodes);
+    write_descriptors(dev.get(), pipeline_->descriptor_set,
+                      {{&b.frame}, {&b.cylinders, b.cylinder_texels.get()}, {&b.lights}, {&b.nodes, b.node_texels.get()},
+                       {&b.tasks}, {&b.pixels}, {&b.suspended}});
     timings_.upload = watch.milliseconds();
 }
 
+// Submits dispatch d, then resumes its suspended pixels until none is left. The step
+// budget follows the time a submission took, so that each stays near
+// kSubmissionSeconds whatever a pixel costs; the pixels come out the same either way.
+void VulkanRenderer::trace_dispatch(kernel::DispatchParams d) {
+    auto *suspended = static_cast<std::uint32_t *>(buffers_->suspended.mapped);
+    for (d.resume = 0;; d.resume = 1) {
+        if (control.cancelled()) throw Cancelled();
+        d.step_budget = step_budget_;
+        *suspended = 0;
+        Stopwatch watch;
+        record(d);
+        submit_and_wait();
+        ++timings_.submissions;
+        double seconds = watch.milliseconds() / 1000;
+        if (*suspended != 0 || seconds > kSubmissionSeconds) {
+            double scale = std::clamp(kSubmissionSeconds / std::max(seconds, 1e-6), 0.25, 4.0);
+            step_budget_ = unsigned(std::clamp(step_budget_ * scale, 64.0, double(kernel::MAX_STEP_BUDGET)));
+        }
+        if (*suspended == 0) return;
+    }
+}
+
+// Copies the pixels of dispatch d from their slots into the frame; returns how many.
+std::uint64_t VulkanRenderer::copy_out(const kernel::DispatchParams &d, Frame &frame) const {
+    const auto *slots = static_cast<const kernel::PixelOut *>(buffers_->pixels.mapped);
+    std::uint64_t copied = 0;
+    for (std::uint64_t j = 0; j < d.dispatch_workgroups; ++j) {
+        std::uint64_t workgroup = frame_workgroup(d, j);
+        if (workgroup >= d.workgroup_count) continue;
+        unsigned x = unsigned(workgroup % d.workgroups_x) * WORKGROUP_WIDTH;
+        unsigned y = unsigned(workgroup / d.workgroups_x) * WORKGROUP_HEIGHT;
+        unsigned w = std::min<unsigned>(WORKGROUP_WIDTH, frame.width - x);
+        unsigned h = std::min<unsigned>(WORKGROUP_HEIGHT, frame.height - y);
+        for (unsigned row = 0; row < h; ++row) {
+            const kernel::PixelOut *from = slots + j * WORKGROUP_WIDTH * WORKGROUP_HEIGHT + row * WORKGROUP_WIDTH;
+            std::copy_n(from, w, frame.pixels.begin() + std::size_t(y + row) * frame.width + x);
+        }
+        copied += std::uint64_t(w) * h;
+    }
+    return copied;
+}
+
 Frame VulkanRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
-    upload(scene, std::size_t(std::min(kTileSide, scene.width())) * std::min(kTileSide, std::max(1u, rows.count)));
+    upload(scene);
     if (!warmed_up_) warm_up();
 
     Frame frame;
@@ -400,22 +427,17 @@ Frame VulkanRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
     frame.first_row = rows.first;
     frame.pixels.resize(std::size_t(frame.width) * frame.height);
     timings_.trace = timings_.readback = 0;
-    for (unsigned y = 0; y < frame.height; y += kTileSide) {
-        for (unsigned x = 0; x < frame.width; x += kTileSide) {
-            unsigned w = std::min(kTileSide, frame.width - x);
-            unsigned h = std::min(kTileSide, frame.height - y);
-            Stopwatch watch;
-            record_tile(scene, x, rows.first + y, w, h);
-            submit_and_wait();
-            timings_.trace += watch.milliseconds();
-
-            watch.restart();
-            auto *tile = static_cast<const kernel::PixelOut *>(buffers_->pixels.mapped);
-            for (unsigned row = 0; row < h; ++row) {
-                std::copy_n(tile + std::size_t(row) * w, w, frame.pixels.begin() + std::size_t(y + row) * frame.width + x);
-            }
-            timings_.readback += watch.milliseconds();
-        }
+    timings_.submissions = 0;
+    if (frame.pixels.empty()) return frame;
+    kernel::DispatchParams d = frame_dispatches(frame.width, rows);
+    for (d.dispatch_index = 0; d.dispatch_index < d.dispatch_count; ++d.dispatch_index) {
+        Stopwatch watch;
+        trace_dispatch(d);
+        timings_.trace += watch.milliseconds();
+        watch.restart();
+        std::uint64_t pixels = copy_out(d, frame);
+        timings_.readback += watch.milliseconds();
+        if (control.progress) control.progress(pixels);
     }
     return frame;
 }

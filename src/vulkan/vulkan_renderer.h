@@ -20,20 +20,15 @@ struct VulkanTimings {
     double first_dispatch = 0;  // an empty dispatch: the driver's compile (lavapipe JITs here)
     double trace = 0;           // submissions of the real work, waited for
     double readback = 0;        // copying pixels out of mapped memory
+    std::uint64_t submissions = 0;  // of the last render_rows, resumptions included
 };
 
-// lavapipe silently ends an invocation after 65535 loop iterations, all loops
-// counted. Scenes whose whole pixel fits under this bound run in one dispatch per
-// tile, those whose sample fits one dispatch per sample; larger ones run stage by
-// stage, each dispatch over a slice of the cylinders.
-inline constexpr std::uint64_t kMaxLoopIterations = 60000;
-inline constexpr unsigned kCylindersPerDispatch = 16384;
-
-// As much of a pixel per dispatch as that limit allows.
-enum class DispatchPlan { whole_pixel, whole_sample, staged };
-DispatchPlan plan_dispatches(const kernel::FrameParams &frame);
-// Pixels per tile side: buffers stay small and each submission short.
-inline constexpr unsigned kTileSide = 512;
+// Workgroups per dispatch: 32768 pixels, whose tasks (PixelTask, about 300 bytes) and
+// outputs fill the slots of the task and pixel buffers, about 12 MB.
+inline constexpr unsigned kWorkgroupsPerDispatch = 512;
+// About how long one submission may run: short enough to answer Ctrl-C at once and to
+// stay clear of the watchdogs of desktop drivers.
+inline constexpr double kSubmissionSeconds = 0.05;
 
 class VulkanRenderer final : public Renderer {
 public:
@@ -49,12 +44,12 @@ public:
 private:
     struct Pipeline;
     struct SceneBuffers;
-    void upload(const DeviceScene &scene, std::size_t tile_pixels);
+    void upload(const DeviceScene &scene);
     void warm_up();
-    void begin_commands(kernel::DispatchParams &d, unsigned x, unsigned y, unsigned w, unsigned h);
-    void dispatch(const kernel::DispatchParams &d);
-    void record_tile(const DeviceScene &scene, unsigned x, unsigned y, unsigned w, unsigned h);
+    void record(const kernel::DispatchParams &d);
     void submit_and_wait();
+    void trace_dispatch(kernel::DispatchParams d);
+    std::uint64_t copy_out(const kernel::DispatchParams &d, Frame &frame) const;
 
     VulkanOptions options_;
     VulkanTimings timings_;
@@ -64,6 +59,7 @@ private:
     std::unique_ptr<Pipeline> pipeline_;
     std::unique_ptr<SceneBuffers> buffers_;  // kept: a timed-out submission may still read them
     bool warmed_up_ = false;
+    unsigned step_budget_ = 2048;  // adapted to the submissions' times
 };
 
 }  // namespace cylcast

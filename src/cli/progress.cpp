@@ -1,0 +1,56 @@
+#include "cli/progress.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+
+namespace cylcast {
+namespace {
+
+std::atomic<bool> interrupted{false};
+
+extern "C" void on_interrupt(int signal) {
+    interrupted.store(true);
+    std::signal(signal, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+}  // namespace
+
+void install_interrupt_handler() {
+    std::signal(SIGINT, on_interrupt);
+    std::signal(SIGTERM, on_interrupt);
+}
+
+const std::atomic<bool> &interrupt_requested() {
+    return interrupted;
+}
+
+ProgressBar::ProgressBar(std::uint64_t total, bool wanted) : total_(total), shown_(wanted && isatty(STDERR_FILENO)) {}
+
+ProgressBar::~ProgressBar() {
+    if (drawn_) std::fprintf(stderr, "\r%60s\r", "");
+}
+
+void ProgressBar::add(std::uint64_t done) {
+    done_ = std::min(total_, done_ + done);
+    double now = since_start_.milliseconds();
+    if (!shown_ || now - last_draw_ms_ < 100) return;
+    last_draw_ms_ = now;
+    draw();
+}
+
+void ProgressBar::draw() {
+    constexpr int kWidth = 30;
+    double fraction = total_ == 0 ? 1.0 : double(done_) / double(total_);
+    int filled = int(fraction * kWidth);
+    char bar[kWidth + 1];
+    for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[kWidth] = '\0';
+    std::fprintf(stderr, "\rrendering [%s] %3d%%  %.1f s", bar, int(fraction * 100), since_start_.milliseconds() / 1000);
+    std::fflush(stderr);
+    drawn_ = true;
+}
+
+}  // namespace cylcast

@@ -1,0 +1,38 @@
+// What a long render shows and obeys on the terminal: a progress bar on stderr, and
+// Ctrl-C, which stops it cleanly (no file is written).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "util/stopwatch.h"
+
+namespace cylcast {
+
+// The first SIGINT or SIGTERM sets the flag that the renderers poll between pieces of
+// work; a second one ends the process at once, as if no handler were installed.
+void install_interrupt_handler();
+const std::atomic<bool> &interrupt_requested();
+
+// "rendering [#######.............]  35%  2.1 s", redrawn at most ten times a second,
+// only when stderr is a terminal and the bar is wanted; erased when done.
+class ProgressBar {
+public:
+    ProgressBar(std::uint64_t total, bool wanted);
+    ~ProgressBar();
+    ProgressBar(const ProgressBar &) = delete;
+    ProgressBar &operator=(const ProgressBar &) = delete;
+    void add(std::uint64_t done);
+
+private:
+    void draw();
+
+    std::uint64_t total_;
+    std::uint64_t done_ = 0;
+    bool shown_;
+    bool drawn_ = false;
+    Stopwatch since_start_;
+    double last_draw_ms_ = -1e9;
+};
+
+}  // namespace cylcast

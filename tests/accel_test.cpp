@@ -1,0 +1,246 @@
+// The acceleration structure (src/accel): the hierarchy's invariants, and the promise
+// that walking it finds exactly what the plain loop over every cylinder finds, on
+// every pixel, degenerate scenes included.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <glm/geometric.hpp>
+#include <numbers>
+#include <random>
+
+#include "accel/bvh_builder.h"
+#include "cpu/cpu_renderer.h"
+#include "test_scenes.h"
+
+namespace {
+
+using namespace cylcast;
+namespace k = cylcast::kernel;
+
+bool inside(const Box &box, const glm::dvec3 &p) {
+    for (int i = 0; i < 3; ++i) {
+        if (p[i] < box.lo[i] || p[i] > box.hi[i]) return false;
+    }
+    return true;
+}
+
+bool contains(const Box &outer, const k::BvhNode &inner) {
+    return inside(outer, glm::dvec3(inner.lo)) && inside(outer, glm::dvec3(inner.hi));
+}
+
+// Points around both rims, computed in double: every point of the cylinder lies
+// within the hull of its rims, so the box must hold them all.
+TEST(CylinderBounds, HoldTheRims) {
+    DeviceScene scene = prepare_scene(test::random_scene(300, 30, 8, 8, 3));
+    for (const k::Cylinder &c : scene.cylinders) {
+        Box box = cylinder_bounds(c);
+        glm::dvec3 n(c.axis);
+        glm::dvec3 helper = std::abs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+        glm::dvec3 e1 = glm::normalize(glm::cross(n, helper));
+        glm::dvec3 e2 = glm::cross(n, e1);
+        for (int step = 0; step < 64; ++step) {
+            double a = step * std::numbers::pi / 32;
+            glm::dvec3 rim = double(c.radius) * (std::cos(a) * e1 + std::sin(a) * e2);
+            ASSERT_TRUE(inside(box, glm::dvec3(c.base) + rim));
+            ASSERT_TRUE(inside(box, glm::dvec3(c.base) + n * double(c.height) + rim));
+        }
+    }
+}
+
+// Every cylinder in exactly one leaf, leaves small, children inside their parent,
+// the depth within what the traversal stack holds.
+void expect_well_formed(const DeviceScene &scene) {
+    const std::vector<k::BvhNode> &nodes = scene.nodes;
+    ASSERT_EQ(scene.frame.node_count, nodes.size());
+    if (scene.cylinders.empty()) {
+        EXPECT_TRUE(nodes.empty());
+        return;
+    }
+    ASSERT_LE(nodes.size(), 2 * scene.cylinders.size() - 1);
+    EXPECT_LE(scene.bvh_depth, k::BVH_MAX_DEPTH);
+    std::vector<int> seen(scene.cylinders.size(), 0);
+    for (const k::BvhNode &node : nodes) {
+        Box box{node.lo, node.hi};
+        if (node.count > 0) {
+            EXPECT_LE(node.count, kMaxLeafSize);
+            for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
+                ++seen[i];
+                Box bounds = cylinder_bounds(scene.cylinders[i]);
+                EXPECT_TRUE(contains(box, {bounds.lo, 0, bounds.hi, 0}));
+            }
+            continue;
+        }
+        ASSERT_LT(node.first + 1, nodes.size());
+        EXPECT_TRUE(contains(box, nodes[node.first]));
+        EXPECT_TRUE(contains(box, nodes[node.first + 1]));
+    }
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), std::ptrdiff_t(seen.size()));
+    std::vector<int> indices(scene.cylinders.size(), 0);
+    for (const k::Cylinder &c : scene.cylinders) ++indices.at(k::cylinder_index(c));
+    EXPECT_EQ(std::count(indices.begin(), indices.end(), 1), std::ptrdiff_t(indices.size()));
+}
+
+// The cylinders in scene-file order: the plain loop's order.
+std::vector<k::Cylinder> file_order(const DeviceScene &scene) {
+    std::vector<k::Cylinder> out(scene.cylinders.size());
+    for (const k::Cylinder &c : scene.cylinders) out[k::cylinder_index(c)] = c;
+    return out;
+}
+
+bool blocked(const std::vector<k::Cylinder> &cylinders, std::size_t self, const k::Ray &shadow_ray) {
+    for (std::size_t i = 0; i < cylinders.size(); ++i) {
+        k::Hit hit;
+        if (i != self && k::intersect_cylinder(shadow_ray, k::shape_of(cylinders[i]), 0, k::UNBOUNDED, hit)) {
+            return true;
+        }
+    }
+    return false;
+}
+
+// One sample per pixel the way cylcast 1.0 traced it: every cylinder in file order,
+// the first of equal hits kept, then every light over every cylinder.
+k::PixelOut plain_loop_pixel(const DeviceScene &scene, const std::vector<k::Cylinder> &cylinders, unsigned px,
+                             unsigned py) {
+    const k::FrameParams &f = scene.frame;
+    k::Ray ray = k::sample_ray(f, px, py, 0);
+    float best_t = k::UNBOUNDED;
+    std::size_t best = cylinders.size();
+    for (std::size_t i = 0; i < cylinders.size(); ++i) {
+        k::Hit hit;
+        if (k::intersect_cylinder(ray, k::shape_of(cylinders[i]), 0, best_t, hit)) {
+            best_t = hit.t;
+            best = i;
+        }
+    }
+    k::PixelOut out{};
+    out.color = f.background;
+    out.depth = k::uintBitsToFloat(k::NO_HIT_DEPTH_BITS);
+    if (best == cylinders.size()) return out;
+    k::CylinderShape shape = k::shape_of(cylinders[best]);
+    k::Hit hit;
+    k::intersect_cylinder(ray, shape, 0, k::UNBOUNDED, hit);
+    glm::vec3 lit(0);
+    for (const k::Light &light : scene.lights) {
+        float cosine = k::lambert(k::facing_normal(hit.normal, ray.dir), light.to_light);
+        k::Ray shadow_ray{k::point_at(ray, hit.t), light.to_light};
+        bool shadows = f.shadows != 0;
+        bool occluded = cosine == 0 || (shadows && k::blocks_itself(shape, shadow_ray.origin, hit.normal, light.to_light));
+        if (!occluded && shadows) occluded = blocked(cylinders, best, shadow_ray);
+        if (!occluded) lit = lit + light.color * cosine;
+    }
+    out.color = k::shade(cylinders[best].albedo, f.ambient, lit);
+    out.depth = hit.t;
+    out.normal = hit.normal;
+    out.id = std::uint32_t(best) + 1;
+    return out;
+}
+
+void expect_plain_loop_on_every_pixel(const Scene &s) {
+    DeviceScene scene = prepare_scene(s);
+    expect_well_formed(scene);
+    Frame frame = CpuRenderer(2).render(scene);
+    std::vector<k::Cylinder> cylinders = file_order(scene);
+    std::size_t differing = 0, hits = 0;
+    for (unsigned y = 0; y < frame.height; ++y) {
+        for (unsigned x = 0; x < frame.width; ++x) {
+            k::PixelOut expected = plain_loop_pixel(scene, cylinders, x, y);
+            differing += std::memcmp(&expected, &frame.pixels[y * frame.width + x], sizeof expected) != 0;
+            hits += expected.id != 0;
+        }
+    }
+    EXPECT_EQ(differing, 0u);
+    EXPECT_GT(hits, 0u);
+}
+
+TEST(Bvh, RandomScenesWithTubes) {
+    expect_plain_loop_on_every_pixel(test::random_scene(3000, 100, 64, 48, 21));
+    expect_plain_loop_on_every_pixel(test::random_scene(200, 50, 64, 48, 22, 3));
+}
+
+// One box holds them all and no plane splits them: the builder must still bound the
+// depth, and the traversal must pick the first in the file among equal hits.
+TEST(Bvh, AllCylindersIdentical) {
+    Scene s = test::empty_scene(24, 18);
+    s.lights = {{{-0.3f, -1, -0.4f}, {1, 1, 1}}};
+    s.cylinders.assign(3000, test::cylinder({-1, -2, 0}, {1, 2, 0.5f}, 1.2f));
+    expect_plain_loop_on_every_pixel(s);
+}
+
+// Centroids on one line, overlapping: splits along one axis only.
+TEST(Bvh, AllOnOneLine) {
+    Scene s = test::empty_scene(48, 32);
+    s.lights = {{{-0.5f, -1, -0.2f}, {1, 1, 1}}};
+    for (int i = 0; i < 2000; ++i) {
+        float x = -4 + 8.0f * float(i) / 2000;
+        s.cylinders.push_back(test::cylinder({x, -0.5f, 0}, {x + 0.3f, 0.5f, 0.2f}, 0.05f, i % 3 != 0));
+    }
+    expect_plain_loop_on_every_pixel(s);
+}
+
+// A huge cylinder whose box holds everything, among many tiny ones, some inside it.
+TEST(Bvh, OneHugeAndManyTiny) {
+    Scene s = test::empty_scene(48, 32);
+    s.lights = {{{0.2f, -1, -0.6f}, {1, 1, 1}}};
+    s.cylinders.push_back(test::cylinder({-3, -3, -6}, {3, 3, -2}, 2.5f, false));
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-3, 3);
+    for (int i = 0; i < 4000; ++i) {
+        glm::vec3 p(u(rng), u(rng), u(rng) - 3);
+        s.cylinders.push_back(test::cylinder(p, p + glm::vec3(0.01f, 0.02f, 0.005f), 0.004f + 0.01f * (i % 5)));
+    }
+    expect_plain_loop_on_every_pixel(s);
+}
+
+TEST(Bvh, NoCylinderAndOne) {
+    Scene none = test::empty_scene(8, 6);
+    DeviceScene empty = prepare_scene(none);
+    expect_well_formed(empty);
+    Frame f = CpuRenderer(1).render(empty);
+    EXPECT_EQ(f.pixels[0].id, 0u);
+
+    Scene one = test::empty_scene(16, 12);
+    one.lights = {{{0, -1, -1}, {1, 1, 1}}};
+    one.cylinders = {test::cylinder({0, -1, 0}, {0, 1, 0}, 1)};
+    expect_plain_loop_on_every_pixel(one);
+    EXPECT_EQ(prepare_scene(one).nodes.size(), 1u);
+}
+
+// Far from the origin, where float spacing is coarse, boxes must still hold what
+// the float cylinder test hits.
+TEST(Bvh, FarFromTheOrigin) {
+    Scene s = test::random_scene(500, 50, 48, 32, 23);
+    glm::vec3 offset(3e6f, -2e6f, 1e6f);
+    s.camera.eye += offset;
+    s.camera.target += offset;
+    for (CylinderDesc &c : s.cylinders) {
+        c.base += offset;
+        c.top += offset;
+    }
+    expect_plain_loop_on_every_pixel(s);
+}
+
+// The builder's split keeps every depth within the stack, even for a chain of
+// cylinders whose sizes double: the surface-area heuristic alone would peel them off
+// one level at a time.
+TEST(Bvh, DepthStaysWithinTheStack) {
+    Scene s = test::empty_scene(32, 24);
+    s.camera.eye = {0, 0, 40};
+    for (int i = 0; i < 400; ++i) {
+        float size = std::ldexp(1.0f, i % 40 - 20);
+        s.cylinders.push_back(test::cylinder({0, 0, -size}, {0, size * 0.1f, 0}, size * 0.5f));
+    }
+    DeviceScene scene = prepare_scene(s);
+    expect_well_formed(scene);
+    EXPECT_LE(scene.bvh_depth, k::BVH_MAX_DEPTH);
+}
+
+TEST(Bvh, BuildIsTheSameOnAnyThreadCount) {
+    std::vector<k::Cylinder> cylinders = prepare_scene(test::random_scene(100000, 100, 4, 4, 24)).cylinders;
+    Bvh one = build_bvh(cylinders, 1);
+    Bvh many = build_bvh(cylinders, 3);
+    EXPECT_EQ(one.order, many.order);
+    EXPECT_EQ(one.depth, many.depth);
+    EXPECT_EQ(one.leaves, many.leaves);
+}
+
+}  // namespace

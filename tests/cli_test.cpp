@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include "util/stopwatch.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -45,9 +47,12 @@ protected:
     }
     void TearDown() override { fs::remove_all(dir_); }
 
-    Outcome run(const std::string &args) {
-        std::string command = kBinary + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
-                              (dir_ / "stderr").string() + " </dev/null";
+    Outcome run(const std::string &args) { return run_shell(kBinary + " " + args); }
+
+    // A whole shell command line, its output captured like run()'s.
+    Outcome run_shell(const std::string &command_line) {
+        std::string command = command_line + " >" + (dir_ / "stdout").string() + " 2>" + (dir_ / "stderr").string() +
+                              " </dev/null";
         int status = std::system(command.c_str());
         return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
     }
@@ -219,6 +224,55 @@ TEST_F(Cli, CheckOfABadSceneIsExitTwo) {
     Outcome r = run("check " + scene.string());
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("bad.json"), std::string::npos);
+}
+
+// A scene that keeps cylcast busy for minutes: identical cylinders defeat the BVH,
+// so every pixel that meets them walks all of them.
+std::string endless_scene() {
+    std::string cylinders;
+    for (int i = 0; i < 40000; ++i) {
+        cylinders += std::string(i ? "," : "") + R"({"base": [-1, -1, 0], "top": [1, 1, 0], "radius": 1.5})";
+    }
+    return R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "fov": 20}, "image": {"width": 320, "height": 240},
+      "lights": [{"direction": [0.3, -1, -0.5]}], "cylinders": [)" + cylinders + "]}";
+}
+
+// Ctrl-C (SIGINT, as `timeout` sends it) stops a render on either backend within a
+// moment, with exit 130, and leaves the file that was there untouched.
+TEST_F(Cli, InterruptStopsCleanlyAndWritesNothing) {
+    fs::path scene = write("endless.json", endless_scene());
+    for (const char *backend : {"vulkan", "cpu"}) {
+        write("out.png", "the previous image");
+        cylcast::Stopwatch watch;
+        Outcome r = run_shell("timeout --preserve-status -s INT 2 " + kBinary + " render " + scene.string() + " -o " +
+                              path("out.png") + " --backend " + backend);
+        EXPECT_EQ(r.code, 130) << backend << "\n" << r.err;
+        EXPECT_LT(watch.milliseconds(), 20000) << backend;
+        EXPECT_NE(r.err.find("interrupted; no file written"), std::string::npos) << r.err;
+        EXPECT_EQ(slurp(path("out.png")), "the previous image") << backend;
+    }
+}
+
+// On a terminal the render shows a progress bar on stderr; with --quiet, or when
+// stderr is a file, nothing.
+TEST_F(Cli, ProgressBarOnlyOnATerminal) {
+    fs::path scene = kSource / "scenes" / "demo.json";
+    std::string render = kBinary + " render " + scene.string() + " --width 200 --height 150 -o " + path("p.png");
+    Outcome tty = run_shell("script -qec '" + render + "' /dev/null");
+    EXPECT_EQ(tty.code, 0) << tty.out;
+    EXPECT_NE(tty.out.find("rendering ["), std::string::npos) << tty.out;
+    Outcome quiet = run_shell("script -qec '" + render + " --quiet' /dev/null");
+    EXPECT_EQ(quiet.out.find("rendering ["), std::string::npos) << quiet.out;
+    Outcome file = run("render " + scene.string() + " --width 200 --height 150 -o " + path("p.png"));
+    EXPECT_EQ(file.err, "");
+}
+
+TEST_F(Cli, StatsSplitTheTime) {
+    Outcome r = run("render " + write("small.json", kSmallScene).string() + " -o " + path("s.png") + " --stats");
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("stats: load "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(" build "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(" MB"), std::string::npos) << r.err;
 }
 
 }  // namespace

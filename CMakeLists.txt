@@ -13,10 +13,20 @@ endif()
 # {VK_STRUCTURE_TYPE_...} zero-fills the other members on purpose, hence -Wno-missing-field-initializers.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 
-find_package(Threads REQUIRED)
-find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(simdjson 3.0 REQUIRED)
+
+# The path from scene bytes to the device layout: all that the fuzz target needs.
+set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/render/frame_setup.cpp)
+option(CYLCAST_FUZZ "Build only the libFuzzer target of the scene loader (with clang; no Vulkan)" OFF)
+if(CYLCAST_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
@@ -42,8 +52,7 @@ add_custom_target(shaders DEPENDS ${shader_header})
 
 # --- The library: everything but main() -----------------------------------------
 add_library(cylcast_core STATIC
-  src/scene/scene_file.cpp
-  src/render/frame_setup.cpp
+  ${scene_sources}
   src/render/renderer.cpp
   src/cpu/cpu_renderer.cpp
   src/vulkan/vk_check.cpp
@@ -57,7 +66,7 @@ add_library(cylcast_core STATIC
 add_dependencies(cylcast_core shaders)
 target_include_directories(cylcast_core PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Vulkan nlohmann_json::nlohmann_json CLI11::CLI11
-                                          PkgConfig::STB Threads::Threads)
+                                          PkgConfig::STB Threads::Threads PRIVATE simdjson::simdjson)
 
 add_executable(cylcast src/cli/main.cpp)
 target_link_libraries(cylcast PRIVATE cylcast_core)

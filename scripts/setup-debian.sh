@@ -5,7 +5,7 @@ set -eu
 
 packages="build-essential cmake pkg-config
   mesa-vulkan-drivers libvulkan-dev vulkan-validationlayers glslang-tools
-  libglm-dev libstb-dev nlohmann-json3-dev libcli11-dev googletest libgtest-dev"
+  libglm-dev libstb-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev"
 
 missing=""
 for p in $packages; do

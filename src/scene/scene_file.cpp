@@ -1,6 +1,11 @@
 #include "scene/scene_file.h"
 
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
@@ -9,355 +14,418 @@
 #include <initializer_list>
 #include <memory>
 #include <optional>
-#include <set>
+#include <simdjson.h>
+#include <span>
 #include <string>
 #include <system_error>
-#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
-#include <nlohmann/json.hpp>
 
+#include "scene/json_diagnosis.h"
 #include "util/error.h"
+
+// simdjson's On-Demand API reads the file in one pass and builds the Scene as it goes:
+// a scene of 10^6 cylinders loads in a fraction of a second, with no document in
+// memory. It is lazy, so every value is read, and so checked, here; a key is matched
+// by its bytes. When it objects to the text, or a value breaks a rule, nlohmann-json
+// reads the whole file again (json_diagnosis.h): a syntax error or a duplicate key
+// anywhere is reported first, as before, and in nlohmann's words, which give the line
+// and column where simdjson gives none.
 
 namespace cylcast {
 namespace {
 
-using json = nlohmann::json;
+namespace od = simdjson::ondemand;
 
-// Cuts at a character boundary so a shortened message is still valid UTF-8.
-std::string abbreviate(std::string text, std::size_t max_size) {
-    if (text.size() <= max_size) return text;
-    std::size_t cut = max_size - 3;
-    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
-    text.resize(cut);
-    return text + "...";
+// Where a value sits, as a chain through the readers' stack frames, spelled out only
+// for a message: building a string for each of 10^7 values would cost more than
+// parsing them.
+struct Path {
+    const Path *parent;
+    std::string_view key;  // in an object
+    std::size_t index;     // in an array
+    bool in_array;
+};
+
+std::string spell(const Path *path) {
+    if (path == nullptr) return "";
+    const std::string head = spell(path->parent);
+    return path->in_array ? head + "[" + std::to_string(path->index) + "]" : join_key(head, path->key);
 }
-
-bool nests_within(const json &value, int levels) {
-    if (!value.is_structured()) return true;
-    if (levels == 0) return false;
-    return std::all_of(value.begin(), value.end(),
-                       [&](const json &element) { return nests_within(element, levels - 1); });
-}
-
-// Bounded, so a hostile file can neither flood the message nor make dump() recurse
-// through thousands of nested arrays.
-std::string show(const json &value) {
-    if (!nests_within(value, 8)) return value.is_array() ? "[...]" : "{...}";
-    return abbreviate(value.dump(), 80);
-}
-
-// Keys from the file may hold anything, a newline included; quoting keeps the
-// message on one line and unambiguous.
-std::string join(const std::string &path, const std::string &key) {
-    const bool plain = !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
-        return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
-    });
-    const std::string name = plain ? key : show(json(key));
-    return path.empty() ? name : path + "." + name;
-}
-
-std::string display(const std::string &path) { return path.empty() ? "top level" : path; }
 
 std::string range_problem(int lo, int hi) {
     return lo == hi ? "must be " + std::to_string(lo)
                     : "must be in " + std::to_string(lo) + ".." + std::to_string(hi);
 }
 
-// nlohmann keeps just one of two equal keys, silently, so the parser callback checks
-// every object's keys itself. It tracks where the parser is to name the offender.
-class ParseTracker {
+// The text being read and the name to blame, for the error path.
+class Source {
 public:
-    explicit ParseTracker(const std::string &source) : source_(source) {}
+    Source(std::string_view text, const std::string &name) : text_(text), name_(name) {}
 
-    // The path of the value the parser is reading now. Built only on demand: building
-    // it at every level would cost time quadratic in the nesting depth.
-    std::string current_path() const {
-        std::string path;
-        for (const Level &level : levels_)
-            path = level.is_array ? path + "[" + std::to_string(level.elements) + "]" : join(path, level.key);
-        return path;
+    std::string_view from(const char *start) const { return text_.substr(start - text_.data()); }
+
+    // A syntax error, NUL byte or duplicate key anywhere in the file outranks whatever
+    // the caller found; checked once, when the first error is found.
+    void check() const {
+        if (checked_) return;
+        check_json(text_, name_);
+        checked_ = true;
     }
 
-    bool on_event(json::parse_event_t event, const json &parsed) {
-        switch (event) {
-        case json::parse_event_t::object_start:
-        case json::parse_event_t::array_start:
-            levels_.emplace_back(event == json::parse_event_t::array_start);
-            break;
-        case json::parse_event_t::object_end:
-        case json::parse_event_t::array_end:
-            levels_.pop_back();
-            count_element();
-            break;
-        case json::parse_event_t::key:
-            add_key(parsed.get<std::string>());
-            break;
-        case json::parse_event_t::value:
-            count_element();
-            break;
-        }
-        return true;
+    [[noreturn]] void reject(const Path *path, const std::string &problem) const {
+        check();
+        const std::string where = spell(path);
+        throw InputError(name_ + ": " + (where.empty() ? "top level" : where) + " " + problem);
+    }
+
+    // Shows the value at the front of `shown`, which check() has just found valid.
+    [[noreturn]] void reject_showing(const Path *path, const std::string &problem, std::string_view shown) const {
+        check();
+        reject(path, problem + ", got " + show_json(shown));
+    }
+
+    // nlohmann accepts all that simdjson rejects but simdjson's own limits (a file of
+    // 4 GiB or more), which only simdjson can then explain.
+    [[noreturn]] void invalid(simdjson::error_code error, const char *where) const {
+        check();
+        std::string message = name_ + ": invalid JSON: " + simdjson::error_message(error);
+        if (where != nullptr) message += " (" + position_of(text_, where - text_.data()) + ")";
+        throw InputError(message);
     }
 
 private:
-    struct Level {
-        explicit Level(bool array) : is_array(array) {}
-        bool is_array;
-        std::size_t elements = 0;  // finished so far: the index of the one being read
-        std::string key;           // the latest, in an object
-        std::set<std::string> keys;
-    };
-
-    void count_element() {
-        if (!levels_.empty()) ++levels_.back().elements;
-    }
-
-    void add_key(const std::string &key) {
-        Level &top = levels_.back();
-        top.key = key;
-        if (!top.keys.insert(key).second) throw InputError(source_ + ": " + current_path() + " appears twice");
-    }
-
-    const std::string &source_;
-    std::vector<Level> levels_;
+    std::string_view text_;
+    const std::string &name_;
+    mutable bool checked_ = false;
 };
 
-// nlohmann says "[json.exception.parse_error.101] parse error at line 3, column 5: <detail>";
-// the id means nothing to the user, and the position reads better last.
-std::string describe(const json::parse_error &error) {
-    const std::string what = error.what();
-    const std::size_t at = what.find(" at line ");
-    const std::size_t colon = at == std::string::npos ? at : what.find(": ", at);
-    if (colon == std::string::npos) return abbreviate(what, 200);
-    const std::string position = what.substr(at + 4, colon - at - 4);
-    return abbreviate(what.substr(colon + 2), 200) + " (" + position + ")";
+// A hint only: page faults are most of the time it takes to read 100 MB on a virtual
+// machine, and 2 MiB pages make 512 times fewer (0.6 s -> 0.04 s for 167 MB). Only for
+// blocks that glibc maps on their own (32 MiB and up), so no other data shares the advice.
+void prefer_huge_pages(void *data, std::size_t size) {
+    if (size < (std::size_t(32) << 20)) return;
+    const std::uintptr_t page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+    const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + page - 1) / page * page;
+    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + size) / page * page;
+    if (end > begin) madvise(reinterpret_cast<void *>(begin), end - begin, MADV_HUGEPAGE);
 }
 
-// In nlohmann's own words: line counted from 1, column the offset past the last newline.
-std::string position_of(std::string_view text, std::size_t offset) {
-    const std::string_view before = text.substr(0, offset);
-    const std::size_t newline = before.rfind('\n');
-    const std::size_t column = newline == std::string_view::npos ? offset + 1 : offset - newline;
-    return "line " + std::to_string(std::count(before.begin(), before.end(), '\n') + 1) + ", column " +
-           std::to_string(column);
-}
+template <std::size_t N>
+using Keys = std::array<std::string_view, N>;
 
-json parse_json(std::string_view text, const std::string &source) {
-    // nlohmann takes a NUL byte for the end of input and would ignore what follows it.
-    if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos)
-        throw InputError(source + ": invalid JSON: NUL byte (" + position_of(text, nul) + ")");
-    ParseTracker tracker(source);
-    const json::parser_callback_t callback = [&tracker](int, json::parse_event_t event, json &parsed) {
-        return tracker.on_event(event, parsed);
-    };
-    try {
-        return json::parse(text.begin(), text.end(), callback, true);
-    } catch (const json::parse_error &error) {
-        throw InputError(source + ": invalid JSON: " + describe(error));
-    } catch (const json::out_of_range &error) {
-        // The parser's one out_of_range: "number overflow parsing '1e400'", a literal
-        // beyond a double. It names no position, but the tracker knows the field.
-        const std::string what = error.what();
-        const std::size_t open = what.find('\''), close = what.rfind('\'');
-        const std::string literal = open < close ? what.substr(open + 1, close - open - 1) : "an overflowing number";
-        throw InputError(source + ": " + display(tracker.current_path()) + " must be within float range, got " +
-                         abbreviate(literal, 80));
-    }
+std::string list(std::span<const std::string_view> keys) {
+    std::string text;
+    for (std::string_view key : keys) text += (text.empty() ? "" : ", ") + std::string(key);
+    return text;
 }
 
 // One value of the document with its path, so every check can name what it rejects.
+// Each reads its value once, as On-Demand requires.
 class Field {
 public:
-    Field(const std::string &source, std::string path, const json &value)
-        : source_(&source), path_(std::move(path)), value_(&value) {}
+    Field(const Source &source, const Path *path, od::value value)
+        : source_(&source), path_(path), value_(value), text_(source.from(value.raw_json_token().data())) {}
 
     [[noreturn]] void fail(const std::string &problem, const std::string &got) const {
-        throw InputError(*source_ + ": " + display(path_) + " " + problem + ", got " + got);
+        source_->reject(path_, problem + ", got " + got);
     }
-    [[noreturn]] void fail(const std::string &problem) const { fail(problem, show(*value_)); }
+    [[noreturn]] void fail(const std::string &problem) const { source_->reject_showing(path_, problem, text_); }
 
-    // Checks the type first: a key list means nothing on a number.
-    void expect_object(std::initializer_list<std::string> known) const {
-        if (!value_->is_object()) fail("must be an object");
-        for (const auto &item : value_->items()) {
-            const std::string &key = item.key();
-            if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-            std::string list;
-            for (const std::string &name : known) list += (list.empty() ? "" : ", ") + name;
-            throw InputError(*source_ + ": " + join(path_, key) + " is not a known key (known: " + list + ")");
+    // For a rule across keys, checked after the object: names `key` and shows `shown`.
+    [[noreturn]] void fail_member(std::string_view key, std::string_view shown, const std::string &problem) const {
+        const Path path{path_, key, 0, false};
+        source_->reject_showing(&path, problem, shown);
+    }
+
+    void require(unsigned seen, std::span<const std::string_view> known,
+                 std::initializer_list<std::size_t> required) const {
+        for (std::size_t key : required) {
+            const Path path{path_, known[key], 0, false};
+            if ((seen & (1u << key)) == 0) source_->reject(&path, "is missing");
         }
     }
 
-    std::optional<Field> find(const std::string &key) const {
-        const auto it = value_->find(key);
-        if (it == value_->end()) return std::nullopt;
-        return Field(*source_, join(path_, key), *it);
+    // Calls read(k, member) for each member, in file order, with k the index of its
+    // key in `known`. Returns the keys seen, bit k for known[k].
+    template <std::size_t N, class Read>
+    unsigned members(const Keys<N> &known, Read &&read) {
+        if (type() != od::json_type::object) fail("must be an object");
+        od::object object = take(value_.get_object());
+        unsigned seen = 0;
+        for (auto result : object) {
+            od::field member = take(std::move(result));
+            const std::size_t key = key_index(member, known);
+            const Path path{path_, known[key], 0, false};
+            if ((seen & (1u << key)) != 0) source_->reject(&path, "appears twice");
+            seen |= 1u << key;
+            Field field(*source_, &path, member.value());
+            read(key, field);
+        }
+        return seen;
     }
 
-    Field at(const std::string &key) const {
-        if (auto field = find(key)) return *field;
-        throw InputError(*source_ + ": " + join(path_, key) + " is missing");
-    }
-
-    // A default stands in as if the file had said it, so it gets the same checks.
-    Field at_or(const std::string &key, const json &fallback) const {
-        return find(key).value_or(Field(*source_, join(path_, key), fallback));
-    }
-
-    std::size_t array_size() const {
-        if (!value_->is_array()) fail("must be an array");
-        return value_->size();
-    }
-
-    std::vector<Field> elements() const {
-        std::vector<Field> result;
-        for (std::size_t i = 0; i < array_size(); ++i)
-            result.emplace_back(*source_, path_ + "[" + std::to_string(i) + "]", (*value_)[i]);
+    // Counted before the elements are read, so an oversized array fails fast.
+    // `shortest` is the size of the shortest valid element in bytes: the reservation
+    // then never exceeds what the file could hold, whatever the count.
+    template <class T, class Read>
+    std::vector<T> array_of(std::size_t limit, std::size_t shortest, Read &&read) {
+        if (type() != od::json_type::array) fail("must be an array");
+        const std::size_t count = take(value_.count_elements());
+        if (count > limit) fail("must have at most " + std::to_string(limit) + " entries", std::to_string(count));
+        std::vector<T> result;
+        result.reserve(std::min(count, text_.size() / shortest));
+        prefer_huge_pages(result.data(), result.capacity() * sizeof(T));
+        std::size_t index = 0;
+        for (auto element : take(value_.get_array())) {
+            const Path path{path_, {}, index++, true};
+            Field field(*source_, &path, take(std::move(element)));
+            result.push_back(read(field));
+        }
         return result;
     }
 
-    float number() const {
-        if (!value_->is_number()) fail("must be a number");
-        const double x = value_->get<double>();
+    float number() {
+        if (type() != od::json_type::number) fail("must be a number");
+        const double x = take(value_.get_double());
         if (!(std::abs(x) <= FLT_MAX)) fail("must be within float range");
         return static_cast<float>(x);
     }
 
-    float coordinate() const {
+    float coordinate() {
         static_assert(kMaxCoordinate == 1e9, "the message below states the limit");
         const float x = number();
         if (std::abs(x) > kMaxCoordinate) fail("must be between -1e9 and 1e9");
         return x;
     }
 
-    float non_negative() const {
+    float non_negative() {
         const float x = number();
         if (x < 0) fail("must be >= 0");
         return x;
     }
 
-    float color_component() const {
+    float color_component() {
         static_assert(kMaxColor == 1e6, "the message below states the limit");
         const float x = non_negative();
         if (x > kMaxColor) fail("must be <= 1e6");
         return x;
     }
 
-    float positive_coordinate() const {
+    float positive_coordinate() {
         const float x = coordinate();
         // Checked after rounding: 1e-50 is positive but becomes a float zero.
         if (!(x > 0)) fail("must be > 0");
         return x;
     }
 
-    int integer(int lo, int hi) const {
-        if (!value_->is_number_integer()) fail("must be an integer");
-        // Compared before narrowing, so a huge literal cannot wrap into range.
-        const bool in_range =
-            value_->is_number_unsigned()
-                ? std::cmp_greater_equal(value_->get<std::uint64_t>(), lo) &&
-                      std::cmp_less_equal(value_->get<std::uint64_t>(), hi)
-                : value_->get<std::int64_t>() >= lo && value_->get<std::int64_t>() <= hi;
-        if (!in_range) fail(range_problem(lo, hi));
-        return value_->get<int>();
+    // As in nlohmann, which read the files before: an integer is a literal with no
+    // fraction and no exponent, and one beyond 64 bits is none.
+    int integer(int lo, int hi) {
+        if (type() != od::json_type::number || value_.raw_json_token().find_first_of(".eE") != std::string_view::npos)
+            fail("must be an integer");
+        std::int64_t x = 0;
+        if (value_.get_int64().get(x) == simdjson::SUCCESS) {
+            if (x < lo || x > hi) fail(range_problem(lo, hi));
+            return static_cast<int>(x);
+        }
+        std::uint64_t beyond_int64 = 0;
+        if (value_.get_uint64().get(beyond_int64) != simdjson::SUCCESS) fail("must be an integer");
+        fail(range_problem(lo, hi));
     }
 
-    bool boolean() const {
-        if (!value_->is_boolean()) fail("must be true or false");
-        return value_->get<bool>();
+    bool boolean() {
+        if (type() != od::json_type::boolean) fail("must be true or false");
+        return take(value_.get_bool());
     }
 
-    glm::vec3 vec3(float (Field::*component)() const = &Field::number) const {
-        if (!value_->is_array() || value_->size() != 3) fail("must be an array of 3 numbers");
-        const std::vector<Field> parts = elements();
-        return {(parts[0].*component)(), (parts[1].*component)(), (parts[2].*component)()};
+    glm::vec3 vec3(float (Field::*component)() = &Field::number) {
+        if (type() != od::json_type::array || take(value_.count_elements()) != 3) fail("must be an array of 3 numbers");
+        glm::vec3 v;
+        int index = 0;
+        for (auto element : take(value_.get_array())) {
+            const Path path{path_, {}, std::size_t(index), true};
+            Field field(*source_, &path, take(std::move(element)));
+            v[index++] = (field.*component)();
+        }
+        return v;
+    }
+
+    // Keeps the text too, for a rule checked after the object.
+    glm::vec3 vec3_keeping(std::string_view &text, float (Field::*component)() = &Field::number) {
+        text = text_;
+        return vec3(component);
     }
 
 private:
-    const std::string *source_;
-    std::string path_;
-    const json *value_;
+    template <class T>
+    T take(simdjson::simdjson_result<T> &&result) const {
+        T value;
+        if (const simdjson::error_code error = std::move(result).get(value)) source_->invalid(error, text_.data());
+        return value;
+    }
+
+    od::json_type type() { return take(value_.type()); }
+
+    // Compared byte for byte first; an escaped spelling such as "ba\u0073e" is still "base".
+    template <std::size_t N>
+    std::size_t key_index(od::field &member, const Keys<N> &known) const {
+        static_assert(N <= 32, "the keys seen are bits of an unsigned");
+        for (std::size_t k = 0; k < N; ++k)
+            if (member.key().unsafe_is_equal(known[k])) return k;
+        const std::string_view key = take(member.unescaped_key());
+        for (std::size_t k = 0; k < N; ++k)
+            if (key == known[k]) return k;
+        const Path path{path_, key, 0, false};
+        source_->reject(&path, "is not a known key (known: " + list(known) + ")");
+    }
+
+    const Source *source_;
+    const Path *path_;
+    od::value value_;
+    std::string_view text_;
 };
 
 bool parallel(glm::dvec3 a, glm::dvec3 b) {
     return glm::length(glm::cross(glm::normalize(a), glm::normalize(b))) < 1e-6;
 }
 
-CameraDesc read_camera(const Field &field) {
-    field.expect_object({"eye", "target", "up", "fov"});
+CameraDesc read_camera(Field &field) {
+    enum { kEye, kTarget, kUp, kFov };
+    static constexpr Keys<4> known{"eye", "target", "up", "fov"};
     CameraDesc camera;
-    camera.eye = field.at("eye").vec3(&Field::coordinate);
-    const Field target = field.at("target");
-    camera.target = target.vec3(&Field::coordinate);
-    if (camera.target == camera.eye) target.fail("must differ from camera.eye");
-
-    static const json default_up = {0, 1, 0};
-    const Field up = field.at_or("up", default_up);
-    camera.up = up.vec3();
-    if (camera.up == glm::vec3(0)) up.fail("must not be the zero vector");
+    // The default is checked too, as if the file had said it.
+    std::string_view target_text, up_text = "[0,1,0]";
+    const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
+        switch (key) {
+        case kEye: camera.eye = member.vec3(&Field::coordinate); break;
+        case kTarget: camera.target = member.vec3_keeping(target_text, &Field::coordinate); break;
+        case kUp:
+            camera.up = member.vec3_keeping(up_text);
+            if (camera.up == glm::vec3(0)) member.fail("must not be the zero vector");
+            break;
+        case kFov:
+            camera.fov_degrees = member.number();
+            if (!(camera.fov_degrees > 0 && camera.fov_degrees < 180)) member.fail("must be > 0 and < 180");
+            break;
+        }
+    });
+    field.require(seen, known, {kEye, kTarget});
+    if (camera.target == camera.eye) field.fail_member("target", target_text, "must differ from camera.eye");
     if (parallel(glm::dvec3(camera.up), glm::dvec3(camera.target) - glm::dvec3(camera.eye)))
-        up.fail("must not be parallel to the view direction (target - eye)");
-
-    if (auto fov = field.find("fov")) {
-        camera.fov_degrees = fov->number();
-        if (!(camera.fov_degrees > 0 && camera.fov_degrees < 180)) fov->fail("must be > 0 and < 180");
-    }
+        field.fail_member("up", up_text, "must not be parallel to the view direction (target - eye)");
     return camera;
 }
 
-ImageDesc read_image(const Field &field) {
-    field.expect_object({"width", "height", "spp"});
+ImageDesc read_image(Field &field) {
+    enum { kWidth, kHeight, kSpp };
+    static constexpr Keys<3> known{"width", "height", "spp"};
     ImageDesc image;
-    if (auto width = field.find("width")) image.width = width->integer(1, kMaxImageSide);
-    if (auto height = field.find("height")) image.height = height->integer(1, kMaxImageSide);
-    if (auto spp = field.find("spp")) image.spp = spp->integer(1, kMaxSpp);
+    field.members(known, [&](std::size_t key, Field &member) {
+        switch (key) {
+        case kWidth: image.width = member.integer(1, kMaxImageSide); break;
+        case kHeight: image.height = member.integer(1, kMaxImageSide); break;
+        case kSpp: image.spp = member.integer(1, kMaxSpp); break;
+        }
+    });
     return image;
 }
 
-LightDesc read_light(const Field &field) {
-    field.expect_object({"direction", "color"});
+LightDesc read_light(Field &field) {
+    enum { kDirection, kColor };
+    static constexpr Keys<2> known{"direction", "color"};
     LightDesc light;
-    const Field direction = field.at("direction");
-    light.direction = direction.vec3();
-    if (light.direction == glm::vec3(0)) direction.fail("must not be the zero vector");
-    if (auto color = field.find("color")) light.color = color->vec3(&Field::color_component);
+    const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
+        switch (key) {
+        case kDirection:
+            light.direction = member.vec3();
+            if (light.direction == glm::vec3(0)) member.fail("must not be the zero vector");
+            break;
+        case kColor: light.color = member.vec3(&Field::color_component); break;
+        }
+    });
+    field.require(seen, known, {kDirection});
     return light;
 }
 
-CylinderDesc read_cylinder(const Field &field) {
-    field.expect_object({"base", "top", "radius", "color", "caps"});
+CylinderDesc read_cylinder(Field &field) {
+    enum { kBase, kTop, kRadius, kColor, kCaps };
+    static constexpr Keys<5> known{"base", "top", "radius", "color", "caps"};
     CylinderDesc cylinder;
-    cylinder.base = field.at("base").vec3(&Field::coordinate);
-    const Field top = field.at("top");
-    cylinder.top = top.vec3(&Field::coordinate);
-    if (cylinder.top == cylinder.base) top.fail("must differ from base");
-    cylinder.radius = field.at("radius").positive_coordinate();
-    if (auto color = field.find("color")) cylinder.color = color->vec3(&Field::color_component);
-    if (auto caps = field.find("caps")) cylinder.caps = caps->boolean();
+    std::string_view top_text;
+    const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
+        switch (key) {
+        case kBase: cylinder.base = member.vec3(&Field::coordinate); break;
+        case kTop: cylinder.top = member.vec3_keeping(top_text, &Field::coordinate); break;
+        case kRadius: cylinder.radius = member.positive_coordinate(); break;
+        case kColor: cylinder.color = member.vec3(&Field::color_component); break;
+        case kCaps: cylinder.caps = member.boolean(); break;
+        }
+    });
+    field.require(seen, known, {kBase, kTop, kRadius});
+    if (cylinder.top == cylinder.base) field.fail_member("top", top_text, "must differ from base");
     return cylinder;
 }
 
-// Checked before the elements, so an oversized file fails fast.
-void check_count(const Field &field, std::size_t limit) {
-    const std::size_t count = field.array_size();
-    if (count > limit) field.fail("must have at most " + std::to_string(limit) + " entries", std::to_string(count));
+// The shortest valid entries, {"direction":[1,0,0]} and
+// {"base":[0,0,0],"top":[0,0,1],"radius":1}, in bytes.
+constexpr std::size_t kShortestLight = 23;
+constexpr std::size_t kShortestCylinder = 42;
+
+Scene read_scene(Field &root) {
+    enum { kVersion, kCamera, kImage, kBackground, kAmbient, kLights, kShadows, kCylinders };
+    static constexpr Keys<8> known{"version", "camera",  "image",   "background",
+                                   "ambient", "lights", "shadows", "cylinders"};
+    Scene scene;
+    const unsigned seen = root.members(known, [&](std::size_t key, Field &member) {
+        switch (key) {
+        case kVersion: member.integer(1, 1); break;  // only a check: version 1 is the one format there is
+        case kCamera: scene.camera = read_camera(member); break;
+        case kImage: scene.image = read_image(member); break;
+        case kBackground: scene.background = member.vec3(&Field::color_component); break;
+        case kAmbient: scene.ambient = member.color_component(); break;
+        case kLights: scene.lights = member.array_of<LightDesc>(kMaxLights, kShortestLight, read_light); break;
+        case kShadows: scene.shadows = member.boolean(); break;
+        case kCylinders:
+            scene.cylinders = member.array_of<CylinderDesc>(kMaxCylinders, kShortestCylinder, read_cylinder);
+            break;
+        }
+    });
+    root.require(seen, known, {kCamera, kCylinders});
+    return scene;
 }
 
-std::vector<LightDesc> read_lights(const Field &field) {
-    check_count(field, kMaxLights);
-    std::vector<LightDesc> lights;
-    for (const Field &element : field.elements()) lights.push_back(read_light(element));
-    return lights;
+// simdjson reads up to SIMDJSON_PADDING bytes past the end of the text; zeros there
+// keep those reads defined.
+void pad(std::string &text) {
+    const std::size_t size = text.size();
+    text.append(simdjson::SIMDJSON_PADDING, '\0');
+    text.resize(size);
 }
 
-std::vector<CylinderDesc> read_cylinders(const Field &field) {
-    check_count(field, kMaxCylinders);
-    std::vector<CylinderDesc> cylinders;
-    for (const Field &element : field.elements()) cylinders.push_back(read_cylinder(element));
-    return cylinders;
+Scene parse_padded(const std::string &text, const std::string &name) {
+    const Source source(text, name);
+    if (text.find('\0') != std::string::npos) source.check();
+    // nlohmann skipped a byte order mark; simdjson leaves that to its caller.
+    const std::size_t bom = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
+    const simdjson::padded_string_view json(std::string_view(text).substr(bom), text.capacity() - bom);
+    od::parser parser;
+    od::document document;
+    if (const auto error = parser.iterate(json).get(document)) source.invalid(error, nullptr);
+    od::json_type type;
+    if (const auto error = document.type().get(type)) source.invalid(error, nullptr);
+    if (type != od::json_type::object)
+        source.reject_showing(nullptr, "must be an object", json);
+    od::value value;
+    if (const auto error = document.get_value().get(value)) source.invalid(error, nullptr);
+    Field root(source, nullptr, value);
+    Scene scene = read_scene(root);
+    // Past the root's closing brace, only whitespace may follow.
+    const char *rest = nullptr;
+    if (document.current_location().get(rest) == simdjson::SUCCESS) source.invalid(simdjson::TRAILING_CONTENT, rest);
+    return scene;
 }
 
 // std::FILE rather than a stream: fopen and fread leave errno to say why they failed.
@@ -369,11 +437,23 @@ std::string read_file(const std::filesystem::path &path) {
     const std::unique_ptr<std::FILE, int (*)(std::FILE *)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
     if (!file) throw failure("open");
     std::string text;
-    char buffer[1 << 16];
-    std::size_t count;
-    while ((count = std::fread(buffer, 1, sizeof buffer, file.get())) > 0) text.append(buffer, count);
+    // Sized up front, padding included, so a large scene is read in place and never
+    // copied; one byte more than the size, so the first read meets the end of the file.
+    struct stat info {};
+    if (fstat(fileno(file.get()), &info) == 0 && S_ISREG(info.st_mode)) {
+        const std::size_t size = static_cast<std::size_t>(info.st_size) + 1;
+        text.reserve(size + simdjson::SIMDJSON_PADDING);
+        prefer_huge_pages(text.data(), text.capacity());
+        text.resize(size);
+    }
+    std::size_t size = 0;
     // A directory opens fine on Linux; the first read is what fails, with EISDIR.
+    while (!std::feof(file.get()) && !std::ferror(file.get())) {
+        if (size == text.size()) text.resize(std::max(2 * size, std::size_t(1) << 16));
+        size += std::fread(text.data() + size, 1, text.size() - size, file.get());
+    }
     if (std::ferror(file.get())) throw failure("read");
+    text.resize(size);
     return text;
 }
 
@@ -387,24 +467,18 @@ void apply_override(const char *flag, std::optional<int> value, int hi, int &tar
 }  // namespace
 
 Scene parse_scene(std::string_view json_text, const std::string &source) {
-    const json document = parse_json(json_text, source);
-    const Field root(source, "", document);
-    root.expect_object({"version", "camera", "image", "background", "ambient", "lights", "shadows", "cylinders"});
-    // Only a check: version 1 is the one format there is.
-    if (auto version = root.find("version")) version->integer(1, 1);
-
-    Scene scene;
-    scene.camera = read_camera(root.at("camera"));
-    if (auto image = root.find("image")) scene.image = read_image(*image);
-    if (auto background = root.find("background")) scene.background = background->vec3(&Field::color_component);
-    if (auto ambient = root.find("ambient")) scene.ambient = ambient->color_component();
-    if (auto lights = root.find("lights")) scene.lights = read_lights(*lights);
-    if (auto shadows = root.find("shadows")) scene.shadows = shadows->boolean();
-    scene.cylinders = read_cylinders(root.at("cylinders"));
-    return scene;
+    std::string text;
+    text.reserve(json_text.size() + simdjson::SIMDJSON_PADDING);
+    text.assign(json_text);
+    pad(text);
+    return parse_padded(text, source);
 }
 
-Scene load_scene(const std::filesystem::path &path) { return parse_scene(read_file(path), path.string()); }
+Scene load_scene(const std::filesystem::path &path) {
+    std::string text = read_file(path);
+    pad(text);
+    return parse_padded(text, path.string());
+}
 
 void apply_overrides(Scene &scene, const ImageOverrides &overrides) {
     // All or nothing: a rejected flag leaves the scene as it was.

@@ -3,9 +3,11 @@
 # Quick when everything is already there: apt is only called for missing packages.
 set -eu
 
+# clang-14 and libclang-rt-14-dev (libFuzzer and the sanitizers) are for scripts/fuzz.sh.
 packages="build-essential cmake pkg-config
   mesa-vulkan-drivers libvulkan-dev vulkan-validationlayers glslang-tools
-  libglm-dev libstb-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev"
+  libglm-dev libstb-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev
+  clang-14 libclang-rt-14-dev"
 
 missing=""
 for p in $packages; do

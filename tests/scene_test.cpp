@@ -5,11 +5,13 @@
 #include <unistd.h>
 
 #include <cfloat>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "render/frame_setup.h"
 #include "util/error.h"
 
 namespace cylcast {
@@ -433,6 +435,123 @@ TEST(ParseScene, SyntaxErrorKeepsNlohmannsExplanation) {
     EXPECT_EQ(error_for("{\n  \"cylinders\": [],\n}"),
               "scene.json: invalid JSON: syntax error while parsing object key - unexpected '}'; "
               "expected string literal (line 3, column 1)");
+}
+
+// Every proper prefix of a scene is unfinished JSON, whatever the cut.
+TEST(ParseScene, TruncatedAnywhereIsASyntaxError) {
+    const std::string_view full = kFullScene;
+    for (std::size_t size = 0; size < full.size(); ++size) {
+        SCOPED_TRACE(size);
+        const std::string message = error_for(full.substr(0, size));
+        EXPECT_EQ(message.rfind("scene.json: invalid JSON: ", 0), 0u) << message;
+        EXPECT_NE(message.find(" (line "), std::string::npos) << message;
+    }
+}
+
+TEST(ParseScene, EmptyOrBlankFileIsASyntaxError) {
+    EXPECT_EQ(error_for(""),
+              "scene.json: invalid JSON: syntax error while parsing value - unexpected end of input; "
+              "expected '[', '{', or a literal (line 1, column 1)");
+    EXPECT_EQ(error_for(" \n\t "),
+              "scene.json: invalid JSON: syntax error while parsing value - unexpected end of input; "
+              "expected '[', '{', or a literal (line 2, column 3)");
+}
+
+TEST(ParseScene, AnythingAfterTheRootIsASyntaxError) {
+    const std::string scene = R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": []})";
+    for (const char *after : {" {}", "}", "]", " 1", ","}) {
+        SCOPED_TRACE(after);
+        const std::string message = error_for(scene + after);
+        const std::size_t column = scene.size() + (after[0] == ' ' ? 2 : 1);
+        EXPECT_EQ(message.rfind("scene.json: invalid JSON: syntax error while parsing value - ", 0), 0u) << message;
+        EXPECT_TRUE(message.ends_with("; expected end of input (line 1, column " + std::to_string(column) + ")"))
+            << message;
+    }
+}
+
+// JSON has no NaN or infinity, so each spelling is a syntax error, at its first or
+// second byte (the n of nan might have begun null).
+TEST(ParseScene, NonFiniteSpellingsAreSyntaxErrors) {
+    EXPECT_EQ(error_for(with_field("/ambient", "NaN")),
+              "scene.json: invalid JSON: syntax error while parsing value - invalid literal; "
+              "last read: '\"ambient\":N' (line 1, column 12)");
+    for (const char *spelling : {"nan", "Infinity", "-Infinity", "inf", "-inf", "+1"}) {
+        SCOPED_TRACE(spelling);
+        const std::string message = error_for(with_field("/ambient", spelling));
+        EXPECT_EQ(message.rfind("scene.json: invalid JSON: syntax error while parsing value - invalid ", 0), 0u)
+            << message;
+        EXPECT_TRUE(message.ends_with(" (line 1, column 12)") || message.ends_with(" (line 1, column 13)")) << message;
+    }
+}
+
+TEST(ParseScene, DeepNestingIsAnErrorNotACrash) {
+    EXPECT_EQ(error_for(std::string(100000, '[')),
+              "scene.json: invalid JSON: syntax error while parsing value - unexpected end of input; "
+              "expected '[', '{', or a literal (line 1, column 100001)");
+    EXPECT_EQ(error_for(std::string(100000, '[') + std::string(100000, ']')),
+              "scene.json: top level must be an object, got [...]");
+    std::string objects;
+    for (int i = 0; i < 50000; ++i) objects += "{\"a\":";
+    objects += "1" + std::string(50000, '}');
+    EXPECT_EQ(error_for(with_field("/cylinders/0", objects)),
+              "scene.json: cylinders[0].a is not a known key (known: base, top, radius, color, caps)");
+}
+
+// A denormal float is > 0, so it is a valid size; it must still reduce to finite values.
+TEST(ParseScene, DenormalSizesAreAcceptedAndReduceToFiniteValues) {
+    const Scene scene = parse_scene(R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": [
+        {"base": [0, 0, 0], "top": [0, 1, 0], "radius": 1e-45},
+        {"base": [0, 0, 0], "top": [0, 1e-45, 0], "radius": 1}]})",
+                                    "scene.json");
+    EXPECT_EQ(std::fpclassify(scene.cylinders[0].radius), FP_SUBNORMAL);
+    EXPECT_EQ(std::fpclassify(scene.cylinders[1].top.y), FP_SUBNORMAL);
+    const DeviceScene device = prepare_scene(scene);
+    for (const kernel::Cylinder &cylinder : device.cylinders) {
+        EXPECT_GT(cylinder.height, 0);
+        expect_vec3(cylinder.axis, 0, 1, 0);
+    }
+}
+
+// nlohmann skipped a UTF-8 byte order mark at the start, and the loader still does.
+TEST(ParseScene, ByteOrderMarkIsSkippedAtTheStartOnly) {
+    const std::string bom = "\xEF\xBB\xBF";
+    expect_same(parse_scene(bom + kFullScene, "scene.json"), parse_scene(kFullScene, "scene.json"));
+    const std::string message = error_for(kFullScene + bom);
+    EXPECT_EQ(message.rfind("scene.json: invalid JSON: syntax error while parsing value - invalid literal; ", 0), 0u)
+        << message;
+}
+
+// The bytes nlohmann quotes must not make the message itself invalid UTF-8.
+TEST(ParseScene, InvalidUtf8IsASyntaxErrorWithAReadableMessage) {
+    const std::string scene = R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": [], )";
+    EXPECT_EQ(error_for(scene + "\"x\xFF\": 1}"),
+              "scene.json: invalid JSON: syntax error while parsing object key - invalid string: ill-formed "
+              "UTF-8 byte; last read: '\"x\\xFF'; expected string literal (line 1, column 72)");
+    EXPECT_EQ(error_for(scene + "\"ambient\": \xC3\xA9}"),
+              "scene.json: invalid JSON: syntax error while parsing value - invalid literal; last read: "
+              "'\"ambient\": \\xC3' (line 1, column 81)");
+    EXPECT_EQ(error_for(scene + "\"\\ud800\": 1}"),
+              "scene.json: invalid JSON: syntax error while parsing object key - invalid string: surrogate "
+              "U+D800..U+DBFF must be followed by U+DC00..U+DFFF; last read: '\"\\ud800\"'; expected string "
+              "literal (line 1, column 77)");
+}
+
+TEST(ParseScene, EscapedKeysAreTheKeysTheySpell) {
+    const char *const escaped = R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": [
+        {"ba\u0073e": [0, 0, 0], "top": [0, 1, 0], "radius": 2}]})";
+    EXPECT_EQ(parse_scene(escaped, "scene.json").cylinders.at(0).radius, 2);
+    EXPECT_EQ(error_for(R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": [
+                  {"base": [0, 0, 0], "ba\u0073e": [0, 0, 0], "top": [0, 1, 0], "radius": 2}]})"),
+              "scene.json: cylinders[0].base appears twice");
+}
+
+// A syntax error anywhere comes first; then the first broken rule in file order.
+TEST(ParseScene, SyntaxErrorsComeFirstThenFileOrder) {
+    const std::string start = R"({"cylinders": [{"base": [0, 0, 0], "top": [0, 1, 0], "radius": -1}], )";
+    EXPECT_EQ(error_for(start + R"("ambient": [})"),
+              "scene.json: invalid JSON: syntax error while parsing value - unexpected '}'; "
+              "expected '[', '{', or a literal (line 1, column 82)");
+    EXPECT_EQ(error_for(start + R"("ambient": -5})"), "scene.json: cylinders[0].radius must be > 0, got -1");
 }
 
 // --- Messages stay short and on one line --------------------------------------------

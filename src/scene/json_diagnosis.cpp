@@ -1,8 +1,10 @@
 #include "scene/json_diagnosis.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <simdjson.h>
 #include <vector>
 
 #include "util/error.h"
@@ -25,10 +27,23 @@ std::string abbreviate(std::string text, std::size_t max_size) {
 constexpr std::size_t kShownSize = 80;
 constexpr std::size_t kShownDepth = 8;
 
+// nlohmann quotes the bytes it read last, so a file's bad UTF-8 would make the message
+// bad UTF-8 too; then every byte past ASCII is written as \xHH.
+std::string printable(const std::string &text) {
+    if (simdjson::validate_utf8(text.data(), text.size())) return text;
+    std::string result;
+    for (const char c : text) {
+        char escaped[8];
+        std::snprintf(escaped, sizeof escaped, "\\x%02X", static_cast<unsigned char>(c));
+        result += static_cast<unsigned char>(c) < 0x80 ? std::string(1, c) : std::string(escaped);
+    }
+    return result;
+}
+
 // nlohmann says "[json.exception.parse_error.101] parse error at line 3, column 5: <detail>";
 // the id means nothing to the user, and the position reads better last.
 std::string describe(const exception &error) {
-    const std::string what = error.what();
+    const std::string what = printable(error.what());
     const std::size_t at = what.find(" at line ");
     const std::size_t colon = at == std::string::npos ? at : what.find(": ", at);
     if (colon == std::string::npos) return abbreviate(what, 200);

@@ -87,8 +87,8 @@ public:
         reject(path, problem + ", got " + show_json(shown));
     }
 
-    // nlohmann accepts all that simdjson rejects but simdjson's own limits (a file of
-    // 4 GiB or more), which only simdjson can then explain.
+    // simdjson's objection. nlohmann has rejected all that simdjson does in every test
+    // and fuzzing run, so this message, in simdjson's words, is only the fallback.
     [[noreturn]] void invalid(simdjson::error_code error, const char *where) const {
         check();
         std::string message = name_ + ": invalid JSON: " + simdjson::error_message(error);
@@ -406,6 +406,9 @@ void pad(std::string &text) {
 }
 
 Scene parse_padded(const std::string &text, const std::string &name) {
+    // simdjson indexes a text with 32-bit offsets.
+    if (text.size() > simdjson::SIMDJSON_MAXSIZE_BYTES)
+        throw InputError(name + ": is " + std::to_string(text.size()) + " bytes, more than the 4 GiB a scene may be");
     const Source source(text, name);
     if (text.find('\0') != std::string::npos) source.check();
     // nlohmann skipped a byte order mark; simdjson leaves that to its caller.

@@ -382,6 +382,20 @@ TEST(ParseScene, HugeLiteralAtTopLevelIsRejected) {
     EXPECT_EQ(error_for("1e400"), "scene.json: top level must be within float range, got 1e400");
 }
 
+// simdjson gives up on exponents of many digits; nlohmann, which read scenes before,
+// does not, and the loader takes its value. The first is the fuzzer's finding.
+TEST(ParseScene, NumbersWithLongExponentsAreReadAsBefore) {
+    const Scene scene = parse_scene(R"({"camera": {"eye": [0, 0, 1], "target": [0, 0, 0]}, "cylinders": [],
+        "lights": [{"direction": [-1, -2, -35555555555555555555555555555555555555551e-455555555555555555555]}],
+        "ambient": 1e00000000000000000000001, "background": [0e99999999999999999999, 0, 0]})",
+                                    "scene.json");
+    expect_vec3(scene.lights.at(0).direction, -1, -2, 0);
+    EXPECT_EQ(scene.ambient, 10);
+    EXPECT_EQ(scene.background.x, 0);
+    EXPECT_EQ(error_for(with_field("/ambient", "1e00000000000000000000039")),
+              "scene.json: ambient must be within float range, got 1e+39");
+}
+
 // --- Duplicate keys -------------------------------------------------------------------
 
 TEST(ParseScene, DuplicateKeysAreRejectedWithTheirPath) {

@@ -210,6 +210,8 @@ std::string show_json(std::string_view text) {
     return shower.result();
 }
 
+double read_number(std::string_view literal) { return json::parse(literal).get<double>(); }
+
 // Keys from the file may hold anything, a newline included; quoting keeps the
 // message on one line and unambiguous.
 std::string join_key(const std::string &path, std::string_view key) {

@@ -21,6 +21,12 @@ void check_json(std::string_view text, const std::string &source);
 // than 8 levels. `text` must hold a whole valid value: check_json it first.
 std::string show_json(std::string_view text);
 
+// The value nlohmann gives a number literal that simdjson refuses: simdjson gives up on
+// an exponent of many digits, even in 1e0000000000000000000001 (10) or
+// 0e99999999999999999999 (0), which are valid JSON and were read before.
+// `literal` must be a valid number, possibly followed by whitespace: check_json first.
+double read_number(std::string_view literal);
+
 // "camera" + "fov" -> "camera.fov"; a key that is not a plain identifier is quoted.
 std::string join_key(const std::string &path, std::string_view key);
 

@@ -189,7 +189,8 @@ public:
 
     float number() {
         if (type() != od::json_type::number) fail("must be a number");
-        const double x = take(value_.get_double());
+        double x = 0;
+        if (value_.get_double().get(x) != simdjson::SUCCESS) x = refused_number();
         if (!(std::abs(x) <= FLT_MAX)) fail("must be within float range");
         return static_cast<float>(x);
     }
@@ -268,6 +269,13 @@ private:
     }
 
     od::json_type type() { return take(value_.type()); }
+
+    // A literal simdjson refuses is either invalid JSON, which check() reports, or one
+    // that nlohmann reads (json_diagnosis.h). simdjson skips it, unread, when it moves on.
+    double refused_number() {
+        source_->check();
+        return read_number(value_.raw_json_token());
+    }
 
     // Compared byte for byte first; an escaped spelling such as "ba\u0073e" is still "base".
     template <std::size_t N>

@@ -1,8 +1,8 @@
 // libFuzzer's entry point: bytes -> parse_scene -> prepare_scene, the path from a
 // scene file to what both backends read. An InputError is the right answer to bad
 // bytes; any other exception escapes, and like a crash, a sanitizer report, a leak or a
-// timeout it is a finding. So is a file accepted by simdjson's fast path that nlohmann,
-// the loader's second opinion, rejects. Built by scripts/fuzz.sh (-DCYLCAST_FUZZ=ON).
+// timeout it is a finding. So is a file on which simdjson's fast path and nlohmann, the
+// loader's second opinion, disagree. Built by scripts/fuzz.sh (-DCYLCAST_FUZZ=ON).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -30,6 +30,16 @@ bool usable(const cylcast::DeviceScene &device) {
     return true;
 }
 
+// nlohmann's verdict, the loader's second opinion: valid JSON without duplicate keys.
+bool valid(std::string_view text) {
+    try {
+        cylcast::check_json(text, "fuzz.json");
+        return true;
+    } catch (const cylcast::InputError &) {
+        return false;
+    }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size) {
@@ -37,14 +47,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
     cylcast::Scene scene;
     try {
         scene = cylcast::parse_scene(text, "fuzz.json");
-    } catch (const cylcast::InputError &) {
+    } catch (const cylcast::InputError &error) {
+        // "invalid JSON" for a text nlohmann finds valid is simdjson's fallback message:
+        // a valid file the loader no longer reads as it did.
+        if (std::string_view(error.what()).find(": invalid JSON: ") != std::string_view::npos && valid(text))
+            std::abort();
         return 0;
     }
-    try {
-        cylcast::check_json(text, "fuzz.json");
-    } catch (const cylcast::InputError &) {
-        std::abort();
-    }
+    if (!valid(text)) std::abort();
     if (!usable(cylcast::prepare_scene(scene))) std::abort();
     return 0;
 }

@@ -50,7 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
     } catch (const cylcast::InputError &error) {
         // "invalid JSON" for a text nlohmann finds valid is simdjson's fallback message:
         // a valid file the loader no longer reads as it did.
-        if (std::string_view(error.what()).find(": invalid JSON: ") != std::string_view::npos && valid(text))
+        if (std::string_view(error.what()).starts_with("fuzz.json: invalid JSON: ") && valid(text))
             std::abort();
         return 0;
     }

@@ -25,6 +25,16 @@ struct Ref {
     glm::vec3 centroid() const { return (box.lo + box.hi) * 0.5f; }
 };
 
+// Cylinders [begin, end) of the references, with the union of their boxes and the
+// bounds of their centroids.
+struct Range {
+    std::size_t begin = 0;
+    std::size_t end = 0;
+    Box bounds;
+    Box centroids;
+    std::size_t size() const { return end - begin; }
+};
+
 float round_down(double x) {
     float f = float(x);
     return double(f) > x ? std::nextafter(f, -INFINITY) : f;
@@ -35,9 +45,14 @@ float round_up(double x) {
     return double(f) < x ? std::nextafter(f, INFINITY) : f;
 }
 
-void grow(Box &box, const Box &other) {
+[[gnu::always_inline]] inline void grow(Box &box, const Box &other) {
     box.lo = glm::min(box.lo, other.lo);
     box.hi = glm::max(box.hi, other.hi);
+}
+
+[[gnu::always_inline]] inline void grow(Box &box, const glm::vec3 &point) {
+    box.lo = glm::min(box.lo, point);
+    box.hi = glm::max(box.hi, point);
 }
 
 Box empty_box() {
@@ -55,15 +70,27 @@ unsigned levels_needed(std::size_t n) {
     return leaves <= 1 ? 0 : unsigned(std::bit_width(leaves - 1));
 }
 
-struct Split {
-    int axis = -1;  // -1: none better than a leaf
-    int bin = 0;    // the left side takes bins [0, bin]
-    float cost = INFINITY;
+struct Bin {
+    Box bounds = empty_box();
+    Box centroids = empty_box();
+    std::size_t count = 0;
 };
 
-struct Bins {
-    Box box[kBins];
-    std::size_t count[kBins] = {};
+// The cylinders of a range dropped into kBins slabs along each axis, in one pass.
+struct Binning {
+    Bin bins[3][kBins];
+    glm::vec3 lo{0};
+    glm::vec3 scale{0};  // bins per unit of centroid; 0 on an axis with no extent
+
+    int bin_of(int axis, float centroid) const {
+        return std::clamp(int((centroid - lo[axis]) * scale[axis]), 0, kBins - 1);
+    }
+};
+
+struct Split {
+    int axis = -1;  // -1: no plane
+    int bin = 0;    // the left side takes bins [0, bin]
+    float cost = INFINITY;
 };
 
 class Builder {
@@ -71,59 +98,65 @@ public:
     Builder(std::vector<Ref> &refs, kernel::BvhNode *nodes, unsigned threads)
         : refs_(refs), nodes_(nodes), spare_threads_(int(threads) - 1) {}
 
-    void build(std::uint32_t node, std::size_t begin, std::size_t end, unsigned depth);
+    void build(std::uint32_t node, const Range &range, unsigned depth);
     std::uint32_t node_count() const { return next_node_.load(); }
-    unsigned depth() const { return depth_.load(); }
-    unsigned leaves() const { return leaves_.load(); }
 
 private:
-    void make_leaf(std::uint32_t node, std::size_t begin, std::size_t end, unsigned depth);
-    std::size_t partition(std::size_t begin, std::size_t end, const Box &bounds, const Box &centroids, unsigned depth);
-    Split best_split(std::size_t begin, std::size_t end, const Box &centroids, const Box &bounds) const;
+    bool split(const Range &range, unsigned depth, Range &left, Range &right);
+    void bin(const Range &range, Binning &binning) const;
 
     std::vector<Ref> &refs_;
     kernel::BvhNode *nodes_;
     std::atomic<std::uint32_t> next_node_{1};
     std::atomic<int> spare_threads_;
-    std::atomic<unsigned> depth_{0};
-    std::atomic<unsigned> leaves_{0};
 };
 
-int bin_of(float c, float lo, float scale) {
-    return std::clamp(int((c - lo) * scale), 0, kBins - 1);
+Range bounded(const std::vector<Ref> &refs, std::size_t begin, std::size_t end) {
+    Range r{begin, end, empty_box(), empty_box()};
+    for (std::size_t i = begin; i < end; ++i) {
+        grow(r.bounds, refs[i].box);
+        grow(r.centroids, refs[i].centroid());
+    }
+    return r;
 }
 
-Split Builder::best_split(std::size_t begin, std::size_t end, const Box &centroids, const Box &bounds) const {
-    Split best;
-    float parent_area = half_area(bounds);
-    for (int axis = 0; axis < 3; ++axis) {
-        float lo = centroids.lo[axis];
-        float extent = centroids.hi[axis] - lo;
-        if (!(extent > 0)) continue;
-        float scale = kBins / extent;
-        Bins bins;
-        std::fill(std::begin(bins.box), std::end(bins.box), empty_box());
-        for (std::size_t i = begin; i < end; ++i) {
-            int b = bin_of(refs_[i].centroid()[axis], lo, scale);
-            grow(bins.box[b], refs_[i].box);
-            ++bins.count[b];
+void Builder::bin(const Range &range, Binning &binning) const {
+    glm::vec3 extent = range.centroids.hi - range.centroids.lo;
+    binning.lo = range.centroids.lo;
+    for (int axis = 0; axis < 3; ++axis) binning.scale[axis] = extent[axis] > 0 ? kBins / extent[axis] : 0;
+    for (std::size_t i = range.begin; i < range.end; ++i) {
+        const Ref &ref = refs_[i];
+        glm::vec3 c = ref.centroid();
+        for (int axis = 0; axis < 3; ++axis) {
+            Bin &b = binning.bins[axis][binning.bin_of(axis, c[axis])];
+            grow(b.bounds, ref.box);
+            grow(b.centroids, c);
+            ++b.count;
         }
-        // Right-to-left sweep first, then left to right: the cost of every plane.
+    }
+}
+
+// The cheapest plane of the binning, by the surface-area heuristic.
+Split best_split(const Binning &binning, float parent_area) {
+    Split best;
+    for (int axis = 0; axis < 3; ++axis) {
+        if (binning.scale[axis] == 0) continue;
+        const Bin *bins = binning.bins[axis];
         float right_area[kBins];
         std::size_t right_count[kBins];
         Box right = empty_box();
         std::size_t count = 0;
         for (int b = kBins - 1; b > 0; --b) {
-            grow(right, bins.box[b]);
-            count += bins.count[b];
+            grow(right, bins[b].bounds);
+            count += bins[b].count;
             right_area[b] = count ? half_area(right) : 0;
             right_count[b] = count;
         }
         Box left = empty_box();
         count = 0;
         for (int b = 0; b < kBins - 1; ++b) {
-            grow(left, bins.box[b]);
-            count += bins.count[b];
+            grow(left, bins[b].bounds);
+            count += bins[b].count;
             if (count == 0 || right_count[b + 1] == 0) continue;
             float cost = kBoxCost + (half_area(left) * float(count) + right_area[b + 1] * float(right_count[b + 1])) /
                                         std::max(parent_area, 1e-30f);
@@ -133,71 +166,86 @@ Split Builder::best_split(std::size_t begin, std::size_t end, const Box &centroi
     return best;
 }
 
-// Splits [begin, end) in two and returns the middle: by the best SAH plane, or, when
-// no plane separates the centroids or the depth limit is near, at the median along
-// the widest axis (which halves the count, so the depth limit always holds).
-std::size_t Builder::partition(std::size_t begin, std::size_t end, const Box &bounds, const Box &centroids,
-                               unsigned depth) {
-    std::size_t n = end - begin;
+// Splits the range in two, or returns false for a leaf: by the best SAH plane, or,
+// when no plane separates the centroids or the depth limit is near, at the median
+// along the widest axis (which halves the count, so the depth limit always holds).
+bool Builder::split(const Range &range, unsigned depth, Range &left, Range &right) {
+    std::size_t n = range.size();
+    if (n <= 1) return false;
     bool near_limit = depth + levels_needed(n) + 1 >= kernel::BVH_MAX_DEPTH;
-    Split split = near_limit ? Split{} : best_split(begin, end, centroids, bounds);
-    float leaf_cost = float(n);
-    if (n <= kMaxLeafSize && (split.axis < 0 || split.cost >= leaf_cost)) return begin;  // a leaf is best
-    if (split.axis >= 0) {
-        float lo = centroids.lo[split.axis];
-        float scale = kBins / (centroids.hi[split.axis] - lo);
-        auto mid = std::partition(refs_.begin() + begin, refs_.begin() + end, [&](const Ref &r) {
-            return bin_of(r.centroid()[split.axis], lo, scale) <= split.bin;
+    Split plane;
+    Binning binning;
+    if (!near_limit) {
+        bin(range, binning);
+        plane = best_split(binning, half_area(range.bounds));
+    }
+    if (n <= kMaxLeafSize && (plane.axis < 0 || plane.cost >= float(n))) return false;  // a leaf is best
+    if (plane.axis >= 0) {
+        auto first = refs_.begin() + std::ptrdiff_t(range.begin);
+        auto mid = std::partition(first, refs_.begin() + std::ptrdiff_t(range.end), [&](const Ref &r) {
+            return binning.bin_of(plane.axis, r.centroid()[plane.axis]) <= plane.bin;
         });
-        return std::size_t(mid - refs_.begin());
+        left = {range.begin, std::size_t(mid - refs_.begin()), empty_box(), empty_box()};
+        right = {left.end, range.end, empty_box(), empty_box()};
+        for (int b = 0; b < kBins; ++b) {
+            Range &side = b <= plane.bin ? left : right;
+            grow(side.bounds, binning.bins[plane.axis][b].bounds);
+            grow(side.centroids, binning.bins[plane.axis][b].centroids);
+        }
+        return true;
     }
-    glm::vec3 extent = centroids.hi - centroids.lo;
+    glm::vec3 extent = range.centroids.hi - range.centroids.lo;
     int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
-    std::size_t mid = begin + (end - begin) / 2;
-    std::nth_element(refs_.begin() + begin, refs_.begin() + mid, refs_.begin() + end,
+    std::size_t mid = range.begin + n / 2;
+    std::nth_element(refs_.begin() + std::ptrdiff_t(range.begin), refs_.begin() + std::ptrdiff_t(mid),
+                     refs_.begin() + std::ptrdiff_t(range.end),
                      [axis](const Ref &a, const Ref &b) { return a.centroid()[axis] < b.centroid()[axis]; });
-    return mid;
+    left = bounded(refs_, range.begin, mid);
+    right = bounded(refs_, mid, range.end);
+    return true;
 }
 
-void Builder::make_leaf(std::uint32_t node, std::size_t begin, std::size_t end, unsigned depth) {
-    nodes_[node].first = std::uint32_t(begin);
-    nodes_[node].count = std::uint32_t(end - begin);
-    ++leaves_;
-    unsigned seen = depth_.load();
-    while (seen < depth && !depth_.compare_exchange_weak(seen, depth)) {
-    }
-}
-
-void Builder::build(std::uint32_t node, std::size_t begin, std::size_t end, unsigned depth) {
-    Box bounds = empty_box();
-    Box centroids = empty_box();
-    for (std::size_t i = begin; i < end; ++i) {
-        grow(bounds, refs_[i].box);
-        glm::vec3 c = refs_[i].centroid();
-        grow(centroids, {c, c});
-    }
-    nodes_[node].lo = bounds.lo;
-    nodes_[node].hi = bounds.hi;
-    std::size_t n = end - begin;
-    std::size_t mid = n <= 1 ? begin : partition(begin, end, bounds, centroids, depth);
-    if (mid == begin || mid == end) {
-        make_leaf(node, begin, end, depth);
+void Builder::build(std::uint32_t node, const Range &range, unsigned depth) {
+    nodes_[node].lo = range.bounds.lo;
+    nodes_[node].hi = range.bounds.hi;
+    Range left, right;
+    if (!split(range, depth, left, right)) {
+        nodes_[node].first = std::uint32_t(range.begin);
+        nodes_[node].count = std::uint32_t(range.size());
         return;
     }
     std::uint32_t children = next_node_.fetch_add(2);
     nodes_[node].first = children;
     nodes_[node].count = 0;
-    bool parallel = n >= kParallelSize && spare_threads_.fetch_sub(1) > 0;
-    if (!parallel) {
-        if (n >= kParallelSize) ++spare_threads_;
-        build(children, begin, mid, depth + 1);
-        build(children + 1, mid, end, depth + 1);
+    bool big = range.size() >= kParallelSize;
+    if (!big || spare_threads_.fetch_sub(1) <= 0) {
+        if (big) ++spare_threads_;
+        build(children, left, depth + 1);
+        build(children + 1, right, depth + 1);
         return;
     }
-    auto left = std::async(std::launch::async, [&] { build(children, begin, mid, depth + 1); });
-    build(children + 1, mid, end, depth + 1);
-    left.get();
+    auto left_half = std::async(std::launch::async, [&] { build(children, left, depth + 1); });
+    build(children + 1, right, depth + 1);
+    left_half.get();
     ++spare_threads_;
+}
+
+// The depth and the number of leaves, walked once the build is done: counting them
+// while building would make every thread contend for the counters.
+void count_levels(Bvh &bvh) {
+    std::vector<std::pair<std::uint32_t, unsigned>> stack{{0, 0}};
+    while (!stack.empty()) {
+        auto [node, depth] = stack.back();
+        stack.pop_back();
+        const kernel::BvhNode &n = bvh.nodes[node];
+        if (n.count > 0) {
+            ++bvh.leaves;
+            bvh.depth = std::max(bvh.depth, depth);
+            continue;
+        }
+        stack.push_back({n.first, depth + 1});
+        stack.push_back({n.first + 1, depth + 1});
+    }
 }
 
 }  // namespace
@@ -236,13 +284,12 @@ Bvh build_bvh(const std::vector<kernel::Cylinder> &cylinders, unsigned threads) 
     std::unique_ptr<kernel::BvhNode[]> nodes(new kernel::BvhNode[2 * cylinders.size()]);
     if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
     Builder builder(refs, nodes.get(), threads);
-    builder.build(0, 0, refs.size(), 0);
+    builder.build(0, bounded(refs, 0, refs.size()), 0);
 
     bvh.nodes.assign(nodes.get(), nodes.get() + builder.node_count());
     bvh.order.resize(refs.size());
     for (std::size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].index;
-    bvh.depth = builder.depth();
-    bvh.leaves = builder.leaves();
+    count_levels(bvh);
     return bvh;
 }
 

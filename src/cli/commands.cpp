@@ -128,7 +128,7 @@ struct RenderCommand {
         {
             ProgressBar bar(std::uint64_t(scene.width()) * scene.height(), !flags.quiet);
             attach(*renderer, bar);
-            for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
+            for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows, kRenderBandBytes)) {
                 append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
             }
         }

@@ -2,6 +2,7 @@
 
 #include "accel/bvh_builder.h"
 
+#include <atomic>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <numbers>
@@ -49,16 +50,31 @@ kernel::Light device_light(const LightDesc &l) {
 
 }  // namespace
 
+// Applies order (out[i] = in[order[i]]) in place, cycle by cycle: a second copy of
+// the cylinders would add 48 bytes a cylinder to the peak.
+void permute(std::vector<kernel::Cylinder> &cylinders, const std::vector<std::uint32_t> &order) {
+    std::vector<bool> placed(cylinders.size(), false);
+    for (std::size_t start = 0; start < cylinders.size(); ++start) {
+        if (placed[start]) continue;
+        kernel::Cylinder first = cylinders[start];
+        std::size_t i = start;
+        for (std::size_t from = order[i]; from != start; i = from, from = order[i]) {
+            cylinders[i] = cylinders[from];
+            placed[i] = true;
+        }
+        cylinders[i] = first;
+        placed[i] = true;
+    }
+}
+
 // The cylinders in the order the BVH's leaves name them, each keeping its index.
 void build_hierarchy(const Scene &scene, unsigned threads, DeviceScene &out) {
-    std::vector<kernel::Cylinder> cylinders;
-    cylinders.reserve(scene.cylinders.size());
+    out.cylinders.reserve(scene.cylinders.size());
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
-        cylinders.push_back(device_cylinder(scene.cylinders[i], std::uint32_t(i)));
+        out.cylinders.push_back(device_cylinder(scene.cylinders[i], std::uint32_t(i)));
     }
-    Bvh bvh = build_bvh(cylinders, threads);
-    out.cylinders.reserve(cylinders.size());
-    for (std::uint32_t index : bvh.order) out.cylinders.push_back(cylinders[index]);
+    Bvh bvh = build_bvh(out.cylinders, threads);
+    permute(out.cylinders, bvh.order);
     out.nodes = std::move(bvh.nodes);
     out.bvh_depth = bvh.depth;
 }
@@ -78,6 +94,8 @@ DeviceScene prepare_scene(const Scene &scene, unsigned threads) {
 
     for (const LightDesc &l : scene.lights) out.lights.push_back(device_light(l));
     build_hierarchy(scene, threads, out);
+    static std::atomic<std::uint64_t> generations{0};
+    out.generation = ++generations;
     f.node_count = unsigned(out.nodes.size());
     return out;
 }

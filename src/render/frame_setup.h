@@ -15,6 +15,10 @@ struct DeviceScene {
     std::vector<kernel::Light> lights;
     std::vector<kernel::BvhNode> nodes;
     unsigned bvh_depth = 0;
+    // Tells scenes apart for the Vulkan backend, which uploads a scene once for all
+    // its bands: every prepare_scene gives a new one; 0, a scene made by hand, is
+    // uploaded every time.
+    std::uint64_t generation = 0;
 
     unsigned width() const { return frame.width; }
     unsigned height() const { return frame.height; }

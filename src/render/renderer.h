@@ -48,8 +48,12 @@ public:
 };
 
 // The image cut into bands of `rows` rows; by default (0) each band's Frame (32 bytes
-// a pixel) stays near 256 MiB, so a 16384x16384 image is never held whole in that form.
-std::vector<RowRange> bands(unsigned width, unsigned height, unsigned rows = 0);
+// a pixel) stays near `budget` bytes, so a 16384x16384 image is never held whole in
+// that form.
+inline constexpr std::size_t kCheckBandBytes = std::size_t(256) << 20;
+// `render` keeps one AOV of each band, so smaller bands cost it nothing but memory.
+inline constexpr std::size_t kRenderBandBytes = std::size_t(16) << 20;
+std::vector<RowRange> bands(unsigned width, unsigned height, unsigned rows = 0, std::size_t budget = kCheckBandBytes);
 
 enum class Backend { vulkan, cpu };
 

@@ -347,6 +347,7 @@ void VulkanRenderer::warm_up() {
 }
 
 void VulkanRenderer::upload(const DeviceScene &scene) {
+    if (buffers_ && scene.generation != 0 && uploaded_ == scene.generation) return;
     const Device &dev = *device_;
     check_texels<kernel::Cylinder>(dev, scene.cylinders.size(), "cylinders");
     check_texels<kernel::BvhNode>(dev, scene.nodes.size(), "BVH nodes");
@@ -357,6 +358,7 @@ void VulkanRenderer::upload(const DeviceScene &scene) {
     const VkBufferUsageFlags texels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
     const std::size_t slots = std::size_t(kWorkgroupsPerDispatch) * WORKGROUP_WIDTH * WORKGROUP_HEIGHT;
     buffers_.reset();  // the last submission was waited for: nothing uses them
+    uploaded_ = 0;
     buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
         upload_array(dev, &scene.frame, 1, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, "frame parameters"),
         upload_array(dev, scene.cylinders.data(), scene.cylinders.size(), texels, "cylinder"),
@@ -366,6 +368,7 @@ void VulkanRenderer::upload(const DeviceScene &scene) {
         dev.create_buffer(slots * sizeof(kernel::PixelOut), storage, "pixel"),
         dev.create_buffer(sizeof(std::uint32_t), storage, "suspended count"),
     });
+    uploaded_ = scene.generation;
     SceneBuffers &b = *buffers_;
     b.cylinder_texels = texel_view(dev.get(), b.cylinders);
     b.node_texels = texel_view(dev.get(), b.nodes);

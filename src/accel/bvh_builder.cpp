@@ -71,19 +71,22 @@ unsigned levels_needed(std::size_t n) {
 }
 
 struct Bin {
-    Box bounds = empty_box();
-    Box centroids = empty_box();
-    std::size_t count = 0;
+    Box bounds;
+    Box centroids;
+    std::size_t count;
 };
 
-// The cylinders of a range dropped into kBins slabs along each axis, in one pass.
+// The cylinders of a range dropped into slabs along each axis, in one pass: kBins,
+// or one a cylinder for small ranges, where setting up and sweeping twelve would cost
+// more than the binning itself.
 struct Binning {
     Bin bins[3][kBins];
+    int used = kBins;
     glm::vec3 lo{0};
     glm::vec3 scale{0};  // bins per unit of centroid; 0 on an axis with no extent
 
     int bin_of(int axis, float centroid) const {
-        return std::clamp(int((centroid - lo[axis]) * scale[axis]), 0, kBins - 1);
+        return std::clamp(int((centroid - lo[axis]) * scale[axis]), 0, used - 1);
     }
 };
 
@@ -122,8 +125,12 @@ Range bounded(const std::vector<Ref> &refs, std::size_t begin, std::size_t end) 
 
 void Builder::bin(const Range &range, Binning &binning) const {
     glm::vec3 extent = range.centroids.hi - range.centroids.lo;
+    binning.used = int(std::min<std::size_t>(kBins, range.size()));
     binning.lo = range.centroids.lo;
-    for (int axis = 0; axis < 3; ++axis) binning.scale[axis] = extent[axis] > 0 ? kBins / extent[axis] : 0;
+    for (int axis = 0; axis < 3; ++axis) {
+        binning.scale[axis] = extent[axis] > 0 ? float(binning.used) / extent[axis] : 0;
+        for (int b = 0; b < binning.used; ++b) binning.bins[axis][b] = {empty_box(), empty_box(), 0};
+    }
     for (std::size_t i = range.begin; i < range.end; ++i) {
         const Ref &ref = refs_[i];
         glm::vec3 c = ref.centroid();
@@ -142,11 +149,12 @@ Split best_split(const Binning &binning, float parent_area) {
     for (int axis = 0; axis < 3; ++axis) {
         if (binning.scale[axis] == 0) continue;
         const Bin *bins = binning.bins[axis];
+        const int used = binning.used;
         float right_area[kBins];
         std::size_t right_count[kBins];
         Box right = empty_box();
         std::size_t count = 0;
-        for (int b = kBins - 1; b > 0; --b) {
+        for (int b = used - 1; b > 0; --b) {
             grow(right, bins[b].bounds);
             count += bins[b].count;
             right_area[b] = count ? half_area(right) : 0;
@@ -154,7 +162,7 @@ Split best_split(const Binning &binning, float parent_area) {
         }
         Box left = empty_box();
         count = 0;
-        for (int b = 0; b < kBins - 1; ++b) {
+        for (int b = 0; b < used - 1; ++b) {
             grow(left, bins[b].bounds);
             count += bins[b].count;
             if (count == 0 || right_count[b + 1] == 0) continue;
@@ -187,7 +195,7 @@ bool Builder::split(const Range &range, unsigned depth, Range &left, Range &righ
         });
         left = {range.begin, std::size_t(mid - refs_.begin()), empty_box(), empty_box()};
         right = {left.end, range.end, empty_box(), empty_box()};
-        for (int b = 0; b < kBins; ++b) {
+        for (int b = 0; b < binning.used; ++b) {
             Range &side = b <= plane.bin ? left : right;
             grow(side.bounds, binning.bins[plane.axis][b].bounds);
             grow(side.centroids, binning.bins[plane.axis][b].centroids);

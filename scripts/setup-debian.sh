@@ -1,11 +1,14 @@
 #!/bin/sh
-# Installs the Debian 12 packages cylcast needs to build, render and test.
+# Installs the Debian 12 packages cylcast needs to build, render and test, and the
+# peers that bench/peers.py measures it against (POV-Ray, Tachyon, Embree 3; simdjson
+# for the Embree program's loader, GNU time for each child's peak memory).
 # Quick when everything is already there: apt is only called for missing packages.
 set -eu
 
 packages="build-essential cmake pkg-config
   mesa-vulkan-drivers libvulkan-dev vulkan-validationlayers glslang-tools
-  libglm-dev libstb-dev nlohmann-json3-dev libcli11-dev googletest libgtest-dev"
+  libglm-dev libstb-dev nlohmann-json3-dev libcli11-dev googletest libgtest-dev
+  povray tachyon libembree-dev libsimdjson-dev time"
 
 missing=""
 for p in $packages; do

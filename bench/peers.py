@@ -6,7 +6,8 @@ converts it to POV-Ray SDL and Tachyon's .dat format, renders it with every tool
 separate process (scene file in, PNG out), and prints one table: whole-process wall
 time, each tool's own load / build / render split, Mrays/s, peak RSS, and cylcast's
 ratio to each peer. It then checks that every tool drew the same picture, by comparing
-id images pixel by pixel away from silhouettes, and exits 1 if one did not.
+id images pixel by pixel (away from silhouettes, and over the whole image), and exits 1
+if one did not.
 
     bench/peers.py --quick                   # smoke check: N = 1, 100 at 480x270
     bench/peers.py                           # N = 1, 100, 10^4, 10^6 at 1920x1080
@@ -578,7 +579,11 @@ def machine_summary(ctx):
         out = subprocess.run(["vulkaninfo", "--summary"], capture_output=True, text=True).stdout
         m = re.search(r"driverInfo\s*=\s*(.*)", out)
         mesa = m.group(1).strip() if m else mesa
-    return "machine: %s, %d cores; Vulkan driver: %s; every tool runs on %d threads" % (cpu, os.cpu_count(), mesa, THREADS)
+    # The load average says whether other work shared the cores while we measured.
+    with open("/proc/loadavg") as f:
+        load = " ".join(f.read().split()[:3])
+    return ("machine: %s, %d cores; Vulkan driver: %s; every tool runs on %d threads; load average %s"
+            % (cpu, os.cpu_count(), mesa, THREADS, load))
 
 
 # ---- driver ----------------------------------------------------------------------------------
@@ -653,8 +658,9 @@ def check_ids(n, d, tools, ctx, scene, thresholds):
         whole = identical / len(ref[2])
         good = inner >= thresholds[0] and whole >= thresholds[1]
         ok &= good
-        print("  N=%d: %-8s agrees with %s on %7.3f%% of %d pixels away from silhouettes, %7.3f%% of all%s"
-              % (n, tool, ref_tool, 100 * inner, interior, 100 * whole, "" if good else "   BELOW THRESHOLD"))
+        print("  N=%d: %-8s agrees with %s on %7.3f%% of %d pixels away from silhouettes (%d differ), "
+              "%7.3f%% of all (%d differ)%s" % (n, tool, ref_tool, 100 * inner, interior, interior - same, 100 * whole,
+                                                len(ref[2]) - identical, "" if good else "   BELOW THRESHOLD"))
     return ok, hits
 
 

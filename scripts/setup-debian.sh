@@ -1,5 +1,8 @@
 #!/bin/sh
-# Installs the Debian 12 packages cylcast needs to build, render and test.
+# Installs the Debian 12 packages cylcast needs to build, render and test, Embree 3
+# for the benchmark's Embree program (built with the rest, so it keeps compiling),
+# and with --bench the peers that bench/peers.py runs (POV-Ray, Tachyon, and GNU time
+# for each child's peak memory).
 # Quick when everything is already there: apt is only called for missing packages.
 set -eu
 
@@ -7,7 +10,9 @@ set -eu
 packages="build-essential cmake pkg-config
   mesa-vulkan-drivers libvulkan-dev vulkan-validationlayers glslang-tools
   libglm-dev libstb-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev
-  clang-14 libclang-rt-14-dev"
+  clang-14 libclang-rt-14-dev libembree-dev"
+# With --bench, also the peers that only bench/peers.py runs.
+if [ "${1:-}" = "--bench" ]; then packages="$packages povray tachyon time"; fi
 
 missing=""
 for p in $packages; do

@@ -1,9 +1,10 @@
 // cylcast_bench: ray-casting throughput of both backends on random scenes, and the
 // fixed costs of the Vulkan path. A program that prints its figures, not a test.
 //
-//   build/cylcast_bench                 # N = 1, 16, 256, 4096 at 1920x1080, 1 spp
+//   build/cylcast_bench                 # N = 1, 100, 10^4, 10^6 at 1920x1080, 1 spp
 //   build/cylcast_bench --counts 1,256 --width 640 --height 360
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -18,8 +19,8 @@
 namespace {
 
 using namespace cylcast;
-// N cylinders of random size and direction in a 20-unit box that fills the view,
-// one directional light, shadows on.
+// N cylinders of random direction in a 20-unit box that fills the view, sized so
+// that the picture is about as full at every N, one directional light, shadows on.
 Scene random_scene(int count, int width, int height) {
     Scene s;
     s.image = {width, height, 1};
@@ -32,8 +33,9 @@ Scene random_scene(int count, int width, int height) {
         CylinderDesc c;
         c.base = {u(rng) * 10, u(rng) * 10, u(rng) * 10};
         glm::vec3 dir(u(rng), u(rng), u(rng));
-        c.top = c.base + dir * (count == 1 ? 6.0f : 1.5f) + glm::vec3(0.001f);
-        c.radius = count == 1 ? 3.0f : 0.1f + 0.2f * (u(rng) + 1);
+        float scale = std::sqrt(100.0f / float(std::max(count, 100)));
+        c.top = c.base + dir * (count == 1 ? 6.0f : 1.5f * scale) + glm::vec3(0.001f);
+        c.radius = count == 1 ? 3.0f : (0.1f + 0.2f * (u(rng) + 1)) * scale;
         c.color = {0.5f + 0.4f * u(rng), 0.5f + 0.4f * u(rng), 0.5f + 0.4f * u(rng)};
         c.caps = i % 4 != 0;
         s.cylinders.push_back(c);
@@ -61,19 +63,18 @@ Rays count_rays(const Frame &f, const DeviceScene &scene) {
     return r;
 }
 
-void print_row(int n, const char *backend, double total_ms, double trace_ms, const Rays &rays, const char *same) {
-    double seconds = trace_ms / 1000;
-    double rays_per_s = (rays.camera + rays.shadow) / seconds;
-    double tests_per_s = (rays.camera + rays.shadow) * n / seconds;
-    std::printf("%6d  %-7s %10.1f %10.1f %9.2f %10.3f   %s\n", n, backend, total_ms, trace_ms, rays_per_s / 1e6,
-                tests_per_s / 1e9, same);
+void print_row(int n, const char *backend, double build_ms, double total_ms, double trace_ms, const Rays &rays,
+               const char *same) {
+    double rays_per_s = (rays.camera + rays.shadow) / (trace_ms / 1000);
+    std::printf("%8d  %-7s %9.1f %10.1f %10.1f %9.2f   %s\n", n, backend, build_ms, total_ms, trace_ms, rays_per_s / 1e6,
+                same);
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
     CLI::App app{"cylcast benchmark: both backends on random scenes of N cylinders"};
-    std::vector<int> counts{1, 16, 256, 4096};
+    std::vector<int> counts{1, 100, 10000, 1000000};
     int width = 1920, height = 1080;
     unsigned threads = 0;
     app.add_option("--counts", counts, "Cylinder counts")->delimiter(',');
@@ -89,15 +90,17 @@ int main(int argc, char **argv) {
                     width, height);
         std::printf("machine: %s, %u hardware threads; %s\n", cpu_model().c_str(), std::thread::hardware_concurrency(),
                     cpu.description().c_str());
-        std::printf("Mrays/s counts camera rays and one shadow ray per hit pixel; Gtests/s is rays x N per second\n");
-        std::printf("(ray-cylinder pairs considered: a bounding-sphere test rejects most before the full test)\n\n");
-        std::printf("%6s  %-7s %10s %10s %9s %10s   %s\n", "N", "backend", "total ms", "trace ms", "Mrays/s", "Gtests/s",
+        std::printf("build: device layout and BVH; total: the render with its set-up; trace: the submissions alone\n");
+        std::printf("Mrays/s counts camera rays and one shadow ray per hit pixel, over the trace time\n\n");
+        std::printf("%8s  %-7s %9s %10s %10s %9s   %s\n", "N", "backend", "build ms", "total ms", "trace ms", "Mrays/s",
                     "frames");
         std::vector<std::string> fixed;
         for (int n : counts) {
-            DeviceScene scene = prepare_scene(random_scene(n, width, height));
-
             Stopwatch watch;
+            DeviceScene scene = prepare_scene(random_scene(n, width, height));
+            double build_ms = watch.milliseconds();
+
+            watch.restart();
             VulkanRenderer vulkan{VulkanOptions{}};
             Frame gpu = vulkan.render(scene);
             double vulkan_total = watch.milliseconds();
@@ -110,14 +113,14 @@ int main(int argc, char **argv) {
             bool same = std::memcmp(gpu.pixels.data(), reference.pixels.data(),
                                     gpu.pixels.size() * sizeof(kernel::PixelOut)) == 0;
             Rays rays = count_rays(reference, scene);
-            print_row(n, "vulkan", vulkan_total, t.trace, rays, same ? "identical" : "DIFFERENT");
-            print_row(n, "cpu", cpu_ms, cpu_ms, rays, "");
+            print_row(n, "vulkan", build_ms, vulkan_total, t.trace, rays, same ? "identical" : "DIFFERENT");
+            print_row(n, "cpu", build_ms, cpu_ms, cpu_ms, rays, "");
             char line[512];
             std::snprintf(line, sizeof line,
-                          "%6d  instance %.1f, device %.1f, pipeline %.1f, upload %.1f, first dispatch %.1f, "
-                          "readback %.1f ms  (%s)",
+                          "%8d  instance %.1f, device %.1f, pipeline %.1f, upload %.1f, first dispatch %.1f, "
+                          "readback %.1f ms, %llu submissions  (%s)",
                           n, t.instance, t.device, t.pipeline, t.upload, t.first_dispatch, t.readback,
-                          vulkan.description().c_str());
+                          static_cast<unsigned long long>(t.submissions), vulkan.description().c_str());
             fixed.push_back(line);
         }
         std::printf("\nVulkan fixed costs:\n");

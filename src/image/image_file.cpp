@@ -36,6 +36,9 @@ std::string encode_png(const Image &image) {
     auto append = [](void *context, void *data, int size) {
         static_cast<std::string *>(context)->append(static_cast<const char *>(data), std::size_t(size));
     };
+    // stb's default level 8 took 270 ms for a 1920x1080 render, more than rendering one
+    // cylinder; level 2 takes a fraction of that for files about 10% larger.
+    stbi_write_png_compression_level = 2;
     int ok = stbi_write_png_to_func(append, &out, int(image.width), int(image.height), int(image.channels),
                                     bytes.data(), int(image.width * image.channels));
     if (!ok) throw RenderError("stbi_write_png_to_func failed to encode the PNG");

@@ -13,6 +13,15 @@ endif()
 # {VK_STRUCTURE_TYPE_...} zero-fills the other members on purpose, hence -Wno-missing-field-initializers.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 
+# scripts/test-sanitized.sh builds with this in build-asan/ and runs the whole suite
+# there: every binary, spirv_embed (run by the build itself) included, is checked.
+option(CYLCAST_SANITIZE "Build with AddressSanitizer, LeakSanitizer and UBSan (gcc)" OFF)
+if(CYLCAST_SANITIZE)
+  set(sanitize_flags -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${sanitize_flags})
+  add_link_options(${sanitize_flags})
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
 find_package(glm REQUIRED)

@@ -1,0 +1,17 @@
+#!/bin/sh
+# Builds everything with AddressSanitizer, LeakSanitizer and UBSan in build-asan/
+# and runs the whole test suite there. Any report fails the run: UBSan halts at
+# the first finding, and LSan turns a leak into a non-zero exit.
+set -eu
+cd "$(dirname "$0")/.."
+jobs="${JOBS:-$(nproc)}"
+
+# Third-party libraries (the Vulkan loader, the validation layer, lavapipe) that
+# leak by themselves; tests/lsan.supp names only their frames, with the reason.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
+export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCYLCAST_SANITIZE=ON
+cmake --build build-asan -j"$jobs"
+ctest --test-dir build-asan --output-on-failure -j"$jobs"

@@ -24,6 +24,9 @@ endif()
 
 find_package(Threads REQUIRED)
 find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
+# volk (libvulkan-volk-dev) loads libvulkan at run time instead of linking it, so a
+# machine without the Vulkan loader still runs cylcast: --backend auto renders on the CPU.
+find_path(VOLK_INCLUDE_DIR volk.h REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -55,6 +58,7 @@ add_library(cylcast_core STATIC
   src/render/frame_setup.cpp
   src/render/renderer.cpp
   src/cpu/cpu_renderer.cpp
+  src/vulkan/volk.cpp
   src/vulkan/vk_check.cpp
   src/vulkan/vk_context.cpp
   src/vulkan/vulkan_renderer.cpp
@@ -65,8 +69,11 @@ add_library(cylcast_core STATIC
   src/cli/commands.cpp)
 add_dependencies(cylcast_core shaders)
 target_include_directories(cylcast_core PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Vulkan nlohmann_json::nlohmann_json CLI11::CLI11
-                                          PkgConfig::STB Threads::Threads)
+target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR})
+# No Vulkan prototypes anywhere: every vk* name is volk's function pointer.
+target_compile_definitions(cylcast_core PUBLIC VK_NO_PROTOTYPES)
+target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Headers nlohmann_json::nlohmann_json CLI11::CLI11
+                                          PkgConfig::STB Threads::Threads ${CMAKE_DL_LIBS})
 
 add_executable(cylcast src/cli/main.cpp)
 target_link_libraries(cylcast PRIVATE cylcast_core)

@@ -4,7 +4,7 @@
 set -eu
 
 packages="build-essential cmake pkg-config
-  mesa-vulkan-drivers libvulkan-dev vulkan-validationlayers glslang-tools
+  mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev vulkan-validationlayers glslang-tools
   libglm-dev libstb-dev nlohmann-json3-dev libcli11-dev googletest libgtest-dev"
 
 missing=""

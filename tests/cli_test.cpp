@@ -42,8 +42,9 @@ protected:
     }
     void TearDown() override { fs::remove_all(dir_); }
 
-    Outcome run(const std::string &args) {
-        std::string command = kBinary + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
+    // `env`: variable assignments for this run only, "VK_DRIVER_FILES=/x.json".
+    Outcome run(const std::string &args, const std::string &env = "") {
+        std::string command = env + " " + kBinary + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
                               (dir_ / "stderr").string() + " </dev/null";
         int status = std::system(command.c_str());
         return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
@@ -147,6 +148,51 @@ TEST_F(Cli, FenceTimeoutIsAFailureWithoutOutput) {
     // What the stuck submission uses stays alive: the validation layer sees no buffer
     // destroyed under it.
     EXPECT_EQ(r.err.find("VUID"), std::string::npos) << r.err;
+}
+
+// No driver: auto renders on the CPU after one line of warning; an explicit Vulkan
+// backend, check (which needs both) and devices fail with exit 3 and say why.
+TEST_F(Cli, NoVulkanDeviceFallsBackOnlyUnderAuto) {
+    const std::string no_driver = "VK_DRIVER_FILES=/nonexistent.json";
+    fs::path scene = write("s.json", kSmallScene);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("cpu.png") + " --backend cpu").code, 0);
+    Outcome fallback = run("render " + scene.string() + " -o " + path("auto.png"), no_driver);
+    EXPECT_EQ(fallback.code, 0) << fallback.err;
+    EXPECT_EQ(fallback.err,
+              "cylcast: warning: no Vulkan device (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER: no Vulkan driver "
+              "found, install mesa-vulkan-drivers; VK_LOADER_DEBUG=error,warn explains); rendering on the CPU\n");
+    EXPECT_NE(fallback.out.find("cpu, "), std::string::npos) << fallback.out;
+    EXPECT_EQ(slurp(path("auto.png")), slurp(path("cpu.png")));
+
+    Outcome vulkan = run("render " + scene.string() + " -o " + path("vk.png") + " --backend vulkan", no_driver);
+    EXPECT_EQ(vulkan.code, 3);
+    EXPECT_NE(vulkan.err.find("cylcast: error: vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER"), std::string::npos)
+        << vulkan.err;
+    EXPECT_FALSE(fs::exists(path("vk.png")));
+    Outcome check = run("check " + scene.string(), no_driver);
+    EXPECT_EQ(check.code, 3);
+    EXPECT_NE(check.err.find("check needs a Vulkan device: vkCreateInstance"), std::string::npos) << check.err;
+    Outcome devices = run("devices", no_driver);
+    EXPECT_EQ(devices.code, 3);
+    EXPECT_NE(devices.err.find("no Vulkan driver found"), std::string::npos) << devices.err;
+}
+
+// cylcast does not link libvulkan, so it starts without it. As root, a private mount
+// namespace hides the loader from this one run.
+TEST_F(Cli, NoVulkanLoaderFallsBackUnderAuto) {
+    if (std::system("unshare -m true 2>/dev/null") != 0) GTEST_SKIP() << "needs root for unshare -m";
+    fs::path scene = write("s.json", kSmallScene);
+    fs::path script = write("hide.sh", "for f in $(ldconfig -p | awk '/libvulkan[.]so[.]1 /{print $NF}'); do\n"
+                                       "  mount --bind /dev/null \"$(readlink -f \"$f\")\" || exit 99\n"
+                                       "done\n"
+                                       "exec \"$@\"\n");
+    std::string command = "unshare -m sh " + script.string() + " " + kBinary + " render " + scene.string() + " -o " +
+                          path("o.png") + " 2>" + path("err");
+    ASSERT_EQ(std::system(command.c_str()), 0) << slurp(path("err"));
+    EXPECT_EQ(slurp(path("err")),
+              "cylcast: warning: no Vulkan device (the Vulkan loader libvulkan.so.1 cannot be opened "
+              "(Debian package libvulkan1)); rendering on the CPU\n");
+    EXPECT_TRUE(fs::exists(path("o.png")));
 }
 
 TEST_F(Cli, DiffExitCodesAndHeatMap) {

@@ -79,7 +79,7 @@ struct RenderCommand {
     RenderFlags flags;
     std::string output;
     std::string aov_name = "color";
-    std::string backend_name = "vulkan";
+    std::string backend_name = "auto";
 
     void add_to(CLI::App &app) {
         CLI::App *cmd = app.add_subcommand("render", "Render a scene to an image file");
@@ -87,8 +87,14 @@ struct RenderCommand {
         cmd->add_option("-o,--output", output, "Output image: .png (8-bit) or .pfm (32-bit float)")->required();
         cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal")
             ->check(CLI::IsMember({"color", "id", "depth", "normal"}));
-        cmd->add_option("--backend", backend_name, "vulkan (default) or cpu")->check(CLI::IsMember({"vulkan", "cpu"}));
+        cmd->add_option("--backend", backend_name, "auto (default: vulkan, else the CPU with a warning), vulkan or cpu")
+            ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));
         cmd->final_callback([this] { run(); });
+    }
+
+    Backend backend() const {
+        if (backend_name == "cpu") return Backend::cpu;
+        return backend_name == "vulkan" ? Backend::vulkan : Backend::automatic;
     }
 
     void run() {
@@ -97,7 +103,7 @@ struct RenderCommand {
         check_aov_encoding(aov, eight_bit);  // before the render, not after
         DeviceScene scene = flags.load();
         Stopwatch watch;
-        std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend_name == "cpu" ? Backend::cpu : Backend::vulkan));
+        std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend()));
         std::string description = renderer->description();
         Image image;
         for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
@@ -143,7 +149,12 @@ struct CheckCommand {
 
     void run() {
         DeviceScene scene = flags.load();
-        auto vulkan = std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
+        std::unique_ptr<VulkanRenderer> vulkan;
+        try {
+            vulkan = std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
+        } catch (const NoDeviceError &e) {
+            throw NoDeviceError(std::string("check needs a Vulkan device: ") + e.what());
+        }
         std::unique_ptr<Renderer> cpu = make_renderer(flags.options(Backend::cpu));
         Tolerance tol;
         tol.exact = tolerance == "exact" || (tolerance == "auto" && vulkan->is_lavapipe());
@@ -225,7 +236,6 @@ struct DiffCommand {
 void list_devices(bool validate) {
     Instance instance(validate || validation_requested_by_environment());
     std::vector<PhysicalDeviceInfo> devices = instance.physical_devices();
-    if (devices.empty()) throw RenderError("no Vulkan device found (is mesa-vulkan-drivers installed?)");
     unsigned chosen = default_device(devices);
     for (unsigned i = 0; i < devices.size(); ++i) {
         const PhysicalDeviceInfo &d = devices[i];

@@ -1,8 +1,10 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "cpu/cpu_renderer.h"
+#include "util/error.h"
 #include "vulkan/vulkan_renderer.h"
 
 namespace cylcast {
@@ -19,7 +21,13 @@ std::unique_ptr<Renderer> make_renderer(const RendererOptions &options) {
     if (options.backend == Backend::cpu) {
         return std::make_unique<CpuRenderer>(options.threads);
     }
-    return std::make_unique<VulkanRenderer>(options.vulkan);
+    if (options.backend == Backend::vulkan) return std::make_unique<VulkanRenderer>(options.vulkan);
+    try {
+        return std::make_unique<VulkanRenderer>(options.vulkan);
+    } catch (const NoDeviceError &e) {
+        std::fprintf(stderr, "cylcast: warning: no Vulkan device (%s); rendering on the CPU\n", e.what());
+        return std::make_unique<CpuRenderer>(options.threads);
+    }
 }
 
 }  // namespace cylcast

@@ -39,7 +39,9 @@ public:
 // a pixel) stays near 256 MiB, so a 16384x16384 image is never held whole in that form.
 std::vector<RowRange> bands(unsigned width, unsigned height, unsigned rows = 0);
 
-enum class Backend { vulkan, cpu };
+// automatic: Vulkan, or the CPU with a warning on stderr when this machine has no
+// Vulkan loader, driver or device (NoDeviceError).
+enum class Backend { automatic, vulkan, cpu };
 
 struct RendererOptions {
     Backend backend = Backend::vulkan;

@@ -17,4 +17,10 @@ struct RenderError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+// This machine cannot run Vulkan at all: no loader, no driver, no device that can
+// compute. `--backend auto` renders on the CPU instead; anything else is exit code 3.
+struct NoDeviceError : RenderError {
+    using RenderError::RenderError;
+};
+
 }  // namespace cylcast

@@ -2,7 +2,7 @@
 // and the result: "vkCreateDevice: VK_ERROR_INITIALIZATION_FAILED".
 #pragma once
 
-#include <vulkan/vulkan.h>
+#include <volk.h>
 
 namespace cylcast {
 

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
+#include <tuple>
 
 #include "util/error.h"
 #include "vulkan/vk_check.h"
@@ -14,6 +16,39 @@ namespace {
 
 constexpr const char *kValidationLayer = "VK_LAYER_KHRONOS_validation";
 std::atomic<std::size_t> g_validation_messages{0};
+
+// Messages that arrive while vkCreateInstance runs are held back: when it fails (no
+// driver), they are the loader's account of the failure that cylcast reports itself,
+// and `--backend auto` must print one line of warning, not the loader's log.
+std::mutex g_held_mutex;
+std::optional<std::vector<std::string>> g_held;
+
+void report(const char *message) {
+    std::lock_guard lock(g_held_mutex);
+    if (g_held) {
+        g_held->emplace_back(message);
+        return;
+    }
+    ++g_validation_messages;
+    std::fprintf(stderr, "cylcast: vulkan validation: %s\n", message);
+}
+
+void hold_messages() {
+    std::lock_guard lock(g_held_mutex);
+    g_held.emplace();
+}
+
+// Reports the held messages, or drops them when `keep` is false.
+void release_messages(bool keep) {
+    std::vector<std::string> held;
+    {
+        std::lock_guard lock(g_held_mutex);
+        held = std::move(*g_held);
+        g_held.reset();
+    }
+    if (!keep) return;
+    for (const std::string &m : held) report(m.c_str());
+}
 
 bool layer_available(const char *name) {
     uint32_t count = 0;
@@ -27,10 +62,7 @@ bool layer_available(const char *name) {
 VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                      VkDebugUtilsMessageTypeFlagsEXT,
                                                      const VkDebugUtilsMessengerCallbackDataEXT *data, void *) {
-    if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
-        ++g_validation_messages;
-        std::fprintf(stderr, "cylcast: vulkan validation: %s\n", data->pMessage);
-    }
+    if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) report(data->pMessage);
     return VK_FALSE;
 }
 
@@ -41,6 +73,15 @@ VkDebugUtilsMessengerCreateInfoEXT messenger_info() {
                        VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     info.pfnUserCallback = on_validation_message;
     return info;
+}
+
+// cylcast does not link libvulkan: volk opens it here, once, so that a machine
+// without the loader gets a message instead of a binary that cannot start.
+void load_vulkan_loader() {
+    static const VkResult loaded = volkInitialize();
+    if (loaded != VK_SUCCESS) {
+        throw NoDeviceError("the Vulkan loader libvulkan.so.1 cannot be opened (Debian package libvulkan1)");
+    }
 }
 
 std::optional<uint32_t> compute_family(VkPhysicalDevice device) {
@@ -62,6 +103,19 @@ VkDriverId driver_id(VkPhysicalDevice device, const VkPhysicalDeviceProperties &
     props2.pNext = &driver;
     vkGetPhysicalDeviceProperties2(device, &props2);
     return driver.driverID;
+}
+
+// maxMemoryAllocationSize and maxBufferSize, where the device's Vulkan version has them.
+std::pair<VkDeviceSize, VkDeviceSize> size_limits(VkPhysicalDevice device, uint32_t api_version) {
+    VkDeviceSize none = ~VkDeviceSize(0);
+    if (api_version < VK_API_VERSION_1_1) return {none, none};
+    VkPhysicalDeviceMaintenance4Properties four{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_PROPERTIES};
+    VkPhysicalDeviceMaintenance3Properties three{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+    if (api_version >= VK_API_VERSION_1_3) three.pNext = &four;
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    props2.pNext = &three;
+    vkGetPhysicalDeviceProperties2(device, &props2);
+    return {three.maxMemoryAllocationSize, api_version >= VK_API_VERSION_1_3 ? four.maxBufferSize : none};
 }
 
 int preference(VkPhysicalDeviceType type) {
@@ -96,11 +150,12 @@ unsigned default_device(const std::vector<PhysicalDeviceInfo> &devices) {
         if (!devices[i].compute_family) continue;
         if (!best || preference(devices[i].type) < preference(devices[*best].type)) best = i;
     }
-    if (!best) throw RenderError("no Vulkan device with a compute queue (is mesa-vulkan-drivers installed?)");
+    if (!best) throw NoDeviceError("no Vulkan device with a compute queue (is mesa-vulkan-drivers installed?)");
     return *best;
 }
 
 Instance::Instance(bool validate) {
+    load_vulkan_loader();
     if (validate && !layer_available(kValidationLayer)) {
         throw RenderError(std::string("validation requested but ") + kValidationLayer +
                           " is not installed (Debian package vulkan-validationlayers)");
@@ -127,12 +182,15 @@ Instance::Instance(bool validate) {
         info.enabledExtensionCount = 1;
         info.ppEnabledExtensionNames = extensions;
     }
+    hold_messages();
     VkResult created = vkCreateInstance(&info, nullptr, &instance_);
+    release_messages(created == VK_SUCCESS);
     if (created == VK_ERROR_INCOMPATIBLE_DRIVER) {
-        throw RenderError("vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER: no Vulkan driver found "
-                          "(install mesa-vulkan-drivers; VK_LOADER_DEBUG=error,warn explains)");
+        throw NoDeviceError("vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER: no Vulkan driver found, "
+                            "install mesa-vulkan-drivers; VK_LOADER_DEBUG=error,warn explains");
     }
     vk_check(created, "vkCreateInstance");
+    volkLoadInstance(instance_);
     if (!validate) return;
 
     auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
@@ -160,6 +218,7 @@ std::vector<PhysicalDeviceInfo> Instance::physical_devices() const {
     vk_check(vkEnumeratePhysicalDevices(instance_, &count, nullptr), "vkEnumeratePhysicalDevices");
     std::vector<VkPhysicalDevice> handles(count);
     vk_check(vkEnumeratePhysicalDevices(instance_, &count, handles.data()), "vkEnumeratePhysicalDevices");
+    if (handles.empty()) throw NoDeviceError("vkEnumeratePhysicalDevices found no device (is mesa-vulkan-drivers installed?)");
     std::vector<PhysicalDeviceInfo> devices;
     for (VkPhysicalDevice handle : handles) {
         VkPhysicalDeviceProperties props;
@@ -174,6 +233,7 @@ Device::Device(const Instance &, const PhysicalDeviceInfo &physical)
     : physical_(physical.handle), queue_family_(physical.compute_family.value()) {
     vkGetPhysicalDeviceProperties(physical_, &properties_);
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    std::tie(max_allocation_, max_buffer_) = size_limits(physical_, properties_.apiVersion);
     float priority = 1.0f;
     VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     queue.queueFamilyIndex = queue_family_;
@@ -182,7 +242,11 @@ Device::Device(const Instance &, const PhysicalDeviceInfo &physical)
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queue;
-    vk_check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
+    VkResult created = vkCreateDevice(physical_, &info, nullptr, &device_);
+    if (created != VK_SUCCESS) throw NoDeviceError(std::string("vkCreateDevice: ") + vk_result_name(created));
+    // Straight to the driver, past the loader's dispatch. The pointers are global:
+    // cylcast holds one device at a time, and each new Device loads its own.
+    volkLoadDevice(device_);
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 }
 
@@ -203,7 +267,15 @@ uint32_t Device::host_visible_memory_type(uint32_t allowed_types) const {
     return *found;
 }
 
+void Device::check_size(VkDeviceSize size, VkDeviceSize limit, const char *limit_name, const char *what) const {
+    if (size <= limit) return;
+    throw RenderError(std::string("the ") + what + " buffer needs " + std::to_string(size) + " bytes, more than " +
+                      name() + "'s " + limit_name + " of " + std::to_string(limit) + " bytes");
+}
+
 Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what) const {
+    check_size(size, max_buffer_, "maxBufferSize", what);
+    check_size(size, max_allocation_, "maxMemoryAllocationSize", what);
     Buffer out;
     out.size = size;
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
@@ -219,6 +291,8 @@ Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const 
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     alloc.allocationSize = needs.size;
     alloc.memoryTypeIndex = host_visible_memory_type(needs.memoryTypeBits);
+    check_size(needs.size, memory_.memoryHeaps[memory_.memoryTypes[alloc.memoryTypeIndex].heapIndex].size,
+               "memory heap size", what);
     VkDeviceMemory memory = VK_NULL_HANDLE;
     VkResult allocated = vkAllocateMemory(device_, &alloc, nullptr, &memory);
     if (allocated != VK_SUCCESS) {

@@ -3,7 +3,7 @@
 // logical device with its compute queue, and host-visible buffers.
 #pragma once
 
-#include <vulkan/vulkan.h>
+#include <volk.h>
 
 #include <cstddef>
 #include <optional>
@@ -13,8 +13,9 @@
 
 namespace cylcast {
 
-// Owns one handle created from a VkDevice; destroyed with `destroy`.
-template <typename T, void (*destroy)(VkDevice, T, const VkAllocationCallbacks *)>
+// Owns one handle created from a VkDevice; destroyed with `destroy`, one of volk's
+// function pointers (hence a reference: it is read when the handle dies, once loaded).
+template <typename T, auto &destroy>
 class DeviceHandle {
 public:
     DeviceHandle() = default;
@@ -94,14 +95,19 @@ public:
     const VkPhysicalDeviceLimits &limits() const { return properties_.limits; }
     std::string name() const { return properties_.deviceName; }
 
+    // Throws RenderError, naming the limit, for a buffer larger than the device
+    // allows: the limits are checked before any call, which would be invalid usage.
     Buffer create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what) const;
 
 private:
     uint32_t host_visible_memory_type(uint32_t allowed_types) const;
+    void check_size(VkDeviceSize size, VkDeviceSize limit, const char *limit_name, const char *what) const;
 
     VkPhysicalDevice physical_ = VK_NULL_HANDLE;
     VkPhysicalDeviceProperties properties_{};
     VkPhysicalDeviceMemoryProperties memory_{};
+    VkDeviceSize max_allocation_ = ~VkDeviceSize(0);  // maxMemoryAllocationSize (Vulkan 1.1)
+    VkDeviceSize max_buffer_ = ~VkDeviceSize(0);      // maxBufferSize (Vulkan 1.3)
     VkDevice device_ = VK_NULL_HANDLE;
     VkQueue queue_ = VK_NULL_HANDLE;
     uint32_t queue_family_ = 0;

@@ -1,0 +1,103 @@
+// The thin Vulkan layer (src/vulkan/vk_context, vk_check) on lavapipe: faults are
+// reported by name, and the validation layer's messages, synchronization hazards
+// included, are really seen and counted.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <functional>
+#include <string>
+
+#include "util/error.h"
+#include "vulkan/vk_check.h"
+#include "vulkan/vk_context.h"
+
+namespace {
+
+using namespace cylcast;
+
+// An instance with the validation layer and the default device on it.
+struct Gpu {
+    Instance instance{true};
+    std::vector<PhysicalDeviceInfo> devices = instance.physical_devices();
+    Device device{instance, devices[default_device(devices)]};
+};
+
+std::string render_error_of(const std::function<void()> &call) {
+    try {
+        call();
+    } catch (const RenderError &e) {
+        return e.what();
+    }
+    return "(no RenderError)";
+}
+
+// lavapipe cannot lose its device, so the naming is tested on the result itself.
+TEST(VkCheck, DeviceLossIsReportedByName) {
+    EXPECT_EQ(render_error_of([] { vk_check(VK_ERROR_DEVICE_LOST, "vkQueueSubmit"); }),
+              "vkQueueSubmit: VK_ERROR_DEVICE_LOST");
+    EXPECT_EQ(render_error_of([] { vk_check(VkResult(-12345), "vkWaitForFences"); }),
+              "vkWaitForFences: unknown VkResult -12345");
+    EXPECT_NO_THROW(vk_check(VK_SUCCESS, "vkCreateFence"));
+}
+
+// lavapipe: maxBufferSize 4 GiB - 1, maxMemoryAllocationSize 2 GiB. The limits are
+// checked before the calls, which would otherwise be invalid usage.
+TEST(VkContext, BufferBeyondTheDeviceLimitsIsAClearError) {
+    Gpu gpu;
+    std::size_t before = validation_message_count();
+    std::string huge = render_error_of(
+        [&] { gpu.device.create_buffer(VkDeviceSize(1) << 50, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "absurd"); });
+    EXPECT_NE(huge.find("the absurd buffer needs 1125899906842624 bytes"), std::string::npos) << huge;
+    EXPECT_NE(huge.find("maxBufferSize of 4294967295 bytes"), std::string::npos) << huge;
+    std::string large = render_error_of(
+        [&] { gpu.device.create_buffer(VkDeviceSize(3) << 30, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "large"); });
+    EXPECT_NE(large.find("maxMemoryAllocationSize of 2147483648 bytes"), std::string::npos) << large;
+    EXPECT_EQ(validation_message_count(), before);
+    Buffer fine = gpu.device.create_buffer(4096, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "small");
+    EXPECT_NE(fine.mapped, nullptr);
+}
+
+// With no driver, the error says so and is the kind `--backend auto` falls back on;
+// the loader's own messages about it are not counted as validation failures.
+TEST(VkContext, NoDriverIsANoDeviceError) {
+    std::string saved = std::getenv("VK_DRIVER_FILES");
+    setenv("VK_DRIVER_FILES", "/nonexistent.json", 1);
+    std::size_t before = validation_message_count();
+    EXPECT_THROW(Instance{true}, NoDeviceError);
+    EXPECT_EQ(validation_message_count(), before);
+    setenv("VK_DRIVER_FILES", saved.c_str(), 1);
+}
+
+// Two writes to one buffer with no barrier between them: only synchronization
+// validation sees this hazard. It must be reported on stderr and counted, which is
+// what makes a cylcast run with a validation message fail.
+TEST(Validation, SynchronizationHazardIsCountedAndReported) {
+    Gpu gpu;
+    VkDevice dev = gpu.device.get();
+    Buffer buffer = gpu.device.create_buffer(256, VK_BUFFER_USAGE_TRANSFER_DST_BIT, "hazard");
+    VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pool_info.queueFamilyIndex = gpu.device.queue_family();
+    VkCommandPool raw_pool = VK_NULL_HANDLE;
+    vk_check(vkCreateCommandPool(dev, &pool_info, nullptr, &raw_pool), "vkCreateCommandPool");
+    DeviceHandle<VkCommandPool, vkDestroyCommandPool> pool(dev, raw_pool);
+    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    alloc.commandPool = pool.get();
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = 1;
+    VkCommandBuffer commands = VK_NULL_HANDLE;
+    vk_check(vkAllocateCommandBuffers(dev, &alloc, &commands), "vkAllocateCommandBuffers");
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    vk_check(vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
+
+    std::size_t before = validation_message_count();
+    ::testing::internal::CaptureStderr();
+    vkCmdFillBuffer(commands, buffer.buffer.get(), 0, 256, 1);
+    vkCmdFillBuffer(commands, buffer.buffer.get(), 0, 256, 2);
+    std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(validation_message_count(), before + 1);
+    EXPECT_NE(err.find("cylcast: vulkan validation:"), std::string::npos) << err;
+    EXPECT_NE(err.find("SYNC-HAZARD-WRITE-AFTER-WRITE"), std::string::npos) << err;
+    vk_check(vkEndCommandBuffer(commands), "vkEndCommandBuffer");
+}
+
+}  // namespace

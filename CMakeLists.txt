@@ -57,6 +57,7 @@ add_library(cylcast_core STATIC
   src/scene/scene_file.cpp
   src/render/frame_setup.cpp
   src/render/renderer.cpp
+  src/render/resource_limits.cpp
   src/cpu/cpu_renderer.cpp
   src/vulkan/volk.cpp
   src/vulkan/vk_check.cpp

@@ -7,6 +7,7 @@
 
 #include "image/frame_compare.h"
 #include "image/image_file.h"
+#include "render/resource_limits.h"
 #include "scene/scene_file.h"
 #include "util/error.h"
 #include "util/stopwatch.h"
@@ -58,9 +59,12 @@ struct RenderFlags {
         return o;
     }
 
-    DeviceScene load() const {
+    // Refuses a render past the limits of render/resource_limits.h before it allocates.
+    DeviceScene load(RenderShape shape) const {
         Scene s = load_scene(scene);
         apply_overrides(s, overrides);
+        shape.band_rows = band_rows;
+        check_resource_limits(scene, s, shape, available_memory());
         return prepare_scene(s);
     }
 };
@@ -101,7 +105,7 @@ struct RenderCommand {
         Aov aov = *parse_aov(aov_name);
         bool eight_bit = file_format(output) == FileFormat::png;
         check_aov_encoding(aov, eight_bit);  // before the render, not after
-        DeviceScene scene = flags.load();
+        DeviceScene scene = flags.load({.image_bytes_per_pixel = image_bytes_per_pixel(aov == Aov::depth ? 1 : 3, eight_bit)});
         Stopwatch watch;
         std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend()));
         std::string description = renderer->description();
@@ -148,7 +152,7 @@ struct CheckCommand {
     }
 
     void run() {
-        DeviceScene scene = flags.load();
+        DeviceScene scene = flags.load({.bands_held = 2});
         std::unique_ptr<VulkanRenderer> vulkan;
         try {
             vulkan = std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -193,6 +195,113 @@ TEST_F(Cli, NoVulkanLoaderFallsBackUnderAuto) {
               "cylcast: warning: no Vulkan device (the Vulkan loader libvulkan.so.1 cannot be opened "
               "(Debian package libvulkan1)); rendering on the CPU\n");
     EXPECT_TRUE(fs::exists(path("o.png")));
+}
+
+// Scenes that cannot be read, each refused with exit 2 and a message naming it. Tests
+// run as root, who reads through any mode bits: a directory, a dangling symlink and
+// /proc/self/mem (address 0 is never mapped: EIO) fail to read for root too.
+TEST_F(Cli, UnreadableScenesAreBadInput) {
+    fs::create_symlink(path("gone.json"), path("dangling.json"));
+    const std::pair<std::string, std::string> cases[] = {
+        {dir_.string(), dir_.string() + ": cannot read: Is a directory"},
+        {path("dangling.json"), path("dangling.json") + ": cannot open: No such file or directory"},
+        {"/proc/self/mem", "/proc/self/mem: cannot read: Input/output error"},
+        {path("none.json"), path("none.json") + ": cannot open: No such file or directory"},
+    };
+    for (const auto &[scene, message] : cases) {
+        Outcome r = run("render " + scene + " -o " + path("o.png"));
+        EXPECT_EQ(r.code, 2) << scene;
+        EXPECT_EQ(r.err, "cylcast: " + message + "\n");
+        EXPECT_FALSE(fs::exists(path("o.png")));
+    }
+}
+
+// Output paths that cannot be written are refused before the render, not after it:
+// nothing is rendered (no summary line) and nothing is left behind. As root, /proc
+// and /sys, and a folder that is a regular file, still refuse to create files.
+TEST_F(Cli, UnwritableOutputsAreRefusedBeforeTheRender) {
+    fs::path scene = write("s.json", kSmallScene);
+    write("plain", "a file, not a folder");
+    const std::pair<std::string, std::string> cases[] = {
+        {path("no/such/dir/x.png"), "cannot create the output file: No such file or directory"},
+        {path("plain/x.png"), "cannot create the output file: Not a directory"},
+        {"/sys/x.png", "cannot create the output file: Permission denied"},
+        {"/proc/x.png", "cannot create the output file: No such file or directory"},
+        {path("x.jpg"), "unknown image format '.jpg': use .png or .pfm"},
+        {path("x"), "unknown image format '': use .png or .pfm"},
+    };
+    for (const auto &[output, message] : cases) {
+        Outcome r = run("render " + scene.string() + " -o " + output);
+        EXPECT_EQ(r.code, 2) << output;
+        EXPECT_EQ(r.err, "cylcast: " + output + ": " + message + "\n");
+        EXPECT_EQ(r.out, "");
+    }
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 4);  // s.json, plain, stdout, stderr
+}
+
+// The old file is replaced by a rename: a hard link to it still holds the old bytes,
+// and no temporary file is left in the folder.
+TEST_F(Cli, SuccessReplacesTheOldOutputAtomically) {
+    fs::path scene = write("s.json", kSmallScene);
+    write("out.png", "previous contents");
+    fs::create_hard_link(path("out.png"), path("link.png"));
+    Outcome r = run("render " + scene.string() + " -o " + path("out.png") + " --backend cpu");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(slurp(path("out.png")).substr(1, 3), "PNG");
+    EXPECT_EQ(slurp(path("link.png")), "previous contents");
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 5);
+}
+
+// Failures at each step leave the old output as it was: a render failure (a
+// timeout), a limit hit, a bad scene.
+TEST_F(Cli, EveryFailureKeepsTheOldOutput) {
+    fs::path scene = write("s.json", kSmallScene);
+    fs::path bad = write("bad.json", R"({"cylinders": [{"radius": 0}]})");
+    const std::string old = "previous contents";
+    const std::pair<std::string, int> cases[] = {
+        {(kSource / "scenes" / "random_1000.json").string() + " --timeout 0.001", 3},
+        {scene.string() + " --width 16384 --height 16384 --spp 65", 2},
+        {bad.string(), 2},
+    };
+    for (const auto &[args, code] : cases) {
+        write("out.png", old);
+        Outcome r = run("render " + args + " -o " + path("out.png"));
+        EXPECT_EQ(r.code, code) << args << "\n" << r.err;
+        EXPECT_EQ(slurp(path("out.png")), old) << args;
+        EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 5) << args;
+    }
+}
+
+// The limits of render/resource_limits.h are applied to the flags too.
+TEST_F(Cli, TooManySamplesAreRefusedUpFront) {
+    fs::path scene = write("s.json", kSmallScene);
+    Outcome r = run("render " + scene.string() + " -o " + path("o.png") + " --width 16384 --height 16384 --spp 100");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(r.err, "cylcast: " + scene.string() +
+                         ": 16384x16384 at 100 spp is 26843545600 samples, more than the limit of 17179869184; "
+                         "at most --spp 64 fits this image\n");
+}
+
+// The same scene gives the same bytes on every run, for any --threads and
+// --band-rows, on either backend, and the two backends agree on lavapipe.
+TEST_F(Cli, OutputIsTheSameBytesWhateverTheThreadsBandsAndBackend) {
+    const std::string scene = (kSource / "scenes" / "demo.json").string() + " --width 96 --height 72";
+    const std::string reference = path("reference.pfm");
+    ASSERT_EQ(run("render " + scene + " -o " + reference + " --backend cpu --threads 1").code, 0);
+    const std::string expected = slurp(reference);
+    ASSERT_GT(expected.size(), 96u * 72 * 12);
+    std::vector<std::string> variants;
+    for (const char *rows : {"1", "7", "72"}) {
+        for (const char *threads : {"1", "2", "3"}) variants.push_back(std::string("--backend cpu --threads ") + threads + " --band-rows " + rows);
+        variants.push_back(std::string("--backend vulkan --band-rows ") + rows);
+    }
+    variants.push_back("--backend vulkan");  // default bands, twice
+    variants.push_back("--backend vulkan");
+    for (const std::string &options : variants) {
+        Outcome r = run("render " + scene + " -o " + path("o.pfm") + " " + options);
+        ASSERT_EQ(r.code, 0) << options << "\n" << r.err;
+        EXPECT_TRUE(slurp(path("o.pfm")) == expected) << options;
+    }
 }
 
 TEST_F(Cli, DiffExitCodesAndHeatMap) {

@@ -103,7 +103,7 @@ struct RenderCommand {
 
     void run() {
         Aov aov = *parse_aov(aov_name);
-        bool eight_bit = file_format(output) == FileFormat::png;
+        bool eight_bit = check_output_path(output) == FileFormat::png;
         check_aov_encoding(aov, eight_bit);  // before the render, not after
         DeviceScene scene = flags.load({.image_bytes_per_pixel = image_bytes_per_pixel(aov == Aov::depth ? 1 : 3, eight_bit)});
         Stopwatch watch;
@@ -216,7 +216,7 @@ struct DiffCommand {
     }
 
     void run() {
-        if (!heat.empty()) file_format(heat);
+        if (!heat.empty()) check_output_path(heat);
         Image a = read_image(first), b = read_image(second);
         DiffStats s;
         if (ids) {

@@ -68,13 +68,20 @@ std::string system_error(const std::filesystem::path &path, const char *what) {
     return path.string() + ": " + what + ": " + std::strerror(errno);
 }
 
+// A fresh temporary file in the target's folder; `temp` receives its name.
+int create_temp_beside(const std::filesystem::path &path, std::string &temp) {
+    std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
+    temp = (folder / ("." + path.filename().string() + ".XXXXXX")).string();
+    int fd = mkstemp(temp.data());
+    if (fd < 0) throw InputError(system_error(path, "cannot create the output file"));
+    return fd;
+}
+
 // Writes `bytes` to a fresh temporary file in the target's folder, then renames
 // it over the target (atomic on POSIX file systems).
 void write_atomically(const std::filesystem::path &path, const std::string &bytes) {
-    std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
-    std::string temp = (folder / ("." + path.filename().string() + ".XXXXXX")).string();
-    int fd = mkstemp(temp.data());
-    if (fd < 0) throw InputError(system_error(path, "cannot create the output file"));
+    std::string temp;
+    int fd = create_temp_beside(path, temp);
     // mkstemp makes the file private; give it the permissions a plain create would.
     mode_t mask = umask(0);
     umask(mask);
@@ -156,6 +163,16 @@ FileFormat file_format(const std::filesystem::path &path) {
     if (ext == ".png") return FileFormat::png;
     if (ext == ".pfm") return FileFormat::pfm;
     throw InputError(path.string() + ": unknown image format '" + ext + "': use .png or .pfm");
+}
+
+FileFormat check_output_path(const std::filesystem::path &path) {
+    FileFormat format = file_format(path);
+    // Creating a file is the only test that holds for root too, who passes every
+    // permission bit but still cannot create files in /proc or /sys.
+    std::string probe;
+    ::close(create_temp_beside(path, probe));
+    std::remove(probe.c_str());
+    return format;
 }
 
 void write_image(const std::filesystem::path &path, const Image &image) {

@@ -1,5 +1,7 @@
 #include "vulkan/vk_context.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -64,6 +66,14 @@ VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverity
                                                      const VkDebugUtilsMessengerCallbackDataEXT *data, void *) {
     if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) report(data->pMessage);
     return VK_FALSE;
+}
+
+// The loader unloads the layer at vkDestroyInstance, and with it the globals through
+// which the layer still holds some of its allocations: LeakSanitizer, which scans at
+// exit, would report them as leaks from an unknown module. Kept loaded, they stay
+// reachable. RTLD_NOLOAD: only the copy the loader opened, never a second one.
+void pin_validation_layer() {
+    (void)dlopen("libVkLayer_khronos_validation.so", RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
 }
 
 VkDebugUtilsMessengerCreateInfoEXT messenger_info() {
@@ -192,6 +202,7 @@ Instance::Instance(bool validate) {
     vk_check(created, "vkCreateInstance");
     volkLoadInstance(instance_);
     if (!validate) return;
+    pin_validation_layer();
 
     auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
         vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));

@@ -3,7 +3,9 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "image/frame_compare.h"
 #include "image/image_file.h"
@@ -77,6 +79,20 @@ void check_validation() {
     }
 }
 
+// Runs `work`. A render that failed may have left a submission running on the device
+// (one past --timeout): its renderer is then kept, reachable, until the process exits,
+// rather than destroyed under the device, which would be undefined.
+template <typename R, typename Work>
+void keep_on_failure(std::unique_ptr<R> &renderer, Work work) {
+    try {
+        work();
+    } catch (...) {
+        static auto *kept = new std::vector<std::unique_ptr<Renderer>>;  // never freed, on purpose
+        kept->push_back(std::move(renderer));
+        throw;
+    }
+}
+
 // ---- render ---------------------------------------------------------------------
 
 struct RenderCommand {
@@ -110,9 +126,11 @@ struct RenderCommand {
         std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend()));
         std::string description = renderer->description();
         Image image;
-        for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
-            append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
-        }
+        keep_on_failure(renderer, [&] {
+            for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
+                append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
+            }
+        });
         renderer.reset();
         double elapsed = watch.milliseconds();
         check_validation();
@@ -166,16 +184,18 @@ struct CheckCommand {
         // Band by band, so that a 16384x16384 check holds two bands, not two images.
         FrameComparison comparison(tol);
         double gpu_ms = 0, cpu_ms = 0;
-        for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
-            RowRange rows = FrameComparison::rows_for(band, scene.height());
-            Stopwatch watch;
-            Frame gpu = vulkan->render_rows(scene, rows);
-            gpu_ms += watch.milliseconds();
-            watch.restart();
-            Frame reference = cpu->render_rows(scene, rows);
-            cpu_ms += watch.milliseconds();
-            comparison.add(reference, gpu, band);
-        }
+        keep_on_failure(vulkan, [&] {
+            for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
+                RowRange rows = FrameComparison::rows_for(band, scene.height());
+                Stopwatch watch;
+                Frame gpu = vulkan->render_rows(scene, rows);
+                gpu_ms += watch.milliseconds();
+                watch.restart();
+                Frame reference = cpu->render_rows(scene, rows);
+                cpu_ms += watch.milliseconds();
+                comparison.add(reference, gpu, band);
+            }
+        });
         std::string gpu_name = vulkan->description();
         vulkan.reset();
         check_validation();

@@ -1,6 +1,7 @@
 #include "vulkan/vk_context.h"
 
 #include <dlfcn.h>
+#include <link.h>
 
 #include <algorithm>
 #include <array>
@@ -68,13 +69,26 @@ VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverity
     return VK_FALSE;
 }
 
-// The loader unloads the layer at vkDestroyInstance, and with it the globals through
-// which the layer still holds some of its allocations: LeakSanitizer, which scans at
-// exit, would report them as leaks from an unknown module. Kept loaded, they stay
-// reachable. RTLD_NOLOAD: only the copy the loader opened, never a second one.
-void pin_validation_layer() {
-    (void)dlopen("libVkLayer_khronos_validation.so", RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+#ifdef __SANITIZE_ADDRESS__
+// Sanitized builds only. The loader unloads the driver and the layers at
+// vkDestroyInstance, and LeakSanitizer, which runs at exit, then cannot tell which
+// library leaked: it prints an unknown module, or whatever is mapped there later.
+// Every library loaded by now is made never to unload, so that tests/lsan.supp can
+// name the third-party libraries and nothing else. RTLD_NOLOAD: no second copy.
+// The names are collected first: dlopen must not run inside dl_iterate_phdr.
+void pin_loaded_libraries() {
+    std::vector<std::string> names;
+    dl_iterate_phdr(
+        [](dl_phdr_info *info, std::size_t, void *out) {
+            if (info->dlpi_name[0] != '\0') static_cast<std::vector<std::string> *>(out)->push_back(info->dlpi_name);
+            return 0;
+        },
+        &names);
+    for (const std::string &name : names) (void)dlopen(name.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
 }
+#else
+void pin_loaded_libraries() {}
+#endif
 
 VkDebugUtilsMessengerCreateInfoEXT messenger_info() {
     VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
@@ -201,8 +215,8 @@ Instance::Instance(bool validate) {
     }
     vk_check(created, "vkCreateInstance");
     volkLoadInstance(instance_);
+    pin_loaded_libraries();
     if (!validate) return;
-    pin_validation_layer();
 
     auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
         vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));

@@ -13,6 +13,15 @@ endif()
 # {VK_STRUCTURE_TYPE_...} zero-fills the other members on purpose, hence -Wno-missing-field-initializers.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 
+# scripts/test-sanitized.sh builds with this in build-asan/ and runs the whole suite
+# there: every binary, spirv_embed (run by the build itself) included, is checked.
+option(CYLCAST_SANITIZE "Build with AddressSanitizer, LeakSanitizer and UBSan (gcc)" OFF)
+if(CYLCAST_SANITIZE)
+  set(sanitize_flags -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${sanitize_flags})
+  add_link_options(${sanitize_flags})
+endif()
+
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -33,6 +42,9 @@ if(CYLCAST_FUZZ)
 endif()
 
 find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
+# volk (libvulkan-volk-dev) loads libvulkan at run time instead of linking it, so a
+# machine without the Vulkan loader still runs cylcast: --backend auto renders on the CPU.
+find_path(VOLK_INCLUDE_DIR volk.h REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
@@ -60,7 +72,9 @@ add_custom_target(shaders DEPENDS ${shader_header})
 add_library(cylcast_core STATIC
   ${scene_sources}
   src/render/renderer.cpp
+  src/render/resource_limits.cpp
   src/cpu/cpu_renderer.cpp
+  src/vulkan/volk.cpp
   src/vulkan/vk_check.cpp
   src/vulkan/vk_context.cpp
   src/vulkan/vulkan_renderer.cpp
@@ -72,8 +86,11 @@ add_library(cylcast_core STATIC
   src/cli/commands.cpp)
 add_dependencies(cylcast_core shaders)
 target_include_directories(cylcast_core PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Vulkan nlohmann_json::nlohmann_json CLI11::CLI11
-                                          PkgConfig::STB Threads::Threads PRIVATE simdjson::simdjson)
+target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR})
+# No Vulkan prototypes anywhere: every vk* name is volk's function pointer.
+target_compile_definitions(cylcast_core PUBLIC VK_NO_PROTOTYPES)
+target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Headers nlohmann_json::nlohmann_json CLI11::CLI11
+                                          PkgConfig::STB Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson)
 
 add_executable(cylcast src/cli/main.cpp)
 target_link_libraries(cylcast PRIVATE cylcast_core)

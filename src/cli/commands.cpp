@@ -5,11 +5,14 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "cli/progress.h"
 #include "image/frame_compare.h"
 #include "image/image_file.h"
+#include "render/resource_limits.h"
 #include "scene/scene_file.h"
 #include "util/error.h"
 #include "util/stopwatch.h"
@@ -63,12 +66,15 @@ struct RenderFlags {
         return o;
     }
 
-    // The scene file read and validated (load_ms), then reduced to the device layout
-    // with its BVH (build_ms); the Scene itself is freed before the render.
-    DeviceScene load(double &load_ms, double &build_ms) const {
+    // The scene file read and validated (load_ms), checked against the limits of
+    // render/resource_limits.h before anything big is allocated, then reduced to the
+    // device layout with its BVH (build_ms); the Scene itself is freed before the render.
+    DeviceScene load(RenderShape shape, double &load_ms, double &build_ms) const {
         Stopwatch watch;
         Scene s = load_scene(scene);
         apply_overrides(s, overrides);
+        shape.band_rows = band_rows;
+        check_resource_limits(scene, s, shape, available_memory());
         load_ms = watch.milliseconds();
         watch.restart();
         DeviceScene device = prepare_scene(s, threads);
@@ -97,13 +103,27 @@ void check_validation() {
     }
 }
 
+// Runs `work`. A render that failed may have left a submission running on the device
+// (one past --timeout): its renderer is then kept, reachable, until the process exits,
+// rather than destroyed under the device, which would be undefined.
+template <typename R, typename Work>
+void keep_on_failure(std::unique_ptr<R> &renderer, Work work) {
+    try {
+        work();
+    } catch (...) {
+        static auto *kept = new std::vector<std::unique_ptr<Renderer>>;  // never freed, on purpose
+        kept->push_back(std::move(renderer));
+        throw;
+    }
+}
+
 // ---- render ---------------------------------------------------------------------
 
 struct RenderCommand {
     RenderFlags flags;
     std::string output;
     std::string aov_name = "color";
-    std::string backend_name = "vulkan";
+    std::string backend_name = "auto";
 
     void add_to(CLI::App &app) {
         CLI::App *cmd = app.add_subcommand("render", "Render a scene to an image file");
@@ -111,27 +131,34 @@ struct RenderCommand {
         cmd->add_option("-o,--output", output, "Output image: .png (8-bit) or .pfm (32-bit float)")->required();
         cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal")
             ->check(CLI::IsMember({"color", "id", "depth", "normal"}));
-        cmd->add_option("--backend", backend_name, "vulkan (default) or cpu")->check(CLI::IsMember({"vulkan", "cpu"}));
+        cmd->add_option("--backend", backend_name, "auto (default: vulkan, else the CPU with a warning), vulkan or cpu")
+            ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));
         cmd->final_callback([this] { run(); });
+    }
+
+    Backend backend() const {
+        if (backend_name == "cpu") return Backend::cpu;
+        return backend_name == "vulkan" ? Backend::vulkan : Backend::automatic;
     }
 
     void run() {
         Aov aov = *parse_aov(aov_name);
-        bool eight_bit = file_format(output) == FileFormat::png;
+        bool eight_bit = check_output_path(output) == FileFormat::png;
         check_aov_encoding(aov, eight_bit);  // before the render, not after
         double load_ms = 0, build_ms = 0;
-        DeviceScene scene = flags.load(load_ms, build_ms);
+        DeviceScene scene = flags.load({.image_bytes_per_pixel = image_bytes_per_pixel(aov == Aov::depth ? 1 : 3, eight_bit)},
+                                       load_ms, build_ms);
         Stopwatch watch;
-        std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend_name == "cpu" ? Backend::cpu : Backend::vulkan));
+        std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend()));
         std::string description = renderer->description();
         Image image;
-        {
+        keep_on_failure(renderer, [&] {
             ProgressBar bar(std::uint64_t(scene.width()) * scene.height(), !flags.quiet);
             attach(*renderer, bar);
             for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows, kRenderBandBytes)) {
                 append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
             }
-        }
+        });
         renderer.reset();
         double elapsed = watch.milliseconds();
         check_validation();
@@ -178,8 +205,13 @@ struct CheckCommand {
 
     void run() {
         double load_ms = 0, build_ms = 0;
-        DeviceScene scene = flags.load(load_ms, build_ms);
-        auto vulkan = std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
+        DeviceScene scene = flags.load({.bands_held = 2}, load_ms, build_ms);
+        std::unique_ptr<VulkanRenderer> vulkan;
+        try {
+            vulkan = std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
+        } catch (const NoDeviceError &e) {
+            throw NoDeviceError(std::string("check needs a Vulkan device: ") + e.what());
+        }
         std::unique_ptr<Renderer> cpu = make_renderer(flags.options(Backend::cpu));
         Tolerance tol;
         tol.exact = tolerance == "exact" || (tolerance == "auto" && vulkan->is_lavapipe());
@@ -187,7 +219,7 @@ struct CheckCommand {
         // Band by band, so that a 16384x16384 check holds two bands, not two images.
         FrameComparison comparison(tol);
         double gpu_ms = 0, cpu_ms = 0;
-        {
+        keep_on_failure(vulkan, [&] {
             ProgressBar bar(2 * std::uint64_t(scene.width()) * scene.height(), !flags.quiet);
             attach(*vulkan, bar);
             attach(*cpu, bar);
@@ -201,7 +233,7 @@ struct CheckCommand {
                 cpu_ms += watch.milliseconds();
                 comparison.add(reference, gpu, band);
             }
-        }
+        });
         std::string gpu_name = vulkan->description();
         vulkan.reset();
         check_validation();
@@ -242,7 +274,7 @@ struct DiffCommand {
     }
 
     void run() {
-        if (!heat.empty()) file_format(heat);
+        if (!heat.empty()) check_output_path(heat);
         Image a = read_image(first), b = read_image(second);
         DiffStats s;
         if (ids) {
@@ -266,7 +298,6 @@ struct DiffCommand {
 void list_devices(bool validate) {
     Instance instance(validate || validation_requested_by_environment());
     std::vector<PhysicalDeviceInfo> devices = instance.physical_devices();
-    if (devices.empty()) throw RenderError("no Vulkan device found (is mesa-vulkan-drivers installed?)");
     unsigned chosen = default_device(devices);
     for (unsigned i = 0; i < devices.size(); ++i) {
         const PhysicalDeviceInfo &d = devices[i];

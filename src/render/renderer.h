@@ -55,7 +55,9 @@ inline constexpr std::size_t kCheckBandBytes = std::size_t(256) << 20;
 inline constexpr std::size_t kRenderBandBytes = std::size_t(16) << 20;
 std::vector<RowRange> bands(unsigned width, unsigned height, unsigned rows = 0, std::size_t budget = kCheckBandBytes);
 
-enum class Backend { vulkan, cpu };
+// automatic: Vulkan, or the CPU with a warning on stderr when this machine has no
+// Vulkan loader, driver or device (NoDeviceError).
+enum class Backend { automatic, vulkan, cpu };
 
 struct RendererOptions {
     Backend backend = Backend::vulkan;

@@ -17,6 +17,12 @@ struct RenderError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+// This machine cannot run Vulkan at all: no loader, no driver, no device that can
+// compute. `--backend auto` renders on the CPU instead; anything else is exit code 3.
+struct NoDeviceError : RenderError {
+    using RenderError::RenderError;
+};
+
 // The user stopped the render (Ctrl-C): nothing is written. Exit code 130, as a shell
 // reports a process ended by SIGINT.
 struct Cancelled : std::runtime_error {

@@ -1,5 +1,9 @@
 // Images (src/image): AOV encodings, PNG and PFM files, atomic writes, and the diff.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <bit>
 #include <sys/stat.h>
 
 #include <cmath>
@@ -259,6 +263,23 @@ TEST(FrameComparison, ExactAndGpuTolerances) {
     EXPECT_TRUE(slight.pass());
     EXPECT_FALSE(strict.pass());
     EXPECT_EQ(strict.results()[0].stats.different, 1u);
+}
+
+// The table-driven encoding gives the byte of the sRGB formula itself, for floats
+// on both sides of every one of its 255 steps and a sweep of the whole range.
+TEST(Image, SrgbEncodingIsTheFormulasByte) {
+    auto formula = [](float linear) {
+        double c = std::clamp(double(linear), 0.0, 1.0);
+        double encoded = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+        return int(std::lround(encoded * 255.0));
+    };
+    for (std::uint32_t bits = 0; bits <= 0x3f800000u; bits += 997) {
+        float c = std::bit_cast<float>(bits);
+        ASSERT_EQ(int(srgb_encode(c)), formula(c)) << c;
+        ASSERT_EQ(int(srgb_encode(std::nextafter(c, 2.0f))), formula(std::nextafter(c, 2.0f))) << c;
+    }
+    EXPECT_EQ(srgb_encode(-1.0f), 0);
+    EXPECT_EQ(srgb_encode(7.0f), 255);
 }
 
 }  // namespace

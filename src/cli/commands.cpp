@@ -152,6 +152,7 @@ struct RenderCommand {
         std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend()));
         std::string description = renderer->description();
         Image image;
+        image.samples.reserve(std::size_t(scene.width()) * scene.height() * (aov == Aov::depth ? 1 : 3));
         keep_on_failure(renderer, [&] {
             ProgressBar bar(std::uint64_t(scene.width()) * scene.height(), !flags.quiet);
             attach(*renderer, bar);

@@ -1,6 +1,8 @@
 #include "image/image.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 
 #include "util/error.h"
@@ -33,10 +35,39 @@ const char *aov_name(Aov aov) {
     return kAovNames[int(aov)];
 }
 
-std::uint8_t srgb_encode(float linear) {
+namespace {
+
+std::uint8_t srgb_formula(float linear) {
     double c = std::clamp(double(linear), 0.0, 1.0);
     double encoded = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
     return std::uint8_t(std::lround(encoded * 255.0));
+}
+
+// threshold[k - 1]: the least float the formula encodes as k or more. The formula
+// rises monotonically, so these 255 levels, found once by bisecting the bits of the
+// floats in [0, 1], give every float the very byte the formula gives, by a binary
+// search instead of a pow() per channel (which took a tenth of a second at 1080p).
+const std::array<float, 255> &srgb_thresholds() {
+    static const std::array<float, 255> thresholds = [] {
+        std::array<float, 255> t{};
+        for (int k = 1; k <= 255; ++k) {
+            std::uint32_t lo = 0, hi = std::bit_cast<std::uint32_t>(1.0f);  // formula(hi) = 255 >= k
+            while (lo < hi) {
+                std::uint32_t mid = lo + (hi - lo) / 2;
+                if (srgb_formula(std::bit_cast<float>(mid)) >= k) hi = mid; else lo = mid + 1;
+            }
+            t[std::size_t(k - 1)] = std::bit_cast<float>(lo);
+        }
+        return t;
+    }();
+    return thresholds;
+}
+
+}  // namespace
+
+std::uint8_t srgb_encode(float linear) {
+    const std::array<float, 255> &t = srgb_thresholds();
+    return std::uint8_t(std::upper_bound(t.begin(), t.end(), linear) - t.begin());
 }
 
 void check_aov_encoding(Aov aov, bool eight_bit) {
@@ -69,9 +100,10 @@ Image aov_image(const Frame &frame, Aov aov, bool eight_bit) {
 }
 
 void append_rows(Image &image, const Image &below) {
-    if (image.samples.empty()) {
-        image = below;
-        return;
+    if (image.height == 0) {  // keeps the caller's reserved samples
+        image.width = below.width;
+        image.channels = below.channels;
+        image.eight_bit = below.eight_bit;
     }
     image.height += below.height;
     image.samples.insert(image.samples.end(), below.samples.begin(), below.samples.end());

@@ -14,4 +14,6 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCYLCAST_SANITIZE=ON
 cmake --build build-asan -j"$jobs"
-ctest --test-dir build-asan --output-on-failure -j"$jobs"
+# The "large" tests (the largest scene a file may hold) need several GB, and several
+# times that under ASan; the plain build runs them.
+ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE large

@@ -142,4 +142,30 @@ TEST(VulkanRenderer, TimingsAreMeasured) {
     EXPECT_NE(r.description().find("vulkan: "), std::string::npos);
 }
 
+// The largest scene a file may hold, kMaxCylinders (ids are 24-bit), fits every
+// buffer and texel limit of lavapipe: both backends render it, the same bits, and the
+// last cylinder, placed in front, shows with the highest id. Several GB of memory:
+// labelled "large" (tests/CMakeLists.txt), so the sanitized run leaves it out.
+TEST(VulkanRenderer, LargestSceneRendersOnBothBackends) {
+    Scene s = test::empty_scene(32, 24);
+    s.camera.eye = {0, 0, 300};
+    s.camera.fov_degrees = 30;
+    s.lights = {{{-0.3f, -1, -0.6f}, {1, 1, 1}}};
+    s.cylinders.resize(kMaxCylinders);
+    const unsigned side = 4096;  // a 4096 x 4096 sheet of short rods, far behind
+    for (unsigned i = 0; i + 1 < kMaxCylinders; ++i) {
+        glm::vec3 base(float(i % side) / 40 - 51.2f, float(i / side) / 40 - 51.2f, -20);
+        s.cylinders[i] = test::cylinder(base, base + glm::vec3(0.01f, 0, 0.02f), 0.01f);
+    }
+    s.cylinders.back() = test::cylinder({-5, 0, 50}, {5, 0, 50}, 3);
+    DeviceScene scene = prepare_scene(s);
+    s = Scene{};  // the renders need the device scene only
+    VulkanRenderer vulkan(validated());
+    Frame gpu = vulkan.render(scene);
+    Frame cpu = CpuRenderer(2).render(scene);
+    EXPECT_EQ(std::memcmp(gpu.pixels.data(), cpu.pixels.data(), cpu.pixels.size() * sizeof(kernel::PixelOut)), 0);
+    EXPECT_EQ(gpu.pixels[12 * 32 + 16].id, kMaxCylinders);
+    EXPECT_EQ(validation_message_count(), 0u);
+}
+
 }  // namespace

@@ -238,21 +238,34 @@ void Builder::build(std::uint32_t node, const Range &range, unsigned depth) {
     ++spare_threads_;
 }
 
-// The depth and the number of leaves, walked once the build is done: counting them
-// while building would make every thread contend for the counters.
-void count_levels(Bvh &bvh) {
-    std::vector<std::pair<std::uint32_t, unsigned>> stack{{0, 0}};
+// The built nodes copied in depth-first order, sibling pairs kept together: the
+// threads of the build took node numbers from one counter, interleaving subtrees, and
+// a walk that stays in one subtree should find its nodes near each other in memory.
+// Counts the depth and the leaves on the way (counting while building would make
+// the threads contend for the counters).
+void lay_out_depth_first(const kernel::BvhNode *built, std::uint32_t count, Bvh &bvh) {
+    bvh.nodes.reserve(count);
+    bvh.nodes.push_back(built[0]);
+    struct Pending {
+        std::uint32_t built, placed;
+        unsigned depth;
+    };
+    std::vector<Pending> stack{{0, 0, 0}};
     while (!stack.empty()) {
-        auto [node, depth] = stack.back();
+        Pending p = stack.back();
         stack.pop_back();
-        const kernel::BvhNode &n = bvh.nodes[node];
-        if (n.count > 0) {
+        const kernel::BvhNode &node = built[p.built];
+        if (node.count > 0) {
             ++bvh.leaves;
-            bvh.depth = std::max(bvh.depth, depth);
+            bvh.depth = std::max(bvh.depth, p.depth);
             continue;
         }
-        stack.push_back({n.first, depth + 1});
-        stack.push_back({n.first + 1, depth + 1});
+        auto children = std::uint32_t(bvh.nodes.size());
+        bvh.nodes[p.placed].first = children;
+        bvh.nodes.push_back(built[node.first]);
+        bvh.nodes.push_back(built[node.first + 1]);
+        stack.push_back({node.first + 1, children + 1, p.depth + 1});
+        stack.push_back({node.first, children, p.depth + 1});
     }
 }
 
@@ -294,10 +307,9 @@ Bvh build_bvh(const std::vector<kernel::Cylinder> &cylinders, unsigned threads) 
     Builder builder(refs, nodes.get(), threads);
     builder.build(0, bounded(refs, 0, refs.size()), 0);
 
-    bvh.nodes.assign(nodes.get(), nodes.get() + builder.node_count());
+    lay_out_depth_first(nodes.get(), builder.node_count(), bvh);
     bvh.order.resize(refs.size());
     for (std::size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].index;
-    count_levels(bvh);
     return bvh;
 }
 

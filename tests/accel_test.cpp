@@ -50,16 +50,20 @@ TEST(CylinderBounds, HoldTheRims) {
 // Every cylinder in exactly one leaf, leaves small, children inside their parent,
 // the depth within what the traversal stack holds.
 void expect_well_formed(const DeviceScene &scene) {
-    const std::vector<k::BvhNode> &nodes = scene.nodes;
+    const NodeArray &nodes = scene.nodes;
     ASSERT_EQ(scene.frame.node_count, nodes.size());
     if (scene.cylinders.empty()) {
         EXPECT_TRUE(nodes.empty());
         return;
     }
-    ASSERT_LE(nodes.size(), 2 * scene.cylinders.size() - 1);
+    ASSERT_LE(nodes.size(), 2 * scene.cylinders.size());  // 2N - 1 and the padding node
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(nodes.data()) % 64, 0u);
     EXPECT_LE(scene.bvh_depth, k::BVH_MAX_DEPTH);
     std::vector<int> seen(scene.cylinders.size(), 0);
-    for (const k::BvhNode &node : nodes) {
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+        if (n == 1) continue;  // padding: the root's children start at kFirstPair
+        const k::BvhNode &node = nodes[n];
+        if (n > 0 && node.count == 0) EXPECT_EQ(node.first % 2, 0u);
         Box box{node.lo, node.hi};
         if (node.count > 0) {
             EXPECT_LE(node.count, kMaxLeafSize);

@@ -240,12 +240,14 @@ void Builder::build(std::uint32_t node, const Range &range, unsigned depth) {
 
 // The built nodes copied in depth-first order, sibling pairs kept together: the
 // threads of the build took node numbers from one counter, interleaving subtrees, and
-// a walk that stays in one subtree should find its nodes near each other in memory.
+// a walk that stays in one subtree should find its nodes near each other in memory,
+// and each pair of siblings on one cache line.
 // Counts the depth and the leaves on the way (counting while building would make
 // the threads contend for the counters).
 void lay_out_depth_first(const kernel::BvhNode *built, std::uint32_t count, Bvh &bvh) {
-    bvh.nodes.reserve(count);
+    bvh.nodes.reserve(count + 1);
     bvh.nodes.push_back(built[0]);
+    if (built[0].count == 0) bvh.nodes.push_back(kernel::BvhNode{});  // padding (kFirstPair)
     struct Pending {
         std::uint32_t built, placed;
         unsigned depth;

@@ -3,7 +3,9 @@
 // both backends walk (kernel/bvh.h).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 #include "kernel/kernel.h"
@@ -21,8 +23,26 @@ struct Box {
 // test (bvh_builder.cpp says by how much).
 Box cylinder_bounds(const kernel::Cylinder &cylinder);
 
+// Storage aligned to cache lines: a node's two children, 64 bytes, then share one.
+template <typename T>
+struct CacheLineAllocator {
+    using value_type = T;
+    static constexpr std::align_val_t kAlignment{64};
+    CacheLineAllocator() = default;
+    template <typename U>
+    CacheLineAllocator(const CacheLineAllocator<U> &) {}
+    T *allocate(std::size_t n) { return static_cast<T *>(::operator new(n * sizeof(T), kAlignment)); }
+    void deallocate(T *p, std::size_t) { ::operator delete(p, kAlignment); }
+    friend bool operator==(const CacheLineAllocator &, const CacheLineAllocator &) { return true; }
+};
+using NodeArray = std::vector<kernel::BvhNode, CacheLineAllocator<kernel::BvhNode>>;
+
+// Where the children of the root start: node 1 is padding, so that every pair of
+// siblings starts at an even index, on a cache line of its own.
+inline constexpr std::uint32_t kFirstPair = 2;
+
 struct Bvh {
-    std::vector<kernel::BvhNode> nodes;  // the root first; empty when there are no cylinders
+    NodeArray nodes;                     // the root first; empty when there are no cylinders
     std::vector<std::uint32_t> order;    // order[i]: the input index of the i-th cylinder the leaves name
     unsigned depth = 0;                  // of the deepest leaf, the root being 0
     unsigned leaves = 0;

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "accel/bvh_builder.h"
 #include "kernel/kernel.h"
 #include "scene/scene.h"
 
@@ -13,7 +14,7 @@ struct DeviceScene {
     kernel::FrameParams frame{};
     std::vector<kernel::Cylinder> cylinders;  // in the order of the BVH's leaves
     std::vector<kernel::Light> lights;
-    std::vector<kernel::BvhNode> nodes;
+    NodeArray nodes;
     unsigned bvh_depth = 0;
     // Tells scenes apart for the Vulkan backend, which uploads a scene once for all
     // its bands: every prepare_scene gives a new one; 0, a scene made by hand, is

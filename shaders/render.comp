@@ -98,12 +98,16 @@ void main() {
     }
     run_task(frame, px, py, dispatch.step_budget, task, pixel);
     pixels[slot] = pixel;
-    if (task.phase != PHASE_DONE) {
-        for (uint i = 0u; i < task.depth; ++i) {
-            tasks[slot].stack[i] = stack_node[i];
-            tasks[slot].entry[i] = stack_entry[i];
-        }
-        atomicAdd(suspended, 1u);
+    // A finished pixel only needs its slot marked for the resuming dispatches: lavapipe
+    // stores to a storage buffer one lane at a time, so the whole task costs 16 times more.
+    if (task.phase == PHASE_DONE) {
+        tasks[slot].state.phase = PHASE_DONE;
+        return;
     }
     tasks[slot].state = task;
+    for (uint i = 0u; i < task.depth; ++i) {
+        tasks[slot].stack[i] = stack_node[i];
+        tasks[slot].entry[i] = stack_entry[i];
+    }
+    atomicAdd(suspended, 1u);
 }

@@ -223,6 +223,25 @@ TEST(Bvh, FarFromTheOrigin) {
     expect_plain_loop_on_every_pixel(s);
 }
 
+// Thin rods near the origin seen from far away, and shadow rays from a cylinder far
+// off: the float tests round at the magnitude of the ray's origin, which the boxes'
+// padding must cover, not just that of the rods.
+TEST(Bvh, FarEyeAndFarShadowOrigins) {
+    Scene s = test::empty_scene(64, 48);
+    s.camera.eye = {15000, -12000, 20000};
+    s.camera.fov_degrees = 0.012f;
+    s.lights = {{{-1, -0.05f, -0.02f}, {1, 1, 1}}};
+    std::mt19937 rng(31);
+    std::uniform_real_distribution<float> u(-3, 3);
+    for (int i = 0; i < 3000; ++i) {
+        glm::vec3 p(u(rng), u(rng), u(rng));
+        s.cylinders.push_back(test::cylinder(p, p + glm::vec3(u(rng), u(rng), u(rng)) * 0.1f, 0.001f + 0.0004f * float(i % 7),
+                                             i % 3 != 0));
+    }
+    s.cylinders.push_back(test::cylinder({4e5f, 0, 0}, {4e5f, 1, 0}, 2e5f));  // a far, huge one: hits far off
+    expect_plain_loop_on_every_pixel(s);
+}
+
 // The builder's split keeps every depth within the stack, even for a chain of
 // cylinders whose sizes double: the surface-area heuristic alone would peel them off
 // one level at a time.

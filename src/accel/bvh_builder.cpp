@@ -273,11 +273,13 @@ void lay_out_depth_first(const kernel::BvhNode *built, std::uint32_t count, Bvh 
 
 }  // namespace
 
-// Rounding of the float cylinder test stays within a few ulps of the coordinates;
-// near-tangent rays, where the roots of eq. 5 lose half their digits, within about
-// sqrt(eps) of the radius. The padding is ample for both: 2^-18 of the largest
-// coordinate, r / 512, and 1e-9 absolute for rays that run along a face (bvh.h).
-Box cylinder_bounds(const kernel::Cylinder &c) {
+// Rounding of the float cylinder and box tests stays within a few ulps of the
+// coordinates they subtract, the ray's origin among them: the eye, or a hit point
+// anywhere in the scene; near-tangent rays, where the roots of eq. 5 lose half their
+// digits, within about sqrt(eps) of the radius. The padding is ample for both: 2^-18
+// of the largest coordinate of the box or of `reach`, r / 512, and 1e-9 absolute for
+// rays that run along a face (bvh.h).
+Box cylinder_bounds(const kernel::Cylinder &c, double reach) {
     glm::dvec3 base(c.base);
     glm::dvec3 axis(c.axis);
     glm::dvec3 top = base + axis * double(c.height);
@@ -288,7 +290,7 @@ Box cylinder_bounds(const kernel::Cylinder &c) {
     glm::dvec3 lo = glm::min(base, top) - spread;
     glm::dvec3 hi = glm::max(base, top) + spread;
     glm::dvec3 magnitude = glm::max(glm::abs(lo), glm::abs(hi));
-    double pad = std::ldexp(std::max({magnitude.x, magnitude.y, magnitude.z}), -18) + r / 512 + 1e-9;
+    double pad = std::ldexp(std::max({magnitude.x, magnitude.y, magnitude.z, reach}), -18) + r / 512 + 1e-9;
     Box box;
     for (int k = 0; k < 3; ++k) {
         box.lo[k] = round_down(lo[k] - pad);
@@ -297,11 +299,11 @@ Box cylinder_bounds(const kernel::Cylinder &c) {
     return box;
 }
 
-Bvh build_bvh(const std::vector<kernel::Cylinder> &cylinders, unsigned threads) {
+Bvh build_bvh(const std::vector<kernel::Cylinder> &cylinders, unsigned threads, double reach) {
     Bvh bvh;
     if (cylinders.empty()) return bvh;
     std::vector<Ref> refs(cylinders.size());
-    for (std::size_t i = 0; i < cylinders.size(); ++i) refs[i] = {cylinder_bounds(cylinders[i]), std::uint32_t(i)};
+    for (std::size_t i = 0; i < cylinders.size(); ++i) refs[i] = {cylinder_bounds(cylinders[i], reach), std::uint32_t(i)};
 
     // At most 2n - 1 nodes; left uninitialised, so pages never used are never touched.
     std::unique_ptr<kernel::BvhNode[]> nodes(new kernel::BvhNode[2 * cylinders.size()]);

@@ -20,8 +20,9 @@ struct Box {
 
 // The exact bounds of the cylinder the kernel intersects, rounded outwards and padded
 // so that no ray the float cylinder test accepts can miss the box in the float box
-// test (bvh_builder.cpp says by how much).
-Box cylinder_bounds(const kernel::Cylinder &cylinder);
+// test (bvh_builder.cpp says by how much). `reach`: the largest coordinate of any
+// ray origin, the eye's or a hit's.
+Box cylinder_bounds(const kernel::Cylinder &cylinder, double reach = 0);
 
 // Storage aligned to cache lines: a node's two children, 64 bytes, then share one.
 template <typename T>
@@ -52,6 +53,6 @@ struct Bvh {
 inline constexpr unsigned kMaxLeafSize = 4;
 
 // `threads` 0: one per hardware thread.
-Bvh build_bvh(const std::vector<kernel::Cylinder> &cylinders, unsigned threads = 0);
+Bvh build_bvh(const std::vector<kernel::Cylinder> &cylinders, unsigned threads = 0, double reach = 0);
 
 }  // namespace cylcast

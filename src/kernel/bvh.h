@@ -46,7 +46,8 @@ INLINE uint cylinder_index(IN(Cylinder) c) {
 }
 
 // The smallest float above t (t > 0): intersect_cylinder's bound is strict, and an
-// equal t must still reach the tie-break.
+// equal t must still reach the tie-break. Without a hit the bound stays UNBOUNDED,
+// as for the plain loop.
 INLINE real next_float_up(real t) {
     return uintBitsToFloat(floatBitsToUint(t) + 1u);
 }
@@ -110,7 +111,8 @@ INLINE void nearest_in_leaf(SCENE_IN IN(Ray) ray, IN(BvhNode) node, INOUT(TaskSt
     for (uint i = node.first; i < node.first + node.count; ++i) {
         Cylinder c = CYLINDER(i);
         Hit hit;
-        if (intersect_cylinder(ray, shape_of(c), real(0), next_float_up(task.hit_t), hit)) {
+        real tmax = task.hit == 0u ? UNBOUNDED : next_float_up(task.hit_t);
+        if (intersect_cylinder(ray, shape_of(c), real(0), tmax, hit)) {
             bool ties = hit.t == task.hit_t;
             if (!ties || task.hit == 0u || cylinder_index(c) < cylinder_index(CYLINDER(task.hit - 1u))) {
                 task.hit = i + 1u;

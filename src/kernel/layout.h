@@ -88,12 +88,18 @@ struct DispatchParams {
     uint dispatch_workgroups;  // ceil(workgroup_count / K)
     uint shuffle_stride;   // coprime to dispatch_workgroups
     uint resume;           // 0: every pixel starts afresh; 1: suspended pixels go on
-    uint step_budget;      // loop iterations each invocation may spend, at most MAX_STEP_BUDGET
+    uint step_budget;      // steps each invocation may take, at most MAX_STEP_BUDGET
 };
 
-// lavapipe silently ends an invocation after 65535 loop iterations, every loop
-// counted; trace.h counts its own and suspends well before that.
-const uint MAX_STEP_BUDGET = 60000u;
+// lavapipe silently stops a shader's loops after 65535 passes. The count is kept per
+// SIMD vector (8 invocations with 256-bit vectors, 16 with 512), every loop's passes
+// together, exit tests included, and a loop passes as long as any lane needs it. For
+// a budget of B steps: every pass of run_task's loop is a step of each lane still at
+// work, so the vector makes at most B + 1 of them; the walk's inner loop makes at most
+// the steps of all its lanes plus one exit a pass, 16B + B + 1; the leaf loop at most
+// 5 a pass. B = 2048 keeps the sum, 23B + 7 = 47111, under the limit with room for
+// the stack copies of render.comp (62 passes).
+const uint MAX_STEP_BUDGET = 2048u;
 
 // Where a pixel's work stands (PixelTask.phase).
 const uint PHASE_NEAREST = 0u;  // nearest hit of the current sample's camera ray

@@ -1,7 +1,7 @@
 // One pixel's work as a task that both backends run step by step: the colour
 // samples (then the centre ray for the AOVs when spp > 1), each a nearest-hit walk of
-// the BVH followed by one shadow walk per light. lavapipe silently cuts an invocation
-// off after 65535 loop iterations, so the shader runs a task for a budget of steps,
+// the BVH followed by one shadow walk per light. lavapipe silently stops a shader's
+// loops after 65535 passes (layout.h: MAX_STEP_BUDGET), so the shader runs a task for a budget of steps,
 // stores it when the budget runs out and resumes it in the next dispatch; the CPU
 // runs it to the end in one go. A task holds everything it needs to go on exactly,
 // so where it was cut makes no difference to a single bit.
@@ -180,8 +180,8 @@ INLINE void finish_shadow(SCENE_IN IN(FrameParams) frame, uint px, uint py, INOU
     start_light(SCENE_ARG frame, camera_ray_of_pass(frame, px, py, task.pass), task);
 }
 
-// Runs the task for at most about `budget` loop iterations (a step may overrun it by
-// a leaf's size); returns what it spent. The ray is kept across steps and rebuilt
+// Runs the task for about `budget` steps (a leaf counts its cylinders and may
+// overrun it by a few); returns what it spent. The ray is kept across steps and rebuilt
 // only when the task moves on to another.
 INLINE uint run_task(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint budget, INOUT(TaskState) task,
                      INOUT(PixelOut) pixel) {

@@ -2,6 +2,7 @@
 
 #include "accel/bvh_builder.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <glm/geometric.hpp>
@@ -67,13 +68,21 @@ void permute(std::vector<kernel::Cylinder> &cylinders, const std::vector<std::ui
     }
 }
 
+float largest_coordinate(glm::vec3 v) {
+    return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+}
+
 // The cylinders in the order the BVH's leaves name them, each keeping its index.
+// Rays start at the eye or at a hit, so boxes are padded for the larger of those.
 void build_hierarchy(const Scene &scene, unsigned threads, DeviceScene &out) {
     out.cylinders.reserve(scene.cylinders.size());
+    float reach = largest_coordinate(scene.camera.eye);
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
-        out.cylinders.push_back(device_cylinder(scene.cylinders[i], std::uint32_t(i)));
+        const CylinderDesc &c = scene.cylinders[i];
+        out.cylinders.push_back(device_cylinder(c, std::uint32_t(i)));
+        reach = std::max({reach, largest_coordinate(c.base), largest_coordinate(c.top)});
     }
-    Bvh bvh = build_bvh(out.cylinders, threads);
+    Bvh bvh = build_bvh(out.cylinders, threads, reach);
     permute(out.cylinders, bvh.order);
     out.nodes = std::move(bvh.nodes);
     out.bvh_depth = bvh.depth;

@@ -61,7 +61,7 @@ float stack_entry[BVH_STACK_SIZE];
 #include "kernel/trace.h"
 
 // The frame workgroup this invocation's workgroup stands for: the j-th of dispatch
-// k is k + K * ((j * stride) mod J). Products stay below 2^32: J <= 4096 (host).
+// k is k + K * ((j * stride) mod J). Products stay below 2^32: J <= 512 (host).
 uint frame_workgroup() {
     uint j = gl_WorkGroupID.x;
     uint shuffled = (j * dispatch.shuffle_stride) % dispatch.dispatch_workgroups;

@@ -53,10 +53,10 @@ TEST(ResourceLimits, CylinderCountIsCapped) {
 // 1000x1000 in one band of 32-byte pixel records.
 TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
     Scene s = with_cylinders(1000, 1000, 100000);
-    EXPECT_EQ(render_memory_bytes(s, {}), 100000u * 176 - 32 + 1000u * 1000 * 32);
-    EXPECT_EQ(render_memory_bytes(s, {.bands_held = 2}), 100000u * 176 - 32 + 2u * 1000 * 1000 * 32);
-    EXPECT_EQ(render_memory_bytes(s, {.band_rows = 10}), 100000u * 176 - 32 + 1000u * 10 * 32);
-    EXPECT_EQ(render_memory_bytes(s, {.image_bytes_per_pixel = 18}), 100000u * 176 - 32 + 1000u * 1000 * (32 + 18));
+    EXPECT_EQ(render_memory_bytes(s, {}), 100000u * 176 + 1000u * 1000 * 32);
+    EXPECT_EQ(render_memory_bytes(s, {.bands_held = 2}), 100000u * 176 + 2u * 1000 * 1000 * 32);
+    EXPECT_EQ(render_memory_bytes(s, {.band_rows = 10}), 100000u * 176 + 1000u * 10 * 32);
+    EXPECT_EQ(render_memory_bytes(s, {.image_bytes_per_pixel = 18}), 100000u * 176 + 1000u * 1000 * (32 + 18));
     EXPECT_EQ(render_memory_bytes(with_cylinders(1000, 1000, 0), {}), 1000u * 1000 * 32);
     EXPECT_EQ(image_bytes_per_pixel(3, true), 18u);   // floats, bytes, the PNG
     EXPECT_EQ(image_bytes_per_pixel(1, false), 8u);   // floats, the PFM

@@ -67,7 +67,7 @@ TEST(VulkanRenderer, SeveralDispatchesAndRaggedEdges) {
     EXPECT_EQ(validation_message_count(), 0u);
 }
 
-// lavapipe ends any invocation after 65535 loop iterations, silently. Identical
+// lavapipe silently stops a shader's loops after 65535 passes. Identical
 // cylinders defeat any hierarchy: every ray that meets one visits all 2 x 40000
 // nodes, so each pixel is suspended and resumed several times, and the ties all go
 // to the cylinder first in the file, as the plain loop over the cylinders would have it.

@@ -146,7 +146,8 @@ struct RenderCommand {
         bool eight_bit = check_output_path(output) == FileFormat::png;
         check_aov_encoding(aov, eight_bit);  // before the render, not after
         double load_ms = 0, build_ms = 0;
-        DeviceScene scene = flags.load({.image_bytes_per_pixel = image_bytes_per_pixel(aov == Aov::depth ? 1 : 3, eight_bit)},
+        DeviceScene scene = flags.load({.band_budget = kRenderBandBytes,
+                                        .image_bytes_per_pixel = image_bytes_per_pixel(aov == Aov::depth ? 1 : 3, eight_bit)},
                                        load_ms, build_ms);
         Stopwatch watch;
         std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend()));
@@ -221,10 +222,13 @@ struct CheckCommand {
         FrameComparison comparison(tol);
         double gpu_ms = 0, cpu_ms = 0;
         keep_on_failure(vulkan, [&] {
-            ProgressBar bar(2 * std::uint64_t(scene.width()) * scene.height(), !flags.quiet);
+            std::vector<RowRange> bands_checked = bands(scene.width(), scene.height(), flags.band_rows);
+            std::uint64_t rows_rendered = 0;  // the bands overlap by a row, for the silhouettes
+            for (RowRange band : bands_checked) rows_rendered += FrameComparison::rows_for(band, scene.height()).count;
+            ProgressBar bar(2 * rows_rendered * scene.width(), !flags.quiet);
             attach(*vulkan, bar);
             attach(*cpu, bar);
-            for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows)) {
+            for (RowRange band : bands_checked) {
                 RowRange rows = FrameComparison::rows_for(band, scene.height());
                 Stopwatch watch;
                 Frame gpu = vulkan->render_rows(scene, rows);
@@ -342,8 +346,8 @@ int run_cli(int argc, char **argv) {
     try {
         return run(argc, argv);
     } catch (const Cancelled &) {
-        std::fprintf(stderr, "\ncylcast: interrupted; no file written\n");
-        return kExitInterrupted;
+        std::fprintf(stderr, "cylcast: interrupted; no file written\n");
+        return interrupted_exit_code();
     } catch (const InputError &e) {
         std::fprintf(stderr, "cylcast: %s\n", e.what());
         return kExitBadInput;

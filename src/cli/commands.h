@@ -8,7 +8,7 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitDiffers = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitFailed = 3;
-inline constexpr int kExitInterrupted = 130;  // as a shell reports SIGINT
+
 
 int run_cli(int argc, char **argv);
 

@@ -10,8 +10,10 @@ namespace cylcast {
 namespace {
 
 std::atomic<bool> interrupted{false};
+volatile std::sig_atomic_t interrupting_signal = 0;
 
 extern "C" void on_interrupt(int signal) {
+    interrupting_signal = signal;
     interrupted.store(true);
     std::signal(signal, SIG_DFL);  // a second Ctrl-C ends the process at once
 }
@@ -25,6 +27,10 @@ void install_interrupt_handler() {
 
 const std::atomic<bool> &interrupt_requested() {
     return interrupted;
+}
+
+int interrupted_exit_code() {
+    return 128 + (interrupting_signal != 0 ? int(interrupting_signal) : SIGINT);
 }
 
 ProgressBar::ProgressBar(std::uint64_t total, bool wanted) : total_(total), shown_(wanted && isatty(STDERR_FILENO)) {}

@@ -13,6 +13,8 @@ namespace cylcast {
 // work; a second one ends the process at once, as if no handler were installed.
 void install_interrupt_handler();
 const std::atomic<bool> &interrupt_requested();
+// As a shell reports a process the signal ended: 130 for SIGINT, 143 for SIGTERM.
+int interrupted_exit_code();
 
 // "rendering [#######.............]  35%  2.1 s", redrawn at most ten times a second,
 // only when stderr is a terminal and the bar is wanted; erased when done.

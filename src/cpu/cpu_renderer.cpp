@@ -9,10 +9,14 @@
 namespace cylcast {
 namespace {
 
-void trace_row(const DeviceScene &scene, unsigned py, kernel::PixelOut *row) {
+// A row, given up early when the render is cancelled: one pixel of a pathological
+// scene can take a second, a row of them minutes.
+void trace_row(const DeviceScene &scene, unsigned py, const RenderControl &control, kernel::PixelOut *row) {
     kernel::SceneData data = scene.data();
     kernel::TraversalStack stack;
-    for (unsigned px = 0; px < scene.width(); ++px) kernel::trace_pixel(data, stack, scene.frame, px, py, row[px]);
+    for (unsigned px = 0; px < scene.width() && !control.cancelled(); ++px) {
+        kernel::trace_pixel(data, stack, scene.frame, px, py, row[px]);
+    }
 }
 
 }  // namespace
@@ -38,7 +42,7 @@ Frame CpuRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
     unsigned rows_reported = 0;
     auto worker = [&](bool reports) {
         for (unsigned y = next_row++; y < frame.height && !control.cancelled(); y = next_row++) {
-            trace_row(scene, rows.first + y, frame.pixels.data() + std::size_t(y) * frame.width);
+            trace_row(scene, rows.first + y, control, frame.pixels.data() + std::size_t(y) * frame.width);
             ++rows_done;
             if (reports && control.progress) {
                 unsigned done = rows_done.load();

@@ -37,9 +37,8 @@ struct Image {
 Image aov_image(const Frame &frame, Aov aov, bool eight_bit);
 void check_aov_encoding(Aov aov, bool eight_bit);  // the same check, before rendering
 
-// Puts `below`'s rows under `image`'s (an empty image takes them as they are).
-// Adds below's rows under image's: reserve image.samples for the whole image first
-// and no band is copied twice.
+// Puts `below`'s rows under `image`'s. Reserve image.samples for the whole image
+// first, and no band is copied twice.
 void append_rows(Image &image, const Image &below);
 
 std::uint8_t srgb_encode(float linear);

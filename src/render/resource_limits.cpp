@@ -21,12 +21,14 @@ std::string size_text(std::uint64_t bytes) {
 
 std::uint64_t cylinder_bytes(std::uint64_t count) {
     if (count == 0) return 0;
-    return count * kSceneBytesPerCylinder + (2 * count - 1) * kBvhNodeBytes + count * kBvhScratchBytesPerCylinder;
+    return count * kSceneBytesPerCylinder + 2 * count * kBvhNodeBytes + count * kBvhScratchBytesPerCylinder;
 }
 
 // Rows of the first band, which is the largest.
 std::uint64_t band_rows(const Scene &scene, const RenderShape &shape) {
-    return bands(unsigned(scene.image.width), unsigned(scene.image.height), shape.band_rows).front().count;
+    return bands(unsigned(scene.image.width), unsigned(scene.image.height), shape.band_rows, shape.band_budget)
+        .front()
+        .count;
 }
 
 std::uint64_t band_bytes(std::uint64_t width, std::uint64_t rows, const RenderShape &shape) {

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "render/renderer.h"
 #include "scene/scene.h"
 
 namespace cylcast {
@@ -31,6 +32,7 @@ inline constexpr std::uint64_t kBandBytesPerPixel = 32;
 // What a command holds besides the scene.
 struct RenderShape {
     unsigned band_rows = 0;              // 0: the default bands of render/renderer.h
+    std::size_t band_budget = kCheckBandBytes;  // bytes a default band aims at (render: kRenderBandBytes)
     unsigned bands_held = 1;             // check holds a Vulkan and a CPU band at once
     unsigned image_bytes_per_pixel = 0;  // the output image and its encoding; 0 for none
 };

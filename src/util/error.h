@@ -23,8 +23,8 @@ struct NoDeviceError : RenderError {
     using RenderError::RenderError;
 };
 
-// The user stopped the render (Ctrl-C): nothing is written. Exit code 130, as a shell
-// reports a process ended by SIGINT.
+// The user stopped the render (Ctrl-C, or SIGTERM): nothing is written. Exit code
+// 128 + the signal, as a shell reports a process the signal ended: 130 for Ctrl-C.
 struct Cancelled : std::runtime_error {
     Cancelled() : std::runtime_error("interrupted") {}
 };

@@ -316,8 +316,9 @@ void VulkanRenderer::submit_and_wait() {
     vk_check(waited, "vkWaitForFences");
 }
 
-// One dispatch, on its own in the command buffer: the barrier before it makes the
-// host's reset of the suspended count and the last dispatch's tasks visible.
+// One dispatch, on its own in the command buffer. The barrier before it orders it
+// after the last dispatch's writes of the tasks; the host's reset of the suspended
+// count is made visible by the submission itself.
 void VulkanRenderer::record(const kernel::DispatchParams &d) {
     Pipeline &p = *pipeline_;
     vk_check(vkResetCommandBuffer(p.commands, 0), "vkResetCommandBuffer");
@@ -339,7 +340,7 @@ void VulkanRenderer::record(const kernel::DispatchParams &d) {
 void VulkanRenderer::warm_up() {
     Stopwatch watch;
     kernel::DispatchParams d{};
-    d.dispatch_count = d.dispatch_workgroups = d.shuffle_stride = 1;
+    d.workgroups_x = d.dispatch_count = d.dispatch_workgroups = d.shuffle_stride = 1;  // workgroup_count 0: all return
     record(d);
     submit_and_wait();
     timings_.first_dispatch = watch.milliseconds();

@@ -1,5 +1,6 @@
 // The Vulkan backend: uploads the device scene, runs shaders/render.comp over the
-// image tile by tile, and reads the pixels back.
+// image a dispatch of scattered workgroups at a time, resuming the pixels that ran
+// out of steps, and reads the pixels back.
 #pragma once
 
 #include <memory>

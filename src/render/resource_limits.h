@@ -22,8 +22,9 @@ namespace cylcast {
 inline constexpr std::uint64_t kMaxTotalSamples = std::uint64_t(1) << 34;
 
 // Bytes held for each part of a render, by the estimate of the design: the scene
-// arrays, a BVH of 2N - 1 nodes with the scratch of its build, the bands of pixel
-// records in flight, and the finished image while it is encoded.
+// arrays, a BVH of 2N nodes (2N - 1 and a padding node) with the scratch of its
+// build, the bands of pixel records in flight, and the finished image while it is
+// encoded.
 inline constexpr std::uint64_t kSceneBytesPerCylinder = 48;
 inline constexpr std::uint64_t kBvhNodeBytes = 32;
 inline constexpr std::uint64_t kBvhScratchBytesPerCylinder = 64;

@@ -603,9 +603,8 @@ def parse_args(argv):
     p.add_argument("--whole-threshold", type=float, default=0.999,
                    help="least id agreement over all pixels, silhouettes included (default 0.999)")
     p.add_argument("--no-check", action="store_true", help="skip the id images and their comparison")
-    p.add_argument("--cylcast-max-n", type=int, default=10000,
-                   help="largest N that cylcast renders (default 10^4: until the BVH lands it tests every "
-                        "cylinder for every ray, and 10^6 at 1920x1080 would take a day)")
+    p.add_argument("--cylcast-max-n", type=int, default=1000000,
+                   help="largest N that cylcast renders (default 10^6; the peers render every N)")
     args = p.parse_args(argv)
     if args.quick:
         args.counts, args.width, args.height = "1,100", 480, 270

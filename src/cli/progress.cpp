@@ -1,9 +1,11 @@
 #include "cli/progress.h"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 
 namespace cylcast {
@@ -11,11 +13,23 @@ namespace {
 
 std::atomic<bool> interrupted{false};
 volatile std::sig_atomic_t interrupting_signal = 0;
+std::atomic<std::int64_t> first_signal_ns{0};
 
+std::int64_t monotonic_ns() {
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);  // async-signal-safe
+    return std::int64_t(now.tv_sec) * 1000000000 + now.tv_nsec;
+}
+
+// A second signal ends the process at once, but only a second later: one Ctrl-C can
+// arrive twice (`timeout` signals both the process and its group).
 extern "C" void on_interrupt(int signal) {
+    std::int64_t now = monotonic_ns();
+    std::int64_t first = first_signal_ns.load();
+    if (first != 0 && now - first > 1000000000) _exit(128 + signal);
+    if (first == 0) first_signal_ns.store(now);
     interrupting_signal = signal;
     interrupted.store(true);
-    std::signal(signal, SIG_DFL);  // a second Ctrl-C ends the process at once
 }
 
 }  // namespace

@@ -10,7 +10,7 @@
 namespace cylcast {
 
 // The first SIGINT or SIGTERM sets the flag that the renderers poll between pieces of
-// work; a second one ends the process at once, as if no handler were installed.
+// work; another one more than a second later ends the process at once.
 void install_interrupt_handler();
 const std::atomic<bool> &interrupt_requested();
 // As a shell reports a process the signal ended: 130 for SIGINT, 143 for SIGTERM.

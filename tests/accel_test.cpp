@@ -63,7 +63,9 @@ void expect_well_formed(const DeviceScene &scene) {
     for (std::size_t n = 0; n < nodes.size(); ++n) {
         if (n == 1) continue;  // padding: the root's children start at kFirstPair
         const k::BvhNode &node = nodes[n];
-        if (n > 0 && node.count == 0) EXPECT_EQ(node.first % 2, 0u);
+        if (node.count == 0) {
+            EXPECT_EQ(node.first % 2, 0u);
+        }
         Box box{node.lo, node.hi};
         if (node.count > 0) {
             EXPECT_LE(node.count, kMaxLeafSize);

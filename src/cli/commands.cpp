@@ -83,11 +83,21 @@ struct RenderFlags {
     }
 };
 
-// Hooks a renderer up to the progress bar and to Ctrl-C.
-void attach(Renderer &renderer, ProgressBar &bar) {
-    renderer.control.progress = [&bar](std::uint64_t pixels) { bar.add(pixels); };
-    renderer.control.cancel = &interrupt_requested();
-}
+// Hooks a renderer up to the progress bar and to Ctrl-C while it lives; the renderer
+// may outlive the bar (a failed one is kept), so the hook goes with it.
+class Attachment {
+public:
+    Attachment(Renderer &renderer, ProgressBar &bar) : renderer_(renderer) {
+        renderer.control.progress = [&bar](std::uint64_t pixels) { bar.add(pixels); };
+        renderer.control.cancel = &interrupt_requested();
+    }
+    ~Attachment() { renderer_.control = {}; }
+    Attachment(const Attachment &) = delete;
+    Attachment &operator=(const Attachment &) = delete;
+
+private:
+    Renderer &renderer_;
+};
 
 double peak_memory_mb() {
     rusage usage{};
@@ -156,7 +166,7 @@ struct RenderCommand {
         image.samples.reserve(std::size_t(scene.width()) * scene.height() * (aov == Aov::depth ? 1 : 3));
         keep_on_failure(renderer, [&] {
             ProgressBar bar(std::uint64_t(scene.width()) * scene.height(), !flags.quiet);
-            attach(*renderer, bar);
+            Attachment attached(*renderer, bar);
             for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows, kRenderBandBytes)) {
                 append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
             }
@@ -226,8 +236,8 @@ struct CheckCommand {
             std::uint64_t rows_rendered = 0;  // the bands overlap by a row, for the silhouettes
             for (RowRange band : bands_checked) rows_rendered += FrameComparison::rows_for(band, scene.height()).count;
             ProgressBar bar(2 * rows_rendered * scene.width(), !flags.quiet);
-            attach(*vulkan, bar);
-            attach(*cpu, bar);
+            Attachment vulkan_attached(*vulkan, bar);
+            Attachment cpu_attached(*cpu, bar);
             for (RowRange band : bands_checked) {
                 RowRange rows = FrameComparison::rows_for(band, scene.height());
                 Stopwatch watch;

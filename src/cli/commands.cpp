@@ -28,6 +28,11 @@ bool validation_requested_by_environment() {
     return env != nullptr && std::string(env) == "1";
 }
 
+// Ctrl-C during the load or the build, which do not poll, takes effect after them.
+void stop_if_interrupted() {
+    if (interrupt_requested().load()) throw Cancelled();
+}
+
 // Options shared by the commands that render.
 struct RenderFlags {
     std::string scene;
@@ -76,9 +81,11 @@ struct RenderFlags {
         shape.band_rows = band_rows;
         check_resource_limits(scene, s, shape, available_memory());
         load_ms = watch.milliseconds();
+        stop_if_interrupted();
         watch.restart();
         DeviceScene device = prepare_scene(s, threads);
         build_ms = watch.milliseconds();
+        stop_if_interrupted();
         return device;
     }
 };

@@ -251,8 +251,7 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     instance_ = std::make_unique<Instance>(options.validate);
     timings_.instance = watch.milliseconds();
 
-    std::vector<PhysicalDeviceInfo> devices = instance_->physical_devices();
-    if (devices.empty()) throw RenderError("no Vulkan device found (is mesa-vulkan-drivers installed?)");
+    std::vector<PhysicalDeviceInfo> devices = instance_->physical_devices();  // throws NoDeviceError when empty
     unsigned index = options.device.value_or(default_device(devices));
     if (index >= devices.size()) {
         throw InputError("--device " + std::to_string(index) + " does not exist: there are " +

@@ -3,6 +3,7 @@
 // src/kernel/trace.h for a budget of steps, and stores it if the budget runs out;
 // the host (src/vulkan/vulkan_renderer.cpp) then dispatches again to resume it.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 
 #define real float
 #include "kernel/bridge.h"
@@ -14,15 +15,16 @@
 
 layout(local_size_x = WORKGROUP_WIDTH, local_size_y = WORKGROUP_HEIGHT) in;
 
-layout(std140, binding = 0) uniform Frame { FrameParams frame; };
-// Cylinders and nodes as texels of four uints (vulkan_renderer.cpp says why).
+// Storage buffers, not uniforms: vulkan_renderer.cpp says why.
+layout(std430, binding = 0) readonly buffer Frame { FrameParams frame; };
+// Cylinders, lights and nodes as texels of four uints (vulkan_renderer.cpp says why).
 layout(binding = 1) uniform usamplerBuffer cylinder_texels;
-layout(std430, binding = 2) readonly buffer Lights { Light lights[]; };
+layout(binding = 2) uniform usamplerBuffer light_texels;
 layout(binding = 3) uniform usamplerBuffer node_texels;
 layout(std430, binding = 4) buffer Tasks { PixelTask tasks[]; };
 layout(std430, binding = 5) buffer Pixels { PixelOut pixels[]; };
 layout(std430, binding = 6) buffer Suspended { uint suspended; };
-layout(push_constant) uniform Dispatch { DispatchParams dispatch; };
+layout(std430, binding = 7) readonly buffer Dispatch { DispatchParams dispatch; };
 
 #define SCENE_IN
 #define SCENE_ARG
@@ -40,6 +42,15 @@ Cylinder load_cylinder(uint i) {
     return cylinder;
 }
 
+Light load_light(uint i) {
+    Light light;
+    light.to_light = uintBitsToFloat(texelFetch(light_texels, int(2u * i)).xyz);
+    light.pad0 = 0.0;
+    light.color = uintBitsToFloat(texelFetch(light_texels, int(2u * i + 1u)).xyz);
+    light.pad1 = 0.0;
+    return light;
+}
+
 BvhNode load_node(uint i) {
     uvec4 a = texelFetch(node_texels, int(2u * i));
     uvec4 b = texelFetch(node_texels, int(2u * i + 1u));
@@ -52,12 +63,14 @@ BvhNode load_node(uint i) {
 }
 
 #define CYLINDER(i) load_cylinder(i)
-#define LIGHT(i) lights[i]
+#define LIGHT(i) load_light(i)
 #define NODE(i) load_node(i)
-uint stack_node[BVH_STACK_SIZE];
-float stack_entry[BVH_STACK_SIZE];
-#define STACK_NODE(i) stack_node[i]
-#define STACK_ENTRY(i) stack_entry[i]
+// The walk keeps its stack in the pixel's slot of the task buffer: nothing to copy
+// when a task is stored or resumed, and as fast as a private array on lavapipe.
+uint slot;
+#define STACK_NODE(i) tasks[slot].stack[i]
+#define STACK_ENTRY(i) tasks[slot].entry[i]
+#define SUBGROUP_MAX(x) subgroupMax(x)
 #include "kernel/trace.h"
 
 // The frame workgroup this invocation's workgroup stands for: the j-th of dispatch
@@ -76,23 +89,19 @@ void main() {
         return;
     }
     uint py = dispatch.first_row + row;
-    uint slot = gl_WorkGroupID.x * (WORKGROUP_WIDTH * WORKGROUP_HEIGHT) + gl_LocalInvocationIndex;
+    slot = gl_WorkGroupID.x * (WORKGROUP_WIDTH * WORKGROUP_HEIGHT) + gl_LocalInvocationIndex;
     TaskState task;
     PixelOut pixel;
     if (dispatch.resume == 0u) {
-        start_task(frame, px, py, task);
+        start_task(frame, task);
         pixel.color = vec3(0.0);
         pixel.depth = 0.0;
         pixel.normal = vec3(0.0);
         pixel.id = 0u;
     } else {
-        if (tasks[slot].state.phase == PHASE_DONE) {
-            return;
-        }
         task = tasks[slot].state;
-        for (uint i = 0u; i < task.depth; ++i) {
-            stack_node[i] = tasks[slot].stack[i];
-            stack_entry[i] = tasks[slot].entry[i];
+        if (task.phase == PHASE_DONE) {
+            return;
         }
         pixel = pixels[slot];
     }
@@ -105,9 +114,5 @@ void main() {
         return;
     }
     tasks[slot].state = task;
-    for (uint i = 0u; i < task.depth; ++i) {
-        tasks[slot].stack[i] = stack_node[i];
-        tasks[slot].entry[i] = stack_entry[i];
-    }
     atomicAdd(suspended, 1u);
 }

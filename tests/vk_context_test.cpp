@@ -57,6 +57,21 @@ TEST(VkContext, BufferBeyondTheDeviceLimitsIsAClearError) {
     EXPECT_NE(fine.mapped, nullptr);
 }
 
+// The default skips devices cylcast cannot run on, a preferred kind among them.
+TEST(VkContext, DefaultDeviceIsTheBestUsableOne) {
+    PhysicalDeviceInfo gpu_without_subgroups{.name = "gpu", .type = VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU,
+                                             .compute_family = 0u, .subgroup_max = false};
+    PhysicalDeviceInfo cpu{.name = "cpu", .type = VK_PHYSICAL_DEVICE_TYPE_CPU, .compute_family = 0u, .subgroup_max = true};
+    PhysicalDeviceInfo graphics_only{.name = "gfx", .type = VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU, .subgroup_max = true};
+    EXPECT_STREQ(gpu_without_subgroups.unusable(), "no subgroup arithmetic (subgroupMax) in compute shaders");
+    EXPECT_STREQ(graphics_only.unusable(), "no compute queue");
+    EXPECT_EQ(cpu.unusable(), nullptr);
+    EXPECT_EQ(default_device({gpu_without_subgroups, graphics_only, cpu}), 2u);
+    EXPECT_THROW(default_device({gpu_without_subgroups, graphics_only}), NoDeviceError);
+    Gpu real;
+    EXPECT_EQ(real.devices[default_device(real.devices)].unusable(), nullptr);
+}
+
 // With no driver, the error says so and is the kind `--backend auto` falls back on;
 // the loader's own messages about it are not counted as validation failures.
 TEST(VkContext, NoDriverIsANoDeviceError) {

@@ -51,6 +51,9 @@ struct Bvh {
 
 // Leaves hold at most this many cylinders.
 inline constexpr unsigned kMaxLeafSize = 4;
+static_assert(kMaxLeafSize >= 1 && kMaxLeafSize - 1 <= (~0u >> kernel::NODE_COUNT_SHIFT & 3u),
+              "a node reference keeps a leaf's count - 1 in two bits (kernel/layout.h)");
+static_assert(kMaxLeafSize + 1 <= kernel::LEAF_PASSES, "the loop budget counts a leaf's passes (kernel/trace.h)");
 
 // `threads` 0: one per hardware thread.
 Bvh build_bvh(const std::vector<kernel::Cylinder> &cylinders, unsigned threads = 0, double reach = 0);

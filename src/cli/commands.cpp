@@ -323,9 +323,10 @@ void list_devices(bool validate) {
     unsigned chosen = default_device(devices);
     for (unsigned i = 0; i < devices.size(); ++i) {
         const PhysicalDeviceInfo &d = devices[i];
-        std::printf("%c %u: %s (%s, Vulkan %u.%u.%u)%s\n", i == chosen ? '*' : ' ', i, d.name.c_str(),
+        const char *why = d.unusable();
+        std::printf("%c %u: %s (%s, Vulkan %u.%u.%u)%s%s%s\n", i == chosen ? '*' : ' ', i, d.name.c_str(),
                     device_type_name(d.type), VK_API_VERSION_MAJOR(d.api_version), VK_API_VERSION_MINOR(d.api_version),
-                    VK_API_VERSION_PATCH(d.api_version), d.compute_family ? "" : " [no compute queue]");
+                    VK_API_VERSION_PATCH(d.api_version), why ? " [unusable: " : "", why ? why : "", why ? "]" : "");
     }
     std::printf("(* the default; pick another with --device N)\n");
 }

@@ -1,10 +1,15 @@
 // Walking the bounding volume hierarchy: one node per step, so that a pixel's work can
 // stop after any step and resume later (trace.h). Kernel header, single precision
-// only: see bridge.h for the rules. Needs NODE(i) and CYLINDER(i) (trace.h).
+// only: see bridge.h for the rules. Needs NODE(i), CYLINDER(i) and the traversal
+// stack STACK_NODE(i) / STACK_ENTRY(i) (trace.h).
 //
 // The nearest hit is the least (t, scene-file index) pair, so the order in which
 // nodes are visited cannot change it: the BVH gives the very hit the plain loop over
 // every cylinder gives, and shadow rays only ask whether any cylinder blocks.
+//
+// Each function below appears once in the compiled shader: lavapipe executes both
+// sides of every branch for all lanes of a SIMD vector, so what a pass of a loop
+// costs there is all the code inside it, taken or not.
 
 // A ray prepared for box tests: 1/D per axis.
 struct RaySlabs {
@@ -52,20 +57,21 @@ INLINE real next_float_up(real t) {
     return uintBitsToFloat(floatBitsToUint(t) + 1u);
 }
 
-// Starts a traversal at the root, if the ray meets the root's box before tmax.
-INLINE void begin_traversal(SCENE_IN IN(FrameParams) frame, IN(RaySlabs) r, real tmax, INOUT(TaskState) task) {
-    task.depth = 0u;
-    task.node = NO_NODE;
+INLINE uint node_ref(IN(BvhNode) node) {
+    return node.count == 0u ? node.first : NODE_LEAF_BIT | ((node.count - 1u) << NODE_COUNT_SHIFT) | node.first;
+}
+
+// A walk starts at the root with an empty stack. The root's own box is not tested:
+// its children's boxes are, and a leaf root's cylinders test themselves.
+INLINE void begin_walk(IN(FrameParams) frame, INOUT(TaskState) task) {
+    task.node = frame.root;
     task.node_entry = real(0);
-    if (frame.node_count == 0u) {
-        return;
-    }
-    BvhNode root = NODE(0u);
-    real entry;
-    if (box_entry(r, root.lo, root.hi, tmax, entry)) {
-        task.node = 0u;
-        task.node_entry = entry;
-    }
+    task.depth = 0u;
+}
+
+INLINE void end_walk(INOUT(TaskState) task) {
+    task.node = NO_NODE;
+    task.depth = 0u;
 }
 
 INLINE void pop_node(SCENE_IN INOUT(TaskState) task) {
@@ -78,97 +84,87 @@ INLINE void pop_node(SCENE_IN INOUT(TaskState) task) {
     task.node_entry = STACK_ENTRY(task.depth);
 }
 
-INLINE void end_traversal(INOUT(TaskState) task) {
-    task.node = NO_NODE;
-    task.depth = 0u;
+// The farthest distance a node may start at and still matter: the nearest hit so
+// far for a camera ray, anything for a shadow ray.
+INLINE real walk_limit(IN(TaskState) task) {
+    return task.phase == PHASE_NEAREST ? task.hit_t : UNBOUNDED;
 }
 
-// An inner node: go on to the nearer child the ray meets, and stack the farther.
-INLINE void visit_children(SCENE_IN IN(RaySlabs) r, IN(BvhNode) node, real tmax, INOUT(TaskState) task) {
-    BvhNode left = NODE(node.first);
-    BvhNode right = NODE(node.first + 1u);
+// An inner node, whose children are nodes first and first + 1: go on to the nearer
+// child the ray meets and stack the farther; returns false when it meets neither.
+INLINE bool visit_children(SCENE_IN IN(RaySlabs) r, uint first, real tmax, INOUT(TaskState) task) {
+    BvhNode left = NODE(first);
+    BvhNode right = NODE(first + 1u);
     real left_entry;
     real right_entry;
     bool left_hit = box_entry(r, left.lo, left.hi, tmax, left_entry);
     bool right_hit = box_entry(r, right.lo, right.hi, tmax, right_entry);
+    bool left_first = left_hit && (!right_hit || left_entry <= right_entry);
     if (left_hit && right_hit) {
-        bool left_first = left_entry <= right_entry;
-        STACK_NODE(task.depth) = left_first ? node.first + 1u : node.first;
+        STACK_NODE(task.depth) = node_ref(left_first ? right : left);
         STACK_ENTRY(task.depth) = left_first ? right_entry : left_entry;
         task.depth = task.depth + 1u;
-        task.node = left_first ? node.first : node.first + 1u;
-        task.node_entry = left_first ? left_entry : right_entry;
-    } else if (left_hit || right_hit) {
-        task.node = left_hit ? node.first : node.first + 1u;
-        task.node_entry = left_hit ? left_entry : right_entry;
-    } else {
-        pop_node(SCENE_ARG task);
     }
+    task.node = node_ref(left_first ? left : right);
+    task.node_entry = left_first ? left_entry : right_entry;
+    return left_hit || right_hit;
 }
 
-// A leaf, for the nearest hit: keep the least (t, scene-file index).
-INLINE void nearest_in_leaf(SCENE_IN IN(Ray) ray, IN(BvhNode) node, INOUT(TaskState) task) {
-    for (uint i = node.first; i < node.first + node.count; ++i) {
-        Cylinder c = CYLINDER(i);
-        Hit hit;
-        real tmax = task.hit == 0u ? UNBOUNDED : next_float_up(task.hit_t);
-        if (intersect_cylinder(ray, shape_of(c), real(0), tmax, hit)) {
-            bool ties = hit.t == task.hit_t;
-            if (!ties || task.hit == 0u || cylinder_index(c) < cylinder_index(CYLINDER(task.hit - 1u))) {
-                task.hit = i + 1u;
-                task.hit_t = hit.t;
-            }
-        }
-    }
-    pop_node(SCENE_ARG task);
-}
-
-// A leaf, for a shadow ray: any cylinder but the one the ray leaves ends the walk.
-INLINE void occluders_in_leaf(SCENE_IN IN(Ray) ray, IN(BvhNode) node, INOUT(TaskState) task) {
-    uint self = task.hit - 1u;
-    for (uint i = node.first; i < node.first + node.count && task.blocked == 0u; ++i) {
-        Hit hit;
-        if (i != self && intersect_cylinder(ray, shape_of(CYLINDER(i)), real(0), UNBOUNDED, hit)) {
-            task.blocked = 1u;
-        }
-    }
-    if (task.blocked != 0u) {
-        end_traversal(task);
-    } else {
-        pop_node(SCENE_ARG task);
-    }
-}
-
-// Walks inner nodes, one an iteration, until a leaf is due, the walk is over or the
-// budget is spent; returns the iterations it took, its exit test included. Running
+// Walks inner nodes, one an iteration, until a leaf is due, the walk is over or `cap`
+// iterations are spent; returns the iterations, and the leaf due or NO_NODE. Running
 // down to the leaves before testing any keeps the lanes of a SIMD machine (lavapipe)
 // doing the same kind of work at the same time.
-INLINE uint descend(SCENE_IN IN(RaySlabs) r, uint budget, INOUT(TaskState) task, OUT(BvhNode) leaf) {
-    uint spent = 1u;
-    leaf.count = 0u;
-    while (task.node != NO_NODE && spent < budget) {
-        real tmax = task.phase == PHASE_NEAREST ? task.hit_t : UNBOUNDED;
-        if (task.node_entry > tmax) {  // stacked before a nearer hit was found
-            pop_node(SCENE_ARG task);
-        } else {
-            BvhNode node = NODE(task.node);
-            if (node.count != 0u) {
-                leaf = node;
-                return spent;
+INLINE uint descend(SCENE_IN IN(RaySlabs) r, uint cap, INOUT(TaskState) task, OUT(uint) leaf) {
+    uint steps = 0u;
+    leaf = NO_NODE;
+    while (task.node != NO_NODE && steps < cap) {
+        steps = steps + 1u;
+        real tmax = walk_limit(task);
+        bool pop = task.node_entry > tmax;  // stacked before a nearer hit was found
+        if (!pop) {
+            if (task.node >= NODE_LEAF_BIT) {
+                leaf = task.node;
+                break;
             }
-            visit_children(SCENE_ARG r, node, tmax, task);
+            pop = !visit_children(SCENE_ARG r, task.node, tmax, task);
         }
-        spent = spent + 1u;
+        if (pop) {
+            pop_node(SCENE_ARG task);
+        }
     }
-    return spent;
+    return steps;
 }
 
-// Tests the leaf's cylinders; returns the iterations its loop took.
-INLINE uint visit_leaf(SCENE_IN IN(Ray) ray, IN(BvhNode) leaf, INOUT(TaskState) task) {
-    if (task.phase == PHASE_NEAREST) {
-        nearest_in_leaf(SCENE_ARG ray, leaf, task);
-    } else {
-        occluders_in_leaf(SCENE_ARG ray, leaf, task);
+// Tests the leaf's cylinders, then moves on. For a camera ray it keeps the least
+// (t, scene-file index) with its normal; for a shadow ray any cylinder but the one
+// the ray leaves blocks the light (cosine 0) and ends the walk.
+INLINE void visit_leaf(SCENE_IN IN(Ray) ray, uint leaf, INOUT(TaskState) task) {
+    bool nearest = task.phase == PHASE_NEAREST;
+    uint self = task.hit - 1u;
+    uint first = leaf & NODE_FIRST_MASK;
+    uint end = leaf == NO_NODE ? first : first + ((leaf >> NODE_COUNT_SHIFT) & 3u) + 1u;
+    for (uint i = first; i < end && (nearest || task.cosine != real(0)); ++i) {
+        Cylinder c = CYLINDER(i);
+        real tmax = nearest && task.hit != 0u ? next_float_up(task.hit_t) : UNBOUNDED;
+        Hit hit;
+        bool found = (nearest || i != self) && intersect_cylinder(ray, shape_of(c), real(0), tmax, hit);
+        // found for a camera ray: hit.t <= hit_t, so only an equal t needs the index.
+        if (found && nearest && (hit.t != task.hit_t || cylinder_index(c) < task.hit_id)) {
+            task.hit = i + 1u;
+            task.hit_t = hit.t;
+            task.hit_id = cylinder_index(c);
+            task.normal = hit.normal;
+        }
+        if (found && !nearest) {
+            task.cosine = real(0);
+        }
     }
-    return leaf.count + 1u;
+    if (leaf == NO_NODE) {
+        return;  // the descent stopped short of a leaf
+    }
+    if (task.cosine == real(0) && !nearest) {
+        end_walk(task);
+    } else {
+        pop_node(SCENE_ARG task);
+    }
 }

@@ -35,6 +35,13 @@ struct BvhNode {
     uint count;
 };
 
+// A node as the walk carries it (kernel/bvh.h: node_ref): an inner node's first
+// child, or a leaf's first cylinder with the leaf bit and count - 1 above it. A walk
+// that reaches a node from its parent knows what it is without fetching it.
+const uint NODE_LEAF_BIT = 0x80000000u;
+const uint NODE_COUNT_SHIFT = 29u;       // count - 1 in bits 29 and 30: leaves of 1 to 4
+const uint NODE_FIRST_MASK = 0x1fffffffu;
+
 // A directional light. `to_light` points towards the light (unit), the opposite of
 // the scene file's direction of travel.
 struct Light {
@@ -57,7 +64,7 @@ struct CameraRays {
     real pad3;
 };
 
-// Everything that is the same for every dispatch of a frame (a uniform buffer).
+// Everything that is the same for every dispatch of a frame (a storage buffer).
 struct FrameParams {
     CameraRays camera;
     vec3 background;
@@ -69,10 +76,10 @@ struct FrameParams {
     uint samples;     // colour samples per pixel (camera.h: sample_position)
     uint node_count;  // of the BVH; 0 when there are no cylinders
     uint shadows;     // 0 or 1
-    uint pad0;
+    uint root;        // the root as a node reference (NODE_LEAF_BIT); NO_NODE when there are no cylinders
 };
 
-// What one dispatch does (push constants). A frame of `rows` image rows is cut into
+// What one dispatch does (a storage buffer the host fills). A frame of `rows` image rows is cut into
 // workgroups of 8x8 pixels, numbered row-major; dispatch k of K covers workgroups
 // k, k + K, k + 2K, ... in the shuffled order of render.comp, so every dispatch
 // samples the whole frame and lavapipe's contiguous split of a dispatch over its
@@ -88,18 +95,19 @@ struct DispatchParams {
     uint dispatch_workgroups;  // ceil(workgroup_count / K)
     uint shuffle_stride;   // coprime to dispatch_workgroups
     uint resume;           // 0: every pixel starts afresh; 1: suspended pixels go on
-    uint step_budget;      // steps each invocation may take, at most MAX_STEP_BUDGET
+    uint step_budget;      // loop passes each SIMD vector may take, at most MAX_STEP_BUDGET
 };
 
 // lavapipe silently stops a shader's loops after 65535 passes. The count is kept per
 // SIMD vector (8 invocations with 256-bit vectors, 16 with 512), every loop's passes
-// together, exit tests included, and a loop passes as long as any lane needs it. For
-// a budget of B steps: every pass of run_task's loop is a step of each lane still at
-// work, so the vector makes at most B + 1 of them; the walk's inner loop makes at most
-// the steps of all its lanes plus one exit a pass, 16B + B + 1; the leaf loop at most
-// 5 a pass. B = 2048 keeps the sum, 23B + 7 = 47111, under the limit with room for
-// the stack copies of render.comp (62 passes).
-const uint MAX_STEP_BUDGET = 2048u;
+// together, exit tests included, and a loop passes as long as any lane needs it. The
+// step budget is therefore counted in those passes, for the vector as a whole: after
+// each inner loop every lane adds the most passes any lane of its subgroup (the vector,
+// on lavapipe) needed, so all lanes agree on what was spent and stop together
+// (trace.h: walk, run_task). A task stops once it has spent the budget, the last walk
+// pass overrunning it by at most 7, the loops' exits by 3 more; the shader's main()
+// has no loop of its own. So a budget of at most 64512 keeps every vector under the limit.
+const uint MAX_STEP_BUDGET = 64512u;
 
 // Where a pixel's work stands (PixelTask.phase).
 const uint PHASE_NEAREST = 0u;  // nearest hit of the current sample's camera ray
@@ -115,9 +123,9 @@ const uint BVH_MAX_DEPTH = 30u;
 const uint BVH_STACK_SIZE = 30u;
 
 // One pixel's work in progress: with the traversal stack (PixelTask), everything
-// needed to resume it exactly. The kernel keeps the stack apart from the rest, in
-// arrays of its own (STACK_NODE, STACK_ENTRY in trace.h): a struct holding arrays that
-// are indexed at run time would be copied whole into and out of every function.
+// needed to resume it exactly. The kernel reaches the stack apart from the rest
+// (STACK_NODE, STACK_ENTRY in trace.h): a struct holding arrays that are indexed at
+// run time would be copied whole into and out of every function.
 struct TaskState {
     uint phase;    // PHASE_*
     uint pass;     // colour samples 0 .. spp-1, then the centre ray when spp > 1
@@ -125,18 +133,18 @@ struct TaskState {
     uint hit;      // reordered index + 1 of the nearest hit so far; 0: none
     vec3 lit;      // sum over visible lights of max(0, N.L) * light colour
     real hit_t;    // t of that hit (UNBOUNDED when none)
-    uint node;     // next node to visit; NO_NODE when the traversal is over
+    uint node;     // next node to visit, as a node reference; NO_NODE when the walk is over
     uint depth;    // entries on the stack
-    uint blocked;  // PHASE_SHADOW: something blocks the light
+    uint hit_id;   // scene-file index of that hit (ties go to the lower)
     real node_entry;  // the ray's entry t into `node`
     vec3 normal;   // outward normal at the nearest hit
-    real cosine;   // PHASE_SHADOW: the light's max(0, N.L) at the hit
+    real cosine;   // PHASE_SHADOW: the light's max(0, N.L) at the hit, 0 once something blocks it
 };
 
-// A suspended pixel, as the task buffer keeps it between dispatches.
+// A pixel's task as the task buffer keeps it; the shader walks with the stack in place.
 struct PixelTask {
     TaskState state;
-    uint stack[BVH_STACK_SIZE];  // nodes still to visit, the nearest on top
+    uint stack[BVH_STACK_SIZE];  // nodes still to visit (references), the nearest on top
     real entry[BVH_STACK_SIZE];  // the ray's entry t into each of them
 };
 
@@ -156,12 +164,12 @@ static_assert(sizeof(CameraRays) == 64 && offsetof(CameraRays, corner) == 16 && 
               offsetof(CameraRays, step_y) == 48);
 static_assert(sizeof(FrameParams) == 112 && offsetof(FrameParams, background) == 64 &&
               offsetof(FrameParams, ambient) == 76 && offsetof(FrameParams, width) == 80 &&
-              offsetof(FrameParams, shadows) == 104);
+              offsetof(FrameParams, shadows) == 104 && offsetof(FrameParams, root) == 108);
 static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, hi) == 16 &&
               offsetof(BvhNode, count) == 28);
 static_assert(sizeof(DispatchParams) == 40 && offsetof(DispatchParams, step_budget) == 36);
 static_assert(sizeof(TaskState) == 64 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
-              offsetof(TaskState, node) == 32 && offsetof(TaskState, normal) == 48 && offsetof(TaskState, cosine) == 60);
+              offsetof(TaskState, node) == 32 && offsetof(TaskState, hit_id) == 40 && offsetof(TaskState, normal) == 48 && offsetof(TaskState, cosine) == 60);
 static_assert(sizeof(PixelTask) == 64 + 8 * BVH_STACK_SIZE && offsetof(PixelTask, stack) == 64 &&
               offsetof(PixelTask, entry) == 64 + 4 * BVH_STACK_SIZE);
 static_assert(sizeof(PixelOut) == 32 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&

@@ -1,16 +1,17 @@
 // One pixel's work as a task that both backends run step by step: the colour
 // samples (then the centre ray for the AOVs when spp > 1), each a nearest-hit walk of
 // the BVH followed by one shadow walk per light. lavapipe silently stops a shader's
-// loops after 65535 passes (layout.h: MAX_STEP_BUDGET), so the shader runs a task for a budget of steps,
-// stores it when the budget runs out and resumes it in the next dispatch; the CPU
-// runs it to the end in one go. A task holds everything it needs to go on exactly,
-// so where it was cut makes no difference to a single bit.
+// loops after 65535 passes (layout.h: MAX_STEP_BUDGET), so the shader runs a task for
+// a budget of loop passes, stores it when the budget runs out and resumes it in the
+// next dispatch; the CPU runs it to the end in one go. A task holds everything it
+// needs to go on exactly, so where it was cut makes no difference to a single bit.
 // Kernel header, single precision only: it reads the device layout (layout.h).
 //
 // The scene's arrays are reached through CYLINDER(i), LIGHT(i) and NODE(i), the
 // traversal stack through STACK_NODE(i) and STACK_ENTRY(i), and functions that need
 // them take SCENE_IN / pass SCENE_ARG: globals in GLSL, a SceneData and a
-// TraversalStack in C++.
+// TraversalStack in C++. SUBGROUP_MAX(x) is the largest x of the lanes that run it
+// together (GLSL's subgroupMax), x itself in C++.
 #ifdef __cplusplus
 #define SCENE_IN [[maybe_unused]] const SceneData &scene, [[maybe_unused]] TraversalStack &stack,
 #define SCENE_ARG scene, stack,
@@ -19,6 +20,7 @@
 #define NODE(i) scene.nodes[i]
 #define STACK_NODE(i) stack.node[i]
 #define STACK_ENTRY(i) stack.entry[i]
+#define SUBGROUP_MAX(x) (x)
 #endif
 
 INLINE CylinderShape shape_of(IN(Cylinder) c) {
@@ -66,69 +68,61 @@ INLINE Ray camera_ray_of_pass(IN(FrameParams) frame, uint px, uint py, uint pass
     return sample_ray(frame, px, py, sample_of_pass(frame, pass));
 }
 
-// The ray the task is walking: the pass's camera ray, or in PHASE_SHADOW the ray
-// from its hit towards the current light.
-INLINE Ray task_ray(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(TaskState) task) {
-    Ray ray = camera_ray_of_pass(frame, px, py, task.pass);
+// The ray the task walks: the pass's camera ray, or in PHASE_SHADOW the ray from its
+// hit towards the current light.
+INLINE Ray walked_ray(SCENE_IN IN(Ray) camera, IN(TaskState) task) {
+    Ray ray = camera;
     if (task.phase == PHASE_SHADOW) {
-        ray.origin = point_at(ray, task.hit_t);
+        ray.origin = point_at(camera, task.hit_t);
         ray.dir = LIGHT(task.light).to_light;
     }
     return ray;
 }
 
-INLINE void start_pass(SCENE_IN IN(FrameParams) frame, IN(Ray) ray, INOUT(TaskState) task) {
+INLINE void start_pass(IN(FrameParams) frame, INOUT(TaskState) task) {
     task.phase = PHASE_NEAREST;
+    task.light = 0u;
     task.hit = 0u;
     task.hit_t = UNBOUNDED;
+    task.hit_id = 0u;
     task.lit = vec3(real(0));
     task.normal = vec3(real(0));
-    task.blocked = 0u;
     task.cosine = real(0);
-    begin_traversal(SCENE_ARG frame, ray_slabs(ray), UNBOUNDED, task);
+    begin_walk(frame, task);
 }
 
-INLINE void start_task(SCENE_IN IN(FrameParams) frame, uint px, uint py, OUT(TaskState) task) {
+INLINE void start_task(IN(FrameParams) frame, OUT(TaskState) task) {
     task.pass = 0u;
-    task.light = 0u;
-    task.phase = PHASE_NEAREST;
-    start_pass(SCENE_ARG frame, camera_ray_of_pass(frame, px, py, 0u), task);
+    start_pass(frame, task);
 }
 
-// Light task.light seen from the hit: facing away or blocked by the hit cylinder
-// itself needs no walk (task.blocked is then set and the walk is empty).
+// Light task.light seen from the hit. Its cosine is 0, and no walk is needed, when
+// it lies behind the surface or the hit cylinder itself blocks it; a walk that meets
+// another cylinder sets it to 0 too (visit_leaf).
 INLINE void start_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(TaskState) task) {
-    Light light = LIGHT(task.light);
+    vec3 to_light = LIGHT(task.light).to_light;
     task.phase = PHASE_SHADOW;
-    task.cosine = lambert(facing_normal(task.normal, camera.dir), light.to_light);
-    vec3 origin = point_at(camera, task.hit_t);
-    bool self_blocked = frame.shadows != 0u && blocks_itself(shape_of(CYLINDER(task.hit - 1u)), origin,
-                                                              task.normal, light.to_light);
-    task.blocked = task.cosine == real(0) || self_blocked ? 1u : 0u;
-    end_traversal(task);
-    if (task.blocked == 0u && frame.shadows != 0u) {
-        Ray shadow_ray;
-        shadow_ray.origin = origin;
-        shadow_ray.dir = light.to_light;
-        begin_traversal(SCENE_ARG frame, ray_slabs(shadow_ray), UNBOUNDED, task);
+    real cosine = lambert(facing_normal(task.normal, camera.dir), to_light);
+    bool self_blocked = frame.shadows != 0u && blocks_itself(shape_of(CYLINDER(task.hit - 1u)),
+                                                              point_at(camera, task.hit_t), task.normal, to_light);
+    task.cosine = self_blocked ? real(0) : cosine;
+    end_walk(task);
+    if (task.cosine != real(0) && frame.shadows != 0u) {
+        begin_walk(frame, task);
     }
 }
 
 // Shade the pass's sample, add it to the pixel's colour, write the AOVs from the
 // centre ray, and go on to the next pass.
-INLINE void resolve_pass(SCENE_IN IN(FrameParams) frame, uint px, uint py, INOUT(TaskState) task,
-                         INOUT(PixelOut) pixel) {
+INLINE void resolve_pass(SCENE_IN IN(FrameParams) frame, INOUT(TaskState) task, INOUT(PixelOut) pixel) {
     uint sample_index = sample_of_pass(frame, task.pass);
     bool hit_something = task.hit != 0u;
     vec3 albedo = vec3(real(0));
-    uint id = 0u;
     if (hit_something) {
-        Cylinder c = CYLINDER(task.hit - 1u);
-        albedo = c.albedo;
-        id = cylinder_index(c) + 1u;
+        albedo = CYLINDER(task.hit - 1u).albedo;
     }
     if (writes_aovs(frame, sample_index)) {
-        pixel.id = id;
+        pixel.id = hit_something ? task.hit_id + 1u : 0u;
         pixel.depth = hit_something ? task.hit_t : uintBitsToFloat(NO_HIT_DEPTH_BITS);
         pixel.normal = task.normal;
     }
@@ -143,68 +137,62 @@ INLINE void resolve_pass(SCENE_IN IN(FrameParams) frame, uint px, uint py, INOUT
     task.pass = task.pass + 1u;
     if (task.pass == pass_count(frame)) {
         task.phase = PHASE_DONE;
+        end_walk(task);
         return;
     }
-    start_pass(SCENE_ARG frame, camera_ray_of_pass(frame, px, py, task.pass), task);
+    start_pass(frame, task);
 }
 
-// The nearest hit is known: record its normal and test the first light, or resolve.
-INLINE void finish_nearest(SCENE_IN IN(FrameParams) frame, uint px, uint py, INOUT(TaskState) task,
-                           INOUT(PixelOut) pixel) {
-    Ray camera = camera_ray_of_pass(frame, px, py, task.pass);
-    if (task.hit != 0u) {
-        Hit hit;
-        intersect_cylinder(camera, shape_of(CYLINDER(task.hit - 1u)), real(0), UNBOUNDED, hit);
-        task.normal = hit.normal;
-    }
-    bool lights = task.hit != 0u && sample_of_pass(frame, task.pass) != SAMPLE_CENTRE && frame.light_count > 0u;
-    if (!lights) {
-        resolve_pass(SCENE_ARG frame, px, py, task, pixel);
-        return;
-    }
-    task.light = 0u;
-    start_light(SCENE_ARG frame, camera, task);
-}
-
-// The current light's walk is over: add its light if nothing blocked it, then the next.
-INLINE void finish_shadow(SCENE_IN IN(FrameParams) frame, uint px, uint py, INOUT(TaskState) task,
-                          INOUT(PixelOut) pixel) {
-    if (task.blocked == 0u) {
+// A walk is over: after the nearest hit, or after a light's shadow walk (whose
+// cosine is 0 if something blocked it), test the next light or resolve the pass.
+INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(TaskState) task,
+                        INOUT(PixelOut) pixel) {
+    if (task.phase == PHASE_SHADOW) {
         task.lit = task.lit + LIGHT(task.light).color * task.cosine;
+        task.light = task.light + 1u;
     }
-    task.light = task.light + 1u;
-    if (task.light == frame.light_count) {
-        resolve_pass(SCENE_ARG frame, px, py, task, pixel);
-        return;
+    bool lit_sample = task.hit != 0u && sample_of_pass(frame, task.pass) != SAMPLE_CENTRE;
+    if (lit_sample && task.light < frame.light_count) {
+        start_light(SCENE_ARG frame, camera, task);
+    } else {
+        resolve_pass(SCENE_ARG frame, task, pixel);
     }
-    start_light(SCENE_ARG frame, camera_ray_of_pass(frame, px, py, task.pass), task);
 }
 
-// Runs the task for about `budget` steps (a leaf counts its cylinders and may
-// overrun it by a few); returns what it spent. The ray is kept across steps and rebuilt
-// only when the task moves on to another.
+// Budget accounting, in passes of the loops of a SIMD vector (layout.h). A pass of the
+// walk's loop takes the descent's passes (its lanes' most iterations, and the one in
+// which all have stopped), the leaf's (at most kMaxLeafSize + 1) and its own.
+const uint LEAF_PASSES = 5u;
+const uint WALK_PASS_OVERHEAD = LEAF_PASSES + 2u;
+
+// Walks until the walk is over or `spent` reaches `budget`; returns `spent`. Every
+// lane that runs a pass adds the same count, so the lanes still walking agree on it.
+INLINE uint walk(SCENE_IN IN(Ray) ray, IN(RaySlabs) slabs, uint spent, uint budget, INOUT(TaskState) task) {
+    while (task.node != NO_NODE && spent < budget) {
+        uint leaf;
+        uint steps = descend(SCENE_ARG slabs, budget - spent, task, leaf);
+        visit_leaf(SCENE_ARG ray, leaf, task);
+        spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
+    }
+    return spent;
+}
+
+// Runs the task until it is done or about `budget` loop passes are spent (the last
+// walk pass may overrun it by WALK_PASS_OVERHEAD + 2); returns what it spent. Each
+// pass of the loop walks one ray to its end, then moves on to the next ray.
 INLINE uint run_task(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint budget, INOUT(TaskState) task,
                      INOUT(PixelOut) pixel) {
-    Ray ray = task_ray(SCENE_ARG frame, px, py, task);
-    RaySlabs slabs = ray_slabs(ray);
     uint spent = 0u;
     while (task.phase != PHASE_DONE && spent < budget) {
-        if (task.node != NO_NODE) {
-            BvhNode leaf;
-            spent = spent + descend(SCENE_ARG slabs, budget - spent, task, leaf);
-            if (leaf.count != 0u) {
-                spent = spent + visit_leaf(SCENE_ARG ray, leaf, task);
-            }
-            continue;
+        Ray camera = camera_ray_of_pass(frame, px, py, task.pass);
+        Ray ray = walked_ray(SCENE_ARG camera, task);
+        spent = walk(SCENE_ARG ray, ray_slabs(ray), spent, budget, task);
+        // Lanes whose walk ended early catch up with the count; one pass for the walk's
+        // exit, one for this loop's.
+        spent = SUBGROUP_MAX(spent) + 2u;
+        if (task.node == NO_NODE) {
+            finish_walk(SCENE_ARG frame, camera, task, pixel);
         }
-        if (task.phase == PHASE_NEAREST) {
-            finish_nearest(SCENE_ARG frame, px, py, task, pixel);
-        } else {
-            finish_shadow(SCENE_ARG frame, px, py, task, pixel);
-        }
-        ray = task_ray(SCENE_ARG frame, px, py, task);
-        slabs = ray_slabs(ray);
-        spent = spent + 1u;
     }
     return spent;
 }
@@ -212,7 +200,7 @@ INLINE uint run_task(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint budg
 // A whole pixel, start to end: the CPU backend and the tests.
 INLINE void trace_pixel(SCENE_IN IN(FrameParams) frame, uint px, uint py, INOUT(PixelOut) pixel) {
     TaskState task;
-    start_task(SCENE_ARG frame, px, py, task);
+    start_task(frame, task);
     while (task.phase != PHASE_DONE) {
         run_task(SCENE_ARG frame, px, py, 0xffffffffu, task, pixel);
     }

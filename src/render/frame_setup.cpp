@@ -11,6 +11,9 @@
 namespace cylcast {
 namespace {
 
+// At most 2N nodes: node references keep a node's or cylinder's number below bit 29.
+static_assert(2 * std::uint64_t(kMaxCylinders) <= kernel::NODE_FIRST_MASK);
+
 glm::vec3 to_float(const glm::dvec3 &v) { return glm::vec3(v); }
 
 kernel::CameraRays camera_rays(const CameraDesc &cam, unsigned width, unsigned height) {
@@ -106,6 +109,7 @@ DeviceScene prepare_scene(const Scene &scene, unsigned threads) {
     static std::atomic<std::uint64_t> generations{0};
     out.generation = ++generations;
     f.node_count = unsigned(out.nodes.size());
+    f.root = out.nodes.empty() ? kernel::NO_NODE : kernel::node_ref(out.nodes[0]);
     return out;
 }
 

@@ -120,6 +120,17 @@ std::optional<uint32_t> compute_family(VkPhysicalDevice device) {
     return std::nullopt;
 }
 
+// Vulkan 1.1's subgroup arithmetic (subgroupMax) in compute shaders.
+bool has_subgroup_max(VkPhysicalDevice device, uint32_t api_version) {
+    if (api_version < VK_API_VERSION_1_1) return false;
+    VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    props2.pNext = &subgroup;
+    vkGetPhysicalDeviceProperties2(device, &props2);
+    return (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) &&
+           (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
+}
+
 VkDriverId driver_id(VkPhysicalDevice device, const VkPhysicalDeviceProperties &props) {
     if (props.apiVersion < VK_API_VERSION_1_2) return VkDriverId(0);
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
@@ -168,13 +179,22 @@ const char *device_type_name(VkPhysicalDeviceType type) {
     }
 }
 
+const char *PhysicalDeviceInfo::unusable() const {
+    if (!compute_family) return "no compute queue";
+    if (!subgroup_max) return "no subgroup arithmetic (subgroupMax) in compute shaders";
+    return nullptr;
+}
+
 unsigned default_device(const std::vector<PhysicalDeviceInfo> &devices) {
     std::optional<unsigned> best;
     for (unsigned i = 0; i < devices.size(); ++i) {
-        if (!devices[i].compute_family) continue;
+        if (devices[i].unusable()) continue;
         if (!best || preference(devices[i].type) < preference(devices[*best].type)) best = i;
     }
-    if (!best) throw NoDeviceError("no Vulkan device with a compute queue (is mesa-vulkan-drivers installed?)");
+    if (!best) {
+        throw NoDeviceError("no Vulkan device with a compute queue and subgroup arithmetic "
+                            "(is mesa-vulkan-drivers installed?)");
+    }
     return *best;
 }
 
@@ -249,7 +269,7 @@ std::vector<PhysicalDeviceInfo> Instance::physical_devices() const {
         VkPhysicalDeviceProperties props;
         vkGetPhysicalDeviceProperties(handle, &props);
         devices.push_back({handle, props.deviceName, props.deviceType, props.apiVersion, driver_id(handle, props),
-                           compute_family(handle)});
+                           compute_family(handle), has_subgroup_max(handle, props.apiVersion)});
     }
     return devices;
 }

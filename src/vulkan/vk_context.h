@@ -44,12 +44,16 @@ struct PhysicalDeviceInfo {
     uint32_t api_version = 0;
     VkDriverId driver = VkDriverId(0);  // 0 where the device predates Vulkan 1.2 and does not say
     std::optional<uint32_t> compute_family;  // none: the device cannot run cylcast
+    bool subgroup_max = false;  // subgroupMax in compute shaders, which render.comp's loop budget needs
+
+    // Why cylcast cannot run on this device, or nullptr when it can.
+    const char *unusable() const;
 };
 
 const char *device_type_name(VkPhysicalDeviceType type);
 
 // The device used when --device is not given: a discrete GPU, else an integrated
-// or virtual one, else a CPU implementation such as lavapipe. Throws if none can compute.
+// or virtual one, else a CPU implementation such as lavapipe. Throws if none is usable.
 unsigned default_device(const std::vector<PhysicalDeviceInfo> &devices);
 
 class Instance {

@@ -14,16 +14,19 @@
 namespace cylcast {
 namespace {
 
-constexpr uint32_t kBindingCount = 7;
-// frame, cylinders, lights, nodes, tasks, pixels, suspended count. lavapipe turns an
+constexpr uint32_t kBindingCount = 8;
+// frame, cylinders, lights, nodes, tasks, pixels, suspended count, dispatch. The
+// frame's and the dispatch's parameters are storage buffers, not a uniform buffer and
+// push constants: lavapipe compiles a shader anew, for every dispatch, with the
+// values of the uniforms that its branches test put in as constants. lavapipe turns an
 // SSBO load at an address that differs between lanes into a loop over the lanes, but
 // a texel fetch into a gather: the BVH walk, all incoherent loads, took about 10% less
 // time with cylinders and nodes in texel buffers. Their range is far larger too:
 // lavapipe allows 2^27 texels (2 GiB) against 128 MiB for a storage buffer.
 constexpr VkDescriptorType kBindingTypes[kBindingCount] = {
-    VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-    VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-    VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+    VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,       VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
+    VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,       VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+    VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,       VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
 constexpr VkFormat kTexelFormat = VK_FORMAT_R32G32B32A32_UINT;  // exact bits, reinterpreted in the shader
 constexpr std::size_t kTexelSize = 16;
 
@@ -50,9 +53,9 @@ struct VulkanRenderer::Pipeline {
 };
 
 struct VulkanRenderer::SceneBuffers {
-    Buffer frame, cylinders, lights, nodes, tasks, pixels, suspended;
+    Buffer frame, cylinders, lights, nodes, tasks, pixels, suspended, dispatch;
     // Declared after the buffers: destroyed before them.
-    DeviceHandle<VkBufferView, vkDestroyBufferView> cylinder_texels, node_texels;
+    DeviceHandle<VkBufferView, vkDestroyBufferView> cylinder_texels, light_texels, node_texels;
 };
 
 namespace {
@@ -75,12 +78,9 @@ DeviceHandle<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout> make_set_layou
 
 DeviceHandle<VkPipelineLayout, vkDestroyPipelineLayout> make_pipeline_layout(VkDevice device,
                                                                               VkDescriptorSetLayout set_layout) {
-    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(kernel::DispatchParams)};
     VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     info.setLayoutCount = 1;
     info.pSetLayouts = &set_layout;
-    info.pushConstantRangeCount = 1;
-    info.pPushConstantRanges = &push;
     VkPipelineLayout layout;
     vk_check(vkCreatePipelineLayout(device, &info, nullptr, &layout), "vkCreatePipelineLayout");
     return {device, layout};
@@ -252,13 +252,13 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     timings_.instance = watch.milliseconds();
 
     std::vector<PhysicalDeviceInfo> devices = instance_->physical_devices();  // throws NoDeviceError when empty
-    unsigned index = options.device.value_or(default_device(devices));
+    unsigned index = options.device ? *options.device : default_device(devices);
     if (index >= devices.size()) {
         throw InputError("--device " + std::to_string(index) + " does not exist: there are " +
                          std::to_string(devices.size()) + " devices (see `cylcast devices`)");
     }
-    if (!devices[index].compute_family) {
-        throw InputError("--device " + std::to_string(index) + " (" + devices[index].name + ") has no compute queue");
+    if (const char *why = devices[index].unusable()) {
+        throw InputError("--device " + std::to_string(index) + " (" + devices[index].name + ") cannot run cylcast: " + why);
     }
     driver_ = devices[index].driver;
     watch.restart();
@@ -328,7 +328,7 @@ void VulkanRenderer::record(const kernel::DispatchParams &d) {
     vkCmdBindDescriptorSets(p.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout.get(), 0, 1, &p.descriptor_set, 0,
                             nullptr);
     barrier(p.commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-    vkCmdPushConstants(p.commands, p.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(d), &d);
+    std::memcpy(buffers_->dispatch.mapped, &d, sizeof d);  // seen by the device at the submission
     vkCmdDispatch(p.commands, d.dispatch_workgroups, 1, 1);
     barrier(p.commands, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     vk_check(vkEndCommandBuffer(p.commands), "vkEndCommandBuffer");
@@ -351,8 +351,7 @@ void VulkanRenderer::upload(const DeviceScene &scene) {
     const Device &dev = *device_;
     check_texels<kernel::Cylinder>(dev, scene.cylinders.size(), "cylinders");
     check_texels<kernel::BvhNode>(dev, scene.nodes.size(), "BVH nodes");
-    check_fits(scene.lights.size() * sizeof(kernel::Light), dev.limits().maxStorageBufferRange, sizeof(kernel::Light),
-               "lights", "maxStorageBufferRange");
+    check_texels<kernel::Light>(dev, scene.lights.size(), "lights");
     Stopwatch watch;
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     const VkBufferUsageFlags texels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
@@ -360,21 +359,24 @@ void VulkanRenderer::upload(const DeviceScene &scene) {
     buffers_.reset();  // the last submission was waited for: nothing uses them
     uploaded_ = 0;
     buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
-        upload_array(dev, &scene.frame, 1, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, "frame parameters"),
+        upload_array(dev, &scene.frame, 1, storage, "frame parameters"),
         upload_array(dev, scene.cylinders.data(), scene.cylinders.size(), texels, "cylinder"),
-        upload_array(dev, scene.lights.data(), scene.lights.size(), storage, "light"),
+        upload_array(dev, scene.lights.data(), scene.lights.size(), texels, "light"),
         upload_array(dev, scene.nodes.data(), scene.nodes.size(), texels, "BVH node"),
         dev.create_buffer(slots * sizeof(kernel::PixelTask), storage, "pixel task"),
         dev.create_buffer(slots * sizeof(kernel::PixelOut), storage, "pixel"),
         dev.create_buffer(sizeof(std::uint32_t), storage, "suspended count"),
+        dev.create_buffer(sizeof(kernel::DispatchParams), storage, "dispatch parameters"),
     });
     uploaded_ = scene.generation;
     SceneBuffers &b = *buffers_;
     b.cylinder_texels = texel_view(dev.get(), b.cylinders);
+    b.light_texels = texel_view(dev.get(), b.lights);
     b.node_texels = texel_view(dev.get(), b.nodes);
     write_descriptors(dev.get(), pipeline_->descriptor_set,
-                      {{&b.frame}, {&b.cylinders, b.cylinder_texels.get()}, {&b.lights}, {&b.nodes, b.node_texels.get()},
-                       {&b.tasks}, {&b.pixels}, {&b.suspended}});
+                      {{&b.frame}, {&b.cylinders, b.cylinder_texels.get()}, {&b.lights, b.light_texels.get()},
+                       {&b.nodes, b.node_texels.get()},
+                       {&b.tasks}, {&b.pixels}, {&b.suspended}, {&b.dispatch}});
     timings_.upload = watch.milliseconds();
 }
 

@@ -60,7 +60,7 @@ private:
     std::unique_ptr<Pipeline> pipeline_;
     std::unique_ptr<SceneBuffers> buffers_;  // kept: a timed-out submission may still read them
     bool warmed_up_ = false;
-    unsigned step_budget_ = 2048;  // adapted to the submissions' times
+    unsigned step_budget_ = 4096;  // adapted to the submissions' times
     std::uint64_t uploaded_ = 0;   // DeviceScene::generation of what the buffers hold
 };
 

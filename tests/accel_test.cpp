@@ -260,7 +260,7 @@ TEST(Bvh, DepthStaysWithinTheStack) {
 }
 
 TEST(Bvh, BuildIsTheSameOnAnyThreadCount) {
-    std::vector<k::Cylinder> cylinders = prepare_scene(test::random_scene(100000, 100, 4, 4, 24)).cylinders;
+    LargeVector<k::Cylinder> cylinders = prepare_scene(test::random_scene(100000, 100, 4, 4, 24)).cylinders;
     Bvh one = build_bvh(cylinders, 1);
     Bvh many = build_bvh(cylinders, 3);
     EXPECT_EQ(one.order, many.order);

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <functional>
 #include <future>
 #include <memory>
 #include <thread>
@@ -98,7 +99,7 @@ struct Split {
 
 class Builder {
 public:
-    Builder(std::vector<Ref> &refs, kernel::BvhNode *nodes, unsigned threads)
+    Builder(LargeVector<Ref> &refs, kernel::BvhNode *nodes, unsigned threads)
         : refs_(refs), nodes_(nodes), spare_threads_(int(threads) - 1) {}
 
     void build(std::uint32_t node, const Range &range, unsigned depth);
@@ -108,13 +109,13 @@ private:
     bool split(const Range &range, unsigned depth, Range &left, Range &right);
     void bin(const Range &range, Binning &binning) const;
 
-    std::vector<Ref> &refs_;
+    LargeVector<Ref> &refs_;
     kernel::BvhNode *nodes_;
     std::atomic<std::uint32_t> next_node_{1};
     std::atomic<int> spare_threads_;
 };
 
-Range bounded(const std::vector<Ref> &refs, std::size_t begin, std::size_t end) {
+Range bounded(const LargeVector<Ref> &refs, std::size_t begin, std::size_t end) {
     Range r{begin, end, empty_box(), empty_box()};
     for (std::size_t i = begin; i < end; ++i) {
         grow(r.bounds, refs[i].box);
@@ -299,14 +300,17 @@ Box cylinder_bounds(const kernel::Cylinder &c, double reach) {
     return box;
 }
 
-Bvh build_bvh(const std::vector<kernel::Cylinder> &cylinders, unsigned threads, double reach) {
+Bvh build_bvh(const LargeVector<kernel::Cylinder> &cylinders, unsigned threads, double reach) {
     Bvh bvh;
     if (cylinders.empty()) return bvh;
-    std::vector<Ref> refs(cylinders.size());
+    LargeVector<Ref> refs(cylinders.size());
     for (std::size_t i = 0; i < cylinders.size(); ++i) refs[i] = {cylinder_bounds(cylinders[i], reach), std::uint32_t(i)};
 
     // At most 2n - 1 nodes; left uninitialised, so pages never used are never touched.
-    std::unique_ptr<kernel::BvhNode[]> nodes(new kernel::BvhNode[2 * cylinders.size()]);
+    LargeAllocator<kernel::BvhNode> allocator;
+    const std::size_t capacity = 2 * cylinders.size();
+    std::unique_ptr<kernel::BvhNode[], std::function<void(kernel::BvhNode *)>> nodes(
+        allocator.allocate(capacity), [&](kernel::BvhNode *p) { allocator.deallocate(p, capacity); });
     if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
     Builder builder(refs, nodes.get(), threads);
     builder.build(0, bounded(refs, 0, refs.size()), 0);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kernel/kernel.h"
+#include "util/huge_pages.h"
 
 namespace cylcast {
 
@@ -24,19 +25,8 @@ struct Box {
 // ray origin, the eye's or a hit's.
 Box cylinder_bounds(const kernel::Cylinder &cylinder, double reach = 0);
 
-// Storage aligned to cache lines: a node's two children, 64 bytes, then share one.
-template <typename T>
-struct CacheLineAllocator {
-    using value_type = T;
-    static constexpr std::align_val_t kAlignment{64};
-    CacheLineAllocator() = default;
-    template <typename U>
-    CacheLineAllocator(const CacheLineAllocator<U> &) {}
-    T *allocate(std::size_t n) { return static_cast<T *>(::operator new(n * sizeof(T), kAlignment)); }
-    void deallocate(T *p, std::size_t) { ::operator delete(p, kAlignment); }
-    friend bool operator==(const CacheLineAllocator &, const CacheLineAllocator &) { return true; }
-};
-using NodeArray = std::vector<kernel::BvhNode, CacheLineAllocator<kernel::BvhNode>>;
+// Sibling pairs share a cache line: the array is at least 64-byte aligned.
+using NodeArray = LargeVector<kernel::BvhNode>;
 
 // Where the children of the root start: node 1 is padding, so that every pair of
 // siblings starts at an even index, on a cache line of its own.
@@ -44,7 +34,7 @@ inline constexpr std::uint32_t kFirstPair = 2;
 
 struct Bvh {
     NodeArray nodes;                     // the root first; empty when there are no cylinders
-    std::vector<std::uint32_t> order;    // order[i]: the input index of the i-th cylinder the leaves name
+    LargeVector<std::uint32_t> order;    // order[i]: the input index of the i-th cylinder the leaves name
     unsigned depth = 0;                  // of the deepest leaf, the root being 0
     unsigned leaves = 0;
 };
@@ -56,6 +46,6 @@ static_assert(kMaxLeafSize >= 1 && kMaxLeafSize - 1 <= (~0u >> kernel::NODE_COUN
 static_assert(kMaxLeafSize + 1 <= kernel::LEAF_PASSES, "the loop budget counts a leaf's passes (kernel/trace.h)");
 
 // `threads` 0: one per hardware thread.
-Bvh build_bvh(const std::vector<kernel::Cylinder> &cylinders, unsigned threads = 0, double reach = 0);
+Bvh build_bvh(const LargeVector<kernel::Cylinder> &cylinders, unsigned threads = 0, double reach = 0);
 
 }  // namespace cylcast

@@ -22,7 +22,7 @@ struct Image {
     unsigned height = 0;
     unsigned channels = 0;
     bool eight_bit = false;
-    std::vector<float> samples;
+    LargeVector<float> samples;
 
     std::size_t pixel_count() const { return std::size_t(width) * height; }
     const float *pixel(std::size_t index) const { return samples.data() + index * channels; }

@@ -150,7 +150,7 @@ Image decode_pfm(const std::string &bytes, const std::filesystem::path &path) {
         throw bad("expected " + std::to_string(count * sizeof(float)) + " bytes of pixels, got " +
                   std::to_string(bytes.size() - offset));
     }
-    Image image{unsigned(w), unsigned(h), channels, false, std::vector<float>(count)};
+    Image image{unsigned(w), unsigned(h), channels, false, LargeVector<float>(count)};
     std::size_t row = std::size_t(w) * channels;
     for (long long y = 0; y < h; ++y) {
         std::memcpy(image.samples.data() + std::size_t(h - 1 - y) * row, bytes.data() + offset + y * row * sizeof(float),

@@ -56,7 +56,7 @@ kernel::Light device_light(const LightDesc &l) {
 
 // Applies order (out[i] = in[order[i]]) in place, cycle by cycle: a second copy of
 // the cylinders would add 48 bytes a cylinder to the peak.
-void permute(std::vector<kernel::Cylinder> &cylinders, const std::vector<std::uint32_t> &order) {
+void permute(LargeVector<kernel::Cylinder> &cylinders, const LargeVector<std::uint32_t> &order) {
     std::vector<bool> placed(cylinders.size(), false);
     for (std::size_t start = 0; start < cylinders.size(); ++start) {
         if (placed[start]) continue;

@@ -12,7 +12,7 @@ namespace cylcast {
 
 struct DeviceScene {
     kernel::FrameParams frame{};
-    std::vector<kernel::Cylinder> cylinders;  // in the order of the BVH's leaves
+    LargeVector<kernel::Cylinder> cylinders;  // in the order of the BVH's leaves
     std::vector<kernel::Light> lights;
     NodeArray nodes;
     unsigned bvh_depth = 0;

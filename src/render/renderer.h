@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "render/frame_setup.h"
+#include "util/huge_pages.h"
 #include "vulkan/vulkan_options.h"
 
 namespace cylcast {
@@ -27,7 +28,7 @@ struct Frame {
     unsigned width = 0;
     unsigned height = 0;     // rows in this frame
     unsigned first_row = 0;  // of the image
-    std::vector<kernel::PixelOut> pixels;
+    LargeVector<kernel::PixelOut> pixels;
 };
 
 // What a long render reports and obeys while it runs: progress in pixels finished

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "util/huge_pages.h"
+
 namespace cylcast {
 
 struct CameraDesc {
@@ -42,7 +44,7 @@ struct Scene {
     float ambient = 0.1f;
     std::vector<LightDesc> lights;
     bool shadows = true;
-    std::vector<CylinderDesc> cylinders;
+    LargeVector<CylinderDesc> cylinders;
 };
 
 // Limits the loader enforces, in one place so docs, tests and code agree.

@@ -25,6 +25,7 @@
 
 #include "scene/json_diagnosis.h"
 #include "util/error.h"
+#include "util/huge_pages.h"
 
 // simdjson's On-Demand API reads the file in one pass and builds the Scene as it goes:
 // a scene of 10^6 cylinders loads in a fraction of a second, with no document in
@@ -102,17 +103,6 @@ private:
     mutable bool checked_ = false;
 };
 
-// A hint only: page faults are most of the time it takes to read 100 MB on a virtual
-// machine, and 2 MiB pages make 512 times fewer (0.6 s -> 0.04 s for 167 MB). Only for
-// blocks that glibc maps on their own (32 MiB and up), so no other data shares the advice.
-void prefer_huge_pages(void *data, std::size_t size) {
-    if (size < (std::size_t(32) << 20)) return;
-    const std::uintptr_t page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-    const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + page - 1) / page * page;
-    const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + size) / page * page;
-    if (end > begin) madvise(reinterpret_cast<void *>(begin), end - begin, MADV_HUGEPAGE);
-}
-
 template <std::size_t N>
 using Keys = std::array<std::string_view, N>;
 
@@ -170,14 +160,13 @@ public:
     // Counted before the elements are read, so an oversized array fails fast.
     // `shortest` is the size of the shortest valid element in bytes: the reservation
     // then never exceeds what the file could hold, whatever the count.
-    template <class T, class Read>
-    std::vector<T> array_of(std::size_t limit, std::size_t shortest, Read &&read) {
+    template <class Vector, class Read>
+    Vector array_of(std::size_t limit, std::size_t shortest, Read &&read) {
         if (type() != od::json_type::array) fail("must be an array");
         const std::size_t count = take(value_.count_elements());
         if (count > limit) fail("must have at most " + std::to_string(limit) + " entries", std::to_string(count));
-        std::vector<T> result;
+        Vector result;
         result.reserve(std::min(count, text_.size() / shortest));
-        prefer_huge_pages(result.data(), result.capacity() * sizeof(T));
         std::size_t index = 0;
         for (auto element : take(value_.get_array())) {
             const Path path{path_, {}, index++, true};
@@ -394,10 +383,10 @@ Scene read_scene(Field &root) {
         case kImage: scene.image = read_image(member); break;
         case kBackground: scene.background = member.vec3(&Field::color_component); break;
         case kAmbient: scene.ambient = member.color_component(); break;
-        case kLights: scene.lights = member.array_of<LightDesc>(kMaxLights, kShortestLight, read_light); break;
+        case kLights: scene.lights = member.array_of<std::vector<LightDesc>>(kMaxLights, kShortestLight, read_light); break;
         case kShadows: scene.shadows = member.boolean(); break;
         case kCylinders:
-            scene.cylinders = member.array_of<CylinderDesc>(kMaxCylinders, kShortestCylinder, read_cylinder);
+            scene.cylinders = member.array_of<LargeVector<CylinderDesc>>(kMaxCylinders, kShortestCylinder, read_cylinder);
             break;
         }
     });

@@ -12,6 +12,7 @@
 #include <tuple>
 
 #include "util/error.h"
+#include "util/huge_pages.h"
 #include "vulkan/vk_check.h"
 
 namespace cylcast {
@@ -347,6 +348,8 @@ Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const 
     out.memory = {device_, memory};
     vk_check(vkBindBufferMemory(device_, buffer, memory, 0), "vkBindBufferMemory");
     vk_check(vkMapMemory(device_, memory, 0, VK_WHOLE_SIZE, 0, &out.mapped), "vkMapMemory");
+    // lavapipe's memory is the process's own, mapped as it is: still untouched here.
+    prefer_huge_pages(out.mapped, size);
     return out;
 }
 

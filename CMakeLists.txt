@@ -48,6 +48,7 @@ find_path(VOLK_INCLUDE_DIR volk.h REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 # --- Shaders: compiled at build time, every float operation made exact, embedded --
 add_executable(spirv_embed shaders/spirv_embed.cpp)
@@ -90,7 +91,7 @@ target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR})
 # No Vulkan prototypes anywhere: every vk* name is volk's function pointer.
 target_compile_definitions(cylcast_core PUBLIC VK_NO_PROTOTYPES)
 target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Headers nlohmann_json::nlohmann_json CLI11::CLI11
-                                          PkgConfig::STB Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson)
+                                          PkgConfig::STB Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson PkgConfig::DEFLATE)
 
 add_executable(cylcast src/cli/main.cpp)
 target_link_libraries(cylcast PRIVATE cylcast_core)

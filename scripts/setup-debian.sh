@@ -9,7 +9,7 @@ set -eu
 # clang-14 and libclang-rt-14-dev (libFuzzer and the sanitizers) are for scripts/fuzz.sh.
 packages="build-essential cmake pkg-config
   mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev vulkan-validationlayers glslang-tools
-  libglm-dev libstb-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev
+  libglm-dev libstb-dev libdeflate-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev
   clang-14 libclang-rt-14-dev libembree-dev"
 # With --bench, also the peers that only bench/peers.py runs.
 if [ "${1:-}" = "--bench" ]; then packages="$packages povray tachyon time"; fi

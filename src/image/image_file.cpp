@@ -1,7 +1,7 @@
 #include "image/image_file.h"
 
+#include <libdeflate.h>
 #include <stb_image.h>
-#include <stb_image_write.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -16,6 +16,26 @@
 #include <string>
 
 #include "util/error.h"
+#include "util/huge_pages.h"
+
+// stb_image_write writes the PNG's chunks; libdeflate compresses them. stb's own
+// deflate took 0.3 s for a 1080p frame of 10^6 cylinders at level 2, libdeflate at
+// level 1 45 ms, to a smaller file (3.65 against 5.16 MB). libspng, the other PNG
+// library in Debian, compresses with zlib: 170 ms. stb's implementation is compiled
+// here, static, with the hook stb documents for its compressor, and allocates through
+// the huge-page hint (a first touch of 4 KiB pages costs more than the compression).
+namespace {
+unsigned char *deflate_for_png(unsigned char *data, int size, int *out_size, int quality);
+void *png_malloc(std::size_t size);
+}  // namespace
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STBI_WRITE_NO_STDIO
+#define STBIW_ZLIB_COMPRESS deflate_for_png
+#define STBIW_MALLOC(size) png_malloc(size)
+#define STBIW_REALLOC(p, size) std::realloc(p, size)
+#define STBIW_FREE(p) std::free(p)
+#include <stb_image_write.h>
 
 namespace cylcast {
 namespace {
@@ -28,32 +48,38 @@ std::string lowercase_extension(const std::filesystem::path &path) {
     return ext;
 }
 
-std::string encode_png(const Image &image) {
-    std::vector<unsigned char> bytes(image.samples.size());
+using Bytes = LargeVector<char>;
+
+Bytes encode_png(const Image &image) {
+    LargeVector<unsigned char> bytes(image.samples.size());
     std::transform(image.samples.begin(), image.samples.end(), bytes.begin(),
                    [](float v) { return (unsigned char)std::clamp(v, 0.0f, 255.0f); });
-    std::string out;
+    Bytes out;
     auto append = [](void *context, void *data, int size) {
-        static_cast<std::string *>(context)->append(static_cast<const char *>(data), std::size_t(size));
+        auto *bytes = static_cast<const char *>(data);
+        static_cast<Bytes *>(context)->assign(bytes, bytes + size);  // stb writes the file in one call
     };
-    // stb's default level 8 took 270 ms for a 1920x1080 render, more than rendering one
-    // cylinder; level 2 takes a fraction of that for files about 10% larger.
-    stbi_write_png_compression_level = 2;
+    // No filter: on rendered frames it gave the smallest files at level 1, and stb's
+    // choice of filter per row costs as much again as the compression.
+    stbi_write_force_png_filter = 0;
     int ok = stbi_write_png_to_func(append, &out, int(image.width), int(image.height), int(image.channels),
                                     bytes.data(), int(image.width * image.channels));
-    if (!ok) throw RenderError("stbi_write_png_to_func failed to encode the PNG");
+    if (!ok) throw RenderError("the PNG encoder failed (out of memory, or libdeflate refused)");
     return out;
 }
 
 // PFM: "PF" (RGB) or "Pf" (grey), width height, a negative scale for little-endian,
 // then rows from the bottom up.
-std::string encode_pfm(const Image &image) {
-    std::string out = std::string(image.channels == 1 ? "Pf" : "PF") + "\n" + std::to_string(image.width) + " " +
-                      std::to_string(image.height) + "\n-1.0\n";
+Bytes encode_pfm(const Image &image) {
+    std::string header = std::string(image.channels == 1 ? "Pf" : "PF") + "\n" + std::to_string(image.width) + " " +
+                         std::to_string(image.height) + "\n-1.0\n";
     std::size_t row_bytes = std::size_t(image.width) * image.channels * sizeof(float);
+    Bytes out;
+    out.reserve(header.size() + row_bytes * image.height);
+    out.assign(header.begin(), header.end());
     for (unsigned y = image.height; y-- > 0;) {
-        out.append(reinterpret_cast<const char *>(image.samples.data() + std::size_t(y) * image.width * image.channels),
-                   row_bytes);
+        auto row = reinterpret_cast<const char *>(image.samples.data() + std::size_t(y) * image.width * image.channels);
+        out.insert(out.end(), row, row + row_bytes);
     }
     return out;
 }
@@ -82,7 +108,7 @@ int create_temp_beside(const std::filesystem::path &path, std::string &temp) {
 
 // Writes `bytes` to a fresh temporary file in the target's folder, then renames
 // it over the target (atomic on POSIX file systems).
-void write_atomically(const std::filesystem::path &path, const std::string &bytes) {
+void write_atomically(const std::filesystem::path &path, const Bytes &bytes) {
     std::string temp;
     int fd = create_temp_beside(path, temp);
     // mkstemp makes the file private; give it the permissions a plain create would.
@@ -160,6 +186,35 @@ Image decode_pfm(const std::string &bytes, const std::filesystem::path &path) {
 }
 
 }  // namespace
+}  // namespace cylcast
+
+namespace {
+
+void *png_malloc(std::size_t size) {
+    void *p = std::malloc(size);
+    if (p != nullptr) cylcast::prefer_huge_pages(p, size);
+    return p;
+}
+
+// A zlib stream, in memory stb frees with STBIW_FREE.
+unsigned char *deflate_for_png(unsigned char *data, int size, int *out_size, int) {
+    libdeflate_compressor *compressor = libdeflate_alloc_compressor(1);
+    if (compressor == nullptr) return nullptr;
+    std::size_t bound = libdeflate_zlib_compress_bound(compressor, std::size_t(size));
+    auto *out = static_cast<unsigned char *>(png_malloc(bound));
+    std::size_t written = out ? libdeflate_zlib_compress(compressor, data, std::size_t(size), out, bound) : 0;
+    libdeflate_free_compressor(compressor);
+    if (written == 0) {
+        std::free(out);
+        return nullptr;
+    }
+    *out_size = int(written);
+    return out;
+}
+
+}  // namespace
+
+namespace cylcast {
 
 FileFormat file_format(const std::filesystem::path &path) {
     std::string ext = lowercase_extension(path);

@@ -89,6 +89,88 @@ void expect_same(const Scene &a, const Scene &b) {
     }
 }
 
+
+// A scene of `count` cylinders whose array comes first, in the middle or last among the
+// root's keys, written out compactly or spread over lines, with now and then an escaped
+// key and a record of its own shape: the chunked reading gets cuts of every kind to make.
+std::string large_scene(int count, int place, bool compact) {
+    const char *gap = compact ? "" : "\n   ";
+    std::string records;
+    for (int i = 0; i < count; ++i) {
+        if (i) records += compact ? "," : ",\n  ";
+        const std::string v = std::to_string(i % 97) + "." + std::to_string(i % 13);
+        if (i % 11 == 5) {
+            records += R"({"ba\u0073e":[)" + v + ",0,1],\"top\":[0," + v + ",2],\"radius\":0.25}";
+        } else {
+            records += "{" + std::string(gap) + R"("base": [)" + v + ", 1e-3, -" + v + R"(], "top": [1, )" + v +
+                       R"(, 2.5E1], "radius": )" + std::to_string(0.01 + i % 7) + R"(, "color": [0.5, 0.25, 1],)" +
+                       gap + R"( "caps": )" + (i % 3 ? "true" : "false") + "}";
+        }
+    }
+    const std::string cylinders = R"("cylinders": [)" + records + (compact ? "]" : "\n ]");
+    const std::string camera = R"("camera": {"eye": [0, 0, 30], "target": [0, 0, 0]})";
+    const std::string lights = R"("lights": [{"direction": [-1, -2, -1]}])";
+    const std::string sep = compact ? "," : ",\n ";
+    if (place == 0) return "{" + cylinders + sep + camera + sep + lights + "}";
+    if (place == 1) return "{" + camera + sep + cylinders + sep + lights + "}";
+    return "{" + camera + sep + lights + sep + cylinders + (compact ? "}" : "\n}\n");
+}
+
+const ParseOptions kWhole{.threads = 1, .chunk_bytes = SIZE_MAX};
+
+TEST(SceneFile, ChunkedReadingGivesTheSameScene) {
+    for (int place = 0; place < 3; ++place) {
+        for (bool compact : {true, false}) {
+            const std::string text = large_scene(3000, place, compact);
+            const Scene whole = parse_scene(text, "scene.json", kWhole);
+            ASSERT_EQ(whole.cylinders.size(), 3000u);
+            for (std::size_t chunk : {1, 37, 500, 20000}) {
+                for (unsigned threads : {1u, 3u}) {
+                    SCOPED_TRACE("place " + std::to_string(place) + ", chunk " + std::to_string(chunk) + ", threads " +
+                                 std::to_string(threads) + (compact ? ", compact" : ""));
+                    expect_same(parse_scene(text, "scene.json", {.threads = threads, .chunk_bytes = chunk}), whole);
+                }
+            }
+        }
+    }
+}
+
+// Whatever is wrong, and wherever, the message is the one the whole file gives.
+TEST(SceneFile, ChunkedReadingReportsWhatTheWholeFileReports) {
+    const std::string text = large_scene(2000, 2, false);
+    const auto record = [&](int k) { return text.find(R"("base": [)" + std::to_string(k % 97) + "." + std::to_string(k % 13) + ",", text.find("\"cylinders\"")); };
+    std::vector<std::string> broken;
+    auto edit = [&](std::size_t at, std::size_t erase, const std::string &insert) {
+        std::string t = text;
+        broken.push_back(t.replace(at, erase, insert));
+    };
+    edit(record(1500), 0, R"("radius": -1, )");                       // a bad value, and a duplicate key
+    edit(record(700), 0, R"("colour": [1, 1, 1], )");                  // an unknown key
+    edit(text.rfind(']'), 0, ",");                                      // a trailing comma
+    edit(text.find("},", record(900)) + 1, 1, "");                      // a missing comma between records
+    edit(text.find("},", record(901)) + 1, 0, " {\"base\": [0,0,0]}, ");  // a record with keys missing
+    edit(record(1200), 0, std::string("\0", 1));                        // a NUL byte
+    edit(record(300), 0, R"("}, {": 1, )");                             // a key that looks like a cut
+    edit(text.rfind('}'), 0, R"(, "cylinders": [])");                  // the array twice
+    edit(record(1999), 0, R"("base": [0, 0, 1e39], )");                // beyond float
+    for (const std::string &t : broken) {
+        std::string expected;
+        try {
+            parse_scene(t, "scene.json", kWhole);
+        } catch (const InputError &e) {
+            expected = e.what();
+        }
+        ASSERT_FALSE(expected.empty()) << "the edit left a valid scene";
+        for (std::size_t chunk : {1, 64, 4096}) {
+            try {
+                parse_scene(t, "scene.json", {.threads = 2, .chunk_bytes = chunk});
+                ADD_FAILURE() << "accepted in chunks of " << chunk << ": " << expected;
+            } catch (const InputError &e) {
+                EXPECT_EQ(e.what(), expected) << "chunks of " << chunk;
+            }
+        }
+    }
+}
 // --- Valid scenes -------------------------------------------------------------------
 
 TEST(ParseScene, ReadsEveryField) {

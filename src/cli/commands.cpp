@@ -76,7 +76,7 @@ struct RenderFlags {
     // device layout with its BVH (build_ms); the Scene itself is freed before the render.
     DeviceScene load(RenderShape shape, double &load_ms, double &build_ms) const {
         Stopwatch watch;
-        Scene s = load_scene(scene);
+        Scene s = load_scene(scene, {.threads = threads});
         apply_overrides(s, overrides);
         shape.band_rows = band_rows;
         check_resource_limits(scene, s, shape, available_memory());

@@ -5,12 +5,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <initializer_list>
 #include <memory>
 #include <optional>
@@ -18,6 +20,7 @@
 #include <span>
 #include <string>
 #include <system_error>
+#include <thread>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -61,16 +64,24 @@ std::string range_problem(int lo, int hi) {
                     : "must be in " + std::to_string(lo) + ".." + std::to_string(hi);
 }
 
+// Thrown by a Source that only reads part of a file (a chunk of the cylinders array,
+// or the file without it): the whole file then goes through the one path that
+// explains errors, so every message stays what it is.
+struct ReadWhole {};
+
 // The text being read and the name to blame, for the error path.
 class Source {
 public:
-    Source(std::string_view text, const std::string &name) : text_(text), name_(name) {}
+    // A `partial` source throws ReadWhole at the first doubt instead of explaining it.
+    Source(std::string_view text, const std::string &name, bool partial = false)
+        : text_(text), name_(name), partial_(partial) {}
 
     std::string_view from(const char *start) const { return text_.substr(start - text_.data()); }
 
     // A syntax error, NUL byte or duplicate key anywhere in the file outranks whatever
     // the caller found; checked once, when the first error is found.
     void check() const {
+        if (partial_) throw ReadWhole{};
         if (checked_) return;
         check_json(text_, name_);
         checked_ = true;
@@ -100,6 +111,7 @@ public:
 private:
     std::string_view text_;
     const std::string &name_;
+    bool partial_;
     mutable bool checked_ = false;
 };
 
@@ -402,11 +414,11 @@ void pad(std::string &text) {
     text.resize(size);
 }
 
-Scene parse_padded(const std::string &text, const std::string &name) {
+Scene parse_padded(const std::string &text, const std::string &name, bool partial = false) {
     // simdjson indexes a text with 32-bit offsets.
     if (text.size() > simdjson::SIMDJSON_MAXSIZE_BYTES)
         throw InputError(name + ": is " + std::to_string(text.size()) + " bytes, more than the 4 GiB a scene may be");
-    const Source source(text, name);
+    const Source source(text, name, partial);
     if (text.find('\0') != std::string::npos) source.check();
     // nlohmann skipped a byte order mark; simdjson leaves that to its caller.
     const std::size_t bom = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
@@ -426,6 +438,203 @@ Scene parse_padded(const std::string &text, const std::string &name) {
     const char *rest = nullptr;
     if (document.current_location().get(rest) == simdjson::SUCCESS) source.invalid(simdjson::TRAILING_CONTENT, rest);
     return scene;
+}
+
+// ---- The cylinders array on every core ------------------------------------------
+// A scene of 10^6 cylinders is about 190 MB of JSON. simdjson reads a document on one
+// thread, with an index of 4 bytes a token, as large as the file itself. So the
+// top-level "cylinders" array is cut at its records into chunks, each parsed on its own
+// (with a small index) by the next free thread, and the rest of the file, with the
+// array left empty, goes through the ordinary path. Any doubt on the way sends the
+// whole file down that path, which alone explains errors: what is accepted and what
+// each message says stay exactly as they are.
+
+bool json_space(char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r';
+}
+
+std::size_t skip_space(std::string_view text, std::size_t i) {
+    while (i < text.size() && json_space(text[i])) ++i;
+    return i;
+}
+
+// Where the contents of an array or object end: just before the bracket that closes
+// the one whose contents start at `begin`. npos when the text ends first.
+std::size_t closing_bracket(std::string_view text, std::size_t begin) {
+    int depth = 0;
+    for (std::size_t i = begin; i < text.size(); ++i) {
+        switch (text[i]) {
+        case '"':
+            for (++i; i < text.size() && text[i] != '"'; ++i) i += text[i] == '\\';
+            break;
+        case '[': case '{': ++depth; break;
+        case ']': case '}':
+            if (depth-- == 0) return i;
+            break;
+        default: break;
+        }
+    }
+    return std::string_view::npos;
+}
+
+// The contents of the root object's "cylinders" array, [begin, end).
+struct Span {
+    std::size_t begin;
+    std::size_t end;
+};
+
+// Where the array's contents start: just after the '[' of the root object's key
+// "cylinders", found by a scan of what comes before it. npos when there is none.
+std::size_t cylinders_array_begin(std::string_view text) {
+    static constexpr std::string_view kKey = "cylinders";
+    int depth = 0;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        switch (text[i]) {
+        case '"': {
+            const std::size_t start = ++i;
+            for (; i < text.size() && text[i] != '"'; ++i) i += text[i] == '\\';
+            if (depth != 1 || text.substr(start, i - start) != kKey) break;
+            std::size_t j = skip_space(text, i + 1);
+            if (j < text.size() && text[j] == ':') j = skip_space(text, j + 1);
+            if (j < text.size() && text[j] == '[') return j + 1;
+            break;
+        }
+        case '[': case '{': ++depth; break;
+        case ']': case '}': --depth; break;
+        default: break;
+        }
+    }
+    return std::string_view::npos;
+}
+
+// Where the array ends if it is the root object's last value, as every writer of scenes
+// puts it: the text ends in ']' and '}'. A wrong guess is caught by the chunks' parse.
+std::size_t array_end_if_last(std::string_view text, std::size_t begin) {
+    std::size_t last = text.size();
+    while (last > begin && json_space(text[last - 1])) --last;
+    if (last == begin || text[--last] != '}') return std::string_view::npos;
+    while (last > begin && json_space(text[last - 1])) --last;
+    return last > begin && text[last - 1] == ']' ? last - 1 : std::string_view::npos;
+}
+
+// A run of whole records of the array, and how many there are.
+struct Chunk {
+    std::string_view text;
+    std::size_t first;  // index of its first record in the array
+    std::size_t count;
+};
+
+// Cut after a '}' and its ',': a record of a valid array holds no other brace, as its
+// only strings are known keys. Records are counted by their '{'.
+std::vector<Chunk> cut_into_chunks(std::string_view contents, std::size_t chunk_bytes) {
+    std::vector<Chunk> chunks;
+    std::size_t start = skip_space(contents, 0), first = 0;
+    while (start < contents.size()) {
+        std::size_t end = contents.size();
+        if (contents.size() - start > chunk_bytes) {
+            const std::size_t brace = contents.find('}', start + chunk_bytes);
+            const std::size_t comma = brace == std::string_view::npos ? brace : skip_space(contents, brace + 1);
+            if (comma < contents.size() && contents[comma] == ',') end = brace + 1;
+        }
+        const std::string_view text = contents.substr(start, end - start);
+        std::size_t count = 0;
+        for (const char *p = text.data(), *stop = p + text.size();
+             (p = static_cast<const char *>(std::memchr(p, '{', std::size_t(stop - p)))) != nullptr; ++p) {
+            ++count;
+        }
+        chunks.push_back({text, first, count});
+        first += count;
+        if (end == contents.size()) break;
+        start = skip_space(contents, contents.find(',', end) + 1);
+        if (start == contents.size()) throw ReadWhole{};  // a comma with no record after it
+    }
+    return chunks;
+}
+
+// One thread's parser and the chunk it reads, made a document: "[" + records + "]".
+struct ChunkReader {
+    od::parser parser;
+    std::string document;
+
+    void read(const Chunk &chunk, const std::string &name, CylinderDesc *out) {
+        if (chunk.text.find('\0') != std::string_view::npos) throw ReadWhole{};
+        document.clear();
+        document.reserve(chunk.text.size() + 2 + simdjson::SIMDJSON_PADDING);
+        document.append("[").append(chunk.text).append("]");
+        pad(document);
+        const Source source(document, name, true);
+        const simdjson::padded_string_view json(document, document.capacity());
+        od::document doc;
+        od::array records;
+        if (parser.iterate(json).get(doc) || doc.get_array().get(records)) throw ReadWhole{};
+        std::size_t index = 0;
+        for (auto element : records) {
+            od::value value;
+            if (element.get(value) || index == chunk.count) throw ReadWhole{};
+            const Path path{nullptr, {}, index, true};
+            Field field(source, &path, value);
+            out[index++] = read_cylinder(field);
+        }
+        const char *rest = nullptr;  // found only when something follows the array
+        if (index != chunk.count || doc.current_location().get(rest) == simdjson::SUCCESS) throw ReadWhole{};
+    }
+};
+
+// The chunks on `threads` threads, each taking the next one left.
+void read_chunks(const std::vector<Chunk> &chunks, const std::string &name, unsigned threads, CylinderDesc *out) {
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> failed{false};
+    auto work = [&] {
+        ChunkReader reader;
+        for (std::size_t i = next++; i < chunks.size() && !failed; i = next++) {
+            try {
+                reader.read(chunks[i], name, out + chunks[i].first);
+            } catch (const ReadWhole &) {
+                failed = true;
+            }
+        }
+    };
+    {
+        std::vector<std::jthread> pool;
+        for (unsigned t = 1; t < std::min<std::size_t>(threads, chunks.size()); ++t) pool.emplace_back(work);
+        work();
+    }
+    if (failed) throw ReadWhole{};
+}
+
+// The scene with its array read in chunks, or nothing when the array is too small to
+// be worth it or any doubt arose.
+std::optional<Scene> parse_in_chunks(const std::string &text, const std::string &name, const ParseOptions &options,
+                                     std::size_t begin, std::size_t end) {
+    const std::string_view contents = std::string_view(text).substr(begin, end - begin);
+    if (contents.size() <= options.chunk_bytes) return std::nullopt;
+    try {
+        const std::vector<Chunk> chunks = cut_into_chunks(contents, options.chunk_bytes);
+        const std::size_t count = chunks.empty() ? 0 : chunks.back().first + chunks.back().count;
+        if (count > kMaxCylinders) return std::nullopt;  // the ordinary path says so
+        std::string rest = text.substr(0, begin) + text.substr(end);
+        pad(rest);
+        Scene scene = parse_padded(rest, name, true);
+        scene.cylinders.resize(count);
+        unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+        read_chunks(chunks, name, threads, scene.cylinders.data());
+        return scene;
+    } catch (const ReadWhole &) {
+        return std::nullopt;
+    }
+}
+
+std::optional<Scene> parse_in_chunks(const std::string &text, const std::string &name, const ParseOptions &options) {
+    if (text.size() > simdjson::SIMDJSON_MAXSIZE_BYTES) return std::nullopt;
+    const std::size_t begin = cylinders_array_begin(text);
+    if (begin == std::string_view::npos) return std::nullopt;
+    const std::size_t last = array_end_if_last(text, begin);
+    if (last != std::string_view::npos) {
+        if (std::optional<Scene> scene = parse_in_chunks(text, name, options, begin, last)) return scene;
+    }
+    const std::size_t end = closing_bracket(text, begin);
+    if (end == std::string_view::npos || end == last) return std::nullopt;
+    return parse_in_chunks(text, name, options, begin, end);
 }
 
 // std::FILE rather than a stream: fopen and fread leave errno to say why they failed.
@@ -466,18 +675,21 @@ void apply_override(const char *flag, std::optional<int> value, int hi, int &tar
 
 }  // namespace
 
-Scene parse_scene(std::string_view json_text, const std::string &source) {
+Scene parse_scene(std::string_view json_text, const std::string &source, const ParseOptions &options) {
     std::string text;
     text.reserve(json_text.size() + simdjson::SIMDJSON_PADDING);
     text.assign(json_text);
     pad(text);
+    if (std::optional<Scene> scene = parse_in_chunks(text, source, options)) return std::move(*scene);
     return parse_padded(text, source);
 }
 
-Scene load_scene(const std::filesystem::path &path) {
+Scene load_scene(const std::filesystem::path &path, const ParseOptions &options) {
     std::string text = read_file(path);
     pad(text);
-    return parse_padded(text, path.string());
+    const std::string name = path.string();
+    if (std::optional<Scene> scene = parse_in_chunks(text, name, options)) return std::move(*scene);
+    return parse_padded(text, name);
 }
 
 void apply_overrides(Scene &scene, const ImageOverrides &overrides) {

@@ -10,12 +10,22 @@
 
 namespace cylcast {
 
+// How a large cylinders array is read: cut at its records into chunks of about
+// `chunk_bytes`, parsed on `threads` threads (0: one a core). A smaller array is read
+// with the rest of the file. What is accepted, and every message, never depend on these.
+// 256 KiB chunks keep each parser's index in the caches: 10^6 cylinders (186 MB) loaded
+// in 210 ms on 2 threads, against 465 ms in chunks of 4 MiB and 750 ms in one piece.
+struct ParseOptions {
+    unsigned threads = 0;
+    std::size_t chunk_bytes = std::size_t(256) << 10;
+};
+
 // Parses and validates a whole scene. `source` names the input in error messages.
 // Throws InputError("<source>: <field path> <what is wrong>, got <value>").
-Scene parse_scene(std::string_view json_text, const std::string &source);
+Scene parse_scene(std::string_view json_text, const std::string &source, const ParseOptions &options = {});
 
 // Reads the file, then parse_scene with the file's path as the source.
-Scene load_scene(const std::filesystem::path &path);
+Scene load_scene(const std::filesystem::path &path, const ParseOptions &options = {});
 
 // The command line's --width/--height/--spp, validated like the file's fields.
 struct ImageOverrides {

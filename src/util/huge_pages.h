@@ -45,7 +45,7 @@ struct LargeAllocator {
         if (rounded(n) >= kHugePage) prefer_huge_pages(p, rounded(n));
         return static_cast<T *>(p);
     }
-    void deallocate(T *p, std::size_t n) { ::operator delete(p, rounded(n), alignment(n)); }
+    void deallocate(T *p, std::size_t n) { ::operator delete(p, alignment(n)); }
     friend bool operator==(const LargeAllocator &, const LargeAllocator &) { return true; }
 };
 

@@ -68,8 +68,7 @@ BvhNode load_node(uint i) {
 // The walk keeps its stack in the pixel's slot of the task buffer: nothing to copy
 // when a task is stored or resumed, and as fast as a private array on lavapipe.
 uint slot;
-#define STACK_NODE(i) tasks[slot].stack[i]
-#define STACK_ENTRY(i) tasks[slot].entry[i]
+#define STACK(i) tasks[slot].stack[i]
 #define SUBGROUP_MAX(x) subgroupMax(x)
 #include "kernel/trace.h"
 

@@ -16,7 +16,7 @@ namespace {
 // literature, at a fraction of its cost. A box test costs about a third of a
 // cylinder test.
 constexpr int kBins = 12;
-constexpr float kBoxCost = 0.3f;
+constexpr float kBoxCost = 2.0f;
 // Subtrees this large are built on a thread of their own.
 constexpr std::size_t kParallelSize = 32768;
 

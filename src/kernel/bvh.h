@@ -1,7 +1,7 @@
 // Walking the bounding volume hierarchy: one node per step, so that a pixel's work can
 // stop after any step and resume later (trace.h). Kernel header, single precision
 // only: see bridge.h for the rules. Needs NODE(i), CYLINDER(i) and the traversal
-// stack STACK_NODE(i) / STACK_ENTRY(i) (trace.h).
+// stack STACK(i) (trace.h).
 //
 // The nearest hit is the least (t, scene-file index) pair, so the order in which
 // nodes are visited cannot change it: the BVH gives the very hit the plain loop over
@@ -80,8 +80,9 @@ INLINE void pop_node(SCENE_IN INOUT(TaskState) task) {
         return;
     }
     task.depth = task.depth - 1u;
-    task.node = STACK_NODE(task.depth);
-    task.node_entry = STACK_ENTRY(task.depth);
+    uvec2 top = STACK(task.depth);
+    task.node = top.x;
+    task.node_entry = uintBitsToFloat(top.y);
 }
 
 // The farthest distance a node may start at and still matter: the nearest hit so
@@ -101,8 +102,8 @@ INLINE bool visit_children(SCENE_IN IN(RaySlabs) r, uint first, real tmax, INOUT
     bool right_hit = box_entry(r, right.lo, right.hi, tmax, right_entry);
     bool left_first = left_hit && (!right_hit || left_entry <= right_entry);
     if (left_hit && right_hit) {
-        STACK_NODE(task.depth) = node_ref(left_first ? right : left);
-        STACK_ENTRY(task.depth) = left_first ? right_entry : left_entry;
+        STACK(task.depth) = uvec2(node_ref(left_first ? right : left),
+                                  floatBitsToUint(left_first ? right_entry : left_entry));
         task.depth = task.depth + 1u;
     }
     task.node = node_ref(left_first ? left : right);

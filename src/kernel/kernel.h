@@ -9,6 +9,7 @@ namespace cylcast::kernel {
 using real = float;
 using vec3 = glm::vec3;
 using uint = std::uint32_t;
+using uvec2 = glm::uvec2;
 using glm::abs;
 using glm::bitfieldReverse;
 using glm::dot;
@@ -31,8 +32,7 @@ struct SceneData {
 };
 
 struct TraversalStack {
-    uint node[BVH_STACK_SIZE];
-    real entry[BVH_STACK_SIZE];
+    uvec2 entries[BVH_STACK_SIZE];
 };
 
 #include "kernel/trace.h"

@@ -124,7 +124,7 @@ const uint BVH_STACK_SIZE = 30u;
 
 // One pixel's work in progress: with the traversal stack (PixelTask), everything
 // needed to resume it exactly. The kernel reaches the stack apart from the rest
-// (STACK_NODE, STACK_ENTRY in trace.h): a struct holding arrays that are indexed at
+// (STACK in trace.h): a struct holding arrays that are indexed at
 // run time would be copied whole into and out of every function.
 struct TaskState {
     uint phase;    // PHASE_*
@@ -144,8 +144,10 @@ struct TaskState {
 // A pixel's task as the task buffer keeps it; the shader walks with the stack in place.
 struct PixelTask {
     TaskState state;
-    uint stack[BVH_STACK_SIZE];  // nodes still to visit (references), the nearest on top
-    real entry[BVH_STACK_SIZE];  // the ray's entry t into each of them
+    // Nodes still to visit, the nearest on top: a node reference and the bits of the
+    // ray's entry t into it, together, so that lavapipe pushes and pops each with one
+    // loop over its lanes rather than two.
+    uvec2 stack[BVH_STACK_SIZE];
 };
 
 // The finished pixel; the host converts it to the output images.
@@ -170,8 +172,7 @@ static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offseto
 static_assert(sizeof(DispatchParams) == 40 && offsetof(DispatchParams, step_budget) == 36);
 static_assert(sizeof(TaskState) == 64 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
               offsetof(TaskState, node) == 32 && offsetof(TaskState, hit_id) == 40 && offsetof(TaskState, normal) == 48 && offsetof(TaskState, cosine) == 60);
-static_assert(sizeof(PixelTask) == 64 + 8 * BVH_STACK_SIZE && offsetof(PixelTask, stack) == 64 &&
-              offsetof(PixelTask, entry) == 64 + 4 * BVH_STACK_SIZE);
+static_assert(sizeof(PixelTask) == 64 + 8 * BVH_STACK_SIZE && offsetof(PixelTask, stack) == 64);
 static_assert(sizeof(PixelOut) == 32 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&
               offsetof(PixelOut, id) == 28);
 #endif

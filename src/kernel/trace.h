@@ -8,7 +8,7 @@
 // Kernel header, single precision only: it reads the device layout (layout.h).
 //
 // The scene's arrays are reached through CYLINDER(i), LIGHT(i) and NODE(i), the
-// traversal stack through STACK_NODE(i) and STACK_ENTRY(i), and functions that need
+// traversal stack through STACK(i), and functions that need
 // them take SCENE_IN / pass SCENE_ARG: globals in GLSL, a SceneData and a
 // TraversalStack in C++. SUBGROUP_MAX(x) is the largest x of the lanes that run it
 // together (GLSL's subgroupMax), x itself in C++.
@@ -18,8 +18,7 @@
 #define CYLINDER(i) scene.cylinders[i]
 #define LIGHT(i) scene.lights[i]
 #define NODE(i) scene.nodes[i]
-#define STACK_NODE(i) stack.node[i]
-#define STACK_ENTRY(i) stack.entry[i]
+#define STACK(i) stack.entries[i]
 #define SUBGROUP_MAX(x) (x)
 #endif
 

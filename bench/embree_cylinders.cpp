@@ -3,12 +3,13 @@
 // Lambert + ambient shading and hard shadows), but on Embree's BVH, so that the
 // benchmark can set cylcast's loop against a production ray-tracing kernel.
 //
-//   embree_cylinders SCENE.json COLOR.png ID.png [--threads N]
+//   embree_cylinders SCENE.json COLOR.png [--id ID.png] [--threads N]
 //
 // It prints one line to stderr, in the format `cylcast render --stats` uses:
 //   stats: load <ms> ms, build <ms> ms, render <ms> ms, write <ms> ms, rays <camera> <shadow>
-// load is reading and parsing the JSON (simdjson), build is rtcCommitScene, render
-// is the camera and shadow rays, write is encoding both PNGs.
+// load is reading and parsing the JSON (simdjson's DOM), build is rtcCommitScene,
+// render is the camera and shadow rays, write is encoding the PNGs (stb, level 8).
+// The timed run of bench/peers.py writes the colour image alone, as cylcast does.
 #include <embree3/rtcore.h>
 #include <simdjson.h>
 
@@ -495,6 +496,7 @@ void write_images(const Scene &s, const Frame &f, const std::string &color_path,
     std::vector<uint8_t> rgb(f.color.size());
     for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = srgb_byte(f.color[i]);
     write_png(color_path, s.width, s.height, rgb);
+    if (id_path.empty()) return;
     // cylcast's id encoding: k + 1 = r + 256 g + 65536 b.
     for (size_t i = 0; i < f.ids.size(); ++i) {
         for (int k = 0; k < 3; ++k) rgb[i * 3 + k] = uint8_t(f.ids[i] >> (8 * k));
@@ -507,11 +509,17 @@ void report_embree_error(void *, RTCError code, const char *message) {
 }
 
 int run(int argc, char **argv) {
-    if (argc != 4 && !(argc == 6 && std::strcmp(argv[4], "--threads") == 0)) {
-        std::fprintf(stderr, "usage: embree_cylinders SCENE.json COLOR.png ID.png [--threads N]\n");
+    std::string id_path;
+    unsigned threads = 2;
+    for (int i = 3; i + 1 < argc; i += 2) {
+        if (std::strcmp(argv[i], "--id") == 0) id_path = argv[i + 1];
+        else if (std::strcmp(argv[i], "--threads") == 0) threads = unsigned(std::stoul(argv[i + 1]));
+        else argc = 0;
+    }
+    if (argc < 3 || argc % 2 == 0) {
+        std::fprintf(stderr, "usage: embree_cylinders SCENE.json COLOR.png [--id ID.png] [--threads N]\n");
         return 2;
     }
-    unsigned threads = argc == 6 ? unsigned(std::stoul(argv[5])) : 2;
     auto start = std::chrono::steady_clock::now();
     Scene s = load_scene(argv[1]);
     double load_ms = ms_since(start);
@@ -531,7 +539,7 @@ int run(int argc, char **argv) {
     double render_ms = ms_since(start);
 
     start = std::chrono::steady_clock::now();
-    write_images(s, f, argv[2], argv[3]);
+    write_images(s, f, argv[2], id_path);
     double write_ms = ms_since(start);
     rtcReleaseScene(scene);
     rtcReleaseDevice(device);

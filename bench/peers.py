@@ -102,10 +102,47 @@ def lone_cylinder(rng):
     return base, top, f32(4.0), [f32(rng.uniform(0.2, 0.9)) for _ in range(3)]
 
 
-def make_scene(n, width, height, seed):
-    rng = random.Random("%d/%d" % (seed, n))
+# Streamlines: STREAMLINE_STEPS segments a line, each starting where the last ended.
+STREAMLINE_STEPS = 100
+STREAMLINE_STEP = 0.25
+
+
+def streamline_cylinders(rng, n):
+    """Long thin lines of short connected segments, as tractography gives: each line
+    starts at a random point and direction, turns a little at every step and bounces off
+    the box's walls, and each segment is coloured by its direction, as fibre tracts are
+    (|x| red, |y| green, |z| blue). The radius makes the lines cover the picture about
+    DEPTH_COMPLEXITY times over, as the random scene does: n segments of length l and
+    radius r project to about n l 2r pi/4, so r = c A / (n l pi/2); 0.13 pixel at 10^6."""
+    face = BOX[0] * BOX[1]
+    radius = f32(DEPTH_COMPLEXITY * face / (n * STREAMLINE_STEP * math.pi / 2))
+    half = [b / 2 for b in BOX]
+    out = []
+    while len(out) < n:
+        p = [rng.uniform(-h, h) for h in half]
+        d = unit_vector(rng)
+        for _ in range(min(STREAMLINE_STEPS, n - len(out))):
+            wobble = unit_vector(rng)
+            d = normalize([a + 0.35 * w for a, w in zip(d, wobble)])
+            q = [a + STREAMLINE_STEP * b for a, b in zip(p, d)]
+            for k in range(3):
+                if abs(q[k]) > half[k]:
+                    d[k] = -d[k]
+                    q[k] = p[k] + STREAMLINE_STEP * d[k]
+            base, top = [f32(c) for c in p], [f32(c) for c in q]
+            if base != top:
+                out.append((base, top, radius, [f32(0.15 + 0.8 * abs(c)) for c in d]))
+            p = q
+    return out
+
+
+def make_scene(n, width, height, seed, workload="random"):
+    rng = random.Random("%d/%d" % (seed, n) if workload == "random" else "%d/%d/%s" % (seed, n, workload))
     s = size_scale(n)
-    cylinders = [lone_cylinder(rng)] if n == 1 else [random_cylinder(rng, s) for _ in range(n)]
+    if workload == "streamlines":
+        cylinders = streamline_cylinders(rng, n)
+    else:
+        cylinders = [lone_cylinder(rng)] if n == 1 else [random_cylinder(rng, s) for _ in range(n)]
     return {
         "width": width, "height": height,
         "eye": (0.0, 0.0, CAMERA_DISTANCE), "target": (0.0, 0.0, 0.0), "up": (0.0, 1.0, 0.0), "fov": FOV,
@@ -494,7 +531,7 @@ def run_tool(tool, ctx, d, scene):
         run = measure(tool, tachyon_command("scene.dat", "tachyon.png", False), d, log)
         parse_tachyon(run)
     else:
-        run = measure(tool, [ctx.embree, "scene.json", "embree.png", "embree_id.png", "--threads", str(THREADS)], d, log)
+        run = measure(tool, [ctx.embree, "scene.json", "embree.png", "--threads", str(THREADS)], d, log)
         parse_stats_line(run)
     return run
 
@@ -513,7 +550,8 @@ def id_image(tool, ctx, d, scene):
     if tool == "tachyon":
         measure(tool, tachyon_command("scene_id.dat", "tachyon_id.ppm", True), d, log)
         return os.path.join(d, "tachyon_id.ppm")
-    return os.path.join(d, "embree_id.png")  # written by the timed run
+    measure(tool, [ctx.embree, "scene.json", "embree_untimed.png", "--id", "embree_id.png", "--threads", str(THREADS)], d, log)
+    return os.path.join(d, "embree_id.png")
 
 
 # ---- the table ---------------------------------------------------------------------------------
@@ -561,7 +599,7 @@ def print_notes(args, ctx):
     print("wall: the whole process, scene file to colour PNG. load / build / render / write: each tool's own")
     print("split. cylcast: %s." % split)
     print("POV-Ray: parse / bounding / trace. Tachyon: parsing / preprocessing / ray tracing / image I/O.")
-    print("Embree: its stats line (simdjson load, rtcCommitScene, rays, colour + id PNG).")
+    print("Embree: its stats line (simdjson DOM load, rtcCommitScene, rays, colour PNG).")
     print("Mrays/s: (camera rays + one shadow ray per pixel that hits a cylinder, counted in the reference id")
     print("image) / render time, the same count for every tool; * = over wall time. peak MB: the child's peak")
     print("RSS. vk/x, cpu/x: cylcast vulkan's and cpu's wall time over this tool's, from this same run.")
@@ -595,6 +633,9 @@ def parse_args(argv):
     p.add_argument("--height", type=int, default=1080)
     p.add_argument("--quick", action="store_true", help="smoke check: counts 1,100 at 480x270")
     p.add_argument("--tools", default=",".join(ALL_TOOLS), help="any of " + ",".join(ALL_TOOLS))
+    p.add_argument("--workload", choices=("random", "streamlines"), default="random",
+                   help="random: cylinders of random direction; streamlines: tractography-like lines of "
+                        "%d short connected segments" % STREAMLINE_STEPS)
     p.add_argument("--seed", type=int, default=2026)
     p.add_argument("--workdir", default=os.path.join(ROOT, "build", "peers"), help="where scenes and images go")
     p.add_argument("--build-dir", default=os.path.join(ROOT, "build"), help="holds cylcast and embree_cylinders")
@@ -673,9 +714,10 @@ def main(argv):
 
 def bench_count(n, args, ctx):
     """Every tool on the scene of n cylinders: (runs by tool, rays per frame, ids agree)."""
-    d = os.path.join(args.workdir, "N%d_%dx%d" % (n, args.width, args.height))
+    name = "N%d_%dx%d" % (n, args.width, args.height) + ("" if args.workload == "random" else "_" + args.workload)
+    d = os.path.join(args.workdir, name)
     os.makedirs(d, exist_ok=True)
-    scene = make_scene(n, args.width, args.height, args.seed)
+    scene = make_scene(n, args.width, args.height, args.seed, args.workload)
     tools = [t for t in args.tools if n <= args.cylcast_max_n or t not in ("vulkan", "cpu")]
     write_scene_files(scene, d, tools)
     if tools != args.tools:
@@ -693,8 +735,8 @@ def bench_count(n, args, ctx):
 def bench(args):
     ctx = prepare_tools(args)
     sys.stdout.reconfigure(line_buffering=True)
-    print("bench/peers.py: %dx%d, 1 spp, 1 directional light, shadows on; N = %s; tools %s"
-          % (args.width, args.height, ", ".join(map(str, args.counts)), ", ".join(args.tools)))
+    print("bench/peers.py: %s scenes, %dx%d, 1 spp, 1 directional light, shadows on; N = %s; tools %s"
+          % (args.workload, args.width, args.height, ", ".join(map(str, args.counts)), ", ".join(args.tools)))
     print(machine_summary(ctx))
     results, all_ok = [], True
     for n in args.counts:

@@ -70,6 +70,11 @@ BvhNode load_node(uint i) {
 uint slot;
 #define STACK(i) tasks[slot].stack[i]
 #define SUBGROUP_MAX(x) subgroupMax(x)
+#include "kernel/hits.h"
+#include "kernel/bvh.h"
+uint walk(Ray ray, RaySlabs slabs, uint spent, uint budget, inout TaskState task) {
+    return binary_walk(ray, slabs, spent, budget, task);
+}
 #include "kernel/trace.h"
 
 // The frame workgroup this invocation's workgroup stands for: the j-th of dispatch

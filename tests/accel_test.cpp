@@ -3,6 +3,7 @@
 // every pixel, degenerate scenes included.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cstring>
 #include <glm/geometric.hpp>
 #include <numbers>
@@ -47,6 +48,37 @@ TEST(CylinderBounds, HoldTheRims) {
     }
 }
 
+// The wide layout holds the binary tree's leaves, each reached once, under boxes that
+// are binary nodes' boxes, within the depth the wide walk's stack holds.
+void expect_wide_layout_of(const DeviceScene &scene) {
+    const WideBvh &wide = scene.wide;
+    std::vector<int> seen(scene.cylinders.size(), 0);
+    std::vector<std::pair<std::uint32_t, unsigned>> pending{{wide.root, 0}};
+    while (!pending.empty()) {
+        auto [ref, depth] = pending.back();
+        pending.pop_back();
+        if (ref == k::NO_NODE) continue;
+        ASSERT_LE(depth, k::BVH_MAX_DEPTH);
+        if (ref >= k::NODE_LEAF_BIT) {
+            std::uint32_t first = ref & k::NODE_FIRST_MASK, count = ((ref >> k::NODE_COUNT_SHIFT) & 3u) + 1;
+            for (std::uint32_t i = first; i < first + count; ++i) ++seen.at(i);
+            continue;
+        }
+        ASSERT_LT(ref, wide.nodes.size());
+        const k::WideNode &node = wide.nodes[ref];
+        EXPECT_EQ(reinterpret_cast<std::uintptr_t>(&node) % 64, 0u);
+        EXPECT_GE(std::popcount(node.used), 2);
+        for (int c = 0; c < 4; ++c) {
+            if (!(node.used >> c & 1u)) continue;
+            glm::vec3 lo(node.lo[0][c], node.lo[1][c], node.lo[2][c]), hi(node.hi[0][c], node.hi[1][c], node.hi[2][c]);
+            EXPECT_TRUE(std::any_of(scene.nodes.begin(), scene.nodes.end(),
+                                    [&](const k::BvhNode &b) { return b.lo == lo && b.hi == hi; }));
+            pending.push_back({node.child[c], depth + 1});
+        }
+    }
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), std::ptrdiff_t(seen.size()));
+}
+
 // Every cylinder in exactly one leaf, leaves small, children inside their parent,
 // the depth within what the traversal stack holds.
 void expect_well_formed(const DeviceScene &scene) {
@@ -81,6 +113,7 @@ void expect_well_formed(const DeviceScene &scene) {
         EXPECT_TRUE(contains(box, nodes[node.first + 1]));
     }
     EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), std::ptrdiff_t(seen.size()));
+    expect_wide_layout_of(scene);
     std::vector<int> indices(scene.cylinders.size(), 0);
     for (const k::Cylinder &c : scene.cylinders) ++indices.at(k::cylinder_index(c));
     EXPECT_EQ(std::count(indices.begin(), indices.end(), 1), std::ptrdiff_t(indices.size()));
@@ -141,20 +174,28 @@ k::PixelOut plain_loop_pixel(const DeviceScene &scene, const std::vector<k::Cyli
     return out;
 }
 
+// The CPU backend (the wide walk) and the binary walk the shader runs, each against
+// the plain loop, on every pixel.
 void expect_plain_loop_on_every_pixel(const Scene &s) {
     DeviceScene scene = prepare_scene(s);
     expect_well_formed(scene);
     Frame frame = CpuRenderer(2).render(scene);
     std::vector<k::Cylinder> cylinders = file_order(scene);
-    std::size_t differing = 0, hits = 0;
+    const k::SceneData binary = scene.data(true);
+    k::TraversalStack stack;
+    std::size_t wide_differing = 0, binary_differing = 0, hits = 0;
     for (unsigned y = 0; y < frame.height; ++y) {
         for (unsigned x = 0; x < frame.width; ++x) {
             k::PixelOut expected = plain_loop_pixel(scene, cylinders, x, y);
-            differing += std::memcmp(&expected, &frame.pixels[y * frame.width + x], sizeof expected) != 0;
+            k::PixelOut walked{};
+            k::trace_pixel(binary, stack, scene.frame, x, y, walked);
+            wide_differing += std::memcmp(&expected, &frame.pixels[y * frame.width + x], sizeof expected) != 0;
+            binary_differing += std::memcmp(&expected, &walked, sizeof expected) != 0;
             hits += expected.id != 0;
         }
     }
-    EXPECT_EQ(differing, 0u);
+    EXPECT_EQ(wide_differing, 0u);
+    EXPECT_EQ(binary_differing, 0u);
     EXPECT_GT(hits, 0u);
 }
 

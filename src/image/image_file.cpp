@@ -100,7 +100,10 @@ std::string system_error(const std::filesystem::path &path, const char *what) {
 // A fresh temporary file in the target's folder; `temp` receives its name.
 int create_temp_beside(const std::filesystem::path &path, std::string &temp) {
     std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
-    temp = (folder / ("." + path.filename().string() + ".XXXXXX")).string();
+    std::string name = ".";
+    name += path.filename().string();
+    name += ".XXXXXX";
+    temp = (folder / name).string();
     int fd = mkstemp(temp.data());
     if (fd < 0) throw InputError(system_error(path, "cannot create the output file"));
     return fd;

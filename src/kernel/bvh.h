@@ -1,7 +1,8 @@
 // Walking the bounding volume hierarchy: one node per step, so that a pixel's work can
-// stop after any step and resume later (trace.h). Kernel header, single precision
-// only: see bridge.h for the rules. Needs NODE(i), CYLINDER(i) and the traversal
-// stack STACK(i) (trace.h).
+// stop after any step and resume later (trace.h). The walk the shader runs, and the
+// CPU's reference. Kernel header, single precision only: see bridge.h for the rules.
+// Needs NODE(i), CYLINDER(i), the traversal stack STACK(i) and SUBGROUP_MAX(x)
+// (kernel.h, render.comp).
 //
 // The nearest hit is the least (t, scene-file index) pair, so the order in which
 // nodes are visited cannot change it: the BVH gives the very hit the plain loop over
@@ -44,17 +45,6 @@ INLINE bool box_entry(IN(RaySlabs) r, vec3 lo, vec3 hi, real tmax, OUT(real) ent
     entry = max(max(near_t.x, near_t.y), max(near_t.z, real(0)));
     real exit = min(min(far_t.x, far_t.y), min(far_t.z, tmax));
     return entry <= exit;
-}
-
-INLINE uint cylinder_index(IN(Cylinder) c) {
-    return c.flags >> CYLINDER_INDEX_SHIFT;
-}
-
-// The smallest float above t (t > 0): intersect_cylinder's bound is strict, and an
-// equal t must still reach the tie-break. Without a hit the bound stays UNBOUNDED,
-// as for the plain loop.
-INLINE real next_float_up(real t) {
-    return uintBitsToFloat(floatBitsToUint(t) + 1u);
 }
 
 INLINE uint node_ref(IN(BvhNode) node) {
@@ -141,22 +131,13 @@ INLINE uint descend(SCENE_IN IN(RaySlabs) r, uint cap, INOUT(TaskState) task, OU
 // the ray leaves blocks the light (cosine 0) and ends the walk.
 INLINE void visit_leaf(SCENE_IN IN(Ray) ray, uint leaf, INOUT(TaskState) task) {
     bool nearest = task.phase == PHASE_NEAREST;
-    uint self = task.hit - 1u;
     uint first = leaf & NODE_FIRST_MASK;
     uint end = leaf == NO_NODE ? first : first + ((leaf >> NODE_COUNT_SHIFT) & 3u) + 1u;
     for (uint i = first; i < end && (nearest || task.cosine != real(0)); ++i) {
         Cylinder c = CYLINDER(i);
-        real tmax = nearest && task.hit != 0u ? next_float_up(task.hit_t) : UNBOUNDED;
-        Hit hit;
-        bool found = (nearest || i != self) && intersect_cylinder(ray, shape_of(c), real(0), tmax, hit);
-        // found for a camera ray: hit.t <= hit_t, so only an equal t needs the index.
-        if (found && nearest && (hit.t != task.hit_t || cylinder_index(c) < task.hit_id)) {
-            task.hit = i + 1u;
-            task.hit_t = hit.t;
-            task.hit_id = cylinder_index(c);
-            task.normal = hit.normal;
-        }
-        if (found && !nearest) {
+        if (nearest) {
+            keep_nearest(ray, c, i, task);
+        } else if (blocks_light(ray, c, i, task)) {
             task.cosine = real(0);
         }
     }
@@ -168,4 +149,22 @@ INLINE void visit_leaf(SCENE_IN IN(Ray) ray, uint leaf, INOUT(TaskState) task) {
     } else {
         pop_node(SCENE_ARG task);
     }
+}
+
+// Budget accounting, in passes of the loops of a SIMD vector (layout.h). A pass of the
+// walk's loop takes the descent's passes (its lanes' most iterations, and the one in
+// which all have stopped), the leaf's (at most kMaxLeafSize + 1) and its own.
+const uint LEAF_PASSES = 5u;
+const uint WALK_PASS_OVERHEAD = LEAF_PASSES + 2u;
+
+// Walks until the walk is over or `spent` reaches `budget`; returns `spent`. Every
+// lane that runs a pass adds the same count, so the lanes still walking agree on it.
+INLINE uint binary_walk(SCENE_IN IN(Ray) ray, IN(RaySlabs) slabs, uint spent, uint budget, INOUT(TaskState) task) {
+    while (task.node != NO_NODE && spent < budget) {
+        uint leaf;
+        uint steps = descend(SCENE_ARG slabs, budget - spent, task, leaf);
+        visit_leaf(SCENE_ARG ray, leaf, task);
+        spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
+    }
+    return spent;
 }

@@ -3,6 +3,8 @@
 // double precision, the reference the tests measure the single-precision math against.
 #pragma once
 
+#include <experimental/simd>
+
 #include "kernel/bridge.h"
 
 namespace cylcast::kernel {
@@ -25,16 +27,31 @@ using glm::uintBitsToFloat;
 #include "kernel/camera.h"
 #include "kernel/shading.h"
 
+struct WideNode;
+
 struct SceneData {
     const Cylinder *cylinders;  // in BVH order
     const Light *lights;
     const BvhNode *nodes;
+    const WideNode *wide = nullptr;  // the CPU's walk, where the scene has it (wide_walk.h)
+    uint wide_root = NO_NODE;
 };
 
 struct TraversalStack {
     uvec2 entries[BVH_STACK_SIZE];
 };
 
+#define SCENE_IN [[maybe_unused]] const SceneData &scene, [[maybe_unused]] TraversalStack &stack,
+#define SCENE_ARG scene, stack,
+#define CYLINDER(i) scene.cylinders[i]
+#define LIGHT(i) scene.lights[i]
+#define NODE(i) scene.nodes[i]
+#define STACK(i) stack.entries[i]
+#define SUBGROUP_MAX(x) (x)
+
+#include "kernel/hits.h"
+#include "kernel/bvh.h"
+#include "kernel/wide_walk.h"
 #include "kernel/trace.h"
 }  // namespace cylcast::kernel
 

@@ -7,32 +7,10 @@
 // needs to go on exactly, so where it was cut makes no difference to a single bit.
 // Kernel header, single precision only: it reads the device layout (layout.h).
 //
-// The scene's arrays are reached through CYLINDER(i), LIGHT(i) and NODE(i), the
-// traversal stack through STACK(i), and functions that need
-// them take SCENE_IN / pass SCENE_ARG: globals in GLSL, a SceneData and a
-// TraversalStack in C++. SUBGROUP_MAX(x) is the largest x of the lanes that run it
-// together (GLSL's subgroupMax), x itself in C++.
-#ifdef __cplusplus
-#define SCENE_IN [[maybe_unused]] const SceneData &scene, [[maybe_unused]] TraversalStack &stack,
-#define SCENE_ARG scene, stack,
-#define CYLINDER(i) scene.cylinders[i]
-#define LIGHT(i) scene.lights[i]
-#define NODE(i) scene.nodes[i]
-#define STACK(i) stack.entries[i]
-#define SUBGROUP_MAX(x) (x)
-#endif
-
-INLINE CylinderShape shape_of(IN(Cylinder) c) {
-    CylinderShape s;
-    s.base = c.base;
-    s.axis = c.axis;
-    s.height = c.height;
-    s.radius = c.radius;
-    s.capped = (c.flags & CYLINDER_CAPPED) != 0u;
-    return s;
-}
-
-#include "kernel/bvh.h"
+// The scene's arrays are reached through CYLINDER(i) and LIGHT(i), and functions that
+// need them take SCENE_IN / pass SCENE_ARG: globals in GLSL, a SceneData and a
+// TraversalStack in C++ (kernel.h). Each ray is walked by walk(): the binary walk of
+// kernel/bvh.h in the shader; in C++, that one or the CPU's (kernel/wide_walk.h).
 
 INLINE uint sample_count(IN(FrameParams) frame) {
     return frame.samples;
@@ -156,24 +134,6 @@ INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(Ta
     } else {
         resolve_pass(SCENE_ARG frame, task, pixel);
     }
-}
-
-// Budget accounting, in passes of the loops of a SIMD vector (layout.h). A pass of the
-// walk's loop takes the descent's passes (its lanes' most iterations, and the one in
-// which all have stopped), the leaf's (at most kMaxLeafSize + 1) and its own.
-const uint LEAF_PASSES = 5u;
-const uint WALK_PASS_OVERHEAD = LEAF_PASSES + 2u;
-
-// Walks until the walk is over or `spent` reaches `budget`; returns `spent`. Every
-// lane that runs a pass adds the same count, so the lanes still walking agree on it.
-INLINE uint walk(SCENE_IN IN(Ray) ray, IN(RaySlabs) slabs, uint spent, uint budget, INOUT(TaskState) task) {
-    while (task.node != NO_NODE && spent < budget) {
-        uint leaf;
-        uint steps = descend(SCENE_ARG slabs, budget - spent, task, leaf);
-        visit_leaf(SCENE_ARG ray, leaf, task);
-        spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
-    }
-    return spent;
 }
 
 // Runs the task until it is done or about `budget` loop passes are spent (the last

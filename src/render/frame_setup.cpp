@@ -88,6 +88,7 @@ void build_hierarchy(const Scene &scene, unsigned threads, DeviceScene &out) {
     Bvh bvh = build_bvh(out.cylinders, threads, reach);
     permute(out.cylinders, bvh.order);
     out.nodes = std::move(bvh.nodes);
+    out.wide = widen(out.nodes);
     out.bvh_depth = bvh.depth;
 }
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "accel/bvh_builder.h"
+#include "accel/wide_bvh.h"
 #include "kernel/kernel.h"
 #include "scene/scene.h"
 
@@ -15,6 +16,7 @@ struct DeviceScene {
     LargeVector<kernel::Cylinder> cylinders;  // in the order of the BVH's leaves
     std::vector<kernel::Light> lights;
     NodeArray nodes;
+    WideBvh wide;  // the CPU's layout of the same hierarchy
     unsigned bvh_depth = 0;
     // Tells scenes apart for the Vulkan backend, which uploads a scene once for all
     // its bands: every prepare_scene gives a new one; 0, a scene made by hand, is
@@ -23,7 +25,13 @@ struct DeviceScene {
 
     unsigned width() const { return frame.width; }
     unsigned height() const { return frame.height; }
-    kernel::SceneData data() const { return {cylinders.data(), lights.data(), nodes.data()}; }
+    // What the kernel walks: with `binary_only`, the binary nodes the shader walks,
+    // else the wide layout too, which the kernel's C++ walk then takes.
+    kernel::SceneData data(bool binary_only = false) const {
+        static const kernel::WideNode no_nodes{};  // a wide layout with only a leaf or no root has no node
+        const kernel::WideNode *wide_nodes = wide.nodes.empty() ? &no_nodes : wide.nodes.data();
+        return {cylinders.data(), lights.data(), nodes.data(), binary_only ? nullptr : wide_nodes, wide.root};
+    }
 };
 
 // `threads` builds the BVH (0: one per hardware thread).

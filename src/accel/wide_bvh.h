@@ -1,0 +1,19 @@
+// The CPU's layout of the hierarchy: the binary tree of bvh_builder.h collapsed into
+// nodes of four children (kernel::WideNode, walked by kernel/wide_walk.h). Each node
+// takes the place of a binary node and its descendants down to four of them, the
+// largest opened first, as in Embree's and tinybvh's 4-wide layouts. Same boxes, same
+// leaves: only how many a fetch brings changes.
+#pragma once
+
+#include "accel/bvh_builder.h"
+
+namespace cylcast {
+
+struct WideBvh {
+    LargeVector<kernel::WideNode> nodes;  // depth-first, the root first when it is an inner node
+    std::uint32_t root = kernel::NO_NODE;  // a node reference: an inner wide node, a leaf, or none
+};
+
+WideBvh widen(const NodeArray &binary);
+
+}  // namespace cylcast

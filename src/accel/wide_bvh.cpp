@@ -47,6 +47,7 @@ std::uint32_t widen_node(const NodeArray &binary, std::uint32_t inner, LargeVect
 
 WideBvh widen(const NodeArray &binary) {
     WideBvh wide;
+    wide.built = true;
     if (binary.empty()) return wide;
     if (binary[0].count != 0) {
         wide.root = kernel::node_ref(binary[0]);

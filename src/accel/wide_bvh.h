@@ -12,6 +12,7 @@ namespace cylcast {
 struct WideBvh {
     LargeVector<kernel::WideNode> nodes;  // depth-first, the root first when it is an inner node
     std::uint32_t root = kernel::NO_NODE;  // a node reference: an inner wide node, a leaf, or none
+    bool built = false;                    // false: the scene has no wide layout (the binary one is walked)
 };
 
 WideBvh widen(const NodeArray &binary);

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <future>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,9 +73,8 @@ struct RenderFlags {
     }
 
     // The scene file read and validated (load_ms), checked against the limits of
-    // render/resource_limits.h before anything big is allocated, then reduced to the
-    // device layout with its BVH (build_ms); the Scene itself is freed before the render.
-    DeviceScene load(RenderShape shape, double &load_ms, double &build_ms) const {
+    // render/resource_limits.h before anything big is allocated.
+    Scene read(RenderShape shape, double &load_ms) const {
         Stopwatch watch;
         Scene s = load_scene(scene, {.threads = threads});
         apply_overrides(s, overrides);
@@ -82,11 +82,23 @@ struct RenderFlags {
         check_resource_limits(scene, s, shape, available_memory());
         load_ms = watch.milliseconds();
         stop_if_interrupted();
-        watch.restart();
-        DeviceScene device = prepare_scene(s, threads);
+        return s;
+    }
+
+    // The scene reduced to the device layout with its BVH (build_ms), while `make`
+    // creates the renderers on a thread of their own: Vulkan's set-up (instance,
+    // device, pipeline; 0.1-0.3 s) runs beside the build. The Scene is freed as soon
+    // as it is reduced; the wide layout is added only for a renderer that walks it.
+    template <class Make>
+    auto build(Scene scene, Make make, bool wide_layout, double &build_ms) const {
+        auto made = std::async(std::launch::async, make);
+        Stopwatch watch;
+        DeviceScene device = prepare_scene(scene, threads, wide_layout);
+        scene = Scene{};
         build_ms = watch.milliseconds();
+        auto renderers = made.get();
         stop_if_interrupted();
-        return device;
+        return std::make_pair(std::move(device), std::move(renderers));
     }
 };
 
@@ -163,11 +175,17 @@ struct RenderCommand {
         bool eight_bit = check_output_path(output) == FileFormat::png;
         check_aov_encoding(aov, eight_bit);  // before the render, not after
         double load_ms = 0, build_ms = 0;
-        DeviceScene scene = flags.load({.band_budget = kRenderBandBytes,
-                                        .image_bytes_per_pixel = image_bytes_per_pixel(aov == Aov::depth ? 1 : 3, eight_bit)},
-                                       load_ms, build_ms);
+        Scene read = flags.read({.band_budget = kRenderBandBytes,
+                                 .image_bytes_per_pixel = image_bytes_per_pixel(aov == Aov::depth ? 1 : 3, eight_bit)},
+                                load_ms);
         Stopwatch watch;
-        std::unique_ptr<Renderer> renderer = make_renderer(flags.options(backend()));
+        auto [scene, renderer] =
+            flags.build(std::move(read), [this] { return make_renderer(flags.options(backend())); }, false, build_ms);
+        if (renderer->walks_wide_layout()) {
+            Stopwatch widen_watch;
+            add_wide_layout(scene);
+            build_ms += widen_watch.milliseconds();
+        }
         std::string description = renderer->description();
         Image image;
         image.samples.reserve(std::size_t(scene.width()) * scene.height() * (aov == Aov::depth ? 1 : 3));
@@ -179,7 +197,7 @@ struct RenderCommand {
             }
         });
         renderer.reset();
-        double elapsed = watch.milliseconds();
+        double elapsed = watch.milliseconds() - build_ms;  // the renderer's set-up beyond the build, and the render
         check_validation();
         watch.restart();
         write_image(output, image);
@@ -224,13 +242,15 @@ struct CheckCommand {
 
     void run() {
         double load_ms = 0, build_ms = 0;
-        DeviceScene scene = flags.load({.bands_held = 2}, load_ms, build_ms);
-        std::unique_ptr<VulkanRenderer> vulkan;
-        try {
-            vulkan = std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
-        } catch (const NoDeviceError &e) {
-            throw NoDeviceError(std::string("check needs a Vulkan device: ") + e.what());
-        }
+        Scene read = flags.read({.bands_held = 2}, load_ms);
+        auto make_vulkan = [this] {
+            try {
+                return std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
+            } catch (const NoDeviceError &e) {
+                throw NoDeviceError(std::string("check needs a Vulkan device: ") + e.what());
+            }
+        };
+        auto [scene, vulkan] = flags.build(std::move(read), make_vulkan, true, build_ms);
         std::unique_ptr<Renderer> cpu = make_renderer(flags.options(Backend::cpu));
         Tolerance tol;
         tol.exact = tolerance == "exact" || (tolerance == "auto" && vulkan->is_lavapipe());

@@ -10,6 +10,7 @@ class CpuRenderer final : public Renderer {
 public:
     explicit CpuRenderer(unsigned threads);  // 0: one per hardware thread
     std::string description() const override;
+    bool walks_wide_layout() const override { return true; }
     Frame render_rows(const DeviceScene &scene, RowRange rows) override;
 
 private:

@@ -23,25 +23,24 @@ INLINE real next_float_up(real t) {
     return uintBitsToFloat(floatBitsToUint(t) + 1u);
 }
 
-// A camera ray against cylinder i of the reordered array: the task keeps the least
-// (t, scene-file index) with its normal. Visiting cylinders in any order gives the
-// same hit, so the plain loop's.
-INLINE void keep_nearest(IN(Ray) ray, IN(Cylinder) c, uint i, INOUT(TaskState) task) {
-    real tmax = task.hit != 0u ? next_float_up(task.hit_t) : UNBOUNDED;
+// The ray a task walks against cylinder i of the reordered array, with one intersection
+// for both kinds of ray (lavapipe runs both sides of every branch): a camera ray keeps
+// the least (t, scene-file index) with its normal, so visiting cylinders in any order
+// gives the plain loop's hit; a shadow ray is blocked (cosine 0) by any cylinder but
+// the one it leaves, which blocks_itself decided about.
+INLINE void test_cylinder(IN(Ray) ray, IN(Cylinder) c, uint i, INOUT(TaskState) task) {
+    bool nearest = task.phase == PHASE_NEAREST;
+    real tmax = nearest && task.hit != 0u ? next_float_up(task.hit_t) : UNBOUNDED;
     Hit hit;
-    // A hit below tmax has t <= hit_t: only an equal t needs the index.
-    if (intersect_cylinder(ray, shape_of(c), real(0), tmax, hit) &&
-        (hit.t != task.hit_t || cylinder_index(c) < task.hit_id)) {
+    bool found = (nearest || i != task.hit - 1u) && intersect_cylinder(ray, shape_of(c), real(0), tmax, hit);
+    // A camera ray's hit below tmax has t <= hit_t: only an equal t needs the index.
+    if (found && nearest && (hit.t != task.hit_t || cylinder_index(c) < task.hit_id)) {
         task.hit = i + 1u;
         task.hit_t = hit.t;
         task.hit_id = cylinder_index(c);
         task.normal = hit.normal;
     }
-}
-
-// A shadow ray from the hit towards a light: whether cylinder i, any but the one the
-// ray leaves (blocks_itself decides about that one), stands in the way.
-INLINE bool blocks_light(IN(Ray) ray, IN(Cylinder) c, uint i, IN(TaskState) task) {
-    Hit hit;
-    return i != task.hit - 1u && intersect_cylinder(ray, shape_of(c), real(0), UNBOUNDED, hit);
+    if (found && !nearest) {
+        task.cosine = real(0);
+    }
 }

@@ -2,7 +2,7 @@
 // children (accel/wide_bvh.h), whose boxes one ray tests together with 4-wide SIMD
 // instructions (std::experimental::simd: SSE on x86-64, NEON on arm64), walked to the
 // end in one go. Half as many nodes are fetched as in the binary walk. The step at a
-// cylinder is the shared one (hits.h), and the nearest hit is the least (t, index)
+// cylinder is the shared one (hits.h: test_cylinder), and the nearest hit is the least (t, index)
 // whatever order nodes are visited in, so the result is the binary walk's bit for bit
 // (tests/cpu_test.cpp checks it on every pixel). C++ only: kernel.h includes it in
 // namespace cylcast::kernel, after the binary walk.
@@ -101,7 +101,7 @@ inline void walk_nearest(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
             if (at.node >= NODE_LEAF_BIT) {
                 uint first, end;
                 leaf_range(at.node, first, end);
-                for (uint i = first; i < end; ++i) keep_nearest(ray, scene.cylinders[i], i, task);
+                for (uint i = first; i < end; ++i) test_cylinder(ray, scene.cylinders[i], i, task);
             } else {
                 const WideNode &node = scene.wide[at.node];
                 real entry[4];
@@ -118,7 +118,7 @@ inline void walk_nearest(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
 }
 
 // Whether anything blocks a shadow ray: any order will do, and the first blocker ends it.
-inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, IN(TaskState) task) {
+inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
     uint pending[kPendingSize];
     int depth = 0;
     uint at = scene.wide_root;
@@ -127,7 +127,8 @@ inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, IN(
             uint first, end;
             leaf_range(at, first, end);
             for (uint i = first; i < end; ++i) {
-                if (blocks_light(ray, scene.cylinders[i], i, task)) return true;
+                test_cylinder(ray, scene.cylinders[i], i, task);
+                if (task.cosine == real(0)) return true;
             }
         } else {
             const WideNode &node = scene.wide[at];

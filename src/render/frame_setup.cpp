@@ -77,7 +77,7 @@ float largest_coordinate(glm::vec3 v) {
 
 // The cylinders in the order the BVH's leaves name them, each keeping its index.
 // Rays start at the eye or at a hit, so boxes are padded for the larger of those.
-void build_hierarchy(const Scene &scene, unsigned threads, DeviceScene &out) {
+void build_hierarchy(const Scene &scene, unsigned threads, bool wide_layout, DeviceScene &out) {
     out.cylinders.reserve(scene.cylinders.size());
     float reach = largest_coordinate(scene.camera.eye);
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
@@ -88,11 +88,15 @@ void build_hierarchy(const Scene &scene, unsigned threads, DeviceScene &out) {
     Bvh bvh = build_bvh(out.cylinders, threads, reach);
     permute(out.cylinders, bvh.order);
     out.nodes = std::move(bvh.nodes);
-    out.wide = widen(out.nodes);
+    if (wide_layout) add_wide_layout(out);
     out.bvh_depth = bvh.depth;
 }
 
-DeviceScene prepare_scene(const Scene &scene, unsigned threads) {
+void add_wide_layout(DeviceScene &scene) {
+    if (!scene.wide.built) scene.wide = widen(scene.nodes);
+}
+
+DeviceScene prepare_scene(const Scene &scene, unsigned threads, bool wide_layout) {
     DeviceScene out;
     kernel::FrameParams &f = out.frame;
     f.width = unsigned(scene.image.width);
@@ -106,7 +110,7 @@ DeviceScene prepare_scene(const Scene &scene, unsigned threads) {
     f.shadows = scene.shadows ? 1u : 0u;
 
     for (const LightDesc &l : scene.lights) out.lights.push_back(device_light(l));
-    build_hierarchy(scene, threads, out);
+    build_hierarchy(scene, threads, wide_layout, out);
     static std::atomic<std::uint64_t> generations{0};
     out.generation = ++generations;
     f.node_count = unsigned(out.nodes.size());

@@ -25,16 +25,19 @@ struct DeviceScene {
 
     unsigned width() const { return frame.width; }
     unsigned height() const { return frame.height; }
-    // What the kernel walks: with `binary_only`, the binary nodes the shader walks,
-    // else the wide layout too, which the kernel's C++ walk then takes.
+    // What the kernel walks: the wide layout where the scene has it (and not
+    // `binary_only`), else the binary nodes the shader walks.
     kernel::SceneData data(bool binary_only = false) const {
         static const kernel::WideNode no_nodes{};  // a wide layout with only a leaf or no root has no node
         const kernel::WideNode *wide_nodes = wide.nodes.empty() ? &no_nodes : wide.nodes.data();
-        return {cylinders.data(), lights.data(), nodes.data(), binary_only ? nullptr : wide_nodes, wide.root};
+        return {cylinders.data(), lights.data(), nodes.data(), binary_only || !wide.built ? nullptr : wide_nodes,
+                wide.root};
     }
 };
 
-// `threads` builds the BVH (0: one per hardware thread).
-DeviceScene prepare_scene(const Scene &scene, unsigned threads = 0);
+// `threads` builds the BVH (0: one per hardware thread). The wide layout, which only
+// the CPU backend walks, is left out without `wide_layout`; add_wide_layout adds it.
+DeviceScene prepare_scene(const Scene &scene, unsigned threads = 0, bool wide_layout = true);
+void add_wide_layout(DeviceScene &scene);
 
 }  // namespace cylcast

@@ -44,6 +44,8 @@ public:
     virtual ~Renderer() = default;
     RenderControl control;
     virtual std::string description() const = 0;  // "cpu, 2 threads", "vulkan: llvmpipe (LLVM 15.0.6, 256 bits)"
+    // Whether it walks the scene's wide layout (add_wide_layout), where the scene has one.
+    virtual bool walks_wide_layout() const { return false; }
     virtual Frame render_rows(const DeviceScene &scene, RowRange rows) = 0;
     Frame render(const DeviceScene &scene) { return render_rows(scene, {0, scene.height()}); }
 };

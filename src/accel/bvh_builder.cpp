@@ -4,6 +4,8 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <experimental/simd>
+#include <limits>
 #include <functional>
 #include <future>
 #include <memory>
@@ -14,55 +16,70 @@ namespace {
 
 // Binned SAH: 12 bins per axis are within a few percent of a full sweep in the
 // literature, at a fraction of its cost. A box test costs about a third of a
-// cylinder test.
+// cylinder test; counted at 2 here, leaves gather 1-4 cylinders (1.1 M nodes for
+// 10^6 random cylinders rather than 2.0 M at 0.3), renders as fast and builds faster.
 constexpr int kBins = 12;
 constexpr float kBoxCost = 2.0f;
 // Subtrees this large are built on a thread of their own.
 constexpr std::size_t kParallelSize = 32768;
 
-struct Ref {
-    Box box;
-    std::uint32_t index;
-    glm::vec3 centroid() const { return (box.lo + box.hi) * 0.5f; }
+// Boxes as two 4-lane vectors (the fourth lane is along for the ride), so that the
+// binning, which grows a box per cylinder and axis, takes one SIMD min and max for it.
+namespace stdx = std::experimental;
+using V4 = stdx::simd<float, stdx::simd_abi::deduce_t<float, 4>>;
+
+struct Box4 {
+    V4 lo{INFINITY};
+    V4 hi{-INFINITY};
+
+    [[gnu::always_inline]] void grow(const Box4 &b) {
+        lo = stdx::min(lo, b.lo);
+        hi = stdx::max(hi, b.hi);
+    }
+    [[gnu::always_inline]] void grow(V4 p) {
+        lo = stdx::min(lo, p);
+        hi = stdx::max(hi, p);
+    }
+    float half_area() const {
+        V4 e = stdx::max(hi - lo, V4(0.0f));
+        return e[0] * e[1] + e[1] * e[2] + e[2] * e[0];
+    }
+    glm::vec3 low() const { return {lo[0], lo[1], lo[2]}; }
+    glm::vec3 high() const { return {hi[0], hi[1], hi[2]}; }
+};
+
+// A cylinder during the build: its box, and its index as the fourth lane of hi (exact
+// as a float: fewer than 2^24 cylinders). Centroids are kept doubled, lo + hi.
+struct alignas(16) Ref {
+    float lo[4];
+    float hi[4];
+
+    Box4 box() const { return {V4(lo, stdx::vector_aligned), V4(hi, stdx::vector_aligned)}; }
+    V4 centroid2() const { return V4(lo, stdx::vector_aligned) + V4(hi, stdx::vector_aligned); }
+    std::uint32_t index() const { return std::uint32_t(hi[3]); }
 };
 
 // Cylinders [begin, end) of the references, with the union of their boxes and the
-// bounds of their centroids.
+// bounds of their doubled centroids.
 struct Range {
     std::size_t begin = 0;
     std::size_t end = 0;
-    Box bounds;
-    Box centroids;
+    Box4 bounds;
+    Box4 centroids;
     std::size_t size() const { return end - begin; }
 };
 
+// The nearest float at or below (above) x, without libm's nextafter: the build
+// rounds six coordinates a cylinder.
 float round_down(double x) {
     float f = float(x);
-    return double(f) > x ? std::nextafter(f, -INFINITY) : f;
+    if (double(f) <= x) return f;
+    return f > 0 ? std::bit_cast<float>(std::bit_cast<std::uint32_t>(f) - 1)
+                 : f < 0 ? std::bit_cast<float>(std::bit_cast<std::uint32_t>(f) + 1) : -std::numeric_limits<float>::denorm_min();
 }
 
 float round_up(double x) {
-    float f = float(x);
-    return double(f) < x ? std::nextafter(f, INFINITY) : f;
-}
-
-[[gnu::always_inline]] inline void grow(Box &box, const Box &other) {
-    box.lo = glm::min(box.lo, other.lo);
-    box.hi = glm::max(box.hi, other.hi);
-}
-
-[[gnu::always_inline]] inline void grow(Box &box, const glm::vec3 &point) {
-    box.lo = glm::min(box.lo, point);
-    box.hi = glm::max(box.hi, point);
-}
-
-Box empty_box() {
-    return {glm::vec3(INFINITY), glm::vec3(-INFINITY)};
-}
-
-float half_area(const Box &b) {
-    glm::vec3 e = glm::max(b.hi - b.lo, glm::vec3(0));
-    return e.x * e.y + e.y * e.z + e.z * e.x;
+    return -round_down(-x);
 }
 
 // Levels of halving that bring n cylinders down to leaves.
@@ -72,9 +89,8 @@ unsigned levels_needed(std::size_t n) {
 }
 
 struct Bin {
-    Box bounds;
-    Box centroids;
-    std::size_t count;
+    Box4 bounds;
+    std::size_t count = 0;
 };
 
 // The cylinders of a range dropped into slabs along each axis, in one pass: kBins,
@@ -83,11 +99,11 @@ struct Bin {
 struct Binning {
     Bin bins[3][kBins];
     int used = kBins;
-    glm::vec3 lo{0};
-    glm::vec3 scale{0};  // bins per unit of centroid; 0 on an axis with no extent
+    V4 lo{0.0f};
+    V4 scale{0.0f};  // bins per unit of doubled centroid; 0 on an axis with no extent
 
-    int bin_of(int axis, float centroid) const {
-        return std::clamp(int((centroid - lo[axis]) * scale[axis]), 0, used - 1);
+    int bin_of(int axis, float centroid2) const {
+        return std::clamp(int((centroid2 - lo[axis]) * scale[axis]), 0, used - 1);
     }
 };
 
@@ -97,48 +113,54 @@ struct Split {
     float cost = INFINITY;
 };
 
+// Nodes are numbered without a counter the threads would share: a subtree of n
+// cylinders has at most 2n - 1 nodes, so the node at `slot` puts its two children at
+// `free` and free + 1, the left child's subtree after them and the right child's
+// after the room the left one may need. The numbering has gaps, which the depth-first
+// layout (lay_out_depth_first) leaves behind.
 class Builder {
 public:
     Builder(LargeVector<Ref> &refs, kernel::BvhNode *nodes, unsigned threads)
         : refs_(refs), nodes_(nodes), spare_threads_(int(threads) - 1) {}
 
-    void build(std::uint32_t node, const Range &range, unsigned depth);
-    std::uint32_t node_count() const { return next_node_.load(); }
+    // Builds the subtree of `range` at `slot`, its descendants in [free, free + 2n - 2);
+    // returns how many nodes it has.
+    std::uint32_t build(std::uint32_t slot, std::uint32_t free, const Range &range, unsigned depth);
 
 private:
     bool split(const Range &range, unsigned depth, Range &left, Range &right);
     void bin(const Range &range, Binning &binning) const;
+    void partition(const Range &range, const Binning &binning, const Split &plane, Range &left, Range &right);
 
     LargeVector<Ref> &refs_;
     kernel::BvhNode *nodes_;
-    std::atomic<std::uint32_t> next_node_{1};
     std::atomic<int> spare_threads_;
 };
 
 Range bounded(const LargeVector<Ref> &refs, std::size_t begin, std::size_t end) {
-    Range r{begin, end, empty_box(), empty_box()};
+    Range r{begin, end, {}, {}};
     for (std::size_t i = begin; i < end; ++i) {
-        grow(r.bounds, refs[i].box);
-        grow(r.centroids, refs[i].centroid());
+        r.bounds.grow(refs[i].box());
+        r.centroids.grow(refs[i].centroid2());
     }
     return r;
 }
 
 void Builder::bin(const Range &range, Binning &binning) const {
-    glm::vec3 extent = range.centroids.hi - range.centroids.lo;
+    const V4 extent = range.centroids.hi - range.centroids.lo;
     binning.used = int(std::min<std::size_t>(kBins, range.size()));
     binning.lo = range.centroids.lo;
     for (int axis = 0; axis < 3; ++axis) {
         binning.scale[axis] = extent[axis] > 0 ? float(binning.used) / extent[axis] : 0;
-        for (int b = 0; b < binning.used; ++b) binning.bins[axis][b] = {empty_box(), empty_box(), 0};
+        for (int b = 0; b < binning.used; ++b) binning.bins[axis][b] = Bin{};
     }
     for (std::size_t i = range.begin; i < range.end; ++i) {
         const Ref &ref = refs_[i];
-        glm::vec3 c = ref.centroid();
+        const Box4 box = ref.box();
+        const V4 at = (box.lo + box.hi - binning.lo) * binning.scale;
         for (int axis = 0; axis < 3; ++axis) {
-            Bin &b = binning.bins[axis][binning.bin_of(axis, c[axis])];
-            grow(b.bounds, ref.box);
-            grow(b.centroids, c);
+            Bin &b = binning.bins[axis][std::clamp(int(at[axis]), 0, binning.used - 1)];
+            b.bounds.grow(box);
             ++b.count;
         }
     }
@@ -153,26 +175,44 @@ Split best_split(const Binning &binning, float parent_area) {
         const int used = binning.used;
         float right_area[kBins];
         std::size_t right_count[kBins];
-        Box right = empty_box();
+        Box4 right;
         std::size_t count = 0;
         for (int b = used - 1; b > 0; --b) {
-            grow(right, bins[b].bounds);
+            right.grow(bins[b].bounds);
             count += bins[b].count;
-            right_area[b] = count ? half_area(right) : 0;
+            right_area[b] = count ? right.half_area() : 0;
             right_count[b] = count;
         }
-        Box left = empty_box();
+        Box4 left;
         count = 0;
         for (int b = 0; b < used - 1; ++b) {
-            grow(left, bins[b].bounds);
+            left.grow(bins[b].bounds);
             count += bins[b].count;
             if (count == 0 || right_count[b + 1] == 0) continue;
-            float cost = kBoxCost + (half_area(left) * float(count) + right_area[b + 1] * float(right_count[b + 1])) /
+            float cost = kBoxCost + (left.half_area() * float(count) + right_area[b + 1] * float(right_count[b + 1])) /
                                         std::max(parent_area, 1e-30f);
             if (cost < best.cost) best = {axis, b, cost};
         }
     }
     return best;
+}
+
+// The two sides of the plane, with their boxes from the bins and their centroids'
+// bounds gathered on the way.
+void Builder::partition(const Range &range, const Binning &binning, const Split &plane, Range &left, Range &right) {
+    left = {range.begin, range.begin, {}, {}};
+    right = {range.begin, range.end, {}, {}};
+    for (std::size_t i = range.begin; i < range.end; ++i) {
+        const V4 c = refs_[i].centroid2();
+        if (binning.bin_of(plane.axis, c[plane.axis]) <= plane.bin) {
+            left.centroids.grow(c);
+            std::swap(refs_[i], refs_[left.end++]);
+        } else {
+            right.centroids.grow(c);
+        }
+    }
+    right.begin = left.end;
+    for (int b = 0; b < binning.used; ++b) (b <= plane.bin ? left : right).bounds.grow(binning.bins[plane.axis][b].bounds);
 }
 
 // Splits the range in two, or returns false for a leaf: by the best SAH plane, or,
@@ -186,57 +226,47 @@ bool Builder::split(const Range &range, unsigned depth, Range &left, Range &righ
     Binning binning;
     if (!near_limit) {
         bin(range, binning);
-        plane = best_split(binning, half_area(range.bounds));
+        plane = best_split(binning, range.bounds.half_area());
     }
     if (n <= kMaxLeafSize && (plane.axis < 0 || plane.cost >= float(n))) return false;  // a leaf is best
     if (plane.axis >= 0) {
-        auto first = refs_.begin() + std::ptrdiff_t(range.begin);
-        auto mid = std::partition(first, refs_.begin() + std::ptrdiff_t(range.end), [&](const Ref &r) {
-            return binning.bin_of(plane.axis, r.centroid()[plane.axis]) <= plane.bin;
-        });
-        left = {range.begin, std::size_t(mid - refs_.begin()), empty_box(), empty_box()};
-        right = {left.end, range.end, empty_box(), empty_box()};
-        for (int b = 0; b < binning.used; ++b) {
-            Range &side = b <= plane.bin ? left : right;
-            grow(side.bounds, binning.bins[plane.axis][b].bounds);
-            grow(side.centroids, binning.bins[plane.axis][b].centroids);
-        }
+        partition(range, binning, plane, left, right);
         return true;
     }
-    glm::vec3 extent = range.centroids.hi - range.centroids.lo;
-    int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+    const V4 extent = range.centroids.hi - range.centroids.lo;
+    int axis = extent[0] >= extent[1] && extent[0] >= extent[2] ? 0 : (extent[1] >= extent[2] ? 1 : 2);
     std::size_t mid = range.begin + n / 2;
     std::nth_element(refs_.begin() + std::ptrdiff_t(range.begin), refs_.begin() + std::ptrdiff_t(mid),
                      refs_.begin() + std::ptrdiff_t(range.end),
-                     [axis](const Ref &a, const Ref &b) { return a.centroid()[axis] < b.centroid()[axis]; });
+                     [axis](const Ref &a, const Ref &b) { return a.lo[axis] + a.hi[axis] < b.lo[axis] + b.hi[axis]; });
     left = bounded(refs_, range.begin, mid);
     right = bounded(refs_, mid, range.end);
     return true;
 }
 
-void Builder::build(std::uint32_t node, const Range &range, unsigned depth) {
-    nodes_[node].lo = range.bounds.lo;
-    nodes_[node].hi = range.bounds.hi;
+std::uint32_t Builder::build(std::uint32_t slot, std::uint32_t free, const Range &range, unsigned depth) {
+    kernel::BvhNode &node = nodes_[slot];
+    node.lo = range.bounds.low();
+    node.hi = range.bounds.high();
     Range left, right;
     if (!split(range, depth, left, right)) {
-        nodes_[node].first = std::uint32_t(range.begin);
-        nodes_[node].count = std::uint32_t(range.size());
-        return;
+        node.first = std::uint32_t(range.begin);
+        node.count = std::uint32_t(range.size());
+        return 1;
     }
-    std::uint32_t children = next_node_.fetch_add(2);
-    nodes_[node].first = children;
-    nodes_[node].count = 0;
+    node.first = free;
+    node.count = 0;
+    const std::uint32_t left_free = free + 2, right_free = free + 2 * std::uint32_t(left.size());
     bool big = range.size() >= kParallelSize;
     if (!big || spare_threads_.fetch_sub(1) <= 0) {
         if (big) ++spare_threads_;
-        build(children, left, depth + 1);
-        build(children + 1, right, depth + 1);
-        return;
+        return 1 + build(free, left_free, left, depth + 1) + build(free + 1, right_free, right, depth + 1);
     }
-    auto left_half = std::async(std::launch::async, [&] { build(children, left, depth + 1); });
-    build(children + 1, right, depth + 1);
-    left_half.get();
+    auto left_half = std::async(std::launch::async, [&] { return build(free, left_free, left, depth + 1); });
+    std::uint32_t count = 1 + build(free + 1, right_free, right, depth + 1);
+    count += left_half.get();
     ++spare_threads_;
+    return count;
 }
 
 // The built nodes copied in depth-first order, sibling pairs kept together: the
@@ -272,6 +302,21 @@ void lay_out_depth_first(const kernel::BvhNode *built, std::uint32_t count, Bvh 
     }
 }
 
+// body(i) for i in [0, n), in `threads` contiguous runs.
+template <class Body>
+void parallel_for(std::size_t n, unsigned threads, Body body) {
+    auto run = [&](std::size_t t) {
+        for (std::size_t i = n * t / threads; i < n * (t + 1) / threads; ++i) body(i);
+    };
+    std::vector<std::jthread> pool;
+    for (unsigned t = 1; t < threads && n >= 4096; ++t) pool.emplace_back(run, t);
+    if (pool.empty()) {
+        for (std::size_t i = 0; i < n; ++i) body(i);
+        return;
+    }
+    run(0);
+}
+
 }  // namespace
 
 // Rounding of the float cylinder and box tests stays within a few ulps of the
@@ -303,21 +348,24 @@ Box cylinder_bounds(const kernel::Cylinder &c, double reach) {
 Bvh build_bvh(const LargeVector<kernel::Cylinder> &cylinders, unsigned threads, double reach) {
     Bvh bvh;
     if (cylinders.empty()) return bvh;
+    if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
     LargeVector<Ref> refs(cylinders.size());
-    for (std::size_t i = 0; i < cylinders.size(); ++i) refs[i] = {cylinder_bounds(cylinders[i], reach), std::uint32_t(i)};
+    parallel_for(cylinders.size(), threads, [&](std::size_t i) {
+        const Box b = cylinder_bounds(cylinders[i], reach);
+        refs[i] = {{b.lo.x, b.lo.y, b.lo.z, 0}, {b.hi.x, b.hi.y, b.hi.z, float(i)}};
+    });
 
     // At most 2n - 1 nodes; left uninitialised, so pages never used are never touched.
     LargeAllocator<kernel::BvhNode> allocator;
     const std::size_t capacity = 2 * cylinders.size();
     std::unique_ptr<kernel::BvhNode[], std::function<void(kernel::BvhNode *)>> nodes(
         allocator.allocate(capacity), [&](kernel::BvhNode *p) { allocator.deallocate(p, capacity); });
-    if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
     Builder builder(refs, nodes.get(), threads);
-    builder.build(0, bounded(refs, 0, refs.size()), 0);
+    const std::uint32_t count = builder.build(0, 1, bounded(refs, 0, refs.size()), 0);
 
-    lay_out_depth_first(nodes.get(), builder.node_count(), bvh);
+    lay_out_depth_first(nodes.get(), count, bvh);
     bvh.order.resize(refs.size());
-    for (std::size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].index;
+    for (std::size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].index();
     return bvh;
 }
 

@@ -102,11 +102,12 @@ struct DispatchParams {
 // SIMD vector (8 invocations with 256-bit vectors, 16 with 512), every loop's passes
 // together, exit tests included, and a loop passes as long as any lane needs it. The
 // step budget is therefore counted in those passes, for the vector as a whole: after
-// each inner loop every lane adds the most passes any lane of its subgroup (the vector,
-// on lavapipe) needed, so all lanes agree on what was spent and stop together
-// (trace.h: walk, run_task). A task stops once it has spent the budget, the last walk
-// pass overrunning it by at most 7, the loops' exits by 3 more; the shader's main()
-// has no loop of its own. So a budget of at most 64512 keeps every vector under the limit.
+// the descent each lane adds the most passes any lane of its subgroup (the vector, on
+// lavapipe) needed, so all lanes agree on what was spent and stop together (trace.h:
+// run_task). A task stops once it has spent the budget, its last pass overrunning it
+// by at most WALK_PASS_OVERHEAD (7, bvh.h) and the loop's exit by one more; the
+// shader's main() has no loop of its own. So a budget of at most 64512 keeps every
+// vector under the limit.
 const uint MAX_STEP_BUDGET = 64512u;
 
 // Where a pixel's work stands (PixelTask.phase).

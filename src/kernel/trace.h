@@ -136,19 +136,23 @@ INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(Ta
     }
 }
 
-// Runs the task until it is done or about `budget` loop passes are spent (the last
-// walk pass may overrun it by WALK_PASS_OVERHEAD + 2); returns what it spent. Each
-// pass of the loop walks one ray to its end, then moves on to the next ray.
+// Runs the task until it is done or about `budget` loop passes are spent; returns
+// what it spent. Each pass walks a leaf's worth of the current ray, and a lane whose
+// walk is over moves on to its next ray in the same pass, without waiting for the
+// other lanes' walks.
 INLINE uint run_task(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint budget, INOUT(TaskState) task,
                      INOUT(PixelOut) pixel) {
     uint spent = 0u;
     while (task.phase != PHASE_DONE && spent < budget) {
         Ray camera = camera_ray_of_pass(frame, px, py, task.pass);
         Ray ray = walked_ray(SCENE_ARG camera, task);
-        spent = walk(SCENE_ARG ray, ray_slabs(ray), spent, budget, task);
-        // Lanes whose walk ended early catch up with the count; one pass for the walk's
-        // exit, one for this loop's.
-        spent = SUBGROUP_MAX(spent) + 2u;
+        uint steps = 0u;
+        if (task.node != NO_NODE) {
+            uint leaf;
+            steps = descend(SCENE_ARG ray_slabs(ray), budget - spent, task, leaf);
+            visit_leaf(SCENE_ARG ray, leaf, task);
+        }
+        spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
         if (task.node == NO_NODE) {
             finish_walk(SCENE_ARG frame, camera, task, pixel);
         }

@@ -1,7 +1,9 @@
 #version 460
-// The GPU side of cylcast: one invocation per pixel runs the pixel's task of
-// src/kernel/trace.h for a budget of steps, and stores it if the budget runs out;
-// the host (src/vulkan/vulkan_renderer.cpp) then dispatches again to resume it.
+// The GPU side of cylcast. Each invocation is a lane that takes pixels of a chunk one
+// after another (DispatchParams in src/kernel/layout.h) and runs each pixel's task of
+// src/kernel/trace.h a pass at a time, until the chunk is used up or the budget of
+// loop passes is; the task it is in the middle of then waits in its slot for the next
+// dispatch (src/vulkan/vulkan_renderer.cpp dispatches until the chunk is done).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 
@@ -13,7 +15,7 @@
 #include "kernel/camera.h"
 #include "kernel/shading.h"
 
-layout(local_size_x = WORKGROUP_WIDTH, local_size_y = WORKGROUP_HEIGHT) in;
+layout(local_size_x = WORKGROUP_SIZE) in;
 
 // Storage buffers, not uniforms: vulkan_renderer.cpp says why.
 layout(std430, binding = 0) readonly buffer Frame { FrameParams frame; };
@@ -21,9 +23,9 @@ layout(std430, binding = 0) readonly buffer Frame { FrameParams frame; };
 layout(binding = 1) uniform usamplerBuffer cylinder_texels;
 layout(binding = 2) uniform usamplerBuffer light_texels;
 layout(binding = 3) uniform usamplerBuffer node_texels;
-layout(std430, binding = 4) buffer Tasks { PixelTask tasks[]; };
+layout(std430, binding = 4) buffer Slots { LaneSlot slots[]; };
 layout(std430, binding = 5) buffer Pixels { PixelOut pixels[]; };
-layout(std430, binding = 6) buffer Suspended { uint suspended; };
+layout(std430, binding = 6) buffer Counters { LaneCounters counters; };
 layout(std430, binding = 7) readonly buffer Dispatch { DispatchParams dispatch; };
 
 #define SCENE_IN
@@ -65,10 +67,10 @@ BvhNode load_node(uint i) {
 #define CYLINDER(i) load_cylinder(i)
 #define LIGHT(i) load_light(i)
 #define NODE(i) load_node(i)
-// The walk keeps its stack in the pixel's slot of the task buffer: nothing to copy
+// The walk keeps its stack in the lane's slot of the task buffer: nothing to copy
 // when a task is stored or resumed, and as fast as a private array on lavapipe.
-uint slot;
-#define STACK(i) tasks[slot].stack[i]
+uint lane;
+#define STACK(i) slots[lane].stack[i]
 #define SUBGROUP_MAX(x) subgroupMax(x)
 #include "kernel/hits.h"
 #include "kernel/bvh.h"
@@ -77,46 +79,50 @@ uint walk(Ray ray, RaySlabs slabs, uint spent, uint budget, inout TaskState task
 }
 #include "kernel/trace.h"
 
-// The frame workgroup this invocation's workgroup stands for: the j-th of dispatch
-// k is k + K * ((j * stride) mod J). Products stay below 2^32: J <= 512 (host).
-uint frame_workgroup() {
-    uint j = gl_WorkGroupID.x;
-    uint shuffled = (j * dispatch.shuffle_stride) % dispatch.dispatch_workgroups;
-    return dispatch.dispatch_index + dispatch.dispatch_count * shuffled;
-}
-
 void main() {
-    uint workgroup = frame_workgroup();
-    uint px = (workgroup % dispatch.workgroups_x) * WORKGROUP_WIDTH + gl_LocalInvocationID.x;
-    uint row = (workgroup / dispatch.workgroups_x) * WORKGROUP_HEIGHT + gl_LocalInvocationID.y;
-    if (workgroup >= dispatch.workgroup_count || px >= frame.width || row >= dispatch.rows) {
-        return;
-    }
-    uint py = dispatch.first_row + row;
-    slot = gl_WorkGroupID.x * (WORKGROUP_WIDTH * WORKGROUP_HEIGHT) + gl_LocalInvocationIndex;
+    lane = gl_GlobalInvocationID.x;
+    uint pixel_index = slots[lane].pixel;
     TaskState task;
     PixelOut pixel;
-    if (dispatch.resume == 0u) {
-        start_task(frame, task);
-        pixel.color = vec3(0.0);
-        pixel.depth = 0.0;
-        pixel.normal = vec3(0.0);
-        pixel.id = 0u;
-    } else {
-        task = tasks[slot].state;
+    task.phase = PHASE_DONE;
+    if (pixel_index != NO_PIXEL) {
+        task = slots[lane].state;
+        pixel = pixels[pixel_index];
+    }
+    uint budget = dispatch.step_budget;
+    uint spent = 0u;
+    while (spent < budget) {
         if (task.phase == PHASE_DONE) {
-            return;
+            // The pixel is done: out with it, and on to the chunk's next one.
+            if (pixel_index != NO_PIXEL) {
+                pixels[pixel_index] = pixel;
+                atomicAdd(counters.completed, 1u);
+            }
+            pixel_index = atomicAdd(counters.next, 1u);
+            if (pixel_index >= dispatch.chunk_pixels) {
+                pixel_index = NO_PIXEL;
+                break;
+            }
+            start_task(frame, task);
+            pixel.color = vec3(0.0);
+            pixel.depth = 0.0;
+            pixel.normal = vec3(0.0);
+            pixel.id = 0u;
         }
-        pixel = pixels[slot];
+        uint band_pixel = dispatch.chunk_first + pixel_index;
+        spent = run_pass(frame, band_pixel % frame.width, dispatch.first_row + band_pixel / frame.width, spent, budget,
+                         task, pixel);
     }
-    run_task(frame, px, py, dispatch.step_budget, task, pixel);
-    pixels[slot] = pixel;
-    // A finished pixel only needs its slot marked for the resuming dispatches: lavapipe
-    // stores to a storage buffer one lane at a time, so the whole task costs 16 times more.
-    if (task.phase == PHASE_DONE) {
-        tasks[slot].state.phase = PHASE_DONE;
-        return;
+    // The budget is spent: a finished pixel goes out, an unfinished task into the slot.
+    if (pixel_index != NO_PIXEL) {
+        pixels[pixel_index] = pixel;
+        if (task.phase == PHASE_DONE) {
+            atomicAdd(counters.completed, 1u);
+            pixel_index = NO_PIXEL;
+        } else {
+            slots[lane].state = task;
+            atomicAdd(counters.suspended, 1u);
+        }
     }
-    tasks[slot].state = task;
-    atomicAdd(suspended, 1u);
+    slots[lane].pixel = pixel_index;
 }

@@ -55,14 +55,14 @@ TEST(VulkanRenderer, EmptyScene) {
     EXPECT_EQ(f.pixels[0].id, 0u);
 }
 
-// More pixels than one dispatch holds, in a frame not a multiple of the workgroup size.
-TEST(VulkanRenderer, SeveralDispatchesAndRaggedEdges) {
-    const int width = 253, height = 3 * int(kWorkgroupsPerDispatch) * 64 / 253 + 5;
+// More pixels than two chunks hold, in a frame whose rows end mid-chunk.
+TEST(VulkanRenderer, SeveralChunksAndRaggedEdges) {
+    const int width = 253, height = 2 * int(kChunkPixels) / 253 + 5;
     VulkanRenderer vulkan(validated());
     DeviceScene scene = prepare_scene(test::random_scene(100, 20, width, height, 13));
     Frame gpu = vulkan.render(scene);
     Frame cpu = CpuRenderer(2).render(scene);
-    EXPECT_GE(vulkan.timings().submissions, 4u);
+    EXPECT_GE(vulkan.timings().submissions, 3u);
     EXPECT_EQ(std::memcmp(gpu.pixels.data(), cpu.pixels.data(), cpu.pixels.size() * sizeof(kernel::PixelOut)), 0);
     EXPECT_EQ(validation_message_count(), 0u);
 }

@@ -1,7 +1,6 @@
-// The compute shader's workgroup, one invocation per pixel. 8x8 measured as fast as
-// 16x16, 32x2 and 64x1 on lavapipe (bench/bench.cpp, N = 256 at 960x540).
-#define WORKGROUP_WIDTH 8
-#define WORKGROUP_HEIGHT 8
+// The compute shader's workgroup: 64 lanes (DispatchParams), eight of lavapipe's 8-wide
+// SIMD vectors.
+#define WORKGROUP_SIZE 64
 
 // Host-device structs: the exact bytes the CPU writes into Vulkan buffers and the
 // compute shader reads. std430 rules: a vec3 aligns to 16 bytes, so each vec3 is
@@ -79,24 +78,32 @@ struct FrameParams {
     uint root;        // the root as a node reference (NODE_LEAF_BIT); NO_NODE when there are no cylinders
 };
 
-// What one dispatch does (a storage buffer the host fills). A frame of `rows` image rows is cut into
-// workgroups of 8x8 pixels, numbered row-major; dispatch k of K covers workgroups
-// k, k + K, k + 2K, ... in the shuffled order of render.comp, so every dispatch
-// samples the whole frame and lavapipe's contiguous split of a dispatch over its
-// threads gets an even share of the expensive parts. Its pixels' tasks and outputs
-// live in slots [0, 64 * dispatch_workgroups) of the task and pixel buffers.
+// What one dispatch does (a storage buffer the host fills). The shader's invocations
+// are lanes that each take pixels from a chunk of the band, one after another, from a
+// shared counter (LaneCounters.next), until the chunk is used up or their budget is;
+// a lane keeps the task it is in the middle of in its slot (LaneSlot) for the next
+// dispatch. So no lane waits long for its neighbours in a SIMD vector: one whose pixel
+// is done takes the next. The chunk is pixels [chunk_first, chunk_first + chunk_pixels)
+// of the band that starts at image row first_row, row-major; its outputs go to
+// PixelOut i - chunk_first.
 struct DispatchParams {
-    uint first_row;        // of the image
-    uint rows;
-    uint workgroups_x;     // of the frame
-    uint workgroup_count;  // of the frame
-    uint dispatch_index;   // k
-    uint dispatch_count;   // K
-    uint dispatch_workgroups;  // ceil(workgroup_count / K)
-    uint shuffle_stride;   // coprime to dispatch_workgroups
-    uint resume;           // 0: every pixel starts afresh; 1: suspended pixels go on
-    uint step_budget;      // loop passes each SIMD vector may take, at most MAX_STEP_BUDGET
+    uint first_row;     // of the image
+    uint chunk_first;   // of the band
+    uint chunk_pixels;
+    uint step_budget;   // loop passes each SIMD vector may take, at most MAX_STEP_BUDGET
 };
+
+// What the lanes share, reset by the host for each chunk (next, completed) and each
+// dispatch (suspended).
+struct LaneCounters {
+    uint next;       // the chunk's next pixel to take
+    uint completed;  // pixels finished
+    uint suspended;  // lanes that stored a task in this dispatch
+    uint pad0;
+};
+
+// NO_PIXEL in LaneSlot.pixel: the lane holds no task.
+const uint NO_PIXEL = 0xffffffffu;
 
 // lavapipe silently stops a shader's loops after 65535 passes. The count is kept per
 // SIMD vector (8 invocations with 256-bit vectors, 16 with 512), every loop's passes
@@ -110,7 +117,7 @@ struct DispatchParams {
 // vector under the limit.
 const uint MAX_STEP_BUDGET = 64512u;
 
-// Where a pixel's work stands (PixelTask.phase).
+// Where a pixel's work stands (TaskState.phase).
 const uint PHASE_NEAREST = 0u;  // nearest hit of the current sample's camera ray
 const uint PHASE_SHADOW = 1u;   // is the hit point occluded from the current light
 const uint PHASE_DONE = 2u;
@@ -123,7 +130,7 @@ const uint NO_NODE = 0xffffffffu;
 const uint BVH_MAX_DEPTH = 30u;
 const uint BVH_STACK_SIZE = 30u;
 
-// One pixel's work in progress: with the traversal stack (PixelTask), everything
+// One pixel's work in progress: with the traversal stack (LaneSlot), everything
 // needed to resume it exactly. The kernel reaches the stack apart from the rest
 // (STACK in trace.h): a struct holding arrays that are indexed at
 // run time would be copied whole into and out of every function.
@@ -142,9 +149,14 @@ struct TaskState {
     real cosine;   // PHASE_SHADOW: the light's max(0, N.L) at the hit, 0 once something blocks it
 };
 
-// A pixel's task as the task buffer keeps it; the shader walks with the stack in place.
-struct PixelTask {
+// A lane's slot in the task buffer: the task it stopped in the middle of, for the
+// next dispatch to go on with. The shader walks with the stack in place.
+struct LaneSlot {
     TaskState state;
+    uint pixel;  // of the chunk; NO_PIXEL: no task
+    uint pad0;
+    uint pad1;
+    uint pad2;
     // Nodes still to visit, the nearest on top: a node reference and the bits of the
     // ray's entry t into it, together, so that lavapipe pushes and pops each with one
     // loop over its lanes rather than two.
@@ -170,10 +182,12 @@ static_assert(sizeof(FrameParams) == 112 && offsetof(FrameParams, background) ==
               offsetof(FrameParams, shadows) == 104 && offsetof(FrameParams, root) == 108);
 static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, hi) == 16 &&
               offsetof(BvhNode, count) == 28);
-static_assert(sizeof(DispatchParams) == 40 && offsetof(DispatchParams, step_budget) == 36);
+static_assert(sizeof(DispatchParams) == 16 && offsetof(DispatchParams, step_budget) == 12);
+static_assert(sizeof(LaneCounters) == 16 && offsetof(LaneCounters, suspended) == 8);
 static_assert(sizeof(TaskState) == 64 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
               offsetof(TaskState, node) == 32 && offsetof(TaskState, hit_id) == 40 && offsetof(TaskState, normal) == 48 && offsetof(TaskState, cosine) == 60);
-static_assert(sizeof(PixelTask) == 64 + 8 * BVH_STACK_SIZE && offsetof(PixelTask, stack) == 64);
+static_assert(sizeof(LaneSlot) == 80 + 8 * BVH_STACK_SIZE && offsetof(LaneSlot, pixel) == 64 &&
+              offsetof(LaneSlot, stack) == 80);
 static_assert(sizeof(PixelOut) == 32 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&
               offsetof(PixelOut, id) == 28);
 #endif

@@ -136,26 +136,33 @@ INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(Ta
     }
 }
 
+// One pass of run_task's loop: a leaf's worth of the walk of the task's current ray
+// and, for a lane whose walk is over, the move to its next ray, without waiting for
+// the other lanes' walks. Returns `spent` with the pass's loop passes added (layout.h).
+INLINE uint run_pass(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint spent, uint budget,
+                     INOUT(TaskState) task, INOUT(PixelOut) pixel) {
+    Ray camera = camera_ray_of_pass(frame, px, py, task.pass);
+    Ray ray = walked_ray(SCENE_ARG camera, task);
+    uint steps = 0u;
+    if (task.node != NO_NODE) {
+        uint leaf;
+        steps = descend(SCENE_ARG ray_slabs(ray), budget - spent, task, leaf);
+        visit_leaf(SCENE_ARG ray, leaf, task);
+    }
+    spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
+    if (task.node == NO_NODE) {
+        finish_walk(SCENE_ARG frame, camera, task, pixel);
+    }
+    return spent;
+}
+
 // Runs the task until it is done or about `budget` loop passes are spent; returns
-// what it spent. Each pass walks a leaf's worth of the current ray, and a lane whose
-// walk is over moves on to its next ray in the same pass, without waiting for the
-// other lanes' walks.
+// what it spent.
 INLINE uint run_task(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint budget, INOUT(TaskState) task,
                      INOUT(PixelOut) pixel) {
     uint spent = 0u;
     while (task.phase != PHASE_DONE && spent < budget) {
-        Ray camera = camera_ray_of_pass(frame, px, py, task.pass);
-        Ray ray = walked_ray(SCENE_ARG camera, task);
-        uint steps = 0u;
-        if (task.node != NO_NODE) {
-            uint leaf;
-            steps = descend(SCENE_ARG ray_slabs(ray), budget - spent, task, leaf);
-            visit_leaf(SCENE_ARG ray, leaf, task);
-        }
-        spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
-        if (task.node == NO_NODE) {
-            finish_walk(SCENE_ARG frame, camera, task, pixel);
-        }
+        spent = run_pass(SCENE_ARG frame, px, py, spent, budget, task, pixel);
     }
     return spent;
 }

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <numeric>
 
 #include "render_comp_spv.h"  // generated at build time from shaders/render.comp
 #include "util/error.h"
@@ -15,7 +14,7 @@ namespace cylcast {
 namespace {
 
 constexpr uint32_t kBindingCount = 8;
-// frame, cylinders, lights, nodes, tasks, pixels, suspended count, dispatch. The
+// frame, cylinders, lights, nodes, lane slots, pixels, lane counters, dispatch. The
 // frame's and the dispatch's parameters are storage buffers, not a uniform buffer and
 // push constants: lavapipe compiles a shader anew, for every dispatch, with the
 // values of the uniforms that its branches test put in as constants. lavapipe turns an
@@ -29,14 +28,6 @@ constexpr VkDescriptorType kBindingTypes[kBindingCount] = {
     VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,       VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
 constexpr VkFormat kTexelFormat = VK_FORMAT_R32G32B32A32_UINT;  // exact bits, reinterpreted in the shader
 constexpr std::size_t kTexelSize = 16;
-
-// A stride coprime to `count` near its golden section: neighbouring workgroups land
-// far apart in lavapipe's contiguous split of workgroups over threads.
-uint32_t shuffle_stride(uint32_t count) {
-    uint32_t stride = std::max(1u, uint32_t(std::lround(count * 0.618)));
-    while (std::gcd(stride, count) != 1) --stride;
-    return stride;
-}
 
 }  // namespace
 
@@ -53,7 +44,7 @@ struct VulkanRenderer::Pipeline {
 };
 
 struct VulkanRenderer::SceneBuffers {
-    Buffer frame, cylinders, lights, nodes, tasks, pixels, suspended, dispatch;
+    Buffer frame, cylinders, lights, nodes, slots, pixels, counters, dispatch;
     // Declared after the buffers: destroyed before them.
     DeviceHandle<VkBufferView, vkDestroyBufferView> cylinder_texels, light_texels, node_texels;
 };
@@ -225,25 +216,6 @@ void write_descriptors(VkDevice device, VkDescriptorSet set, const Binding (&bin
     vkUpdateDescriptorSets(device, kBindingCount, writes, 0, nullptr);
 }
 
-// The frame's 8x8 workgroups dealt out over as few dispatches as the task buffer's
-// slots allow; dispatch_index is filled in by the caller.
-kernel::DispatchParams frame_dispatches(unsigned width, RowRange rows) {
-    kernel::DispatchParams d{};
-    d.first_row = rows.first;
-    d.rows = rows.count;
-    d.workgroups_x = (width + WORKGROUP_WIDTH - 1) / WORKGROUP_WIDTH;
-    d.workgroup_count = d.workgroups_x * ((rows.count + WORKGROUP_HEIGHT - 1) / WORKGROUP_HEIGHT);
-    d.dispatch_count = std::max(1u, (d.workgroup_count + kWorkgroupsPerDispatch - 1) / kWorkgroupsPerDispatch);
-    d.dispatch_workgroups = std::max(1u, (d.workgroup_count + d.dispatch_count - 1) / d.dispatch_count);
-    d.shuffle_stride = shuffle_stride(d.dispatch_workgroups);
-    return d;
-}
-
-// The frame workgroup that the j-th workgroup of dispatch d stands for (render.comp).
-std::uint64_t frame_workgroup(const kernel::DispatchParams &d, std::uint64_t j) {
-    return d.dispatch_index + std::uint64_t(d.dispatch_count) * (j * d.shuffle_stride % d.dispatch_workgroups);
-}
-
 }  // namespace
 
 VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options) {
@@ -261,6 +233,9 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
         throw InputError("--device " + std::to_string(index) + " (" + devices[index].name + ") cannot run cylcast: " + why);
     }
     driver_ = devices[index].driver;
+    // lavapipe runs each SIMD vector of lanes to the end of its budget, so a few dozen
+    // a thread keep it busy; a GPU needs tens of thousands of lanes in flight.
+    lanes_ = devices[index].type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16 * WORKGROUP_SIZE : 2048 * WORKGROUP_SIZE;
     watch.restart();
     device_ = std::make_unique<Device>(*instance_, devices[index]);
     timings_.device = watch.milliseconds();
@@ -319,6 +294,7 @@ void VulkanRenderer::submit_and_wait() {
 // after the last dispatch's writes of the tasks; the host's reset of the suspended
 // count is made visible by the submission itself.
 void VulkanRenderer::record(const kernel::DispatchParams &d) {
+    const uint32_t workgroups = lanes_ / WORKGROUP_SIZE;
     Pipeline &p = *pipeline_;
     vk_check(vkResetCommandBuffer(p.commands, 0), "vkResetCommandBuffer");
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -329,17 +305,16 @@ void VulkanRenderer::record(const kernel::DispatchParams &d) {
                             nullptr);
     barrier(p.commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     std::memcpy(buffers_->dispatch.mapped, &d, sizeof d);  // seen by the device at the submission
-    vkCmdDispatch(p.commands, d.dispatch_workgroups, 1, 1);
+    vkCmdDispatch(p.commands, workgroups, 1, 1);
     barrier(p.commands, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     vk_check(vkEndCommandBuffer(p.commands), "vkEndCommandBuffer");
 }
 
-// One dispatch over no workgroup of the frame: every invocation returns at once, so
-// what it costs is the driver's work on first use of the pipeline.
+// One dispatch over an empty chunk: every lane finds no pixel and stops, so what it
+// costs is the driver's work on first use of the pipeline.
 void VulkanRenderer::warm_up() {
     Stopwatch watch;
     kernel::DispatchParams d{};
-    d.workgroups_x = d.dispatch_count = d.dispatch_workgroups = d.shuffle_stride = 1;  // workgroup_count 0: all return
     record(d);
     submit_and_wait();
     timings_.first_dispatch = watch.milliseconds();
@@ -355,7 +330,6 @@ void VulkanRenderer::upload(const DeviceScene &scene) {
     Stopwatch watch;
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     const VkBufferUsageFlags texels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
-    const std::size_t slots = std::size_t(kWorkgroupsPerDispatch) * WORKGROUP_WIDTH * WORKGROUP_HEIGHT;
     buffers_.reset();  // the last submission was waited for: nothing uses them
     uploaded_ = 0;
     buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
@@ -363,11 +337,13 @@ void VulkanRenderer::upload(const DeviceScene &scene) {
         upload_array(dev, scene.cylinders.data(), scene.cylinders.size(), texels, "cylinder"),
         upload_array(dev, scene.lights.data(), scene.lights.size(), texels, "light"),
         upload_array(dev, scene.nodes.data(), scene.nodes.size(), texels, "BVH node"),
-        dev.create_buffer(slots * sizeof(kernel::PixelTask), storage, "pixel task"),
-        dev.create_buffer(slots * sizeof(kernel::PixelOut), storage, "pixel"),
-        dev.create_buffer(sizeof(std::uint32_t), storage, "suspended count"),
+        dev.create_buffer(std::size_t(lanes_) * sizeof(kernel::LaneSlot), storage, "lane slot"),
+        dev.create_buffer(kChunkPixels * sizeof(kernel::PixelOut), storage, "pixel"),
+        dev.create_buffer(sizeof(kernel::LaneCounters), storage, "lane counters"),
         dev.create_buffer(sizeof(kernel::DispatchParams), storage, "dispatch parameters"),
     });
+    auto *slots = static_cast<kernel::LaneSlot *>(buffers_->slots.mapped);
+    for (std::uint32_t i = 0; i < lanes_; ++i) slots[i].pixel = kernel::NO_PIXEL;
     uploaded_ = scene.generation;
     SceneBuffers &b = *buffers_;
     b.cylinder_texels = texel_view(dev.get(), b.cylinders);
@@ -376,50 +352,36 @@ void VulkanRenderer::upload(const DeviceScene &scene) {
     write_descriptors(dev.get(), pipeline_->descriptor_set,
                       {{&b.frame}, {&b.cylinders, b.cylinder_texels.get()}, {&b.lights, b.light_texels.get()},
                        {&b.nodes, b.node_texels.get()},
-                       {&b.tasks}, {&b.pixels}, {&b.suspended}, {&b.dispatch}});
+                       {&b.slots}, {&b.pixels}, {&b.counters}, {&b.dispatch}});
     timings_.upload = watch.milliseconds();
 }
 
-// Submits dispatch d, then resumes its suspended pixels until none is left. The step
-// budget follows the time a submission took, so that each stays near
-// kSubmissionSeconds whatever a pixel costs; the pixels come out the same either way.
-void VulkanRenderer::trace_dispatch(kernel::DispatchParams d) {
-    auto *suspended = static_cast<std::uint32_t *>(buffers_->suspended.mapped);
-    for (d.resume = 0;; d.resume = 1) {
+// Dispatches over the chunk of d until every pixel of it is done: each lane takes
+// pixels until the chunk or its budget is used up, keeping an unfinished task for the
+// next dispatch. The step budget follows the time a submission took, so that each
+// stays near kSubmissionSeconds whatever a pixel costs; the pixels come out the same
+// either way. Progress is reported as pixels finish.
+void VulkanRenderer::trace_chunk(kernel::DispatchParams d) {
+    auto *counters = static_cast<kernel::LaneCounters *>(buffers_->counters.mapped);
+    *counters = kernel::LaneCounters{};
+    std::uint32_t reported = 0;
+    for (;;) {
         if (control.cancelled()) throw Cancelled();
         d.step_budget = step_budget_;
-        *suspended = 0;
+        counters->suspended = 0;
         Stopwatch watch;
         record(d);
         submit_and_wait();
         ++timings_.submissions;
         double seconds = watch.milliseconds() / 1000;
-        if (*suspended != 0 || seconds > kSubmissionSeconds) {
+        if (counters->suspended != 0 || seconds > kSubmissionSeconds) {
             double scale = std::clamp(kSubmissionSeconds / std::max(seconds, 1e-6), 0.25, 4.0);
             step_budget_ = unsigned(std::clamp(step_budget_ * scale, 64.0, double(kernel::MAX_STEP_BUDGET)));
         }
-        if (*suspended == 0) return;
+        if (control.progress && counters->completed > reported) control.progress(counters->completed - reported);
+        reported = counters->completed;
+        if (counters->next >= d.chunk_pixels && counters->suspended == 0) return;
     }
-}
-
-// Copies the pixels of dispatch d from their slots into the frame; returns how many.
-std::uint64_t VulkanRenderer::copy_out(const kernel::DispatchParams &d, Frame &frame) const {
-    const auto *slots = static_cast<const kernel::PixelOut *>(buffers_->pixels.mapped);
-    std::uint64_t copied = 0;
-    for (std::uint64_t j = 0; j < d.dispatch_workgroups; ++j) {
-        std::uint64_t workgroup = frame_workgroup(d, j);
-        if (workgroup >= d.workgroup_count) continue;
-        unsigned x = unsigned(workgroup % d.workgroups_x) * WORKGROUP_WIDTH;
-        unsigned y = unsigned(workgroup / d.workgroups_x) * WORKGROUP_HEIGHT;
-        unsigned w = std::min<unsigned>(WORKGROUP_WIDTH, frame.width - x);
-        unsigned h = std::min<unsigned>(WORKGROUP_HEIGHT, frame.height - y);
-        for (unsigned row = 0; row < h; ++row) {
-            const kernel::PixelOut *from = slots + j * WORKGROUP_WIDTH * WORKGROUP_HEIGHT + row * WORKGROUP_WIDTH;
-            std::copy_n(from, w, frame.pixels.begin() + std::size_t(y + row) * frame.width + x);
-        }
-        copied += std::uint64_t(w) * h;
-    }
-    return copied;
 }
 
 Frame VulkanRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
@@ -433,16 +395,18 @@ Frame VulkanRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
     frame.pixels.resize(std::size_t(frame.width) * frame.height);
     timings_.trace = timings_.readback = 0;
     timings_.submissions = 0;
-    if (frame.pixels.empty()) return frame;
-    kernel::DispatchParams d = frame_dispatches(frame.width, rows);
-    for (d.dispatch_index = 0; d.dispatch_index < d.dispatch_count; ++d.dispatch_index) {
+    const auto *pixels = static_cast<const kernel::PixelOut *>(buffers_->pixels.mapped);
+    for (std::size_t first = 0; first < frame.pixels.size(); first += kChunkPixels) {
+        kernel::DispatchParams d{};
+        d.first_row = rows.first;
+        d.chunk_first = std::uint32_t(first);
+        d.chunk_pixels = std::uint32_t(std::min(kChunkPixels, frame.pixels.size() - first));
         Stopwatch watch;
-        trace_dispatch(d);
+        trace_chunk(d);
         timings_.trace += watch.milliseconds();
         watch.restart();
-        std::uint64_t pixels = copy_out(d, frame);
+        std::copy_n(pixels, d.chunk_pixels, frame.pixels.begin() + std::ptrdiff_t(first));
         timings_.readback += watch.milliseconds();
-        if (control.progress) control.progress(pixels);
     }
     return frame;
 }

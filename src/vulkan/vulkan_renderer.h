@@ -24,9 +24,9 @@ struct VulkanTimings {
     std::uint64_t submissions = 0;  // of the last render_rows, resumptions included
 };
 
-// Workgroups per dispatch: 32768 pixels, whose tasks (PixelTask, about 300 bytes) and
-// outputs fill the slots of the task and pixel buffers, about 12 MB.
-inline constexpr unsigned kWorkgroupsPerDispatch = 512;
+// Pixels of a chunk (DispatchParams): 8 MiB of outputs in the pixel buffer, with a
+// tail of lanes finishing their last pixels that is a fraction of a percent of it.
+inline constexpr std::size_t kChunkPixels = std::size_t(1) << 18;
 // About how long one submission may run: short enough to answer Ctrl-C at once and to
 // stay clear of the watchdogs of desktop drivers.
 inline constexpr double kSubmissionSeconds = 0.05;
@@ -49,8 +49,7 @@ private:
     void warm_up();
     void record(const kernel::DispatchParams &d);
     void submit_and_wait();
-    void trace_dispatch(kernel::DispatchParams d);
-    std::uint64_t copy_out(const kernel::DispatchParams &d, Frame &frame) const;
+    void trace_chunk(kernel::DispatchParams d);
 
     VulkanOptions options_;
     VulkanTimings timings_;
@@ -61,6 +60,7 @@ private:
     std::unique_ptr<SceneBuffers> buffers_;  // kept: a timed-out submission may still read them
     bool warmed_up_ = false;
     unsigned step_budget_ = 4096;  // adapted to the submissions' times
+    std::uint32_t lanes_ = 0;      // of a dispatch: a multiple of WORKGROUP_SIZE
     std::uint64_t uploaded_ = 0;   // DeviceScene::generation of what the buffers hold
 };
 

@@ -67,6 +67,21 @@ TEST(VulkanRenderer, SeveralChunksAndRaggedEdges) {
     EXPECT_EQ(validation_message_count(), 0u);
 }
 
+// A scene copied and edited after another was rendered is rendered as edited: each
+// set_scene uploads what it is given, and nothing is kept from an earlier one.
+TEST(VulkanRenderer, AnEditedCopyIsRenderedAsEdited) {
+    VulkanRenderer vulkan(validated());
+    DeviceScene scene = prepare_scene(test::random_scene(40, 5, 24, 24, 19));
+    Frame before = vulkan.render(scene);
+    DeviceScene edited = scene;
+    for (kernel::Cylinder &c : edited.cylinders) c.albedo = {1, 0, 0};
+    Frame after = vulkan.render(edited);
+    Frame cpu = CpuRenderer(2).render(edited);
+    EXPECT_NE(std::memcmp(before.pixels.data(), after.pixels.data(), after.pixels.size() * sizeof(kernel::PixelOut)), 0);
+    EXPECT_EQ(std::memcmp(after.pixels.data(), cpu.pixels.data(), cpu.pixels.size() * sizeof(kernel::PixelOut)), 0);
+    EXPECT_EQ(validation_message_count(), 0u);
+}
+
 // lavapipe silently stops a shader's loops after 65535 passes. Identical
 // cylinders defeat any hierarchy: every ray that meets one visits all 2 x 40000
 // nodes, so each pixel is suspended and resumed several times, and the ties all go
@@ -116,8 +131,10 @@ TEST(VulkanRenderer, RowsOfTheImage) {
     DeviceScene scene = prepare_scene(test::random_scene(300, 30, 37, 29, 17));
     VulkanRenderer vulkan(validated());
     Frame whole = vulkan.render(scene);
-    Frame band = vulkan.render_rows(scene, {11, 7});
-    Frame cpu_band = CpuRenderer(2).render_rows(scene, {11, 7});
+    Frame band = vulkan.render_rows({11, 7});
+    CpuRenderer cpu(2);
+    cpu.set_scene(scene);
+    Frame cpu_band = cpu.render_rows({11, 7});
     ASSERT_EQ(band.pixels.size(), 37u * 7u);
     EXPECT_EQ(band.first_row, 11u);
     EXPECT_EQ(std::memcmp(band.pixels.data(), whole.pixels.data() + 37 * 11, band.pixels.size() * sizeof(kernel::PixelOut)), 0);

@@ -113,19 +113,19 @@ struct Split {
     float cost = INFINITY;
 };
 
-// Nodes are numbered without a counter the threads would share: a subtree of n
-// cylinders has at most 2n - 1 nodes, so the node at `slot` puts its two children at
-// `free` and free + 1, the left child's subtree after them and the right child's
-// after the room the left one may need. The numbering has gaps, which the depth-first
-// layout (lay_out_depth_first) leaves behind.
+// Nodes are numbered without a counter the threads would share: each thread's subtree
+// numbers its nodes from a counter of its own (`next`), in a range set aside for it
+// when it was handed over, 2n - 2 slots for the descendants of a node over n cylinders
+// (a binary tree has at most 2n - 1 nodes). What a range does not use lies at its end,
+// untouched; the depth-first layout (lay_out_depth_first) leaves it behind.
 class Builder {
 public:
     Builder(LargeVector<Ref> &refs, kernel::BvhNode *nodes, unsigned threads)
         : refs_(refs), nodes_(nodes), spare_threads_(int(threads) - 1) {}
 
-    // Builds the subtree of `range` at `slot`, its descendants in [free, free + 2n - 2);
+    // Builds the subtree of `range` at `slot`, numbering its descendants from `next`;
     // returns how many nodes it has.
-    std::uint32_t build(std::uint32_t slot, std::uint32_t free, const Range &range, unsigned depth);
+    std::uint32_t build(std::uint32_t slot, std::uint32_t &next, const Range &range, unsigned depth);
 
 private:
     bool split(const Range &range, unsigned depth, Range &left, Range &right);
@@ -244,7 +244,7 @@ bool Builder::split(const Range &range, unsigned depth, Range &left, Range &righ
     return true;
 }
 
-std::uint32_t Builder::build(std::uint32_t slot, std::uint32_t free, const Range &range, unsigned depth) {
+std::uint32_t Builder::build(std::uint32_t slot, std::uint32_t &next, const Range &range, unsigned depth) {
     kernel::BvhNode &node = nodes_[slot];
     node.lo = range.bounds.low();
     node.hi = range.bounds.high();
@@ -254,16 +254,19 @@ std::uint32_t Builder::build(std::uint32_t slot, std::uint32_t free, const Range
         node.count = std::uint32_t(range.size());
         return 1;
     }
-    node.first = free;
+    const std::uint32_t children = next;
+    next += 2;
+    node.first = children;
     node.count = 0;
-    const std::uint32_t left_free = free + 2, right_free = free + 2 * std::uint32_t(left.size());
     bool big = range.size() >= kParallelSize;
     if (!big || spare_threads_.fetch_sub(1) <= 0) {
         if (big) ++spare_threads_;
-        return 1 + build(free, left_free, left, depth + 1) + build(free + 1, right_free, right, depth + 1);
+        return 1 + build(children, next, left, depth + 1) + build(children + 1, next, right, depth + 1);
     }
-    auto left_half = std::async(std::launch::async, [&] { return build(free, left_free, left, depth + 1); });
-    std::uint32_t count = 1 + build(free + 1, right_free, right, depth + 1);
+    std::uint32_t left_next = next;  // the left subtree's range, handed to another thread
+    next += 2 * std::uint32_t(left.size()) - 2;
+    auto left_half = std::async(std::launch::async, [&] { return build(children, left_next, left, depth + 1); });
+    std::uint32_t count = 1 + build(children + 1, next, right, depth + 1);
     count += left_half.get();
     ++spare_threads_;
     return count;
@@ -361,11 +364,14 @@ Bvh build_bvh(const LargeVector<kernel::Cylinder> &cylinders, unsigned threads, 
     std::unique_ptr<kernel::BvhNode[], std::function<void(kernel::BvhNode *)>> nodes(
         allocator.allocate(capacity), [&](kernel::BvhNode *p) { allocator.deallocate(p, capacity); });
     Builder builder(refs, nodes.get(), threads);
-    const std::uint32_t count = builder.build(0, 1, bounded(refs, 0, refs.size()), 0);
+    std::uint32_t next = 1;
+    const std::uint32_t count = builder.build(0, next, bounded(refs, 0, refs.size()), 0);
 
-    lay_out_depth_first(nodes.get(), count, bvh);
+    // The references go before the nodes are copied: they are the larger array.
     bvh.order.resize(refs.size());
     for (std::size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].index();
+    refs = {};
+    lay_out_depth_first(nodes.get(), count, bvh);
     return bvh;
 }
 

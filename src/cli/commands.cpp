@@ -93,8 +93,7 @@ struct RenderFlags {
     auto build(Scene scene, Make make, bool wide_layout, double &build_ms) const {
         auto made = std::async(std::launch::async, make);
         Stopwatch watch;
-        DeviceScene device = prepare_scene(scene, threads, wide_layout);
-        scene = Scene{};
+        DeviceScene device = prepare_scene(std::move(scene), threads, wide_layout);
         build_ms = watch.milliseconds();
         auto renderers = made.get();
         stop_if_interrupted();
@@ -187,13 +186,16 @@ struct RenderCommand {
             build_ms += widen_watch.milliseconds();
         }
         std::string description = renderer->description();
+        const kernel::FrameParams frame = scene.frame;
         Image image;
-        image.samples.reserve(std::size_t(scene.width()) * scene.height() * (aov == Aov::depth ? 1 : 3));
+        image.samples.reserve(std::size_t(frame.width) * frame.height * (aov == Aov::depth ? 1 : 3));
         keep_on_failure(renderer, [&] {
-            ProgressBar bar(std::uint64_t(scene.width()) * scene.height(), !flags.quiet);
+            renderer->set_scene(scene);
+            if (renderer->holds_own_copy()) scene = DeviceScene{};  // the device's copy is the one rendered
+            ProgressBar bar(std::uint64_t(frame.width) * frame.height, !flags.quiet);
             Attachment attached(*renderer, bar);
-            for (RowRange band : bands(scene.width(), scene.height(), flags.band_rows, kRenderBandBytes)) {
-                append_rows(image, aov_image(renderer->render_rows(scene, band), aov, eight_bit));
+            for (RowRange band : bands(frame.width, frame.height, flags.band_rows, kRenderBandBytes)) {
+                append_rows(image, aov_image(renderer->render_rows(band), aov, eight_bit));
             }
         });
         renderer.reset();
@@ -204,7 +206,7 @@ struct RenderCommand {
         double write_ms = watch.milliseconds();
         if (!flags.quiet) {
             std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", output.c_str(), image.width, image.height,
-                        aov_name.c_str(), scene.frame.cylinder_count, description.c_str(), elapsed);
+                        aov_name.c_str(), frame.cylinder_count, description.c_str(), elapsed);
         }
         if (flags.stats) {
             std::fprintf(stderr, "stats: load %.1f ms, build %.1f ms, render %.1f ms, write %.1f ms, peak %.0f MB\n",
@@ -259,6 +261,8 @@ struct CheckCommand {
         FrameComparison comparison(tol);
         double gpu_ms = 0, cpu_ms = 0;
         keep_on_failure(vulkan, [&] {
+            vulkan->set_scene(scene);
+            cpu->set_scene(scene);
             std::vector<RowRange> bands_checked = bands(scene.width(), scene.height(), flags.band_rows);
             std::uint64_t rows_rendered = 0;  // the bands overlap by a row, for the silhouettes
             for (RowRange band : bands_checked) rows_rendered += FrameComparison::rows_for(band, scene.height()).count;
@@ -268,10 +272,10 @@ struct CheckCommand {
             for (RowRange band : bands_checked) {
                 RowRange rows = FrameComparison::rows_for(band, scene.height());
                 Stopwatch watch;
-                Frame gpu = vulkan->render_rows(scene, rows);
+                Frame gpu = vulkan->render_rows(rows);
                 gpu_ms += watch.milliseconds();
                 watch.restart();
-                Frame reference = cpu->render_rows(scene, rows);
+                Frame reference = cpu->render_rows(rows);
                 cpu_ms += watch.milliseconds();
                 comparison.add(reference, gpu, band);
             }

@@ -28,7 +28,8 @@ std::string CpuRenderer::description() const {
     return "cpu, " + std::to_string(threads_) + (threads_ == 1 ? " thread" : " threads");
 }
 
-Frame CpuRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
+Frame CpuRenderer::render_rows(RowRange rows) {
+    const DeviceScene &scene = *scene_;
     Frame frame;
     frame.width = scene.width();
     frame.height = rows.count;

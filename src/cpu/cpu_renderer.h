@@ -11,10 +11,12 @@ public:
     explicit CpuRenderer(unsigned threads);  // 0: one per hardware thread
     std::string description() const override;
     bool walks_wide_layout() const override { return true; }
-    Frame render_rows(const DeviceScene &scene, RowRange rows) override;
+    Frame render_rows(RowRange rows) override;
 
 private:
+    void adopt(const DeviceScene &scene) override { scene_ = &scene; }
     unsigned threads_;
+    const DeviceScene *scene_ = nullptr;
 };
 
 }  // namespace cylcast

@@ -77,7 +77,7 @@ float largest_coordinate(glm::vec3 v) {
 
 // The cylinders in the order the BVH's leaves name them, each keeping its index.
 // Rays start at the eye or at a hit, so boxes are padded for the larger of those.
-void build_hierarchy(const Scene &scene, unsigned threads, bool wide_layout, DeviceScene &out) {
+void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, DeviceScene &out) {
     out.cylinders.reserve(scene.cylinders.size());
     float reach = largest_coordinate(scene.camera.eye);
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
@@ -85,6 +85,7 @@ void build_hierarchy(const Scene &scene, unsigned threads, bool wide_layout, Dev
         out.cylinders.push_back(device_cylinder(c, std::uint32_t(i)));
         reach = std::max({reach, largest_coordinate(c.base), largest_coordinate(c.top)});
     }
+    scene.cylinders = {};
     Bvh bvh = build_bvh(out.cylinders, threads, reach);
     permute(out.cylinders, bvh.order);
     out.nodes = std::move(bvh.nodes);
@@ -96,7 +97,7 @@ void add_wide_layout(DeviceScene &scene) {
     if (!scene.wide.built) scene.wide = widen(scene.nodes);
 }
 
-DeviceScene prepare_scene(const Scene &scene, unsigned threads, bool wide_layout) {
+DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout) {
     DeviceScene out;
     kernel::FrameParams &f = out.frame;
     f.width = unsigned(scene.image.width);
@@ -111,8 +112,6 @@ DeviceScene prepare_scene(const Scene &scene, unsigned threads, bool wide_layout
 
     for (const LightDesc &l : scene.lights) out.lights.push_back(device_light(l));
     build_hierarchy(scene, threads, wide_layout, out);
-    static std::atomic<std::uint64_t> generations{0};
-    out.generation = ++generations;
     f.node_count = unsigned(out.nodes.size());
     f.root = out.nodes.empty() ? kernel::NO_NODE : kernel::node_ref(out.nodes[0]);
     return out;

@@ -18,10 +18,6 @@ struct DeviceScene {
     NodeArray nodes;
     WideBvh wide;  // the CPU's layout of the same hierarchy
     unsigned bvh_depth = 0;
-    // Tells scenes apart for the Vulkan backend, which uploads a scene once for all
-    // its bands: every prepare_scene gives a new one; 0, a scene made by hand, is
-    // uploaded every time.
-    std::uint64_t generation = 0;
 
     unsigned width() const { return frame.width; }
     unsigned height() const { return frame.height; }
@@ -37,7 +33,9 @@ struct DeviceScene {
 
 // `threads` builds the BVH (0: one per hardware thread). The wide layout, which only
 // the CPU backend walks, is left out without `wide_layout`; add_wide_layout adds it.
-DeviceScene prepare_scene(const Scene &scene, unsigned threads = 0, bool wide_layout = true);
+// The scene's cylinders are freed as soon as they are converted, before the BVH's
+// arrays are allocated: pass the scene with std::move where it is not needed after.
+DeviceScene prepare_scene(Scene scene, unsigned threads = 0, bool wide_layout = true);
 void add_wide_layout(DeviceScene &scene);
 
 }  // namespace cylcast

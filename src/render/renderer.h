@@ -46,8 +46,25 @@ public:
     virtual std::string description() const = 0;  // "cpu, 2 threads", "vulkan: llvmpipe (LLVM 15.0.6, 256 bits)"
     // Whether it walks the scene's wide layout (add_wide_layout), where the scene has one.
     virtual bool walks_wide_layout() const { return false; }
-    virtual Frame render_rows(const DeviceScene &scene, RowRange rows) = 0;
-    Frame render(const DeviceScene &scene) { return render_rows(scene, {0, scene.height()}); }
+
+    // The scene it renders until the next set_scene. The CPU backend reads the scene
+    // where it is, so it must live on; the Vulkan backend copies it to the device here,
+    // after which the caller may free it (holds_own_copy).
+    void set_scene(const DeviceScene &scene) {
+        frame_ = scene.frame;
+        adopt(scene);
+    }
+    virtual bool holds_own_copy() const { return false; }
+    // Rows of the scene set.
+    virtual Frame render_rows(RowRange rows) = 0;
+    Frame render(const DeviceScene &scene) {
+        set_scene(scene);
+        return render_rows({0, frame_.height});
+    }
+
+protected:
+    virtual void adopt(const DeviceScene &scene) = 0;
+    kernel::FrameParams frame_{};  // of the scene set
 };
 
 // The image cut into bands of `rows` rows; by default (0) each band's Frame (32 bytes

@@ -154,6 +154,30 @@ std::pair<VkDeviceSize, VkDeviceSize> size_limits(VkPhysicalDevice device, uint3
     return {three.maxMemoryAllocationSize, api_version >= VK_API_VERSION_1_3 ? four.maxBufferSize : none};
 }
 
+bool has_extension(VkPhysicalDevice device, const char *name) {
+    uint32_t count = 0;
+    vk_check(vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr), "vkEnumerateDeviceExtensionProperties");
+    std::vector<VkExtensionProperties> extensions(count);
+    vk_check(vkEnumerateDeviceExtensionProperties(device, nullptr, &count, extensions.data()),
+             "vkEnumerateDeviceExtensionProperties");
+    return std::any_of(extensions.begin(), extensions.end(),
+                       [&](const VkExtensionProperties &e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+// minImportedHostPointerAlignment where host memory is worth importing: on a CPU
+// device, whose memory is the process's anyway (a GPU would read it across the bus).
+VkDeviceSize host_import_alignment(VkPhysicalDevice device, const VkPhysicalDeviceProperties &props) {
+    if (props.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU || props.apiVersion < VK_API_VERSION_1_1 ||
+        !has_extension(device, VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME)) {
+        return 0;
+    }
+    VkPhysicalDeviceExternalMemoryHostPropertiesEXT host{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_MEMORY_HOST_PROPERTIES_EXT};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    props2.pNext = &host;
+    vkGetPhysicalDeviceProperties2(device, &props2);
+    return host.minImportedHostPointerAlignment;
+}
+
 int preference(VkPhysicalDeviceType type) {
     switch (type) {
         case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
@@ -280,6 +304,8 @@ Device::Device(const Instance &, const PhysicalDeviceInfo &physical)
     vkGetPhysicalDeviceProperties(physical_, &properties_);
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
     std::tie(max_allocation_, max_buffer_) = size_limits(physical_, properties_.apiVersion);
+    import_alignment_ = host_import_alignment(physical_, properties_);
+    const char *extensions[] = {VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME};
     float priority = 1.0f;
     VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     queue.queueFamilyIndex = queue_family_;
@@ -288,6 +314,8 @@ Device::Device(const Instance &, const PhysicalDeviceInfo &physical)
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queue;
+    info.enabledExtensionCount = import_alignment_ != 0 ? 1 : 0;
+    info.ppEnabledExtensionNames = extensions;
     VkResult created = vkCreateDevice(physical_, &info, nullptr, &device_);
     if (created != VK_SUCCESS) throw NoDeviceError(std::string("vkCreateDevice: ") + vk_result_name(created));
     // Straight to the driver, past the loader's dispatch. The pointers are global:
@@ -350,6 +378,54 @@ Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const 
     vk_check(vkMapMemory(device_, memory, 0, VK_WHOLE_SIZE, 0, &out.mapped), "vkMapMemory");
     // lavapipe's memory is the process's own, mapped as it is: still untouched here.
     prefer_huge_pages(out.mapped, size);
+    return out;
+}
+
+Buffer Device::import_buffer(void *host, VkDeviceSize size, VkDeviceSize allocation, VkBufferUsageFlags usage,
+                             const char *what) const {
+    const auto address = reinterpret_cast<std::uintptr_t>(host);
+    if (import_alignment_ == 0 || address % import_alignment_ != 0 || allocation % import_alignment_ != 0 ||
+        size > allocation || size == 0) {
+        return {};
+    }
+    check_size(size, max_buffer_, "maxBufferSize", what);
+    check_size(allocation, max_allocation_, "maxMemoryAllocationSize", what);
+    const auto handle_type = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
+    VkMemoryHostPointerPropertiesEXT pointer{VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT};
+    vk_check(vkGetMemoryHostPointerPropertiesEXT(device_, handle_type, host, &pointer), "vkGetMemoryHostPointerPropertiesEXT");
+
+    Buffer out;
+    out.size = size;
+    VkExternalMemoryBufferCreateInfo external{VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO};
+    external.handleTypes = handle_type;
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.pNext = &external;
+    info.size = size;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VkBuffer buffer = VK_NULL_HANDLE;
+    vk_check(vkCreateBuffer(device_, &info, nullptr, &buffer), "vkCreateBuffer");
+    out.buffer = {device_, buffer};
+
+    VkMemoryRequirements needs;
+    vkGetBufferMemoryRequirements(device_, buffer, &needs);
+    if (needs.size > allocation) return {};
+    VkImportMemoryHostPointerInfoEXT import{VK_STRUCTURE_TYPE_IMPORT_MEMORY_HOST_POINTER_INFO_EXT};
+    import.handleType = handle_type;
+    import.pHostPointer = host;
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.pNext = &import;
+    alloc.allocationSize = allocation;
+    alloc.memoryTypeIndex = host_visible_memory_type(needs.memoryTypeBits & pointer.memoryTypeBits);
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    VkResult allocated = vkAllocateMemory(device_, &alloc, nullptr, &memory);
+    if (allocated != VK_SUCCESS) {
+        throw RenderError(std::string("vkAllocateMemory: ") + vk_result_name(allocated) + " importing the " + what +
+                          " array (" + std::to_string(allocation) + " bytes)");
+    }
+    out.memory = {device_, memory};
+    vk_check(vkBindBufferMemory(device_, buffer, memory, 0), "vkBindBufferMemory");
+    out.mapped = host;
     return out;
 }
 

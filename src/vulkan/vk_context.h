@@ -103,6 +103,15 @@ public:
     // allows: the limits are checked before any call, which would be invalid usage.
     Buffer create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what) const;
 
+    // A buffer over the process's own memory (VK_EXT_external_memory_host), where the
+    // device is a CPU implementation that offers it (lavapipe): it then reads the
+    // array where it lies, with no copy. `allocation`, the bytes at `host` that the
+    // process owns, must outlive the buffer. An empty Buffer when it cannot be done
+    // (another kind of device, or `host` or `allocation` not aligned to the device's
+    // minImportedHostPointerAlignment).
+    Buffer import_buffer(void *host, VkDeviceSize size, VkDeviceSize allocation, VkBufferUsageFlags usage,
+                         const char *what) const;
+
 private:
     uint32_t host_visible_memory_type(uint32_t allowed_types) const;
     void check_size(VkDeviceSize size, VkDeviceSize limit, const char *limit_name, const char *what) const;
@@ -112,6 +121,7 @@ private:
     VkPhysicalDeviceMemoryProperties memory_{};
     VkDeviceSize max_allocation_ = ~VkDeviceSize(0);  // maxMemoryAllocationSize (Vulkan 1.1)
     VkDeviceSize max_buffer_ = ~VkDeviceSize(0);      // maxBufferSize (Vulkan 1.3)
+    VkDeviceSize import_alignment_ = 0;               // 0: no imports of host memory
     VkDevice device_ = VK_NULL_HANDLE;
     VkQueue queue_ = VK_NULL_HANDLE;
     uint32_t queue_family_ = 0;

@@ -162,6 +162,21 @@ Buffer upload_array(const Device &device, const T *data, std::size_t count, VkBu
     return buffer;
 }
 
+// A large array of the scene as a buffer: on lavapipe the array itself, imported
+// where it lies (it must outlive the buffer); else a copy. `imported` says which.
+template <typename T>
+Buffer scene_array(const Device &device, const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what,
+                   bool &imported) {
+    Buffer buffer;
+    if (!array.empty()) {
+        buffer = device.import_buffer(const_cast<T *>(array.data()), array.size() * sizeof(T),
+                                      LargeAllocator<T>::rounded(array.capacity()), usage, what);
+    }
+    if (buffer.buffer.get() != VK_NULL_HANDLE) return buffer;
+    imported = false;
+    return upload_array(device, array.data(), array.size(), usage, what);
+}
+
 void check_fits(std::size_t bytes, std::size_t limit, std::size_t element_size, const char *what, const char *limit_name) {
     if (bytes > limit) {
         throw RenderError(std::string("the scene's ") + what + " need " + std::to_string(bytes) + " bytes, over this device's " +
@@ -321,8 +336,8 @@ void VulkanRenderer::warm_up() {
     warmed_up_ = true;
 }
 
-void VulkanRenderer::upload(const DeviceScene &scene) {
-    if (buffers_ && scene.generation != 0 && uploaded_ == scene.generation) return;
+// The scene's buffers, created and filled: the device then holds all it needs.
+void VulkanRenderer::adopt(const DeviceScene &scene) {
     const Device &dev = *device_;
     check_texels<kernel::Cylinder>(dev, scene.cylinders.size(), "cylinders");
     check_texels<kernel::BvhNode>(dev, scene.nodes.size(), "BVH nodes");
@@ -331,12 +346,12 @@ void VulkanRenderer::upload(const DeviceScene &scene) {
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     const VkBufferUsageFlags texels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
     buffers_.reset();  // the last submission was waited for: nothing uses them
-    uploaded_ = 0;
+    imported_ = true;
     buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
         upload_array(dev, &scene.frame, 1, storage, "frame parameters"),
-        upload_array(dev, scene.cylinders.data(), scene.cylinders.size(), texels, "cylinder"),
+        scene_array(dev, scene.cylinders, texels, "cylinder", imported_),
         upload_array(dev, scene.lights.data(), scene.lights.size(), texels, "light"),
-        upload_array(dev, scene.nodes.data(), scene.nodes.size(), texels, "BVH node"),
+        scene_array(dev, scene.nodes, texels, "BVH node", imported_),
         dev.create_buffer(std::size_t(lanes_) * sizeof(kernel::LaneSlot), storage, "lane slot"),
         dev.create_buffer(kChunkPixels * sizeof(kernel::PixelOut), storage, "pixel"),
         dev.create_buffer(sizeof(kernel::LaneCounters), storage, "lane counters"),
@@ -344,7 +359,6 @@ void VulkanRenderer::upload(const DeviceScene &scene) {
     });
     auto *slots = static_cast<kernel::LaneSlot *>(buffers_->slots.mapped);
     for (std::uint32_t i = 0; i < lanes_; ++i) slots[i].pixel = kernel::NO_PIXEL;
-    uploaded_ = scene.generation;
     SceneBuffers &b = *buffers_;
     b.cylinder_texels = texel_view(dev.get(), b.cylinders);
     b.light_texels = texel_view(dev.get(), b.lights);
@@ -384,12 +398,12 @@ void VulkanRenderer::trace_chunk(kernel::DispatchParams d) {
     }
 }
 
-Frame VulkanRenderer::render_rows(const DeviceScene &scene, RowRange rows) {
-    upload(scene);
+Frame VulkanRenderer::render_rows(RowRange rows) {
+    if (!buffers_) throw RenderError("render_rows before set_scene");
     if (!warmed_up_) warm_up();
 
     Frame frame;
-    frame.width = scene.width();
+    frame.width = frame_.width;
     frame.height = rows.count;
     frame.first_row = rows.first;
     frame.pixels.resize(std::size_t(frame.width) * frame.height);

@@ -36,7 +36,9 @@ public:
     explicit VulkanRenderer(const VulkanOptions &options);
     ~VulkanRenderer() override;
     std::string description() const override;
-    Frame render_rows(const DeviceScene &scene, RowRange rows) override;
+    // lavapipe reads the scene's large arrays where they lie (vk_context.h: import_buffer).
+    bool holds_own_copy() const override { return !imported_; }
+    Frame render_rows(RowRange rows) override;
     const VulkanTimings &timings() const { return timings_; }
     // lavapipe rounds every operation as IEEE single precision does and never fuses
     // a multiply-add: its frames match the CPU backend's bit for bit.
@@ -45,7 +47,7 @@ public:
 private:
     struct Pipeline;
     struct SceneBuffers;
-    void upload(const DeviceScene &scene);
+    void adopt(const DeviceScene &scene) override;
     void warm_up();
     void record(const kernel::DispatchParams &d);
     void submit_and_wait();
@@ -61,7 +63,7 @@ private:
     bool warmed_up_ = false;
     unsigned step_budget_ = 4096;  // adapted to the submissions' times
     std::uint32_t lanes_ = 0;      // of a dispatch: a multiple of WORKGROUP_SIZE
-    std::uint64_t uploaded_ = 0;   // DeviceScene::generation of what the buffers hold
+    bool imported_ = false;        // the scene's cylinders and nodes are its own arrays
 };
 
 }  // namespace cylcast

@@ -82,6 +82,23 @@ TEST(VulkanRenderer, AnEditedCopyIsRenderedAsEdited) {
     EXPECT_EQ(validation_message_count(), 0u);
 }
 
+// On lavapipe a large array of the scene is the buffer itself (imported); the
+// renderer then never says it holds its own copy, though another array, too small
+// for the import, was copied: the caller must keep the scene.
+TEST(VulkanRenderer, ImportedArraysKeepTheSceneNeeded) {
+    VulkanRenderer vulkan(validated());
+    ASSERT_TRUE(vulkan.is_lavapipe());
+    Scene s = test::empty_scene(16, 12);
+    s.cylinders.assign(40000, test::cylinder({-1, -1, 0}, {1, 1, 0}, 1.5f));  // 1.9 MB: imported
+    DeviceScene scene = prepare_scene(s);
+    ASSERT_LT(scene.nodes.size() * sizeof(kernel::BvhNode), std::size_t(1) << 20);  // too small: copied
+    vulkan.set_scene(scene);
+    EXPECT_FALSE(vulkan.holds_own_copy());
+    Frame gpu = vulkan.render_rows({0, 12});
+    Frame cpu = CpuRenderer(2).render(scene);
+    EXPECT_EQ(std::memcmp(gpu.pixels.data(), cpu.pixels.data(), cpu.pixels.size() * sizeof(kernel::PixelOut)), 0);
+}
+
 // lavapipe silently stops a shader's loops after 65535 passes. Identical
 // cylinders defeat any hierarchy: every ray that meets one visits all 2 x 40000
 // nodes, so each pixel is suspended and resumed several times, and the ties all go

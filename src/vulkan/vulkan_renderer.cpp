@@ -163,7 +163,7 @@ Buffer upload_array(const Device &device, const T *data, std::size_t count, VkBu
 }
 
 // A large array of the scene as a buffer: on lavapipe the array itself, imported
-// where it lies (it must outlive the buffer); else a copy. `imported` says which.
+// where it lies (it must then outlive the buffer: `imported` is set); else a copy.
 template <typename T>
 Buffer scene_array(const Device &device, const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what,
                    bool &imported) {
@@ -172,9 +172,9 @@ Buffer scene_array(const Device &device, const LargeVector<T> &array, VkBufferUs
         buffer = device.import_buffer(const_cast<T *>(array.data()), array.size() * sizeof(T),
                                       LargeAllocator<T>::rounded(array.capacity()), usage, what);
     }
-    if (buffer.buffer.get() != VK_NULL_HANDLE) return buffer;
-    imported = false;
-    return upload_array(device, array.data(), array.size(), usage, what);
+    if (buffer.buffer.get() == VK_NULL_HANDLE) return upload_array(device, array.data(), array.size(), usage, what);
+    imported = true;
+    return buffer;
 }
 
 void check_fits(std::size_t bytes, std::size_t limit, std::size_t element_size, const char *what, const char *limit_name) {
@@ -346,7 +346,7 @@ void VulkanRenderer::adopt(const DeviceScene &scene) {
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     const VkBufferUsageFlags texels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
     buffers_.reset();  // the last submission was waited for: nothing uses them
-    imported_ = true;
+    imported_ = false;
     buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
         upload_array(dev, &scene.frame, 1, storage, "frame parameters"),
         scene_array(dev, scene.cylinders, texels, "cylinder", imported_),

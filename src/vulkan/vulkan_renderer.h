@@ -63,7 +63,7 @@ private:
     bool warmed_up_ = false;
     unsigned step_budget_ = 4096;  // adapted to the submissions' times
     std::uint32_t lanes_ = 0;      // of a dispatch: a multiple of WORKGROUP_SIZE
-    bool imported_ = false;        // the scene's cylinders and nodes are its own arrays
+    bool imported_ = false;        // the buffers hold some of the scene's own arrays
 };
 
 }  // namespace cylcast

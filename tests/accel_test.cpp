@@ -300,6 +300,34 @@ TEST(Bvh, DepthStaysWithinTheStack) {
     EXPECT_LE(scene.bvh_depth, k::BVH_MAX_DEPTH);
 }
 
+// Rays start at the eye or on a cylinder, anywhere on its rims' hull: the boxes'
+// padding is worked out for the largest coordinate of all those (scene.reach).
+TEST(Bvh, ReachCoversEveryRayOrigin) {
+    Scene s = test::random_scene(200, 40, 8, 8, 5);
+    s.cylinders.push_back(test::cylinder({100, 0, 0}, {100, 0, 1}, 50));  // its rim reaches x = 150
+    DeviceScene scene = prepare_scene(s);
+    for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(s.camera.eye[k]), scene.reach);
+    for (const k::Cylinder &c : scene.cylinders) {
+        glm::dvec3 n(c.axis);
+        glm::dvec3 helper = std::abs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+        glm::dvec3 e1 = glm::normalize(glm::cross(n, helper)), e2 = glm::cross(n, e1);
+        for (int step = 0; step < 16; ++step) {
+            double a = step * std::numbers::pi / 8;
+            glm::dvec3 rim = double(c.radius) * (std::cos(a) * e1 + std::sin(a) * e2);
+            for (glm::dvec3 p : {glm::dvec3(c.base) + rim, glm::dvec3(c.base) + n * double(c.height) + rim}) {
+                for (int k = 0; k < 3; ++k) ASSERT_LE(std::abs(p[k]), double(scene.reach) * (1 + 1e-6));
+            }
+        }
+    }
+}
+
+// The binary walk's stack is checked at every push and pop in C++.
+TEST(Bvh, TraversalStackIsChecked) {
+    k::TraversalStack stack;
+    EXPECT_NO_THROW(stack.at(k::BVH_STACK_SIZE - 1));
+    EXPECT_THROW(stack.at(k::BVH_STACK_SIZE), std::logic_error);
+}
+
 TEST(Bvh, BuildIsTheSameOnAnyThreadCount) {
     LargeVector<k::Cylinder> cylinders = prepare_scene(test::random_scene(100000, 100, 4, 4, 24)).cylinders;
     Bvh one = build_bvh(cylinders, 1);

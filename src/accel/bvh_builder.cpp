@@ -6,6 +6,7 @@
 #include <cmath>
 #include <experimental/simd>
 #include <limits>
+#include <stdexcept>
 #include <functional>
 #include <future>
 #include <memory>
@@ -372,6 +373,8 @@ Bvh build_bvh(const LargeVector<kernel::Cylinder> &cylinders, unsigned threads, 
     for (std::size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].index();
     refs = {};
     lay_out_depth_first(nodes.get(), count, bvh);
+    // split() falls back to the median before the limit: the walks' stacks rely on it.
+    if (bvh.depth > kernel::BVH_MAX_DEPTH) throw std::logic_error("the BVH is deeper than BVH_MAX_DEPTH");
     return bvh;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <experimental/simd>
+#include <stdexcept>
 
 #include "kernel/bridge.h"
 
@@ -37,22 +38,34 @@ struct SceneData {
     uint wide_root = NO_NODE;
 };
 
+// The binary walk's stack. The builder keeps every leaf within BVH_MAX_DEPTH and the
+// ordered walk stacks at most one node a level, so it never overflows; in C++ that is
+// checked at every push and pop, rather than taken on trust.
 struct TraversalStack {
     uvec2 entries[BVH_STACK_SIZE];
+    uvec2 &at(uint i) {
+        if (i >= BVH_STACK_SIZE) throw std::logic_error("the BVH walk's stack overflowed");
+        return entries[i];
+    }
 };
+static_assert(BVH_STACK_SIZE >= BVH_MAX_DEPTH, "one entry a level of the deepest leaf");
 
 #define SCENE_IN [[maybe_unused]] const SceneData &scene, [[maybe_unused]] TraversalStack &stack,
 #define SCENE_ARG scene, stack,
 #define CYLINDER(i) scene.cylinders[i]
 #define LIGHT(i) scene.lights[i]
 #define NODE(i) scene.nodes[i]
-#define STACK(i) stack.entries[i]
+#define STACK(i) stack.at(i)
 #define SUBGROUP_MAX(x) (x)
 
 #include "kernel/hits.h"
 #include "kernel/bvh.h"
 #include "kernel/wide_walk.h"
 #include "kernel/trace.h"
+
+// lavapipe's 65535 passes a SIMD vector (layout.h): the most a task spends, its budget
+// and the last pass's overrun and the loop's exit, stays below.
+static_assert(MAX_STEP_BUDGET + WALK_PASS_OVERHEAD + 1u < 65535u, "the loop budget exceeds lavapipe's loop limit");
 }  // namespace cylcast::kernel
 
 namespace cylcast::reference {

@@ -61,12 +61,17 @@ inline uint meet_children(const WideNode &node, const Ray4 &r, real tmax, real e
 }
 
 // The nodes a walk has still to visit, with the ray's entry into each. Each level of
-// the wide tree (at most as deep as the binary one) stacks at most three.
+// the wide tree (at most as deep as the binary one) stacks at most three, the last one
+// four before it takes one back.
 struct Pending {
     uint node;
     real entry;
 };
 const int kPendingSize = 3 * int(BVH_MAX_DEPTH) + 1;
+
+[[noreturn]] inline void overflowed() {
+    throw std::logic_error("the wide BVH walk's stack overflowed");
+}
 
 // Nearest first for a camera ray: the met children sorted by entry, the nearest
 // visited next and the others stacked, the farthest lowest.
@@ -81,6 +86,7 @@ inline int stack_met_children(const WideNode &node, uint bits, const real entry[
         for (; at > 0 && met[at - 1].entry < p.entry; --at) met[at] = met[at - 1];
         met[at] = p;  // met is sorted by decreasing entry
     }
+    if (depth + count - 1 > kPendingSize) overflowed();
     for (int k = 0; k + 1 < count; ++k) pending[depth++] = met[k];
     next = met[count - 1];
     return depth;
@@ -134,6 +140,7 @@ inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
             const WideNode &node = scene.wide[at];
             real entry[4];
             uint bits = meet_children(node, r, UNBOUNDED, entry);
+            if (depth + 4 > kPendingSize) overflowed();
             for (int k = 0; k < 4; ++k) {
                 if (bits >> k & 1u) pending[depth++] = node.child[k];
             }

@@ -76,16 +76,18 @@ float largest_coordinate(glm::vec3 v) {
 }
 
 // The cylinders in the order the BVH's leaves name them, each keeping its index.
-// Rays start at the eye or at a hit, so boxes are padded for the larger of those.
+// Rays start at the eye or at a hit, anywhere on a cylinder (within its radius of the
+// axis' ends' coordinates), so boxes are padded for the largest of those.
 void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, DeviceScene &out) {
     out.cylinders.reserve(scene.cylinders.size());
     float reach = largest_coordinate(scene.camera.eye);
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
         const CylinderDesc &c = scene.cylinders[i];
         out.cylinders.push_back(device_cylinder(c, std::uint32_t(i)));
-        reach = std::max({reach, largest_coordinate(c.base), largest_coordinate(c.top)});
+        reach = std::max({reach, largest_coordinate(c.base) + c.radius, largest_coordinate(c.top) + c.radius});
     }
     scene.cylinders = {};
+    out.reach = reach;
     Bvh bvh = build_bvh(out.cylinders, threads, reach);
     permute(out.cylinders, bvh.order);
     out.nodes = std::move(bvh.nodes);

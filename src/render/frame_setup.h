@@ -18,6 +18,7 @@ struct DeviceScene {
     NodeArray nodes;
     WideBvh wide;  // the CPU's layout of the same hierarchy
     unsigned bvh_depth = 0;
+    float reach = 0;  // the largest coordinate of any ray's origin, for the boxes' padding
 
     unsigned width() const { return frame.width; }
     unsigned height() const { return frame.height; }

@@ -72,6 +72,63 @@ TEST(VkContext, DefaultDeviceIsTheBestUsableOne) {
     EXPECT_EQ(real.devices[default_device(real.devices)].unusable(), nullptr);
 }
 
+// Memory layouts as devices report them: lavapipe; a discrete GPU without resizable
+// BAR (8 GiB of video memory, its mappable part a 256 MiB window) and with it; an
+// integrated GPU.
+VkPhysicalDeviceMemoryProperties layout(std::vector<VkMemoryHeap> heaps, std::vector<VkMemoryType> types) {
+    VkPhysicalDeviceMemoryProperties p{};
+    p.memoryHeapCount = uint32_t(heaps.size());
+    for (std::size_t i = 0; i < heaps.size(); ++i) p.memoryHeaps[i] = heaps[i];
+    p.memoryTypeCount = uint32_t(types.size());
+    for (std::size_t i = 0; i < types.size(); ++i) p.memoryTypes[i] = types[i];
+    return p;
+}
+constexpr VkMemoryPropertyFlags kLocal = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+constexpr VkMemoryPropertyFlags kMapped = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+constexpr VkMemoryPropertyFlags kCached = VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+constexpr VkDeviceSize kGiB = VkDeviceSize(1) << 30;
+
+const VkPhysicalDeviceMemoryProperties kLavapipe = layout({{2 * kGiB, VK_MEMORY_HEAP_DEVICE_LOCAL_BIT}},
+                                                          {{kLocal | kMapped | kCached, 0}});
+const VkPhysicalDeviceMemoryProperties kDiscrete =
+    layout({{8 * kGiB, VK_MEMORY_HEAP_DEVICE_LOCAL_BIT}, {16 * kGiB, 0}, {kGiB / 4, VK_MEMORY_HEAP_DEVICE_LOCAL_BIT}},
+           {{kLocal, 0}, {kMapped, 1}, {kMapped | kCached, 1}, {kLocal | kMapped, 2}});
+const VkPhysicalDeviceMemoryProperties kResizableBar =
+    layout({{8 * kGiB, VK_MEMORY_HEAP_DEVICE_LOCAL_BIT}, {16 * kGiB, 0}},
+           {{kLocal, 0}, {kMapped, 1}, {kMapped | kCached, 1}, {kLocal | kMapped, 0}});
+const VkPhysicalDeviceMemoryProperties kIntegrated =
+    layout({{4 * kGiB, VK_MEMORY_HEAP_DEVICE_LOCAL_BIT}}, {{kLocal, 0}, {kLocal | kMapped, 0}, {kLocal | kMapped | kCached, 0}});
+
+TEST(VkContext, MemoryKindsFindTheirTypes) {
+    EXPECT_FALSE(needs_staging(kLavapipe));
+    for (Memory m : {Memory::mapped, Memory::device, Memory::readback, Memory::staging}) EXPECT_EQ(memory_type(kLavapipe, ~0u, m), 0u);
+    EXPECT_TRUE(needs_staging(kDiscrete));
+    EXPECT_EQ(memory_type(kDiscrete, ~0u, Memory::device), 0u);     // video memory, not the window
+    EXPECT_EQ(memory_type(kDiscrete, ~0u, Memory::mapped), 3u);     // the window, for small buffers
+    EXPECT_EQ(memory_type(kDiscrete, ~0u, Memory::readback), 2u);   // cached system memory
+    EXPECT_EQ(memory_type(kDiscrete, ~0u, Memory::staging), 1u);    // system memory
+    EXPECT_EQ(memory_type(kDiscrete, 0b1000u, Memory::device), 3u);  // only what the buffer allows
+    EXPECT_EQ(memory_type(kDiscrete, 0b0001u, Memory::mapped), std::nullopt);
+    EXPECT_FALSE(needs_staging(kResizableBar));
+    EXPECT_FALSE(needs_staging(kIntegrated));
+    EXPECT_EQ(memory_type(kIntegrated, ~0u, Memory::readback), 2u);
+}
+
+// All the buffers of a render together, before any is allocated: a scene that fits
+// each heap buffer by buffer but not all together is refused at once.
+TEST(VkContext, BuffersAreCheckedTogetherAgainstTheirHeaps) {
+    std::vector<BufferRequest> scene{{1200u << 20, Memory::device, "cylinder"}, {900u << 20, Memory::device, "BVH node"},
+                                     {16, Memory::mapped, "lane counters"}};
+    std::optional<std::string> lavapipe = heap_shortfall(kLavapipe, scene);
+    ASSERT_TRUE(lavapipe.has_value());  // 2.1 GB of a 2 GiB heap, though each buffer fits
+    EXPECT_NE(lavapipe->find("the buffers need 2202009616 bytes of memory heap 0, which holds 2147483648"),
+              std::string::npos) << *lavapipe;
+    EXPECT_NE(lavapipe->find("the largest, the cylinder buffer"), std::string::npos) << *lavapipe;
+    EXPECT_EQ(heap_shortfall(kDiscrete, scene), std::nullopt);  // video memory holds both
+    std::vector<BufferRequest> window{{300u << 20, Memory::mapped, "cylinder"}};
+    EXPECT_TRUE(heap_shortfall(kDiscrete, window).has_value());  // the 256 MiB window does not
+}
+
 // With no driver, the error says so and is the kind `--backend auto` falls back on;
 // the loader's own messages about it are not counted as validation failures.
 TEST(VkContext, NoDriverIsANoDeviceError) {

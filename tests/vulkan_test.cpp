@@ -67,6 +67,22 @@ TEST(VulkanRenderer, SeveralChunksAndRaggedEdges) {
     EXPECT_EQ(validation_message_count(), 0u);
 }
 
+// The path of a discrete GPU without resizable BAR, run on lavapipe: device-local
+// buffers filled through staging copies, pixels read back through a copy, over more
+// than one chunk. Synchronization validation checks every barrier on the way.
+TEST(VulkanRenderer, StagedBuffersGiveTheSameBits) {
+    VulkanOptions options = validated();
+    options.force_staging = true;
+    VulkanRenderer vulkan(options);
+    const int width = 256, height = int(kChunkPixels) / 256 + 40;
+    DeviceScene scene = prepare_scene(test::random_scene(300, 30, width, height, 23));
+    Frame gpu = vulkan.render(scene);
+    EXPECT_TRUE(vulkan.holds_own_copy());  // staged: nothing imported
+    Frame cpu = CpuRenderer(2).render(scene);
+    EXPECT_EQ(std::memcmp(gpu.pixels.data(), cpu.pixels.data(), cpu.pixels.size() * sizeof(kernel::PixelOut)), 0);
+    EXPECT_EQ(validation_message_count(), 0u);
+}
+
 // A scene copied and edited after another was rendered is rendered as edited: each
 // set_scene uploads what it is given, and nothing is kept from an earlier one.
 TEST(VulkanRenderer, AnEditedCopyIsRenderedAsEdited) {

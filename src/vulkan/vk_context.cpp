@@ -190,6 +190,85 @@ int preference(VkPhysicalDeviceType type) {
 
 }  // namespace
 
+namespace {
+
+// The largest device-local heap.
+std::optional<uint32_t> main_device_heap(const VkPhysicalDeviceMemoryProperties &props) {
+    std::optional<uint32_t> best;
+    for (uint32_t h = 0; h < props.memoryHeapCount; ++h) {
+        if (!(props.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)) continue;
+        if (!best || props.memoryHeaps[h].size > props.memoryHeaps[*best].size) best = h;
+    }
+    return best;
+}
+
+}  // namespace
+
+std::optional<uint32_t> memory_type(const VkPhysicalDeviceMemoryProperties &props, uint32_t allowed, Memory memory) {
+    const VkMemoryPropertyFlags visible = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT;
+    const VkMemoryPropertyFlags coherent = VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    const VkMemoryPropertyFlags local = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+    const std::optional<uint32_t> main_heap = main_device_heap(props);
+    // How much a type suits the kind: 0 not at all, higher better.
+    auto score = [&](const VkMemoryType &t) {
+        const VkMemoryPropertyFlags f = t.propertyFlags;
+        switch (memory) {
+            case Memory::mapped:
+                return (f & (visible | coherent)) != (visible | coherent) ? 0 : (f & local) ? 2 : 1;
+            case Memory::device:
+                return (f & local) && t.heapIndex == main_heap ? 3 : (f & local) ? 2 : 1;
+            case Memory::readback:
+                return !(f & visible) ? 0 : (f & VK_MEMORY_PROPERTY_HOST_CACHED_BIT) ? 2 : 1;
+            case Memory::staging:
+                return (f & (visible | coherent)) != (visible | coherent) ? 0 : (f & local) ? 1 : 2;
+        }
+        return 0;
+    };
+    std::optional<uint32_t> found;
+    for (uint32_t i = 0; i < props.memoryTypeCount; ++i) {
+        if (!(allowed & (1u << i)) || score(props.memoryTypes[i]) == 0) continue;
+        if (!found || score(props.memoryTypes[i]) > score(props.memoryTypes[*found])) found = i;
+    }
+    return found;
+}
+
+bool needs_staging(const VkPhysicalDeviceMemoryProperties &props) {
+    std::optional<uint32_t> heap = main_device_heap(props);
+    if (!heap) return false;  // no device-local memory at all: everything is mapped
+    const VkMemoryPropertyFlags visible = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    for (uint32_t i = 0; i < props.memoryTypeCount; ++i) {
+        const VkMemoryType &t = props.memoryTypes[i];
+        if (t.heapIndex == *heap && (t.propertyFlags & visible) == visible) return false;
+    }
+    return true;
+}
+
+std::optional<std::string> heap_shortfall(const VkPhysicalDeviceMemoryProperties &props,
+                                          const std::vector<BufferRequest> &requests) {
+    std::vector<VkDeviceSize> needed(props.memoryHeapCount, 0);
+    std::vector<std::string> largest(props.memoryHeapCount);
+    std::vector<VkDeviceSize> largest_size(props.memoryHeapCount, 0);
+    const bool staged = needs_staging(props);
+    for (const BufferRequest &r : requests) {
+        Memory kind = r.memory == Memory::device && !staged ? Memory::mapped : r.memory;
+        std::optional<uint32_t> type = memory_type(props, ~0u, kind);
+        if (!type) return std::string("no memory type for the ") + r.what + " buffer";
+        uint32_t heap = props.memoryTypes[*type].heapIndex;
+        needed[heap] += r.size;
+        if (r.size > largest_size[heap]) {
+            largest_size[heap] = r.size;
+            largest[heap] = r.what;
+        }
+    }
+    for (uint32_t h = 0; h < props.memoryHeapCount; ++h) {
+        if (needed[h] <= props.memoryHeaps[h].size) continue;
+        return "the buffers need " + std::to_string(needed[h]) + " bytes of memory heap " + std::to_string(h) +
+               ", which holds " + std::to_string(props.memoryHeaps[h].size) + " (the largest, the " + largest[h] +
+               " buffer, " + std::to_string(largest_size[h]) + " bytes)";
+    }
+    return std::nullopt;
+}
+
 std::size_t validation_message_count() {
     return g_validation_messages;
 }
@@ -328,16 +407,9 @@ Device::~Device() {
     vkDestroyDevice(device_, nullptr);
 }
 
-uint32_t Device::host_visible_memory_type(uint32_t allowed_types) const {
-    const VkMemoryPropertyFlags needed = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-    std::optional<uint32_t> found;
-    for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
-        VkMemoryPropertyFlags flags = memory_.memoryTypes[i].propertyFlags;
-        if (!(allowed_types & (1u << i)) || (flags & needed) != needed) continue;
-        if (!found || (flags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)) found = i;
-        if (flags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT) break;
-    }
-    if (!found) throw RenderError("no host-visible, coherent Vulkan memory type for a buffer");
+uint32_t Device::pick_memory_type(uint32_t allowed_types, Memory memory, const char *what) const {
+    std::optional<uint32_t> found = memory_type(memory_, allowed_types, memory);
+    if (!found) throw RenderError(std::string("no suitable Vulkan memory type for the ") + what + " buffer");
     return *found;
 }
 
@@ -347,7 +419,7 @@ void Device::check_size(VkDeviceSize size, VkDeviceSize limit, const char *limit
                       name() + "'s " + limit_name + " of " + std::to_string(limit) + " bytes");
 }
 
-Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what) const {
+Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what, Memory memory) const {
     check_size(size, max_buffer_, "maxBufferSize", what);
     check_size(size, max_allocation_, "maxMemoryAllocationSize", what);
     Buffer out;
@@ -364,18 +436,21 @@ Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const 
     vkGetBufferMemoryRequirements(device_, buffer, &needs);
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     alloc.allocationSize = needs.size;
-    alloc.memoryTypeIndex = host_visible_memory_type(needs.memoryTypeBits);
+    alloc.memoryTypeIndex = pick_memory_type(needs.memoryTypeBits, memory, what);
     check_size(needs.size, memory_.memoryHeaps[memory_.memoryTypes[alloc.memoryTypeIndex].heapIndex].size,
                "memory heap size", what);
-    VkDeviceMemory memory = VK_NULL_HANDLE;
-    VkResult allocated = vkAllocateMemory(device_, &alloc, nullptr, &memory);
+    VkDeviceMemory memory_handle = VK_NULL_HANDLE;
+    VkResult allocated = vkAllocateMemory(device_, &alloc, nullptr, &memory_handle);
     if (allocated != VK_SUCCESS) {
         throw RenderError(std::string("vkAllocateMemory: ") + vk_result_name(allocated) + " for the " + what +
                           " buffer (" + std::to_string(needs.size) + " bytes)");
     }
-    out.memory = {device_, memory};
-    vk_check(vkBindBufferMemory(device_, buffer, memory, 0), "vkBindBufferMemory");
-    vk_check(vkMapMemory(device_, memory, 0, VK_WHOLE_SIZE, 0, &out.mapped), "vkMapMemory");
+    out.memory = {device_, memory_handle};
+    vk_check(vkBindBufferMemory(device_, buffer, memory_handle, 0), "vkBindBufferMemory");
+    const VkMemoryPropertyFlags flags = memory_.memoryTypes[alloc.memoryTypeIndex].propertyFlags;
+    out.coherent = (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
+    if (!(flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)) return out;
+    vk_check(vkMapMemory(device_, memory_handle, 0, VK_WHOLE_SIZE, 0, &out.mapped), "vkMapMemory");
     // lavapipe's memory is the process's own, mapped as it is: still untouched here.
     prefer_huge_pages(out.mapped, size);
     return out;
@@ -416,7 +491,7 @@ Buffer Device::import_buffer(void *host, VkDeviceSize size, VkDeviceSize allocat
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     alloc.pNext = &import;
     alloc.allocationSize = allocation;
-    alloc.memoryTypeIndex = host_visible_memory_type(needs.memoryTypeBits & pointer.memoryTypeBits);
+    alloc.memoryTypeIndex = pick_memory_type(needs.memoryTypeBits & pointer.memoryTypeBits, Memory::mapped, what);
     VkDeviceMemory memory = VK_NULL_HANDLE;
     VkResult allocated = vkAllocateMemory(device_, &alloc, nullptr, &memory);
     if (allocated != VK_SUCCESS) {

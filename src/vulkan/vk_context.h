@@ -77,13 +77,44 @@ private:
 // instance, including those reported while objects were destroyed (leaks).
 std::size_t validation_message_count();
 
-// Memory that the host can map and the device can read and write: the only kind
-// lavapipe has, and on a GPU the device-local kind when there is one.
+// Where a buffer's memory lies.
+enum class Memory {
+    mapped,    // host-visible and coherent, device-local where such memory exists: both write and read it
+    device,    // device-local: the fastest for the device; host-visible too where the device has only that
+    readback,  // host-visible, cached where possible: the host reads what the device wrote
+    staging,   // host-visible and coherent, not device-local where possible: the host fills it for a copy
+};
+
+// The memory type a buffer of kind `memory` takes, among the `allowed` types, or none.
+std::optional<uint32_t> memory_type(const VkPhysicalDeviceMemoryProperties &props, uint32_t allowed, Memory memory);
+
+// Whether device-local buffers need a staging copy to be filled and read: the largest
+// device-local heap has no memory type the host can map, as on a discrete GPU without
+// resizable BAR, whose mappable device-local memory is a 256 MiB window. Not on
+// lavapipe, integrated GPUs, or a GPU whose whole memory is mappable.
+bool needs_staging(const VkPhysicalDeviceMemoryProperties &props);
+
+// A buffer a render will create, for heap_shortfall.
+struct BufferRequest {
+    VkDeviceSize size;
+    Memory memory;
+    const char *what;
+};
+
+// The first heap the requests together do not fit in ("the buffers need N bytes of
+// heap H's M bytes: ..."), or nothing when all fit. Checked before any allocation, so
+// a scene too large fails with this message rather than part way through its upload.
+std::optional<std::string> heap_shortfall(const VkPhysicalDeviceMemoryProperties &props,
+                                          const std::vector<BufferRequest> &requests);
+
+// Memory that the host can map and the device can read and write (Memory::mapped):
+// the only kind lavapipe has. A device-local buffer that needs staging has no mapping.
 struct Buffer {
     DeviceHandle<VkDeviceMemory, vkFreeMemory> memory;  // declared first: freed after the buffer
     DeviceHandle<VkBuffer, vkDestroyBuffer> buffer;
     void *mapped = nullptr;
     VkDeviceSize size = 0;
+    bool coherent = true;  // false: what the device wrote is read after vkInvalidateMappedMemoryRanges
 };
 
 class Device {
@@ -99,9 +130,13 @@ public:
     const VkPhysicalDeviceLimits &limits() const { return properties_.limits; }
     std::string name() const { return properties_.deviceName; }
 
+    const VkPhysicalDeviceMemoryProperties &memory_properties() const { return memory_; }
+
     // Throws RenderError, naming the limit, for a buffer larger than the device
     // allows: the limits are checked before any call, which would be invalid usage.
-    Buffer create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what) const;
+    // Mapped unless the memory chosen for `memory` is not host-visible.
+    Buffer create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what,
+                         Memory memory = Memory::mapped) const;
 
     // A buffer over the process's own memory (VK_EXT_external_memory_host), where the
     // device is a CPU implementation that offers it (lavapipe): it then reads the
@@ -113,7 +148,7 @@ public:
                          const char *what) const;
 
 private:
-    uint32_t host_visible_memory_type(uint32_t allowed_types) const;
+    uint32_t pick_memory_type(uint32_t allowed_types, Memory memory, const char *what) const;
     void check_size(VkDeviceSize size, VkDeviceSize limit, const char *limit_name, const char *what) const;
 
     VkPhysicalDevice physical_ = VK_NULL_HANDLE;

@@ -45,6 +45,7 @@ struct VulkanRenderer::Pipeline {
 
 struct VulkanRenderer::SceneBuffers {
     Buffer frame, cylinders, lights, nodes, slots, pixels, counters, dispatch;
+    Buffer readback;  // where the pixels are device-local: their copy in cached host memory
     // Declared after the buffers: destroyed before them.
     DeviceHandle<VkBufferView, vkDestroyBufferView> cylinder_texels, light_texels, node_texels;
 };
@@ -144,38 +145,23 @@ DeviceHandle<VkFence, vkDestroyFence> make_fence(VkDevice device) {
     return {device, fence};
 }
 
-// Makes every shader write before it visible to what comes after: each dispatch
-// reads and writes the per-pixel state the previous one left.
-void barrier(VkCommandBuffer commands, VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
+// Makes the writes of `src_stage` before it visible to `dst_stage` after it, in this
+// submission and the later ones.
+void barrier(VkCommandBuffer commands, VkPipelineStageFlags src_stage, VkAccessFlags src_access,
+             VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
     VkMemoryBarrier memory{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-    memory.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+    memory.srcAccessMask = src_access;
     memory.dstAccessMask = dst_access;
-    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, dst_stage, 0, 1, &memory, 0, nullptr, 0,
-                         nullptr);
+    vkCmdPipelineBarrier(commands, src_stage, dst_stage, 0, 1, &memory, 0, nullptr, 0, nullptr);
 }
 
-template <typename T>
-Buffer upload_array(const Device &device, const T *data, std::size_t count, VkBufferUsageFlags usage, const char *what) {
-    // Vulkan has no empty buffers: an empty array still gets one (unread) element.
-    Buffer buffer = device.create_buffer(std::max<std::size_t>(count, 1) * sizeof(T), usage, what);
-    if (count > 0) std::memcpy(buffer.mapped, data, count * sizeof(T));
-    return buffer;
-}
+constexpr VkPipelineStageFlags kCompute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+constexpr VkPipelineStageFlags kTransfer = VK_PIPELINE_STAGE_TRANSFER_BIT;
+constexpr VkAccessFlags kShaderAccess = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
 
-// A large array of the scene as a buffer: on lavapipe the array itself, imported
-// where it lies (it must then outlive the buffer: `imported` is set); else a copy.
-template <typename T>
-Buffer scene_array(const Device &device, const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what,
-                   bool &imported) {
-    Buffer buffer;
-    if (!array.empty()) {
-        buffer = device.import_buffer(const_cast<T *>(array.data()), array.size() * sizeof(T),
-                                      LargeAllocator<T>::rounded(array.capacity()), usage, what);
-    }
-    if (buffer.buffer.get() == VK_NULL_HANDLE) return upload_array(device, array.data(), array.size(), usage, what);
-    imported = true;
-    return buffer;
-}
+// Staging copies go a piece at a time, so a scene of 16.7 million cylinders needs no
+// second 800 MB of host memory on its way to the device.
+constexpr std::size_t kStagingBytes = std::size_t(64) << 20;
 
 void check_fits(std::size_t bytes, std::size_t limit, std::size_t element_size, const char *what, const char *limit_name) {
     if (bytes > limit) {
@@ -254,6 +240,7 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     watch.restart();
     device_ = std::make_unique<Device>(*instance_, devices[index]);
     timings_.device = watch.milliseconds();
+    staged_ = options.force_staging || needs_staging(device_->memory_properties());
 
     watch.restart();
     VkDevice dev = device_->get();
@@ -318,11 +305,85 @@ void VulkanRenderer::record(const kernel::DispatchParams &d) {
     vkCmdBindPipeline(p.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline.get());
     vkCmdBindDescriptorSets(p.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout.get(), 0, 1, &p.descriptor_set, 0,
                             nullptr);
-    barrier(p.commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+    barrier(p.commands, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kCompute, kShaderAccess);
     std::memcpy(buffers_->dispatch.mapped, &d, sizeof d);  // seen by the device at the submission
     vkCmdDispatch(p.commands, workgroups, 1, 1);
-    barrier(p.commands, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    barrier(p.commands, kCompute, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     vk_check(vkEndCommandBuffer(p.commands), "vkEndCommandBuffer");
+}
+
+// Records what `fill` puts in the command buffer, on its own, submits it and waits.
+template <class Fill>
+void VulkanRenderer::run_commands(Fill fill) {
+    Pipeline &p = *pipeline_;
+    vk_check(vkResetCommandBuffer(p.commands, 0), "vkResetCommandBuffer");
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    vk_check(vkBeginCommandBuffer(p.commands, &begin), "vkBeginCommandBuffer");
+    fill(p.commands);
+    vk_check(vkEndCommandBuffer(p.commands), "vkEndCommandBuffer");
+    submit_and_wait();
+}
+
+// A buffer the shader reads, filled from `data`: mapped and written where the host
+// can map device-local memory, else device-local and filled through a staging buffer.
+Buffer VulkanRenderer::filled_buffer(const void *data, std::size_t bytes, VkBufferUsageFlags usage, const char *what) {
+    // Vulkan has no empty buffers: an empty array still gets one (unread) element.
+    const std::size_t size = std::max<std::size_t>(bytes, 16);
+    if (!staged_) {
+        Buffer buffer = device_->create_buffer(size, usage, what, Memory::mapped);
+        if (bytes > 0) std::memcpy(buffer.mapped, data, bytes);
+        return buffer;
+    }
+    Buffer buffer = device_->create_buffer(size, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, what, Memory::device);
+    if (bytes == 0) return buffer;
+    Buffer staging = device_->create_buffer(std::min(bytes, kStagingBytes), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                            "staging", Memory::staging);
+    for (std::size_t offset = 0; offset < bytes; offset += kStagingBytes) {
+        const std::size_t piece = std::min(kStagingBytes, bytes - offset);
+        std::memcpy(staging.mapped, static_cast<const char *>(data) + offset, piece);
+        run_commands([&](VkCommandBuffer commands) {
+            VkBufferCopy region{0, offset, piece};
+            vkCmdCopyBuffer(commands, staging.buffer.get(), buffer.buffer.get(), 1, &region);
+            barrier(commands, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderAccess);
+        });
+    }
+    return buffer;
+}
+
+// A large array of the scene: on lavapipe the array itself, imported where it lies
+// (imported_ is then set: the scene must outlive the buffer); else filled_buffer.
+template <typename T>
+Buffer VulkanRenderer::scene_array(const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what) {
+    if (!staged_ && !array.empty()) {
+        Buffer buffer = device_->import_buffer(const_cast<T *>(array.data()), array.size() * sizeof(T),
+                                               LargeAllocator<T>::rounded(array.capacity()), usage, what);
+        if (buffer.buffer.get() != VK_NULL_HANDLE) {
+            imported_ = true;
+            return buffer;
+        }
+    }
+    return filled_buffer(array.data(), array.size() * sizeof(T), usage, what);
+}
+
+// The chunk's outputs where the host reads them: the pixel buffer itself, or where
+// it is device-local, a copy in cached host memory.
+const kernel::PixelOut *VulkanRenderer::read_back(std::uint32_t pixels) {
+    SceneBuffers &b = *buffers_;
+    if (!staged_) return static_cast<const kernel::PixelOut *>(b.pixels.mapped);
+    run_commands([&](VkCommandBuffer commands) {
+        barrier(commands, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+        VkBufferCopy region{0, 0, VkDeviceSize(pixels) * sizeof(kernel::PixelOut)};
+        vkCmdCopyBuffer(commands, b.pixels.buffer.get(), b.readback.buffer.get(), 1, &region);
+        barrier(commands, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    });
+    if (!b.readback.coherent) {
+        VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
+        range.memory = b.readback.memory.get();
+        range.size = VK_WHOLE_SIZE;
+        vk_check(vkInvalidateMappedMemoryRanges(device_->get(), 1, &range), "vkInvalidateMappedMemoryRanges");
+    }
+    return static_cast<const kernel::PixelOut *>(b.readback.mapped);
 }
 
 // One dispatch over an empty chunk: every lane finds no pixel and stops, so what it
@@ -336,30 +397,59 @@ void VulkanRenderer::warm_up() {
     warmed_up_ = true;
 }
 
+// What adopt creates, for the check of all buffers together against the device's heaps.
+std::vector<BufferRequest> VulkanRenderer::requests(const DeviceScene &scene) const {
+    std::vector<BufferRequest> r{
+        {sizeof(kernel::FrameParams), Memory::device, "frame parameters"},
+        {scene.cylinders.size() * sizeof(kernel::Cylinder), Memory::device, "cylinder"},
+        {scene.lights.size() * sizeof(kernel::Light), Memory::device, "light"},
+        {scene.nodes.size() * sizeof(kernel::BvhNode), Memory::device, "BVH node"},
+        {std::size_t(lanes_) * sizeof(kernel::LaneSlot), Memory::device, "lane slot"},
+        {kChunkPixels * sizeof(kernel::PixelOut), Memory::device, "pixel"},
+        {sizeof(kernel::LaneCounters), Memory::mapped, "lane counters"},
+        {sizeof(kernel::DispatchParams), Memory::mapped, "dispatch parameters"}};
+    if (staged_) {
+        r.push_back({kChunkPixels * sizeof(kernel::PixelOut), Memory::readback, "pixel readback"});
+        r.push_back({kStagingBytes, Memory::staging, "staging"});
+    }
+    return r;
+}
+
 // The scene's buffers, created and filled: the device then holds all it needs.
 void VulkanRenderer::adopt(const DeviceScene &scene) {
     const Device &dev = *device_;
     check_texels<kernel::Cylinder>(dev, scene.cylinders.size(), "cylinders");
     check_texels<kernel::BvhNode>(dev, scene.nodes.size(), "BVH nodes");
     check_texels<kernel::Light>(dev, scene.lights.size(), "lights");
+    if (std::optional<std::string> why = heap_shortfall(dev.memory_properties(), requests(scene))) {
+        throw RenderError("the scene does not fit in " + dev.name() + "'s memory: " + *why);
+    }
     Stopwatch watch;
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     const VkBufferUsageFlags texels = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+    const VkBufferUsageFlags transfer = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    const Memory local = staged_ ? Memory::device : Memory::mapped;
     buffers_.reset();  // the last submission was waited for: nothing uses them
     imported_ = false;
     buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
-        upload_array(dev, &scene.frame, 1, storage, "frame parameters"),
-        scene_array(dev, scene.cylinders, texels, "cylinder", imported_),
-        upload_array(dev, scene.lights.data(), scene.lights.size(), texels, "light"),
-        scene_array(dev, scene.nodes, texels, "BVH node", imported_),
-        dev.create_buffer(std::size_t(lanes_) * sizeof(kernel::LaneSlot), storage, "lane slot"),
-        dev.create_buffer(kChunkPixels * sizeof(kernel::PixelOut), storage, "pixel"),
-        dev.create_buffer(sizeof(kernel::LaneCounters), storage, "lane counters"),
-        dev.create_buffer(sizeof(kernel::DispatchParams), storage, "dispatch parameters"),
+        filled_buffer(&scene.frame, sizeof scene.frame, storage, "frame parameters"),
+        scene_array(scene.cylinders, texels, "cylinder"),
+        filled_buffer(scene.lights.data(), scene.lights.size() * sizeof(kernel::Light), texels, "light"),
+        scene_array(scene.nodes, texels, "BVH node"),
+        dev.create_buffer(std::size_t(lanes_) * sizeof(kernel::LaneSlot), storage | transfer, "lane slot", local),
+        dev.create_buffer(kChunkPixels * sizeof(kernel::PixelOut), storage | transfer, "pixel", local),
+        dev.create_buffer(sizeof(kernel::LaneCounters), storage, "lane counters", Memory::mapped),
+        dev.create_buffer(sizeof(kernel::DispatchParams), storage, "dispatch parameters", Memory::mapped),
+        staged_ ? dev.create_buffer(kChunkPixels * sizeof(kernel::PixelOut), VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                    "pixel readback", Memory::readback)
+                : Buffer{},
     });
-    auto *slots = static_cast<kernel::LaneSlot *>(buffers_->slots.mapped);
-    for (std::uint32_t i = 0; i < lanes_; ++i) slots[i].pixel = kernel::NO_PIXEL;
     SceneBuffers &b = *buffers_;
+    // Every slot's fields all ones: its pixel is NO_PIXEL, so no lane holds a task.
+    run_commands([&](VkCommandBuffer commands) {
+        vkCmdFillBuffer(commands, b.slots.buffer.get(), 0, VK_WHOLE_SIZE, kernel::NO_PIXEL);
+        barrier(commands, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderAccess);
+    });
     b.cylinder_texels = texel_view(dev.get(), b.cylinders);
     b.light_texels = texel_view(dev.get(), b.lights);
     b.node_texels = texel_view(dev.get(), b.nodes);
@@ -409,7 +499,6 @@ Frame VulkanRenderer::render_rows(RowRange rows) {
     frame.pixels.resize(std::size_t(frame.width) * frame.height);
     timings_.trace = timings_.readback = 0;
     timings_.submissions = 0;
-    const auto *pixels = static_cast<const kernel::PixelOut *>(buffers_->pixels.mapped);
     for (std::size_t first = 0; first < frame.pixels.size(); first += kChunkPixels) {
         kernel::DispatchParams d{};
         d.first_row = rows.first;
@@ -419,7 +508,7 @@ Frame VulkanRenderer::render_rows(RowRange rows) {
         trace_chunk(d);
         timings_.trace += watch.milliseconds();
         watch.restart();
-        std::copy_n(pixels, d.chunk_pixels, frame.pixels.begin() + std::ptrdiff_t(first));
+        std::copy_n(read_back(d.chunk_pixels), d.chunk_pixels, frame.pixels.begin() + std::ptrdiff_t(first));
         timings_.readback += watch.milliseconds();
     }
     return frame;

@@ -48,6 +48,13 @@ private:
     struct Pipeline;
     struct SceneBuffers;
     void adopt(const DeviceScene &scene) override;
+    std::vector<BufferRequest> requests(const DeviceScene &scene) const;
+    template <class Fill>
+    void run_commands(Fill fill);
+    Buffer filled_buffer(const void *data, std::size_t bytes, VkBufferUsageFlags usage, const char *what);
+    template <typename T>
+    Buffer scene_array(const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what);
+    const kernel::PixelOut *read_back(std::uint32_t pixels);
     void warm_up();
     void record(const kernel::DispatchParams &d);
     void submit_and_wait();
@@ -64,6 +71,7 @@ private:
     unsigned step_budget_ = 4096;  // adapted to the submissions' times
     std::uint32_t lanes_ = 0;      // of a dispatch: a multiple of WORKGROUP_SIZE
     bool imported_ = false;        // the buffers hold some of the scene's own arrays
+    bool staged_ = false;          // device-local buffers, filled and read through copies
 };
 
 }  // namespace cylcast

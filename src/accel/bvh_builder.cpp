@@ -371,7 +371,7 @@ Bvh build_bvh(const LargeVector<kernel::Cylinder> &cylinders, unsigned threads, 
     // The references go before the nodes are copied: they are the larger array.
     bvh.order.resize(refs.size());
     for (std::size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].index();
-    refs = {};
+    release(refs);
     lay_out_depth_first(nodes.get(), count, bvh);
     // split() falls back to the median before the limit: the walks' stacks rely on it.
     if (bvh.depth > kernel::BVH_MAX_DEPTH) throw std::logic_error("the BVH is deeper than BVH_MAX_DEPTH");

@@ -86,7 +86,7 @@ void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, DeviceSce
         out.cylinders.push_back(device_cylinder(c, std::uint32_t(i)));
         reach = std::max({reach, largest_coordinate(c.base) + c.radius, largest_coordinate(c.top) + c.radius});
     }
-    scene.cylinders = {};
+    release(scene.cylinders);
     out.reach = reach;
     Bvh bvh = build_bvh(out.cylinders, threads, reach);
     permute(out.cylinders, bvh.order);

@@ -52,4 +52,11 @@ struct LargeAllocator {
 template <typename T>
 using LargeVector = std::vector<T, LargeAllocator<T>>;
 
+// Gives a vector's memory back. `v = {}` would not: it assigns an empty list, and a
+// vector keeps its capacity.
+template <typename Vector>
+void release(Vector &v) {
+    Vector().swap(v);
+}
+
 }  // namespace cylcast

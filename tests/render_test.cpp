@@ -49,34 +49,58 @@ TEST(ResourceLimits, CylinderCountIsCapped) {
     }
 }
 
-// 100000 cylinders: 48 + 2 x 32 + 64 bytes each, less 32 for the BVH's 2N - 1 nodes.
-// 1000x1000 in one band of 32-byte pixel records.
+// 100000 cylinders, 1000x1000 in one band, phase by phase; arrays of a megabyte or
+// more in whole 2 MiB pages.
 TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
-    Scene s = with_cylinders(1000, 1000, 100000);
-    EXPECT_EQ(render_memory_bytes(s, {}), 100000u * 176 + 1000u * 1000 * 32);
-    EXPECT_EQ(render_memory_bytes(s, {.bands_held = 2}), 100000u * 176 + 2u * 1000 * 1000 * 32);
-    EXPECT_EQ(render_memory_bytes(s, {.band_rows = 10}), 100000u * 176 + 1000u * 10 * 32);
-    EXPECT_EQ(render_memory_bytes(s, {.image_bytes_per_pixel = 18}), 100000u * 176 + 1000u * 1000 * (32 + 18));
-    EXPECT_EQ(render_memory_bytes(with_cylinders(1000, 1000, 0), {}), 1000u * 1000 * 32);
-    EXPECT_EQ(image_bytes_per_pixel(3, true), 18u);   // floats, bytes, the PNG
-    EXPECT_EQ(image_bytes_per_pixel(1, false), 8u);   // floats, the PFM
+    const std::uint64_t n = 100000, mib = kMiB;
+    const ImageDesc image{1000, 1000, 1};
+    auto pages = [](std::uint64_t bytes) { return bytes < mib ? bytes : (bytes + 2 * mib - 1) / (2 * mib) * 2 * mib; };
+    RenderShape cpu{.image_channels = 3, .png = true, .vulkan = false, .wide_layout = true, .text_bytes = 18500000};
+    MemoryEstimate e = estimate_memory(n, image, cpu);
+    EXPECT_EQ(e.load, kProcessBytes + pages(18500000) + pages(n * sizeof(CylinderDesc)) + kParserBytes);
+    const std::uint64_t device = pages(n * 48), nodes = pages(2 * n * 32), wide = pages(2 * n * 24);
+    EXPECT_EQ(e.build, kProcessBytes + device + std::max(pages(n * 32) + nodes, 2 * nodes + pages(n * 4)) + wide);
+    EXPECT_EQ(e.render, kProcessBytes + kRenderBytes + device + nodes + wide + pages(1000000 * 32) + 2 * pages(1000000 * 12));
+    EXPECT_EQ(e.encode, kProcessBytes + pages(1000000 * 12) + 3 * pages(1000000 * 3));
+    EXPECT_EQ(e.peak(), std::max({e.load, e.build, e.render, e.encode}));
+
+    RenderShape vulkan = cpu;
+    vulkan.vulkan = true;
+    vulkan.wide_layout = false;
+    EXPECT_EQ(estimate_memory(n, image, vulkan).render, e.render - wide + kVulkanBytes);
+    RenderShape built = vulkan;  // the BVH as built: 110000 nodes
+    built.bvh_nodes = 110000;
+    EXPECT_EQ(estimate_memory(n, image, built).render, e.render - wide + kVulkanBytes - nodes + pages(110000 * 32));
+    RenderShape whole = cpu;  // a file read in one piece: simdjson's index of all of it
+    whole.chunked = false;
+    EXPECT_EQ(estimate_memory(n, image, whole).load, e.load - kParserBytes + pages(18500000));
+    RenderShape check{.bands_held = 2, .vulkan = true, .wide_layout = true, .compares = true};
+    EXPECT_EQ(estimate_memory(0, image, check).render,
+              kProcessBytes + kRenderBytes + kVulkanBytes + 2 * pages(1000000 * 32) + pages(1000000 * kCompareBytesPerPixel));
+    EXPECT_EQ(estimate_memory(0, image, check).encode, 0u);  // no image is written
 }
 
 TEST(ResourceLimits, TooLittleMemorySaysWhatWouldFit) {
     Scene s = with_cylinders(1000, 1000, 100000);
-    std::uint64_t needed = render_memory_bytes(s, {});
-    EXPECT_EQ(input_error_of(s, {}, needed), "(accepted)");
-    EXPECT_EQ(input_error_of(s, {}, 40000000),
-              "s.json: the render needs 47.3 MiB but 38.1 MiB of memory is available; "
-              "at most 45454 cylinders or --band-rows 700 fit");
-    // The suggestions do fit.
-    EXPECT_LE(render_memory_bytes(with_cylinders(1000, 1000, 45454), {}), 40000000u);
-    EXPECT_LE(render_memory_bytes(s, {.band_rows = 700}), 40000000u);
-    EXPECT_EQ(input_error_of(with_cylinders(1000, 1000, 1000), {}, 10000000),
-              "s.json: the render needs 30.7 MiB but 9.5 MiB of memory is available; at most --band-rows 307 fit");
-    EXPECT_EQ(input_error_of(s, {.image_bytes_per_pixel = 24}, 1000000),
-              "s.json: the render needs 70.2 MiB but 1.0 MiB of memory is available; only a smaller image fits");
-    EXPECT_EQ(input_error_of(s, {}, std::nullopt), "(accepted)");  // unknown: not checked
+    const RenderShape shape{.image_channels = 3, .vulkan = false, .wide_layout = true};
+    std::string refused = input_error_of(s, shape, 65000000);
+    EXPECT_EQ(refused.find("s.json: the render needs 71.0 MiB"), 0u) << refused;
+    EXPECT_NE(refused.find(" more but 62.0 MiB of memory is available; at most "), std::string::npos) << refused;
+    // The suggestions do fit, and one cylinder or row more would not.
+    auto number_after = [&](const std::string &what) {
+        std::size_t at = refused.find(what);
+        return at == std::string::npos ? 0ul : std::stoul(refused.substr(at + what.size()));
+    };
+    const std::uint64_t cylinders = number_after("at most "), rows = number_after("--band-rows ");
+    ASSERT_GT(cylinders, 0u) << refused;
+    ASSERT_GT(rows, 0u) << refused;
+    EXPECT_EQ(input_error_of(with_cylinders(1000, 1000, cylinders), shape, 65000000), "(accepted)");
+    EXPECT_NE(input_error_of(with_cylinders(1000, 1000, cylinders + 1), shape, 65000000), "(accepted)");
+    RenderShape narrower = shape;
+    narrower.band_rows = unsigned(rows);
+    EXPECT_EQ(input_error_of(s, narrower, 65000000).find("--band-rows"), std::string::npos);
+    EXPECT_EQ(input_error_of(s, shape, 1000000).find("only a smaller image fits") != std::string::npos, true);
+    EXPECT_EQ(input_error_of(s, shape, std::nullopt), "(accepted)");  // unknown: not checked
 }
 
 TEST(ResourceLimits, AvailableMemoryFromMeminfo) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <future>
+#include <thread>
 #include <memory>
 #include <string>
 #include <vector>
@@ -73,12 +74,17 @@ struct RenderFlags {
     }
 
     // The scene file read and validated (load_ms), checked against the limits of
-    // render/resource_limits.h before anything big is allocated.
-    Scene read(RenderShape shape, double &load_ms) const {
+    // render/resource_limits.h before anything big is allocated; `shape` is completed
+    // with what the load found.
+    Scene read(RenderShape &shape, double &load_ms) const {
         Stopwatch watch;
-        Scene s = load_scene(scene, {.threads = threads});
+        LoadReport report;
+        Scene s = load_scene(scene, {.threads = threads, .report = &report});
         apply_overrides(s, overrides);
         shape.band_rows = band_rows;
+        shape.text_bytes = report.text_bytes;
+        shape.chunked = report.chunked;
+        shape.threads = threads != 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
         check_resource_limits(scene, s, shape, available_memory());
         load_ms = watch.milliseconds();
         stop_if_interrupted();
@@ -121,6 +127,20 @@ double peak_memory_mb() {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
     return double(usage.ru_maxrss) / 1024;  // kilobytes on Linux
+}
+
+// The stats line of --stats: the split of the time, the peak, and its estimate with
+// the BVH as built, in MiB.
+void print_stats(double load_ms, double build_ms, double render_ms, double write_ms, std::uint64_t estimate) {
+    std::fprintf(stderr, "stats: load %.1f ms, build %.1f ms, render %.1f ms, write %.1f ms, peak %.0f MB, estimate %.0f MB\n",
+                 load_ms, build_ms, render_ms, write_ms, peak_memory_mb(), double(estimate) / double(kMiB));
+}
+
+// The run's estimated peak (render/resource_limits.h) now that the BVH is built.
+std::uint64_t estimate_with(RenderShape shape, std::uint64_t cylinders, const ImageDesc &image, const DeviceScene &scene) {
+    shape.bvh_nodes = scene.nodes.size();
+    shape.wide_nodes = scene.wide.nodes.size();
+    return estimate_memory(cylinders, image, shape).peak();
 }
 
 // The validation layer reports through a callback; a run that drew any message fails.
@@ -174,9 +194,15 @@ struct RenderCommand {
         bool eight_bit = check_output_path(output) == FileFormat::png;
         check_aov_encoding(aov, eight_bit);  // before the render, not after
         double load_ms = 0, build_ms = 0;
-        Scene read = flags.read({.band_budget = kRenderBandBytes,
-                                 .image_bytes_per_pixel = image_bytes_per_pixel(aov == Aov::depth ? 1 : 3, eight_bit)},
-                                load_ms);
+        // auto may end on the CPU: both its renderers are counted.
+        RenderShape shape{.band_budget = kRenderBandBytes,
+                          .image_channels = aov == Aov::depth ? 1u : 3u,
+                          .png = eight_bit,
+                          .vulkan = backend() != Backend::cpu,
+                          .wide_layout = backend() != Backend::vulkan};
+        Scene read = flags.read(shape, load_ms);
+        const std::uint64_t cylinders = read.cylinders.size();
+        const ImageDesc image_size = read.image;
         Stopwatch watch;
         auto [scene, renderer] =
             flags.build(std::move(read), [this] { return make_renderer(flags.options(backend())); }, false, build_ms);
@@ -187,6 +213,7 @@ struct RenderCommand {
         }
         std::string description = renderer->description();
         const kernel::FrameParams frame = scene.frame;
+        const std::uint64_t estimate = estimate_with(shape, cylinders, image_size, scene);
         Image image;
         image.samples.reserve(std::size_t(frame.width) * frame.height * (aov == Aov::depth ? 1 : 3));
         keep_on_failure(renderer, [&] {
@@ -199,6 +226,7 @@ struct RenderCommand {
             }
         });
         renderer.reset();
+        scene = DeviceScene{};  // not needed by the encoding
         double elapsed = watch.milliseconds() - build_ms;  // the renderer's set-up beyond the build, and the render
         check_validation();
         watch.restart();
@@ -208,10 +236,7 @@ struct RenderCommand {
             std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", output.c_str(), image.width, image.height,
                         aov_name.c_str(), frame.cylinder_count, description.c_str(), elapsed);
         }
-        if (flags.stats) {
-            std::fprintf(stderr, "stats: load %.1f ms, build %.1f ms, render %.1f ms, write %.1f ms, peak %.0f MB\n",
-                         load_ms, build_ms, elapsed, write_ms, peak_memory_mb());
-        }
+        if (flags.stats) print_stats(load_ms, build_ms, elapsed, write_ms, estimate);
     }
 };
 
@@ -244,7 +269,10 @@ struct CheckCommand {
 
     void run() {
         double load_ms = 0, build_ms = 0;
-        Scene read = flags.read({.bands_held = 2}, load_ms);
+        RenderShape shape{.bands_held = 2, .vulkan = true, .wide_layout = true, .compares = true};
+        Scene read = flags.read(shape, load_ms);
+        const std::uint64_t cylinders = read.cylinders.size();
+        const ImageDesc image_size = read.image;
         auto make_vulkan = [this] {
             try {
                 return std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
@@ -254,6 +282,7 @@ struct CheckCommand {
         };
         auto [scene, vulkan] = flags.build(std::move(read), make_vulkan, true, build_ms);
         std::unique_ptr<Renderer> cpu = make_renderer(flags.options(Backend::cpu));
+        const std::uint64_t estimate = estimate_with(shape, cylinders, image_size, scene);
         Tolerance tol;
         tol.exact = tolerance == "exact" || (tolerance == "auto" && vulkan->is_lavapipe());
 
@@ -284,6 +313,7 @@ struct CheckCommand {
         vulkan.reset();
         check_validation();
 
+        if (flags.stats) print_stats(load_ms, build_ms, gpu_ms + cpu_ms, 0, estimate);
         std::vector<AovComparison> reports = comparison.results();
         bool pass = comparison.pass();
         result = pass ? kExitOk : kExitDiffers;

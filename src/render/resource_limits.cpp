@@ -1,6 +1,8 @@
 #include "render/resource_limits.h"
 
 #include <algorithm>
+#include "kernel/kernel.h"
+#include "util/huge_pages.h"
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -19,24 +21,14 @@ std::string size_text(std::uint64_t bytes) {
     return text;
 }
 
-std::uint64_t cylinder_bytes(std::uint64_t count) {
-    if (count == 0) return 0;
-    return count * kSceneBytesPerCylinder + 2 * count * kBvhNodeBytes + count * kBvhScratchBytesPerCylinder;
+// Arrays of a megabyte or more are whole huge pages (util/huge_pages.h).
+std::uint64_t pages(std::uint64_t bytes) {
+    return bytes < kHugePage / 2 ? bytes : (bytes + kHugePage - 1) / kHugePage * kHugePage;
 }
 
 // Rows of the first band, which is the largest.
-std::uint64_t band_rows(const Scene &scene, const RenderShape &shape) {
-    return bands(unsigned(scene.image.width), unsigned(scene.image.height), shape.band_rows, shape.band_budget)
-        .front()
-        .count;
-}
-
-std::uint64_t band_bytes(std::uint64_t width, std::uint64_t rows, const RenderShape &shape) {
-    return width * rows * kBandBytesPerPixel * shape.bands_held;
-}
-
-std::uint64_t image_bytes(const Scene &scene, const RenderShape &shape) {
-    return std::uint64_t(scene.image.width) * std::uint64_t(scene.image.height) * shape.image_bytes_per_pixel;
+std::uint64_t band_rows(const ImageDesc &image, const RenderShape &shape) {
+    return bands(unsigned(image.width), unsigned(image.height), shape.band_rows, shape.band_budget).front().count;
 }
 
 void check_samples(const std::string &file, const Scene &scene) {
@@ -49,16 +41,39 @@ void check_samples(const std::string &file, const Scene &scene) {
                      std::to_string(std::max<std::uint64_t>(1, kMaxTotalSamples / pixels)) + " fits this image");
 }
 
+// The largest n in [0, most] for which fits(n) holds (fits(0) assumed), by bisection:
+// what the run holds grows with n.
+template <class Fits>
+std::uint64_t largest_fitting(std::uint64_t most, Fits fits) {
+    std::uint64_t lo = 0, hi = most;
+    while (lo < hi) {
+        std::uint64_t mid = lo + (hi - lo + 1) / 2;
+        if (fits(mid)) lo = mid; else hi = mid - 1;
+    }
+    return lo;
+}
+
+// What the run would hold beyond what it holds once the scene is loaded.
+std::uint64_t needed_after_load(const Scene &scene, const RenderShape &shape) {
+    const std::uint64_t held = kProcessBytes + pages(scene.cylinders.size() * kSceneBytesPerCylinder);
+    const std::uint64_t rest = estimate_memory(scene.cylinders.size(), scene.image, shape).after_load();
+    return rest > held ? rest - held : 0;
+}
+
 // What would fit instead: fewer cylinders, or narrower bands, where either can.
 std::string what_fits(const Scene &scene, const RenderShape &shape, std::uint64_t available) {
-    std::uint64_t width = std::uint64_t(scene.image.width);
-    std::uint64_t fixed = image_bytes(scene, shape);
-    std::uint64_t band = band_bytes(width, band_rows(scene, shape), shape);
-    std::uint64_t per_cylinder = kSceneBytesPerCylinder + 2 * kBvhNodeBytes + kBvhScratchBytesPerCylinder;
+    Scene fewer = scene;
+    const std::uint64_t cylinders = largest_fitting(scene.cylinders.size(), [&](std::uint64_t n) {
+        fewer.cylinders.resize(n);
+        return needed_after_load(fewer, shape) <= available;
+    });
+    RenderShape narrower = shape;
+    const std::uint64_t rows = largest_fitting(std::uint64_t(scene.image.height), [&](std::uint64_t r) {
+        narrower.band_rows = unsigned(std::max<std::uint64_t>(r, 1));
+        return needed_after_load(scene, narrower) <= available;
+    });
     std::string fits;
-    if (available > fixed + band) fits = std::to_string((available - fixed - band) / per_cylinder) + " cylinders";
-    std::uint64_t rest = fixed + cylinder_bytes(scene.cylinders.size());
-    std::uint64_t rows = available > rest ? (available - rest) / band_bytes(width, 1, shape) : 0;
+    if (cylinders > 0 && cylinders < scene.cylinders.size()) fits = std::to_string(cylinders) + " cylinders";
     if (rows >= 1) fits += (fits.empty() ? "" : " or ") + std::string("--band-rows ") + std::to_string(rows);
     return fits.empty() ? "only a smaller image fits" : "at most " + fits + " fit";
 }
@@ -71,15 +86,48 @@ void check_cylinder_count(const std::string &file, std::uint64_t count) {
                      std::to_string(kMaxCylinders) + " (ids are 24-bit)");
 }
 
-unsigned image_bytes_per_pixel(unsigned channels, bool eight_bit) {
-    // PNG: the floats, then a byte a sample and the compressed file (at most about as
-    // large); PFM: the floats and the file, a copy of them.
-    return channels * unsigned(sizeof(float)) + channels * (eight_bit ? 2 : unsigned(sizeof(float)));
+std::uint64_t MemoryEstimate::after_load() const {
+    return std::max({build, render, encode});
 }
 
-std::uint64_t render_memory_bytes(const Scene &scene, const RenderShape &shape) {
-    return cylinder_bytes(scene.cylinders.size()) +
-           band_bytes(std::uint64_t(scene.image.width), band_rows(scene, shape), shape) + image_bytes(scene, shape);
+std::uint64_t MemoryEstimate::peak() const {
+    return std::max(load, after_load());
+}
+
+MemoryEstimate estimate_memory(std::uint64_t n, const ImageDesc &image, const RenderShape &shape) {
+    const std::uint64_t pixels = std::uint64_t(image.width) * std::uint64_t(image.height);
+    const std::uint64_t vulkan = shape.vulkan ? kVulkanBytes : 0;
+    const std::uint64_t scene_bytes = pages(n * kSceneBytesPerCylinder);
+    const std::uint64_t device = pages(n * kDeviceBytesPerCylinder);
+    const std::uint64_t node_count = shape.bvh_nodes != 0 ? shape.bvh_nodes : 2 * n;
+    const std::uint64_t nodes = pages(node_count * kBvhNodeBytes);
+    const std::uint64_t wide = !shape.wide_layout ? 0
+                               : shape.wide_nodes != 0 ? pages(shape.wide_nodes * sizeof(kernel::WideNode))
+                                                       : pages(node_count * kWideBytesPerBinaryNode);
+    const std::uint64_t band_pixels = std::uint64_t(image.width) * band_rows(image, shape);
+    // A band's pixel records, and its image before it joins the whole one, or check's
+    // comparison of the two renders' bands.
+    const std::uint64_t band = shape.bands_held * pages(band_pixels * kBandBytesPerPixel) +
+                               pages(band_pixels * shape.image_channels * sizeof(float)) +
+                               (shape.compares ? pages(band_pixels * kCompareBytesPerPixel) : 0);
+    const std::uint64_t floats = pages(pixels * shape.image_channels * sizeof(float));
+    // PNG: a byte a sample, and two of stb's filtered rows, the compressed stream, its
+    // file and the copy written at a time (each at most about a byte a sample); PFM: the file.
+    const std::uint64_t encoded = shape.png ? 3 * pages(pixels * shape.image_channels) : floats;
+
+    MemoryEstimate e;
+    const std::uint64_t text = pages(shape.text_bytes);
+    e.load = kProcessBytes + text + scene_bytes +
+             (shape.chunked ? shape.threads * kParserBytes : pages(shape.text_bytes * kIndexBytesPerTextByte));
+    // The scene beside its device form, then the builder's references and node
+    // scratch, then the scratch beside the laid-out nodes and the order.
+    const std::uint64_t builder = std::max({scene_bytes, pages(n * kBuildRefBytesPerCylinder) + nodes,
+                                            2 * nodes + pages(n * sizeof(std::uint32_t))});
+    e.build = kProcessBytes + vulkan + device + builder + wide;
+    e.render = kProcessBytes + kRenderBytes + vulkan + device + nodes + wide + band + floats;
+    // The driver's libraries and heap outlive the renderer.
+    e.encode = shape.image_channels == 0 ? 0 : kProcessBytes + vulkan + floats + encoded;
+    return e;
 }
 
 std::optional<std::uint64_t> available_memory(const std::filesystem::path &meminfo) {
@@ -99,9 +147,9 @@ void check_resource_limits(const std::string &file, const Scene &scene, const Re
     check_samples(file, scene);
     check_cylinder_count(file, scene.cylinders.size());
     if (!available) return;
-    std::uint64_t needed = render_memory_bytes(scene, shape);
+    std::uint64_t needed = needed_after_load(scene, shape);
     if (needed <= *available) return;
-    throw InputError(file + ": the render needs " + size_text(needed) + " but " + size_text(*available) +
+    throw InputError(file + ": the render needs " + size_text(needed) + " more but " + size_text(*available) +
                      " of memory is available; " + what_fits(scene, shape, *available));
 }
 

@@ -21,37 +21,64 @@ namespace cylcast {
 // at that rate, which is a mistyped --spp far more often than a wish.
 inline constexpr std::uint64_t kMaxTotalSamples = std::uint64_t(1) << 34;
 
-// Bytes held for each part of a render, by the estimate of the design: the scene
-// arrays, a BVH of 2N nodes (2N - 1 and a padding node) with the scratch of its
-// build, the bands of pixel records in flight, and the finished image while it is
-// encoded.
-inline constexpr std::uint64_t kSceneBytesPerCylinder = 48;
-inline constexpr std::uint64_t kBvhNodeBytes = 32;
-inline constexpr std::uint64_t kBvhScratchBytesPerCylinder = 64;
-inline constexpr std::uint64_t kBandBytesPerPixel = 32;
+// What a run holds, by the parts it allocates, measured with Mesa 22.3's lavapipe and
+// GCC 12 on x86-64 (bench/memory.py sets the estimate against measured peaks).
+inline constexpr std::uint64_t kMiB = std::uint64_t(1) << 20;
+inline constexpr std::uint64_t kProcessBytes = 6 * kMiB;   // the program, its libraries and stacks (5 MiB measured)
+inline constexpr std::uint64_t kRenderBytes = 1 * kMiB;    // the render's threads and small allocations
+inline constexpr std::uint64_t kVulkanBytes = 96 * kMiB;   // the loader, lavapipe, LLVM, the pipeline, the lanes' buffers
+inline constexpr std::uint64_t kParserBytes = 2 * kMiB;    // a thread's parser of 256 KiB chunks (scene_file.cpp)
+inline constexpr std::uint64_t kIndexBytesPerTextByte = 1; // simdjson's index of a file read in one piece
+inline constexpr std::uint64_t kSceneBytesPerCylinder = sizeof(CylinderDesc);
+inline constexpr std::uint64_t kDeviceBytesPerCylinder = 48;   // kernel::Cylinder
+inline constexpr std::uint64_t kBuildRefBytesPerCylinder = 32; // the builder's box a cylinder
+inline constexpr std::uint64_t kBvhNodeBytes = 32;             // at most 2 nodes a cylinder
+inline constexpr std::uint64_t kWideBytesPerBinaryNode = 24;   // the wide layout: 23 MB for 35 MB of binary nodes
+inline constexpr std::uint64_t kBandBytesPerPixel = 32;        // kernel::PixelOut
+// check's comparison of a band (image/frame_compare.cpp): two id arrays, a mask, and
+// the two renders' images of one AOV at a time.
+inline constexpr std::uint64_t kCompareBytesPerPixel = 2 * 4 + 1 + 2 * 12;
 
 // What a command holds besides the scene.
 struct RenderShape {
     unsigned band_rows = 0;              // 0: the default bands of render/renderer.h
     std::size_t band_budget = kCheckBandBytes;  // bytes a default band aims at (render: kRenderBandBytes)
     unsigned bands_held = 1;             // check holds a Vulkan and a CPU band at once
-    unsigned image_bytes_per_pixel = 0;  // the output image and its encoding; 0 for none
+    unsigned image_channels = 0;         // of the image written; 0: none (check)
+    bool png = true;                     // the image is encoded as a PNG, else a PFM
+    bool vulkan = true;                  // a Vulkan renderer is made
+    bool wide_layout = false;            // the CPU renderer walks the wide layout
+    bool compares = false;               // check: the two renders' bands are compared
+    std::uint64_t text_bytes = 0;        // of the scene file, as read (LoadReport)
+    bool chunked = true;                 // the file's cylinders were read in chunks
+    unsigned threads = 1;
+    // The BVH as built, once it is: before, at most 2 nodes a cylinder, and the wide
+    // layout kWideBytesPerBinaryNode a binary node.
+    std::uint64_t bvh_nodes = 0;
+    std::uint64_t wide_nodes = 0;
 };
 
-// The image written: `channels` floats a pixel, plus its encoding into a second buffer.
-unsigned image_bytes_per_pixel(unsigned channels, bool eight_bit);
+// The most a run holds in each of its phases, in bytes; the peak is the largest.
+// load: the file's text, the parsed scene and the parsers; build: the device arrays
+// and the builder's, beside Vulkan's set-up; render: the device scene, the bands, the
+// image; encode: the image and its encodings.
+struct MemoryEstimate {
+    std::uint64_t load = 0, build = 0, render = 0, encode = 0;
+    std::uint64_t peak() const;
+    std::uint64_t after_load() const;  // the most of build, render and encode
+};
+MemoryEstimate estimate_memory(std::uint64_t cylinders, const ImageDesc &image, const RenderShape &shape);
 
 // The scene loader holds files to kMaxCylinders already; scenes built in code, such
 // as the benchmark's, meet the same limit here.
 void check_cylinder_count(const std::string &file, std::uint64_t count);
 
-std::uint64_t render_memory_bytes(const Scene &scene, const RenderShape &shape);
-
 // MemAvailable of a /proc/meminfo-format file, in bytes; none when it cannot be read.
 std::optional<std::uint64_t> available_memory(const std::filesystem::path &meminfo = "/proc/meminfo");
 
-// Throws InputError naming `file`, the limit hit and what would fit. With no
-// `available` figure the memory check is skipped.
+// Throws InputError naming `file`, the limit hit and what would fit. `available` is
+// compared, after the load, with what the rest of the run will hold beyond the scene
+// it has loaded; with no `available` figure the memory check is skipped.
 void check_resource_limits(const std::string &file, const Scene &scene, const RenderShape &shape,
                            std::optional<std::uint64_t> available);
 

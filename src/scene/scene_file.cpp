@@ -688,8 +688,9 @@ Scene load_scene(const std::filesystem::path &path, const ParseOptions &options)
     std::string text = read_file(path);
     pad(text);
     const std::string name = path.string();
-    if (std::optional<Scene> scene = parse_in_chunks(text, name, options)) return std::move(*scene);
-    return parse_padded(text, name);
+    std::optional<Scene> scene = parse_in_chunks(text, name, options);
+    if (options.report) *options.report = {text.size(), scene.has_value()};
+    return scene ? std::move(*scene) : parse_padded(text, name);
 }
 
 void apply_overrides(Scene &scene, const ImageOverrides &overrides) {

@@ -15,9 +15,14 @@ namespace cylcast {
 // with the rest of the file. What is accepted, and every message, never depend on these.
 // 256 KiB chunks keep each parser's index in the caches: 10^6 cylinders (186 MB) loaded
 // in 210 ms on 2 threads, against 465 ms in chunks of 4 MiB and 750 ms in one piece.
+struct LoadReport {
+    std::size_t text_bytes = 0;  // of the file
+    bool chunked = false;        // its cylinders read in chunks, not the whole file at once
+};
 struct ParseOptions {
     unsigned threads = 0;
     std::size_t chunk_bytes = std::size_t(256) << 10;
+    LoadReport *report = nullptr;  // where set, told how the file was read (for the memory estimate)
 };
 
 // Parses and validates a whole scene. `source` names the input in error messages.

@@ -5,8 +5,6 @@
 // configured otherwise, so every array that can reach megabytes asks.
 #pragma once
 
-#include <sys/mman.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <new>
@@ -17,14 +15,15 @@ namespace cylcast {
 inline constexpr std::size_t kHugePage = std::size_t(2) << 20;
 
 // A hint for the 2 MiB-aligned part of [data, data + size), before it is touched.
-inline void prefer_huge_pages(void *data, std::size_t size) {
-    const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kHugePage - 1) / kHugePage * kHugePage;
-    const auto end = (reinterpret_cast<std::uintptr_t>(data) + size) / kHugePage * kHugePage;
-    if (end > begin) madvise(reinterpret_cast<void *>(begin), end - begin, MADV_HUGEPAGE);
-}
+void prefer_huge_pages(void *data, std::size_t size);
 
-// Blocks of a megabyte or more are whole huge pages; smaller ones are aligned to cache
-// lines (the BVH keeps each pair of sibling nodes on one).
+// Blocks of a megabyte or more are whole huge pages, mapped and unmapped here: given
+// back to the system the moment they are freed (glibc would keep a freed block below
+// its rising mmap threshold for reuse, and what a run holds would depend on history);
+// smaller ones are aligned to cache lines (the BVH keeps each pair of sibling nodes on one).
+void *map_huge(std::size_t bytes);           // bytes: a multiple of kHugePage; throws std::bad_alloc
+void unmap_huge(void *p, std::size_t bytes);
+
 template <typename T>
 struct LargeAllocator {
     using value_type = T;
@@ -32,20 +31,24 @@ struct LargeAllocator {
     template <typename U>
     LargeAllocator(const LargeAllocator<U> &) {}
 
+    static bool huge(std::size_t n) { return n * sizeof(T) >= kHugePage / 2; }
     static std::size_t rounded(std::size_t n) {
         std::size_t bytes = n * sizeof(T);
-        return bytes < kHugePage / 2 ? bytes : (bytes + kHugePage - 1) / kHugePage * kHugePage;
-    }
-    static std::align_val_t alignment(std::size_t n) {
-        return std::align_val_t{n * sizeof(T) < kHugePage / 2 ? 64 : kHugePage};
+        return huge(n) ? (bytes + kHugePage - 1) / kHugePage * kHugePage : bytes;
     }
 
     T *allocate(std::size_t n) {
-        void *p = ::operator new(rounded(n), alignment(n));
-        if (rounded(n) >= kHugePage) prefer_huge_pages(p, rounded(n));
-        return static_cast<T *>(p);
+        if (n > std::size_t(-1) / sizeof(T)) throw std::bad_alloc();
+        if (huge(n)) return static_cast<T *>(map_huge(rounded(n)));
+        return static_cast<T *>(::operator new(rounded(n), std::align_val_t{64}));
     }
-    void deallocate(T *p, std::size_t n) { ::operator delete(p, alignment(n)); }
+    void deallocate(T *p, std::size_t n) {
+        if (huge(n)) {
+            unmap_huge(p, rounded(n));
+        } else {
+            ::operator delete(p, std::align_val_t{64});
+        }
+    }
     friend bool operator==(const LargeAllocator &, const LargeAllocator &) { return true; }
 };
 

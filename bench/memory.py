@@ -1,0 +1,93 @@
+#!/usr/bin/python3
+"""The memory estimate against the measured peak.
+
+cylcast refuses a render that would not fit in memory (src/render/resource_limits.h),
+so its estimate must never fall short of what a run really holds, and should not be
+far above it either. For each cylinder count this writes bench/peers.py's random scene,
+runs `cylcast render` on each backend and `cylcast check` at several image sizes, and
+prints the estimate (`--stats`) against the peak resident memory that GNU time
+measures. It exits 1 if any estimate is below the peak or more than 25% above it.
+
+    bench/memory.py                          # N = 1, 10^4, 10^6, 16777215
+    bench/memory.py --counts 1,10000         # quick
+
+Python 3 standard library only; needs GNU time (scripts/setup-debian.sh --bench).
+"""
+
+import argparse
+import importlib.util
+import os
+import re
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+spec = importlib.util.spec_from_file_location("peers", os.path.join(ROOT, "bench", "peers.py"))
+peers = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(peers)
+
+STATS = re.compile(r"peak (\d+) MB, estimate (\d+) MB")
+# (command, backend, width, height, output)
+RUNS = [("render", "cpu", 320, 180, "png"), ("render", "cpu", 1920, 1080, "png"), ("render", "cpu", 4096, 4096, "png"),
+        ("render", "cpu", 1920, 1080, "pfm"), ("render", "vulkan", 320, 180, "png"),
+        ("render", "vulkan", 1920, 1080, "png"), ("render", "vulkan", 4096, 4096, "png"),
+        ("check", "both", 320, 180, None), ("check", "both", 1920, 1080, None)]
+# The largest scene renders at the smaller sizes only: the load dominates there anyway.
+LARGE = 1 << 22
+
+
+def run(cmd, env):
+    rss_file = "/tmp/cylcast_memory_rss"
+    out = subprocess.run(["/usr/bin/time", "-f", "%M", "-o", rss_file] + cmd, capture_output=True, text=True, env=env)
+    if out.returncode not in (0, 1):  # check exits 1 where the backends differ; still measured
+        raise RuntimeError("%s failed (exit %d): %s" % (" ".join(cmd), out.returncode, out.stderr[-1000:]))
+    with open(rss_file) as f:
+        peak_mib = int(f.read().split()[-1]) / 1024.0
+    m = STATS.search(out.stderr)
+    if not m:
+        raise RuntimeError("no stats line from %s:\n%s" % (" ".join(cmd), out.stderr[-1000:]))
+    return peak_mib, float(m.group(2))
+
+
+def main(argv):
+    p = argparse.ArgumentParser(description="cylcast's memory estimate against the measured peak")
+    p.add_argument("--counts", default="1,10000,1000000,16777215")
+    p.add_argument("--workdir", default=os.path.join(ROOT, "build", "memory"))
+    p.add_argument("--cylcast", default=os.path.join(ROOT, "build", "cylcast"))
+    p.add_argument("--low", type=float, default=1.0, help="least estimate / peak allowed")
+    p.add_argument("--high", type=float, default=1.25, help="largest estimate / peak allowed")
+    args = p.parse_args(argv)
+    os.makedirs(args.workdir, exist_ok=True)
+    env = dict(os.environ, LP_NUM_THREADS="2")
+    print("%9s %-7s %-7s %10s %-4s %9s %9s %6s" % ("N", "command", "backend", "image", "out", "peak MiB",
+                                                  "estimate", "ratio"))
+    bad = 0
+    for n in [int(c) for c in args.counts.split(",")]:
+        scene_path = os.path.join(args.workdir, "N%d.json" % n)
+        if not os.path.exists(scene_path):
+            print("  writing %s ..." % scene_path, flush=True)
+            peers.write_json(peers.make_scene(n, 1920, 1080, 2026), scene_path)
+        for command, backend, w, h, fmt in RUNS:
+            if n >= LARGE and w * h > 1920 * 1080:
+                continue
+            cmd = [args.cylcast, command, scene_path, "--width", str(w), "--height", str(h), "--threads", "2",
+                   "--quiet", "--stats"]
+            if command == "render":
+                cmd += ["--backend", backend, "-o", os.path.join(args.workdir, "out." + fmt)]
+                if fmt == "pfm":
+                    cmd += ["--aov", "depth"]
+            peak, estimate = run(cmd, env)
+            ratio = estimate / peak
+            ok = args.low <= ratio <= args.high
+            bad += not ok
+            print("%9d %-7s %-7s %10s %-4s %9.0f %9.0f %6.2f%s" % (n, command, backend, "%dx%d" % (w, h), fmt or "-",
+                                                                  peak, estimate, ratio, "" if ok else "  OUTSIDE"),
+                  flush=True)
+    if bad:
+        print("memory.py: %d estimate(s) outside [%.2f, %.2f] of the peak" % (bad, args.low, args.high), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

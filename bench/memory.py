@@ -36,6 +36,25 @@ RUNS = [("render", "cpu", 320, 180, "png"), ("render", "cpu", 1920, 1080, "png")
 LARGE = 1 << 22
 
 
+def write_scene(n, path):
+    """bench/peers.py's random scene, written a cylinder at a time: 16.7 million as a
+    Python list would take gigabytes."""
+    scene = peers.make_scene(1, 1920, 1080, 2026)  # everything but the cylinders
+    rng = peers.random.Random("2026/%d" % n)
+    s = peers.size_scale(n)
+    with open(path + ".part", "w") as out:
+        out.write('{"version": 1, "camera": {"eye": %s, "target": %s, "fov": %s}, "image": {"width": 1920, '
+                  '"height": 1080}, "background": %s, "lights": [{"direction": %s}], "cylinders": [\n'
+                  % (peers.vec(scene["eye"]), peers.vec(scene["target"]), peers.num(scene["fov"]),
+                     peers.vec(scene["background"]), peers.vec(scene["light"])))
+        for i in range(n):
+            b, t, r, c = peers.random_cylinder(rng, s)
+            out.write('%s{"base": %s, "top": %s, "radius": %s, "color": %s}\n'
+                      % ("," if i else " ", peers.vec(b), peers.vec(t), peers.num(r), peers.vec(c)))
+        out.write("]}\n")
+    os.rename(path + ".part", path)
+
+
 def run(cmd, env):
     rss_file = "/tmp/cylcast_memory_rss"
     out = subprocess.run(["/usr/bin/time", "-f", "%M", "-o", rss_file] + cmd, capture_output=True, text=True, env=env)
@@ -66,7 +85,7 @@ def main(argv):
         scene_path = os.path.join(args.workdir, "N%d.json" % n)
         if not os.path.exists(scene_path):
             print("  writing %s ..." % scene_path, flush=True)
-            peers.write_json(peers.make_scene(n, 1920, 1080, 2026), scene_path)
+            write_scene(n, scene_path)
         for command, backend, w, h, fmt in RUNS:
             if n >= LARGE and w * h > 1920 * 1080:
                 continue

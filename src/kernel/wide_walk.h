@@ -1,11 +1,11 @@
 // The CPU backend's walk of the hierarchy: the binary tree collapsed into nodes of four
 // children (accel/wide_bvh.h), whose boxes one ray tests together with 4-wide SIMD
 // instructions (std::experimental::simd: SSE on x86-64, NEON on arm64), walked to the
-// end in one go. Half as many nodes are fetched as in the binary walk. The step at a
-// cylinder is the shared one (hits.h: test_cylinder), and the nearest hit is the least (t, index)
+// end in one go, in a tree half as deep as the binary one. The step at a cylinder is
+// the shared one (hits.h: test_cylinder), and the nearest hit is the least (t, index)
 // whatever order nodes are visited in, so the result is the binary walk's bit for bit
-// (tests/cpu_test.cpp checks it on every pixel). C++ only: kernel.h includes it in
-// namespace cylcast::kernel, after the binary walk.
+// (tests/accel_test.cpp checks both walks against the plain loop on every pixel). C++
+// only: kernel.h includes it in namespace cylcast::kernel, after the binary walk.
 
 // Four children's boxes side by side, as the SIMD loads want them: lo[axis][child].
 struct alignas(64) WideNode {

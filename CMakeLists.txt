@@ -28,8 +28,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(simdjson 3.0 REQUIRED)
 
 # The path from scene bytes to the device layout and its BVH: all that the fuzz target needs.
-set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/render/frame_setup.cpp
-                  src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp)
+set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/util/read_file.cpp
+                  src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp)
 option(CYLCAST_FUZZ "Build only the libFuzzer target of the scene loader (with clang; no Vulkan)" OFF)
 if(CYLCAST_FUZZ)
   set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)

@@ -408,6 +408,34 @@ TEST_F(Cli, InterruptStopsCleanlyAndWritesNothing) {
     }
 }
 
+// A scene or an image that never ends, or a scene file past the limit, is refused
+// at once with exit 2 and the limit named, even with little memory: /dev/zero as a
+// scene and as an image, and a sparse 5 GiB scene file.
+TEST_F(Cli, EndlessOrHugeInputsAreRefusedAtTheirLimit) {
+#ifdef __SANITIZE_ADDRESS__
+    GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space: it cannot start under ulimit -v";
+#endif
+    fs::create_symlink("/dev/zero", path("zero.pfm"));
+    std::ofstream(path("huge.json")).close();
+    fs::resize_file(path("huge.json"), std::uintmax_t(5) << 30);
+    const std::string cases[][3] = {
+        {"render /dev/zero -o " + path("o.png"), "cylcast: /dev/zero: ", "the 4 GiB a scene may be"},
+        {"render " + path("huge.json") + " -o " + path("o.png"),
+         "cylcast: " + path("huge.json") + ": is 5368709120 bytes, more than ", "the 4 GiB a scene may be\n"},
+        {"diff " + path("zero.pfm") + " " + path("zero.pfm"), "cylcast: " + path("zero.pfm") + ": ",
+         "the 4 GiB an image file may be (a 16384x16384 RGB PFM, the largest cylcast writes, is 3.2 GB)\n"},
+    };
+    for (const auto &[args, start, limit] : cases) {
+        cylcast::Stopwatch watch;
+        Outcome r = run_shell("ulimit -v 1500000; " + kBinary + " " + args);
+        EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+        EXPECT_TRUE(r.err.starts_with(start)) << r.err;
+        EXPECT_NE(r.err.find(limit), std::string::npos) << r.err;
+        EXPECT_LT(watch.milliseconds(), 20000) << args;
+        EXPECT_FALSE(fs::exists(path("o.png")));
+    }
+}
+
 // On a terminal the render shows a progress bar on stderr; with --quiet, or when
 // stderr is a file, nothing.
 TEST_F(Cli, ProgressBarOnlyOnATerminal) {

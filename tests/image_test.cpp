@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 
 #include <bit>
 #include <sys/stat.h>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
 
 #include "image/frame_compare.h"
 #include "image/image_diff.h"
@@ -143,6 +145,28 @@ TEST(ImageFile, BadPathsAndFiles) {
     } catch (const InputError &e) {
         EXPECT_NE(std::string(e.what()).find("short.pfm"), std::string::npos);
     }
+    fs::remove_all(dir);
+}
+
+std::string input_error(const std::function<void()> &call) {
+    try {
+        call();
+    } catch (const InputError &e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "no InputError";
+    return "";
+}
+
+// Past the 4 GiB an image file may be, refused before a byte is read (a sparse file).
+TEST(ImageFile, ImagesPastTheLimitAreRefusedUnread) {
+    fs::path dir = temp_dir();
+    std::ofstream(dir / "huge.pfm").close();
+    fs::resize_file(dir / "huge.pfm", (std::uintmax_t(4) << 30) + 1);
+    EXPECT_EQ(input_error([&] { read_image(dir / "huge.pfm"); }),
+              (dir / "huge.pfm").string() +
+                  ": is 4294967297 bytes, more than the 4 GiB an image file may be (a 16384x16384 RGB PFM, the "
+                  "largest cylcast writes, is 3.2 GB)");
     fs::remove_all(dir);
 }
 

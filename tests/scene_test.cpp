@@ -10,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "render/frame_setup.h"
 #include "util/error.h"
@@ -712,6 +713,26 @@ TEST(LoadScene, PathThroughAFileIsAnInputError) {
     const auto file = write_temp("cylcast_scene_plain.json", "{}");
     EXPECT_EQ(load_error(file / "scene.json"), (file / "scene.json").string() + ": cannot open: Not a directory");
     std::filesystem::remove(file);
+}
+
+// A scene from a pipe, whose size is known only at its end, loads like a file.
+TEST(LoadScene, ReadsAStream) {
+    const std::filesystem::path fifo = std::filesystem::path(testing::TempDir()) / "cylcast_scene_fifo.json";
+    std::filesystem::remove(fifo);
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << kFullScene; });
+    Scene scene = load_scene(fifo);
+    writer.join();
+    expect_same(scene, parse_scene(kFullScene, "scene.json"));
+    std::filesystem::remove(fifo);
+}
+
+// Past simdjson's 4 GiB, refused before a byte is read (a sparse file).
+TEST(LoadScene, FileBeyondTheLimitIsRefusedUnread) {
+    const auto path = write_temp("cylcast_scene_huge.json", "");
+    std::filesystem::resize_file(path, std::uintmax_t(4) << 30);
+    EXPECT_EQ(load_error(path), path.string() + ": is 4294967296 bytes, more than the 4 GiB a scene may be");
+    std::filesystem::remove(path);
 }
 
 TEST(LoadScene, EveryShippedSceneLoads) {

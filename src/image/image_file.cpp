@@ -10,13 +10,14 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <string>
 
 #include "util/error.h"
 #include "util/huge_pages.h"
+#include "util/read_file.h"
 
 // stb_image_write writes the PNG's chunks; libdeflate compresses them. stb's own
 // deflate took 0.3 s for a 1080p frame of 10^6 cylinders at level 2, libdeflate at
@@ -138,17 +139,22 @@ void write_atomically(const std::filesystem::path &path, const Bytes &bytes) {
     }
 }
 
+// 4 GiB holds the largest file cylcast writes, a 16384x16384 RGB PFM (3.2 GB), with
+// room to spare; a device or a pipe named as an image is refused there.
 std::string read_file(const std::filesystem::path &path) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw InputError(path.string() + ": is a directory, not an image");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(system_error(path, "cannot open"));
-    std::ostringstream content;
-    content << in.rdbuf();
-    return content.str();
+    return read_whole_file(path, {std::size_t(4) << 30,
+                                  "the 4 GiB an image file may be (a 16384x16384 RGB PFM, the largest cylcast "
+                                  "writes, is 3.2 GB)"});
 }
 
 Image decode_png(const std::string &bytes, const std::filesystem::path &path) {
+    // stb takes the length as an int; a 16384x16384 PNG is at most 0.8 GB.
+    if (bytes.size() > std::size_t(std::numeric_limits<int>::max())) {
+        throw InputError(path.string() + ": not a readable PNG: " + std::to_string(bytes.size()) +
+                         " bytes, more than the 2 GiB the PNG decoder reads");
+    }
     int w = 0, h = 0, channels = 0;
     std::unique_ptr<stbi_uc, void (*)(void *)> data(
         stbi_load_from_memory(reinterpret_cast<const stbi_uc *>(bytes.data()), int(bytes.size()), &w, &h, &channels, 0),

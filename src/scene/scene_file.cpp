@@ -1,17 +1,14 @@
 #include "scene/scene_file.h"
 
 #include <sys/mman.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <array>
-#include <cerrno>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
 #include <initializer_list>
 #include <memory>
@@ -19,7 +16,6 @@
 #include <simdjson.h>
 #include <span>
 #include <string>
-#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -29,6 +25,7 @@
 #include "scene/json_diagnosis.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
+#include "util/read_file.h"
 
 // simdjson's On-Demand API reads the file in one pass and builds the Scene as it goes:
 // a scene of 10^6 cylinders loads in a fraction of a second, with no document in
@@ -637,33 +634,12 @@ std::optional<Scene> parse_in_chunks(const std::string &text, const std::string 
     return parse_in_chunks(text, name, options, begin, end);
 }
 
-// std::FILE rather than a stream: fopen and fread leave errno to say why they failed.
+// The limit of simdjson's 32-bit offsets, applied while the file is read: a stream
+// that never ends (/dev/zero) is refused at it, not held in memory first.
 std::string read_file(const std::filesystem::path &path) {
-    const auto failure = [&](const char *what) {
-        const std::string reason = std::generic_category().message(errno);
-        return InputError(path.string() + ": cannot " + what + ": " + reason);
-    };
-    const std::unique_ptr<std::FILE, int (*)(std::FILE *)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
-    if (!file) throw failure("open");
-    std::string text;
-    // Sized up front, padding included, so a large scene is read in place and never
-    // copied; one byte more than the size, so the first read meets the end of the file.
-    struct stat info {};
-    if (fstat(fileno(file.get()), &info) == 0 && S_ISREG(info.st_mode)) {
-        const std::size_t size = static_cast<std::size_t>(info.st_size) + 1;
-        text.reserve(size + simdjson::SIMDJSON_PADDING);
-        prefer_huge_pages(text.data(), text.capacity());
-        text.resize(size);
-    }
-    std::size_t size = 0;
-    // A directory opens fine on Linux; the first read is what fails, with EISDIR.
-    while (!std::feof(file.get()) && !std::ferror(file.get())) {
-        if (size == text.size()) text.resize(std::max(2 * size, std::size_t(1) << 16));
-        size += std::fread(text.data() + size, 1, text.size() - size, file.get());
-    }
-    if (std::ferror(file.get())) throw failure("read");
-    text.resize(size);
-    return text;
+    static_assert(simdjson::SIMDJSON_MAXSIZE_BYTES == 0xFFFFFFFF, "the message below states the limit");
+    return read_whole_file(path, {simdjson::SIMDJSON_MAXSIZE_BYTES, "the 4 GiB a scene may be"},
+                           simdjson::SIMDJSON_PADDING);
 }
 
 void apply_override(const char *flag, std::optional<int> value, int hi, int &target) {

@@ -1,0 +1,24 @@
+// Whole files read into memory, up to a limit. A file whose size is known (a regular
+// file) is refused before a byte is read; one whose size is not (a pipe, a device such
+// as /dev/zero, a file in /proc) as soon as it passes the limit, or when memory runs
+// out before that: neither hangs, nor grows until the process dies.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+
+namespace cylcast {
+
+struct ReadLimit {
+    std::size_t bytes;        // the most a file may hold
+    const char *description;  // for the messages: "the 4 GiB a scene may be"
+};
+
+// The file's bytes, with at least `spare` bytes of capacity after them. Throws
+// InputError naming the path: "<path>: cannot open: <reason>", "<path>: cannot read:
+// <reason>", "<path>: is N bytes, more than <limit>", or, for a file whose size is
+// not known, "<path>: holds more than <limit> ..." and "<path>: memory ran out ...".
+std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, std::size_t spare = 0);
+
+}  // namespace cylcast

@@ -81,6 +81,7 @@ add_library(cylcast_core STATIC
   src/vulkan/vulkan_renderer.cpp
   src/image/image.cpp
   src/image/image_file.cpp
+  src/image/output_file.cpp
   src/image/image_diff.cpp
   src/image/frame_compare.cpp
   src/cli/progress.cpp

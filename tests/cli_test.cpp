@@ -2,6 +2,7 @@
 // files, and `cylcast check` on every scene in scenes/ under lavapipe with the
 // validation layer on (CYLCAST_VALIDATE=1 comes from ctest).
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -58,6 +59,17 @@ protected:
                               " </dev/null";
         int status = std::system(command.c_str());
         return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
+    }
+
+    // The names in the test's folder that start with `prefix`: ".out.png." for the
+    // temporaries of out.png.
+    std::vector<std::string> names_starting(const std::string &prefix) const {
+        std::vector<std::string> names;
+        for (const fs::directory_entry &e : fs::directory_iterator(dir_)) {
+            std::string name = e.path().filename().string();
+            if (name.starts_with(prefix)) names.push_back(name);
+        }
+        return names;
     }
 
     fs::path write(const std::string &name, const std::string &content) {
@@ -260,6 +272,23 @@ TEST_F(Cli, SuccessReplacesTheOldOutputAtomically) {
     EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 5);
 }
 
+// A full disk while the image is written is a failed render (exit 3), not bad input,
+// and leaves the old file and no temporary. As root, a private mount namespace holds
+// a 64 KiB tmpfs for this one run; the image is 256 KiB.
+TEST_F(Cli, FullDiskIsAFailedWriteThatKeepsTheOldOutput) {
+    if (std::system("unshare -m true 2>/dev/null") != 0) GTEST_SKIP() << "needs root for unshare -m";
+    fs::path scene = write("s.json", kSmallScene);
+    fs::create_directory(path("small"));
+    const std::string out = path("small/out.pfm");
+    Outcome r = run_shell("unshare -m sh -c 'mount -t tmpfs -o size=64k none " + path("small") + " && echo old >" +
+                          out + " && " + kBinary + " render " + scene.string() + " -o " + out +
+                          " --aov depth --width 256 --height 256 --backend cpu; code=$?; cat " + out + "; ls -A " +
+                          path("small") + "; exit $code'");
+    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_EQ(r.err, "cylcast: error: " + out + ": cannot write the output file: No space left on device\n");
+    EXPECT_EQ(r.out, "old\nout.pfm\n");
+}
+
 // Failures at each step leave the old output as it was: a render failure (a
 // timeout), a limit hit, a bad scene.
 TEST_F(Cli, EveryFailureKeepsTheOldOutput) {
@@ -434,6 +463,26 @@ TEST_F(Cli, EndlessOrHugeInputsAreRefusedAtTheirLimit) {
         EXPECT_LT(watch.milliseconds(), 20000) << args;
         EXPECT_FALSE(fs::exists(path("o.png")));
     }
+}
+
+// -o through a symbolic link replaces the file the link names, with that file's
+// permission bits, and the link stays a link. (Chains and dangling links:
+// tests/image_test.cpp.)
+TEST_F(Cli, RenderWritesThroughASymbolicLink) {
+    fs::path scene = write("s.json", kSmallScene);
+    write("real.png", "previous contents");
+    fs::permissions(path("real.png"), fs::perms::owner_read | fs::perms::owner_write);
+    fs::create_symlink("real.png", path("link.png"));
+    Outcome r = run("render " + scene.string() + " -o " + path("link.png") + " --backend cpu");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::is_symlink(path("link.png")));
+    EXPECT_EQ(fs::read_symlink(path("link.png")), "real.png");
+    EXPECT_EQ(slurp(path("real.png")).substr(1, 3), "PNG");
+    struct stat info {};
+    ASSERT_EQ(stat(path("real.png").c_str(), &info), 0);
+    EXPECT_EQ(info.st_mode & 07777, 0600u);
+    EXPECT_EQ(names_starting(".real.png."), std::vector<std::string>{});
+    EXPECT_EQ(names_starting(".link.png."), std::vector<std::string>{});
 }
 
 // On a terminal the render shows a progress bar on stderr; with --quiet, or when

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "image/frame_compare.h"
 #include "image/image_diff.h"
@@ -148,6 +149,27 @@ TEST(ImageFile, BadPathsAndFiles) {
     fs::remove_all(dir);
 }
 
+// ---- replacing the output ---------------------------------------------------------
+
+std::vector<std::string> names_in(const fs::path &dir) {
+    std::vector<std::string> names;
+    for (const fs::directory_entry &e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+mode_t mode_of(const fs::path &path) {
+    struct stat st {};
+    EXPECT_EQ(::stat(path.c_str(), &st), 0) << path;
+    return st.st_mode & 07777;
+}
+
+mode_t plain_create_mode() {
+    mode_t mask = umask(0);
+    umask(mask);
+    return 0666 & ~mask;
+}
+
 std::string input_error(const std::function<void()> &call) {
     try {
         call();
@@ -156,6 +178,101 @@ std::string input_error(const std::function<void()> &call) {
     }
     ADD_FAILURE() << "no InputError";
     return "";
+}
+
+// Through a link, as cp and sed -i write: the file it names is replaced, the link stays.
+TEST(ImageFile, WritesThroughASymbolicLink) {
+    fs::path dir = temp_dir();
+    Image c = aov_image(two_pixel_frame(), Aov::color, true);
+    std::ofstream(dir / "real.png") << "old";
+    fs::create_symlink("real.png", dir / "link.png");
+    write_image(dir / "link.png", c);
+    EXPECT_TRUE(fs::is_symlink(dir / "link.png"));
+    EXPECT_EQ(fs::read_symlink(dir / "link.png"), "real.png");
+    EXPECT_EQ(read_image(dir / "real.png").samples, c.samples);
+    EXPECT_EQ(names_in(dir), (std::vector<std::string>{"link.png", "real.png"}));
+    fs::remove_all(dir);
+}
+
+// A private file stays private; set-id and sticky bits are not carried over.
+TEST(ImageFile, ReplacingAFileKeepsItsPermissionBits) {
+    fs::path dir = temp_dir();
+    Image c = aov_image(two_pixel_frame(), Aov::color, true);
+    for (mode_t mode : {0600, 0640, 0755, 04755}) {
+        std::ofstream(dir / "out.png") << "old";
+        ASSERT_EQ(::chmod((dir / "out.png").c_str(), mode), 0);
+        write_image(dir / "out.png", c);
+        EXPECT_EQ(mode_of(dir / "out.png"), mode & 0777) << std::oct << mode;
+        EXPECT_EQ(read_image(dir / "out.png").samples, c.samples);
+    }
+    EXPECT_EQ(names_in(dir), std::vector<std::string>{"out.png"});
+    fs::remove_all(dir);
+}
+
+// Each relative target is resolved against its own link's folder, to the chain's end.
+TEST(ImageFile, FollowsAChainOfLinks) {
+    fs::path dir = temp_dir();
+    Image c = aov_image(two_pixel_frame(), Aov::color, true);
+    fs::create_directory(dir / "sub");
+    std::ofstream(dir / "real.png") << "old";
+    ASSERT_EQ(::chmod((dir / "real.png").c_str(), 0600), 0);
+    fs::create_symlink("sub/hop.png", dir / "first.png");
+    fs::create_symlink("../real.png", dir / "sub" / "hop.png");
+    EXPECT_EQ(check_output_path(dir / "first.png"), FileFormat::png);
+    write_image(dir / "first.png", c);
+    EXPECT_TRUE(fs::is_symlink(dir / "first.png"));
+    EXPECT_TRUE(fs::is_symlink(dir / "sub" / "hop.png"));
+    EXPECT_EQ(read_image(dir / "real.png").samples, c.samples);
+    EXPECT_EQ(mode_of(dir / "real.png"), 0600u);
+    EXPECT_EQ(names_in(dir), (std::vector<std::string>{"first.png", "real.png", "sub"}));
+    EXPECT_EQ(names_in(dir / "sub"), std::vector<std::string>{"hop.png"});
+    fs::remove_all(dir);
+}
+
+// A link to nothing names the file to create, as `echo > link` would.
+TEST(ImageFile, DanglingLinkCreatesItsTarget) {
+    fs::path dir = temp_dir();
+    Image c = aov_image(two_pixel_frame(), Aov::color, true);
+    fs::create_symlink("new.png", dir / "relative.png");
+    fs::create_symlink(dir / "absolute_new.png", dir / "absolute.png");
+    for (const char *link : {"relative.png", "absolute.png"}) {
+        EXPECT_EQ(check_output_path(dir / link), FileFormat::png);
+        write_image(dir / link, c);
+        EXPECT_TRUE(fs::is_symlink(dir / link));
+    }
+    for (const char *created : {"new.png", "absolute_new.png"}) {
+        EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(dir / created))) << created;
+        EXPECT_EQ(read_image(dir / created).samples, c.samples);
+        EXPECT_EQ(mode_of(dir / created), plain_create_mode());
+    }
+    EXPECT_EQ(names_in(dir).size(), 4u);
+    fs::remove_all(dir);
+}
+
+// Refused before a render, not after it: a loop of links, a folder as the target,
+// directly or through a link, and a FIFO. The loop is left as it was.
+TEST(ImageFile, LoopsFoldersAndFifosAreRefusedUpFront) {
+    fs::path dir = temp_dir();
+    Image c = aov_image(two_pixel_frame(), Aov::color, true);
+    fs::create_symlink("loop.png", dir / "loop.png");
+    fs::create_directory(dir / "folder.png");
+    fs::create_symlink("folder.png", dir / "to_folder.png");
+    const std::string loop = (dir / "loop.png").string();
+    EXPECT_EQ(input_error([&] { check_output_path(loop); }),
+              loop + ": cannot follow the symbolic links: Too many levels of symbolic links");
+    EXPECT_EQ(input_error([&] { write_image(loop, c); }),
+              loop + ": cannot follow the symbolic links: Too many levels of symbolic links");
+    EXPECT_TRUE(fs::is_symlink(dir / "loop.png"));
+    EXPECT_EQ(input_error([&] { check_output_path(dir / "folder.png"); }),
+              (dir / "folder.png").string() + ": is a directory, not an image file");
+    EXPECT_EQ(input_error([&] { check_output_path(dir / "to_folder.png"); }),
+              (dir / "to_folder.png").string() + " -> " + (dir / "folder.png").string() +
+                  ": is a directory, not an image file");
+    ASSERT_EQ(mkfifo((dir / "fifo.png").c_str(), 0600), 0);
+    EXPECT_EQ(input_error([&] { check_output_path(dir / "fifo.png"); }),
+              (dir / "fifo.png").string() + ": exists and is not a regular file");
+    EXPECT_EQ(names_in(dir), (std::vector<std::string>{"fifo.png", "folder.png", "loop.png", "to_folder.png"}));
+    fs::remove_all(dir);
 }
 
 // Past the 4 GiB an image file may be, refused before a byte is read (a sparse file).

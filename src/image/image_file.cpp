@@ -2,7 +2,6 @@
 
 #include <libdeflate.h>
 #include <stb_image.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,6 +14,7 @@
 #include <sstream>
 #include <string>
 
+#include "image/output_file.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
 #include "util/read_file.h"
@@ -94,49 +94,33 @@ void check_writable_as(const Image &image, FileFormat format, const std::filesys
     }
 }
 
-std::string system_error(const std::filesystem::path &path, const char *what) {
-    return path.string() + ": " + what + ": " + std::strerror(errno);
+RenderError write_failure(const std::string &name) {
+    return RenderError(name + ": cannot write the output file: " + std::strerror(errno));
 }
 
-// A fresh temporary file in the target's folder; `temp` receives its name.
-int create_temp_beside(const std::filesystem::path &path, std::string &temp) {
-    std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
-    std::string name = ".";
-    name += path.filename().string();
-    name += ".XXXXXX";
-    temp = (folder / name).string();
-    int fd = mkstemp(temp.data());
-    if (fd < 0) throw InputError(system_error(path, "cannot create the output file"));
-    return fd;
-}
-
-// Writes `bytes` to a fresh temporary file in the target's folder, then renames
-// it over the target (atomic on POSIX file systems).
-void write_atomically(const std::filesystem::path &path, const Bytes &bytes) {
-    std::string temp;
-    int fd = create_temp_beside(path, temp);
-    // mkstemp makes the file private; give it the permissions a plain create would.
-    mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, 0666 & ~mask);
+void write_all(int fd, const Bytes &bytes, const std::string &name) {
     std::size_t done = 0;
     while (done < bytes.size()) {
         ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
         if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-            std::string message = system_error(path, "cannot write the output file");
-            ::close(fd);
-            std::remove(temp.c_str());
-            throw RenderError(message);
-        }
+        if (n <= 0) throw write_failure(name);
         done += std::size_t(n);
     }
-    bool closed = ::close(fd) == 0;
-    if (!closed || std::rename(temp.c_str(), path.c_str()) != 0) {
-        std::string message = system_error(path, closed ? "cannot replace the output file" : "cannot write the output file");
-        std::remove(temp.c_str());
-        throw InputError(message);
+}
+
+// Encodes, writes, syncs and closes `fd`, whatever fails. The data reaches the disk
+// before the rename, or a crash could leave an empty file in the old one's place; a
+// delayed write error (NFS, quotas) may show only at close, and is a write failure.
+void write_encoded(int fd, const Image &image, FileFormat format, const std::string &name) {
+    try {
+        const Bytes bytes = format == FileFormat::png ? encode_png(image) : encode_pfm(image);
+        write_all(fd, bytes, name);
+        if (::fsync(fd) != 0 && errno != EINVAL) throw write_failure(name);  // EINVAL: a file that cannot be synced
+    } catch (...) {
+        ::close(fd);
+        throw;
     }
+    if (::close(fd) != 0) throw write_failure(name);
 }
 
 // 4 GiB holds the largest file cylcast writes, a 16384x16384 RGB PFM (3.2 GB), with
@@ -236,16 +220,19 @@ FileFormat check_output_path(const std::filesystem::path &path) {
     FileFormat format = file_format(path);
     // Creating a file is the only test that holds for root too, who passes every
     // permission bit but still cannot create files in /proc or /sys.
-    std::string probe;
-    ::close(create_temp_beside(path, probe));
-    std::remove(probe.c_str());
+    TemporaryFile probe{OutputTarget(path)};
     return format;
 }
 
 void write_image(const std::filesystem::path &path, const Image &image) {
     FileFormat format = file_format(path);
     check_writable_as(image, format, path);
-    write_atomically(path, format == FileFormat::png ? encode_png(image) : encode_pfm(image));
+    const OutputTarget target(path);
+    TemporaryFile temp(target);
+    int fd = temp.descriptor();
+    temp.release_descriptor();
+    write_encoded(fd, image, format, target.name());
+    temp.replace_target();
 }
 
 Image read_image(const std::filesystem::path &path) {

@@ -14,9 +14,9 @@ enum class FileFormat { png, pfm };
 // .png or .pfm (any case); anything else is an InputError naming the path.
 FileFormat file_format(const std::filesystem::path &path);
 
-// The format, and that a file can be created beside `path`: checked before a render,
-// so that a missing or read-only folder is reported before the work, not after it.
-// Throws InputError naming the path.
+// The format, and that a file can be created beside the file `path` names (through
+// its symbolic links): checked before a render, so that a missing or read-only folder
+// is reported before the work, not after it. Throws InputError naming the path.
 FileFormat check_output_path(const std::filesystem::path &path);
 
 void write_image(const std::filesystem::path &path, const Image &image);

@@ -1,0 +1,104 @@
+#include "image/output_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "util/error.h"
+
+namespace cylcast {
+namespace {
+
+// Linux's own limit on the links one path resolution follows (MAXSYMLINKS).
+constexpr int kMaxLinks = 40;
+
+std::string system_error(const std::string &name, const char *what) {
+    return name + ": " + what + ": " + std::strerror(errno);
+}
+
+std::filesystem::path follow_links(const std::filesystem::path &given) {
+    std::filesystem::path file = given;
+    for (int links = 0; links <= kMaxLinks; ++links) {
+        std::error_code ec;
+        if (!std::filesystem::is_symlink(file, ec)) return file;  // or missing: created, or refused, later
+        std::filesystem::path next = std::filesystem::read_symlink(file, ec);
+        if (ec) throw InputError(given.string() + ": cannot read the symbolic link " + file.string() + ": " + ec.message());
+        file = next.is_absolute() ? next : file.parent_path() / next;
+    }
+    errno = ELOOP;
+    throw InputError(system_error(given.string(), "cannot follow the symbolic links"));
+}
+
+// The old file's permission bits, so that replacing a private file keeps it private,
+// without its set-id and sticky bits; for a new file, those a plain create gives.
+mode_t mode_for(const std::filesystem::path &file) {
+    struct stat info {};
+    if (::stat(file.c_str(), &info) == 0) return info.st_mode & 0777;
+    mode_t mask = umask(0);
+    umask(mask);
+    return 0666 & ~mask;
+}
+
+std::filesystem::path folder_of(const std::filesystem::path &file) {
+    return file.parent_path().empty() ? "." : file.parent_path();
+}
+
+// Only the disk failing is the render's failure; anything else means the folder
+// refuses the file, which is the output path's fault.
+bool storage_failure(int error) {
+    return error == EIO || error == ENOSPC || error == EDQUOT;
+}
+
+}  // namespace
+
+OutputTarget::OutputTarget(const std::filesystem::path &path) : given(path), file(follow_links(path)) {
+    struct stat info {};
+    if (::stat(file.c_str(), &info) != 0 || S_ISREG(info.st_mode)) return;
+    throw InputError(name() + (S_ISDIR(info.st_mode) ? ": is a directory, not an image file"
+                                                     : ": exists and is not a regular file"));
+}
+
+std::string OutputTarget::name() const {
+    return file == given ? given.string() : given.string() + " -> " + file.string();
+}
+
+TemporaryFile::TemporaryFile(const OutputTarget &target) : target_(target) {
+    std::string name = ".";  // appended, not "." + name: GCC 12 warns falsely of overlap (-Wrestrict) there
+    name += target.file.filename().string();
+    name += ".XXXXXX";
+    path_ = (folder_of(target.file) / name).string();
+    fd_ = mkstemp(path_.data());
+    if (fd_ < 0) throw InputError(system_error(target.name(), "cannot create the output file"));
+    // Best effort: a file system without permission bits (vfat) refuses, and the file
+    // is no less written for that.
+    (void)fchmod(fd_, mode_for(target.file));
+}
+
+TemporaryFile::~TemporaryFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (replaced_) return;
+    ::unlink(path_.c_str());
+}
+
+void TemporaryFile::replace_target() {
+    if (std::rename(path_.c_str(), target_.file.c_str()) != 0) {
+        std::string message = system_error(target_.name(), "cannot replace the output file");
+        if (storage_failure(errno)) throw RenderError(message);
+        throw InputError(message);
+    }
+    replaced_ = true;
+    // A folder this process may write but not read cannot be opened to be synced;
+    // the file is in place all the same.
+    int folder = ::open(folder_of(target_.file).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (folder < 0) return;
+    bool synced = ::fsync(folder) == 0 || errno == EINVAL;  // EINVAL: a file system that has no such thing
+    std::string message = synced ? "" : system_error(target_.name(), "replaced, but its folder cannot be synced");
+    ::close(folder);
+    if (!synced) throw RenderError(message);
+}
+
+}  // namespace cylcast

@@ -1,0 +1,50 @@
+// Where an image file is written: the file its path names once symbolic links are
+// followed, a temporary file beside that file, and the rename that puts the one in
+// the other's place. A run that fails or is interrupted before the rename leaves no
+// partial file, no temporary, and the old file as it was.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace cylcast {
+
+// The path as given, and the file it names. Links are written through, as cp, sed -i
+// and editors do: the link stays a link and the file it names is replaced. A relative
+// link target is resolved against the link's folder, a chain is followed to its end,
+// and a dangling link names the file to create. Throws InputError for a loop of links
+// and for a target that exists but is not a regular file (a directory, a FIFO).
+struct OutputTarget {
+    explicit OutputTarget(const std::filesystem::path &path);
+    std::string name() const;  // for messages: "out.png", or "link.png -> real.png"
+
+    std::filesystem::path given;
+    std::filesystem::path file;
+};
+
+// A fresh file in the target's folder, with the old target's permission bits, or,
+// for a new target, those a plain create would give. Removed on destruction unless
+// it replaced the target. Throws InputError naming the target when it cannot be made.
+class TemporaryFile {
+public:
+    explicit TemporaryFile(const OutputTarget &target);
+    ~TemporaryFile();
+    TemporaryFile(const TemporaryFile &) = delete;
+    TemporaryFile &operator=(const TemporaryFile &) = delete;
+
+    int descriptor() const { return fd_; }
+    void release_descriptor() { fd_ = -1; }  // the writer closes it now
+
+    // The rename over the target, then the folder synced so that the rename survives
+    // a crash. Failures of the disk are RenderErrors, a folder that refuses the rename
+    // is an InputError.
+    void replace_target();
+
+private:
+    OutputTarget target_;
+    std::string path_;
+    int fd_ = -1;
+    bool replaced_ = false;
+};
+
+}  // namespace cylcast

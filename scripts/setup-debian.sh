@@ -6,8 +6,9 @@
 # Quick when everything is already there: apt is only called for missing packages.
 set -eu
 
-# clang-14 and libclang-rt-14-dev (libFuzzer and the sanitizers) are for scripts/fuzz.sh.
-packages="build-essential cmake pkg-config
+# clang-14 and libclang-rt-14-dev (libFuzzer and the sanitizers) are for scripts/fuzz.sh;
+# gdb is for tests/cli_test.cpp, which stops cylcast at a chosen function to interrupt it there.
+packages="build-essential cmake pkg-config gdb
   mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev vulkan-validationlayers glslang-tools
   libglm-dev libstb-dev libdeflate-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev
   clang-14 libclang-rt-14-dev libembree-dev"

@@ -1,21 +1,27 @@
 // The command line (src/cli), run as a user would: exit codes, messages, output
 // files, and `cylcast check` on every scene in scenes/ under lavapipe with the
 // validation layer on (CYLCAST_VALIDATE=1 comes from ctest).
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
 #include "util/stopwatch.h"
+
+extern char **environ;
 
 namespace {
 
@@ -61,6 +67,31 @@ protected:
         return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
     }
 
+    // cylcast started in the background, its output going where run() puts it.
+    pid_t start(const std::vector<std::string> &args) {
+        const std::string out = path("stdout"), err = path("stderr");
+        posix_spawn_file_actions_t files;
+        posix_spawn_file_actions_init(&files);
+        posix_spawn_file_actions_addopen(&files, 0, "/dev/null", O_RDONLY, 0);
+        posix_spawn_file_actions_addopen(&files, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        posix_spawn_file_actions_addopen(&files, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        std::vector<std::string> words{kBinary};
+        words.insert(words.end(), args.begin(), args.end());
+        std::vector<char *> argv;
+        for (std::string &w : words) argv.push_back(w.data());
+        argv.push_back(nullptr);
+        pid_t pid = -1;
+        if (posix_spawn(&pid, kBinary.c_str(), &files, nullptr, argv.data(), environ) != 0) pid = -1;
+        posix_spawn_file_actions_destroy(&files);
+        return pid;
+    }
+
+    Outcome finish(pid_t pid) {
+        int status = 0;
+        waitpid(pid, &status, 0);
+        return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
+    }
+
     // The names in the test's folder that start with `prefix`: ".out.png." for the
     // temporaries of out.png.
     std::vector<std::string> names_starting(const std::string &prefix) const {
@@ -70,6 +101,37 @@ protected:
             if (name.starts_with(prefix)) names.push_back(name);
         }
         return names;
+    }
+
+    // The name of a temporary starting with `prefix` that lasts, seen twice 5 ms
+    // apart, which the probe `render` makes and removes at once before it renders is
+    // not; "" when the process ends first (it is left to finish() to reap).
+    std::string wait_for_temporary(pid_t pid, const std::string &prefix) {
+        std::string last;
+        for (cylcast::Stopwatch watch; watch.milliseconds() < 60000;) {
+            siginfo_t info{};
+            if (waitid(P_PID, id_t(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid) return "";
+            std::vector<std::string> names = names_starting(prefix);
+            std::string now = names.empty() ? "" : names.front();
+            if (!now.empty() && now == last) return now;
+            last = now;
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+        return "";
+    }
+
+    // cylcast under gdb, which stops it at the first call of `function` and sends it
+    // SIGINT there: an interrupt at that very moment, however fast the machine. The
+    // code is the one gdb reports (in octal); LeakSanitizer does not run under ptrace.
+    Outcome run_interrupted_at(const std::string &function, const std::string &args) {
+        Outcome r = run_shell("ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" gdb -nx -batch -ex 'set pagination off' "
+                              "-ex 'set breakpoint pending on' -ex 'handle SIGINT pass nostop noprint' -ex 'break " +
+                              function + "' -ex run -ex delete -ex 'signal SIGINT' --args " + kBinary + " " + args);
+        const std::string coded = "exited with code ";
+        std::size_t at = r.out.find(coded);
+        if (at != std::string::npos) r.code = std::stoi(r.out.substr(at + coded.size(), 4), nullptr, 8);
+        else r.code = r.out.find("exited normally") != std::string::npos ? 0 : -1;
+        return r;
     }
 
     fs::path write(const std::string &name, const std::string &content) {
@@ -435,6 +497,52 @@ TEST_F(Cli, InterruptStopsCleanlyAndWritesNothing) {
         EXPECT_NE(r.err.find("interrupted; no file written"), std::string::npos) << r.err;
         EXPECT_EQ(slurp(path("out.png")), "the previous image") << backend;
     }
+}
+
+// Ctrl-C while a large image is encoded: the encoding (0.7-1.3 s here, after 2-4 s of
+// render) is given up at once, the old file stays as it was, and no temporary is
+// left. The temporary appears as the write begins.
+TEST_F(Cli, InterruptWhileTheImageIsEncodedWritesNothing) {
+    fs::path scene = write("s.json", R"({"camera": {"eye": [0, 0, 6], "target": [0, 0, 0]}, "lights": [],
+      "cylinders": [{"base": [0, -1, 0], "top": [0, 1, 0], "radius": 0.8}]})");
+    write("out.png", "the previous image");
+    pid_t pid = start({"render", scene.string(), "-o", path("out.png"), "--backend", "cpu", "--width", "8192",
+                       "--height", "8192", "--aov", "normal"});
+    ASSERT_GT(pid, 0);
+    std::string temporary = wait_for_temporary(pid, ".out.png.");
+    cylcast::Stopwatch since_signal;
+    kill(pid, SIGINT);
+    Outcome r = finish(pid);
+    double exit_ms = since_signal.milliseconds();
+    EXPECT_NE(temporary, "") << "the render ended before a temporary file was seen";
+    EXPECT_EQ(r.code, 130) << r.err;
+    EXPECT_EQ(r.err, "cylcast: interrupted; no file written\n");
+    EXPECT_EQ(slurp(path("out.png")), "the previous image");
+    EXPECT_EQ(names_starting(".out.png."), std::vector<std::string>{});
+#ifndef __SANITIZE_ADDRESS__
+    // Not waited for: waiting would take the rest of the encoding. (Under ASan the exit
+    // itself is slow: LeakSanitizer scans the gigabyte the abandoned encoder holds.)
+    EXPECT_LT(exit_ms, 500);
+#endif
+}
+
+// Interrupts at the last moments, where no renderer looks at the flag any more: in
+// libdeflate, compressing the PNG on the writer thread, and in `check`'s comparison
+// of its last band, after both renders. Each is exit 130 and writes nothing.
+TEST_F(Cli, InterruptAfterTheLastBandIsHonoured) {
+    if (std::system("gdb --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "needs gdb (scripts/setup-debian.sh)";
+    fs::path scene = write("s.json", kSmallScene);
+    write("out.png", "the previous image");
+    Outcome encoding = run_interrupted_at("libdeflate_zlib_compress",
+                                          "render " + scene.string() + " -o " + path("out.png") + " --backend cpu");
+    EXPECT_EQ(encoding.code, 130) << encoding.out << encoding.err;
+    EXPECT_NE(encoding.err.find("cylcast: interrupted; no file written"), std::string::npos) << encoding.err;
+    EXPECT_EQ(slurp(path("out.png")), "the previous image");
+    EXPECT_EQ(names_starting(".out.png."), std::vector<std::string>{});
+
+    Outcome comparing = run_interrupted_at("cylcast::FrameComparison::add", "check " + scene.string());
+    EXPECT_EQ(comparing.code, 130) << comparing.out << comparing.err;
+    EXPECT_EQ(comparing.out.find("agree"), std::string::npos) << comparing.out;
 }
 
 // A scene or an image that never ends, or a scene file past the limit, is refused

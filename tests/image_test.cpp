@@ -2,22 +2,28 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <functional>
 
 #include <bit>
 #include <sys/stat.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "image/frame_compare.h"
 #include "image/image_diff.h"
 #include "image/image_file.h"
+#include "image/output_file.h"
 #include "util/error.h"
 
 namespace {
@@ -272,6 +278,101 @@ TEST(ImageFile, LoopsFoldersAndFifosAreRefusedUpFront) {
     EXPECT_EQ(input_error([&] { check_output_path(dir / "fifo.png"); }),
               (dir / "fifo.png").string() + ": exists and is not a regular file");
     EXPECT_EQ(names_in(dir), (std::vector<std::string>{"fifo.png", "folder.png", "loop.png", "to_folder.png"}));
+    fs::remove_all(dir);
+}
+
+// ---- interrupted writes ---------------------------------------------------------
+
+// Noise: its PNG takes libdeflate long enough to be interrupted in the middle.
+Image noise_image(unsigned width, unsigned height) {
+    Image image{width, height, 3, true, LargeVector<float>(std::size_t(width) * height * 3)};
+    std::mt19937 random(12);
+    for (float &v : image.samples) v = float(random() & 255);
+    return image;
+}
+
+// write_image on a thread of the test, interrupted once its temporary exists.
+class InterruptedWrite {
+public:
+    InterruptedWrite(const fs::path &dir, Image image) : dir_(dir) {
+        writer_ = std::thread([this, image = std::move(image)]() mutable {
+            try {
+                write_image(dir_ / "out.png", std::move(image), &cancel_);
+            } catch (...) {
+                failure_ = std::current_exception();
+            }
+            done_ = true;
+        });
+    }
+    ~InterruptedWrite() {
+        if (writer_.joinable()) writer_.join();
+    }
+
+    // The temporary's name, once it is there; "" if the write ended first.
+    std::string temporary() const {
+        while (!done_) {
+            for (const std::string &name : names_in(dir_)) {
+                if (name.starts_with(".out.png.")) return name;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        return "";
+    }
+
+    // Whether write_image gave up with Cancelled once told to.
+    bool cancel() {
+        cancel_ = true;
+        writer_.join();
+        if (!failure_) return false;
+        try {
+            std::rethrow_exception(failure_);
+        } catch (const Cancelled &) {
+            return true;
+        } catch (...) {
+            return false;
+        }
+    }
+
+private:
+    fs::path dir_;
+    std::atomic<bool> cancel_{false};
+    std::atomic<bool> done_{false};
+    std::exception_ptr failure_;
+    std::thread writer_;
+};
+
+// Set before the write, or during the encoding: nothing is written, no temporary is
+// left, and the old file is as it was.
+TEST(ImageFile, InterruptedWritesLeaveNothing) {
+    fs::path dir = temp_dir();
+    std::atomic<bool> cancelled{true};
+    EXPECT_THROW(write_image(dir / "out.png", aov_image(two_pixel_frame(), Aov::color, true), &cancelled), Cancelled);
+    EXPECT_EQ(names_in(dir), std::vector<std::string>{});
+    std::ofstream(dir / "out.png") << "old";
+    InterruptedWrite write(dir, noise_image(4096, 2048));
+    EXPECT_NE(write.temporary(), "");
+    EXPECT_TRUE(write.cancel());
+    EXPECT_EQ(names_in(dir), std::vector<std::string>{"out.png"});
+    std::ifstream in(dir / "out.png");
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "old");
+    fs::remove_all(dir);
+}
+
+// What the signal handler calls before it ends the process on a second Ctrl-C: the
+// temporary being written goes, and with no write under way nothing does.
+TEST(ImageFile, PendingTemporaryCanBeDiscardedFromASignalHandler) {
+    fs::path dir = temp_dir();
+    std::ofstream(dir / "out.png") << "old";
+    {
+        InterruptedWrite write(dir, noise_image(4096, 2048));
+        std::string temporary = write.temporary();
+        ASSERT_NE(temporary, "");
+        discard_pending_temporary();
+        EXPECT_FALSE(fs::exists(dir / temporary));
+        EXPECT_TRUE(write.cancel());
+    }
+    discard_pending_temporary();
+    EXPECT_EQ(names_in(dir), std::vector<std::string>{"out.png"});
     fs::remove_all(dir);
 }
 

@@ -200,12 +200,13 @@ struct RenderCommand {
         });
         renderer.reset();
         double elapsed = watch.milliseconds() - build_ms;  // the renderer's set-up beyond the build, and the render
+        stop_if_interrupted();  // the renderers look at the flag only while they render
         check_validation();
         watch.restart();
-        write_image(output, image);
+        write_image(output, std::move(image), &interrupt_requested());
         double write_ms = watch.milliseconds();
         if (!flags.quiet) {
-            std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", output.c_str(), image.width, image.height,
+            std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", output.c_str(), frame.width, frame.height,
                         aov_name.c_str(), frame.cylinder_count, description.c_str(), elapsed);
         }
         if (flags.stats) {
@@ -282,6 +283,7 @@ struct CheckCommand {
         });
         std::string gpu_name = vulkan->description();
         vulkan.reset();
+        stop_if_interrupted();  // during the last band's comparison, which does not look
         check_validation();
 
         std::vector<AovComparison> reports = comparison.results();
@@ -330,7 +332,7 @@ struct DiffCommand {
             s = diff_values(a, b, tolerance);
         }
         bool pass = double(s.beyond) <= max_fraction * double(s.compared) && s.off_silhouette == 0;
-        if (!heat.empty()) write_image(heat, heat_map(a, b));
+        if (!heat.empty()) write_image(heat, heat_map(a, b), &interrupt_requested());
         std::printf("compared %zu pixels: %zu identical, %zu different, max difference %.9g, %zu beyond tolerance",
                     s.compared, s.identical, s.different, s.max_difference, s.beyond);
         if (ids) std::printf(", %zu off silhouettes", s.off_silhouette);

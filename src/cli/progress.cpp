@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "image/output_file.h"
+
 namespace cylcast {
 namespace {
 
@@ -22,11 +24,15 @@ std::int64_t monotonic_ns() {
 }
 
 // A second signal ends the process at once, but only a second later: one Ctrl-C can
-// arrive twice (`timeout` signals both the process and its group).
+// arrive twice (`timeout` signals both the process and its group). It takes the
+// temporary output file with it, if one is being written.
 extern "C" void on_interrupt(int signal) {
     std::int64_t now = monotonic_ns();
     std::int64_t first = first_signal_ns.load();
-    if (first != 0 && now - first > 1000000000) _exit(128 + signal);
+    if (first != 0 && now - first > 1000000000) {
+        discard_pending_temporary();
+        _exit(128 + signal);
+    }
     if (first == 0) first_signal_ns.store(now);
     interrupting_signal = signal;
     interrupted.store(true);

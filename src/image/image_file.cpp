@@ -5,14 +5,19 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <future>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "image/output_file.h"
 #include "util/error.h"
@@ -61,8 +66,10 @@ Bytes encode_png(const Image &image) {
         static_cast<Bytes *>(context)->assign(bytes, bytes + size);  // stb writes the file in one call
     };
     // No filter: on rendered frames it gave the smallest files at level 1, and stb's
-    // choice of filter per row costs as much again as the compression.
-    stbi_write_force_png_filter = 0;
+    // choice of filter per row costs as much again as the compression. Set once: a
+    // writer given up on by an interrupt may still be encoding when the next starts.
+    static std::once_flag no_filter;
+    std::call_once(no_filter, [] { stbi_write_force_png_filter = 0; });
     int ok = stbi_write_png_to_func(append, &out, int(image.width), int(image.height), int(image.channels),
                                     bytes.data(), int(image.width * image.channels));
     if (!ok) throw RenderError("the PNG encoder failed (out of memory, or libdeflate refused)");
@@ -111,9 +118,10 @@ void write_all(int fd, const Bytes &bytes, const std::string &name) {
 // Encodes, writes, syncs and closes `fd`, whatever fails. The data reaches the disk
 // before the rename, or a crash could leave an empty file in the old one's place; a
 // delayed write error (NFS, quotas) may show only at close, and is a write failure.
-void write_encoded(int fd, const Image &image, FileFormat format, const std::string &name) {
+void write_encoded(int fd, Image image, FileFormat format, const std::string &name) {
     try {
         const Bytes bytes = format == FileFormat::png ? encode_png(image) : encode_pfm(image);
+        image = Image{};  // the encoding is all there is left to hold
         write_all(fd, bytes, name);
         if (::fsync(fd) != 0 && errno != EINVAL) throw write_failure(name);  // EINVAL: a file that cannot be synced
     } catch (...) {
@@ -121,6 +129,38 @@ void write_encoded(int fd, const Image &image, FileFormat format, const std::str
         throw;
     }
     if (::close(fd) != 0) throw write_failure(name);
+}
+
+// On a thread of its own, which owns all it touches (the image, the descriptor):
+// libdeflate compresses a 16384x16384 PNG for seconds and cannot be stopped part way,
+// so an interrupted caller gives up on the thread, which goes on writing into a file
+// already unlinked until the process ends.
+std::future<void> start_writer(Image image, FileFormat format, int fd, std::string name) {
+    std::promise<void> promise;
+    std::future<void> written = promise.get_future();
+    std::thread([image = std::move(image), format, fd, name = std::move(name), promise = std::move(promise)]() mutable {
+        try {
+            write_encoded(fd, std::move(image), format, name);
+            promise.set_value();
+        } catch (...) {
+            promise.set_exception(std::current_exception());
+        }
+    }).detach();
+    return written;
+}
+
+bool is_set(const std::atomic<bool> *cancel) {
+    return cancel != nullptr && cancel->load();
+}
+
+// Ctrl-C is answered within 20 ms however long the writer takes; the writer's own
+// failure is rethrown, unless an interrupt came first.
+void wait_for_writer(std::future<void> &written, const std::atomic<bool> *cancel) {
+    while (written.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready) {
+        if (is_set(cancel)) throw Cancelled();
+    }
+    if (is_set(cancel)) throw Cancelled();
+    written.get();
 }
 
 // 4 GiB holds the largest file cylcast writes, a 16384x16384 RGB PFM (3.2 GB), with
@@ -224,15 +264,16 @@ FileFormat check_output_path(const std::filesystem::path &path) {
     return format;
 }
 
-void write_image(const std::filesystem::path &path, const Image &image) {
+void write_image(const std::filesystem::path &path, Image image, const std::atomic<bool> *cancel) {
     FileFormat format = file_format(path);
     check_writable_as(image, format, path);
+    if (is_set(cancel)) throw Cancelled();
     const OutputTarget target(path);
     TemporaryFile temp(target);
-    int fd = temp.descriptor();
+    std::future<void> written = start_writer(std::move(image), format, temp.descriptor(), target.name());
     temp.release_descriptor();
-    write_encoded(fd, image, format, target.name());
-    temp.replace_target();
+    wait_for_writer(written, cancel);
+    temp.replace_target(cancel);
 }
 
 Image read_image(const std::filesystem::path &path) {

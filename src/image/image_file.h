@@ -1,8 +1,10 @@
 // Image files: 8-bit PNG (stb) and 32-bit float PFM, chosen by the extension.
 // Writes go to a temporary file beside the target, renamed over it only when
-// complete: a failed run never leaves a partial file or clobbers an old one.
+// complete: a failed or interrupted run never leaves a partial file or clobbers an
+// old one (image/output_file.h).
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 
 #include "image/image.h"
@@ -19,7 +21,10 @@ FileFormat file_format(const std::filesystem::path &path);
 // is reported before the work, not after it. Throws InputError naming the path.
 FileFormat check_output_path(const std::filesystem::path &path);
 
-void write_image(const std::filesystem::path &path, const Image &image);
+// Throws Cancelled, and writes nothing, when `cancel` is set at any time before the
+// rename: it is watched while the image is encoded and written.
+void write_image(const std::filesystem::path &path, Image image, const std::atomic<bool> *cancel = nullptr);
+// Files of up to 4 GiB, the largest that cylcast writes with room to spare.
 Image read_image(const std::filesystem::path &path);
 
 }  // namespace cylcast

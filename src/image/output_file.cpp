@@ -1,6 +1,7 @@
 #include "image/output_file.h"
 
 #include <fcntl.h>
+#include <limits.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -15,6 +16,20 @@ namespace {
 
 // Linux's own limit on the links one path resolution follows (MAXSYMLINKS).
 constexpr int kMaxLinks = 40;
+
+// The temporary a signal handler may have to unlink, in a static buffer because a
+// handler may not allocate. One at a time: cylcast writes one file after another.
+char pending_path[PATH_MAX];
+std::atomic<bool> pending{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler reads it");
+
+void remember_pending(const std::string &path) {
+    pending.store(false);
+    // mkstemp cannot have created a longer path: open() refuses it (ENAMETOOLONG).
+    if (path.size() >= sizeof pending_path) return;
+    std::memcpy(pending_path, path.c_str(), path.size() + 1);
+    pending.store(true);
+}
 
 std::string system_error(const std::string &name, const char *what) {
     return name + ": " + what + ": " + std::strerror(errno);
@@ -73,6 +88,7 @@ TemporaryFile::TemporaryFile(const OutputTarget &target) : target_(target) {
     path_ = (folder_of(target.file) / name).string();
     fd_ = mkstemp(path_.data());
     if (fd_ < 0) throw InputError(system_error(target.name(), "cannot create the output file"));
+    remember_pending(path_);
     // Best effort: a file system without permission bits (vfat) refuses, and the file
     // is no less written for that.
     (void)fchmod(fd_, mode_for(target.file));
@@ -82,15 +98,18 @@ TemporaryFile::~TemporaryFile() {
     if (fd_ >= 0) ::close(fd_);
     if (replaced_) return;
     ::unlink(path_.c_str());
+    pending.store(false);
 }
 
-void TemporaryFile::replace_target() {
+void TemporaryFile::replace_target(const std::atomic<bool> *cancel) {
+    if (cancel != nullptr && cancel->load()) throw Cancelled();
     if (std::rename(path_.c_str(), target_.file.c_str()) != 0) {
         std::string message = system_error(target_.name(), "cannot replace the output file");
         if (storage_failure(errno)) throw RenderError(message);
         throw InputError(message);
     }
     replaced_ = true;
+    pending.store(false);
     // A folder this process may write but not read cannot be opened to be synced;
     // the file is in place all the same.
     int folder = ::open(folder_of(target_.file).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -99,6 +118,10 @@ void TemporaryFile::replace_target() {
     std::string message = synced ? "" : system_error(target_.name(), "replaced, but its folder cannot be synced");
     ::close(folder);
     if (!synced) throw RenderError(message);
+}
+
+void discard_pending_temporary() noexcept {
+    if (pending.load()) ::unlink(pending_path);
 }
 
 }  // namespace cylcast

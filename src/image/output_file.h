@@ -4,6 +4,7 @@
 // partial file, no temporary, and the old file as it was.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <string>
 
@@ -35,10 +36,10 @@ public:
     int descriptor() const { return fd_; }
     void release_descriptor() { fd_ = -1; }  // the writer closes it now
 
-    // The rename over the target, then the folder synced so that the rename survives
-    // a crash. Failures of the disk are RenderErrors, a folder that refuses the rename
-    // is an InputError.
-    void replace_target();
+    // One last look at `cancel` (Cancelled if set), then the rename over the target,
+    // then the folder synced so that the rename survives a crash. Failures of the disk
+    // are RenderErrors, a folder that refuses the rename is an InputError.
+    void replace_target(const std::atomic<bool> *cancel);
 
 private:
     OutputTarget target_;
@@ -46,5 +47,9 @@ private:
     int fd_ = -1;
     bool replaced_ = false;
 };
+
+// Unlinks the temporary file being written, if there is one. Async-signal-safe: for a
+// signal handler that ends the process, which would leave it behind.
+void discard_pending_temporary() noexcept;
 
 }  // namespace cylcast

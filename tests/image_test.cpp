@@ -25,6 +25,7 @@
 #include "image/image_file.h"
 #include "image/output_file.h"
 #include "util/error.h"
+#include "util/stopwatch.h"
 
 namespace {
 
@@ -33,6 +34,7 @@ namespace fs = std::filesystem;
 
 fs::path temp_dir() {
     fs::path dir = fs::temp_directory_path() / ("cylcast_image_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir);  // what a failed test before this one left
     fs::create_directories(dir);
     return dir;
 }
@@ -193,7 +195,7 @@ TEST(ImageFile, WritesThroughASymbolicLink) {
     std::ofstream(dir / "real.png") << "old";
     fs::create_symlink("real.png", dir / "link.png");
     write_image(dir / "link.png", c);
-    EXPECT_TRUE(fs::is_symlink(dir / "link.png"));
+    ASSERT_TRUE(fs::is_symlink(dir / "link.png"));
     EXPECT_EQ(fs::read_symlink(dir / "link.png"), "real.png");
     EXPECT_EQ(read_image(dir / "real.png").samples, c.samples);
     EXPECT_EQ(names_in(dir), (std::vector<std::string>{"link.png", "real.png"}));
@@ -376,15 +378,18 @@ TEST(ImageFile, PendingTemporaryCanBeDiscardedFromASignalHandler) {
     fs::remove_all(dir);
 }
 
-// Past the 4 GiB an image file may be, refused before a byte is read (a sparse file).
+// Past the 4 GiB an image file may be, refused before a byte is read (a sparse file):
+// at once, where reading it took tens of seconds and more memory than that.
 TEST(ImageFile, ImagesPastTheLimitAreRefusedUnread) {
     fs::path dir = temp_dir();
     std::ofstream(dir / "huge.pfm").close();
     fs::resize_file(dir / "huge.pfm", (std::uintmax_t(4) << 30) + 1);
+    Stopwatch watch;
     EXPECT_EQ(input_error([&] { read_image(dir / "huge.pfm"); }),
               (dir / "huge.pfm").string() +
                   ": is 4294967297 bytes, more than the 4 GiB an image file may be (a 16384x16384 RGB PFM, the "
                   "largest cylcast writes, is 3.2 GB)");
+    EXPECT_LT(watch.milliseconds(), 1000);
     fs::remove_all(dir);
 }
 

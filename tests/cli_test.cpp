@@ -547,7 +547,8 @@ TEST_F(Cli, InterruptAfterTheLastBandIsHonoured) {
 
 // A scene or an image that never ends, or a scene file past the limit, is refused
 // at once with exit 2 and the limit named, even with little memory: /dev/zero as a
-// scene and as an image, and a sparse 5 GiB scene file.
+// scene and as an image, and a sparse 5 GiB scene file; a 3 GiB one, within the
+// limit but not the memory, is refused as well.
 TEST_F(Cli, EndlessOrHugeInputsAreRefusedAtTheirLimit) {
 #ifdef __SANITIZE_ADDRESS__
     GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space: it cannot start under ulimit -v";
@@ -555,10 +556,14 @@ TEST_F(Cli, EndlessOrHugeInputsAreRefusedAtTheirLimit) {
     fs::create_symlink("/dev/zero", path("zero.pfm"));
     std::ofstream(path("huge.json")).close();
     fs::resize_file(path("huge.json"), std::uintmax_t(5) << 30);
+    std::ofstream(path("large.json")).close();
+    fs::resize_file(path("large.json"), std::uintmax_t(3) << 30);
     const std::string cases[][3] = {
         {"render /dev/zero -o " + path("o.png"), "cylcast: /dev/zero: ", "the 4 GiB a scene may be"},
         {"render " + path("huge.json") + " -o " + path("o.png"),
          "cylcast: " + path("huge.json") + ": is 5368709120 bytes, more than ", "the 4 GiB a scene may be\n"},
+        {"render " + path("large.json") + " -o " + path("o.png"),
+         "cylcast: " + path("large.json") + ": is 3221225472 bytes, ", "more than this process has the memory to hold\n"},
         {"diff " + path("zero.pfm") + " " + path("zero.pfm"), "cylcast: " + path("zero.pfm") + ": ",
          "the 4 GiB an image file may be (a 16384x16384 RGB PFM, the largest cylcast writes, is 3.2 GB)\n"},
     };

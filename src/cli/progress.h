@@ -10,7 +10,8 @@
 namespace cylcast {
 
 // The first SIGINT or SIGTERM sets the flag that the renderers poll between pieces of
-// work; another one more than a second later ends the process at once.
+// work, and the image writer up to its rename; another one more than a second later
+// ends the process at once, and removes the temporary output file being written.
 void install_interrupt_handler();
 const std::atomic<bool> &interrupt_requested();
 // As a shell reports a process the signal ended: 130 for SIGINT, 143 for SIGTERM.

@@ -41,11 +41,10 @@ private:
     int fd_;
 };
 
-// Room for `size` bytes and `spare` more. A buffer too big for this process's memory
-// is refused as the input's fault, like a render past the memory limits, rather than
-// ending as std::bad_alloc (exit 3).
-void grow(std::string &text, std::size_t size, std::size_t spare, const std::filesystem::path &path,
-          ReadLimit limit) {
+// Room for `size` bytes and `spare` more, or false when memory runs out: a file too
+// big for this process is refused as the input's fault, like a render past the memory
+// limits, rather than ending as std::bad_alloc (exit 3).
+bool grow(std::string &text, std::size_t size, std::size_t spare) {
     try {
         // Not text.reserve(): it would copy the old bytes before the new block could
         // be hinted, and faulting gigabytes in 4 KiB pages took 22 s for /dev/zero.
@@ -55,9 +54,9 @@ void grow(std::string &text, std::size_t size, std::size_t spare, const std::fil
         bigger.assign(text);
         bigger.resize(size);
         text.swap(bigger);
+        return true;
     } catch (const std::bad_alloc &) {
-        throw InputError(path.string() + ": memory ran out after reading " + mebibytes(text.size()) +
-                         " of it, short of " + limit.description);
+        return false;
     }
 }
 
@@ -71,7 +70,10 @@ std::size_t read_all(int fd, std::string &text, std::size_t spare, const std::fi
                 throw InputError(path.string() + ": holds more than " + limit.description +
                                  " (its size was not known: read up to the limit)");
             }
-            grow(text, std::min(std::max(2 * size, kFirstBuffer), limit.bytes + 1), spare, path, limit);
+            if (!grow(text, std::min(std::max(2 * size, kFirstBuffer), limit.bytes + 1), spare)) {
+                throw InputError(path.string() + ": memory ran out after reading " + mebibytes(size) +
+                                 " of it, short of " + limit.description);
+            }
         }
         ssize_t n = ::read(fd, text.data() + size, text.size() - size);
         if (n < 0 && errno == EINTR) continue;
@@ -97,7 +99,10 @@ std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, 
     std::string text;
     // One byte more than the size, so that the first read meets the end of the file;
     // a directory opens fine on Linux, and it is the first read that fails (EISDIR).
-    if (size_known) grow(text, std::size_t(info.st_size) + 1, spare, path, limit);
+    if (size_known && !grow(text, std::size_t(info.st_size) + 1, spare)) {
+        throw InputError(path.string() + ": is " + std::to_string(info.st_size) +
+                         " bytes, more than this process has the memory to hold");
+    }
     text.resize(read_all(fd.get(), text, spare, path, limit));
     return text;
 }

@@ -513,7 +513,7 @@ TEST_F(Cli, InterruptWhileTheImageIsEncodedWritesNothing) {
     cylcast::Stopwatch since_signal;
     kill(pid, SIGINT);
     Outcome r = finish(pid);
-    double exit_ms = since_signal.milliseconds();
+    [[maybe_unused]] double exit_ms = since_signal.milliseconds();  // unused under ASan
     EXPECT_NE(temporary, "") << "the render ended before a temporary file was seen";
     EXPECT_EQ(r.code, 130) << r.err;
     EXPECT_EQ(r.err, "cylcast: interrupted; no file written\n");

@@ -10,9 +10,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "render/frame_setup.h"
 #include "util/error.h"
+#include "util/stopwatch.h"
 
 namespace cylcast {
 namespace {
@@ -100,11 +102,13 @@ std::string large_scene(int count, int place, bool compact) {
         if (i) records += compact ? "," : ",\n  ";
         const std::string v = std::to_string(i % 97) + "." + std::to_string(i % 13);
         if (i % 11 == 5) {
-            records += R"({"ba\u0073e":[)" + v + ",0,1],\"top\":[0," + v + ",2],\"radius\":0.25}";
+            records.append(R"({"ba\u0073e":[)").append(v).append(R"(,0,1],"top":[0,)").append(v).append(
+                R"(,2],"radius":0.25})");
         } else {
-            records += "{" + std::string(gap) + R"("base": [)" + v + ", 1e-3, -" + v + R"(], "top": [1, )" + v +
-                       R"(, 2.5E1], "radius": )" + std::to_string(0.01 + i % 7) + R"(, "color": [0.5, 0.25, 1],)" +
-                       gap + R"( "caps": )" + (i % 3 ? "true" : "false") + "}";
+            records.append("{").append(gap).append(R"("base": [)").append(v).append(", 1e-3, -").append(v);
+            records.append(R"(], "top": [1, )").append(v).append(R"(, 2.5E1], "radius": )");
+            records.append(std::to_string(0.01 + i % 7)).append(R"(, "color": [0.5, 0.25, 1],)").append(gap);
+            records.append(R"( "caps": )").append(i % 3 ? "true" : "false").append("}");
         }
     }
     const std::string cylinders = R"("cylinders": [)" + records + (compact ? "]" : "\n ]");
@@ -712,6 +716,29 @@ TEST(LoadScene, PathThroughAFileIsAnInputError) {
     const auto file = write_temp("cylcast_scene_plain.json", "{}");
     EXPECT_EQ(load_error(file / "scene.json"), (file / "scene.json").string() + ": cannot open: Not a directory");
     std::filesystem::remove(file);
+}
+
+// A scene from a pipe, whose size is known only at its end, loads like a file.
+TEST(LoadScene, ReadsAStream) {
+    const std::filesystem::path fifo = std::filesystem::path(testing::TempDir()) / "cylcast_scene_fifo.json";
+    std::filesystem::remove(fifo);
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << kFullScene; });
+    Scene scene = load_scene(fifo);
+    writer.join();
+    expect_same(scene, parse_scene(kFullScene, "scene.json"));
+    std::filesystem::remove(fifo);
+}
+
+// Past simdjson's 4 GiB, refused before a byte is read (a sparse file): at once, where
+// reading it took seconds and 4 GB.
+TEST(LoadScene, FileBeyondTheLimitIsRefusedUnread) {
+    const auto path = write_temp("cylcast_scene_huge.json", "");
+    std::filesystem::resize_file(path, std::uintmax_t(4) << 30);
+    Stopwatch watch;
+    EXPECT_EQ(load_error(path), path.string() + ": is 4294967296 bytes, more than the 4 GiB a scene may be");
+    EXPECT_LT(watch.milliseconds(), 1000);
+    std::filesystem::remove(path);
 }
 
 TEST(LoadScene, EveryShippedSceneLoads) {

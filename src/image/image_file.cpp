@@ -2,21 +2,27 @@
 
 #include <libdeflate.h>
 #include <stb_image.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
+#include <future>
+#include <limits>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
+#include <thread>
 
+#include "image/output_file.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
+#include "util/read_file.h"
 
 // stb_image_write writes the PNG's chunks; libdeflate compresses them. stb's own
 // deflate took 0.3 s for a 1080p frame of 10^6 cylinders at level 2, libdeflate at
@@ -60,8 +66,10 @@ Bytes encode_png(const Image &image) {
         static_cast<Bytes *>(context)->assign(bytes, bytes + size);  // stb writes the file in one call
     };
     // No filter: on rendered frames it gave the smallest files at level 1, and stb's
-    // choice of filter per row costs as much again as the compression.
-    stbi_write_force_png_filter = 0;
+    // choice of filter per row costs as much again as the compression. Set once: a
+    // writer given up on by an interrupt may still be encoding when the next starts.
+    static std::once_flag no_filter;
+    std::call_once(no_filter, [] { stbi_write_force_png_filter = 0; });
     int ok = stbi_write_png_to_func(append, &out, int(image.width), int(image.height), int(image.channels),
                                     bytes.data(), int(image.width * image.channels));
     if (!ok) throw RenderError("the PNG encoder failed (out of memory, or libdeflate refused)");
@@ -93,62 +101,84 @@ void check_writable_as(const Image &image, FileFormat format, const std::filesys
     }
 }
 
-std::string system_error(const std::filesystem::path &path, const char *what) {
-    return path.string() + ": " + what + ": " + std::strerror(errno);
+RenderError write_failure(const std::string &name) {
+    return RenderError(name + ": cannot write the output file: " + std::strerror(errno));
 }
 
-// A fresh temporary file in the target's folder; `temp` receives its name.
-int create_temp_beside(const std::filesystem::path &path, std::string &temp) {
-    std::filesystem::path folder = path.parent_path().empty() ? "." : path.parent_path();
-    std::string name = ".";
-    name += path.filename().string();
-    name += ".XXXXXX";
-    temp = (folder / name).string();
-    int fd = mkstemp(temp.data());
-    if (fd < 0) throw InputError(system_error(path, "cannot create the output file"));
-    return fd;
-}
-
-// Writes `bytes` to a fresh temporary file in the target's folder, then renames
-// it over the target (atomic on POSIX file systems).
-void write_atomically(const std::filesystem::path &path, const Bytes &bytes) {
-    std::string temp;
-    int fd = create_temp_beside(path, temp);
-    // mkstemp makes the file private; give it the permissions a plain create would.
-    mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, 0666 & ~mask);
+void write_all(int fd, const Bytes &bytes, const std::string &name) {
     std::size_t done = 0;
     while (done < bytes.size()) {
         ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
         if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-            std::string message = system_error(path, "cannot write the output file");
-            ::close(fd);
-            std::remove(temp.c_str());
-            throw RenderError(message);
-        }
+        if (n <= 0) throw write_failure(name);
         done += std::size_t(n);
-    }
-    bool closed = ::close(fd) == 0;
-    if (!closed || std::rename(temp.c_str(), path.c_str()) != 0) {
-        std::string message = system_error(path, closed ? "cannot replace the output file" : "cannot write the output file");
-        std::remove(temp.c_str());
-        throw InputError(message);
     }
 }
 
+// Encodes, writes, syncs and closes `fd`, whatever fails. The data reaches the disk
+// before the rename, or a crash could leave an empty file in the old one's place; a
+// delayed write error (NFS, quotas) may show only at close, and is a write failure.
+void write_encoded(int fd, Image image, FileFormat format, const std::string &name) {
+    try {
+        const Bytes bytes = format == FileFormat::png ? encode_png(image) : encode_pfm(image);
+        image = Image{};  // the encoding is all there is left to hold
+        write_all(fd, bytes, name);
+        if (::fsync(fd) != 0 && errno != EINVAL) throw write_failure(name);  // EINVAL: a file that cannot be synced
+    } catch (...) {
+        ::close(fd);
+        throw;
+    }
+    if (::close(fd) != 0) throw write_failure(name);
+}
+
+// On a thread of its own, which owns all it touches (the image, the descriptor):
+// libdeflate compresses a 16384x16384 PNG for seconds and cannot be stopped part way,
+// so an interrupted caller gives up on the thread, which goes on writing into a file
+// already unlinked until the process ends.
+std::future<void> start_writer(Image image, FileFormat format, int fd, std::string name) {
+    std::promise<void> promise;
+    std::future<void> written = promise.get_future();
+    std::thread([image = std::move(image), format, fd, name = std::move(name), promise = std::move(promise)]() mutable {
+        try {
+            write_encoded(fd, std::move(image), format, name);
+            promise.set_value();
+        } catch (...) {
+            promise.set_exception(std::current_exception());
+        }
+    }).detach();
+    return written;
+}
+
+bool is_set(const std::atomic<bool> *cancel) {
+    return cancel != nullptr && cancel->load();
+}
+
+// Ctrl-C is answered within 20 ms however long the writer takes; the writer's own
+// failure is rethrown, unless an interrupt came first.
+void wait_for_writer(std::future<void> &written, const std::atomic<bool> *cancel) {
+    while (written.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready) {
+        if (is_set(cancel)) throw Cancelled();
+    }
+    if (is_set(cancel)) throw Cancelled();
+    written.get();
+}
+
+// 4 GiB holds the largest file cylcast writes, a 16384x16384 RGB PFM (3.2 GB), with
+// room to spare; a device or a pipe named as an image is refused there.
 std::string read_file(const std::filesystem::path &path) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw InputError(path.string() + ": is a directory, not an image");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(system_error(path, "cannot open"));
-    std::ostringstream content;
-    content << in.rdbuf();
-    return content.str();
+    return read_whole_file(path, {std::size_t(4) << 30,
+                                  "the 4 GiB an image file may be (a 16384x16384 RGB PFM, the largest cylcast "
+                                  "writes, is 3.2 GB)"});
 }
 
 Image decode_png(const std::string &bytes, const std::filesystem::path &path) {
+    // stb takes the length as an int; a 16384x16384 PNG is at most 0.8 GB.
+    if (bytes.size() > std::size_t(std::numeric_limits<int>::max())) {
+        throw InputError(path.string() + ": not a readable PNG: " + std::to_string(bytes.size()) +
+                         " bytes, more than the 2 GiB the PNG decoder reads");
+    }
     int w = 0, h = 0, channels = 0;
     std::unique_ptr<stbi_uc, void (*)(void *)> data(
         stbi_load_from_memory(reinterpret_cast<const stbi_uc *>(bytes.data()), int(bytes.size()), &w, &h, &channels, 0),
@@ -230,16 +260,20 @@ FileFormat check_output_path(const std::filesystem::path &path) {
     FileFormat format = file_format(path);
     // Creating a file is the only test that holds for root too, who passes every
     // permission bit but still cannot create files in /proc or /sys.
-    std::string probe;
-    ::close(create_temp_beside(path, probe));
-    std::remove(probe.c_str());
+    TemporaryFile probe{OutputTarget(path)};
     return format;
 }
 
-void write_image(const std::filesystem::path &path, const Image &image) {
+void write_image(const std::filesystem::path &path, Image image, const std::atomic<bool> *cancel) {
     FileFormat format = file_format(path);
     check_writable_as(image, format, path);
-    write_atomically(path, format == FileFormat::png ? encode_png(image) : encode_pfm(image));
+    if (is_set(cancel)) throw Cancelled();
+    const OutputTarget target(path);
+    TemporaryFile temp(target);
+    std::future<void> written = start_writer(std::move(image), format, temp.descriptor(), target.name());
+    temp.release_descriptor();
+    wait_for_writer(written, cancel);
+    temp.replace_target(cancel);
 }
 
 Image read_image(const std::filesystem::path &path) {

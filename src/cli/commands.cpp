@@ -57,7 +57,8 @@ struct RenderFlags {
         cmd.add_flag("--validate", validate, "Enable the Khronos validation layer; any message fails the run");
         cmd.add_option("--timeout", timeout, "Longest wait for one GPU submission, seconds")
             ->check(CLI::Range(0.001, 1e6));
-        cmd.add_option("--band-rows", band_rows, "Rows rendered at a time (default: as many as fit 256 MiB)")
+        cmd.add_option("--band-rows", band_rows, "Rows rendered at a time (default: as many as fit 16 MiB of pixel records for render, 256 MiB "
+                       "for check)")
             ->check(CLI::Range(1u, unsigned(kMaxImageSide)));
         cmd.add_flag("-q,--quiet", quiet, "Print nothing on success, and no progress bar");
         cmd.add_flag("--stats", stats, "Print where the time and memory went, on stderr");

@@ -1,14 +1,14 @@
 #include "render/resource_limits.h"
 
 #include <algorithm>
-#include "kernel/kernel.h"
-#include "util/huge_pages.h"
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include "kernel/kernel.h"
 #include "render/renderer.h"
 #include "util/error.h"
+#include "util/huge_pages.h"
 
 namespace cylcast {
 namespace {

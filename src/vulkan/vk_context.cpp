@@ -419,21 +419,29 @@ void Device::check_size(VkDeviceSize size, VkDeviceSize limit, const char *limit
                       name() + "'s " + limit_name + " of " + std::to_string(limit) + " bytes");
 }
 
-Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what, Memory memory) const {
-    check_size(size, max_buffer_, "maxBufferSize", what);
-    check_size(size, max_allocation_, "maxMemoryAllocationSize", what);
+// A buffer with no memory yet, and what memory it needs.
+Buffer Device::unbound_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const void *next,
+                              VkMemoryRequirements &needs) const {
     Buffer out;
     out.size = size;
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.pNext = next;
     info.size = size;
     info.usage = usage;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     VkBuffer buffer = VK_NULL_HANDLE;
     vk_check(vkCreateBuffer(device_, &info, nullptr, &buffer), "vkCreateBuffer");
     out.buffer = {device_, buffer};
-
-    VkMemoryRequirements needs;
     vkGetBufferMemoryRequirements(device_, buffer, &needs);
+    return out;
+}
+
+Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const char *what, Memory memory) const {
+    check_size(size, max_buffer_, "maxBufferSize", what);
+    check_size(size, max_allocation_, "maxMemoryAllocationSize", what);
+    VkMemoryRequirements needs;
+    Buffer out = unbound_buffer(size, usage, nullptr, needs);
+    const VkBuffer buffer = out.buffer.get();
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     alloc.allocationSize = needs.size;
     alloc.memoryTypeIndex = pick_memory_type(needs.memoryTypeBits, memory, what);
@@ -469,21 +477,11 @@ Buffer Device::import_buffer(void *host, VkDeviceSize size, VkDeviceSize allocat
     VkMemoryHostPointerPropertiesEXT pointer{VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT};
     vk_check(vkGetMemoryHostPointerPropertiesEXT(device_, handle_type, host, &pointer), "vkGetMemoryHostPointerPropertiesEXT");
 
-    Buffer out;
-    out.size = size;
     VkExternalMemoryBufferCreateInfo external{VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO};
     external.handleTypes = handle_type;
-    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    info.pNext = &external;
-    info.size = size;
-    info.usage = usage;
-    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VkBuffer buffer = VK_NULL_HANDLE;
-    vk_check(vkCreateBuffer(device_, &info, nullptr, &buffer), "vkCreateBuffer");
-    out.buffer = {device_, buffer};
-
     VkMemoryRequirements needs;
-    vkGetBufferMemoryRequirements(device_, buffer, &needs);
+    Buffer out = unbound_buffer(size, usage, &external, needs);
+    const VkBuffer buffer = out.buffer.get();
     if (needs.size > allocation) return {};
     VkImportMemoryHostPointerInfoEXT import{VK_STRUCTURE_TYPE_IMPORT_MEMORY_HOST_POINTER_INFO_EXT};
     import.handleType = handle_type;

@@ -150,6 +150,8 @@ public:
 private:
     uint32_t pick_memory_type(uint32_t allowed_types, Memory memory, const char *what) const;
     void check_size(VkDeviceSize size, VkDeviceSize limit, const char *limit_name, const char *what) const;
+    Buffer unbound_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const void *next,
+                          VkMemoryRequirements &needs) const;
 
     VkPhysicalDevice physical_ = VK_NULL_HANDLE;
     VkPhysicalDeviceProperties properties_{};

@@ -29,6 +29,7 @@ find_package(simdjson 3.0 REQUIRED)
 
 # The path from scene bytes to the device layout and its BVH: all that the fuzz target needs.
 set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/util/read_file.cpp
+                  src/import/fields.cpp src/import/swc.cpp src/import/csv.cpp
                   src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
                   src/util/huge_pages.cpp)
 option(CYLCAST_FUZZ "Build only the libFuzzer target of the scene loader (with clang; no Vulkan)" OFF)

@@ -1,0 +1,237 @@
+#include "import/swc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <utility>
+#include <vector>
+
+#include "import/fields.h"
+#include "util/error.h"
+#include "util/read_file.h"
+
+// One pass over the lines reads and checks every field; a sort of (index, position)
+// pairs then finds duplicates and each parent, and one walk up from every sample, each
+// visited once, finds cycles: linear but for the sort, and never recursive.
+// 10^6 samples (a 49 MB file) parse in about 0.3 s on one core (tests/import_test.cpp,
+// SwcMillionSamplesLoadFast).
+
+namespace cylcast {
+namespace {
+
+constexpr const char *kColumns[7] = {"index", "type", "x", "y", "z", "radius", "parent"};
+constexpr std::uint32_t kNoParent = UINT32_MAX;
+
+struct Sample {
+    std::int64_t index;
+    std::int64_t parent;  // negative: a root
+    std::uint64_t line;   // 1-based
+    std::int64_t type;
+    glm::vec3 point;
+    float radius;
+};
+
+[[noreturn]] void fail(const std::string &source, std::uint64_t line, const std::string &problem) {
+    throw InputError(source + ": line " + std::to_string(line) + ": " + problem);
+}
+
+[[noreturn]] void fail_field(const std::string &source, std::uint64_t line, int column, const char *problem,
+                             std::string_view value) {
+    fail(source, line, std::string(kColumns[column]) + " " + problem + ", got " + fields::show(value));
+}
+
+std::string spell(float x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", double(x));
+    return text;
+}
+
+bool blank(char c) { return c == ' ' || c == '\t'; }
+
+// The fields of a line without its comment: up to 8, the 8th only to be reported.
+int split(std::string_view line, std::string_view (&out)[8]) {
+    int count = 0;
+    std::size_t i = 0;
+    while (count < 8) {
+        while (i < line.size() && blank(line[i])) ++i;
+        if (i == line.size()) break;
+        const std::size_t start = i;
+        while (i < line.size() && !blank(line[i])) ++i;
+        out[count++] = line.substr(start, i - start);
+    }
+    return count;
+}
+
+Sample read_sample(const std::string &source, std::uint64_t number, std::string_view (&f)[8], int count) {
+    if (count < 7)
+        fail(source, number,
+             std::string(kColumns[count]) + " is missing: a sample has 7 fields (index type x y z radius parent), got " +
+                 std::to_string(count));
+    if (count > 7) fail(source, number, "an 8th field follows parent (a sample has 7), got " + fields::show(f[7]));
+    Sample s{};
+    s.line = number;
+    if (fields::integer(f[0], s.index) || s.index < 0)
+        fail_field(source, number, 0, "must be a non-negative integer", f[0]);
+    if (fields::integer(f[1], s.type) || s.type < 0)
+        fail_field(source, number, 1, "must be a non-negative integer", f[1]);
+    for (int axis = 0; axis < 3; ++axis)
+        if (const char *problem = fields::coordinate(f[2 + axis], s.point[axis]))
+            fail_field(source, number, 2 + axis, problem, f[2 + axis]);
+    if (const char *problem = fields::radius(f[5], s.radius)) fail_field(source, number, 5, problem, f[5]);
+    if (fields::integer(f[6], s.parent)) fail_field(source, number, 6, "must be an integer (-1 for a root)", f[6]);
+    return s;
+}
+
+std::vector<Sample> read_samples(std::string_view text, const std::string &source) {
+    std::vector<Sample> samples;
+    if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
+    std::uint64_t number = 0;
+    std::size_t pos = 0;
+    std::string_view f[8];
+    while (pos < text.size()) {
+        ++number;
+        const void *newline = std::memchr(text.data() + pos, '\n', text.size() - pos);
+        const std::size_t end = newline ? static_cast<const char *>(newline) - text.data() : text.size();
+        std::string_view line = text.substr(pos, end - pos);
+        pos = end + 1;
+        if (line.ends_with('\r')) line.remove_suffix(1);
+        if (const std::size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+        const int count = split(line, f);
+        if (count == 0) continue;
+        if (samples.size() == kMaxSwcSamples)
+            fail(source, number, "more than " + std::to_string(kMaxSwcSamples) + " samples, the most a file may hold");
+        samples.push_back(read_sample(source, number, f, count));
+    }
+    return samples;
+}
+
+// For each sample, the position of its parent in `samples`, or kNoParent for a root.
+std::vector<std::uint32_t> link(const std::vector<Sample> &samples, const std::string &source) {
+    const std::size_t n = samples.size();
+    std::vector<std::pair<std::int64_t, std::uint32_t>> keys(n);
+    for (std::size_t i = 0; i < n; ++i) keys[i] = {samples[i].index, std::uint32_t(i)};
+    std::sort(keys.begin(), keys.end());
+    // The repeat that comes first in the file is the one reported, with its first use.
+    std::size_t repeat = n, first = n;
+    for (std::size_t k = 1, group = 0; k < n; ++k) {
+        if (keys[k].first != keys[k - 1].first) {
+            group = k;
+            continue;
+        }
+        if (repeat == n || keys[k].second < repeat) repeat = keys[k].second, first = keys[group].second;
+    }
+    if (repeat != n)
+        fail(source, samples[repeat].line,
+             "index must differ from every other sample's (line " + std::to_string(samples[first].line) +
+                 " has it too), got " + std::to_string(samples[repeat].index));
+    std::vector<std::uint32_t> parent(n, kNoParent);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::int64_t p = samples[i].parent;
+        if (p < 0) continue;
+        const auto found = std::lower_bound(keys.begin(), keys.end(), std::pair<std::int64_t, std::uint32_t>{p, 0});
+        if (found == keys.end() || found->first != p)
+            fail(source, samples[i].line,
+                 "parent must be the index of a sample in the file (or -1 for a root), got " + std::to_string(p));
+        parent[i] = found->second;
+    }
+    return parent;
+}
+
+// Walks up from each sample in turn, marking what it passes, so that each sample is
+// walked once: a walk that meets its own marks has found a cycle.
+void refuse_cycles(const std::vector<Sample> &samples, const std::vector<std::uint32_t> &parent,
+                   const std::string &source) {
+    enum : std::uint8_t { kUnseen, kOnWalk, kRooted };
+    std::vector<std::uint8_t> state(samples.size(), kUnseen);
+    std::vector<std::uint32_t> walk;
+    for (std::uint32_t i = 0; i < samples.size(); ++i) {
+        walk.clear();
+        std::uint32_t j = i;
+        while (j != kNoParent && state[j] == kUnseen) {
+            state[j] = kOnWalk;
+            walk.push_back(j);
+            j = parent[j];
+        }
+        if (j != kNoParent && state[j] == kOnWalk) {
+            // j is on the cycle: name it by its first line in the file, and list a few.
+            std::vector<std::uint64_t> lines;
+            std::uint32_t k = j;
+            do {
+                lines.push_back(samples[k].line);
+                k = parent[k];
+            } while (k != j);
+            std::uint32_t earliest = j;
+            for (k = parent[j]; k != j; k = parent[k])
+                if (samples[k].line < samples[earliest].line) earliest = k;
+            std::string listed;
+            k = earliest;
+            for (std::size_t shown = 0; shown < std::min<std::size_t>(lines.size(), 6); ++shown, k = parent[k])
+                listed += (shown ? " -> " : "") + std::to_string(samples[k].line);
+            listed += lines.size() > 6 ? " -> ..." : " -> " + std::to_string(samples[earliest].line);
+            fail(source, samples[earliest].line,
+                 "parent closes a cycle of " + std::to_string(lines.size()) + " samples with no root (lines " + listed +
+                     "), got " + std::to_string(samples[earliest].parent));
+        }
+        for (std::uint32_t k : walk) state[k] = kRooted;
+    }
+}
+
+}  // namespace
+
+glm::vec3 swc_type_color(std::int64_t type) {
+    switch (type) {
+    case 1: return {0.90f, 0.60f, 0.05f};  // soma: amber
+    case 2: return {0.05f, 0.25f, 0.90f};  // axon: blue
+    case 3: return {0.85f, 0.08f, 0.05f};  // basal dendrite: red
+    case 4: return {0.65f, 0.05f, 0.75f};  // apical dendrite: magenta
+    default: return {0.45f, 0.45f, 0.45f};  // undefined, custom, unspecified neurite, glia: grey
+    }
+}
+
+Scene parse_swc(std::string_view text, const std::string &source) {
+    const std::vector<Sample> samples = read_samples(text, source);
+    const std::vector<std::uint32_t> parent = link(samples, source);
+    refuse_cycles(samples, parent, source);
+
+    // A soma root with no soma sample below it is the whole soma.
+    std::vector<bool> soma_below(samples.size(), false);
+    for (std::size_t i = 0; i < samples.size(); ++i)
+        if (samples[i].type == 1 && parent[i] != kNoParent) soma_below[parent[i]] = true;
+
+    Scene scene;
+    const auto add = [&](glm::vec3 base, glm::vec3 top, const Sample &s) {
+        // Invisible, so skipped: a zero-length link and a zero radius.
+        if (base == top || !(s.radius > 0)) return;
+        if (scene.cylinders.size() == kMaxCylinders)  // cannot happen: one cylinder a sample at most
+            fail(source, s.line, "more than " + std::to_string(kMaxCylinders) + " cylinders");
+        scene.cylinders.push_back({base, top, s.radius, swc_type_color(s.type), true});
+    };
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+        const Sample &s = samples[i];
+        if (parent[i] != kNoParent) {
+            add(samples[parent[i]].point, s.point, s);
+        } else if (s.type == 1 && !soma_below[i]) {
+            // NeuroMorpho's convention: a sphere of radius r drawn as a cylinder from
+            // y - r to y + r, of radius r. Its ends must stay within the limits too.
+            float ends[2];
+            for (int side = 0; side < 2; ++side) {
+                const double y = double(s.point.y) + (side ? 1.0 : -1.0) * double(s.radius);
+                ends[side] = static_cast<float>(y);
+                if (!(std::abs(ends[side]) <= kMaxCoordinate))
+                    fail(source, s.line,
+                         std::string("radius takes the soma (y ") + (side ? "+" : "-") +
+                             " radius) beyond -1e9..1e9, got " + spell(s.radius));
+            }
+            add({s.point.x, ends[0], s.point.z}, {s.point.x, ends[1], s.point.z}, s);
+        }
+    }
+    return scene;
+}
+
+Scene load_swc(const std::filesystem::path &path) {
+    const std::string text = read_whole_file(path, {std::size_t(1) << 32, "the 4 GiB an SWC file may be"});
+    return parse_swc(text, path.string());
+}
+
+}  // namespace cylcast

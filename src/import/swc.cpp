@@ -11,8 +11,8 @@
 #include "util/error.h"
 #include "util/read_file.h"
 
-// One pass over the lines reads and checks every field; a sort of (index, position)
-// pairs then finds duplicates and each parent, and one walk up from every sample, each
+// One pass over the lines reads and checks every field; sorts of (index, position)
+// and (parent, position) pairs then find duplicates and each parent, and one walk up from every sample, each
 // visited once, finds cycles: linear but for the sort, and never recursive.
 // 10^6 samples (a 49 MB file) parse in about 0.3 s on one core (tests/import_test.cpp,
 // SwcMillionSamplesLoadFast).
@@ -125,16 +125,27 @@ std::vector<std::uint32_t> link(const std::vector<Sample> &samples, const std::s
         fail(source, samples[repeat].line,
              "index must differ from every other sample's (line " + std::to_string(samples[first].line) +
                  " has it too), got " + std::to_string(samples[repeat].index));
+    // The parents, sorted too, are matched with the indices in one sequential walk: a
+    // binary search for each would miss the caches about 20 times a sample.
+    std::vector<std::pair<std::int64_t, std::uint32_t>> wanted;
+    wanted.reserve(n);
+    for (std::size_t i = 0; i < n; ++i)
+        if (samples[i].parent >= 0) wanted.push_back({samples[i].parent, std::uint32_t(i)});
+    std::sort(wanted.begin(), wanted.end());
     std::vector<std::uint32_t> parent(n, kNoParent);
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::int64_t p = samples[i].parent;
-        if (p < 0) continue;
-        const auto found = std::lower_bound(keys.begin(), keys.end(), std::pair<std::int64_t, std::uint32_t>{p, 0});
-        if (found == keys.end() || found->first != p)
-            fail(source, samples[i].line,
-                 "parent must be the index of a sample in the file (or -1 for a root), got " + std::to_string(p));
-        parent[i] = found->second;
+    std::size_t orphan = n;  // the first sample in the file whose parent is not there
+    for (std::size_t w = 0, k = 0; w < wanted.size(); ++w) {
+        while (k < n && keys[k].first < wanted[w].first) ++k;
+        if (k < n && keys[k].first == wanted[w].first) {
+            parent[wanted[w].second] = keys[k].second;
+        } else {
+            orphan = std::min<std::size_t>(orphan, wanted[w].second);
+        }
     }
+    if (orphan != n)
+        fail(source, samples[orphan].line,
+             "parent must be the index of a sample in the file (or -1 for a root), got " +
+                 std::to_string(samples[orphan].parent));
     return parent;
 }
 

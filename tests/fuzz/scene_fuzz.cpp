@@ -1,5 +1,9 @@
-// libFuzzer's entry point: bytes -> parse_scene -> prepare_scene, the path from a
-// scene file to what both backends read. An InputError is the right answer to bad
+// libFuzzer's entry point: bytes -> a reader -> prepare_scene, the path from an input
+// file to what both backends read. The first byte picks the reader (kReaders, by its
+// value modulo their number; the corpus uses 0, 1, 2, ..., which stay what they are
+// when a reader is appended) and the rest is the file's text.
+//
+// JSON: bytes -> parse_scene -> prepare_scene. An InputError is the right answer to bad
 // bytes; any other exception escapes, and like a crash, a sanitizer report, a leak or a
 // timeout it is a finding. So is a file on which simdjson's fast path and nlohmann, the
 // loader's second opinion, disagree, and one that the loader reads differently, or
@@ -11,12 +15,15 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <string_view>
 
 #include "render/frame_setup.h"
 #include "scene/json_diagnosis.h"
+#include "import/csv.h"
+#include "import/swc.h"
 #include "scene/scene_file.h"
 #include "util/error.h"
 
@@ -80,21 +87,74 @@ bool valid(std::string_view text) {
     }
 }
 
-}  // namespace
+// What the renderers assume of every cylinder, checked on the Scene itself too: the
+// limits of scene.h, as every reader must enforce them.
+bool within_limits(const cylcast::Scene &scene) {
+    const auto inside = [](const glm::vec3 &v) {
+        return finite(v) && std::abs(v.x) <= cylcast::kMaxCoordinate && std::abs(v.y) <= cylcast::kMaxCoordinate &&
+               std::abs(v.z) <= cylcast::kMaxCoordinate;
+    };
+    if (scene.cylinders.size() > cylcast::kMaxCylinders) return false;
+    for (const cylcast::CylinderDesc &c : scene.cylinders) {
+        if (!inside(c.base) || !inside(c.top) || c.top == c.base) return false;
+        if (!(c.radius > 0) || !(c.radius <= cylcast::kMaxCoordinate)) return false;
+        if (!finite(c.color) || c.color.x < 0 || c.color.y < 0 || c.color.z < 0) return false;
+    }
+    return true;
+}
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size) {
-    const std::string_view text(reinterpret_cast<const char *>(data), size);
+void fuzz_json(std::string_view text) {
     const Outcome whole = parse(text, {.threads = 1, .chunk_bytes = SIZE_MAX});
-    const Outcome chunked = parse(text, {.threads = 1, .chunk_bytes = 1 + size % 251});
+    const Outcome chunked = parse(text, {.threads = 1, .chunk_bytes = 1 + text.size() % 251});
     if (whole.message != chunked.message || whole.scene.has_value() != chunked.scene.has_value()) std::abort();
     if (!whole.scene) {
         // "invalid JSON" for a text nlohmann finds valid is simdjson's fallback message:
         // a valid file the loader no longer reads as it did.
         if (whole.message.starts_with("fuzz.json: invalid JSON: ") && valid(text)) std::abort();
-        return 0;
+        return;
     }
     if (!same(*whole.scene, *chunked.scene)) std::abort();
     if (!valid(text)) std::abort();
-    if (!usable(cylcast::prepare_scene(*whole.scene))) std::abort();
+    if (!within_limits(*whole.scene) || !usable(cylcast::prepare_scene(*whole.scene))) std::abort();
+}
+
+// An importer of another format: an InputError naming the source, or a scene within
+// the limits that the renderers can use. The same text must give the same answer twice.
+template <cylcast::Scene (*parse)(std::string_view, const std::string &)>
+void fuzz_import(std::string_view text, const char *source) {
+    const auto outcome = [&]() -> Outcome {
+        try {
+            return {parse(text, source), {}};
+        } catch (const cylcast::InputError &error) {
+            return {std::nullopt, error.what()};
+        }
+    };
+    const Outcome first = outcome();
+    if (!first.scene) {
+        if (!first.message.starts_with(std::string(source) + ": ")) std::abort();
+        return;
+    }
+    if (!within_limits(*first.scene) || !usable(cylcast::prepare_scene(*first.scene))) std::abort();
+    const Outcome second = outcome();
+    if (!second.scene || !same(*first.scene, *second.scene)) std::abort();
+}
+
+struct Reader {
+    void (*fuzz)(std::string_view text);
+};
+
+// One line a reader; append new ones (PDB, mmCIF) at the end so the corpus keeps its meaning.
+constexpr Reader kReaders[] = {
+    {fuzz_json},                                                               // 0
+    {[](std::string_view text) { fuzz_import<cylcast::parse_swc>(text, "fuzz.swc"); }},  // 1
+    {[](std::string_view text) { fuzz_import<cylcast::parse_csv>(text, "fuzz.csv"); }},  // 2
+};
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size) {
+    if (size == 0) return 0;
+    const std::size_t reader = data[0] % std::size(kReaders);
+    kReaders[reader].fuzz(std::string_view(reinterpret_cast<const char *>(data) + 1, size - 1));
     return 0;
 }

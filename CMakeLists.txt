@@ -26,19 +26,24 @@ find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(simdjson 3.0 REQUIRED)
+# gemmi (Debian's gemmi-dev, header-only, with tao-pegtl-dev) reads PDB and mmCIF; zlib gunzips them.
+find_path(GEMMI_INCLUDE_DIR gemmi/mmread.hpp REQUIRED)
+find_path(PEGTL_INCLUDE_DIR tao/pegtl.hpp REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # The path from scene bytes to the device layout and its BVH: all that the fuzz target needs.
 set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/util/read_file.cpp
                   src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
-                  src/util/huge_pages.cpp)
+                  src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp)
 option(CYLCAST_FUZZ "Build only the libFuzzer target of the scene loader (with clang; no Vulkan)" OFF)
 if(CYLCAST_FUZZ)
   set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
   add_executable(scene_fuzz tests/fuzz/scene_fuzz.cpp ${scene_sources})
   target_include_directories(scene_fuzz PRIVATE src)
+  target_include_directories(scene_fuzz SYSTEM PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
   target_compile_options(scene_fuzz PRIVATE ${sanitizers} -fno-omit-frame-pointer)
   target_link_options(scene_fuzz PRIVATE ${sanitizers})
-  target_link_libraries(scene_fuzz PRIVATE glm::glm nlohmann_json::nlohmann_json simdjson::simdjson Threads::Threads)
+  target_link_libraries(scene_fuzz PRIVATE glm::glm nlohmann_json::nlohmann_json simdjson::simdjson ZLIB::ZLIB Threads::Threads)
   return()
 endif()
 
@@ -89,17 +94,20 @@ add_library(cylcast_core STATIC
   src/cli/commands.cpp)
 add_dependencies(cylcast_core shaders)
 target_include_directories(cylcast_core PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR})
+target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR} PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
 # No Vulkan prototypes anywhere: every vk* name is volk's function pointer.
 target_compile_definitions(cylcast_core PUBLIC VK_NO_PROTOTYPES)
 target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Headers nlohmann_json::nlohmann_json CLI11::CLI11
-                                          PkgConfig::STB Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson PkgConfig::DEFLATE)
+                                          PkgConfig::STB Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson PkgConfig::DEFLATE ZLIB::ZLIB)
 
 add_executable(cylcast src/cli/main.cpp)
 target_link_libraries(cylcast PRIVATE cylcast_core)
 
 add_executable(cylcast_bench bench/bench.cpp)
 target_link_libraries(cylcast_bench PRIVATE cylcast_core)
+
+add_executable(cylcast_import_bench bench/import_bench.cpp)
+target_link_libraries(cylcast_import_bench PRIVATE cylcast_core)
 
 # The Embree 3 peer of bench/peers.py. Optional: cylcast itself needs neither Embree
 # nor simdjson, so a machine without them still builds everything else.

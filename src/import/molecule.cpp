@@ -1,0 +1,627 @@
+#include "import/molecule.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <array>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <new>
+#include <unordered_map>
+
+#include <gemmi/cif.hpp>
+#include <gemmi/mmcif.hpp>
+#include <gemmi/model.hpp>
+#include <gemmi/pdb.hpp>
+
+#include "import/elements.h"
+#include "util/error.h"
+#include "util/read_file.h"
+
+// gemmi reads the atoms; what it does not read (CONECT) or reads in time that grows
+// with the square of some count (chains looked up by name, residues of a chain, models,
+// sheets, SSBOND and CISPEP records, struct_conn given by label_ ids) is done here, or
+// kept from it: a PDB file reaches gemmi with only its ATOM, HETATM, MODEL, ENDMDL, TER
+// and END lines (the others blanked, so its line numbers stay), an mmCIF block with only
+// its _atom_site items, and the counts that remain quadratic are bounded first.
+
+namespace cylcast {
+namespace {
+
+constexpr const char *kLimitText = "the 2 GiB a molecule file may be";
+// Models a file may have: gemmi finds each by name among those before it.
+constexpr std::size_t kMaxModels = 10000;
+// gemmi's cost in name comparisons of chains (PDB) or residues (mmCIF) looked up in a
+// list: at most this many, about a second.
+constexpr std::uint64_t kMaxLookups = 1000000000;
+
+std::string show(double value) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", value);
+    return text;
+}
+
+// gemmi's message on one line, without a second copy of the source's name.
+std::string gemmi_message(const std::string &source, const char *what) {
+    std::string message = what;
+    if (message.rfind(source + ":", 0) == 0) message.erase(0, source.size() + 1);
+    for (char &c : message)
+        if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+    while (!message.empty() && message.back() == ' ') message.pop_back();
+    while (!message.empty() && message.front() == ' ') message.erase(0, 1);
+    if (message.size() > 300) message = message.substr(0, 300) + "...";
+    return source + ": " + message;
+}
+
+void check_options(const MoleculeOptions &options) {
+    const float r = options.bond_radius;
+    if (!std::isfinite(r)) throw InputError("--bond-radius must be a finite number, got " + show(r));
+    if (!(r > 0)) throw InputError("--bond-radius must be > 0, got " + show(r));
+    if (r > kMaxCoordinate) throw InputError("--bond-radius must be at most 1e9, got " + show(r));
+    if (options.model < 1) throw InputError("--model must be >= 1, got " + std::to_string(options.model));
+}
+
+// --- PDB ------------------------------------------------------------------------
+
+struct PdbText {
+    std::string for_gemmi;                   // the text with only the lines gemmi reads
+    std::vector<std::pair<int, int>> conect;  // serial pairs, in file order
+};
+
+PdbText scan_pdb(std::string_view text, const std::string &source) {
+    using gemmi::pdb_impl::is_record_type;
+    using gemmi::pdb_impl::is_record_type3;
+    PdbText out;
+    out.for_gemmi.reserve(text.size());
+    std::size_t models = 0;
+    bool in_model = false;  // MODEL seen, ENDMDL not yet
+    bool have_chain = false;
+    char chain[2] = {0, 0};
+    std::uint64_t chains_in_model = 0, lookups = 0;
+    std::size_t line_number = 0;
+    for (std::size_t start = 0; start < text.size();) {
+        std::size_t end = text.find('\n', start);
+        const std::size_t next = end == std::string_view::npos ? text.size() : end + 1;
+        if (end == std::string_view::npos) end = text.size();
+        const std::string_view line = text.substr(start, end - start);
+        ++line_number;
+        char head[8] = {0};
+        std::memcpy(head, line.data(), std::min<std::size_t>(line.size(), 4));
+        const bool atom = is_record_type(head, "ATOM") || is_record_type(head, "HETATM");
+        const bool keep = atom || is_record_type(head, "MODEL") || is_record_type(head, "ENDMDL") ||
+                          is_record_type3(head, "TER") || is_record_type3(head, "END");
+        if (keep) {
+            out.for_gemmi.append(text.substr(start, next - start));
+        } else {
+            out.for_gemmi.push_back('\n');
+        }
+        if (atom) {
+            const char c0 = line.size() > 20 ? line[20] : ' ', c1 = line.size() > 21 ? line[21] : ' ';
+            if (!in_model && !have_chain) {  // at the start, or after ENDMDL without MODEL: a new model
+                if (++models > kMaxModels)
+                    throw InputError(source + ": line " + std::to_string(line_number) + ": more than " +
+                                     std::to_string(kMaxModels) + " models");
+                chains_in_model = 0;
+            }
+            if (!have_chain || c0 != chain[0] || c1 != chain[1]) {
+                lookups += ++chains_in_model;
+                chain[0] = c0, chain[1] = c1;
+                have_chain = true;
+            }
+        } else if (is_record_type(head, "MODEL")) {
+            if (++models > kMaxModels)
+                throw InputError(source + ": line " + std::to_string(line_number) + ": more than " +
+                                 std::to_string(kMaxModels) + " models");
+            in_model = true, have_chain = false, chains_in_model = 0;
+        } else if (is_record_type(head, "ENDMDL")) {
+            in_model = false, have_chain = false;
+        } else if (is_record_type(head, "CONECT")) {
+            // Columns 7-11 the atom, 12-16, 17-21, 22-26 and 27-31 those bonded to it;
+            // what follows in old files (hydrogen bonds, salt bridges) is not read.
+            char fields[32];
+            std::memset(fields, ' ', sizeof fields);
+            std::memcpy(fields, line.data(), std::min<std::size_t>(line.size(), 31));
+            fields[31] = '\0';
+            auto serial = [&](int column) -> int {
+                for (int k = column; k < column + 5; ++k)
+                    if (fields[k] != ' ') return gemmi::pdb_impl::read_serial(fields + column);
+                return 0;
+            };
+            const int from = serial(6);
+            if (from != 0)
+                for (int column : {11, 16, 21, 26})
+                    if (int to = serial(column); to != 0) out.conect.emplace_back(from, to);
+        } else if (is_record_type3(head, "END")) {
+            break;
+        }
+        if (lookups > kMaxLookups)
+            throw InputError(source + ": line " + std::to_string(line_number) +
+                             ": too many changes of chain in one model for the reader (at most about 44000)");
+        start = next;
+    }
+    return out;
+}
+
+// --- mmCIF ----------------------------------------------------------------------
+
+bool starts_with_nocase(const std::string &text, const char *prefix) {
+    const std::size_t n = std::strlen(prefix);
+    if (text.size() < n) return false;
+    for (std::size_t i = 0; i < n; ++i)
+        if (std::tolower(static_cast<unsigned char>(text[i])) != prefix[i]) return false;
+    return true;
+}
+
+bool item_in(const gemmi::cif::Item &item, const char *prefix) {
+    if (item.type == gemmi::cif::ItemType::Pair) return starts_with_nocase(item.pair[0], prefix);
+    if (item.type == gemmi::cif::ItemType::Loop)
+        return !item.loop.tags.empty() && starts_with_nocase(item.loop.tags[0], prefix);
+    return false;
+}
+
+// The block with the coordinates (the first with _atom_site, else the first), cut to
+// the items under `prefix`.
+gemmi::cif::Block items_of(const gemmi::cif::Document &doc, const char *prefix) {
+    const gemmi::cif::Block *chosen = nullptr;
+    for (const gemmi::cif::Block &block : doc.blocks) {
+        for (const gemmi::cif::Item &item : block.items)
+            if (item_in(item, "_atom_site.")) {
+                chosen = &block;
+                break;
+            }
+        if (chosen != nullptr) break;
+    }
+    if (chosen == nullptr && !doc.blocks.empty()) chosen = &doc.blocks[0];
+    gemmi::cif::Block out;
+    if (chosen == nullptr) return out;
+    out.name = chosen->name;
+    for (const gemmi::cif::Item &item : chosen->items)
+        if (item_in(item, prefix)) out.items.push_back(item);
+    return out;
+}
+
+// gemmi finds each new model among the models before it, and each new residue among
+// its chain's residues: bounds those counts before it starts.
+void check_atom_site(gemmi::cif::Block &block, const std::string &source) {
+    enum { kId, kModel, kAuthAsym, kLabelAsym, kAuthComp, kLabelComp, kSeq, kIns };
+    gemmi::cif::Table table =
+        block.find("_atom_site.", {"id", "?pdbx_PDB_model_num", "?auth_asym_id", "?label_asym_id", "?auth_comp_id",
+                                   "?label_comp_id", "?auth_seq_id", "?pdbx_PDB_ins_code"});
+    if (!table.ok()) return;
+    const int asym = table.has_column(kAuthAsym) ? kAuthAsym : kLabelAsym;
+    const int comp = table.has_column(kAuthComp) ? kAuthComp : kLabelComp;
+    auto value = [](gemmi::cif::Table::Row &row, int i) -> const std::string * {
+        return row.has(i) ? &row[i] : nullptr;
+    };
+    auto same = [](const std::string *a, const std::string *b) { return a == b || (a && b && *a == *b); };
+    const std::string *model = nullptr, *chain = nullptr, *res[3] = {nullptr, nullptr, nullptr};
+    std::size_t model_changes = 0;
+    std::uint64_t residues = 0, lookups = 0;
+    bool first = true;
+    for (auto row : table) {
+        const std::string *m = value(row, kModel), *c = value(row, asym);
+        const std::string *r[3] = {value(row, comp), value(row, kSeq), value(row, kIns)};
+        if (first || !same(m, model)) {
+            if (++model_changes > kMaxModels)
+                throw InputError(source + ": _atom_site: more than " + std::to_string(kMaxModels) + " models");
+        }
+        if (first || !same(m, model) || !same(c, chain)) residues = 0;
+        if (first || residues == 0 || !same(r[0], res[0]) || !same(r[1], res[1]) || !same(r[2], res[2])) {
+            lookups += residues++;
+            if (lookups > kMaxLookups)
+                throw InputError(source + ": _atom_site: too many residues in one chain for the reader (at most about 44000 in a row)");
+        }
+        model = m, chain = c, res[0] = r[0], res[1] = r[1], res[2] = r[2];
+        first = false;
+    }
+}
+
+// --- Atoms ----------------------------------------------------------------------
+
+struct Kept {
+    const gemmi::Chain *chain;
+    const gemmi::Residue *residue;
+    const gemmi::Atom *atom;
+};
+
+std::string describe(const Kept &k) {
+    return "chain " + k.chain->name + ", residue " + k.residue->name + " " + k.residue->seqid.str() + ", atom " +
+           k.atom->name + " (serial " + std::to_string(k.atom->serial) + ")";
+}
+
+std::vector<Kept> keep_atoms(const gemmi::Model &model, const MoleculeOptions &options, const std::string &source) {
+    std::vector<Kept> kept;
+    for (const gemmi::Chain &chain : model.chains) {
+        const gemmi::Residue *previous = nullptr;
+        char chosen = '\0';  // the altloc kept in this group of residues (one sequence id)
+        for (const gemmi::Residue &residue : chain.residues) {
+            if (previous == nullptr || !(previous->seqid == residue.seqid)) chosen = '\0';
+            previous = &residue;
+            const bool water = residue.is_water();
+            for (const gemmi::Atom &atom : residue.atoms) {
+                if (atom.altloc != '\0') {
+                    if (chosen == '\0') chosen = atom.altloc;
+                    if (atom.altloc != chosen) continue;
+                }
+                if (!options.waters && water) continue;
+                if (!options.hydrogens && atom.is_hydrogen()) continue;
+                const Kept k{&chain, &residue, &atom};
+                const double xyz[3] = {atom.pos.x, atom.pos.y, atom.pos.z};
+                for (int axis = 0; axis < 3; ++axis)
+                    if (!(std::abs(xyz[axis]) <= kMaxCoordinate))
+                        throw InputError(source + ": " + describe(k) + ": " + "xyz"[axis] +
+                                         " must be a number between -1e9 and 1e9, got " + show(xyz[axis]));
+                kept.push_back(k);
+            }
+        }
+    }
+    if (kept.size() > UINT32_MAX) throw InputError(source + ": more than 2^32 atoms");
+    return kept;
+}
+
+using Bond = std::pair<std::uint32_t, std::uint32_t>;
+
+void add_bond(std::vector<Bond> &bonds, std::uint32_t a, std::uint32_t b) {
+    if (a != b) bonds.emplace_back(std::min(a, b), std::max(a, b));
+}
+
+std::vector<Bond> conect_bonds(const std::vector<Kept> &kept, const std::vector<std::pair<int, int>> &conect) {
+    std::vector<Bond> bonds;
+    if (conect.empty()) return bonds;
+    std::unordered_map<int, std::uint32_t> by_serial;
+    by_serial.reserve(kept.size());
+    for (std::size_t i = 0; i < kept.size(); ++i) by_serial.try_emplace(kept[i].atom->serial, std::uint32_t(i));
+    for (const auto &[from, to] : conect) {
+        auto a = by_serial.find(from), b = by_serial.find(to);
+        if (a != by_serial.end() && b != by_serial.end()) add_bond(bonds, a->second, b->second);
+    }
+    return bonds;
+}
+
+// struct_conn's bonds (covalent, disulfide, metal coordination; not hydrogen bonds,
+// not bonds to a symmetry mate), found by the ids gemmi gives the atoms.
+std::vector<Bond> struct_conn_bonds(const std::vector<Kept> &kept, gemmi::cif::Block &block) {
+    std::vector<Bond> bonds;
+    enum { kId, kType, kAuthAsym, kLabelAsym = 4, kComp = 6, kAtom = 8, kAlt = 10, kAuthSeq = 12, kLabelSeq = 14,
+           kIns = 16, kSym = 18 };
+    gemmi::cif::Table table = block.find(
+        "_struct_conn.", {"id", "?conn_type_id", "?ptnr1_auth_asym_id", "?ptnr2_auth_asym_id", "?ptnr1_label_asym_id",
+                          "?ptnr2_label_asym_id", "?ptnr1_label_comp_id", "?ptnr2_label_comp_id",
+                          "?ptnr1_label_atom_id", "?ptnr2_label_atom_id", "?pdbx_ptnr1_label_alt_id",
+                          "?pdbx_ptnr2_label_alt_id", "?ptnr1_auth_seq_id", "?ptnr2_auth_seq_id",
+                          "?ptnr1_label_seq_id", "?ptnr2_label_seq_id", "?pdbx_ptnr1_PDB_ins_code",
+                          "?pdbx_ptnr2_PDB_ins_code", "?ptnr1_symmetry", "?ptnr2_symmetry"});
+    if (!table.ok() || table.length() == 0) return bonds;
+    const char sep = '\x1f';
+    auto key = [&](char kind, const std::string &chain, int seq, char icode, const std::string &comp,
+                   const std::string &atom) {
+        std::string k(1, kind);
+        k += chain, k += sep, k += std::to_string(seq), k += sep, k += icode, k += sep, k += comp, k += sep,
+            k += atom;
+        return k;
+    };
+    std::unordered_map<std::string, std::uint32_t> atoms;
+    atoms.reserve(2 * kept.size());
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+        const Kept &k = kept[i];
+        if (k.residue->seqid.num.has_value())
+            atoms.try_emplace(key('A', k.chain->name, k.residue->seqid.num.value, k.residue->seqid.icode,
+                                  k.residue->name, k.atom->name),
+                              std::uint32_t(i));
+        if (k.residue->label_seq.has_value())
+            atoms.try_emplace(key('L', k.residue->subchain, k.residue->label_seq.value, ' ', k.residue->name,
+                                  k.atom->name),
+                              std::uint32_t(i));
+    }
+    for (auto row : table) {
+        if (row.has2(kType) && starts_with_nocase(row.str(kType), "hydrog")) continue;
+        if (row.has2(kSym) && row.has2(kSym + 1) && row.str(kSym) != row.str(kSym + 1)) continue;
+        std::uint32_t ends[2];
+        bool found = true;
+        for (int p = 0; p < 2 && found; ++p) {
+            const std::string comp = row.has(kComp + p) ? row.str(kComp + p) : "";
+            const std::string atom = row.has(kAtom + p) ? row.str(kAtom + p) : "";
+            std::string k;
+            if (row.has2(kAuthAsym + p) && row.has2(kAuthSeq + p)) {
+                const gemmi::SeqId seq = gemmi::impl::make_seqid(row.str(kAuthSeq + p), row.ptr_at(kIns + p));
+                if (!seq.num.has_value()) {
+                    found = false;
+                    break;
+                }
+                k = key('A', row.str(kAuthAsym + p), seq.num.value, seq.icode, comp, atom);
+            } else if (row.has2(kLabelAsym + p) && row.has2(kLabelSeq + p)) {
+                k = key('L', row.str(kLabelAsym + p), gemmi::cif::as_int(row[kLabelSeq + p]), ' ', comp, atom);
+            } else {
+                found = false;
+                break;
+            }
+            auto it = atoms.find(k);
+            if (it == atoms.end()) {
+                found = false;
+                break;
+            }
+            const char alt = row.has2(kAlt + p) ? gemmi::cif::as_char(row[kAlt + p], '\0') : '\0';
+            const char kept_alt = kept[it->second].atom->altloc;
+            if (alt != '\0' && kept_alt != '\0' && alt != kept_alt) found = false;
+            ends[p] = it->second;
+        }
+        if (found) add_bond(bonds, ends[0], ends[1]);
+    }
+    return bonds;
+}
+
+// --- Grid -----------------------------------------------------------------------
+
+struct Cell {
+    std::int64_t x, y, z;
+    bool operator==(const Cell &o) const { return x == o.x && y == o.y && z == o.z; }
+};
+
+std::uint64_t hash(const Cell &c) {
+    std::uint64_t h = std::uint64_t(c.x) * 0x9E3779B97F4A7C15ull;
+    h ^= std::uint64_t(c.y) * 0xC2B2AE3D27D4EB4Full;
+    h ^= std::uint64_t(c.z) * 0x165667B19E3779F9ull;
+    h ^= h >> 31;
+    h *= 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 29;
+    return h;
+}
+
+}  // namespace
+
+std::vector<Bond> infer_bonds(const std::vector<BondAtom> &atoms, const std::string &source, std::size_t max_bonds) {
+    std::vector<Bond> bonds;
+    const std::size_t n = atoms.size();
+    if (n < 2) return bonds;
+    double max_r = 0;
+    for (const BondAtom &a : atoms) max_r = std::max(max_r, double(a.covalent_radius));
+    const double size = 2 * max_r + kBondTolerance;  // the longest bond: no bond spans more than one cell
+
+    // Cells that hold atoms, in a hash table; atoms sorted by cell (stable: file order within one).
+    std::size_t capacity = 16;
+    while (capacity < 2 * n) capacity *= 2;
+    const std::size_t mask = capacity - 1;
+    std::vector<std::int32_t> slots(capacity, -1);
+    std::vector<Cell> cells;
+    std::vector<std::uint32_t> cell_of(n);
+    auto find = [&](const Cell &c) -> std::size_t {
+        std::size_t s = hash(c) & mask;
+        while (slots[s] >= 0 && !(cells[slots[s]] == c)) s = (s + 1) & mask;
+        return s;
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+        const Cell c{std::int64_t(std::floor(atoms[i].x / size)), std::int64_t(std::floor(atoms[i].y / size)),
+                     std::int64_t(std::floor(atoms[i].z / size))};
+        const std::size_t s = find(c);
+        if (slots[s] < 0) {
+            slots[s] = std::int32_t(cells.size());
+            cells.push_back(c);
+        }
+        cell_of[i] = std::uint32_t(slots[s]);
+    }
+    std::vector<std::uint32_t> start(cells.size() + 1, 0), order(n);
+    for (std::uint32_t c : cell_of) ++start[c + 1];
+    for (std::size_t c = 0; c < cells.size(); ++c) start[c + 1] += start[c];
+    {
+        std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = std::uint32_t(i);
+    }
+
+    const std::uint64_t budget = 1024 * std::uint64_t(n) + (std::uint64_t(1) << 26);
+    std::uint64_t checks = 0;
+    auto charge = [&](std::uint64_t count) {
+        checks += count;
+        if (checks > budget)
+            throw InputError(source + ": atoms too crowded to find their bonds (more than " +
+                             std::to_string(budget) + " distance checks for " + std::to_string(n) +
+                             " atoms): are the coordinates right?");
+    };
+    auto test = [&](std::uint32_t i, std::uint32_t j) {
+        const BondAtom &a = atoms[i], &b = atoms[j];
+        if (a.altloc != '\0' && b.altloc != '\0' && a.altloc != b.altloc) return;
+        const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+        const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const double longest = double(a.covalent_radius) + double(b.covalent_radius) + kBondTolerance;
+        if (d >= kMinBondLength && d <= longest) {
+            bonds.emplace_back(std::min(i, j), std::max(i, j));
+            if (bonds.size() > max_bonds)
+                throw InputError(source + ": more than " + std::to_string(max_bonds) +
+                                 " bonds, more than a scene may hold (two cylinders each, at most " +
+                                 std::to_string(kMaxCylinders) + ")");
+        }
+    };
+    static constexpr int kForward[13][3] = {{1, -1, -1}, {1, -1, 0}, {1, -1, 1}, {1, 0, -1}, {1, 0, 0},
+                                            {1, 0, 1},   {1, 1, -1}, {1, 1, 0},  {1, 1, 1},  {0, 1, -1},
+                                            {0, 1, 0},   {0, 1, 1},  {0, 0, 1}};
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+        const std::uint32_t a0 = start[c], a1 = start[c + 1];
+        const std::uint64_t na = a1 - a0;
+        charge(na * (na - 1) / 2);
+        for (std::uint32_t p = a0; p < a1; ++p)
+            for (std::uint32_t q = p + 1; q < a1; ++q) test(order[p], order[q]);
+        for (const auto &o : kForward) {
+            const Cell other{cells[c].x + o[0], cells[c].y + o[1], cells[c].z + o[2]};
+            const std::size_t s = find(other);
+            if (slots[s] < 0) continue;
+            const std::uint32_t b0 = start[slots[s]], b1 = start[slots[s] + 1];
+            charge(na * (b1 - b0));
+            for (std::uint32_t p = a0; p < a1; ++p)
+                for (std::uint32_t q = b0; q < b1; ++q) test(order[p], order[q]);
+        }
+    }
+    std::sort(bonds.begin(), bonds.end());
+    return bonds;
+}
+
+namespace {
+
+Scene stick_model(const std::vector<Kept> &kept, std::vector<Bond> bonds, const MoleculeOptions &options,
+                  const std::string &source, MoleculeStats &stats) {
+    std::sort(bonds.begin(), bonds.end());
+    bonds.erase(std::unique(bonds.begin(), bonds.end()), bonds.end());
+    if (bonds.size() > kMaxCylinders / 2)
+        throw InputError(source + ": " + std::to_string(bonds.size()) + " bonds make " +
+                         std::to_string(2 * bonds.size()) + " cylinders, more than the " +
+                         std::to_string(kMaxCylinders) + " a scene may hold");
+    Scene scene;
+    scene.cylinders.reserve(2 * bonds.size());
+    for (const auto &[i, j] : bonds) {
+        const gemmi::Position &a = kept[i].atom->pos, &b = kept[j].atom->pos;
+        const glm::vec3 fa(float(a.x), float(a.y), float(a.z)), fb(float(b.x), float(b.y), float(b.z));
+        const glm::vec3 mid(float((a.x + b.x) / 2), float((a.y + b.y) / 2), float((a.z + b.z) / 2));
+        if (fa == mid || fb == mid) continue;  // too short for a float to tell its ends apart
+        CylinderDesc half;
+        half.radius = options.bond_radius;
+        half.caps = true;
+        half.base = fa, half.top = mid, half.color = element_color(int(kept[i].atom->element.elem));
+        scene.cylinders.push_back(half);
+        half.base = fb, half.top = mid, half.color = element_color(int(kept[j].atom->element.elem));
+        scene.cylinders.push_back(half);
+    }
+    stats.bonds = scene.cylinders.size() / 2;
+    return scene;
+}
+
+Scene build(const gemmi::Structure &st, const std::vector<std::pair<int, int>> *conect, gemmi::cif::Block *conn,
+            const MoleculeOptions &options, const std::string &source, MoleculeStats &stats) {
+    const std::size_t models = st.models.size();
+    stats.models = models;
+    if (std::size_t(options.model) > models) {
+        if (options.model == 1) return Scene{};  // no atoms at all
+        throw InputError("--model " + std::to_string(options.model) + " is out of range: " + source + " has " +
+                         std::to_string(models) + (models == 1 ? " model" : " models"));
+    }
+    const std::vector<Kept> kept = keep_atoms(st.models[options.model - 1], options, source);
+    stats.atoms = kept.size();
+    std::vector<Bond> bonds = conect ? conect_bonds(kept, *conect) : struct_conn_bonds(kept, *conn);
+    std::sort(bonds.begin(), bonds.end());
+    bonds.erase(std::unique(bonds.begin(), bonds.end()), bonds.end());
+    stats.explicit_bonds = bonds.size();
+    std::vector<BondAtom> atoms;
+    atoms.reserve(kept.size());
+    for (const Kept &k : kept)
+        atoms.push_back({k.atom->pos.x, k.atom->pos.y, k.atom->pos.z, k.atom->element.covalent_r(), k.atom->altloc});
+    std::vector<Bond> inferred = infer_bonds(atoms, source, kMaxCylinders / 2);
+    bonds.insert(bonds.end(), inferred.begin(), inferred.end());
+    return stick_model(kept, std::move(bonds), options, source, stats);
+}
+
+bool ends_with_nocase(const std::string &text, const char *suffix) {
+    const std::size_t n = std::strlen(suffix);
+    return text.size() >= n && starts_with_nocase(text.substr(text.size() - n), suffix);
+}
+
+}  // namespace
+
+Scene parse_molecule(std::string_view text, const std::string &source, bool mmcif, const MoleculeOptions &options,
+                     MoleculeStats *stats_out) {
+    check_options(options);
+    MoleculeStats ignored;
+    MoleculeStats &stats = stats_out ? *stats_out : ignored;
+    stats = MoleculeStats{};
+    if (text.size() > kMaxMoleculeBytes)
+        throw InputError(source + ": is " + std::to_string(text.size()) + " bytes, more than " + kLimitText);
+    if (const void *nul = std::memchr(text.data(), '\0', text.size())) {
+        const std::size_t at = static_cast<const char *>(nul) - text.data();
+        const std::size_t line = 1 + std::count(text.begin(), text.begin() + at, '\n');
+        throw InputError(source + ": line " + std::to_string(line) + ": NUL byte: not a text file");
+    }
+    try {
+        if (!mmcif) {
+            const PdbText pdb = scan_pdb(text, source);
+            const gemmi::Structure st =
+                gemmi::read_pdb_from_memory(pdb.for_gemmi.data(), pdb.for_gemmi.size(), source);
+            return build(st, &pdb.conect, nullptr, options, source, stats);
+        }
+        const gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), source.c_str());
+        gemmi::cif::Block atom_site = items_of(doc, "_atom_site.");
+        gemmi::cif::Block conn = items_of(doc, "_struct_conn.");
+        check_atom_site(atom_site, source);
+        const gemmi::Structure st = gemmi::make_structure_from_block(atom_site);
+        return build(st, nullptr, &conn, options, source, stats);
+    } catch (const InputError &) {
+        throw;
+    } catch (const std::bad_alloc &) {
+        throw InputError(source + ": memory ran out while reading it");
+    } catch (const std::exception &error) {
+        throw InputError(gemmi_message(source, error.what()));
+    }
+}
+
+std::string gunzip(std::string_view data, const std::string &source, std::size_t limit) {
+    const std::string limit_text = limit == kMaxMoleculeBytes ? kLimitText : std::to_string(limit) + " bytes";
+    if (data.size() < 2 || static_cast<unsigned char>(data[0]) != 0x1f || static_cast<unsigned char>(data[1]) != 0x8b)
+        throw InputError(source + ": is not gzip data (it does not start with the bytes 1f 8b)");
+    z_stream z{};
+    if (inflateInit2(&z, 15 + 16) != Z_OK) throw InputError(source + ": cannot start zlib");
+    struct End {
+        z_stream *z;
+        ~End() { inflateEnd(z); }
+    } end{&z};
+    std::string out;
+    std::size_t produced = 0, consumed = 0;
+    try {
+        out.resize(std::min(std::max<std::size_t>(4 * data.size(), 1 << 16), limit + 1));
+        for (;;) {
+            if (produced == out.size()) {
+                if (produced > limit) throw InputError(source + ": decompresses to more than " + limit_text);
+                out.resize(std::min(2 * out.size(), limit + 1));
+            }
+            z.next_in = reinterpret_cast<Bytef *>(const_cast<char *>(data.data() + consumed));
+            z.avail_in = uInt(std::min<std::size_t>(data.size() - consumed, UINT_MAX));
+            z.next_out = reinterpret_cast<Bytef *>(out.data() + produced);
+            z.avail_out = uInt(std::min<std::size_t>(out.size() - produced, UINT_MAX));
+            const uInt in_before = z.avail_in, out_before = z.avail_out;
+            const int status = inflate(&z, Z_NO_FLUSH);
+            consumed += in_before - z.avail_in;
+            produced += out_before - z.avail_out;
+            if (status == Z_STREAM_END) {
+                if (consumed == data.size()) break;
+                const std::string_view rest = data.substr(consumed);
+                if (rest.size() < 2 || static_cast<unsigned char>(rest[0]) != 0x1f ||
+                    static_cast<unsigned char>(rest[1]) != 0x8b)
+                    throw InputError(source + ": " + std::to_string(rest.size()) +
+                                     " bytes after the end of the gzip data");
+                inflateReset(&z);  // the next member of a concatenated gzip file
+                continue;
+            }
+            if (status == Z_NEED_DICT || status == Z_DATA_ERROR)
+                throw InputError(source + ": invalid gzip data: " + (z.msg ? z.msg : "corrupt"));
+            if (status == Z_MEM_ERROR) throw std::bad_alloc();
+            if (status == Z_BUF_ERROR && consumed == data.size() && produced < out.size())
+                throw InputError(source + ": the gzip data is truncated");
+            if (status != Z_OK && status != Z_BUF_ERROR)
+                throw InputError(source + ": invalid gzip data (zlib status " + std::to_string(status) + ")");
+            if (consumed == data.size() && produced < out.size() && in_before == 0)
+                throw InputError(source + ": the gzip data is truncated");
+        }
+    } catch (const std::bad_alloc &) {
+        throw InputError(source + ": memory ran out decompressing it, after " + std::to_string(produced >> 20) +
+                         " MiB");
+    }
+    out.resize(produced);
+    return out;
+}
+
+Scene load_molecule(const std::filesystem::path &path, const MoleculeOptions &options, MoleculeStats *stats) {
+    check_options(options);
+    const std::string source = path.string();
+    std::string name = path.filename().string();
+    const bool gz = ends_with_nocase(name, ".gz");
+    if (gz) name.resize(name.size() - 3);
+    bool mmcif;
+    if (ends_with_nocase(name, ".pdb") || ends_with_nocase(name, ".ent")) {
+        mmcif = false;
+    } else if (ends_with_nocase(name, ".cif") || ends_with_nocase(name, ".mmcif")) {
+        mmcif = true;
+    } else {
+        throw InputError(source + ": not a known molecule file name: use .pdb, .ent, .cif or .mmcif, each optionally with .gz");
+    }
+    std::string bytes = read_whole_file(path, {kMaxMoleculeBytes, kLimitText});
+    if (gz) bytes = gunzip(bytes, source);
+    return parse_molecule(bytes, source, mmcif, options, stats);
+}
+
+}  // namespace cylcast

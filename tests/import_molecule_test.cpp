@@ -251,7 +251,16 @@ TEST(ParseMolecule, InferredBondsAcrossManyCellsMatchAllPairs) {
             if (d >= 0.4 && d <= double(a.covalent_radius) + double(b.covalent_radius) + 0.45) brute.emplace_back(i, j);
         }
     EXPECT_GT(brute.size(), 500u);
-    EXPECT_EQ(infer_bonds(atoms, "lattice", 1u << 20), brute);
+    EXPECT_EQ(infer_bonds(atoms, "lattice", 1u << 20), brute);  // a dense grid
+    // Half the lattice moved 1e8 A away: too sparse for a dense grid, so the hashed cells; no bond changes.
+    std::vector<BondAtom> apart = atoms;
+    for (std::size_t i = 0; i < apart.size(); ++i)
+        if (apart[i].x > 1) apart[i].y -= 1e8;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> kept;
+    for (const auto &[i, j] : brute)
+        if ((atoms[i].x > 1) == (atoms[j].x > 1)) kept.emplace_back(i, j);
+    EXPECT_LT(kept.size(), brute.size());
+    EXPECT_EQ(infer_bonds(apart, "apart", 1u << 20), kept);
     EXPECT_NE(error_of([&] { infer_bonds(atoms, "lattice", 10); }).find("lattice: more than 10 bonds"),
               std::string::npos);
 }

@@ -163,9 +163,9 @@ bool item_in(const gemmi::cif::Item &item, const char *prefix) {
 
 // The block with the coordinates (the first with _atom_site, else the first), cut to
 // the items under `prefix`.
-gemmi::cif::Block items_of(const gemmi::cif::Document &doc, const char *prefix) {
-    const gemmi::cif::Block *chosen = nullptr;
-    for (const gemmi::cif::Block &block : doc.blocks) {
+gemmi::cif::Block items_of(gemmi::cif::Document &doc, const char *prefix) {
+    gemmi::cif::Block *chosen = nullptr;
+    for (gemmi::cif::Block &block : doc.blocks) {
         for (const gemmi::cif::Item &item : block.items)
             if (item_in(item, "_atom_site.")) {
                 chosen = &block;
@@ -177,8 +177,8 @@ gemmi::cif::Block items_of(const gemmi::cif::Document &doc, const char *prefix) 
     gemmi::cif::Block out;
     if (chosen == nullptr) return out;
     out.name = chosen->name;
-    for (const gemmi::cif::Item &item : chosen->items)
-        if (item_in(item, prefix)) out.items.push_back(item);
+    for (gemmi::cif::Item &item : chosen->items)
+        if (item_in(item, prefix)) out.items.push_back(std::move(item));
     return out;
 }
 
@@ -379,28 +379,65 @@ std::vector<Bond> infer_bonds(const std::vector<BondAtom> &atoms, const std::str
     for (const BondAtom &a : atoms) max_r = std::max(max_r, double(a.covalent_radius));
     const double size = 2 * max_r + kBondTolerance;  // the longest bond: no bond spans more than one cell
 
-    // Cells that hold atoms, in a hash table; atoms sorted by cell (stable: file order within one).
-    std::size_t capacity = 16;
-    while (capacity < 2 * n) capacity *= 2;
-    const std::size_t mask = capacity - 1;
-    std::vector<std::int32_t> slots(capacity, -1);
+    // Each atom's cell. A dense grid over the atoms' box when it has at most 4 cells per
+    // atom (any real structure); else a hash table of the cells that hold atoms (a few
+    // atoms 10^8 A apart). Either way: `cells` lists the cells that hold atoms, `start`
+    // their ranges in `order`, the atoms sorted by cell (stable: file order within one).
+    auto cell_at = [&](std::size_t i) {
+        return Cell{std::int64_t(std::floor(atoms[i].x / size)), std::int64_t(std::floor(atoms[i].y / size)),
+                    std::int64_t(std::floor(atoms[i].z / size))};
+    };
+    Cell lo{INT64_MAX, INT64_MAX, INT64_MAX}, hi{INT64_MIN, INT64_MIN, INT64_MIN};
+    for (std::size_t i = 0; i < n; ++i) {
+        const Cell c = cell_at(i);
+        lo = {std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z)};
+        hi = {std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z)};
+    }
+    const std::int64_t nx = hi.x - lo.x + 1, ny = hi.y - lo.y + 1, nz = hi.z - lo.z + 1;
+    const bool dense = double(nx) * double(ny) * double(nz) <= 4.0 * double(n) + 1024;
     std::vector<Cell> cells;
     std::vector<std::uint32_t> cell_of(n);
-    auto find = [&](const Cell &c) -> std::size_t {
+    std::vector<std::int32_t> slots;  // hashed: slot -> cell, or -1
+    std::vector<std::uint32_t> dense_cell;  // dense: linear index -> cell + 1, or 0
+    std::size_t mask = 0;
+    auto linear = [&](const Cell &c) { return std::size_t(((c.x - lo.x) * ny + (c.y - lo.y)) * nz + (c.z - lo.z)); };
+    auto slot_of = [&](const Cell &c) -> std::size_t {
         std::size_t s = hash(c) & mask;
         while (slots[s] >= 0 && !(cells[slots[s]] == c)) s = (s + 1) & mask;
         return s;
     };
-    for (std::size_t i = 0; i < n; ++i) {
-        const Cell c{std::int64_t(std::floor(atoms[i].x / size)), std::int64_t(std::floor(atoms[i].y / size)),
-                     std::int64_t(std::floor(atoms[i].z / size))};
-        const std::size_t s = find(c);
-        if (slots[s] < 0) {
-            slots[s] = std::int32_t(cells.size());
-            cells.push_back(c);
+    if (dense) {
+        dense_cell.assign(std::size_t(nx * ny * nz), 0);
+        for (std::size_t i = 0; i < n; ++i) dense_cell[linear(cell_at(i))] = 1;
+        for (std::size_t k = 0; k < dense_cell.size(); ++k)
+            if (dense_cell[k] != 0) {
+                const std::int64_t z = std::int64_t(k) % nz, y = std::int64_t(k) / nz % ny, x = std::int64_t(k) / nz / ny;
+                cells.push_back({x + lo.x, y + lo.y, z + lo.z});
+                dense_cell[k] = std::uint32_t(cells.size());
+            }
+        for (std::size_t i = 0; i < n; ++i) cell_of[i] = dense_cell[linear(cell_at(i))] - 1;
+    } else {
+        std::size_t capacity = 16;
+        while (capacity < 2 * n) capacity *= 2;
+        mask = capacity - 1;
+        slots.assign(capacity, -1);
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::size_t s = slot_of(cell_at(i));
+            if (slots[s] < 0) {
+                slots[s] = std::int32_t(cells.size());
+                cells.push_back(cell_at(i));
+            }
+            cell_of[i] = std::uint32_t(slots[s]);
         }
-        cell_of[i] = std::uint32_t(slots[s]);
     }
+    // The cell's index in `cells`, or -1 when no atom is in it.
+    auto find_cell = [&](const Cell &c) -> std::int64_t {
+        if (dense) {
+            if (c.x < lo.x || c.x > hi.x || c.y < lo.y || c.y > hi.y || c.z < lo.z || c.z > hi.z) return -1;
+            return std::int64_t(dense_cell[linear(c)]) - 1;
+        }
+        return slots[slot_of(c)];
+    };
     std::vector<std::uint32_t> start(cells.size() + 1, 0), order(n);
     for (std::uint32_t c : cell_of) ++start[c + 1];
     for (std::size_t c = 0; c < cells.size(); ++c) start[c + 1] += start[c];
@@ -418,15 +455,32 @@ std::vector<Bond> infer_bonds(const std::vector<BondAtom> &atoms, const std::str
                              std::to_string(budget) + " distance checks for " + std::to_string(n) +
                              " atoms): are the coordinates right?");
     };
-    auto test = [&](std::uint32_t i, std::uint32_t j) {
-        const BondAtom &a = atoms[i], &b = atoms[j];
-        if (a.altloc != '\0' && b.altloc != '\0' && a.altloc != b.altloc) return;
+    // The atoms in cell order, compact: the inner loop reads them in sequence.
+    struct Packed {
+        double x, y, z, r;
+        std::uint32_t index;
+        char altloc;
+    };
+    std::vector<Packed> packed(n);
+    for (std::size_t p = 0; p < n; ++p) {
+        const BondAtom &a = atoms[order[p]];
+        packed[p] = {a.x, a.y, a.z, double(a.covalent_radius), order[p], a.altloc};
+    }
+    const double reach = 2 * max_r + kBondTolerance;
+    const double far2 = reach * reach * (1 + 1e-9);                       // beyond any bond: no sqrt needed
+    const double near2 = kMinBondLength * kMinBondLength * (1 - 1e-9);  // below any bond
+    std::vector<std::uint64_t> found;
+    found.reserve(std::min<std::size_t>(2 * n, max_bonds + 1));  // a real structure has about 1 bond per atom
+    auto test = [&](const Packed &a, const Packed &b) {
         const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-        const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-        const double longest = double(a.covalent_radius) + double(b.covalent_radius) + kBondTolerance;
-        if (d >= kMinBondLength && d <= longest) {
-            bonds.emplace_back(std::min(i, j), std::max(i, j));
-            if (bonds.size() > max_bonds)
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 > far2 || d2 < near2) return;
+        if (a.altloc != '\0' && b.altloc != '\0' && a.altloc != b.altloc) return;
+        const double d = std::sqrt(d2);
+        if (d >= kMinBondLength && d <= a.r + b.r + kBondTolerance) {
+            const std::uint32_t i = std::min(a.index, b.index), j = std::max(a.index, b.index);
+            found.push_back(std::uint64_t(i) << 32 | j);
+            if (found.size() > max_bonds)
                 throw InputError(source + ": more than " + std::to_string(max_bonds) +
                                  " bonds, more than a scene may hold (two cylinders each, at most " +
                                  std::to_string(kMaxCylinders) + ")");
@@ -440,18 +494,19 @@ std::vector<Bond> infer_bonds(const std::vector<BondAtom> &atoms, const std::str
         const std::uint64_t na = a1 - a0;
         charge(na * (na - 1) / 2);
         for (std::uint32_t p = a0; p < a1; ++p)
-            for (std::uint32_t q = p + 1; q < a1; ++q) test(order[p], order[q]);
+            for (std::uint32_t q = p + 1; q < a1; ++q) test(packed[p], packed[q]);
         for (const auto &o : kForward) {
-            const Cell other{cells[c].x + o[0], cells[c].y + o[1], cells[c].z + o[2]};
-            const std::size_t s = find(other);
-            if (slots[s] < 0) continue;
-            const std::uint32_t b0 = start[slots[s]], b1 = start[slots[s] + 1];
+            const std::int64_t other = find_cell({cells[c].x + o[0], cells[c].y + o[1], cells[c].z + o[2]});
+            if (other < 0) continue;
+            const std::uint32_t b0 = start[other], b1 = start[other + 1];
             charge(na * (b1 - b0));
             for (std::uint32_t p = a0; p < a1; ++p)
-                for (std::uint32_t q = b0; q < b1; ++q) test(order[p], order[q]);
+                for (std::uint32_t q = b0; q < b1; ++q) test(packed[p], packed[q]);
         }
     }
-    std::sort(bonds.begin(), bonds.end());
+    std::sort(found.begin(), found.end());
+    bonds.reserve(found.size());
+    for (std::uint64_t key : found) bonds.emplace_back(std::uint32_t(key >> 32), std::uint32_t(key));
     return bonds;
 }
 
@@ -535,7 +590,7 @@ Scene parse_molecule(std::string_view text, const std::string &source, bool mmci
                 gemmi::read_pdb_from_memory(pdb.for_gemmi.data(), pdb.for_gemmi.size(), source);
             return build(st, &pdb.conect, nullptr, options, source, stats);
         }
-        const gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), source.c_str());
+        gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), source.c_str());
         gemmi::cif::Block atom_site = items_of(doc, "_atom_site.");
         gemmi::cif::Block conn = items_of(doc, "_struct_conn.");
         check_atom_site(atom_site, source);

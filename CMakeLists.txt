@@ -35,6 +35,10 @@ find_package(ZLIB REQUIRED)
 set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/util/read_file.cpp
                   src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
                   src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp)
+# gemmi 0.5.7's cifdoc.hpp keeps a std::vector of a type not yet complete, which clang 14
+# with libstdc++ 12 refuses in C++20 (constexpr vector); the one file that includes gemmi
+# is C++17 (the later -std wins), for gcc and the clang fuzz build alike.
+set_source_files_properties(src/import/molecule.cpp PROPERTIES COMPILE_OPTIONS -std=c++17)
 option(CYLCAST_FUZZ "Build only the libFuzzer target of the scene loader (with clang; no Vulkan)" OFF)
 if(CYLCAST_FUZZ)
   set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)

@@ -32,14 +32,18 @@ find_path(PEGTL_INCLUDE_DIR tao/pegtl.hpp REQUIRED)
 find_package(ZLIB REQUIRED)
 
 # The path from scene bytes to the device layout and its BVH: all that the fuzz target needs.
-set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/util/read_file.cpp
+set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scene/framing.cpp src/util/read_file.cpp
                   src/import/fields.cpp src/import/swc.cpp src/import/csv.cpp
                   src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
-                  src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp)
+                  src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp
+                  src/scene/scene_writer.cpp src/image/output_file.cpp)
 # gemmi 0.5.7's cifdoc.hpp keeps a std::vector of a type not yet complete, which clang 14
 # with libstdc++ 12 refuses in C++20 (constexpr vector); the one file that includes gemmi
-# is C++17 (the later -std wins), for gcc and the clang fuzz build alike.
-set_source_files_properties(src/import/molecule.cpp PROPERTIES COMPILE_OPTIONS -std=c++17)
+# is C++17 (the later -std wins), for gcc and the clang fuzz build alike. gemmi hashes
+# residue numbers, negative ones too (-1 is common), by a left shift: undefined before
+# C++20, two's complement in C++20 and in gcc and clang alike, so the sanitizers are
+# told not to stop there.
+set_source_files_properties(src/import/molecule.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17;-fno-sanitize=shift-base")
 option(CYLCAST_FUZZ "Build only the libFuzzer target of the scene loader (with clang; no Vulkan)" OFF)
 if(CYLCAST_FUZZ)
   set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
@@ -92,7 +96,7 @@ add_library(cylcast_core STATIC
   src/vulkan/vulkan_renderer.cpp
   src/image/image.cpp
   src/image/image_file.cpp
-  src/image/output_file.cpp
+  src/import/import.cpp
   src/image/image_diff.cpp
   src/image/frame_compare.cpp
   src/cli/progress.cpp

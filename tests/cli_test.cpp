@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -618,6 +619,146 @@ TEST_F(Cli, StatsSplitTheTime) {
     EXPECT_NE(r.err.find("stats: load "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(" build "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(" MB"), std::string::npos) << r.err;
+}
+
+// ---- imports, framing, views, turntables -----------------------------------------
+
+// Every input the source tree ships, imported ones at a small size: `check` finds the
+// backends in exact agreement, from the framed view and from another, orthographic one.
+TEST_F(Cli, CheckAgreesOnEveryImportedScene) {
+    int scenes = 0;
+    for (const fs::directory_entry &entry : fs::directory_iterator(kSource / "scenes")) {
+        const std::string extension = entry.path().extension().string();
+        if (extension == ".json" || extension == ".md") continue;
+        ++scenes;
+        for (const char *view : {"", " --view 35,20 --orthographic"}) {
+            Outcome r = run("check " + entry.path().string() + " --width 96 --height 72 --spp 2 --tolerance exact" + view);
+            EXPECT_EQ(r.code, 0) << entry.path() << view << "\n" << r.out << r.err;
+            EXPECT_NE(r.out.find("agree"), std::string::npos) << r.out;
+        }
+    }
+    EXPECT_GE(scenes, 2);
+}
+
+// convert writes the scene an input renders as: rendering that file gives the very
+// bytes of rendering the input, framed, viewed and projected alike.
+TEST_F(Cli, ConvertThenRenderIsTheSameImage) {
+    write("unframed.json", R"({"image": {"width": 40, "height": 30}, "lights": [{"direction": [-1, -2, -1]}],
+      "cylinders": [{"base": [0, -1, 0], "top": [0.5, 1, 0.2], "radius": 0.3},
+                    {"base": [2, 0, 1], "top": [2, 0, -1], "radius": 0.7, "caps": false}]})");
+    const std::string inputs[] = {path("unframed.json"), (kSource / "scenes" / "neuron.swc").string(),
+                                  (kSource / "scenes" / "pipes.csv").string()};
+    for (const std::string &input : inputs) {
+        for (const char *flags : {" --width 64 --height 48", " --width 48 --height 64 --view -60,40 --orthographic"}) {
+            Outcome c = run("convert " + input + " -o " + path("c.json") + flags);
+            ASSERT_EQ(c.code, 0) << input << flags << "\n" << c.err;
+            Outcome direct = run("render " + input + " -o " + path("direct.png") + flags);
+            Outcome via = run("render " + path("c.json") + " -o " + path("via.png"));
+            ASSERT_EQ(direct.code, 0) << direct.err;
+            ASSERT_EQ(via.code, 0) << via.err;
+            EXPECT_EQ(slurp(path("direct.png")), slurp(path("via.png"))) << input << flags;
+        }
+    }
+}
+
+TEST_F(Cli, SceneDefaultsReplaceTheImportSettings) {
+    const std::string swc = (kSource / "scenes" / "neuron.swc").string();
+    write("defaults.json", R"({"image": {"width": 50, "height": 20, "spp": 1}, "background": [0, 0, 0]})");
+    Outcome r = run("render " + swc + " -o " + path("n.pfm") + " --scene-defaults " + path("defaults.json"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("50x20"), std::string::npos) << r.out;
+    ASSERT_EQ(run("render " + swc + " -o " + path("white.pfm") + " --width 50 --height 20").code, 0);
+    // A corner: the defaults' black background, where an import's own is white.
+    const auto corner = [](const std::string &pfm) {
+        float rgb[3]{};
+        std::memcpy(rgb, pfm.data() + pfm.size() - sizeof rgb, sizeof rgb);  // the top right pixel
+        return rgb[0] + rgb[1] + rgb[2];
+    };
+    EXPECT_EQ(corner(slurp(path("n.pfm"))), 0.0f);
+    EXPECT_EQ(corner(slurp(path("white.pfm"))), 3.0f);
+    write("geometry.json", R"({"cylinders": []})");
+    Outcome bad = run("render " + swc + " -o " + path("x.png") + " --scene-defaults " + path("geometry.json"));
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("geometry.json: cylinders must not be in a defaults file"), std::string::npos) << bad.err;
+    Outcome json = run("render " + path("geometry.json") + " -o " + path("x.png") + " --scene-defaults " +
+                       path("defaults.json"));
+    EXPECT_EQ(json.code, 2);
+    EXPECT_NE(json.err.find("--scene-defaults is for imported files"), std::string::npos) << json.err;
+    EXPECT_FALSE(fs::exists(path("x.png")));
+}
+
+TEST_F(Cli, UnknownKindsOfFileAreRefused) {
+    write("molecule.xyz", "3\n");
+    Outcome r = run("render " + path("molecule.xyz") + " -o " + path("x.png"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("molecule.xyz: unknown kind of file '.xyz' (known: .json"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(path("x.png")));
+}
+
+// A turntable: N distinct frames named by the pattern, frame 0 the image `render`
+// gives, each frame k the plain render of --view k * orbit / N.
+TEST_F(Cli, TurntableFramesAreTheViewsAroundTheTarget) {
+    const std::string csv = (kSource / "scenes" / "pipes.csv").string();
+    const std::string size = " --width 48 --height 36 --spp 1";
+    Outcome r = run("render " + csv + " -o " + path("turn_%03d.png") + " --frames 4 --orbit 180 --view 10,15" + size);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("4 frames"), std::string::npos) << r.out;
+    std::vector<std::string> frames;
+    for (int k = 0; k < 4; ++k) frames.push_back(slurp(path("turn_00" + std::to_string(k) + ".png")));
+    EXPECT_FALSE(fs::exists(path("turn_004.png")));
+    for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b) EXPECT_NE(frames[a], frames[b]) << a << " " << b;
+    for (int k = 0; k < 4; ++k) {
+        const std::string view = " --view " + std::to_string(10 + 45 * k) + ",15";
+        ASSERT_EQ(run("render " + csv + " -o " + path("single.png") + view + size).code, 0);
+        EXPECT_EQ(slurp(path("single.png")), frames[k]) << "frame " << k;
+    }
+    ASSERT_EQ(run("render " + csv + " -o " + path("one_%d.png") + " --frames 1" + size).code, 0);
+    EXPECT_TRUE(fs::exists(path("one_0.png")));
+}
+
+TEST_F(Cli, TurntablePatternsAreChecked) {
+    const std::string csv = (kSource / "scenes" / "pipes.csv").string();
+    for (const char *pattern : {"turn.png", "turn_%s.png", "turn_%d_%d.png", "turn_%123d.png", "turn_%.png"}) {
+        Outcome r = run("render " + csv + " -o " + path(pattern) + " --frames 3 --width 8 --height 8");
+        EXPECT_EQ(r.code, 2) << pattern;
+        EXPECT_NE(r.err.find("-o must hold one frame number such as %04d"), std::string::npos) << r.err;
+    }
+    EXPECT_EQ(run("render " + csv + " -o " + path("100%%_%02d.png") + " --frames 2 --width 8 --height 8").code, 0);
+    EXPECT_TRUE(fs::exists(path("100%_01.png")));
+    Outcome pole = run("render " + csv + " -o " + path("x.png") + " --view 0,90 --width 8 --height 8");
+    EXPECT_EQ(pole.code, 2);
+    EXPECT_NE(pole.err.find("--view elevation must keep the eye off the up axis"), std::string::npos) << pole.err;
+}
+
+// Ctrl-C during a turntable leaves the frames already written, whole, and no part of
+// the one under way.
+TEST_F(Cli, InterruptedTurntableKeepsTheFinishedFrames) {
+    write("slow.json", R"({"image": {"width": 160, "height": 120, "spp": 16}, "lights": [{"direction": [0, -1, -1]}],
+      "cylinders": [)" + [] {
+        std::string c;
+        for (int i = 0; i < 400; ++i)
+            c += std::string(i ? "," : "") + "{\"base\": [" + std::to_string(i % 20) + ", " + std::to_string(i / 20) +
+                 ", 0], \"top\": [" + std::to_string(i % 20) + ".5, " + std::to_string(i / 20) + ", 1], \"radius\": 0.4}";
+        return c;
+    }() + "]}");
+    pid_t pid = start({"render", path("slow.json"), "-o", path("f_%03d.png"), "--frames", "500", "--backend", "cpu",
+                       "--threads", "1"});
+    ASSERT_GT(pid, 0);
+    for (cylcast::Stopwatch watch; !fs::exists(path("f_001.png")) && watch.milliseconds() < 60000;)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    kill(pid, SIGINT);
+    Outcome r = finish(pid);
+    EXPECT_EQ(r.code, 130) << r.err;
+    EXPECT_NE(r.err.find("frames written, " + path("f_000.png") + " to "), std::string::npos) << r.err;
+    std::vector<std::string> names = names_starting("f_");
+    EXPECT_GE(names.size(), 2u);
+    EXPECT_LT(names.size(), 500u);
+    EXPECT_TRUE(names_starting(".f_").empty());  // no temporary left
+    for (const std::string &name : names) {
+        Outcome same = run("diff " + path(name) + " " + path(name));  // each decodes: a whole PNG
+        EXPECT_EQ(same.code, 0) << name << same.err;
+    }
 }
 
 }  // namespace

@@ -151,12 +151,12 @@ TEST(SelfShadow, ConvexSolidAndTubeInterior) {
 
 TEST(Camera, CentreRayAndStrata) {
     k::CameraRays cam{};
-    cam.eye = glm::vec3(1, 2, 3);
+    cam.origin = glm::vec3(1, 2, 3);
     cam.corner = glm::vec3(-1, 1, -1);
     cam.step_x = glm::vec3(0.5f, 0, 0);
     cam.step_y = glm::vec3(0, -0.5f, 0);
     k::Ray centre = k::camera_ray(cam, 1, 1, 1, 1);  // corner + (1, -1, 0) = (0, 0, -1)
-    EXPECT_EQ(centre.origin, cam.eye);
+    EXPECT_EQ(centre.origin, cam.origin);
     EXPECT_EQ(centre.dir, glm::vec3(0, 0, -1));
 }
 

@@ -309,7 +309,6 @@ TEST_P(BadFieldTest, IsRejectedNamingSourceFieldAndValue) {
 
 const BadField kBadFields[] = {
     // Missing required keys.
-    {"NoCamera", "/camera", "", "scene.json: camera is missing"},
     {"NoCylinders", "/cylinders", "", "scene.json: cylinders is missing"},
     {"NoEye", "/camera/eye", "", "scene.json: camera.eye is missing"},
     {"NoTarget", "/camera/target", "", "scene.json: camera.target is missing"},
@@ -323,11 +322,11 @@ const BadField kBadFields[] = {
      "scene.json: extra is not a known key (known: version, camera, image, background, ambient, lights, "
      "shadows, cylinders)"},
     {"UnknownCamera", "/camera/position", "[0,0,0]",
-     "scene.json: camera.position is not a known key (known: eye, target, up, fov)"},
+     "scene.json: camera.position is not a known key (known: eye, target, up, fov, projection, height)"},
     {"UnknownImage", "/image/samples", "4",
      "scene.json: image.samples is not a known key (known: width, height, spp)"},
     {"UnknownLight", "/lights/1/intensity", "2",
-     "scene.json: lights[1].intensity is not a known key (known: direction, color)"},
+     "scene.json: lights[1].intensity is not a known key (known: direction, color, space)"},
     {"UnknownCylinder", "/cylinders/0/colour", "[1,1,1]",
      "scene.json: cylinders[0].colour is not a known key (known: base, top, radius, color, caps)"},
     {"UnknownOddKey", "/cylinders/0/a b\nc", "1",
@@ -399,6 +398,16 @@ const BadField kBadFields[] = {
     {"LightColorHuge", "/lights/0/color/2", "1000001", "scene.json: lights[0].color[2] must be <= 1e6, got 1000001"},
     {"BackgroundHuge", "/background/0", "1e7", "scene.json: background[0] must be <= 1e6, got 10000000.0"},
     {"AmbientHuge", "/ambient", "2e6", "scene.json: ambient must be <= 1e6, got 2000000.0"},
+    {"ProjectionUnknown", "/camera/projection", "\"fisheye\"",
+     "scene.json: camera.projection must be \"perspective\" or \"orthographic\", got \"fisheye\""},
+    {"ProjectionNotAString", "/camera/projection", "1",
+     "scene.json: camera.projection must be \"perspective\" or \"orthographic\", got 1"},
+    {"OrthographicWithoutHeight", "/camera/projection", "\"orthographic\"", "scene.json: camera.height is missing"},
+    {"HeightOfAPerspective", "/camera/height", "5",
+     "scene.json: camera.height is for the orthographic projection only, got 5"},
+    {"HeightZero", "/camera/height", "0", "scene.json: camera.height must be > 0, got 0"},
+    {"LightSpaceUnknown", "/lights/1/space", "\"view\"",
+     "scene.json: lights[1].space must be \"world\" or \"camera\", got \"view\""},
     {"FovZero", "/camera/fov", "0", "scene.json: camera.fov must be > 0 and < 180, got 0"},
     {"FovNegative", "/camera/fov", "-10", "scene.json: camera.fov must be > 0 and < 180, got -10"},
     {"Fov180", "/camera/fov", "180", "scene.json: camera.fov must be > 0 and < 180, got 180"},
@@ -785,6 +794,29 @@ TEST(ApplyOverrides, RejectedOverridesLeaveTheSceneAlone) {
     EXPECT_EQ(scene.image.width, 320);
     EXPECT_EQ(scene.image.height, 200);
     EXPECT_EQ(scene.image.spp, 4);
+}
+
+// Without a camera the scene is framed; the projection, the height and a light's space
+// are read as stated.
+TEST(ParseScene, CameraIsOptionalAndOrthographicAndCameraLightsAreRead) {
+    Scene framed = parse_scene(R"({"cylinders": [{"base": [0,0,0], "top": [0,1,0], "radius": 1}]})", "s.json");
+    EXPECT_FALSE(framed.has_camera);
+    EXPECT_TRUE(parse_scene(kFullScene, "s.json").has_camera);
+    Scene ortho = parse_scene(R"({"camera": {"eye": [0,0,5], "target": [0,0,0], "projection": "orthographic",
+                                             "height": 2.5},
+                                  "lights": [{"direction": [1,-1,-1], "space": "camera"}, {"direction": [0,-1,0],
+                                              "space": "world"}],
+                                  "cylinders": []})",
+                              "s.json");
+    EXPECT_EQ(ortho.camera.projection, Projection::orthographic);
+    EXPECT_EQ(ortho.camera.height, 2.5f);
+    ASSERT_EQ(ortho.lights.size(), 2u);
+    EXPECT_EQ(ortho.lights[0].space, LightSpace::camera);
+    EXPECT_EQ(ortho.lights[1].space, LightSpace::world);
+    EXPECT_EQ(parse_scene(kFullScene, "s.json").lights[0].space, LightSpace::world);
+    EXPECT_THROW(parse_scene(R"({"camera": {"eye": [0,0,5], "target": [0,0,0], "projection": "orthographic",
+                                            "height": 1, "fov": 30}, "cylinders": []})", "s.json"),
+                 InputError);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "cpu/cpu_renderer.h"
+#include "scene/framing.h"
 #include "test_scenes.h"
 #include "util/error.h"
 #include "vulkan/vulkan_renderer.h"
@@ -34,6 +35,53 @@ Frame expect_identical(const Scene &scene) {
     EXPECT_EQ(differing, 0u);
     EXPECT_EQ(validation_message_count(), 0u);
     return gpu;
+}
+
+std::size_t differing(const Frame &a, const Frame &b) {
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i)
+        count += std::memcmp(&a.pixels[i], &b.pixels[i], sizeof(kernel::PixelOut)) != 0;
+    return count;
+}
+
+TEST(VulkanRenderer, OrthographicFramedSceneWithCameraLights) {
+    Scene s = test::random_scene(500, 50, 80, 60, 12);
+    s.has_camera = false;
+    frame_scene(s, {.orthographic = true, .view = glm::dvec2(40, 25)});
+    s.lights.push_back({{1, -1, -1}, {0.5f, 0.5f, 0.5f}, LightSpace::camera});
+    Frame f = expect_identical(s);
+    EXPECT_TRUE(std::any_of(f.pixels.begin(), f.pixels.end(), [](const kernel::PixelOut &p) { return p.id != 0; }));
+}
+
+// set_view, as a turntable uses it: each view equals a fresh render of it, on both
+// backends, with the cylinders uploaded once.
+TEST(VulkanRenderer, NewViewsOfTheSceneSet) {
+    Scene s = test::random_scene(300, 30, 64, 48, 13);
+    s.has_camera = false;
+    s.lights.push_back({{0, 0, -1}, {0.5f, 0.5f, 0.5f}, LightSpace::camera});
+    const CameraDesc base = base_camera(s, false);
+    float reach = 0;
+    for (int k = 0; k < 3; ++k) reach = std::max(reach, ray_origin_reach(orbit(base, 120.0 * k, 10), s.image));
+    s.camera = orbit(base, 0, 10);
+    s.has_camera = true;
+    DeviceScene device = prepare_scene(s, 0, true, reach);
+    VulkanRenderer gpu(validated());
+    CpuRenderer cpu(2);
+    gpu.set_scene(device);
+    cpu.set_scene(device);
+    Frame first = gpu.render_rows({0, 48});
+    for (int k = 1; k < 3; ++k) {
+        Scene view = s;
+        view.camera = orbit(base, 120.0 * k, 10);
+        set_view(device, view.camera, view.lights);
+        gpu.set_view(device);
+        cpu.set_view(device);
+        Frame g = gpu.render_rows({0, 48}), c = cpu.render_rows({0, 48});
+        EXPECT_EQ(differing(g, c), 0u) << k;
+        EXPECT_EQ(differing(g, CpuRenderer(2).render(prepare_scene(view))), 0u) << k;
+        EXPECT_GT(differing(g, first), 100u) << k;  // another picture
+    }
+    EXPECT_EQ(validation_message_count(), 0u);
 }
 
 TEST(VulkanRenderer, RandomSceneWithShadowsAndTubes) {

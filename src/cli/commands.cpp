@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <future>
@@ -14,8 +15,11 @@
 #include "cli/progress.h"
 #include "image/frame_compare.h"
 #include "image/image_file.h"
+#include "import/import.h"
 #include "render/resource_limits.h"
+#include "scene/framing.h"
 #include "scene/scene_file.h"
+#include "scene/scene_writer.h"
 #include "util/error.h"
 #include "util/stopwatch.h"
 #include "vulkan/vulkan_renderer.h"
@@ -39,6 +43,9 @@ void stop_if_interrupted() {
 struct RenderFlags {
     std::string scene;
     ImageOverrides overrides;
+    InputOptions input;
+    std::vector<double> view;  // --view azimuth,elevation
+    bool orthographic = false;
     unsigned threads = 0;
     std::optional<unsigned> device;
     bool validate = false;
@@ -48,7 +55,9 @@ struct RenderFlags {
     bool stats = false;
 
     void add_to(CLI::App &cmd) {
-        cmd.add_option("scene", scene, "Scene file (JSON)")->required();
+        cmd.add_option("scene", scene, "Scene file (.json), molecule (.pdb, .ent, .cif, .mmcif, also .gz), neuron (.swc) "
+                       "or table of cylinders (.csv)")->required();
+        add_input_to(cmd);
         cmd.add_option("--width", overrides.width, "Override the image width");
         cmd.add_option("--height", overrides.height, "Override the image height");
         cmd.add_option("--spp", overrides.spp, "Override the samples per pixel");
@@ -62,6 +71,44 @@ struct RenderFlags {
             ->check(CLI::Range(1u, unsigned(kMaxImageSide)));
         cmd.add_flag("-q,--quiet", quiet, "Print nothing on success, and no progress bar");
         cmd.add_flag("--stats", stats, "Print where the time and memory went, on stderr");
+    }
+
+    // What the input is read with and seen from; also all that convert takes.
+    void add_input_to(CLI::App &cmd) {
+        cmd.add_option("--scene-defaults", input.scene_defaults,
+                       "Scene file without cylinders whose keys replace the settings an imported file gets");
+        cmd.add_option("--bond-radius", input.molecule.bond_radius, "Molecules: the radius of a bond, in angstroms")
+            ->default_str("0.15");
+        cmd.add_option("--model", input.molecule.model, "Molecules: which model to show, from 1")->default_str("1");
+        cmd.add_flag("--no-hydrogens", [this](std::int64_t) { input.molecule.hydrogens = false; },
+                     "Molecules: leave out hydrogen atoms");
+        cmd.add_flag("--no-waters", [this](std::int64_t) { input.molecule.waters = false; },
+                     "Molecules: leave out water molecules");
+        cmd.add_option("--view", view, "AZIMUTH,ELEVATION in degrees: orbit the eye around the target")
+            ->delimiter(',')
+            ->expected(2);
+        cmd.add_flag("--orthographic", orthographic, "Parallel projection (a framed scene, or the camera's view)");
+    }
+
+    // --view, checked like a scene's numbers.
+    ViewOptions view_options() const {
+        ViewOptions options{.orthographic = orthographic};
+        if (view.empty()) return options;
+        for (double degrees : view) {
+            if (!(std::abs(degrees) <= 1e6)) {
+                throw InputError("--view must be two angles in degrees, each between -1e6 and 1e6, got " +
+                                 std::to_string(degrees));
+            }
+        }
+        options.view = glm::dvec2(view[0], view[1]);
+        return options;
+    }
+
+    // The scene in the camera it is rendered with.
+    Scene read_framed(RenderShape &shape, double &load_ms) const {
+        Scene s = read(shape, load_ms);
+        frame_scene(s, view_options());
+        return s;
     }
 
     RendererOptions options(Backend backend) const {
@@ -80,7 +127,9 @@ struct RenderFlags {
     Scene read(RenderShape &shape, double &load_ms) const {
         Stopwatch watch;
         LoadReport report;
-        Scene s = load_scene(scene, {.threads = threads, .report = &report});
+        InputOptions in = input;
+        in.parse = {.threads = threads, .report = &report};
+        Scene s = load_input(scene, in);
         apply_overrides(s, overrides);
         shape.band_rows = band_rows;
         shape.text_bytes = report.text_bytes;
@@ -97,10 +146,10 @@ struct RenderFlags {
     // device, pipeline; 0.1-0.3 s) runs beside the build. The Scene is freed as soon
     // as it is reduced; the wide layout is added only for a renderer that walks it.
     template <class Make>
-    auto build(Scene scene, Make make, bool wide_layout, double &build_ms) const {
+    auto build(Scene scene, Make make, bool wide_layout, double &build_ms, float reach = 0) const {
         auto made = std::async(std::launch::async, make);
         Stopwatch watch;
-        DeviceScene device = prepare_scene(std::move(scene), threads, wide_layout);
+        DeviceScene device = prepare_scene(std::move(scene), threads, wide_layout, reach);
         build_ms = watch.milliseconds();
         auto renderers = made.get();
         stop_if_interrupted();
@@ -168,20 +217,57 @@ void keep_on_failure(std::unique_ptr<R> &renderer, Work work) {
 
 // ---- render ---------------------------------------------------------------------
 
+// -o of a turntable: a printf-style pattern with one integer conversion, %d or %0Nd
+// (N of one or two digits); %% is a percent sign. Anything else is refused, so the
+// pattern is safe to hand to snprintf.
+std::string frame_path(const std::string &pattern, unsigned frame) {
+    int conversions = 0;
+    for (std::size_t i = 0; i < pattern.size(); ++i) {
+        if (pattern[i] != '%') continue;
+        if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+            ++i;
+            continue;
+        }
+        std::size_t j = i + 1;
+        if (j < pattern.size() && pattern[j] == '0') ++j;
+        std::size_t digits = 0;
+        while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j])) && digits < 2) ++j, ++digits;
+        if (j >= pattern.size() || pattern[j] != 'd') conversions = -100;
+        ++conversions;
+        i = j;
+    }
+    if (conversions != 1) {
+        throw InputError("-o must hold one frame number such as %04d when --frames is given (%% for a percent sign), got " +
+                         pattern);
+    }
+    char path[4096];
+    const int n = std::snprintf(path, sizeof path, pattern.c_str(), frame);
+    if (n < 0 || std::size_t(n) >= sizeof path) throw InputError("-o is too long, got " + pattern);
+    return path;
+}
+
 struct RenderCommand {
     RenderFlags flags;
     std::string output;
     std::string aov_name = "color";
     std::string backend_name = "auto";
+    std::optional<unsigned> frames;
+    double orbit_degrees = 360;
 
     void add_to(CLI::App &app) {
         CLI::App *cmd = app.add_subcommand("render", "Render a scene to an image file");
         flags.add_to(*cmd);
-        cmd->add_option("-o,--output", output, "Output image: .png (8-bit) or .pfm (32-bit float)")->required();
+        cmd->add_option("-o,--output", output,
+                        "Output image: .png (8-bit) or .pfm (32-bit float); with --frames a pattern such as turn_%04d.png")
+            ->required();
         cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal")
             ->check(CLI::IsMember({"color", "id", "depth", "normal"}));
         cmd->add_option("--backend", backend_name, "auto (default: vulkan, else the CPU with a warning), vulkan or cpu")
             ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));
+        cmd->add_option("--frames", frames, "A turntable of N frames, the eye turning about the up axis")
+            ->check(CLI::Range(1u, 100000u));
+        cmd->add_option("--orbit", orbit_degrees, "Degrees the turntable turns over its frames (default 360)")
+            ->check(CLI::Range(-1e6, 1e6));
         cmd->final_callback([this] { run(); });
     }
 
@@ -190,9 +276,40 @@ struct RenderCommand {
         return backend_name == "vulkan" ? Backend::vulkan : Backend::automatic;
     }
 
+    // The camera of every frame: frame k turned by k * orbit / N about the up axis.
+    std::vector<CameraDesc> cameras(const Scene &scene) const {
+        const ViewOptions view = flags.view_options();
+        const glm::dvec2 start = view.view.value_or(glm::dvec2(0));
+        const CameraDesc base = base_camera(scene, view.orthographic);
+        const unsigned count = frames.value_or(1);
+        std::vector<CameraDesc> out;
+        for (unsigned k = 0; k < count; ++k)
+            out.push_back(orbit(base, start.x + double(k) * orbit_degrees / double(count), start.y));
+        return out;
+    }
+
+    std::string path_of(unsigned frame) const { return frames ? frame_path(output, frame) : output; }
+
+    // What Ctrl-C leaves: the frames written before it, and no partial one.
+    Cancelled interrupted(unsigned written, std::size_t count) const {
+        if (written == 0) return Cancelled();
+        return Cancelled("interrupted; " + std::to_string(written) + " of " + std::to_string(count) +
+                         " frames written, " + path_of(0) + " to " + path_of(written - 1) + ", and no partial frame");
+    }
+
+    // One frame's pixels as the image --aov asks for.
+    Image render_image(Renderer &renderer, const kernel::FrameParams &frame, Aov aov, bool eight_bit) const {
+        Image image;
+        image.samples.reserve(std::size_t(frame.width) * frame.height * (aov == Aov::depth ? 1 : 3));
+        for (RowRange band : bands(frame.width, frame.height, flags.band_rows, kRenderBandBytes)) {
+            append_rows(image, aov_image(renderer.render_rows(band), aov, eight_bit));
+        }
+        return image;
+    }
+
     void run() {
         Aov aov = *parse_aov(aov_name);
-        bool eight_bit = check_output_path(output) == FileFormat::png;
+        bool eight_bit = check_output_path(path_of(0)) == FileFormat::png;
         check_aov_encoding(aov, eight_bit);  // before the render, not after
         double load_ms = 0, build_ms = 0;
         // auto may end on the CPU: both its renderers are counted.
@@ -202,11 +319,17 @@ struct RenderCommand {
                           .vulkan = backend() != Backend::cpu,
                           .wide_layout = backend() != Backend::vulkan};
         Scene read = flags.read(shape, load_ms);
+        const std::vector<CameraDesc> views = cameras(read);
+        float reach = 0;  // the boxes hold every frame's rays
+        for (const CameraDesc &camera : views) reach = std::max(reach, ray_origin_reach(camera, read.image));
+        read.camera = views[0];
+        read.has_camera = true;
+        const std::vector<LightDesc> lights = read.lights;
         const std::uint64_t cylinders = read.cylinders.size();
         const ImageDesc image_size = read.image;
         Stopwatch watch;
-        auto [scene, renderer] =
-            flags.build(std::move(read), [this] { return make_renderer(flags.options(backend())); }, false, build_ms);
+        auto [scene, renderer] = flags.build(
+            std::move(read), [this] { return make_renderer(flags.options(backend())); }, false, build_ms, reach);
         if (renderer->walks_wide_layout()) {
             Stopwatch widen_watch;
             add_wide_layout(scene);
@@ -215,30 +338,78 @@ struct RenderCommand {
         std::string description = renderer->description();
         const kernel::FrameParams frame = scene.frame;
         const std::uint64_t estimate = estimate_with(shape, cylinders, image_size, scene);
-        Image image;
-        image.samples.reserve(std::size_t(frame.width) * frame.height * (aov == Aov::depth ? 1 : 3));
-        keep_on_failure(renderer, [&] {
-            renderer->set_scene(scene);
-            if (renderer->holds_own_copy()) scene = DeviceScene{};  // the device's copy is the one rendered
-            ProgressBar bar(std::uint64_t(frame.width) * frame.height, !flags.quiet);
-            Attachment attached(*renderer, bar);
-            for (RowRange band : bands(frame.width, frame.height, flags.band_rows, kRenderBandBytes)) {
-                append_rows(image, aov_image(renderer->render_rows(band), aov, eight_bit));
-            }
-        });
-        renderer.reset();
-        scene = DeviceScene{};  // not needed by the encoding
-        double elapsed = watch.milliseconds() - build_ms;  // the renderer's set-up beyond the build, and the render
-        stop_if_interrupted();  // the renderers look at the flag only while they render
-        check_validation();
-        watch.restart();
-        write_image(output, std::move(image), &interrupt_requested());
-        double write_ms = watch.milliseconds();
-        if (!flags.quiet) {
-            std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", output.c_str(), frame.width, frame.height,
-                        aov_name.c_str(), frame.cylinder_count, description.c_str(), elapsed);
+        double render_ms = -build_ms, write_ms = 0;  // the renderer's set-up beyond the build counts as render
+        unsigned written = 0;
+        Image last;  // written once the renderer and the scene are freed, as a single image is
+        const auto write = [&](Image image) {
+            watch.restart();
+            write_image(path_of(written), std::move(image), &interrupt_requested());
+            write_ms += watch.milliseconds();
+            ++written;
+        };
+        try {
+            keep_on_failure(renderer, [&] {
+                renderer->set_scene(scene);
+                if (renderer->holds_own_copy()) release_arrays(scene);  // the device's copy is the one rendered
+                ProgressBar bar(std::uint64_t(frame.width) * frame.height * views.size(), !flags.quiet);
+                Attachment attached(*renderer, bar);
+                for (unsigned k = 0; k < views.size(); ++k) {
+                    if (k > 0) {
+                        set_view(scene, views[k], lights);
+                        renderer->set_view(scene);
+                        watch.restart();
+                    }
+                    if (frames) bar.set_label("frame " + std::to_string(k + 1) + "/" + std::to_string(views.size()));
+                    Image image = render_image(*renderer, frame, aov, eight_bit);
+                    render_ms += watch.milliseconds();
+                    stop_if_interrupted();  // the renderers look at the flag only while they render
+                    check_validation();
+                    if (k + 1 < views.size()) write(std::move(image));
+                    else last = std::move(image);
+                }
+            });
+            renderer.reset();
+            scene = DeviceScene{};  // not needed by the encoding
+            write(std::move(last));
+        } catch (const Cancelled &) {
+            throw interrupted(written, views.size());
         }
-        if (flags.stats) print_stats(load_ms, build_ms, elapsed, write_ms, estimate);
+        if (!flags.quiet) {
+            std::string what = frames ? std::to_string(views.size()) + " frames " + output : output;
+            std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", what.c_str(), frame.width, frame.height,
+                        aov_name.c_str(), frame.cylinder_count, description.c_str(), render_ms);
+        }
+        if (flags.stats) print_stats(load_ms, build_ms, render_ms, write_ms, estimate);
+    }
+};
+
+// ---- convert --------------------------------------------------------------------
+
+struct ConvertCommand {
+    RenderFlags flags;
+    std::string output;
+
+    void add_to(CLI::App &app) {
+        CLI::App *cmd = app.add_subcommand("convert", "Write the scene an input renders as, as an editable scene file");
+        cmd->add_option("input", flags.scene, "Molecule (.pdb, .ent, .cif, .mmcif, also .gz), neuron (.swc), table "
+                        "(.csv) or scene file (.json)")->required();
+        flags.add_input_to(*cmd);
+        cmd->add_option("--width", flags.overrides.width, "Override the image width");
+        cmd->add_option("--height", flags.overrides.height, "Override the image height");
+        cmd->add_option("--spp", flags.overrides.spp, "Override the samples per pixel");
+        cmd->add_flag("-q,--quiet", flags.quiet, "Print nothing on success");
+        cmd->add_option("-o,--output", output, "Scene file to write (.json)")->required();
+        cmd->final_callback([this] { run(); });
+    }
+
+    void run() {
+        check_scene_output_path(output);
+        RenderShape shape{};
+        double load_ms = 0;
+        Scene scene = flags.read_framed(shape, load_ms);
+        stop_if_interrupted();
+        write_scene_file(output, scene, &interrupt_requested());
+        if (!flags.quiet) std::printf("%s: %zu cylinders\n", output.c_str(), scene.cylinders.size());
     }
 };
 
@@ -272,7 +443,7 @@ struct CheckCommand {
     void run() {
         double load_ms = 0, build_ms = 0;
         RenderShape shape{.bands_held = 2, .vulkan = true, .wide_layout = true, .compares = true};
-        Scene read = flags.read(shape, load_ms);
+        Scene read = flags.read_framed(shape, load_ms);
         const std::uint64_t cylinders = read.cylinders.size();
         const ImageDesc image_size = read.image;
         auto make_vulkan = [this] {
@@ -394,9 +565,11 @@ int run(int argc, char **argv) {
     app.set_version_flag("--version", "cylcast 1.0.0");
     RenderCommand render;
     CheckCommand check;
+    ConvertCommand convert;
     DiffCommand diff;
     render.add_to(app);
     check.add_to(app);
+    convert.add_to(app);
     diff.add_to(app);
     bool validate_devices = false;
     CLI::App *devices = app.add_subcommand("devices", "List the Vulkan devices; * marks the default");
@@ -420,8 +593,8 @@ int run_cli(int argc, char **argv) {
     install_interrupt_handler();
     try {
         return run(argc, argv);
-    } catch (const Cancelled &) {
-        std::fprintf(stderr, "cylcast: interrupted; no file written\n");
+    } catch (const Cancelled &e) {
+        std::fprintf(stderr, "cylcast: %s\n", e.what());
         return interrupted_exit_code();
     } catch (const InputError &e) {
         std::fprintf(stderr, "cylcast: %s\n", e.what());

@@ -59,6 +59,10 @@ ProgressBar::~ProgressBar() {
     if (drawn_) std::fprintf(stderr, "\r%60s\r", "");
 }
 
+void ProgressBar::set_label(std::string label) {
+    label_ = std::move(label);
+}
+
 void ProgressBar::add(std::uint64_t done) {
     done_ = std::min(total_, done_ + done);
     double now = since_start_.milliseconds();
@@ -74,7 +78,8 @@ void ProgressBar::draw() {
     char bar[kWidth + 1];
     for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
     bar[kWidth] = '\0';
-    std::fprintf(stderr, "\rrendering [%s] %3d%%  %.1f s", bar, int(fraction * 100), since_start_.milliseconds() / 1000);
+    std::fprintf(stderr, "\r%s [%s] %3d%%  %.1f s", label_.c_str(), bar, int(fraction * 100),
+                 since_start_.milliseconds() / 1000);
     std::fflush(stderr);
     drawn_ = true;
 }

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <string>
 
 #include "util/stopwatch.h"
 
@@ -26,6 +27,7 @@ public:
     ProgressBar(const ProgressBar &) = delete;
     ProgressBar &operator=(const ProgressBar &) = delete;
     void add(std::uint64_t done);
+    void set_label(std::string label);  // "frame 3/36" in place of "rendering"
 
 private:
     void draw();
@@ -36,6 +38,7 @@ private:
     bool drawn_ = false;
     Stopwatch since_start_;
     double last_draw_ms_ = -1e9;
+    std::string label_ = "rendering";
 };
 
 }  // namespace cylcast

@@ -15,6 +15,7 @@ public:
 
 private:
     void adopt(const DeviceScene &scene) override { scene_ = &scene; }
+    void adopt_view(const DeviceScene &scene) override { scene_ = &scene; }
     unsigned threads_;
     const DeviceScene *scene_ = nullptr;
 };

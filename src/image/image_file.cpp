@@ -101,20 +101,6 @@ void check_writable_as(const Image &image, FileFormat format, const std::filesys
     }
 }
 
-RenderError write_failure(const std::string &name) {
-    return RenderError(name + ": cannot write the output file: " + std::strerror(errno));
-}
-
-void write_all(int fd, const Bytes &bytes, const std::string &name) {
-    std::size_t done = 0;
-    while (done < bytes.size()) {
-        ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) throw write_failure(name);
-        done += std::size_t(n);
-    }
-}
-
 // Encodes, writes, syncs and closes `fd`, whatever fails. The data reaches the disk
 // before the rename, or a crash could leave an empty file in the old one's place; a
 // delayed write error (NFS, quotas) may show only at close, and is a write failure.
@@ -122,13 +108,13 @@ void write_encoded(int fd, Image image, FileFormat format, const std::string &na
     try {
         const Bytes bytes = format == FileFormat::png ? encode_png(image) : encode_pfm(image);
         image = Image{};  // the encoding is all there is left to hold
-        write_all(fd, bytes, name);
-        if (::fsync(fd) != 0 && errno != EINVAL) throw write_failure(name);  // EINVAL: a file that cannot be synced
+        write_all(fd, bytes.data(), bytes.size(), name);
+        sync_file(fd, name);
     } catch (...) {
         ::close(fd);
         throw;
     }
-    if (::close(fd) != 0) throw write_failure(name);
+    close_file(fd, name);
 }
 
 // On a thread of its own, which owns all it touches (the image, the descriptor):

@@ -124,4 +124,42 @@ void discard_pending_temporary() noexcept {
     if (pending.load()) ::unlink(pending_path);
 }
 
+namespace {
+
+RenderError write_failure(const std::string &name) {
+    return RenderError(name + ": cannot write the output file: " + std::strerror(errno));
+}
+
+}  // namespace
+
+void write_all(int fd, const void *data, std::size_t size, const std::string &name) {
+    const char *bytes = static_cast<const char *>(data);
+    std::size_t done = 0;
+    while (done < size) {
+        ssize_t n = ::write(fd, bytes + done, size - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) throw write_failure(name);
+        done += std::size_t(n);
+    }
+}
+
+void sync_file(int fd, const std::string &name) {
+    if (::fsync(fd) != 0 && errno != EINVAL) throw write_failure(name);  // EINVAL: a file that cannot be synced
+}
+
+void close_file(int fd, const std::string &name) {
+    if (::close(fd) != 0) throw write_failure(name);
+}
+
+void write_file_replacing(const std::filesystem::path &path, std::string_view bytes, const std::atomic<bool> *cancel) {
+    const OutputTarget target(path);
+    TemporaryFile temp(target);
+    write_all(temp.descriptor(), bytes.data(), bytes.size(), target.name());
+    sync_file(temp.descriptor(), target.name());
+    const int fd = temp.descriptor();
+    temp.release_descriptor();
+    close_file(fd, target.name());
+    temp.replace_target(cancel);
+}
+
 }  // namespace cylcast

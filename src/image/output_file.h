@@ -7,6 +7,7 @@
 #include <atomic>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace cylcast {
 
@@ -47,6 +48,17 @@ private:
     int fd_ = -1;
     bool replaced_ = false;
 };
+
+// The pieces of a writer, each a RenderError naming `name` when the disk fails: all
+// of `data` written, then the data synced to the disk before the rename (or a crash
+// could leave an empty file in the old one's place), then the descriptor closed (a
+// delayed write error, on NFS or past a quota, may show only there).
+void write_all(int fd, const void *data, std::size_t size, const std::string &name);
+void sync_file(int fd, const std::string &name);
+void close_file(int fd, const std::string &name);
+
+// `bytes` as the whole new content of `path`, in the way above.
+void write_file_replacing(const std::filesystem::path &path, std::string_view bytes, const std::atomic<bool> *cancel);
 
 // Unlinks the temporary file being written, if there is one. Async-signal-safe: for a
 // signal handler that ends the process, which would leave it behind.

@@ -30,6 +30,28 @@
 namespace cylcast {
 namespace {
 
+// gemmi's names of residues and records go through shifts of signed chars, undefined
+// for bytes past 127: what it reads must be ASCII, as PDB and mmCIF files are.
+void check_ascii(std::string_view text, const std::string &source, const std::string &where) {
+    for (char c : text) {
+        if ((c & 0x80) == 0) continue;
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "0x%02X", unsigned(static_cast<unsigned char>(c)));
+        throw InputError(source + ": " + where + ": byte " + hex + " is not ASCII, which atom records must be");
+    }
+}
+
+void check_ascii(const gemmi::cif::Block &block, const std::string &source) {
+    for (const gemmi::cif::Item &item : block.items) {
+        if (item.type == gemmi::cif::ItemType::Pair) {
+            for (const std::string &value : item.pair) check_ascii(value, source, item.pair[0]);
+        } else if (item.type == gemmi::cif::ItemType::Loop) {
+            for (const std::string &value : item.loop.values) check_ascii(value, source, "the _atom_site loop");
+        }
+    }
+}
+
+
 constexpr const char *kLimitText = "the 2 GiB a molecule file may be";
 // Models a file may have: gemmi finds each by name among those before it.
 constexpr std::size_t kMaxModels = 10000;
@@ -89,15 +111,20 @@ PdbText scan_pdb(std::string_view text, const std::string &source) {
         ++line_number;
         char head[8] = {0};
         std::memcpy(head, line.data(), std::min<std::size_t>(line.size(), 4));
-        const bool atom = is_record_type(head, "ATOM") || is_record_type(head, "HETATM");
-        const bool keep = atom || is_record_type(head, "MODEL") || is_record_type(head, "ENDMDL") ||
-                          is_record_type3(head, "TER") || is_record_type3(head, "END");
+        // gemmi shifts signed chars: only ASCII may reach it (a PDB file is ASCII).
+        const bool ascii_head = std::all_of(head, head + 4, [](char c) { return (c & 0x80) == 0; });
+        const bool atom = ascii_head && (is_record_type(head, "ATOM") || is_record_type(head, "HETATM"));
+        const bool keep = atom || (ascii_head && (is_record_type(head, "MODEL") || is_record_type(head, "ENDMDL") ||
+                                                  is_record_type3(head, "TER") || is_record_type3(head, "END")));
+        if (keep) check_ascii(line, source, "line " + std::to_string(line_number));
         if (keep) {
             out.for_gemmi.append(text.substr(start, next - start));
         } else {
             out.for_gemmi.push_back('\n');
         }
-        if (atom) {
+        if (!ascii_head) {
+            // no record cylcast or gemmi reads
+        } else if (atom) {
             const char c0 = line.size() > 20 ? line[20] : ' ', c1 = line.size() > 21 ? line[21] : ' ';
             if (!in_model && !have_chain) {  // at the start, or after ENDMDL without MODEL: a new model
                 if (++models > kMaxModels)
@@ -593,6 +620,7 @@ Scene parse_molecule(std::string_view text, const std::string &source, bool mmci
         gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), source.c_str());
         gemmi::cif::Block atom_site = items_of(doc, "_atom_site.");
         gemmi::cif::Block conn = items_of(doc, "_struct_conn.");
+        check_ascii(atom_site, source);
         check_atom_site(atom_site, source);
         const gemmi::Structure st = gemmi::make_structure_from_block(atom_site);
         return build(st, nullptr, &conn, options, source, stats);

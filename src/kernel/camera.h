@@ -2,13 +2,15 @@
 
 // The ray through image position (px + x, py + y), in pixels from the top-left
 // corner, with (x, y) the position inside pixel (px, py). The host reduced the
-// pinhole camera to corner and per-pixel steps (layout.h). The offset inside the
-// pixel is added on its own: px + x rounded in float would merge neighbouring
-// samples of a pixel far from the image's left edge.
+// camera to a corner and per-pixel steps of the origin and the direction (layout.h).
+// The offset inside the pixel is added on its own: px + x rounded in float would
+// merge neighbouring samples of a pixel far from the image's left edge. A pinhole
+// camera's origin steps are zero, so each of its rays starts at the eye exactly.
 INLINE Ray camera_ray(IN(CameraRays) cam, uint px, uint py, real x, real y) {
     vec3 dir = cam.corner + cam.step_x * real(px) + cam.step_y * real(py) + (cam.step_x * x + cam.step_y * y);
     Ray ray;
-    ray.origin = cam.eye;
+    ray.origin = cam.origin + cam.origin_step_x * real(px) + cam.origin_step_y * real(py) +
+                 (cam.origin_step_x * x + cam.origin_step_y * y);
     ray.dir = dir / norm(dir);
     return ray;
 }

@@ -50,10 +50,13 @@ struct Light {
     real pad1;
 };
 
-// Pinhole camera reduced to what a pixel needs: the ray through image position
-// (x, y) (pixels, y down) has direction corner + x * step_x + y * step_y.
+// The camera reduced to what a pixel needs: the ray through image position (x, y)
+// (pixels, y down) starts at origin + x * origin_step_x + y * origin_step_y and has
+// direction corner + x * step_x + y * step_y. A pinhole camera has zero origin steps
+// (every ray starts at the eye), an orthographic one zero direction steps (every ray
+// is parallel): one formula for both, so no pixel pays for a branch.
 struct CameraRays {
-    vec3 eye;
+    vec3 origin;
     real pad0;
     vec3 corner;
     real pad1;
@@ -61,6 +64,10 @@ struct CameraRays {
     real pad2;
     vec3 step_y;
     real pad3;
+    vec3 origin_step_x;
+    real pad4;
+    vec3 origin_step_y;
+    real pad5;
 };
 
 // Everything that is the same for every dispatch of a frame (a storage buffer).
@@ -175,11 +182,12 @@ struct PixelOut {
 static_assert(sizeof(Cylinder) == 48 && offsetof(Cylinder, radius) == 12 && offsetof(Cylinder, axis) == 16 &&
               offsetof(Cylinder, height) == 28 && offsetof(Cylinder, albedo) == 32 && offsetof(Cylinder, flags) == 44);
 static_assert(sizeof(Light) == 32 && offsetof(Light, color) == 16);
-static_assert(sizeof(CameraRays) == 64 && offsetof(CameraRays, corner) == 16 && offsetof(CameraRays, step_x) == 32 &&
-              offsetof(CameraRays, step_y) == 48);
-static_assert(sizeof(FrameParams) == 112 && offsetof(FrameParams, background) == 64 &&
-              offsetof(FrameParams, ambient) == 76 && offsetof(FrameParams, width) == 80 &&
-              offsetof(FrameParams, shadows) == 104 && offsetof(FrameParams, root) == 108);
+static_assert(sizeof(CameraRays) == 96 && offsetof(CameraRays, corner) == 16 && offsetof(CameraRays, step_x) == 32 &&
+              offsetof(CameraRays, step_y) == 48 && offsetof(CameraRays, origin_step_x) == 64 &&
+              offsetof(CameraRays, origin_step_y) == 80);
+static_assert(sizeof(FrameParams) == 144 && offsetof(FrameParams, background) == 96 &&
+              offsetof(FrameParams, ambient) == 108 && offsetof(FrameParams, width) == 112 &&
+              offsetof(FrameParams, shadows) == 136 && offsetof(FrameParams, root) == 140);
 static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, hi) == 16 &&
               offsetof(BvhNode, count) == 28);
 static_assert(sizeof(DispatchParams) == 16 && offsetof(DispatchParams, step_budget) == 12);

@@ -1,6 +1,7 @@
 #include "render/frame_setup.h"
 
 #include "accel/bvh_builder.h"
+#include "scene/framing.h"
 
 #include <algorithm>
 #include <atomic>
@@ -16,19 +17,42 @@ static_assert(2 * std::uint64_t(kMaxCylinders) <= kernel::NODE_FIRST_MASK);
 
 glm::vec3 to_float(const glm::dvec3 &v) { return glm::vec3(v); }
 
-kernel::CameraRays camera_rays(const CameraDesc &cam, unsigned width, unsigned height) {
-    glm::dvec3 eye(cam.eye);
-    glm::dvec3 forward = glm::normalize(glm::dvec3(cam.target) - eye);
+// The camera's axes, in double: right, up and towards the viewer.
+struct ViewBasis {
+    glm::dvec3 right, up, back;
+};
+
+ViewBasis view_basis(const CameraDesc &cam) {
+    glm::dvec3 forward = glm::normalize(glm::dvec3(cam.target) - glm::dvec3(cam.eye));
     glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(cam.up)));
-    glm::dvec3 up = glm::cross(right, forward);
-    double half_height = std::tan(double(cam.fov_degrees) * std::numbers::pi / 360.0);
-    double half_width = half_height * double(width) / double(height);
+    return {right, glm::cross(right, forward), -forward};
+}
+
+// Half the view's height: in scene units at distance 1 for a pinhole, in scene
+// units for an orthographic camera.
+kernel::CameraRays camera_rays(const CameraDesc &cam, unsigned width, unsigned height) {
+    const ViewBasis b = view_basis(cam);
+    const bool orthographic = cam.projection == Projection::orthographic;
+    const double half_height = orthographic ? 0.5 * double(cam.height)
+                                            : std::tan(double(cam.fov_degrees) * std::numbers::pi / 360.0);
+    const double half_width = half_height * double(width) / double(height);
+    const glm::dvec3 corner = -b.right * half_width + b.up * half_height;
+    const glm::dvec3 step_x = b.right * (2.0 * half_width / double(width));
+    const glm::dvec3 step_y = -b.up * (2.0 * half_height / double(height));
 
     kernel::CameraRays rays{};
-    rays.eye = to_float(eye);
-    rays.corner = to_float(forward - right * half_width + up * half_height);
-    rays.step_x = to_float(right * (2.0 * half_width / double(width)));
-    rays.step_y = to_float(-up * (2.0 * half_height / double(height)));
+    const glm::dvec3 eye(cam.eye);
+    if (orthographic) {
+        rays.origin = to_float(eye + corner);
+        rays.corner = to_float(-b.back);
+        rays.origin_step_x = to_float(step_x);
+        rays.origin_step_y = to_float(step_y);
+    } else {
+        rays.origin = to_float(eye);
+        rays.corner = to_float(-b.back + corner);
+        rays.step_x = to_float(step_x);
+        rays.step_y = to_float(step_y);
+    }
     return rays;
 }
 
@@ -45,9 +69,11 @@ kernel::Cylinder device_cylinder(const CylinderDesc &c, std::uint32_t index) {
     return out;
 }
 
-kernel::Light device_light(const LightDesc &l) {
+kernel::Light device_light(const LightDesc &l, const ViewBasis &camera) {
+    glm::dvec3 d(l.direction);
+    if (l.space == LightSpace::camera) d = camera.right * d.x + camera.up * d.y + camera.back * d.z;
     kernel::Light out{};
-    out.to_light = to_float(-glm::normalize(glm::dvec3(l.direction)));
+    out.to_light = to_float(-glm::normalize(d));
     out.color = l.color;
     return out;
 }
@@ -75,12 +101,22 @@ float largest_coordinate(glm::vec3 v) {
     return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
 }
 
+// Where camera rays start: the eye, or anywhere on an orthographic camera's image
+// rectangle, whose largest coordinate is at one of its corners.
+float origin_reach(const kernel::CameraRays &rays, unsigned width, unsigned height) {
+    float reach = 0;
+    for (unsigned corner = 0; corner < 4; ++corner) {
+        const float x = float(corner & 1u ? width : 0u), y = float(corner & 2u ? height : 0u);
+        reach = std::max(reach, largest_coordinate(rays.origin + rays.origin_step_x * x + rays.origin_step_y * y));
+    }
+    return reach;
+}
+
 // The cylinders in the order the BVH's leaves name them, each keeping its index.
 // Rays start at the eye or at a hit, anywhere on a cylinder (within its radius of the
 // axis' ends' coordinates), so boxes are padded for the largest of those.
-void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, DeviceScene &out) {
+void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, float reach, DeviceScene &out) {
     out.cylinders.reserve(scene.cylinders.size());
-    float reach = largest_coordinate(scene.camera.eye);
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
         const CylinderDesc &c = scene.cylinders[i];
         out.cylinders.push_back(device_cylinder(c, std::uint32_t(i)));
@@ -95,25 +131,45 @@ void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, DeviceSce
     out.bvh_depth = bvh.depth;
 }
 
+void release_arrays(DeviceScene &scene) {
+    release(scene.cylinders);
+    release(scene.nodes);
+    release(scene.wide.nodes);
+}
+
 void add_wide_layout(DeviceScene &scene) {
     if (!scene.wide.built) scene.wide = widen(scene.nodes);
 }
 
-DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout) {
+float ray_origin_reach(const CameraDesc &camera, const ImageDesc &image) {
+    const unsigned width = unsigned(image.width), height = unsigned(image.height);
+    // The kernel's float origin, not the double one, is what the boxes must hold.
+    return origin_reach(camera_rays(camera, width, height), width, height) * (1 + 0x1p-20f);
+}
+
+void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const LightDesc> lights) {
+    scene.frame.camera = camera_rays(camera, scene.frame.width, scene.frame.height);
+    const ViewBasis basis = view_basis(camera);
+    scene.lights.clear();
+    for (const LightDesc &l : lights) scene.lights.push_back(device_light(l, basis));
+    scene.frame.light_count = unsigned(scene.lights.size());
+}
+
+DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout, float reach) {
+    if (!scene.has_camera) frame_scene(scene, {});
     DeviceScene out;
     kernel::FrameParams &f = out.frame;
     f.width = unsigned(scene.image.width);
     f.height = unsigned(scene.image.height);
-    f.camera = camera_rays(scene.camera, f.width, f.height);
     f.background = scene.background;
     f.ambient = scene.ambient;
     f.cylinder_count = unsigned(scene.cylinders.size());
-    f.light_count = unsigned(scene.lights.size());
     f.samples = unsigned(scene.image.spp);
     f.shadows = scene.shadows ? 1u : 0u;
+    set_view(out, scene.camera, scene.lights);
 
-    for (const LightDesc &l : scene.lights) out.lights.push_back(device_light(l));
-    build_hierarchy(scene, threads, wide_layout, out);
+    reach = std::max(reach, ray_origin_reach(scene.camera, scene.image));
+    build_hierarchy(scene, threads, wide_layout, reach, out);
     f.node_count = unsigned(out.nodes.size());
     f.root = out.nodes.empty() ? kernel::NO_NODE : kernel::node_ref(out.nodes[0]);
     return out;

@@ -2,6 +2,7 @@
 // compute with the very same floats. Done in double precision, rounded once.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include "accel/bvh_builder.h"
@@ -36,7 +37,18 @@ struct DeviceScene {
 // the CPU backend walks, is left out without `wide_layout`; add_wide_layout adds it.
 // The scene's cylinders are freed as soon as they are converted, before the BVH's
 // arrays are allocated: pass the scene with std::move where it is not needed after.
-DeviceScene prepare_scene(Scene scene, unsigned threads = 0, bool wide_layout = true);
+// A scene without a camera is framed first (scene/framing.h). The boxes are padded
+// for rays that start at coordinates up to `reach` (ray_origin_reach), and at least
+// for the scene's own camera: a turntable passes the largest of all its frames.
+DeviceScene prepare_scene(Scene scene, unsigned threads = 0, bool wide_layout = true, float reach = 0);
+// The largest coordinate of any camera ray's origin under `camera`.
+float ray_origin_reach(const CameraDesc &camera, const ImageDesc &image);
+// Another view of the same cylinders: the camera and the lights (lights in the
+// camera's space turn with it). The boxes must already hold its rays' origins.
+void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const LightDesc> lights);
 void add_wide_layout(DeviceScene &scene);
+// Frees the cylinders and the hierarchy, keeping the frame and the lights: all that
+// a renderer holding its own copy needs for set_view.
+void release_arrays(DeviceScene &scene);
 
 }  // namespace cylcast

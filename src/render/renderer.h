@@ -55,6 +55,13 @@ public:
         adopt(scene);
     }
     virtual bool holds_own_copy() const { return false; }
+    // Another view of the scene set (frame_setup.h: set_view): only the camera and
+    // the lights differ. The CPU backend reads `scene` where it is; the Vulkan backend
+    // needs only its frame and lights.
+    void set_view(const DeviceScene &scene) {
+        frame_ = scene.frame;
+        adopt_view(scene);
+    }
     // Rows of the scene set.
     virtual Frame render_rows(RowRange rows) = 0;
     Frame render(const DeviceScene &scene) {
@@ -64,6 +71,7 @@ public:
 
 protected:
     virtual void adopt(const DeviceScene &scene) = 0;
+    virtual void adopt_view(const DeviceScene &scene) = 0;
     kernel::FrameParams frame_{};  // of the scene set
 };
 

@@ -11,16 +11,25 @@
 
 namespace cylcast {
 
+enum class Projection { perspective, orthographic };
+
 struct CameraDesc {
     glm::vec3 eye{0, 0, 10};
     glm::vec3 target{0, 0, 0};
     glm::vec3 up{0, 1, 0};
-    float fov_degrees = 45;  // vertical field of view
+    Projection projection = Projection::perspective;
+    float fov_degrees = 45;  // perspective: the vertical field of view
+    float height = 0;        // orthographic: the height of the view, in scene units
 };
+
+// A light's direction is in the world's axes, or in the camera's (x right, y up,
+// z towards the viewer), so that it turns with the view: a turntable stays lit.
+enum class LightSpace { world, camera };
 
 struct LightDesc {
     glm::vec3 direction{0, -1, 0};  // the way the light travels (not normalised)
     glm::vec3 color{1, 1, 1};       // linear
+    LightSpace space = LightSpace::world;
 };
 
 struct CylinderDesc {
@@ -39,6 +48,7 @@ struct ImageDesc {
 
 struct Scene {
     CameraDesc camera;
+    bool has_camera = true;  // false: the scene is framed (scene/framing.h) before it is rendered
     ImageDesc image;
     glm::vec3 background{0, 0, 0};
     float ambient = 0.1f;

@@ -240,6 +240,18 @@ public:
         return take(value_.get_bool());
     }
 
+    // The index of the string among `choices`, which the message lists.
+    template <std::size_t N>
+    std::size_t choice(const Keys<N> &choices) {
+        std::string quoted;
+        for (std::size_t k = 0; k < N; ++k) quoted += (k == 0 ? "\"" : k + 1 == N ? " or \"" : ", \"") + std::string(choices[k]) + "\"";
+        if (type() != od::json_type::string) fail("must be " + quoted);
+        const std::string_view text = take(value_.get_string());
+        for (std::size_t k = 0; k < N; ++k)
+            if (text == choices[k]) return k;
+        fail("must be " + quoted);
+    }
+
     glm::vec3 vec3(float (Field::*component)() = &Field::number) {
         if (type() != od::json_type::array || take(value_.count_elements()) != 3) fail("must be an array of 3 numbers");
         glm::vec3 v;
@@ -252,10 +264,18 @@ public:
         return v;
     }
 
-    // Keeps the text too, for a rule checked after the object.
+    // Keep the text too, for a rule checked after the object.
     glm::vec3 vec3_keeping(std::string_view &text, float (Field::*component)() = &Field::number) {
         text = text_;
         return vec3(component);
+    }
+    float number_keeping(std::string_view &text) {
+        text = text_;
+        return number();
+    }
+    float positive_coordinate_keeping(std::string_view &text) {
+        text = text_;
+        return positive_coordinate();
     }
 
 private:
@@ -299,11 +319,12 @@ bool parallel(glm::dvec3 a, glm::dvec3 b) {
 }
 
 CameraDesc read_camera(Field &field) {
-    enum { kEye, kTarget, kUp, kFov };
-    static constexpr Keys<4> known{"eye", "target", "up", "fov"};
+    enum { kEye, kTarget, kUp, kFov, kProjection, kHeight };
+    static constexpr Keys<6> known{"eye", "target", "up", "fov", "projection", "height"};
+    static constexpr Keys<2> projections{"perspective", "orthographic"};
     CameraDesc camera;
     // The default is checked too, as if the file had said it.
-    std::string_view target_text, up_text = "[0,1,0]";
+    std::string_view target_text, up_text = "[0,1,0]", fov_text, height_text;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
         case kEye: camera.eye = member.vec3(&Field::coordinate); break;
@@ -313,15 +334,23 @@ CameraDesc read_camera(Field &field) {
             if (camera.up == glm::vec3(0)) member.fail("must not be the zero vector");
             break;
         case kFov:
-            camera.fov_degrees = member.number();
+            camera.fov_degrees = member.number_keeping(fov_text);
             if (!(camera.fov_degrees > 0 && camera.fov_degrees < 180)) member.fail("must be > 0 and < 180");
             break;
+        case kProjection: camera.projection = Projection(member.choice(projections)); break;
+        case kHeight: camera.height = member.positive_coordinate_keeping(height_text); break;
         }
     });
     field.require(seen, known, {kEye, kTarget});
     if (camera.target == camera.eye) field.fail_member("target", target_text, "must differ from camera.eye");
     if (parallel(glm::dvec3(camera.up), glm::dvec3(camera.target) - glm::dvec3(camera.eye)))
         field.fail_member("up", up_text, "must not be parallel to the view direction (target - eye)");
+    if (camera.projection == Projection::orthographic) {
+        field.require(seen, known, {kHeight});
+        if (seen & (1u << kFov)) field.fail_member("fov", fov_text, "is for the perspective projection only");
+    } else if (seen & (1u << kHeight)) {
+        field.fail_member("height", height_text, "is for the orthographic projection only");
+    }
     return camera;
 }
 
@@ -340,8 +369,9 @@ ImageDesc read_image(Field &field) {
 }
 
 LightDesc read_light(Field &field) {
-    enum { kDirection, kColor };
-    static constexpr Keys<2> known{"direction", "color"};
+    enum { kDirection, kColor, kSpace };
+    static constexpr Keys<3> known{"direction", "color", "space"};
+    static constexpr Keys<2> spaces{"world", "camera"};
     LightDesc light;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
@@ -350,6 +380,7 @@ LightDesc read_light(Field &field) {
             if (light.direction == glm::vec3(0)) member.fail("must not be the zero vector");
             break;
         case kColor: light.color = member.vec3(&Field::color_component); break;
+        case kSpace: light.space = LightSpace(member.choice(spaces)); break;
         }
     });
     field.require(seen, known, {kDirection});
@@ -380,26 +411,32 @@ CylinderDesc read_cylinder(Field &field) {
 constexpr std::size_t kShortestLight = 23;
 constexpr std::size_t kShortestCylinder = 42;
 
-Scene read_scene(Field &root) {
-    enum { kVersion, kCamera, kImage, kBackground, kAmbient, kLights, kShadows, kCylinders };
+// A defaults file (--scene-defaults) is a scene file without cylinders: `seen` tells
+// which of its keys replace the defaults.
+enum class Role { scene, defaults };
+enum SceneKey { kVersion, kCamera, kImage, kBackground, kAmbient, kLights, kShadows, kCylinders };
+
+Scene read_scene(Field &root, Role role, unsigned &seen) {
     static constexpr Keys<8> known{"version", "camera",  "image",   "background",
                                    "ambient", "lights", "shadows", "cylinders"};
     Scene scene;
-    const unsigned seen = root.members(known, [&](std::size_t key, Field &member) {
+    seen = root.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
         case kVersion: member.integer(1, 1); break;  // only a check: version 1 is the one format there is
-        case kCamera: scene.camera = read_camera(member); break;
+        case kCamera: scene.camera = read_camera(member); break;  // without it, the scene is framed
         case kImage: scene.image = read_image(member); break;
         case kBackground: scene.background = member.vec3(&Field::color_component); break;
         case kAmbient: scene.ambient = member.color_component(); break;
         case kLights: scene.lights = member.array_of<std::vector<LightDesc>>(kMaxLights, kShortestLight, read_light); break;
         case kShadows: scene.shadows = member.boolean(); break;
         case kCylinders:
+            if (role == Role::defaults) member.fail("must not be in a defaults file, which holds no geometry");
             scene.cylinders = member.array_of<LargeVector<CylinderDesc>>(kMaxCylinders, kShortestCylinder, read_cylinder);
             break;
         }
     });
-    root.require(seen, known, {kCamera, kCylinders});
+    if (role == Role::scene) root.require(seen, known, {kCylinders});
+    scene.has_camera = (seen & (1u << kCamera)) != 0;
     return scene;
 }
 
@@ -411,7 +448,8 @@ void pad(std::string &text) {
     text.resize(size);
 }
 
-Scene parse_padded(const std::string &text, const std::string &name, bool partial = false) {
+Scene parse_padded(const std::string &text, const std::string &name, bool partial = false, Role role = Role::scene,
+                   unsigned *keys_seen = nullptr) {
     // simdjson indexes a text with 32-bit offsets.
     if (text.size() > simdjson::SIMDJSON_MAXSIZE_BYTES)
         throw InputError(name + ": is " + std::to_string(text.size()) + " bytes, more than the 4 GiB a scene may be");
@@ -430,7 +468,9 @@ Scene parse_padded(const std::string &text, const std::string &name, bool partia
     od::value value;
     if (const auto error = document.get_value().get(value)) source.invalid(error, nullptr);
     Field root(source, nullptr, value);
-    Scene scene = read_scene(root);
+    unsigned seen = 0;
+    Scene scene = read_scene(root, role, seen);
+    if (keys_seen != nullptr) *keys_seen = seen;
     // Past the root's closing brace, only whitespace may follow.
     const char *rest = nullptr;
     if (document.current_location().get(rest) == simdjson::SUCCESS) source.invalid(simdjson::TRAILING_CONTENT, rest);
@@ -667,6 +707,23 @@ Scene load_scene(const std::filesystem::path &path, const ParseOptions &options)
     std::optional<Scene> scene = parse_in_chunks(text, name, options);
     if (options.report) *options.report = {text.size(), scene.has_value()};
     return scene ? std::move(*scene) : parse_padded(text, name);
+}
+
+void apply_defaults_file(Scene &scene, const std::filesystem::path &path) {
+    std::string text = read_file(path);
+    pad(text);
+    unsigned seen = 0;
+    Scene defaults = parse_padded(text, path.string(), false, Role::defaults, &seen);
+    const auto has = [seen](int key) { return (seen & (1u << key)) != 0; };
+    if (has(kCamera)) {
+        scene.camera = defaults.camera;
+        scene.has_camera = true;
+    }
+    if (has(kImage)) scene.image = defaults.image;
+    if (has(kBackground)) scene.background = defaults.background;
+    if (has(kAmbient)) scene.ambient = defaults.ambient;
+    if (has(kLights)) scene.lights = std::move(defaults.lights);
+    if (has(kShadows)) scene.shadows = defaults.shadows;
 }
 
 void apply_overrides(Scene &scene, const ImageOverrides &overrides) {

@@ -26,7 +26,8 @@ struct NoDeviceError : RenderError {
 // The user stopped the render (Ctrl-C, or SIGTERM): nothing is written. Exit code
 // 128 + the signal, as a shell reports a process the signal ended: 130 for Ctrl-C.
 struct Cancelled : std::runtime_error {
-    Cancelled() : std::runtime_error("interrupted") {}
+    Cancelled() : std::runtime_error("interrupted; no file written") {}
+    explicit Cancelled(const std::string &what) : std::runtime_error(what) {}  // what was written after all
 };
 
 }  // namespace cylcast

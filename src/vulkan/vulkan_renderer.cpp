@@ -453,11 +453,30 @@ void VulkanRenderer::adopt(const DeviceScene &scene) {
     b.cylinder_texels = texel_view(dev.get(), b.cylinders);
     b.light_texels = texel_view(dev.get(), b.lights);
     b.node_texels = texel_view(dev.get(), b.nodes);
-    write_descriptors(dev.get(), pipeline_->descriptor_set,
+    bind_buffers();
+    timings_.upload = watch.milliseconds();
+}
+
+void VulkanRenderer::bind_buffers() {
+    SceneBuffers &b = *buffers_;
+    write_descriptors(device_->get(), pipeline_->descriptor_set,
                       {{&b.frame}, {&b.cylinders, b.cylinder_texels.get()}, {&b.lights, b.light_texels.get()},
                        {&b.nodes, b.node_texels.get()},
                        {&b.slots}, {&b.pixels}, {&b.counters}, {&b.dispatch}});
-    timings_.upload = watch.milliseconds();
+}
+
+// A new camera and lights: their two small buffers made anew, the rest kept. The
+// last submission was waited for, so neither old buffer is in use.
+void VulkanRenderer::adopt_view(const DeviceScene &scene) {
+    if (!buffers_) throw RenderError("set_view before set_scene");
+    check_texels<kernel::Light>(*device_, scene.lights.size(), "lights");
+    SceneBuffers &b = *buffers_;
+    b.frame = filled_buffer(&scene.frame, sizeof scene.frame, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "frame parameters");
+    b.light_texels = {};  // before the buffer it views
+    b.lights = filled_buffer(scene.lights.data(), scene.lights.size() * sizeof(kernel::Light),
+                             VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, "light");
+    b.light_texels = texel_view(device_->get(), b.lights);
+    bind_buffers();
 }
 
 // Dispatches over the chunk of d until every pixel of it is done: each lane takes

@@ -48,6 +48,8 @@ private:
     struct Pipeline;
     struct SceneBuffers;
     void adopt(const DeviceScene &scene) override;
+    void adopt_view(const DeviceScene &scene) override;
+    void bind_buffers();
     std::vector<BufferRequest> requests(const DeviceScene &scene) const;
     template <class Fill>
     void run_commands(Fill fill);

@@ -23,8 +23,10 @@
 #include "render/frame_setup.h"
 #include "scene/json_diagnosis.h"
 #include "import/csv.h"
+#include "import/molecule.h"
 #include "import/swc.h"
 #include "scene/scene_file.h"
+#include "scene/scene_writer.h"
 #include "util/error.h"
 
 namespace {
@@ -35,7 +37,7 @@ bool finite(const glm::vec3 &v) { return std::isfinite(v.x) && std::isfinite(v.y
 // unit axes of positive height. A scene that breaks it is a finding too.
 bool usable(const cylcast::DeviceScene &device) {
     const cylcast::kernel::CameraRays &camera = device.frame.camera;
-    if (!finite(camera.eye) || !finite(camera.corner) || !finite(camera.step_x) || !finite(camera.step_y)) return false;
+    if (!finite(camera.origin) || !finite(camera.origin_step_x) || !finite(camera.origin_step_y) || !finite(camera.corner) || !finite(camera.step_x) || !finite(camera.step_y)) return false;
     for (const cylcast::kernel::Cylinder &cylinder : device.cylinders)
         if (!finite(cylinder.axis) || !(cylinder.height > 0) || !std::isfinite(cylinder.height)) return false;
     for (const cylcast::kernel::Light &light : device.lights)
@@ -53,10 +55,11 @@ bool same(const cylcast::Scene &a, const cylcast::Scene &b) {
                same(x.color, y.color) && x.caps == y.caps;
     };
     const auto same_light = [](const cylcast::LightDesc &x, const cylcast::LightDesc &y) {
-        return same(x.direction, y.direction) && same(x.color, y.color);
+        return same(x.direction, y.direction) && same(x.color, y.color) && x.space == y.space;
     };
-    return same(a.camera.eye, b.camera.eye) && same(a.camera.target, b.camera.target) &&
+    return a.has_camera == b.has_camera && same(a.camera.eye, b.camera.eye) && same(a.camera.target, b.camera.target) &&
            same(a.camera.up, b.camera.up) && std::memcmp(&a.camera.fov_degrees, &b.camera.fov_degrees, 4) == 0 &&
+           a.camera.projection == b.camera.projection && std::memcmp(&a.camera.height, &b.camera.height, 4) == 0 &&
            a.image.width == b.image.width && a.image.height == b.image.height && a.image.spp == b.image.spp &&
            same(a.background, b.background) && std::memcmp(&a.ambient, &b.ambient, 4) == 0 &&
            a.shadows == b.shadows && std::equal(a.lights.begin(), a.lights.end(), b.lights.begin(), b.lights.end(), same_light) &&
@@ -103,6 +106,11 @@ bool within_limits(const cylcast::Scene &scene) {
     return true;
 }
 
+// What `convert` writes reads back as the very same scene, every float to the bit.
+void written_back_the_same(const cylcast::Scene &scene) {
+    if (!same(cylcast::parse_scene(cylcast::scene_json(scene), "written.json"), scene)) std::abort();
+}
+
 void fuzz_json(std::string_view text) {
     const Outcome whole = parse(text, {.threads = 1, .chunk_bytes = SIZE_MAX});
     const Outcome chunked = parse(text, {.threads = 1, .chunk_bytes = 1 + text.size() % 251});
@@ -116,6 +124,7 @@ void fuzz_json(std::string_view text) {
     if (!same(*whole.scene, *chunked.scene)) std::abort();
     if (!valid(text)) std::abort();
     if (!within_limits(*whole.scene) || !usable(cylcast::prepare_scene(*whole.scene))) std::abort();
+    written_back_the_same(*whole.scene);
 }
 
 // An importer of another format: an InputError naming the source, or a scene within
@@ -137,17 +146,29 @@ void fuzz_import(std::string_view text, const char *source) {
     if (!within_limits(*first.scene) || !usable(cylcast::prepare_scene(*first.scene))) std::abort();
     const Outcome second = outcome();
     if (!second.scene || !same(*first.scene, *second.scene)) std::abort();
+    cylcast::Scene framed = *first.scene;
+    framed.has_camera = false;
+    written_back_the_same(framed);
+}
+
+cylcast::Scene parse_pdb(std::string_view text, const std::string &source) {
+    return cylcast::parse_molecule(text, source, false, {});
+}
+cylcast::Scene parse_mmcif(std::string_view text, const std::string &source) {
+    return cylcast::parse_molecule(text, source, true, {});
 }
 
 struct Reader {
     void (*fuzz)(std::string_view text);
 };
 
-// One line a reader; append new ones (PDB, mmCIF) at the end so the corpus keeps its meaning.
+// One line a reader; append new ones at the end so the corpus keeps its meaning.
 constexpr Reader kReaders[] = {
     {fuzz_json},                                                               // 0
     {[](std::string_view text) { fuzz_import<cylcast::parse_swc>(text, "fuzz.swc"); }},  // 1
     {[](std::string_view text) { fuzz_import<cylcast::parse_csv>(text, "fuzz.csv"); }},  // 2
+    {[](std::string_view text) { fuzz_import<parse_pdb>(text, "fuzz.pdb"); }},           // 3
+    {[](std::string_view text) { fuzz_import<parse_mmcif>(text, "fuzz.cif"); }},         // 4
 };
 
 }  // namespace

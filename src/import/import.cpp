@@ -1,0 +1,69 @@
+#include "import/import.h"
+
+#include <algorithm>
+#include <cctype>
+
+#include "import/csv.h"
+#include "import/swc.h"
+#include "util/error.h"
+
+namespace cylcast {
+namespace {
+
+std::string lower(std::string text) {
+    std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return text;
+}
+
+Scene load_geometry(InputFormat format, const std::filesystem::path &path, const InputOptions &options) {
+    switch (format) {
+    case InputFormat::swc: return load_swc(path);
+    case InputFormat::csv: return load_csv(path);
+    default: return load_molecule(path, options.molecule);
+    }
+}
+
+}  // namespace
+
+InputFormat input_format(const std::filesystem::path &path) {
+    std::filesystem::path name = path.filename();
+    std::string extension = lower(name.extension().string());
+    const bool gzipped = extension == ".gz";
+    if (gzipped) extension = lower(name.stem().extension().string());
+    if (extension == ".pdb" || extension == ".ent") return InputFormat::pdb;
+    if (extension == ".cif" || extension == ".mmcif") return InputFormat::mmcif;
+    if (!gzipped && extension == ".swc") return InputFormat::swc;
+    if (!gzipped && extension == ".csv") return InputFormat::csv;
+    if (!gzipped && (extension == ".json" || extension.empty())) return InputFormat::scene;
+    throw InputError(path.string() + ": unknown kind of file '" + lower(name.extension().string()) +
+                     "' (known: .json, .pdb, .ent, .cif, .mmcif, each of the molecules also .gz, .swc, .csv)");
+}
+
+Scene import_defaults() {
+    Scene scene;
+    scene.has_camera = false;
+    scene.image = {1280, 960, 4};
+    scene.background = {1, 1, 1};
+    scene.ambient = 0.3f;
+    // A key light over the viewer's left shoulder that turns with the view.
+    scene.lights = {{{1, -1, -1}, {0.8f, 0.8f, 0.8f}, LightSpace::camera}};
+    scene.shadows = true;
+    return scene;
+}
+
+Scene load_input(const std::filesystem::path &path, const InputOptions &options) {
+    const InputFormat format = input_format(path);
+    if (format == InputFormat::scene) {
+        if (!options.scene_defaults.empty()) {
+            throw InputError("--scene-defaults is for imported files; " + path.string() +
+                             " is a scene file, which states its own settings");
+        }
+        return load_scene(path, options.parse);
+    }
+    Scene scene = import_defaults();
+    if (!options.scene_defaults.empty()) apply_defaults_file(scene, options.scene_defaults);
+    scene.cylinders = load_geometry(format, path, options).cylinders;
+    return scene;
+}
+
+}  // namespace cylcast

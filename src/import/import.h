@@ -1,0 +1,37 @@
+// Every input cylcast reads, chosen by the file's extension: the scene format itself
+// (JSON), molecules (PDB, mmCIF), neurons (SWC) and tables of cylinders (CSV). An
+// imported file gives only geometry; what else a render needs comes from
+// import_defaults() or a --scene-defaults file, and its camera from framing.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "import/molecule.h"
+#include "scene/scene.h"
+#include "scene/scene_file.h"
+
+namespace cylcast {
+
+enum class InputFormat { scene, pdb, mmcif, swc, csv };
+
+// By extension, in any case: .json (and a name without one) is a scene file; .pdb,
+// .ent, .cif and .mmcif, each also with .gz, are molecules; .swc neurons; .csv tables.
+// InputError for any other extension, listing these.
+InputFormat input_format(const std::filesystem::path &path);
+
+// What an imported file is rendered with unless told otherwise: documented in
+// docs/importers.md. No camera: it is framed.
+Scene import_defaults();
+
+struct InputOptions {
+    MoleculeOptions molecule;
+    std::string scene_defaults;  // --scene-defaults FILE.json; only for imported files
+    ParseOptions parse;          // for scene files
+};
+
+// Any input as a Scene: a scene file as it stands; an imported file's cylinders
+// with import_defaults(), whose keys the --scene-defaults file replaces.
+Scene load_input(const std::filesystem::path &path, const InputOptions &options);
+
+}  // namespace cylcast

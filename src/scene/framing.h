@@ -1,0 +1,53 @@
+// Cameras a user need not work out: the framing of a scene that states none (every
+// imported file), orthographic views of any scene, and orbits around the target for
+// --view and turntables. All in double precision, rounded once to the scene's floats.
+#pragma once
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <optional>
+
+#include "scene/scene.h"
+
+namespace cylcast {
+
+// A sphere holding every cylinder whole, caps and rims included.
+struct BoundingSphere {
+    glm::dvec3 centre{0};
+    double radius = 1;  // of an empty scene: a unit sphere at the origin
+};
+BoundingSphere bounding_sphere(const LargeVector<CylinderDesc> &cylinders);
+
+// The field of view of a framed perspective camera: narrow enough that long shapes
+// keep their proportions, as molecular viewers do.
+inline constexpr float kFramingFovDegrees = 30;
+// The sphere's outline fills this share of the image's shorter side.
+inline constexpr double kFramingFill = 0.9;
+
+// A camera on the +z side of the sphere's centre looking at it along -z, y up, the
+// sphere within kFramingFill of the view. Orthographic: the eye at two radii.
+CameraDesc framing_camera(const BoundingSphere &sphere, const ImageDesc &image, Projection projection);
+
+// The camera moved around its target: first raised by `elevation` degrees towards
+// its up vector, then turned by `azimuth` degrees about the up axis through the
+// target (right-handed about up: from the framing camera's +z, azimuth 90 puts the
+// eye on +x). Up stays up, so the eye may not reach the up axis: an InputError names
+// `flag` if it would. A zero orbit returns the camera as it is.
+CameraDesc orbit(const CameraDesc &camera, double azimuth, double elevation, const char *flag = "--view");
+
+// The same view seen orthographically: the view's height is that of the pinhole's
+// view at the target's distance.
+CameraDesc orthographic_view(const CameraDesc &camera);
+
+struct ViewOptions {
+    bool orthographic = false;            // --orthographic
+    std::optional<glm::dvec2> view;       // --view azimuth,elevation in degrees
+};
+
+// The camera the scene is rendered with: framed where the scene has none, made
+// orthographic on request, then orbited by `view`. Sets has_camera.
+void frame_scene(Scene &scene, const ViewOptions &options);
+// As frame_scene without the orbit: the camera turntables and views orbit.
+CameraDesc base_camera(const Scene &scene, bool orthographic);
+
+}  // namespace cylcast

@@ -1,0 +1,23 @@
+// Writing scene files: what `cylcast convert` hands the user to edit. Every float is
+// written so that the loader reads back the very same float, so rendering the file
+// gives the bytes that rendering the input gave.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <string>
+
+#include "scene/scene.h"
+
+namespace cylcast {
+
+// The scene as JSON, version 1 (docs/scene-format.md): one cylinder a line. A scene
+// without a camera is written without one, and is framed again when read.
+std::string scene_json(const Scene &scene);
+
+// InputError unless `path` ends in .json and a file can be made there.
+void check_scene_output_path(const std::filesystem::path &path);
+// scene_json written in place of `path`, as images are (image/output_file.h).
+void write_scene_file(const std::filesystem::path &path, const Scene &scene, const std::atomic<bool> *cancel);
+
+}  // namespace cylcast

@@ -20,6 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include "image/image.h"
+#include "image/image_file.h"
 #include "util/stopwatch.h"
 
 extern char **environ;
@@ -758,6 +760,29 @@ TEST_F(Cli, InterruptedTurntableKeepsTheFinishedFrames) {
     for (const std::string &name : names) {
         Outcome same = run("diff " + path(name) + " " + path(name));  // each decodes: a whole PNG
         EXPECT_EQ(same.code, 0) << name << same.err;
+    }
+}
+
+// The real files of Debian's pymol-data (and the SWC neuron of the source tree), with
+// no flag at all: the picture is framed, nothing touches the image's edge, and the
+// molecule fills much of its height.
+TEST_F(Cli, RealFilesAreFramedWithNoFlags) {
+    const std::string pymol = "/usr/share/pymol/data/demo/";
+    for (const std::string &input : {pymol + "1tii.pdb", pymol + "pept.pdb", (kSource / "scenes" / "neuron.swc").string()}) {
+        Outcome r = run("render " + input + " -o " + path("ids.png") + " --aov id");
+        ASSERT_EQ(r.code, 0) << input << r.err;
+        EXPECT_NE(r.out.find("1280x960"), std::string::npos) << r.out;
+        const cylcast::Image image = cylcast::read_image(path("ids.png"));
+        const std::vector<std::uint32_t> ids = cylcast::decode_ids(image);
+        unsigned top = image.height, bottom = 0;
+        for (unsigned y = 0; y < image.height; ++y) {
+            for (unsigned x = 0; x < image.width; ++x) {
+                if (ids[std::size_t(y) * image.width + x] == 0) continue;
+                EXPECT_TRUE(x > 0 && y > 0 && x + 1 < image.width && y + 1 < image.height) << input;
+                top = std::min(top, y), bottom = std::max(bottom, y);
+            }
+        }
+        EXPECT_GT(bottom - top, image.height / 3) << input;
     }
 }
 

@@ -628,18 +628,19 @@ TEST_F(Cli, StatsSplitTheTime) {
 // Every input the source tree ships, imported ones at a small size: `check` finds the
 // backends in exact agreement, from the framed view and from another, orthographic one.
 TEST_F(Cli, CheckAgreesOnEveryImportedScene) {
-    int scenes = 0;
+    std::vector<fs::path> inputs{kSource / "tests" / "data" / "ethanol.cif", "/usr/share/pymol/data/demo/1tii.pdb"};
     for (const fs::directory_entry &entry : fs::directory_iterator(kSource / "scenes")) {
         const std::string extension = entry.path().extension().string();
-        if (extension == ".json" || extension == ".md") continue;
-        ++scenes;
+        if (extension != ".json" && extension != ".md") inputs.push_back(entry.path());
+    }
+    EXPECT_GE(inputs.size(), 5u);
+    for (const fs::path &input : inputs) {
         for (const char *view : {"", " --view 35,20 --orthographic"}) {
-            Outcome r = run("check " + entry.path().string() + " --width 96 --height 72 --spp 2 --tolerance exact" + view);
-            EXPECT_EQ(r.code, 0) << entry.path() << view << "\n" << r.out << r.err;
+            Outcome r = run("check " + input.string() + " --width 96 --height 72 --spp 2 --tolerance exact" + view);
+            EXPECT_EQ(r.code, 0) << input << view << "\n" << r.out << r.err;
             EXPECT_NE(r.out.find("agree"), std::string::npos) << r.out;
         }
     }
-    EXPECT_GE(scenes, 2);
 }
 
 // convert writes the scene an input renders as: rendering that file gives the very
@@ -649,7 +650,9 @@ TEST_F(Cli, ConvertThenRenderIsTheSameImage) {
       "cylinders": [{"base": [0, -1, 0], "top": [0.5, 1, 0.2], "radius": 0.3},
                     {"base": [2, 0, 1], "top": [2, 0, -1], "radius": 0.7, "caps": false}]})");
     const std::string inputs[] = {path("unframed.json"), (kSource / "scenes" / "neuron.swc").string(),
-                                  (kSource / "scenes" / "pipes.csv").string()};
+                                  (kSource / "scenes" / "pipes.csv").string(),
+                                  (kSource / "scenes" / "ethanol.pdb").string(),
+                                  (kSource / "tests" / "data" / "ethanol.cif").string()};
     for (const std::string &input : inputs) {
         for (const char *flags : {" --width 64 --height 48", " --width 48 --height 64 --view -60,40 --orthographic"}) {
             Outcome c = run("convert " + input + " -o " + path("c.json") + flags);

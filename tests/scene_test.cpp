@@ -356,15 +356,15 @@ const BadField kBadFields[] = {
     {"WidthFraction", "/image/width", "2.5", "scene.json: image.width must be an integer, got 2.5"},
     {"WidthPointZero", "/image/width", "2.0", "scene.json: image.width must be an integer, got 2.0"},
     {"HeightString", "/image/height", "\"2\"", "scene.json: image.height must be an integer, got \"2\""},
-    {"SppExponent", "/image/spp", "1e1", "scene.json: image.spp must be an integer, got 10.0"},
+    {"SppExponent", "/image/spp", "1e1", "scene.json: image.spp must be an integer, got 1e1"},
     {"VersionFraction", "/version", "1.5", "scene.json: version must be an integer, got 1.5"},
 
     // Numbers beyond a float, or a double.
     {"ColorBeyondFloat", "/cylinders/0/color/0", "1e39",
-     "scene.json: cylinders[0].color[0] must be within float range, got 1e+39"},
-    {"AmbientBeyondFloat", "/ambient", "-1e39", "scene.json: ambient must be within float range, got -1e+39"},
+     "scene.json: cylinders[0].color[0] must be within float range, got 1e39"},
+    {"AmbientBeyondFloat", "/ambient", "-1e39", "scene.json: ambient must be within float range, got -1e39"},
     {"DirectionBeyondFloat", "/lights/1/direction/2", "3.5e38",
-     "scene.json: lights[1].direction[2] must be within float range, got 3.5e+38"},
+     "scene.json: lights[1].direction[2] must be within float range, got 3.5e38"},
     {"FovBeyondDouble", "/camera/fov", "1e400", "scene.json: camera.fov must be within float range, got 1e400"},
     {"BaseBeyondDouble", "/cylinders/1/base/2", "-1e400",
      "scene.json: cylinders[1].base[2] must be within float range, got -1e400"},
@@ -373,13 +373,13 @@ const BadField kBadFields[] = {
     {"EyeTooFar", "/camera/eye/0", "2000000000",
      "scene.json: camera.eye[0] must be between -1e9 and 1e9, got 2000000000"},
     {"TargetTooFar", "/camera/target/2", "-1.5e9",
-     "scene.json: camera.target[2] must be between -1e9 and 1e9, got -1500000000.0"},
+     "scene.json: camera.target[2] must be between -1e9 and 1e9, got -1.5e9"},
     {"BaseTooFar", "/cylinders/1/base/1", "1e10",
-     "scene.json: cylinders[1].base[1] must be between -1e9 and 1e9, got 10000000000.0"},
+     "scene.json: cylinders[1].base[1] must be between -1e9 and 1e9, got 1e10"},
     {"TopTooFar", "/cylinders/0/top/0", "-2e9",
-     "scene.json: cylinders[0].top[0] must be between -1e9 and 1e9, got -2000000000.0"},
+     "scene.json: cylinders[0].top[0] must be between -1e9 and 1e9, got -2e9"},
     {"RadiusTooBig", "/cylinders/0/radius", "1.5e9",
-     "scene.json: cylinders[0].radius must be between -1e9 and 1e9, got 1500000000.0"},
+     "scene.json: cylinders[0].radius must be between -1e9 and 1e9, got 1.5e9"},
 
     // Value rules.
     {"RadiusNegative", "/cylinders/1/radius", "-1", "scene.json: cylinders[1].radius must be > 0, got -1"},
@@ -394,10 +394,10 @@ const BadField kBadFields[] = {
     {"LightColorNegative", "/lights/1/color/0", "-2", "scene.json: lights[1].color[0] must be >= 0, got -2"},
     {"AmbientNegative", "/ambient", "-0.1", "scene.json: ambient must be >= 0, got -0.1"},
     // Bounded so that shading cannot overflow to inf (and 0 * inf to NaN).
-    {"CylinderColorHuge", "/cylinders/0/color/0", "3e38", "scene.json: cylinders[0].color[0] must be <= 1e6, got 3e+38"},
+    {"CylinderColorHuge", "/cylinders/0/color/0", "3e38", "scene.json: cylinders[0].color[0] must be <= 1e6, got 3e38"},
     {"LightColorHuge", "/lights/0/color/2", "1000001", "scene.json: lights[0].color[2] must be <= 1e6, got 1000001"},
-    {"BackgroundHuge", "/background/0", "1e7", "scene.json: background[0] must be <= 1e6, got 10000000.0"},
-    {"AmbientHuge", "/ambient", "2e6", "scene.json: ambient must be <= 1e6, got 2000000.0"},
+    {"BackgroundHuge", "/background/0", "1e7", "scene.json: background[0] must be <= 1e6, got 1e7"},
+    {"AmbientHuge", "/ambient", "2e6", "scene.json: ambient must be <= 1e6, got 2e6"},
     {"ProjectionUnknown", "/camera/projection", "\"fisheye\"",
      "scene.json: camera.projection must be \"perspective\" or \"orthographic\", got \"fisheye\""},
     {"ProjectionNotAString", "/camera/projection", "1",
@@ -432,7 +432,7 @@ const BadField kBadFields[] = {
     {"HeightWrapsToOne", "/image/height", "-4294967295",
      "scene.json: image.height must be in 1..16384, got -4294967295"},
     {"WidthBeyondUint64", "/image/width", "99999999999999999999",
-     "scene.json: image.width must be an integer, got 1e+20"},
+     "scene.json: image.width must be an integer, got 99999999999999999999"},
     {"VersionTwo", "/version", "2", "scene.json: version must be 1, got 2"},
     {"VersionZero", "/version", "0", "scene.json: version must be 1, got 0"},
 };
@@ -440,8 +440,15 @@ const BadField kBadFields[] = {
 INSTANTIATE_TEST_SUITE_P(ParseScene, BadFieldTest, testing::ValuesIn(kBadFields),
                          [](const testing::TestParamInfo<BadField> &info) { return std::string(info.param.name); });
 
+// The file never wrote the default: the message says it is one, and what would do.
 TEST(ParseScene, DefaultUpParallelToViewIsRejected) {
     EXPECT_EQ(error_for(R"({"camera": {"eye": [0, 5, 0], "target": [0, 0, 0]}, "cylinders": []})"),
+              "scene.json: camera.up (default [0,1,0]) must not be parallel to the view direction (target - eye): "
+              "set camera.up, for example to [0,0,1]");
+    EXPECT_EQ(error_for(R"({"camera": {"eye": [0, -10, 1e-8], "target": [0, 0, 0]}, "cylinders": []})"),
+              "scene.json: camera.up (default [0,1,0]) must not be parallel to the view direction (target - eye): "
+              "set camera.up, for example to [1,0,0]");
+    EXPECT_EQ(error_for(R"({"camera": {"eye": [0, 5, 0], "target": [0, 0, 0], "up": [0, 1, 0]}, "cylinders": []})"),
               "scene.json: camera.up must not be parallel to the view direction (target - eye), got [0,1,0]");
 }
 
@@ -449,7 +456,7 @@ TEST(ParseScene, UpWithinThresholdOfViewIsRejected) {
     // 1e-8 off the -z view direction: below the 1e-6 threshold, so parallel.
     EXPECT_EQ(error_for(R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "up": [1e-8, 0, 1]},
                             "cylinders": []})"),
-              "scene.json: camera.up must not be parallel to the view direction (target - eye), got [1e-08,0,1]");
+              "scene.json: camera.up must not be parallel to the view direction (target - eye), got [1e-8,0,1]");
 }
 
 TEST(ParseScene, TooManyCylindersIsRejected) {
@@ -488,7 +495,7 @@ TEST(ParseScene, NumbersWithLongExponentsAreReadAsBefore) {
     EXPECT_EQ(scene.ambient, 10);
     EXPECT_EQ(scene.background.x, 0);
     EXPECT_EQ(error_for(with_field("/ambient", "1e00000000000000000000039")),
-              "scene.json: ambient must be within float range, got 1e+39");
+              "scene.json: ambient must be within float range, got 1e00000000000000000000039");
 }
 
 // --- Duplicate keys -------------------------------------------------------------------
@@ -520,16 +527,17 @@ TEST(ParseScene, SameKeyInSiblingObjectsIsFine) {
 void expect_syntax_error(std::string_view text, const std::string &position) {
     const std::string message = error_for(text);
     EXPECT_EQ(message.rfind("scene.json: invalid JSON: ", 0), 0u) << message;
-    EXPECT_NE(message.find("(" + position + ")"), std::string::npos) << message;
+    EXPECT_NE(message.find(position), std::string::npos) << message;
     EXPECT_EQ(message.find("json.exception"), std::string::npos) << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
 }
 
 TEST(ParseScene, SyntaxErrorsNameTheSourceAndPosition) {
-    expect_syntax_error("{\n  \"cylinders\": [],\n}", "line 3, column 1");
+    expect_syntax_error("{\n  \"cylinders\": [],\n}", "trailing comma at line 2, column 18");
     expect_syntax_error("", "line 1, column 1");
     expect_syntax_error("{\"cylinders\": []} x", "line 1, column 19");
-    expect_syntax_error("{\"a\": [1 2]}", "line 1, column 10");
+    expect_syntax_error("{\"a\": [1 2]}", "missing comma before line 1, column 10?");
+    expect_syntax_error("{\n  \"cylinders\": [],\n  \"ambient\": }", "(line 3, column 14)");
 }
 
 // nlohmann alone would stop at a NUL and accept the scene before it.
@@ -541,9 +549,9 @@ TEST(ParseScene, NulBytesAreRejected) {
 }
 
 TEST(ParseScene, SyntaxErrorKeepsNlohmannsExplanation) {
-    EXPECT_EQ(error_for("{\n  \"cylinders\": [],\n}"),
-              "scene.json: invalid JSON: syntax error while parsing object key - unexpected '}'; "
-              "expected string literal (line 3, column 1)");
+    EXPECT_EQ(error_for("{\n  \"cylinders\": [],\n  \"ambient\": }"),
+              "scene.json: invalid JSON: syntax error while parsing value - unexpected '}'; "
+              "expected '[', '{', or a literal (line 3, column 14)");
 }
 
 // Every proper prefix of a scene is unfinished JSON, whatever the cut.
@@ -661,6 +669,82 @@ TEST(ParseScene, SyntaxErrorsComeFirstThenFileOrder) {
               "scene.json: invalid JSON: syntax error while parsing value - unexpected '}'; "
               "expected '[', '{', or a literal (line 1, column 82)");
     EXPECT_EQ(error_for(start + R"("ambient": -5})"), "scene.json: cylinders[0].radius must be > 0, got -1");
+}
+
+// The commonest slips are named, with where to look, before nlohmann's words: each is
+// told by the bytes next to the token nlohmann stopped at.
+TEST(ParseScene, SyntaxSlipsNameTheirLikelyCause) {
+    EXPECT_EQ(error_for("{\n  \"cylinders\": []\n  \"ambient\": 0.1\n}"),
+              "scene.json: invalid JSON: missing comma before line 3, column 3? (syntax error while parsing "
+              "object - unexpected string literal; expected '}')");
+    EXPECT_EQ(error_for("{\"a\": [1 2]}"),
+              "scene.json: invalid JSON: missing comma before line 1, column 10? (syntax error while parsing "
+              "array - unexpected number literal; expected ']')");
+    EXPECT_EQ(error_for("{\"cylinders\": [{} {}]}"),
+              "scene.json: invalid JSON: missing comma before line 1, column 19? (syntax error while parsing "
+              "array - unexpected '{'; expected ']')");
+    EXPECT_EQ(error_for("{\"shadows\": true \"ambient\": 0}"),
+              "scene.json: invalid JSON: missing comma before line 1, column 18? (syntax error while parsing "
+              "object - unexpected string literal; expected '}')");
+    EXPECT_EQ(error_for("{\"ambient\" 0.1}"),
+              "scene.json: invalid JSON: missing colon before line 1, column 12? (syntax error while parsing "
+              "object separator - unexpected number literal; expected ':')");
+    EXPECT_EQ(error_for("{\n  \"cylinders\": [],\n}"),
+              "scene.json: invalid JSON: trailing comma at line 2, column 18: JSON allows none before '}' "
+              "(syntax error while parsing object key - unexpected '}'; expected string literal)");
+    EXPECT_EQ(error_for("{\"background\": [1, 2, 3,\n]}"),
+              "scene.json: invalid JSON: trailing comma at line 1, column 24: JSON allows none before ']' "
+              "(syntax error while parsing value - unexpected ']'; expected '[', '{', or a literal)");
+    EXPECT_EQ(error_for("{\n  // the scene\n  \"cylinders\": []\n}"),
+              "scene.json: invalid JSON: comment at line 2, column 3: JSON has no comments (syntax error while "
+              "parsing object key - invalid literal; last read: '{<U+000A>  /'; expected string literal)");
+    EXPECT_EQ(error_for("{\"cylinders\": [] /* none */}"),
+              "scene.json: invalid JSON: comment at line 1, column 18: JSON has no comments (syntax error while "
+              "parsing object - invalid literal; last read: '\"cylinders\": [] /'; expected '}')");
+    EXPECT_EQ(error_for("{'cylinders': []}"),
+              "scene.json: invalid JSON: single quote at line 1, column 2: JSON strings use double quotes "
+              "(syntax error while parsing object key - invalid literal; last read: '{''; expected string "
+              "literal)");
+    EXPECT_EQ(error_for("{\"ambient\": 0.1, name: 1}"),
+              "scene.json: invalid JSON: unquoted key at line 1, column 18: JSON keys are strings in double "
+              "quotes (syntax error while parsing object key - invalid literal; last read: '0.1, na'; expected "
+              "string literal)");
+    EXPECT_EQ(error_for("\nHEADER    PLANT PROTEIN\nATOM      1  N"),
+              "scene.json: invalid JSON: the file does not look like JSON: it starts with 'HEADER    PLANT "
+              "PROTEIN' (syntax error while parsing value - invalid literal; last read: '<U+000A>H')");
+}
+
+// Other syntax errors keep nlohmann's words alone, and a slip's marks inside a string
+// or a word are no slip.
+TEST(ParseScene, SyntaxErrorsWithoutAPlainCauseAreLeftAsTheyAre) {
+    EXPECT_EQ(error_for("{\"ambient\": }"),
+              "scene.json: invalid JSON: syntax error while parsing value - unexpected '}'; expected '[', '{', "
+              "or a literal (line 1, column 13)");
+    EXPECT_EQ(error_for("{\"a//b\": tru//e}"),
+              "scene.json: invalid JSON: syntax error while parsing value - invalid literal; last read: "
+              "'\"a//b\": tru/' (line 1, column 13)");
+    EXPECT_EQ(error_for("{\"cylinders\": [],, \"ambient\": 0}"),
+              "scene.json: invalid JSON: syntax error while parsing object key - unexpected ','; expected "
+              "string literal (line 1, column 18)");
+    EXPECT_EQ(error_for("{\"ambient\": perspective}"),
+              "scene.json: invalid JSON: syntax error while parsing value - invalid literal; last read: "
+              "'\"ambient\": p' (line 1, column 13)");
+}
+
+// A number is shown as the file writes it, not as the double it became.
+TEST(ParseScene, NumbersAreShownAsWritten) {
+    EXPECT_EQ(error_for(with_field("/cylinders/0/radius", "1e-400")),
+              "scene.json: cylinders[0].radius must be > 0, got 1e-400");
+    EXPECT_EQ(error_for(with_field("/cylinders/0/radius", "-0")), "scene.json: cylinders[0].radius must be > 0, got -0");
+    EXPECT_EQ(error_for(with_field("/cylinders/0/radius", "-0.0E+0")),
+              "scene.json: cylinders[0].radius must be > 0, got -0.0E+0");
+    EXPECT_EQ(error_for(with_field("/cylinders/1/top", "[ 1.0 , 2E0,3.000 ]")),
+              "scene.json: cylinders[1].top must differ from base, got [1.0,2E0,3.000]");
+    EXPECT_EQ(error_for(with_field("/cylinders/0/color", R"([-0, {"1e5": [1e-400, "2"]}, 1E1, 4])")),
+              "scene.json: cylinders[0].color must be an array of 3 numbers, got [-0,{\"1e5\":[1e-400,\"2\"]},"
+              "1E1,4]");
+    EXPECT_EQ(error_for(with_field("/image/width", "1" + std::string(200, '0'))),
+              "scene.json: image.width must be an integer, got 1" + std::string(76, '0') + "...");
 }
 
 // --- Messages stay short and on one line --------------------------------------------

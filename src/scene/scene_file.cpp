@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -132,6 +133,12 @@ public:
         source_->reject(path_, problem + ", got " + got);
     }
     [[noreturn]] void fail(const std::string &problem) const { source_->reject_showing(path_, problem, text_); }
+
+    // For a rule across keys, checked after the object: names `key`, shows nothing.
+    [[noreturn]] void fail_member(std::string_view key, const std::string &problem) const {
+        const Path path{path_, key, 0, false};
+        source_->reject(&path, problem);
+    }
 
     // For a rule across keys, checked after the object: names `key` and shows `shown`.
     [[noreturn]] void fail_member(std::string_view key, std::string_view shown, const std::string &problem) const {
@@ -318,13 +325,20 @@ bool parallel(glm::dvec3 a, glm::dvec3 b) {
     return glm::length(glm::cross(glm::normalize(a), glm::normalize(b))) < 1e-6;
 }
 
+// An up for a camera looking along `view`: the axis least along it (z, then x, on a tie),
+// which is never parallel to it.
+const char *axis_across(glm::dvec3 view) {
+    const glm::dvec3 a = glm::abs(view);
+    if (a.z <= a.x && a.z <= a.y) return "[0,0,1]";
+    return a.x <= a.y ? "[1,0,0]" : "[0,1,0]";
+}
+
 CameraDesc read_camera(Field &field) {
     enum { kEye, kTarget, kUp, kFov, kProjection, kHeight };
     static constexpr Keys<6> known{"eye", "target", "up", "fov", "projection", "height"};
     static constexpr Keys<2> projections{"perspective", "orthographic"};
     CameraDesc camera;
-    // The default is checked too, as if the file had said it.
-    std::string_view target_text, up_text = "[0,1,0]", fov_text, height_text;
+    std::string_view target_text, up_text, fov_text, height_text;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
         case kEye: camera.eye = member.vec3(&Field::coordinate); break;
@@ -343,8 +357,14 @@ CameraDesc read_camera(Field &field) {
     });
     field.require(seen, known, {kEye, kTarget});
     if (camera.target == camera.eye) field.fail_member("target", target_text, "must differ from camera.eye");
-    if (parallel(glm::dvec3(camera.up), glm::dvec3(camera.target) - glm::dvec3(camera.eye)))
-        field.fail_member("up", up_text, "must not be parallel to the view direction (target - eye)");
+    const glm::dvec3 view = glm::dvec3(camera.target) - glm::dvec3(camera.eye);
+    if (parallel(glm::dvec3(camera.up), view)) {
+        static constexpr const char *kRule = "must not be parallel to the view direction (target - eye)";
+        if (seen & (1u << kUp)) field.fail_member("up", up_text, kRule);
+        // The default is checked too, but the file never said it: say what to write.
+        field.fail_member("up", std::string("(default [0,1,0]) ") + kRule + ": set camera.up, for example to " +
+                                    axis_across(view));
+    }
     if (camera.projection == Projection::orthographic) {
         field.require(seen, known, {kHeight});
         if (seen & (1u << kFov)) field.fail_member("fov", fov_text, "is for the perspective projection only");

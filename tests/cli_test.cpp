@@ -227,7 +227,7 @@ TEST_F(Cli, BadArgumentsAndPaths) {
 // A submission that outlives --timeout is reported and the run ends, never hangs.
 TEST_F(Cli, FenceTimeoutIsAFailureWithoutOutput) {
     Outcome r = run("render " + (kSource / "scenes" / "random_1000.json").string() + " -o " + path("t.png") +
-                    " --timeout 0.001");
+                    " --backend vulkan --timeout 0.001");
     EXPECT_EQ(r.code, 3);
     EXPECT_NE(r.err.find("vkWaitForFences: VK_TIMEOUT"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("0.001 s"), std::string::npos) << r.err;
@@ -361,7 +361,7 @@ TEST_F(Cli, EveryFailureKeepsTheOldOutput) {
     fs::path bad = write("bad.json", R"({"cylinders": [{"radius": 0}]})");
     const std::string old = "previous contents";
     const std::pair<std::string, int> cases[] = {
-        {(kSource / "scenes" / "random_1000.json").string() + " --timeout 0.001", 3},
+        {(kSource / "scenes" / "random_1000.json").string() + " --backend vulkan --timeout 0.001", 3},
         {scene.string() + " --width 16384 --height 16384 --spp 65", 2},
         {bad.string(), 2},
     };
@@ -787,6 +787,84 @@ TEST_F(Cli, RealFilesAreFramedWithNoFlags) {
         }
         EXPECT_GT(bottom - top, image.height / 3) << input;
     }
+}
+
+// ---- the first hour ---------------------------------------------------------------
+
+// auto renders on Vulkan when the default device is a GPU, and on the CPU backend when
+// it is a CPU implementation such as lavapipe; --stats says which and why.
+TEST_F(Cli, AutoPicksTheFasterBackendAndSaysSo) {
+    fs::path scene = write("s.json", kSmallScene);
+    Outcome devices = run("devices");
+    ASSERT_EQ(devices.code, 0) << devices.err;
+    const bool cpu_device = devices.out.find("(CPU, Vulkan") != std::string::npos &&
+                            devices.out.find("GPU, Vulkan") == std::string::npos;
+    Outcome r = run("render " + scene.string() + " -o " + path("a.png") + " --stats");
+    ASSERT_EQ(r.code, 0) << r.err;
+    if (cpu_device) {
+        EXPECT_NE(r.out.find(", cpu, "), std::string::npos) << r.out;
+        EXPECT_NE(r.err.find("stats: auto chose the CPU backend: the only Vulkan device, "), std::string::npos) << r.err;
+    } else {
+        EXPECT_NE(r.out.find(", vulkan: "), std::string::npos) << r.out;
+        EXPECT_NE(r.err.find("stats: auto chose Vulkan"), std::string::npos) << r.err;
+    }
+    // Either way, the same image as both backends named.
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("v.png") + " --backend vulkan").code, 0);
+    EXPECT_EQ(slurp(path("a.png")), slurp(path("v.png")));
+}
+
+TEST_F(Cli, MistypedOptionsGetTheNearestOne) {
+    fs::path scene = write("s.json", kSmallScene);
+    Outcome r = run("render " + scene.string() + " -o " + path("x.png") + " --widht 40 --backnd cpu --zzzzzz");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("cylcast: unknown option --widht; did you mean --width?"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("cylcast: unknown option --backnd; did you mean --backend?"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("--zzzzzz; did you mean"), std::string::npos) << r.err;  // nothing near it
+    EXPECT_FALSE(fs::exists(path("x.png")));
+}
+
+TEST_F(Cli, CountsReadAsEnglish) {
+    fs::path scene = write("s.json", kSmallScene);  // one cylinder, one light
+    Outcome r = run("check " + scene.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find(", 1 cylinder, 1 light\n"), std::string::npos) << r.out;
+    Outcome render = run("render " + scene.string() + " -o " + path("x.png"));
+    EXPECT_NE(render.out.find(" 1 cylinder, "), std::string::npos) << render.out;
+    Outcome device = run("render " + scene.string() + " -o " + path("x.png") + " --backend vulkan --device 7");
+    EXPECT_EQ(device.code, 2);
+    EXPECT_NE(device.err.find("--device 7 does not exist: there is 1 device (see `cylcast devices`)"), std::string::npos)
+        << device.err;
+}
+
+// A render that will take more than a minute says so early, in one line, off a
+// terminal too; --quiet silences it.
+TEST_F(Cli, LongRendersTellTheirEstimate) {
+    fs::path scene = write("endless.json", endless_scene());
+    for (bool quiet : {false, true}) {
+        std::vector<std::string> args{"render", scene.string(), "-o", path("out.png"), "--backend", "cpu"};
+        if (quiet) args.push_back("--quiet");
+        pid_t pid = start(args);
+        ASSERT_GT(pid, 0);
+        const std::string line = "cylcast: this render will take about ";
+        for (cylcast::Stopwatch watch; watch.milliseconds() < (quiet ? 3000 : 60000);) {
+            if (slurp(path("stderr")).find(line) != std::string::npos) break;
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        kill(pid, SIGINT);
+        Outcome r = finish(pid);
+        EXPECT_EQ(r.code, 130) << r.err;
+        EXPECT_EQ(r.err.find(line) != std::string::npos, !quiet) << r.err;
+        if (!quiet) EXPECT_NE(r.err.find(" more (from the rate of its first "), std::string::npos) << r.err;
+    }
+}
+
+// The README's pictures are what their commands render today, byte for byte.
+TEST_F(Cli, ReadmePicturesMatchTheirCommands) {
+    ASSERT_EQ(run("render " + (kSource / "scenes" / "demo.json").string() + " -o " + path("demo.png")).code, 0);
+    EXPECT_EQ(slurp(path("demo.png")), slurp(kSource / "docs" / "demo.png")) << "docs/demo.png is stale";
+    ASSERT_EQ(run("render /usr/share/pymol/data/demo/1tii.pdb --view 76,-15 --width 960 --height 720 -o " +
+                  path("protein.png")).code, 0);
+    EXPECT_EQ(slurp(path("protein.png")), slurp(kSource / "docs" / "protein.png")) << "docs/protein.png is stale";
 }
 
 }  // namespace

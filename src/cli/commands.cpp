@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +23,7 @@
 #include "scene/scene_writer.h"
 #include "util/error.h"
 #include "util/stopwatch.h"
+#include "util/text.h"
 #include "vulkan/vulkan_renderer.h"
 
 namespace cylcast {
@@ -53,6 +55,7 @@ struct RenderFlags {
     unsigned band_rows = 0;
     bool quiet = false;
     bool stats = false;
+    mutable std::string backend_choice;  // what --backend auto chose, for --stats
 
     void add_to(CLI::App &cmd) {
         cmd.add_option("scene", scene, "Scene file (.json), molecule (.pdb, .ent, .cif, .mmcif, also .gz), neuron (.swc) "
@@ -114,6 +117,7 @@ struct RenderFlags {
     RendererOptions options(Backend backend) const {
         RendererOptions o;
         o.backend = backend;
+        o.choice = &backend_choice;
         o.threads = threads;
         o.vulkan.device = device;
         o.vulkan.validate = validate || validation_requested_by_environment();
@@ -262,7 +266,8 @@ struct RenderCommand {
             ->required();
         cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal")
             ->check(CLI::IsMember({"color", "id", "depth", "normal"}));
-        cmd->add_option("--backend", backend_name, "auto (default: vulkan, else the CPU with a warning), vulkan or cpu")
+        cmd->add_option("--backend", backend_name,
+                        "auto (default: Vulkan on a GPU, else the CPU backend, which outruns a CPU's Vulkan), vulkan or cpu")
             ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));
         cmd->add_option("--frames", frames, "A turntable of N frames, the eye turning about the up axis")
             ->check(CLI::Range(1u, 100000u));
@@ -376,10 +381,13 @@ struct RenderCommand {
         }
         if (!flags.quiet) {
             std::string what = frames ? std::to_string(views.size()) + " frames " + output : output;
-            std::printf("%s: %ux%u %s, %u cylinders, %s, %.1f ms\n", what.c_str(), frame.width, frame.height,
-                        aov_name.c_str(), frame.cylinder_count, description.c_str(), render_ms);
+            std::printf("%s: %ux%u %s, %s, %s, %.1f ms\n", what.c_str(), frame.width, frame.height, aov_name.c_str(),
+                        count_of(frame.cylinder_count, "cylinder").c_str(), description.c_str(), render_ms);
         }
-        if (flags.stats) print_stats(load_ms, build_ms, render_ms, write_ms, estimate);
+        if (flags.stats) {
+            if (!flags.backend_choice.empty()) std::fprintf(stderr, "stats: %s\n", flags.backend_choice.c_str());
+            print_stats(load_ms, build_ms, render_ms, write_ms, estimate);
+        }
     }
 };
 
@@ -409,7 +417,7 @@ struct ConvertCommand {
         Scene scene = flags.read_framed(shape, load_ms);
         stop_if_interrupted();
         write_scene_file(output, scene, &interrupt_requested());
-        if (!flags.quiet) std::printf("%s: %zu cylinders\n", output.c_str(), scene.cylinders.size());
+        if (!flags.quiet) std::printf("%s: %s\n", output.c_str(), count_of(scene.cylinders.size(), "cylinder").c_str());
     }
 };
 
@@ -492,8 +500,9 @@ struct CheckCommand {
         bool pass = comparison.pass();
         result = pass ? kExitOk : kExitDiffers;
         if (flags.quiet && pass) return;
-        std::printf("%s: %ux%u, %u spp, %u cylinders, %u lights\n", flags.scene.c_str(), scene.width(), scene.height(),
-                    kernel::sample_count(scene.frame), scene.frame.cylinder_count, scene.frame.light_count);
+        std::printf("%s: %ux%u, %u spp, %s, %s\n", flags.scene.c_str(), scene.width(), scene.height(),
+                    kernel::sample_count(scene.frame), count_of(scene.frame.cylinder_count, "cylinder").c_str(),
+                    count_of(scene.frame.light_count, "light").c_str());
         std::printf("  %s (%.1f ms) against %s (%.1f ms), tolerance %s\n", cpu->description().c_str(), cpu_ms,
                     gpu_name.c_str(), gpu_ms, tol.exact ? "exact" : "gpu");
         print_reports(reports);
@@ -559,6 +568,46 @@ void list_devices(bool validate) {
     std::printf("(* the default; pick another with --device N)\n");
 }
 
+// Edits (insertions, deletions, substitutions) from a to b.
+std::size_t edit_distance(const std::string &a, const std::string &b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diagonal = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diagonal = up;
+        }
+    }
+    return row[b.size()];
+}
+
+// "--widht": one line naming the command's flag nearest to each unknown one, when one
+// is within two edits of it.
+void suggest_options(const CLI::App &app, int argc, char **argv) {
+    if (argc < 2) return;
+    const CLI::App *command = nullptr;
+    for (const CLI::App *sub : app.get_subcommands([](const CLI::App *) { return true; }))
+        if (sub->get_name() == argv[1]) command = sub;
+    if (command == nullptr) return;
+    std::vector<std::string> known;
+    for (const CLI::Option *option : command->get_options())
+        for (const std::string &name : option->get_lnames()) known.push_back(name);
+    for (int i = 2; i < argc; ++i) {
+        std::string word = argv[i];
+        if (!word.starts_with("--")) continue;
+        word = word.substr(2, word.find('=') - 2);
+        if (std::find(known.begin(), known.end(), word) != known.end()) continue;
+        const auto nearest = std::min_element(known.begin(), known.end(), [&](const std::string &a, const std::string &b) {
+            return edit_distance(word, a) < edit_distance(word, b);
+        });
+        if (nearest != known.end() && edit_distance(word, *nearest) <= 2)
+            std::fprintf(stderr, "cylcast: unknown option --%s; did you mean --%s?\n", word.c_str(), nearest->c_str());
+    }
+}
+
 int run(int argc, char **argv) {
     CLI::App app{"cylcast: a headless Vulkan compute ray-caster of capped cylinders, cross-checked on the CPU"};
     app.require_subcommand(1);
@@ -580,6 +629,7 @@ int run(int argc, char **argv) {
     } catch (const CLI::Success &e) {
         return app.exit(e);
     } catch (const CLI::ParseError &e) {
+        suggest_options(app, argc, argv);
         app.exit(e);
         return kExitBadInput;
     }

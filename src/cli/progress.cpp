@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
@@ -53,22 +54,50 @@ int interrupted_exit_code() {
     return 128 + (interrupting_signal != 0 ? int(interrupting_signal) : SIGINT);
 }
 
-ProgressBar::ProgressBar(std::uint64_t total, bool wanted) : total_(total), shown_(wanted && isatty(STDERR_FILENO)) {}
+ProgressBar::ProgressBar(std::uint64_t total, bool wanted)
+    : total_(total), wanted_(wanted), shown_(wanted && isatty(STDERR_FILENO)) {}
 
 ProgressBar::~ProgressBar() {
-    if (drawn_) std::fprintf(stderr, "\r%60s\r", "");
+    if (drawn_) std::fprintf(stderr, "\r%70s\r", "");
+}
+
+std::string duration_text(double seconds) {
+    char text[32];
+    if (seconds < 60) std::snprintf(text, sizeof text, "%.0f s", seconds);
+    else if (seconds < 3600) std::snprintf(text, sizeof text, "%.0f min %02.0f s", std::floor(seconds / 60), std::fmod(seconds, 60));
+    else std::snprintf(text, sizeof text, "%.0f h %02.0f min", std::floor(seconds / 3600), std::floor(std::fmod(seconds, 3600) / 60));
+    return text;
 }
 
 void ProgressBar::set_label(std::string label) {
     label_ = std::move(label);
 }
 
+// Seconds left at the rate so far; negative while too little is done to tell.
+double ProgressBar::seconds_left(double now_ms) const {
+    if (done_ == 0 || now_ms < 500) return -1;
+    return now_ms / 1000 * double(total_ - done_) / double(done_);
+}
+
 void ProgressBar::add(std::uint64_t done) {
     done_ = std::min(total_, done_ + done);
     double now = since_start_.milliseconds();
+    announce_if_long(now);
     if (!shown_ || now - last_draw_ms_ < 100) return;
     last_draw_ms_ = now;
     draw();
+}
+
+// One line, on a terminal or not, for a render that will take more than a minute:
+// told once, from the rate of its first seconds.
+void ProgressBar::announce_if_long(double now_ms) {
+    if (announced_ || !wanted_ || now_ms < 1000) return;
+    announced_ = true;
+    const double left = seconds_left(now_ms);
+    if (left + now_ms / 1000 <= 60) return;
+    if (drawn_) std::fprintf(stderr, "\r%70s\r", "");
+    std::fprintf(stderr, "cylcast: this render will take about %s more (from the rate of its first %.1f s)\n",
+                 duration_text(left).c_str(), now_ms / 1000);
 }
 
 void ProgressBar::draw() {
@@ -78,8 +107,10 @@ void ProgressBar::draw() {
     char bar[kWidth + 1];
     for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
     bar[kWidth] = '\0';
-    std::fprintf(stderr, "\r%s [%s] %3d%%  %.1f s", label_.c_str(), bar, int(fraction * 100),
-                 since_start_.milliseconds() / 1000);
+    const double now = since_start_.milliseconds(), left = seconds_left(now);
+    const std::string eta = left < 0 ? "" : ", " + duration_text(left) + " left";
+    std::fprintf(stderr, "\r%s [%s] %3d%%  %.1f s%s ", label_.c_str(), bar, int(fraction * 100), now / 1000,
+                 eta.c_str());
     std::fflush(stderr);
     drawn_ = true;
 }

@@ -18,8 +18,13 @@ const std::atomic<bool> &interrupt_requested();
 // As a shell reports a process the signal ended: 130 for SIGINT, 143 for SIGTERM.
 int interrupted_exit_code();
 
-// "rendering [#######.............]  35%  2.1 s", redrawn at most ten times a second,
-// only when stderr is a terminal and the bar is wanted; erased when done.
+// "rendering [#######.............]  35%  2.1 s, 4 s left", redrawn at most ten times
+// a second, only when stderr is a terminal and the bar is wanted; erased when done.
+// A render that will take more than a minute by the rate of its first second is told
+// so in one line, on a terminal or not, unless the bar is not wanted (--quiet).
+// "12 s", "3 min 05 s", "2 h 10 min".
+std::string duration_text(double seconds);
+
 class ProgressBar {
 public:
     ProgressBar(std::uint64_t total, bool wanted);
@@ -31,10 +36,14 @@ public:
 
 private:
     void draw();
+    double seconds_left(double now_ms) const;
+    void announce_if_long(double now_ms);
 
     std::uint64_t total_;
     std::uint64_t done_ = 0;
+    bool wanted_;
     bool shown_;
+    bool announced_ = false;
     bool drawn_ = false;
     Stopwatch since_start_;
     double last_draw_ms_ = -1e9;

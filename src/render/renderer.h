@@ -83,14 +83,17 @@ inline constexpr std::size_t kCheckBandBytes = std::size_t(256) << 20;
 inline constexpr std::size_t kRenderBandBytes = std::size_t(16) << 20;
 std::vector<RowRange> bands(unsigned width, unsigned height, unsigned rows = 0, std::size_t budget = kCheckBandBytes);
 
-// automatic: Vulkan, or the CPU with a warning on stderr when this machine has no
-// Vulkan loader, driver or device (NoDeviceError).
+// automatic: Vulkan on a GPU; the CPU backend where the only Vulkan device is a CPU
+// implementation such as lavapipe (the CPU backend is faster there), or, with a
+// warning on stderr, where this machine has no Vulkan loader, driver or device
+// (NoDeviceError). A device named with --device is used.
 enum class Backend { automatic, vulkan, cpu };
 
 struct RendererOptions {
     Backend backend = Backend::vulkan;
     unsigned threads = 0;  // cpu: 0 means one per hardware thread
     VulkanOptions vulkan;
+    std::string *choice = nullptr;  // where set, automatic says what it chose and why
 };
 
 std::unique_ptr<Renderer> make_renderer(const RendererOptions &options);

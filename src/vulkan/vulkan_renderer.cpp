@@ -7,6 +7,7 @@
 
 #include "render_comp_spv.h"  // generated at build time from shaders/render.comp
 #include "util/error.h"
+#include "util/text.h"
 #include "util/stopwatch.h"
 #include "vulkan/vk_check.h"
 
@@ -227,8 +228,9 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     std::vector<PhysicalDeviceInfo> devices = instance_->physical_devices();  // throws NoDeviceError when empty
     unsigned index = options.device ? *options.device : default_device(devices);
     if (index >= devices.size()) {
-        throw InputError("--device " + std::to_string(index) + " does not exist: there are " +
-                         std::to_string(devices.size()) + " devices (see `cylcast devices`)");
+        throw InputError("--device " + std::to_string(index) + " does not exist: " +
+                         (devices.size() == 1 ? "there is " : "there are ") + count_of(devices.size(), "device") +
+                         " (see `cylcast devices`)");
     }
     if (const char *why = devices[index].unusable()) {
         throw InputError("--device " + std::to_string(index) + " (" + devices[index].name + ") cannot run cylcast: " + why);

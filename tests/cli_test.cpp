@@ -312,8 +312,8 @@ TEST_F(Cli, UnwritableOutputsAreRefusedBeforeTheRender) {
         {path("plain/x.png"), "cannot create the output file: Not a directory"},
         {"/sys/x.png", "cannot create the output file: Permission denied"},
         {"/proc/x.png", "cannot create the output file: No such file or directory"},
-        {path("x.jpg"), "unknown image format '.jpg': use .png or .pfm"},
-        {path("x"), "unknown image format '': use .png or .pfm"},
+        {path("x.jpg"), "unknown image format '.jpg'; the known ones are .png (8-bit) and .pfm (32-bit float)"},
+        {path("x"), "no extension to tell the image format; the known ones are .png (8-bit) and .pfm (32-bit float)"},
     };
     for (const auto &[output, message] : cases) {
         Outcome r = run("render " + scene.string() + " -o " + output);
@@ -427,7 +427,7 @@ TEST_F(Cli, DiffOfIdImagesCountsSilhouettes) {
     ASSERT_EQ(run("render " + scene.string() + " -o " + path("a.png") + " --aov id --backend cpu").code, 0);
     Outcome r = run("diff --id " + path("a.png") + " " + path("a.png"));
     EXPECT_EQ(r.code, 0);
-    EXPECT_NE(r.out.find("0 off silhouettes"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out, "compared 768 pixels: 768 identical, 0 with another id (0 on silhouettes, 0 off them)\nagree\n");
 }
 
 TEST_F(Cli, DevicesMarksTheDefault) {
@@ -787,6 +787,72 @@ TEST_F(Cli, RealFilesAreFramedWithNoFlags) {
         }
         EXPECT_GT(bottom - top, image.height / 3) << input;
     }
+}
+
+// ---- images: what diff says, folders as -o, previews ---------------------------
+
+// An id image of `width` x `height`, background 0 but for the pixels given.
+void write_ids(const std::string &file, unsigned width, unsigned height,
+               const std::vector<std::pair<std::size_t, std::uint32_t>> &set) {
+    cylcast::Image image{width, height, 3, true, {}};
+    image.samples.assign(std::size_t(width) * height * 3, 0.0f);
+    for (const auto &[index, id] : set) {
+        for (int c = 0; c < 3; ++c) image.samples[index * 3 + c] = float((id >> (8 * c)) & 0xffu);
+    }
+    cylcast::write_image(file, image);
+}
+
+// diff --id counts the pixels whose id changed, on and off silhouettes, and prints no
+// difference to measure: a 2x2 square of id 1 moved right by a pixel (4 on the
+// silhouette), and one stray pixel of id 7 (off it).
+TEST_F(Cli, DiffOfIdImagesSaysWhatChanged) {
+    write_ids(path("a.png"), 6, 4, {{7, 1}, {8, 1}, {13, 1}, {14, 1}});
+    write_ids(path("b.png"), 6, 4, {{8, 1}, {9, 1}, {14, 1}, {15, 1}, {23, 7}});
+    Outcome r = run("diff --id " + path("a.png") + " " + path("b.png"));
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_EQ(r.out, "compared 24 pixels: 19 identical, 5 with another id (4 on silhouettes, 1 off them)\nDIFFER\n");
+    Outcome same = run("diff --id " + path("a.png") + " " + path("a.png"));
+    EXPECT_EQ(same.code, 0);
+    EXPECT_EQ(same.out, "compared 24 pixels: 24 identical, 0 with another id (0 on silhouettes, 0 off them)\nagree\n");
+    // The plain diff of the same files keeps its values.
+    Outcome plain = run("diff " + path("a.png") + " " + path("b.png"));
+    EXPECT_EQ(plain.out, "compared 24 pixels: 19 identical, 5 different, max difference 7, 5 beyond tolerance\nDIFFER\n");
+}
+
+// Images of different sizes name both files and sizes, for --id and plain diffs; an
+// id diff of a float image names the file.
+TEST_F(Cli, DiffOfImagesOfDifferentSizesNamesBoth) {
+    write_ids(path("a.png"), 6, 4, {});
+    write_ids(path("b.png"), 5, 4, {});
+    for (const char *flag : {"", " --id"}) {
+        Outcome r = run(std::string("diff") + flag + " " + path("a.png") + " " + path("b.png"));
+        EXPECT_EQ(r.code, 2) << flag;
+        EXPECT_EQ(r.err, "cylcast: " + path("a.png") + " is 6x4 but " + path("b.png") + " is 5x4\n") << flag;
+        EXPECT_EQ(r.out, "");
+    }
+    cylcast::write_image(path("f.pfm"), cylcast::Image{6, 4, 1, false, cylcast::LargeVector<float>(24, 1.0f)});
+    Outcome floats = run("diff --id " + path("a.png") + " " + path("f.pfm"));
+    EXPECT_EQ(floats.code, 2);
+    EXPECT_EQ(floats.err, "cylcast: " + path("f.pfm") + ": an id image must be an 8-bit RGB PNG, got 1 channel(s) of floats\n");
+}
+
+// -o naming a folder says so, and what to name instead; before the render.
+TEST_F(Cli, OutputThatIsAFolderSaysSo) {
+    fs::path scene = write("s.json", kSmallScene);
+    fs::create_directory(dir_ / "out");
+    const std::string out = path("out");
+    for (const std::string &o : {out, out + "/"}) {
+        Outcome r = run("render " + scene.string() + " -o " + o + " --backend cpu");
+        EXPECT_EQ(r.code, 2) << o;
+        EXPECT_EQ(r.err, "cylcast: " + out + ": is a folder; -o names the image file to write, such as " + out +
+                             "/image.png\n");
+        EXPECT_EQ(r.out, "");
+    }
+    Outcome heat = run("diff " + scene.string() + " " + scene.string() + " -o " + out);
+    EXPECT_EQ(heat.code, 2);
+    EXPECT_EQ(heat.err, "cylcast: " + out + ": is a folder; -o names the image file to write, such as " + out +
+                            "/image.png\n");
+    EXPECT_TRUE(fs::is_empty(dir_ / "out"));
 }
 
 }  // namespace

@@ -529,4 +529,26 @@ TEST(Image, SrgbEncodingIsTheFormulasByte) {
     EXPECT_EQ(srgb_encode(7.0f), 255);
 }
 
+// A folder as the output names itself as one, and a name without a known extension
+// lists the known ones.
+TEST(ImageFile, FoldersAndUnknownFormatsSayWhatToName) {
+    fs::path dir = temp_dir();
+    fs::create_directory(dir / "out");
+    const std::string out = (dir / "out").string();
+    const std::string said = out + ": is a folder; -o names the image file to write, such as " + out + "/image.png";
+    EXPECT_EQ(input_error([&] { check_output_path(out); }), said);
+    EXPECT_EQ(input_error([&] { check_output_path(out + "/"); }), said);
+    EXPECT_EQ(input_error([&] { check_output_path(dir / "x"); }),
+              (dir / "x").string() + ": no extension to tell the image format; the known ones are .png (8-bit) and "
+                                     ".pfm (32-bit float)");
+    EXPECT_EQ(input_error([&] { check_output_path(dir / "x.jpg"); }),
+              (dir / "x.jpg").string() + ": unknown image format '.jpg'; the known ones are .png (8-bit) and .pfm "
+                                         "(32-bit float)");
+    EXPECT_EQ(input_error([&] { read_image(dir / "x.tiff"); }),
+              (dir / "x.tiff").string() + ": unknown image format '.tiff'; the known ones are .png (8-bit) and .pfm "
+                                          "(32-bit float)");
+    EXPECT_EQ(names_in(dir), (std::vector<std::string>{"out"}));
+    fs::remove_all(dir);
+}
+
 }  // namespace

@@ -523,21 +523,37 @@ struct DiffCommand {
         cmd->final_callback([this] { run(); });
     }
 
+    // An id image's ids, or an InputError naming its file.
+    static std::vector<std::uint32_t> ids_of(const Image &image, const std::string &path) {
+        try {
+            return decode_ids(image);
+        } catch (const InputError &e) {
+            throw InputError(path + ": " + e.what());
+        }
+    }
+
     void run() {
         if (!heat.empty()) check_output_path(heat);
         Image a = read_image(first), b = read_image(second);
+        if (a.width != b.width || a.height != b.height) {
+            auto size = [](const Image &i) { return std::to_string(i.width) + "x" + std::to_string(i.height); };
+            throw InputError(first + " is " + size(a) + " but " + second + " is " + size(b));
+        }
         DiffStats s;
         if (ids) {
-            if (a.width != b.width || a.height != b.height) throw InputError("the id images differ in size");
-            s = diff_ids(a.width, a.height, decode_ids(a), decode_ids(b));
+            s = diff_ids(a.width, a.height, ids_of(a, first), ids_of(b, second));
         } else {
             s = diff_values(a, b, tolerance);
         }
         bool pass = double(s.beyond) <= max_fraction * double(s.compared) && s.off_silhouette == 0;
         if (!heat.empty()) write_image(heat, heat_map(a, b), &interrupt_requested());
-        std::printf("compared %zu pixels: %zu identical, %zu different, max difference %.9g, %zu beyond tolerance",
-                    s.compared, s.identical, s.different, s.max_difference, s.beyond);
-        if (ids) std::printf(", %zu off silhouettes", s.off_silhouette);
+        if (ids) {  // an id is the same or another: no difference to measure, no tolerance
+            std::printf("compared %zu pixels: %zu identical, %zu with another id (%zu on silhouettes, %zu off them)",
+                        s.compared, s.identical, s.different, s.different - s.off_silhouette, s.off_silhouette);
+        } else {
+            std::printf("compared %zu pixels: %zu identical, %zu different, max difference %.9g, %zu beyond tolerance",
+                        s.compared, s.identical, s.different, s.max_difference, s.beyond);
+        }
         std::printf("\n%s\n", pass ? "agree" : "DIFFER");
         result = pass ? kExitOk : kExitDiffers;
     }

@@ -239,10 +239,21 @@ FileFormat file_format(const std::filesystem::path &path) {
     std::string ext = lowercase_extension(path);
     if (ext == ".png") return FileFormat::png;
     if (ext == ".pfm") return FileFormat::pfm;
-    throw InputError(path.string() + ": unknown image format '" + ext + "': use .png or .pfm");
+    const char *known = "the known ones are .png (8-bit) and .pfm (32-bit float)";
+    if (ext.empty()) throw InputError(path.string() + ": no extension to tell the image format; " + known);
+    throw InputError(path.string() + ": unknown image format '" + ext + "'; " + known);
 }
 
 FileFormat check_output_path(const std::filesystem::path &path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec) && lowercase_extension(path) != ".png" &&
+        lowercase_extension(path) != ".pfm") {
+        // A folder named like an image is refused by OutputTarget, naming its links.
+        std::string folder = path.string();
+        while (folder.size() > 1 && folder.back() == '/') folder.pop_back();
+        throw InputError(folder + ": is a folder; -o names the image file to write, such as " +
+                         (std::filesystem::path(folder) / "image.png").string());
+    }
     FileFormat format = file_format(path);
     // Creating a file is the only test that holds for root too, who passes every
     // permission bit but still cannot create files in /proc or /sys.

@@ -215,7 +215,7 @@ TEST_F(Cli, BadArgumentsAndPaths) {
     Outcome format = run("render " + scene.string() + " -o " + path("x.jpg"));
     EXPECT_EQ(format.code, 2);
     EXPECT_NE(format.err.find("x.jpg"), std::string::npos);
-    EXPECT_EQ(run("render " + scene.string() + " -o " + path("d.png") + " --aov depth").code, 2);
+    EXPECT_EQ(run("render " + scene.string() + " -o " + path("i.pfm") + " --aov id").code, 2);
     Outcome folder = run("render " + scene.string() + " -o " + path("no/such/dir/x.png") + " --backend cpu");
     EXPECT_EQ(folder.code, 2);
     EXPECT_NE(folder.err.find("no/such/dir/x.png"), std::string::npos) << folder.err;
@@ -853,6 +853,84 @@ TEST_F(Cli, OutputThatIsAFolderSaysSo) {
     EXPECT_EQ(heat.err, "cylcast: " + out + ": is a folder; -o names the image file to write, such as " + out +
                             "/image.png\n");
     EXPECT_TRUE(fs::is_empty(dir_ / "out"));
+}
+
+// --aov depth to a .png: the grey ramp over the frame's finite depths, pixel for pixel
+// what the PFM's depths give; in bands of a row as in one band.
+TEST_F(Cli, DepthToPngIsAGreyRamp) {
+    fs::path scene = write("s.json", kSmallScene);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("d.pfm") + " --aov depth --backend cpu").code, 0);
+    Outcome r = run("render " + scene.string() + " -o " + path("d.png") + " --aov depth --backend cpu --band-rows 1");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("32x24 depth"), std::string::npos) << r.out;
+    const cylcast::Image depth = cylcast::read_image(path("d.pfm")), grey = cylcast::read_image(path("d.png"));
+    ASSERT_TRUE(grey.eight_bit);
+    ASSERT_EQ(grey.channels, 1u);
+    ASSERT_EQ(grey.pixel_count(), depth.pixel_count());
+    float near = HUGE_VALF, far = -HUGE_VALF;
+    for (float d : depth.samples) {
+        if (std::isfinite(d)) near = std::min(near, d), far = std::max(far, d);
+    }
+    ASSERT_LT(near, far);
+    std::size_t background = 0, nearest = 0, farthest = 0;
+    for (std::size_t i = 0; i < grey.pixel_count(); ++i) {
+        EXPECT_EQ(grey.samples[i], cylcast::depth_ramp_level(depth.samples[i], near, far)) << i;
+        background += grey.samples[i] == 0;
+        nearest += grey.samples[i] == 255;
+        farthest += grey.samples[i] == 32;
+        if (std::isfinite(depth.samples[i])) {
+            EXPECT_GE(grey.samples[i], 32) << i;
+        }
+    }
+    EXPECT_GT(background, 0u);
+    EXPECT_GT(nearest, 0u);
+    EXPECT_GT(farthest, 0u);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("d2.png") + " --aov depth --backend cpu --preview").code, 0);
+    EXPECT_EQ(slurp(path("d2.png")), slurp(path("d.png")));
+}
+
+// --preview with --aov id: each pixel the false colour of the id the plain id image
+// holds there, background black.
+TEST_F(Cli, IdPreviewIsFalseColours) {
+    fs::path scene = write("s.json", kSmallScene);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("id.png") + " --aov id --backend cpu").code, 0);
+    Outcome r = run("render " + scene.string() + " -o " + path("p.png") + " --aov id --preview --backend cpu");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::vector<std::uint32_t> ids = cylcast::decode_ids(cylcast::read_image(path("id.png")));
+    const cylcast::Image preview = cylcast::read_image(path("p.png"));
+    ASSERT_EQ(preview.channels, 3u);
+    ASSERT_EQ(preview.pixel_count(), ids.size());
+    std::size_t black = 0;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        const std::array<std::uint8_t, 3> c = cylcast::id_preview_color(ids[i]);
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(preview.pixel(i)[k], c[k]) << i;
+        black += ids[i] == 0;
+    }
+    EXPECT_GT(black, 0u);
+    EXPECT_LT(black, ids.size());
+}
+
+// --preview is refused before the render for the AOVs that need none, and for a PFM.
+TEST_F(Cli, PreviewOfOtherAovsIsRefused) {
+    fs::path scene = write("s.json", kSmallScene);
+    const std::pair<std::string, std::string> cases[] = {
+        {"-o " + path("c.png") + " --aov color --preview",
+         "--preview is for --aov id (false colours) and depth (a grey ramp); the color AOV is viewable as it is: "
+         "leave --preview out"},
+        {"-o " + path("n.pfm") + " --aov normal --preview",
+         "--preview is for --aov id (false colours) and depth (a grey ramp); the normal AOV is viewable as it is: "
+         "leave --preview out"},
+        {"-o " + path("i.pfm") + " --aov id --preview", "--preview writes an 8-bit image to look at: give -o a .png name"},
+        {"-o " + path("d.pfm") + " --aov depth --preview",
+         "--preview writes an 8-bit image to look at: give -o a .png name"},
+    };
+    for (const auto &[args, message] : cases) {
+        Outcome r = run("render " + scene.string() + " " + args + " --backend cpu");
+        EXPECT_EQ(r.code, 2) << args;
+        EXPECT_EQ(r.err, "cylcast: " + message + "\n") << args;
+        EXPECT_EQ(r.out, "");
+    }
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 3);  // s.json, stdout, stderr
 }
 
 }  // namespace

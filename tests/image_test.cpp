@@ -80,8 +80,8 @@ TEST(Aov, NormalsAndDepth) {
 }
 
 TEST(Aov, LossyEncodingsAreRefused) {
-    EXPECT_THROW(aov_image(two_pixel_frame(), Aov::depth, true), InputError);
     EXPECT_THROW(aov_image(two_pixel_frame(), Aov::id, false), InputError);
+    EXPECT_THROW(aov_image(two_pixel_frame(), Aov::id, false, true), InputError);
 }
 
 TEST(ImageFile, PngAndPfmRoundTrip) {
@@ -527,6 +527,107 @@ TEST(Image, SrgbEncodingIsTheFormulasByte) {
     }
     EXPECT_EQ(srgb_encode(-1.0f), 0);
     EXPECT_EQ(srgb_encode(7.0f), 255);
+}
+
+// ---- previews: images for people to look at ----------------------------------
+
+Frame depth_frame(unsigned width, unsigned height, const std::vector<float> &depths) {
+    Frame f;
+    f.width = width;
+    f.height = height;
+    for (float d : depths) f.pixels.push_back({glm::vec3(0), d, glm::vec3(0), 0});
+    return f;
+}
+
+// The ramp spans the whole frame's finite depths, not a band's: the first band alone
+// (2 and the background) would be mid grey and black.
+TEST(Preview, DepthRampSpansTheWholeFrame) {
+    const float inf = std::numeric_limits<float>::infinity();
+    Image image;
+    append_rows(image, aov_image(depth_frame(2, 1, {2, inf}), Aov::depth, true));
+    append_rows(image, aov_image(depth_frame(2, 1, {4, 6}), Aov::depth, true));
+    EXPECT_EQ(image.pending, Pending::depth_ramp);
+    EXPECT_FALSE(image.eight_bit);
+    Image done = finish_image(image);
+    EXPECT_TRUE(done.eight_bit);
+    EXPECT_EQ(done.pending, Pending::none);
+    EXPECT_EQ(done.channels, 1u);
+    EXPECT_EQ(done.height, 2u);
+    // nearest white, background black, halfway 255 - 223 / 2 = 143.5, farthest 32
+    EXPECT_EQ(std::vector<float>(done.samples.begin(), done.samples.end()), (std::vector<float>{255, 0, 144, 32}));
+    EXPECT_EQ(finish_image(aov_image(depth_frame(2, 1, {2, inf}), Aov::depth, true)).samples[0], 128);
+}
+
+TEST(Preview, ConstantDepthIsMidGreyAndEmptyFrameBlack) {
+    const float inf = std::numeric_limits<float>::infinity();
+    Image one = finish_image(aov_image(depth_frame(3, 1, {5, 5, inf}), Aov::depth, true));
+    EXPECT_EQ(std::vector<float>(one.samples.begin(), one.samples.end()), (std::vector<float>{128, 128, 0}));
+    Image none = finish_image(aov_image(depth_frame(2, 1, {inf, inf}), Aov::depth, true));
+    EXPECT_EQ(std::vector<float>(none.samples.begin(), none.samples.end()), (std::vector<float>{0, 0}));
+    EXPECT_EQ(depth_ramp_level(std::nanf(""), 1, 2), 0);
+    EXPECT_EQ(depth_ramp_level(1, 1, 2), 255);
+    EXPECT_EQ(depth_ramp_level(2, 1, 2), 32);
+    // The float encoding for programs is unchanged.
+    Image file = aov_image(depth_frame(2, 1, {5, inf}), Aov::depth, false);
+    EXPECT_EQ(file.pending, Pending::none);
+    EXPECT_EQ(file.samples[0], 5);
+}
+
+// A depth preview goes to a grey PNG, encoded by write_image; never to a PFM.
+TEST(Preview, DepthPreviewIsWrittenAsAGreyPng) {
+    fs::path dir = temp_dir();
+    const float inf = std::numeric_limits<float>::infinity();
+    Image image = aov_image(depth_frame(2, 2, {1, 3, inf, 2}), Aov::depth, true);
+    write_image(dir / "d.png", image);
+    Image back = read_image(dir / "d.png");
+    EXPECT_TRUE(back.eight_bit);
+    EXPECT_EQ(back.channels, 1u);
+    EXPECT_EQ(std::vector<float>(back.samples.begin(), back.samples.end()), (std::vector<float>{255, 32, 0, 144}));
+    EXPECT_EQ(input_error([&] { write_image(dir / "d.pfm", image); }),
+              (dir / "d.pfm").string() + ": this image is 8-bit: write it as .png");
+    fs::remove_all(dir);
+}
+
+// Ids 1..9, the ones a small scene has, get distinct bright colours; the background
+// is black. The colours are pinned: a preview made today looks the same tomorrow.
+TEST(Preview, IdsBecomeDistinctBrightColours) {
+    EXPECT_EQ(id_preview_color(0), (std::array<std::uint8_t, 3>{0, 0, 0}));
+    std::vector<std::array<std::uint8_t, 3>> seen;
+    for (std::uint32_t id = 1; id <= 9; ++id) {
+        std::array<std::uint8_t, 3> c = id_preview_color(id);
+        EXPECT_EQ(*std::max_element(c.begin(), c.end()), 255) << id;
+        EXPECT_GE(*std::min_element(c.begin(), c.end()), 25) << id;
+        for (const auto &other : seen) {
+            int distance = 0;
+            for (int k = 0; k < 3; ++k) distance = std::max(distance, std::abs(int(c[k]) - int(other[k])));
+            EXPECT_GE(distance, 48) << id;
+        }
+        seen.push_back(c);
+    }
+    Image ids = aov_image(two_pixel_frame(), Aov::id, true, true);
+    EXPECT_TRUE(ids.eight_bit);
+    ASSERT_EQ(ids.channels, 3u);
+    std::array<std::uint8_t, 3> first = id_preview_color(1 + 2 * 256 + 3 * 65536);
+    EXPECT_EQ(std::vector<float>(ids.samples.begin(), ids.samples.end()),
+              (std::vector<float>{float(first[0]), float(first[1]), float(first[2]), 0, 0, 0}));
+    EXPECT_EQ(id_preview_color(1), (std::array<std::uint8_t, 3>{54, 113, 255}));
+    EXPECT_EQ(id_preview_color(2), (std::array<std::uint8_t, 3>{201, 255, 125}));
+}
+
+TEST(Preview, PreviewOfOtherAovsOrToFloatsIsRefused) {
+    EXPECT_EQ(input_error([] { check_aov_encoding(Aov::color, true, true); }),
+              "--preview is for --aov id (false colours) and depth (a grey ramp); the color AOV is viewable as it "
+              "is: leave --preview out");
+    EXPECT_EQ(input_error([] { check_aov_encoding(Aov::normal, false, true); }),
+              "--preview is for --aov id (false colours) and depth (a grey ramp); the normal AOV is viewable as it "
+              "is: leave --preview out");
+    EXPECT_EQ(input_error([] { check_aov_encoding(Aov::id, false, true); }),
+              "--preview writes an 8-bit image to look at: give -o a .png name");
+    EXPECT_EQ(input_error([] { check_aov_encoding(Aov::depth, false, true); }),
+              "--preview writes an 8-bit image to look at: give -o a .png name");
+    check_aov_encoding(Aov::depth, true, true);  // a depth PNG is the preview anyway
+    check_aov_encoding(Aov::depth, true);
+    check_aov_encoding(Aov::depth, false);
 }
 
 // A folder as the output names itself as one, and a name without a known extension

@@ -250,6 +250,7 @@ struct RenderCommand {
     RenderFlags flags;
     std::string output;
     std::string aov_name = "color";
+    bool preview = false;
     std::string backend_name = "auto";
     std::optional<unsigned> frames;
     double orbit_degrees = 360;
@@ -260,8 +261,9 @@ struct RenderCommand {
         cmd->add_option("-o,--output", output,
                         "Output image: .png (8-bit) or .pfm (32-bit float); with --frames a pattern such as turn_%04d.png")
             ->required();
-        cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal")
+        cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal (depth to a .png: a grey ramp to look at)")
             ->check(CLI::IsMember({"color", "id", "depth", "normal"}));
+        cmd->add_flag("--preview", preview, "With --aov id: false colours in a .png for people, not ids for programs (a depth .png is always a grey ramp)");
         cmd->add_option("--backend", backend_name, "auto (default: vulkan, else the CPU with a warning), vulkan or cpu")
             ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));
         cmd->add_option("--frames", frames, "A turntable of N frames, the eye turning about the up axis")
@@ -302,7 +304,7 @@ struct RenderCommand {
         Image image;
         image.samples.reserve(std::size_t(frame.width) * frame.height * (aov == Aov::depth ? 1 : 3));
         for (RowRange band : bands(frame.width, frame.height, flags.band_rows, kRenderBandBytes)) {
-            append_rows(image, aov_image(renderer.render_rows(band), aov, eight_bit));
+            append_rows(image, aov_image(renderer.render_rows(band), aov, eight_bit, preview));
         }
         return image;
     }
@@ -310,7 +312,7 @@ struct RenderCommand {
     void run() {
         Aov aov = *parse_aov(aov_name);
         bool eight_bit = check_output_path(path_of(0)) == FileFormat::png;
-        check_aov_encoding(aov, eight_bit);  // before the render, not after
+        check_aov_encoding(aov, eight_bit, preview);  // before the render, not after
         double load_ms = 0, build_ms = 0;
         // auto may end on the CPU: both its renderers are counted.
         RenderShape shape{.band_budget = kRenderBandBytes,

@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <string>
 
 #include "util/error.h"
 
@@ -70,21 +71,59 @@ std::uint8_t srgb_encode(float linear) {
     return std::uint8_t(std::upper_bound(t.begin(), t.end(), linear) - t.begin());
 }
 
-void check_aov_encoding(Aov aov, bool eight_bit) {
+void check_aov_encoding(Aov aov, bool eight_bit, bool preview) {
+    if (preview && (aov == Aov::color || aov == Aov::normal)) {
+        throw InputError(std::string("--preview is for --aov id (false colours) and depth (a grey ramp); the ") +
+                         aov_name(aov) + " AOV is viewable as it is: leave --preview out");
+    }
+    if (preview && !eight_bit) throw InputError("--preview writes an 8-bit image to look at: give -o a .png name");
     if (aov == Aov::id && !eight_bit) throw InputError("the id AOV is written as an 8-bit PNG, not a float image");
-    if (aov == Aov::depth && eight_bit) throw InputError("the depth AOV is written as a float image (.pfm), not 8-bit");
 }
 
-Image aov_image(const Frame &frame, Aov aov, bool eight_bit) {
-    check_aov_encoding(aov, eight_bit);
-    Image image = blank(frame, aov == Aov::depth ? 1 : 3, eight_bit);
+float depth_ramp_level(float depth, float near, float far) {
+    if (!std::isfinite(depth)) return 0;
+    if (!(far > near)) return 128;
+    double f = std::clamp((double(depth) - near) / (double(far) - near), 0.0, 1.0);
+    return float(std::round(255.0 - f * (255.0 - 32.0)));
+}
+
+std::array<std::uint8_t, 3> id_preview_color(std::uint32_t id) {
+    if (id == 0) return {0, 0, 0};
+    // The hue steps round the circle by the golden ratio, so that consecutive ids (a
+    // small scene's 1..9) lie far apart; the saturation, 0.5 to 0.9, comes from the
+    // finaliser of MurmurHash3 and parts ids whose hues come close. Full value: bright.
+    std::uint32_t h = id;
+    h ^= h >> 16;
+    h *= 0x85ebca6bu;
+    h ^= h >> 13;
+    h *= 0xc2b2ae35u;
+    h ^= h >> 16;
+    double hue = std::fmod(double(id) * 0.6180339887498949, 1.0) * 6.0;
+    double sat = 0.5 + 0.4 * double(h & 0xffu) / 255.0;
+    int sector = std::min(int(hue), 5);
+    double f = hue - sector;
+    double p = 1 - sat, q = 1 - sat * f, t = 1 - sat * (1 - f);
+    const double rgb[6][3] = {{1, t, p}, {q, 1, p}, {p, 1, t}, {p, q, 1}, {t, p, 1}, {1, p, q}};
+    auto byte = [](double v) { return std::uint8_t(std::lround(v * 255.0)); };
+    return {byte(rgb[sector][0]), byte(rgb[sector][1]), byte(rgb[sector][2])};
+}
+
+Image aov_image(const Frame &frame, Aov aov, bool eight_bit, bool preview) {
+    check_aov_encoding(aov, eight_bit, preview);
+    const bool ramp = aov == Aov::depth && eight_bit;
+    Image image = blank(frame, aov == Aov::depth ? 1 : 3, eight_bit && !ramp);
+    if (ramp) image.pending = Pending::depth_ramp;
     for (const kernel::PixelOut &p : frame.pixels) {
         switch (aov) {
             case Aov::color:
                 for (int c = 0; c < 3; ++c) image.samples.push_back(eight_bit ? srgb_encode(p.color[c]) : p.color[c]);
                 break;
             case Aov::id:
-                for (int c = 0; c < 3; ++c) image.samples.push_back(float((p.id >> (8 * c)) & 0xffu));
+                if (preview) {
+                    for (std::uint8_t v : id_preview_color(p.id)) image.samples.push_back(v);
+                } else {
+                    for (int c = 0; c < 3; ++c) image.samples.push_back(float((p.id >> (8 * c)) & 0xffu));
+                }
                 break;
             case Aov::depth:
                 image.samples.push_back(p.depth);
@@ -99,11 +138,25 @@ Image aov_image(const Frame &frame, Aov aov, bool eight_bit) {
     return image;
 }
 
+Image finish_image(Image image) {
+    if (image.pending == Pending::depth_ramp) {
+        float near = HUGE_VALF, far = -HUGE_VALF;
+        for (float d : image.samples) {
+            if (std::isfinite(d)) near = std::min(near, d), far = std::max(far, d);
+        }
+        for (float &d : image.samples) d = depth_ramp_level(d, near, far);
+        image.eight_bit = true;
+        image.pending = Pending::none;
+    }
+    return image;
+}
+
 void append_rows(Image &image, const Image &below) {
     if (image.height == 0) {  // keeps the caller's reserved samples
         image.width = below.width;
         image.channels = below.channels;
         image.eight_bit = below.eight_bit;
+        image.pending = below.pending;
     }
     image.height += below.height;
     image.samples.insert(image.samples.end(), below.samples.begin(), below.samples.end());

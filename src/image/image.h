@@ -2,6 +2,7 @@
 // read back as for `cylcast diff`.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -15,6 +16,12 @@ enum class Aov { color, id, depth, normal };
 std::optional<Aov> parse_aov(std::string_view name);
 const char *aov_name(Aov aov);
 
+// An encoding that needs the whole image, applied by finish_image (write_image does).
+// depth_ramp: the image holds float depths (1 channel) that become the 8-bit grey
+// ramp of the depth preview, spanning the finite depths of the whole frame, which are
+// known only once its last band is in.
+enum class Pending { none, depth_ramp };
+
 // Interleaved samples, row-major from the top-left. An 8-bit image holds the
 // integers 0..255 as floats, a float image holds the values themselves.
 struct Image {
@@ -23,19 +30,35 @@ struct Image {
     unsigned channels = 0;
     bool eight_bit = false;
     LargeVector<float> samples;
+    Pending pending = Pending::none;  // then eight_bit is false until finish_image
 
     std::size_t pixel_count() const { return std::size_t(width) * height; }
     const float *pixel(std::size_t index) const { return samples.data() + index * channels; }
 };
 
-// The AOV as the image written to a file:
+// The AOV as the image written to a file, for programs by default:
 //   color:  8-bit sRGB, or linear float;
 //   id:     8-bit RGB, cylinder k (from 0, in file order) is k + 1 = r + 256 g + 65536 b, background 0;
 //   depth:  float, t of the centre ray (distance from the eye), +infinity for the background;
 //   normal: float, or 8-bit with each component mapped from [-1, 1] to [0, 255].
-// Throws InputError for combinations that lose the AOV (8-bit depth, float id).
-Image aov_image(const Frame &frame, Aov aov, bool eight_bit);
-void check_aov_encoding(Aov aov, bool eight_bit);  // the same check, before rendering
+// and for people to look at (8-bit only):
+//   depth:  8-bit grey (1 channel), always so in 8 bits: a ramp linear in t over the frame's finite
+//           depths, nearest 255 (white) to farthest 32 (dark grey), background 0 (black); a frame
+//           of one finite depth is 128 throughout. Pending::depth_ramp until finish_image.
+//   id with `preview`: 8-bit RGB false colours, a hash of the id to a bright colour (its largest
+//           channel 255), background black.
+// Throws InputError for combinations that lose the AOV (float id, or a float preview) and for
+// a preview of color or normal, which are viewable as they are.
+Image aov_image(const Frame &frame, Aov aov, bool eight_bit, bool preview = false);
+void check_aov_encoding(Aov aov, bool eight_bit, bool preview = false);  // the same check, before rendering
+
+// Applies image.pending (see Pending) and returns the image as it is written.
+Image finish_image(Image image);
+// The levels of the depth preview: 255 nearest to 32 farthest over [near, far], 0 for a
+// depth that is not finite (the background), 128 where near == far.
+float depth_ramp_level(float depth, float near, float far);
+// The false colour of an id in the id preview, 8-bit RGB: black for 0.
+std::array<std::uint8_t, 3> id_preview_color(std::uint32_t id);
 
 // Puts `below`'s rows under `image`'s. Reserve image.samples for the whole image
 // first, and no band is copied twice.

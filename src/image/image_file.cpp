@@ -93,10 +93,11 @@ Bytes encode_pfm(const Image &image) {
 }
 
 void check_writable_as(const Image &image, FileFormat format, const std::filesystem::path &path) {
-    if (format == FileFormat::png && !image.eight_bit) {
+    const bool eight_bit = image.eight_bit || image.pending != Pending::none;  // a pending encoding is 8-bit
+    if (format == FileFormat::png && !eight_bit) {
         throw InputError(path.string() + ": this image holds floats: write it as .pfm");
     }
-    if (format == FileFormat::pfm && (image.eight_bit || (image.channels != 1 && image.channels != 3))) {
+    if (format == FileFormat::pfm && (eight_bit || (image.channels != 1 && image.channels != 3))) {
         throw InputError(path.string() + ": this image is 8-bit: write it as .png");
     }
 }
@@ -106,6 +107,7 @@ void check_writable_as(const Image &image, FileFormat format, const std::filesys
 // delayed write error (NFS, quotas) may show only at close, and is a write failure.
 void write_encoded(int fd, Image image, FileFormat format, const std::string &name) {
     try {
+        image = finish_image(std::move(image));  // here, on the writer's thread, Ctrl-C still answered
         const Bytes bytes = format == FileFormat::png ? encode_png(image) : encode_pfm(image);
         image = Image{};  // the encoding is all there is left to hold
         write_all(fd, bytes.data(), bytes.size(), name);

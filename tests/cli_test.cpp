@@ -215,7 +215,7 @@ TEST_F(Cli, BadArgumentsAndPaths) {
     Outcome format = run("render " + scene.string() + " -o " + path("x.jpg"));
     EXPECT_EQ(format.code, 2);
     EXPECT_NE(format.err.find("x.jpg"), std::string::npos);
-    EXPECT_EQ(run("render " + scene.string() + " -o " + path("d.png") + " --aov depth").code, 2);
+    EXPECT_EQ(run("render " + scene.string() + " -o " + path("i.pfm") + " --aov id").code, 2);
     Outcome folder = run("render " + scene.string() + " -o " + path("no/such/dir/x.png") + " --backend cpu");
     EXPECT_EQ(folder.code, 2);
     EXPECT_NE(folder.err.find("no/such/dir/x.png"), std::string::npos) << folder.err;
@@ -312,8 +312,8 @@ TEST_F(Cli, UnwritableOutputsAreRefusedBeforeTheRender) {
         {path("plain/x.png"), "cannot create the output file: Not a directory"},
         {"/sys/x.png", "cannot create the output file: Permission denied"},
         {"/proc/x.png", "cannot create the output file: No such file or directory"},
-        {path("x.jpg"), "unknown image format '.jpg': use .png or .pfm"},
-        {path("x"), "unknown image format '': use .png or .pfm"},
+        {path("x.jpg"), "unknown image format '.jpg'; the known ones are .png (8-bit) and .pfm (32-bit float)"},
+        {path("x"), "no extension to tell the image format; the known ones are .png (8-bit) and .pfm (32-bit float)"},
     };
     for (const auto &[output, message] : cases) {
         Outcome r = run("render " + scene.string() + " -o " + output);
@@ -427,7 +427,7 @@ TEST_F(Cli, DiffOfIdImagesCountsSilhouettes) {
     ASSERT_EQ(run("render " + scene.string() + " -o " + path("a.png") + " --aov id --backend cpu").code, 0);
     Outcome r = run("diff --id " + path("a.png") + " " + path("a.png"));
     EXPECT_EQ(r.code, 0);
-    EXPECT_NE(r.out.find("0 off silhouettes"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out, "compared 768 pixels: 768 identical, 0 with another id (0 on silhouettes, 0 off them)\nagree\n");
 }
 
 TEST_F(Cli, DevicesMarksTheDefault) {
@@ -865,6 +865,150 @@ TEST_F(Cli, ReadmePicturesMatchTheirCommands) {
     ASSERT_EQ(run("render /usr/share/pymol/data/demo/1tii.pdb --view 76,-15 --width 960 --height 720 -o " +
                   path("protein.png")).code, 0);
     EXPECT_EQ(slurp(path("protein.png")), slurp(kSource / "docs" / "protein.png")) << "docs/protein.png is stale";
+}
+
+// ---- images: what diff says, folders as -o, previews ---------------------------
+
+// An id image of `width` x `height`, background 0 but for the pixels given.
+void write_ids(const std::string &file, unsigned width, unsigned height,
+               const std::vector<std::pair<std::size_t, std::uint32_t>> &set) {
+    cylcast::Image image{width, height, 3, true, {}};
+    image.samples.assign(std::size_t(width) * height * 3, 0.0f);
+    for (const auto &[index, id] : set) {
+        for (int c = 0; c < 3; ++c) image.samples[index * 3 + c] = float((id >> (8 * c)) & 0xffu);
+    }
+    cylcast::write_image(file, image);
+}
+
+// diff --id counts the pixels whose id changed, on and off silhouettes, and prints no
+// difference to measure: a 2x2 square of id 1 moved right by a pixel (4 on the
+// silhouette), and one stray pixel of id 7 (off it).
+TEST_F(Cli, DiffOfIdImagesSaysWhatChanged) {
+    write_ids(path("a.png"), 6, 4, {{7, 1}, {8, 1}, {13, 1}, {14, 1}});
+    write_ids(path("b.png"), 6, 4, {{8, 1}, {9, 1}, {14, 1}, {15, 1}, {23, 7}});
+    Outcome r = run("diff --id " + path("a.png") + " " + path("b.png"));
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_EQ(r.out, "compared 24 pixels: 19 identical, 5 with another id (4 on silhouettes, 1 off them)\nDIFFER\n");
+    Outcome same = run("diff --id " + path("a.png") + " " + path("a.png"));
+    EXPECT_EQ(same.code, 0);
+    EXPECT_EQ(same.out, "compared 24 pixels: 24 identical, 0 with another id (0 on silhouettes, 0 off them)\nagree\n");
+    // The plain diff of the same files keeps its values.
+    Outcome plain = run("diff " + path("a.png") + " " + path("b.png"));
+    EXPECT_EQ(plain.out, "compared 24 pixels: 19 identical, 5 different, max difference 7, 5 beyond tolerance\nDIFFER\n");
+}
+
+// Images of different sizes name both files and sizes, for --id and plain diffs; an
+// id diff of a float image names the file.
+TEST_F(Cli, DiffOfImagesOfDifferentSizesNamesBoth) {
+    write_ids(path("a.png"), 6, 4, {});
+    write_ids(path("b.png"), 5, 4, {});
+    for (const char *flag : {"", " --id"}) {
+        Outcome r = run(std::string("diff") + flag + " " + path("a.png") + " " + path("b.png"));
+        EXPECT_EQ(r.code, 2) << flag;
+        EXPECT_EQ(r.err, "cylcast: " + path("a.png") + " is 6x4 but " + path("b.png") + " is 5x4\n") << flag;
+        EXPECT_EQ(r.out, "");
+    }
+    cylcast::write_image(path("f.pfm"), cylcast::Image{6, 4, 1, false, cylcast::LargeVector<float>(24, 1.0f)});
+    Outcome floats = run("diff --id " + path("a.png") + " " + path("f.pfm"));
+    EXPECT_EQ(floats.code, 2);
+    EXPECT_EQ(floats.err, "cylcast: " + path("f.pfm") + ": an id image must be an 8-bit RGB PNG, got 1 channel(s) of floats\n");
+}
+
+// -o naming a folder says so, and what to name instead; before the render.
+TEST_F(Cli, OutputThatIsAFolderSaysSo) {
+    fs::path scene = write("s.json", kSmallScene);
+    fs::create_directory(dir_ / "out");
+    const std::string out = path("out");
+    for (const std::string &o : {out, out + "/"}) {
+        Outcome r = run("render " + scene.string() + " -o " + o + " --backend cpu");
+        EXPECT_EQ(r.code, 2) << o;
+        EXPECT_EQ(r.err, "cylcast: " + out + ": is a folder; -o names the image file to write, such as " + out +
+                             "/image.png\n");
+        EXPECT_EQ(r.out, "");
+    }
+    Outcome heat = run("diff " + scene.string() + " " + scene.string() + " -o " + out);
+    EXPECT_EQ(heat.code, 2);
+    EXPECT_EQ(heat.err, "cylcast: " + out + ": is a folder; -o names the image file to write, such as " + out +
+                            "/image.png\n");
+    EXPECT_TRUE(fs::is_empty(dir_ / "out"));
+}
+
+// --aov depth to a .png: the grey ramp over the frame's finite depths, pixel for pixel
+// what the PFM's depths give; in bands of a row as in one band.
+TEST_F(Cli, DepthToPngIsAGreyRamp) {
+    fs::path scene = write("s.json", kSmallScene);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("d.pfm") + " --aov depth --backend cpu").code, 0);
+    Outcome r = run("render " + scene.string() + " -o " + path("d.png") + " --aov depth --backend cpu --band-rows 1");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("32x24 depth"), std::string::npos) << r.out;
+    const cylcast::Image depth = cylcast::read_image(path("d.pfm")), grey = cylcast::read_image(path("d.png"));
+    ASSERT_TRUE(grey.eight_bit);
+    ASSERT_EQ(grey.channels, 1u);
+    ASSERT_EQ(grey.pixel_count(), depth.pixel_count());
+    float near = HUGE_VALF, far = -HUGE_VALF;
+    for (float d : depth.samples) {
+        if (std::isfinite(d)) near = std::min(near, d), far = std::max(far, d);
+    }
+    ASSERT_LT(near, far);
+    std::size_t background = 0, nearest = 0, farthest = 0;
+    for (std::size_t i = 0; i < grey.pixel_count(); ++i) {
+        EXPECT_EQ(grey.samples[i], cylcast::depth_ramp_level(depth.samples[i], near, far)) << i;
+        background += grey.samples[i] == 0;
+        nearest += grey.samples[i] == 255;
+        farthest += grey.samples[i] == 32;
+        if (std::isfinite(depth.samples[i])) {
+            EXPECT_GE(grey.samples[i], 32) << i;
+        }
+    }
+    EXPECT_GT(background, 0u);
+    EXPECT_GT(nearest, 0u);
+    EXPECT_GT(farthest, 0u);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("d2.png") + " --aov depth --backend cpu --preview").code, 0);
+    EXPECT_EQ(slurp(path("d2.png")), slurp(path("d.png")));
+}
+
+// --preview with --aov id: each pixel the false colour of the id the plain id image
+// holds there, background black.
+TEST_F(Cli, IdPreviewIsFalseColours) {
+    fs::path scene = write("s.json", kSmallScene);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("id.png") + " --aov id --backend cpu").code, 0);
+    Outcome r = run("render " + scene.string() + " -o " + path("p.png") + " --aov id --preview --backend cpu");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::vector<std::uint32_t> ids = cylcast::decode_ids(cylcast::read_image(path("id.png")));
+    const cylcast::Image preview = cylcast::read_image(path("p.png"));
+    ASSERT_EQ(preview.channels, 3u);
+    ASSERT_EQ(preview.pixel_count(), ids.size());
+    std::size_t black = 0;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        const std::array<std::uint8_t, 3> c = cylcast::id_preview_color(ids[i]);
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(preview.pixel(i)[k], c[k]) << i;
+        black += ids[i] == 0;
+    }
+    EXPECT_GT(black, 0u);
+    EXPECT_LT(black, ids.size());
+}
+
+// --preview is refused before the render for the AOVs that need none, and for a PFM.
+TEST_F(Cli, PreviewOfOtherAovsIsRefused) {
+    fs::path scene = write("s.json", kSmallScene);
+    const std::pair<std::string, std::string> cases[] = {
+        {"-o " + path("c.png") + " --aov color --preview",
+         "--preview is for --aov id (false colours) and depth (a grey ramp); the color AOV is viewable as it is: "
+         "leave --preview out"},
+        {"-o " + path("n.pfm") + " --aov normal --preview",
+         "--preview is for --aov id (false colours) and depth (a grey ramp); the normal AOV is viewable as it is: "
+         "leave --preview out"},
+        {"-o " + path("i.pfm") + " --aov id --preview", "--preview writes an 8-bit image to look at: give -o a .png name"},
+        {"-o " + path("d.pfm") + " --aov depth --preview",
+         "--preview writes an 8-bit image to look at: give -o a .png name"},
+    };
+    for (const auto &[args, message] : cases) {
+        Outcome r = run("render " + scene.string() + " " + args + " --backend cpu");
+        EXPECT_EQ(r.code, 2) << args;
+        EXPECT_EQ(r.err, "cylcast: " + message + "\n") << args;
+        EXPECT_EQ(r.out, "");
+    }
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 3);  // s.json, stdout, stderr
 }
 
 }  // namespace

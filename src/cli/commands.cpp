@@ -254,6 +254,7 @@ struct RenderCommand {
     RenderFlags flags;
     std::string output;
     std::string aov_name = "color";
+    bool preview = false;
     std::string backend_name = "auto";
     std::optional<unsigned> frames;
     double orbit_degrees = 360;
@@ -264,8 +265,11 @@ struct RenderCommand {
         cmd->add_option("-o,--output", output,
                         "Output image: .png (8-bit) or .pfm (32-bit float); with --frames a pattern such as turn_%04d.png")
             ->required();
-        cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal")
+        cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal (depth to a .png: a grey ramp to look at)")
             ->check(CLI::IsMember({"color", "id", "depth", "normal"}));
+        cmd->add_flag("--preview", preview,
+                      "With --aov id: false colours in a .png for people, not ids for programs (a depth .png is always a "
+                      "grey ramp)");
         cmd->add_option("--backend", backend_name,
                         "auto (default: Vulkan on a GPU, else the CPU backend, which outruns a CPU's Vulkan), vulkan or cpu")
             ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));
@@ -307,7 +311,7 @@ struct RenderCommand {
         Image image;
         image.samples.reserve(std::size_t(frame.width) * frame.height * (aov == Aov::depth ? 1 : 3));
         for (RowRange band : bands(frame.width, frame.height, flags.band_rows, kRenderBandBytes)) {
-            append_rows(image, aov_image(renderer.render_rows(band), aov, eight_bit));
+            append_rows(image, aov_image(renderer.render_rows(band), aov, eight_bit, preview));
         }
         return image;
     }
@@ -315,7 +319,7 @@ struct RenderCommand {
     void run() {
         Aov aov = *parse_aov(aov_name);
         bool eight_bit = check_output_path(path_of(0)) == FileFormat::png;
-        check_aov_encoding(aov, eight_bit);  // before the render, not after
+        check_aov_encoding(aov, eight_bit, preview);  // before the render, not after
         double load_ms = 0, build_ms = 0;
         // auto may end on the CPU: both its renderers are counted.
         RenderShape shape{.band_budget = kRenderBandBytes,
@@ -532,21 +536,37 @@ struct DiffCommand {
         cmd->final_callback([this] { run(); });
     }
 
+    // An id image's ids, or an InputError naming its file.
+    static std::vector<std::uint32_t> ids_of(const Image &image, const std::string &path) {
+        try {
+            return decode_ids(image);
+        } catch (const InputError &e) {
+            throw InputError(path + ": " + e.what());
+        }
+    }
+
     void run() {
         if (!heat.empty()) check_output_path(heat);
         Image a = read_image(first), b = read_image(second);
+        if (a.width != b.width || a.height != b.height) {
+            auto size = [](const Image &i) { return std::to_string(i.width) + "x" + std::to_string(i.height); };
+            throw InputError(first + " is " + size(a) + " but " + second + " is " + size(b));
+        }
         DiffStats s;
         if (ids) {
-            if (a.width != b.width || a.height != b.height) throw InputError("the id images differ in size");
-            s = diff_ids(a.width, a.height, decode_ids(a), decode_ids(b));
+            s = diff_ids(a.width, a.height, ids_of(a, first), ids_of(b, second));
         } else {
             s = diff_values(a, b, tolerance);
         }
         bool pass = double(s.beyond) <= max_fraction * double(s.compared) && s.off_silhouette == 0;
         if (!heat.empty()) write_image(heat, heat_map(a, b), &interrupt_requested());
-        std::printf("compared %zu pixels: %zu identical, %zu different, max difference %.9g, %zu beyond tolerance",
-                    s.compared, s.identical, s.different, s.max_difference, s.beyond);
-        if (ids) std::printf(", %zu off silhouettes", s.off_silhouette);
+        if (ids) {  // an id is the same or another: no difference to measure, no tolerance
+            std::printf("compared %zu pixels: %zu identical, %zu with another id (%zu on silhouettes, %zu off them)",
+                        s.compared, s.identical, s.different, s.different - s.off_silhouette, s.off_silhouette);
+        } else {
+            std::printf("compared %zu pixels: %zu identical, %zu different, max difference %.9g, %zu beyond tolerance",
+                        s.compared, s.identical, s.different, s.max_difference, s.beyond);
+        }
         std::printf("\n%s\n", pass ? "agree" : "DIFFER");
         result = pass ? kExitOk : kExitDiffers;
     }

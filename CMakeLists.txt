@@ -97,6 +97,7 @@ add_library(cylcast_core STATIC
   src/image/image.cpp
   src/image/image_file.cpp
   src/import/import.cpp
+  src/scene/warnings.cpp
   src/image/image_diff.cpp
   src/image/frame_compare.cpp
   src/cli/progress.cpp

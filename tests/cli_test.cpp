@@ -1011,4 +1011,47 @@ TEST_F(Cli, PreviewOfOtherAovsIsRefused) {
     EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 3);  // s.json, stdout, stderr
 }
 
+// Valid scenes that are most likely mistakes get one warning line each, render as
+// asked, and --quiet silences them.
+TEST_F(Cli, LikelyMistakesAreWarnedOf) {
+    const std::string camera = R"("camera": {"eye": [0, 0, 6], "target": [0, 0, 0]}, "image": {"width": 32, "height": 24})";
+    struct Case {
+        std::string scene, warning;
+    };
+    const Case cases[] = {
+        {"{" + camera + R"(, "cylinders": [{"base": [0,-1,0], "top": [0,1,0], "radius": 0.8, "color": [255,128,0]},
+                                           {"base": [2,-1,0], "top": [2,1,0], "radius": 0.5, "color": [0,0,2]}]})",
+         "every cylinder's color has a component above 1: colours are linear, from 0 to 1 (0-255 values? divide "
+         "them by 255)"},
+        {"{" + camera + R"(, "cylinders": [{"base": [0,0,0], "top": [0,1,0], "radius": 0.1},
+                                           {"base": [0,0,5], "top": [0,0,7], "radius": 1}]})",
+         "the camera is inside cylinders[1], which has caps: the image will show its inside only"},
+        {R"({"camera": {"eye": [0, 0, 6], "target": [0, 0, 12]}, "image": {"width": 32, "height": 24},
+             "cylinders": [{"base": [0,-1,0], "top": [0,1,0], "radius": 0.8}]})",
+         "no cylinder is in view"},
+    };
+    for (const Case &c : cases) {
+        fs::path scene = write("s.json", c.scene);
+        Outcome r = run("render " + scene.string() + " -o " + path("x.png"));
+        EXPECT_EQ(r.code, 0) << r.err;
+        EXPECT_NE(r.err.find("cylcast: warning: " + scene.string() + ": " + c.warning + "\n"), std::string::npos) << r.err;
+        EXPECT_TRUE(fs::exists(path("x.png")));
+        Outcome quiet = run("render " + scene.string() + " -o " + path("x.png") + " --quiet");
+        EXPECT_EQ(quiet.err, "");
+    }
+    // An open tube around the eye, or colours within 0..1, are no mistake.
+    fs::path fine = write("fine.json", "{" + camera + R"(, "cylinders": [{"base": [0,0,5], "top": [0,0,7], "radius": 1,
+                                                                          "caps": false, "color": [1, 0.5, 0]},
+                                                                         {"base": [0,-1,0], "top": [0,1,0], "radius": 1}]})");
+    EXPECT_EQ(run("render " + fine.string() + " -o " + path("x.png")).err.find("warning"), std::string::npos);
+}
+
+TEST_F(Cli, CheckStatsSplitsTheTime) {
+    fs::path scene = write("s.json", kSmallScene);
+    Outcome r = run("check " + scene.string() + " --stats");
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("stats: load "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(", peak "), std::string::npos) << r.err;
+}
+
 }  // namespace

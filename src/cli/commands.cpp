@@ -21,6 +21,7 @@
 #include "scene/framing.h"
 #include "scene/scene_file.h"
 #include "scene/scene_writer.h"
+#include "scene/warnings.h"
 #include "util/error.h"
 #include "util/stopwatch.h"
 #include "util/text.h"
@@ -105,6 +106,12 @@ struct RenderFlags {
         }
         options.view = glm::dvec2(view[0], view[1]);
         return options;
+    }
+
+    // One line a likely mistake in a valid scene, unless --quiet.
+    void warn(const Scene &s) const {
+        if (quiet) return;
+        for (const std::string &line : likely_mistakes(s, scene)) std::fprintf(stderr, "cylcast: warning: %s\n", line.c_str());
     }
 
     // The scene in the camera it is rendered with.
@@ -306,12 +313,15 @@ struct RenderCommand {
                          " frames written, " + path_of(0) + " to " + path_of(written - 1) + ", and no partial frame");
     }
 
-    // One frame's pixels as the image --aov asks for.
-    Image render_image(Renderer &renderer, const kernel::FrameParams &frame, Aov aov, bool eight_bit) const {
+    // One frame's pixels as the image --aov asks for; `seen` is set if any pixel hit.
+    Image render_image(Renderer &renderer, const kernel::FrameParams &frame, Aov aov, bool eight_bit, bool &seen) const {
         Image image;
         image.samples.reserve(std::size_t(frame.width) * frame.height * (aov == Aov::depth ? 1 : 3));
         for (RowRange band : bands(frame.width, frame.height, flags.band_rows, kRenderBandBytes)) {
-            append_rows(image, aov_image(renderer.render_rows(band), aov, eight_bit, preview));
+            const Frame rows = renderer.render_rows(band);
+            seen = seen || std::any_of(rows.pixels.begin(), rows.pixels.end(),
+                                       [](const kernel::PixelOut &p) { return p.id != 0; });
+            append_rows(image, aov_image(rows, aov, eight_bit, preview));
         }
         return image;
     }
@@ -333,6 +343,7 @@ struct RenderCommand {
         for (const CameraDesc &camera : views) reach = std::max(reach, ray_origin_reach(camera, read.image));
         read.camera = views[0];
         read.has_camera = true;
+        flags.warn(read);
         const std::vector<LightDesc> lights = read.lights;
         const std::uint64_t cylinders = read.cylinders.size();
         const ImageDesc image_size = read.image;
@@ -369,7 +380,12 @@ struct RenderCommand {
                         watch.restart();
                     }
                     if (frames) bar.set_label("frame " + std::to_string(k + 1) + "/" + std::to_string(views.size()));
-                    Image image = render_image(*renderer, frame, aov, eight_bit);
+                    bool seen = false;
+                    Image image = render_image(*renderer, frame, aov, eight_bit, seen);
+                    if (!seen && frame.cylinder_count > 0 && !flags.quiet) {
+                        std::fprintf(stderr, "cylcast: warning: %s: no cylinder is in view%s\n", flags.scene.c_str(),
+                                     frames ? (" in frame " + std::to_string(k)).c_str() : "");
+                    }
                     render_ms += watch.milliseconds();
                     stop_if_interrupted();  // the renderers look at the flag only while they render
                     check_validation();
@@ -419,6 +435,7 @@ struct ConvertCommand {
         RenderShape shape{};
         double load_ms = 0;
         Scene scene = flags.read_framed(shape, load_ms);
+        flags.warn(scene);
         stop_if_interrupted();
         write_scene_file(output, scene, &interrupt_requested());
         if (!flags.quiet) std::printf("%s: %s\n", output.c_str(), count_of(scene.cylinders.size(), "cylinder").c_str());
@@ -430,8 +447,14 @@ struct ConvertCommand {
 void print_reports(const std::vector<AovComparison> &reports) {
     std::printf("  %-7s %10s %10s %10s %15s\n", "aov", "compared", "identical", "different", "max difference");
     for (const AovComparison &r : reports) {
-        std::printf("  %-7s %10zu %10zu %10zu %15.9g", aov_name(r.aov), r.stats.compared, r.stats.identical,
-                    r.stats.different, r.stats.max_difference);
+        // An id differs or not: a largest difference means nothing for it.
+        const std::string largest = r.aov == Aov::id ? "-" : [&] {
+            char text[32];
+            std::snprintf(text, sizeof text, "%.9g", r.stats.max_difference);
+            return std::string(text);
+        }();
+        std::printf("  %-7s %10zu %10zu %10zu %15s", aov_name(r.aov), r.stats.compared, r.stats.identical,
+                    r.stats.different, largest.c_str());
         if (r.aov == Aov::id) std::printf("   %zu off silhouettes", r.stats.off_silhouette);
         std::printf("   %s\n", r.pass ? "ok" : "FAIL");
     }
@@ -456,6 +479,7 @@ struct CheckCommand {
         double load_ms = 0, build_ms = 0;
         RenderShape shape{.bands_held = 2, .vulkan = true, .wide_layout = true, .compares = true};
         Scene read = flags.read_framed(shape, load_ms);
+        flags.warn(read);
         const std::uint64_t cylinders = read.cylinders.size();
         const ImageDesc image_size = read.image;
         auto make_vulkan = [this] {

@@ -10,10 +10,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <string>
 #include <vector>
 
+#include "import/csv.h"
 #include "import/molecule.h"
+#include "import/swc.h"
 
 namespace {
 
@@ -39,6 +42,34 @@ struct Atom {
 };
 
 }  // namespace
+
+// A neuron of `count` samples, one long branch, its lines shuffled (so that no
+// lookup is helped by the order), and a table of as many rows.
+void bench_swc_and_csv(std::size_t count) {
+    std::vector<std::string> lines;
+    char line[160];
+    for (std::size_t i = 1; i <= count; ++i) {
+        std::snprintf(line, sizeof line, "%zu 3 %.3f %.3f 0 0.5 %ld\n", i, double(i) * 0.5, double(i % 7),
+                      i == 1 ? -1L : long(i - 1));
+        lines.push_back(line);
+    }
+    std::shuffle(lines.begin(), lines.end(), std::mt19937(7));
+    std::string swc;
+    for (const std::string &l : lines) swc += l;
+    std::size_t cylinders = 0;
+    const double swc_s = best_of_3([&] { cylinders = cylcast::parse_swc(swc, "bench.swc").cylinders.size(); });
+    std::printf("parse_swc: %zu MB, %zu samples shuffled, %zu cylinders: %.3f s\n", swc.size() >> 20, count,
+                cylinders, swc_s);
+    std::string csv = "x0,y0,z0,x1,y1,z1,radius,r,g,b,caps\n";
+    for (std::size_t i = 0; i < count; ++i) {
+        const double x = double(i) * 0.001;
+        std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,0.05,0.5,0.25,1,%zu\n", x, 2 * x, -3 * x,
+                      x + 1, 2 * x, -3 * x, i % 2);
+        csv += line;
+    }
+    const double csv_s = best_of_3([&] { cylinders = cylcast::parse_csv(csv, "bench.csv").cylinders.size(); });
+    std::printf("parse_csv: %zu MB, %zu rows, %zu cylinders: %.3f s\n", csv.size() >> 20, count, cylinders, csv_s);
+}
 
 int main(int argc, char **argv) {
     const long count = argc > 1 ? std::atol(argv[1]) : 1000000;
@@ -106,5 +137,6 @@ int main(int argc, char **argv) {
     });
     std::printf("parse_molecule mmCIF: %zu MB, %zu atoms, %zu bonds, %zu cylinders: %.3f s\n", cif.size() >> 20,
                 stats.atoms, stats.bonds, cylinders, whole_cif);
+    bench_swc_and_csv(std::size_t(count));
     return 0;
 }

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -264,7 +263,9 @@ std::string chain(std::size_t n, bool closed) {
     return text;
 }
 
-TEST(Swc, MillionSamplesLoadFastAndALongCycleIsNamedShortly) {
+// At scale (the speed is bench/import_bench.cpp's to measure): a million samples in
+// any order, and a cycle through all of them named in a few lines.
+TEST(Swc, MillionShuffledSamplesAndALongCycleIsNamedShortly) {
     std::string text = chain(1000000, false);
     // Shuffled, so that no lookup is helped by the order.
     std::vector<std::string_view> lines;
@@ -277,13 +278,9 @@ TEST(Swc, MillionSamplesLoadFastAndALongCycleIsNamedShortly) {
     std::string shuffled;
     shuffled.reserve(text.size());
     for (std::string_view line : lines) shuffled += line;
-    const auto start = std::chrono::steady_clock::now();
     const Scene scene = parse_swc(shuffled, "big.swc");
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("10^6 shuffled samples (%zu MB): %.3f s\n", shuffled.size() >> 20, seconds);
     // 999999 links, and the root, a type-1 sample with no soma below it, as a soma.
     EXPECT_EQ(scene.cylinders.size(), 1000000u);
-    EXPECT_LT(seconds, 5.0);
 
     const std::string message = swc_error(chain(1000000, true));
     EXPECT_EQ(message, "neuron.swc: line 1: parent closes a cycle of 1000000 samples with no root "
@@ -431,7 +428,8 @@ TEST(Csv, RowErrorsNameTheRowLineColumnAndValue) {
               "pipes.csv: row 1 (line 2), field 8 (unnamed): is missing (the row has 7 fields, the header 8)");
 }
 
-TEST(Csv, MillionRowsLoadFast) {
+// At scale; the speed is bench/import_bench.cpp's to measure.
+TEST(Csv, MillionRowsAreRead) {
     std::string text = "x0,y0,z0,x1,y1,z1,radius,r,g,b,caps\n";
     char row[160];
     for (int i = 0; i < 1000000; ++i) {
@@ -439,12 +437,10 @@ TEST(Csv, MillionRowsLoadFast) {
                       -i * 0.003, i * 0.001 + 1, i * 0.002, -i * 0.003, i % 2);
         text += row;
     }
-    const auto start = std::chrono::steady_clock::now();
     const Scene scene = parse_csv(text, "big.csv");
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("10^6 rows (%zu MB): %.3f s\n", text.size() >> 20, seconds);
-    EXPECT_EQ(scene.cylinders.size(), 1000000u);
-    EXPECT_LT(seconds, 5.0);
+    ASSERT_EQ(scene.cylinders.size(), 1000000u);
+    EXPECT_EQ(scene.cylinders[999999].caps, true);
+    EXPECT_EQ(scene.cylinders[999998].caps, false);
 }
 
 // ---- Files --------------------------------------------------------------------

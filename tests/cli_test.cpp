@@ -613,6 +613,11 @@ TEST_F(Cli, ProgressBarOnlyOnATerminal) {
     EXPECT_EQ(quiet.out.find("rendering ["), std::string::npos) << quiet.out;
     Outcome file = run("render " + scene.string() + " --width 200 --height 150 -o " + path("p.png"));
     EXPECT_EQ(file.err, "");
+    // A longer render shows the time left once half a second has gone by.
+    fs::path endless = write("endless.json", endless_scene());
+    Outcome slow = run_shell("script -qec '" + kBinary + " render " + endless.string() + " --backend cpu -o " +
+                             path("e.png") + " & sleep 3; kill -INT $!; wait' /dev/null");
+    EXPECT_NE(slow.out.find(" left"), std::string::npos) << slow.out;
 }
 
 TEST_F(Cli, StatsSplitTheTime) {

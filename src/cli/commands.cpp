@@ -326,88 +326,103 @@ struct RenderCommand {
         return image;
     }
 
+    // Where a run stands: what it renders, and what it has done so far.
+    struct Progress {
+        Aov aov = Aov::color;
+        bool eight_bit = true;
+        std::vector<CameraDesc> views;  // frame k's camera
+        std::vector<LightDesc> lights;  // as the scene states them; camera-space ones turn with each view
+        double load_ms = 0, build_ms = 0, render_ms = 0, write_ms = 0;
+        unsigned written = 0;  // frames
+        Stopwatch watch;
+    };
+
+    void write_frame(Progress &p, Image image) const {
+        p.watch.restart();
+        write_image(path_of(p.written), std::move(image), &interrupt_requested());
+        p.write_ms += p.watch.milliseconds();
+        ++p.written;
+    }
+
+    // Every frame but the last written as it is done; the last one returned, to be
+    // written once the renderer and the scene are freed, as a single image is.
+    Image render_frames(Renderer &renderer, DeviceScene &scene, Progress &p) const {
+        const kernel::FrameParams frame = scene.frame;
+        renderer.set_scene(scene);
+        if (renderer.holds_own_copy()) release_arrays(scene);  // the device's copy is the one rendered
+        ProgressBar bar(std::uint64_t(frame.width) * frame.height * p.views.size(), !flags.quiet);
+        Attachment attached(renderer, bar);
+        for (unsigned k = 0;; ++k) {
+            if (k > 0) {
+                set_view(scene, p.views[k], p.lights);
+                renderer.set_view(scene);
+                p.watch.restart();
+            }
+            if (frames) bar.set_label("frame " + std::to_string(k + 1) + "/" + std::to_string(p.views.size()));
+            bool seen = false;
+            Image image = render_image(renderer, frame, p.aov, p.eight_bit, seen);
+            p.render_ms += p.watch.milliseconds();
+            if (!seen && frame.cylinder_count > 0 && !flags.quiet) {
+                const std::string which = frames ? " in frame " + std::to_string(k) : "";
+                std::fprintf(stderr, "cylcast: warning: %s: no cylinder is in view%s\n", flags.scene.c_str(), which.c_str());
+            }
+            stop_if_interrupted();  // the renderers look at the flag only while they render
+            check_validation();
+            if (k + 1 == p.views.size()) return image;
+            write_frame(p, std::move(image));
+        }
+    }
+
     void run() {
-        Aov aov = *parse_aov(aov_name);
-        bool eight_bit = check_output_path(path_of(0)) == FileFormat::png;
-        check_aov_encoding(aov, eight_bit, preview);  // before the render, not after
-        double load_ms = 0, build_ms = 0;
+        Progress p;
+        p.aov = *parse_aov(aov_name);
+        p.eight_bit = check_output_path(path_of(0)) == FileFormat::png;
+        check_aov_encoding(p.aov, p.eight_bit, preview);  // before the render, not after
         // auto may end on the CPU: both its renderers are counted.
         RenderShape shape{.band_budget = kRenderBandBytes,
-                          .image_channels = aov == Aov::depth ? 1u : 3u,
-                          .png = eight_bit,
+                          .image_channels = p.aov == Aov::depth ? 1u : 3u,
+                          .png = p.eight_bit,
                           .vulkan = backend() != Backend::cpu,
                           .wide_layout = backend() != Backend::vulkan};
-        Scene read = flags.read(shape, load_ms);
-        const std::vector<CameraDesc> views = cameras(read);
+        Scene read = flags.read(shape, p.load_ms);
+        p.views = cameras(read);
         float reach = 0;  // the boxes hold every frame's rays
-        for (const CameraDesc &camera : views) reach = std::max(reach, ray_origin_reach(camera, read.image));
-        read.camera = views[0];
+        for (const CameraDesc &camera : p.views) reach = std::max(reach, ray_origin_reach(camera, read.image));
+        read.camera = p.views[0];
         read.has_camera = true;
         flags.warn(read);
-        const std::vector<LightDesc> lights = read.lights;
+        p.lights = read.lights;
         const std::uint64_t cylinders = read.cylinders.size();
         const ImageDesc image_size = read.image;
-        Stopwatch watch;
+        p.watch.restart();
         auto [scene, renderer] = flags.build(
-            std::move(read), [this] { return make_renderer(flags.options(backend())); }, false, build_ms, reach);
+            std::move(read), [this] { return make_renderer(flags.options(backend())); }, false, p.build_ms, reach);
         if (renderer->walks_wide_layout()) {
             Stopwatch widen_watch;
             add_wide_layout(scene);
-            build_ms += widen_watch.milliseconds();
+            p.build_ms += widen_watch.milliseconds();
         }
-        std::string description = renderer->description();
+        p.render_ms = -p.build_ms;  // the renderer's set-up beyond the build counts as render
+        const std::string description = renderer->description();
         const kernel::FrameParams frame = scene.frame;
         const std::uint64_t estimate = estimate_with(shape, cylinders, image_size, scene);
-        double render_ms = -build_ms, write_ms = 0;  // the renderer's set-up beyond the build counts as render
-        unsigned written = 0;
-        Image last;  // written once the renderer and the scene are freed, as a single image is
-        const auto write = [&](Image image) {
-            watch.restart();
-            write_image(path_of(written), std::move(image), &interrupt_requested());
-            write_ms += watch.milliseconds();
-            ++written;
-        };
         try {
-            keep_on_failure(renderer, [&] {
-                renderer->set_scene(scene);
-                if (renderer->holds_own_copy()) release_arrays(scene);  // the device's copy is the one rendered
-                ProgressBar bar(std::uint64_t(frame.width) * frame.height * views.size(), !flags.quiet);
-                Attachment attached(*renderer, bar);
-                for (unsigned k = 0; k < views.size(); ++k) {
-                    if (k > 0) {
-                        set_view(scene, views[k], lights);
-                        renderer->set_view(scene);
-                        watch.restart();
-                    }
-                    if (frames) bar.set_label("frame " + std::to_string(k + 1) + "/" + std::to_string(views.size()));
-                    bool seen = false;
-                    Image image = render_image(*renderer, frame, aov, eight_bit, seen);
-                    if (!seen && frame.cylinder_count > 0 && !flags.quiet) {
-                        std::fprintf(stderr, "cylcast: warning: %s: no cylinder is in view%s\n", flags.scene.c_str(),
-                                     frames ? (" in frame " + std::to_string(k)).c_str() : "");
-                    }
-                    render_ms += watch.milliseconds();
-                    stop_if_interrupted();  // the renderers look at the flag only while they render
-                    check_validation();
-                    if (k + 1 < views.size()) write(std::move(image));
-                    else last = std::move(image);
-                }
-            });
+            Image last;
+            keep_on_failure(renderer, [&] { last = render_frames(*renderer, scene, p); });
             renderer.reset();
             scene = DeviceScene{};  // not needed by the encoding
-            write(std::move(last));
+            write_frame(p, std::move(last));
         } catch (const Cancelled &) {
-            throw interrupted(written, views.size());
+            throw interrupted(p.written, p.views.size());
         }
         if (!flags.quiet) {
-            std::string what = frames ? std::to_string(views.size()) + " frames " + output : output;
+            const std::string what = frames ? std::to_string(p.views.size()) + " frames " + output : output;
             std::printf("%s: %ux%u %s, %s, %s, %.1f ms\n", what.c_str(), frame.width, frame.height, aov_name.c_str(),
-                        count_of(frame.cylinder_count, "cylinder").c_str(), description.c_str(), render_ms);
+                        count_of(frame.cylinder_count, "cylinder").c_str(), description.c_str(), p.render_ms);
         }
-        if (flags.stats) {
-            if (!flags.backend_choice.empty()) std::fprintf(stderr, "stats: %s\n", flags.backend_choice.c_str());
-            print_stats(load_ms, build_ms, render_ms, write_ms, estimate);
-        }
+        if (!flags.stats) return;
+        if (!flags.backend_choice.empty()) std::fprintf(stderr, "stats: %s\n", flags.backend_choice.c_str());
+        print_stats(p.load_ms, p.build_ms, p.render_ms, p.write_ms, estimate);
     }
 };
 

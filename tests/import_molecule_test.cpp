@@ -146,18 +146,16 @@ TEST(ParseMolecule, WaterIsTwoBondsOfFourHalves) {
     const glm::vec3 o = f(0, 0, 0), h1 = f(0.957, 0, 0), h2 = f(-0.24, 0.927, 0);
     const glm::vec3 m1 = f(0.957 / 2, 0, 0), m2 = f(-0.24 / 2, 0.927 / 2, 0);
     const CylinderDesc *c = scene.cylinders.data();
-    EXPECT_EQ(c[0].base, o);
-    EXPECT_EQ(c[0].top, m1);
-    EXPECT_EQ(c[0].color, red);
-    EXPECT_EQ(c[1].base, h1);
-    EXPECT_EQ(c[1].top, m1);
-    EXPECT_EQ(c[1].color, white);
-    EXPECT_EQ(c[2].base, o);
-    EXPECT_EQ(c[2].top, m2);
-    EXPECT_EQ(c[2].color, red);
-    EXPECT_EQ(c[3].base, h2);
-    EXPECT_EQ(c[3].top, m2);
-    EXPECT_EQ(c[3].color, white);
+    // Half-stick k: from its atom to the bond's midpoint, in the atom's colour.
+    const auto expect_half = [&](int k, glm::vec3 atom, glm::vec3 middle, glm::vec3 color) {
+        EXPECT_EQ(c[k].base, atom) << k;
+        EXPECT_EQ(c[k].top, middle) << k;
+        EXPECT_EQ(c[k].color, color) << k;
+    };
+    expect_half(0, o, m1, red);
+    expect_half(1, h1, m1, white);
+    expect_half(2, o, m2, red);
+    expect_half(3, h2, m2, white);
     for (int i = 0; i < 4; ++i) {
         EXPECT_EQ(c[i].radius, 0.15f);
         EXPECT_TRUE(c[i].caps);

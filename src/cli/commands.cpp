@@ -100,8 +100,10 @@ struct RenderFlags {
         if (view.empty()) return options;
         for (double degrees : view) {
             if (!(std::abs(degrees) <= 1e6)) {
-                throw InputError("--view must be two angles in degrees, each between -1e6 and 1e6, got " +
-                                 std::to_string(degrees));
+                char text[32];
+                std::snprintf(text, sizeof text, "%g", degrees);
+                throw InputError(std::string("--view must be two angles in degrees, each between -1e6 and 1e6, got ") +
+                                 text);
             }
         }
         options.view = glm::dvec2(view[0], view[1]);

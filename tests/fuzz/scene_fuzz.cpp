@@ -1,7 +1,9 @@
 // libFuzzer's entry point: bytes -> a reader -> prepare_scene, the path from an input
 // file to what both backends read. The first byte picks the reader (kReaders, by its
 // value modulo their number; the corpus uses 0, 1, 2, ..., which stay what they are
-// when a reader is appended) and the rest is the file's text.
+// when a reader is appended) and the rest is the file's text: JSON, SWC, CSV, PDB,
+// mmCIF, or one field for the importers' shared field readers (import/fields.cpp) and
+// element table (import/elements.cpp).
 //
 // JSON: bytes -> parse_scene -> prepare_scene. An InputError is the right answer to bad
 // bytes; any other exception escapes, and like a crash, a sanitizer report, a leak or a
@@ -23,6 +25,8 @@
 #include "render/frame_setup.h"
 #include "scene/json_diagnosis.h"
 #include "import/csv.h"
+#include "import/elements.h"
+#include "import/fields.h"
 #include "import/molecule.h"
 #include "import/swc.h"
 #include "scene/scene_file.h"
@@ -162,6 +166,29 @@ struct Reader {
     void (*fuzz)(std::string_view text);
 };
 
+// The pieces the text and molecule importers share, read directly: the field readers
+// of import/fields.h must give a finite float within their range or a problem, and a
+// shown field must be printable ASCII of bounded length; the element table of
+// import/elements.h must give a colour within [0, 1] for any element number,
+// unknown ones included.
+void fuzz_fields(std::string_view text) {
+    namespace f = cylcast::fields;
+    float x = 0;
+    if (f::coordinate(text, x) == nullptr && !(std::abs(x) <= cylcast::kMaxCoordinate)) std::abort();
+    if (f::radius(text, x) == nullptr && !(x >= 0 && x <= cylcast::kMaxCoordinate)) std::abort();
+    if (f::unit(text, x) == nullptr && !(x >= 0 && x <= 1)) std::abort();
+    std::int64_t n = 0;
+    if (f::integer(text, n) == nullptr && text.find_first_of(".eE") != std::string_view::npos) std::abort();
+    const std::string shown = f::show(text);
+    if (shown.size() > 200) std::abort();
+    for (char c : shown)
+        if (c < 0x20 || c > 0x7E) std::abort();
+    const int element = text.empty() ? 0 : static_cast<unsigned char>(text[0]) - 8;  // below 0 and past 119 too
+    const glm::vec3 color = cylcast::element_color(element);
+    for (int k = 0; k < 3; ++k)
+        if (!(color[k] >= 0 && color[k] <= 1)) std::abort();
+}
+
 // One line a reader; append new ones at the end so the corpus keeps its meaning.
 constexpr Reader kReaders[] = {
     {fuzz_json},                                                               // 0
@@ -169,6 +196,7 @@ constexpr Reader kReaders[] = {
     {[](std::string_view text) { fuzz_import<cylcast::parse_csv>(text, "fuzz.csv"); }},  // 2
     {[](std::string_view text) { fuzz_import<parse_pdb>(text, "fuzz.pdb"); }},           // 3
     {[](std::string_view text) { fuzz_import<parse_mmcif>(text, "fuzz.cif"); }},         // 4
+    {fuzz_fields},                                                                         // 5
 };
 
 }  // namespace

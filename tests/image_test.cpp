@@ -369,7 +369,11 @@ TEST(ImageFile, PendingTemporaryCanBeDiscardedFromASignalHandler) {
         InterruptedWrite write(dir, noise_image(4096, 2048));
         std::string temporary = write.temporary();
         ASSERT_NE(temporary, "");
-        discard_pending_temporary();
+        // The file is seen a few instructions before write_image names it pending;
+        // a loaded machine may run the test in between, so it asks again until then.
+        auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+        do discard_pending_temporary();
+        while (fs::exists(dir / temporary) && std::chrono::steady_clock::now() < deadline);
         EXPECT_FALSE(fs::exists(dir / temporary));
         EXPECT_TRUE(write.cancel());
     }

@@ -74,8 +74,8 @@ uint lane;
 #define SUBGROUP_MAX(x) subgroupMax(x)
 #include "kernel/hits.h"
 #include "kernel/bvh.h"
-uint walk(Ray ray, RaySlabs slabs, uint spent, uint budget, inout TaskState task) {
-    return binary_walk(ray, slabs, spent, budget, task);
+uint walk_pass(Ray ray, uint cap, inout TaskState task) {
+    return binary_walk_pass(ray, cap, task);
 }
 #include "kernel/trace.h"
 

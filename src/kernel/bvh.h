@@ -152,14 +152,11 @@ INLINE void visit_leaf(SCENE_IN IN(Ray) ray, uint leaf, INOUT(TaskState) task) {
 const uint LEAF_PASSES = 5u;
 const uint WALK_PASS_OVERHEAD = LEAF_PASSES + 2u;
 
-// Walks until the walk is over or `spent` reaches `budget`; returns `spent`. Every
-// lane that runs a pass adds the same count, so the lanes still walking agree on it.
-INLINE uint binary_walk(SCENE_IN IN(Ray) ray, IN(RaySlabs) slabs, uint spent, uint budget, INOUT(TaskState) task) {
-    while (task.node != NO_NODE && spent < budget) {
-        uint leaf;
-        uint steps = descend(SCENE_ARG slabs, budget - spent, task, leaf);
-        visit_leaf(SCENE_ARG ray, leaf, task);
-        spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
-    }
-    return spent;
+// A leaf's worth of the walk, at most `cap` descent steps: the unit of work a pass of
+// the task loop takes (trace.h: run_pass). Returns the descent's steps.
+INLINE uint binary_walk_pass(SCENE_IN IN(Ray) ray, uint cap, INOUT(TaskState) task) {
+    uint leaf;
+    uint steps = descend(SCENE_ARG ray_slabs(ray), cap, task, leaf);
+    visit_leaf(SCENE_ARG ray, leaf, task);
+    return steps;
 }

@@ -9,8 +9,9 @@
 //
 // The scene's arrays are reached through CYLINDER(i) and LIGHT(i), and functions that
 // need them take SCENE_IN / pass SCENE_ARG: globals in GLSL, a SceneData and a
-// TraversalStack in C++ (kernel.h). Each ray is walked by walk(): the binary walk of
-// kernel/bvh.h in the shader; in C++, that one or the CPU's (kernel/wide_walk.h).
+// TraversalStack in C++ (kernel.h). Each ray is walked by walk_pass(): a leaf's worth
+// of the binary walk of kernel/bvh.h in the shader; in C++, that or, where the scene
+// has the wide layout, the CPU's whole walk of it (kernel/wide_walk.h).
 
 INLINE uint sample_count(IN(FrameParams) frame) {
     return frame.samples;
@@ -145,9 +146,7 @@ INLINE uint run_pass(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint spen
     Ray ray = walked_ray(SCENE_ARG camera, task);
     uint steps = 0u;
     if (task.node != NO_NODE) {
-        uint leaf;
-        steps = descend(SCENE_ARG ray_slabs(ray), budget - spent, task, leaf);
-        visit_leaf(SCENE_ARG ray, leaf, task);
+        steps = walk_pass(SCENE_ARG ray, budget - spent, task);
     }
     spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
     if (task.node == NO_NODE) {

@@ -152,17 +152,16 @@ inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
 
 }  // namespace wide
 
-// The walk trace.h asks for: the wide one where the scene has it, else the binary one.
-// A walk with nothing to do (no cylinders; a light behind the surface) does nothing.
-INLINE uint walk(SCENE_IN IN(Ray) ray, IN(RaySlabs) slabs, uint spent, uint budget, INOUT(TaskState) task) {
-    if (scene.wide == nullptr) return binary_walk(SCENE_ARG ray, slabs, spent, budget, task);
-    if (task.node == NO_NODE) return spent;
-    wide::Ray4 r = wide::ray4(slabs);
+// The walk trace.h asks for (run_pass): the wide one, to the end in one go, where the
+// scene has it; else a leaf's worth of the binary one. Returns the descent's steps.
+INLINE uint walk_pass(SCENE_IN IN(Ray) ray, uint cap, INOUT(TaskState) task) {
+    if (scene.wide == nullptr) return binary_walk_pass(SCENE_ARG ray, cap, task);
+    wide::Ray4 r = wide::ray4(ray_slabs(ray));
     if (task.phase == PHASE_NEAREST) {
         wide::walk_nearest(scene, ray, r, task);
     } else if (wide::walk_blocked(scene, ray, r, task)) {
         task.cosine = real(0);
     }
     end_walk(task);
-    return spent + 1u;
+    return 1u;
 }

@@ -476,14 +476,15 @@ TEST_F(Cli, CheckOfABadSceneIsExitTwo) {
 }
 
 // A scene that keeps cylcast busy for minutes: identical cylinders defeat the BVH,
-// so every pixel that meets them walks all of them.
+// so every pixel that meets them walks all of them, 16 times. Minutes on many fast
+// cores too: the estimate test needs more than one.
 std::string endless_scene() {
     std::string cylinders;
     for (int i = 0; i < 40000; ++i) {
         cylinders += std::string(i ? "," : "") + R"({"base": [-1, -1, 0], "top": [1, 1, 0], "radius": 1.5})";
     }
-    return R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "fov": 20}, "image": {"width": 320, "height": 240},
-      "lights": [{"direction": [0.3, -1, -0.5]}], "cylinders": [)" + cylinders + "]}";
+    return R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "fov": 20}, "image": {"width": 320, "height": 240,
+      "spp": 16}, "lights": [{"direction": [0.3, -1, -0.5]}], "cylinders": [)" + cylinders + "]}";
 }
 
 // Ctrl-C (SIGINT, as `timeout` sends it) stops a render on either backend within a

@@ -14,6 +14,8 @@
 #include "kernel/cylinder.h"
 #include "kernel/camera.h"
 #include "kernel/shading.h"
+#include "kernel/lighting.h"
+#include "kernel/occlusion.h"
 
 layout(local_size_x = WORKGROUP_SIZE) in;
 
@@ -46,8 +48,9 @@ Cylinder load_cylinder(uint i) {
 
 Light load_light(uint i) {
     Light light;
-    light.to_light = uintBitsToFloat(texelFetch(light_texels, int(2u * i)).xyz);
-    light.pad0 = 0.0;
+    uvec4 a = texelFetch(light_texels, int(2u * i));
+    light.to_light = uintBitsToFloat(a.xyz);
+    light.kind = a.w;
     light.color = uintBitsToFloat(texelFetch(light_texels, int(2u * i + 1u)).xyz);
     light.pad1 = 0.0;
     return light;
@@ -66,6 +69,11 @@ BvhNode load_node(uint i) {
 
 #define CYLINDER(i) load_cylinder(i)
 #define LIGHT(i) load_light(i)
+// The material table follows the lights in their buffer, four weights a texel.
+real load_material(uint m) {
+    return uintBitsToFloat(texelFetch(light_texels, int(2u * frame.light_count + m / 4u))[m % 4u]);
+}
+#define MATERIAL(m) load_material(m)
 #define NODE(i) load_node(i)
 // The walk keeps its stack in the lane's slot of the task buffer: nothing to copy
 // when a task is stored or resumed, and as fast as a private array on lavapipe.
@@ -108,6 +116,10 @@ void main() {
             pixel.depth = 0.0;
             pixel.normal = vec3(0.0);
             pixel.id = 0u;
+            pixel.coverage = 0u;
+            pixel.pad0 = 0u;
+            pixel.pad1 = 0u;
+            pixel.pad2 = 0u;
         }
         uint band_pixel = dispatch.chunk_first + pixel_index;
         spent = run_pass(frame, band_pixel % frame.width, dispatch.first_row + band_pixel / frame.width, spent, budget,

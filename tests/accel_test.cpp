@@ -171,6 +171,7 @@ k::PixelOut plain_loop_pixel(const DeviceScene &scene, const std::vector<k::Cyli
     out.depth = hit.t;
     out.normal = hit.normal;
     out.id = std::uint32_t(best) + 1;
+    out.coverage = 1;
     return out;
 }
 

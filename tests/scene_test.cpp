@@ -315,22 +315,22 @@ const BadField kBadFields[] = {
     {"NoBase", "/cylinders/0/base", "", "scene.json: cylinders[0].base is missing"},
     {"NoTop", "/cylinders/1/top", "", "scene.json: cylinders[1].top is missing"},
     {"NoRadius", "/cylinders/1/radius", "", "scene.json: cylinders[1].radius is missing"},
-    {"NoDirection", "/lights/1/direction", "", "scene.json: lights[1].direction is missing"},
+    {"NoDirection", "/lights/1/direction", "", "scene.json: lights[1].direction is missing (or give a position, for a point light)"},
 
     // Unknown keys.
     {"UnknownTopLevel", "/extra", "1",
      "scene.json: extra is not a known key (known: version, camera, image, background, ambient, lights, "
-     "shadows, cylinders)"},
+     "shadows, cylinders, ambient_occlusion, material, fog)"},
     {"UnknownCamera", "/camera/position", "[0,0,0]",
      "scene.json: camera.position is not a known key (known: eye, target, up, fov, projection, height)"},
     {"UnknownImage", "/image/samples", "4",
      "scene.json: image.samples is not a known key (known: width, height, spp)"},
     {"UnknownLight", "/lights/1/intensity", "2",
-     "scene.json: lights[1].intensity is not a known key (known: direction, color, space)"},
+     "scene.json: lights[1].intensity is not a known key (known: direction, color, space, position, falloff)"},
     {"UnknownCylinder", "/cylinders/0/colour", "[1,1,1]",
-     "scene.json: cylinders[0].colour is not a known key (known: base, top, radius, color, caps)"},
+     "scene.json: cylinders[0].colour is not a known key (known: base, top, radius, color, caps, specular)"},
     {"UnknownOddKey", "/cylinders/0/a b\nc", "1",
-     "scene.json: cylinders[0].\"a b\\nc\" is not a known key (known: base, top, radius, color, caps)"},
+     "scene.json: cylinders[0].\"a b\\nc\" is not a known key (known: base, top, radius, color, caps, specular)"},
 
     // Wrong types.
     {"TopLevelCameraNotObject", "/camera", "[]", "scene.json: camera must be an object, got []"},
@@ -343,7 +343,7 @@ const BadField kBadFields[] = {
     {"Vec3TooLong", "/cylinders/1/base", "[1,2,3,4]",
      "scene.json: cylinders[1].base must be an array of 3 numbers, got [1,2,3,4]"},
     {"Vec3AsString", "/background", "\"0,0,0\"",
-     "scene.json: background must be an array of 3 numbers, got \"0,0,0\""},
+     "scene.json: background must be an array of 3 numbers or \"transparent\", got \"0,0,0\""},
     {"Vec3StringComponent", "/camera/target/1", "\"1\"",
      "scene.json: camera.target[1] must be a number, got \"1\""},
     {"Vec3NullComponent", "/lights/0/direction/2", "null",
@@ -611,7 +611,7 @@ TEST(ParseScene, DeepNestingIsAnErrorNotACrash) {
     for (int i = 0; i < 50000; ++i) objects += "{\"a\":";
     objects += "1" + std::string(50000, '}');
     EXPECT_EQ(error_for(with_field("/cylinders/0", objects)),
-              "scene.json: cylinders[0].a is not a known key (known: base, top, radius, color, caps)");
+              "scene.json: cylinders[0].a is not a known key (known: base, top, radius, color, caps, specular)");
 }
 
 // A denormal float is > 0, so it is a valid size; it must still reduce to finite values.

@@ -76,9 +76,9 @@ INLINE void pop_node(SCENE_IN INOUT(TaskState) task) {
 }
 
 // The farthest distance a node may start at and still matter: the nearest hit so
-// far for a camera ray, anything for a shadow ray.
+// far for a camera ray, the reach of a shadow or occlusion ray.
 INLINE real walk_limit(IN(TaskState) task) {
-    return task.phase == PHASE_NEAREST ? task.hit_t : UNBOUNDED;
+    return task.phase == PHASE_NEAREST ? task.hit_t : task.reach;
 }
 
 // An inner node, whose children are nodes first and first + 1: go on to the nearer
@@ -127,8 +127,8 @@ INLINE uint descend(SCENE_IN IN(RaySlabs) r, uint cap, INOUT(TaskState) task, OU
 }
 
 // Tests the leaf's cylinders, then moves on. For a camera ray it keeps the least
-// (t, scene-file index) with its normal; for a shadow ray any cylinder but the one
-// the ray leaves blocks the light (cosine 0) and ends the walk.
+// (t, scene-file index) with its normal; for a shadow or occlusion ray any cylinder but
+// the one the ray leaves blocks it (cosine 0) and ends the walk.
 INLINE void visit_leaf(SCENE_IN IN(Ray) ray, uint leaf, INOUT(TaskState) task) {
     bool nearest = task.phase == PHASE_NEAREST;
     uint first = leaf & NODE_FIRST_MASK;

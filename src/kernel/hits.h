@@ -26,11 +26,11 @@ INLINE real next_float_up(real t) {
 // The ray a task walks against cylinder i of the reordered array, with one intersection
 // for both kinds of ray (lavapipe runs both sides of every branch): a camera ray keeps
 // the least (t, scene-file index) with its normal, so visiting cylinders in any order
-// gives the plain loop's hit; a shadow ray is blocked (cosine 0) by any cylinder but
-// the one it leaves, which blocks_itself decided about.
+// gives the plain loop's hit; a shadow or occlusion ray is blocked (cosine 0) by any
+// cylinder but the one it leaves, which blocks_itself decided about, before its reach.
 INLINE void test_cylinder(IN(Ray) ray, IN(Cylinder) c, uint i, INOUT(TaskState) task) {
     bool nearest = task.phase == PHASE_NEAREST;
-    real tmax = nearest && task.hit != 0u ? next_float_up(task.hit_t) : UNBOUNDED;
+    real tmax = nearest ? (task.hit != 0u ? next_float_up(task.hit_t) : UNBOUNDED) : task.reach;
     Hit hit;
     bool found = (nearest || i != task.hit - 1u) && intersect_cylinder(ray, shape_of(c), real(0), tmax, hit);
     // A camera ray's hit below tmax has t <= hit_t: only an equal t needs the index.

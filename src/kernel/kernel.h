@@ -27,6 +27,8 @@ using glm::uintBitsToFloat;
 #include "kernel/cylinder.h"
 #include "kernel/camera.h"
 #include "kernel/shading.h"
+#include "kernel/lighting.h"
+#include "kernel/occlusion.h"
 
 struct WideNode;
 
@@ -34,6 +36,7 @@ struct SceneData {
     const Cylinder *cylinders;  // in BVH order
     const Light *lights;
     const BvhNode *nodes;
+    const real *materials;  // the specular weight of each material (layout.h: CYLINDER_MATERIAL_SHIFT)
     const WideNode *wide = nullptr;  // the CPU's walk, where the scene has it (wide_walk.h)
     uint wide_root = NO_NODE;
 };
@@ -54,6 +57,7 @@ static_assert(BVH_STACK_SIZE >= BVH_MAX_DEPTH, "one entry a level of the deepest
 #define SCENE_ARG scene, stack,
 #define CYLINDER(i) scene.cylinders[i]
 #define LIGHT(i) scene.lights[i]
+#define MATERIAL(m) scene.materials[m]
 #define NODE(i) scene.nodes[i]
 #define STACK(i) stack.at(i)
 #define SUBGROUP_MAX(x) (x)

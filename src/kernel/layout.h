@@ -15,9 +15,14 @@ struct Cylinder {
     vec3 axis;    // unit axis from bottom to top, n in the note
     real height;  // |top - base|
     vec3 albedo;  // linear RGB
-    uint flags;   // CYLINDER_CAPPED, and the cylinder's index in the scene file (cylinder_index)
+    uint flags;   // CYLINDER_CAPPED, its material (cylinder_material) and its index in the scene file (cylinder_index)
 };
 const uint CYLINDER_CAPPED = 1u;
+// Bits 1-7: the cylinder's entry in the material table (MATERIAL(m), kernel.h and
+// render.comp), which holds each specular weight the scene uses; entry 0 is the scene's.
+const uint CYLINDER_MATERIAL_SHIFT = 1u;
+const uint CYLINDER_MATERIAL_MASK = 127u;
+const uint MATERIAL_TABLE_SIZE = 128u;
 // The BVH reorders the cylinders; the id image and ties between equal hits still
 // follow the scene file's order, kept in the upper 24 bits (kMaxCylinders < 2^24).
 const uint CYLINDER_INDEX_SHIFT = 8u;
@@ -41,14 +46,17 @@ const uint NODE_LEAF_BIT = 0x80000000u;
 const uint NODE_COUNT_SHIFT = 29u;       // count - 1 in bits 29 and 30: leaves of 1 to 4
 const uint NODE_FIRST_MASK = 0x1fffffffu;
 
-// A directional light. `to_light` points towards the light (unit), the opposite of
-// the scene file's direction of travel.
+// A light. A directional one's `to_light` points towards it (unit), the opposite of
+// the scene file's direction of travel; a point light's is its position.
 struct Light {
     vec3 to_light;
-    real pad0;
+    uint kind;  // LIGHT_*
     vec3 color;
     real pad1;
 };
+const uint LIGHT_DIRECTIONAL = 0u;
+const uint LIGHT_POINT = 1u;                 // no fall-off
+const uint LIGHT_POINT_INVERSE_SQUARE = 2u;  // colour / distance^2
 
 // The camera reduced to what a pixel needs: the ray through image position (x, y)
 // (pixels, y down) starts at origin + x * origin_step_x + y * origin_step_y and has
@@ -83,7 +91,21 @@ struct FrameParams {
     uint node_count;  // of the BVH; 0 when there are no cylinders
     uint shadows;     // 0 or 1
     uint root;        // the root as a node reference (NODE_LEAF_BIT); NO_NODE when there are no cylinders
+    uint occlusion_rays;  // ambient occlusion rays per colour sample; 0: none
+    real occlusion_reach; // how far a cylinder occludes
+    uint shininess;       // the Blinn-Phong exponent, 1 to MAX_SHININESS
+    uint transparent;     // 1: the background is transparent (PixelOut.coverage; colours not premultiplied)
+    vec3 fog_color;
+    real fog_start;       // distance from the eye where the fog begins
+    real fog_scale;       // 1 / (end - start), at most FOG_MAX_SCALE; 0: no fog
+    uint pad0;
+    uint pad1;
+    uint pad2;
 };
+// Shininess is a whole number, so that the power is a fixed run of products (shading.h).
+const uint MAX_SHININESS = 4096u;
+const uint SHININESS_BITS = 13u;
+const real FOG_MAX_SCALE = real(1.0e20);
 
 // What one dispatch does (a storage buffer the host fills). The shader's invocations
 // are lanes that each take pixels from a chunk of the band, one after another, from a
@@ -128,6 +150,7 @@ const uint MAX_STEP_BUDGET = 64512u;
 const uint PHASE_NEAREST = 0u;  // nearest hit of the current sample's camera ray
 const uint PHASE_SHADOW = 1u;   // is the hit point occluded from the current light
 const uint PHASE_DONE = 2u;
+const uint PHASE_OCCLUSION = 3u;  // is the current ambient occlusion ray blocked within occlusion_reach
 const uint SAMPLE_CENTRE = 0xffffffffu;  // the pixel-centre ray that feeds the AOVs when spp > 1
 const uint NO_HIT_DEPTH_BITS = 0x7f800000u;  // +infinity, the depth of the background, set as bits
 const uint NO_NODE = 0xffffffffu;
@@ -153,7 +176,14 @@ struct TaskState {
     uint hit_id;   // scene-file index of that hit (ties go to the lower)
     real node_entry;  // the ray's entry t into `node`
     vec3 normal;   // outward normal at the nearest hit
-    real cosine;   // PHASE_SHADOW: the light's max(0, N.L) at the hit, 0 once something blocks it
+    real cosine;   // PHASE_SHADOW: the light's max(0, N.L) at the hit, 0 once something blocks it;
+                   // PHASE_OCCLUSION: 1 while the ray is open, 0 once something blocks it
+    vec3 highlight;   // sum over visible lights of the specular term * light colour
+    real reach;       // PHASE_SHADOW and PHASE_OCCLUSION: how far a cylinder blocks the ray
+    uint occlusion_ray;  // PHASE_OCCLUSION: the ray being walked
+    uint open_rays;      // the sample's occlusion rays that nothing blocked
+    uint covered;        // colour samples that hit a cylinder
+    uint pad0;
 };
 
 // A lane's slot in the task buffer: the task it stopped in the middle of, for the
@@ -176,6 +206,10 @@ struct PixelOut {
     real depth;   // t of the centre ray (ray directions are unit): distance from the eye
     vec3 normal;  // outward unit normal of the surface hit by the centre ray
     uint id;      // cylinder index + 1 hit by the centre ray; 0: background
+    uint coverage;  // colour samples that hit a cylinder (the alpha of a transparent background)
+    uint pad0;
+    uint pad1;
+    uint pad2;
 };
 
 #ifdef __cplusplus
@@ -185,17 +219,23 @@ static_assert(sizeof(Light) == 32 && offsetof(Light, color) == 16);
 static_assert(sizeof(CameraRays) == 96 && offsetof(CameraRays, corner) == 16 && offsetof(CameraRays, step_x) == 32 &&
               offsetof(CameraRays, step_y) == 48 && offsetof(CameraRays, origin_step_x) == 64 &&
               offsetof(CameraRays, origin_step_y) == 80);
-static_assert(sizeof(FrameParams) == 144 && offsetof(FrameParams, background) == 96 &&
+static_assert(sizeof(FrameParams) == 192 && offsetof(FrameParams, background) == 96 &&
               offsetof(FrameParams, ambient) == 108 && offsetof(FrameParams, width) == 112 &&
-              offsetof(FrameParams, shadows) == 136 && offsetof(FrameParams, root) == 140);
+              offsetof(FrameParams, shadows) == 136 && offsetof(FrameParams, root) == 140 &&
+              offsetof(FrameParams, occlusion_rays) == 144 && offsetof(FrameParams, transparent) == 156 &&
+              offsetof(FrameParams, fog_color) == 160 && offsetof(FrameParams, fog_start) == 172 &&
+              offsetof(FrameParams, fog_scale) == 176);
 static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, hi) == 16 &&
               offsetof(BvhNode, count) == 28);
 static_assert(sizeof(DispatchParams) == 16 && offsetof(DispatchParams, step_budget) == 12);
 static_assert(sizeof(LaneCounters) == 16 && offsetof(LaneCounters, suspended) == 8);
-static_assert(sizeof(TaskState) == 64 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
-              offsetof(TaskState, node) == 32 && offsetof(TaskState, hit_id) == 40 && offsetof(TaskState, normal) == 48 && offsetof(TaskState, cosine) == 60);
-static_assert(sizeof(LaneSlot) == 80 + 8 * BVH_STACK_SIZE && offsetof(LaneSlot, pixel) == 64 &&
-              offsetof(LaneSlot, stack) == 80);
-static_assert(sizeof(PixelOut) == 32 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&
-              offsetof(PixelOut, id) == 28);
+static_assert(sizeof(TaskState) == 96 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
+              offsetof(TaskState, node) == 32 && offsetof(TaskState, hit_id) == 40 &&
+              offsetof(TaskState, normal) == 48 && offsetof(TaskState, cosine) == 60 &&
+              offsetof(TaskState, highlight) == 64 && offsetof(TaskState, reach) == 76 &&
+              offsetof(TaskState, occlusion_ray) == 80 && offsetof(TaskState, covered) == 88);
+static_assert(sizeof(LaneSlot) == 112 + 8 * BVH_STACK_SIZE && offsetof(LaneSlot, pixel) == 96 &&
+              offsetof(LaneSlot, stack) == 112);
+static_assert(sizeof(PixelOut) == 48 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&
+              offsetof(PixelOut, id) == 28 && offsetof(PixelOut, coverage) == 32);
 #endif

@@ -1,6 +1,6 @@
 // One pixel's work as a task that both backends run step by step: the colour
 // samples (then the centre ray for the AOVs when spp > 1), each a nearest-hit walk of
-// the BVH followed by one shadow walk per light. lavapipe silently stops a shader's
+// the BVH followed by one shadow walk per light and one walk per ambient occlusion ray. lavapipe silently stops a shader's
 // loops after 65535 passes (layout.h: MAX_STEP_BUDGET), so the shader runs a task for
 // a budget of loop passes, stores it when the budget runs out and resumes it in the
 // next dispatch; the CPU runs it to the end in one go. A task holds everything it
@@ -46,13 +46,29 @@ INLINE Ray camera_ray_of_pass(IN(FrameParams) frame, uint px, uint py, uint pass
     return sample_ray(frame, px, py, sample_of_pass(frame, pass));
 }
 
-// The ray the task walks: the pass's camera ray, or in PHASE_SHADOW the ray from its
-// hit towards the current light.
-INLINE Ray walked_ray(SCENE_IN IN(Ray) camera, IN(TaskState) task) {
+// The normal at the pass's hit on the side the camera ray came from.
+INLINE vec3 hit_facing(IN(Ray) camera, IN(TaskState) task) {
+    return facing_normal(task.normal, camera.dir);
+}
+
+INLINE vec3 occlusion_ray_dir(IN(FrameParams) frame, uint px, uint py, IN(Ray) camera, IN(TaskState) task) {
+    uint hash = pixel_hash(px, py, sample_of_pass(frame, task.pass));
+    return occlusion_direction(hit_facing(camera, task), task.occlusion_ray, frame.occlusion_rays, hash);
+}
+
+// The ray the task walks: the pass's camera ray, in PHASE_SHADOW the ray from its hit
+// towards the current light, in PHASE_OCCLUSION the current occlusion ray.
+INLINE Ray walked_ray(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray) camera, IN(TaskState) task) {
     Ray ray = camera;
-    if (task.phase == PHASE_SHADOW) {
+    if (task.phase == PHASE_SHADOW || task.phase == PHASE_OCCLUSION) {
         ray.origin = point_at(camera, task.hit_t);
-        ray.dir = LIGHT(task.light).to_light;
+    }
+    if (task.phase == PHASE_SHADOW) {
+        real distance;
+        ray.dir = towards_light(LIGHT(task.light), ray.origin, distance);
+    }
+    if (task.phase == PHASE_OCCLUSION) {
+        ray.dir = occlusion_ray_dir(frame, px, py, camera, task);
     }
     return ray;
 }
@@ -66,23 +82,32 @@ INLINE void start_pass(IN(FrameParams) frame, INOUT(TaskState) task) {
     task.lit = vec3(real(0));
     task.normal = vec3(real(0));
     task.cosine = real(0);
+    task.highlight = vec3(real(0));
+    task.reach = UNBOUNDED;
+    task.occlusion_ray = 0u;
+    task.open_rays = 0u;
     begin_walk(frame, task);
 }
 
 INLINE void start_task(IN(FrameParams) frame, OUT(TaskState) task) {
     task.pass = 0u;
+    task.covered = 0u;
+    task.pad0 = 0u;
     start_pass(frame, task);
 }
 
 // Light task.light seen from the hit. Its cosine is 0, and no walk is needed, when
 // it lies behind the surface or the hit cylinder itself blocks it; a walk that meets
-// another cylinder sets it to 0 too (visit_leaf).
+// another cylinder before the light sets it to 0 too (visit_leaf).
 INLINE void start_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(TaskState) task) {
-    vec3 to_light = LIGHT(task.light).to_light;
+    vec3 point = point_at(camera, task.hit_t);
+    real distance;
+    vec3 to_light = towards_light(LIGHT(task.light), point, distance);
     task.phase = PHASE_SHADOW;
-    real cosine = lambert(facing_normal(task.normal, camera.dir), to_light);
-    bool self_blocked = frame.shadows != 0u && blocks_itself(shape_of(CYLINDER(task.hit - 1u)),
-                                                              point_at(camera, task.hit_t), task.normal, to_light);
+    task.reach = distance;
+    real cosine = lambert(hit_facing(camera, task), to_light);
+    bool self_blocked = frame.shadows != 0u &&
+                        blocks_itself(shape_of(CYLINDER(task.hit - 1u)), point, task.normal, to_light);
     task.cosine = self_blocked ? real(0) : cosine;
     end_walk(task);
     if (task.cosine != real(0) && frame.shadows != 0u) {
@@ -90,26 +115,83 @@ INLINE void start_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(Ta
     }
 }
 
+// What a visible light adds: Lambert's term to `lit`, and the highlight of a cylinder
+// whose material has a specular weight.
+INLINE void add_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(TaskState) task) {
+    Light light = LIGHT(task.light);
+    real distance;
+    vec3 to_light = towards_light(light, point_at(camera, task.hit_t), distance);
+    vec3 arriving = arriving_light(light, distance);
+    task.lit = task.lit + arriving * task.cosine;
+    real weight = MATERIAL((CYLINDER(task.hit - 1u).flags >> CYLINDER_MATERIAL_SHIFT) & CYLINDER_MATERIAL_MASK);
+    if (weight != real(0) && task.cosine != real(0)) {
+        real highlight = weight * blinn_phong(hit_facing(camera, task), to_light, camera.dir, frame.shininess);
+        task.highlight = task.highlight + arriving * highlight;
+    }
+}
+
+// Occlusion ray task.occlusion_ray from the hit: open (cosine 1) until a cylinder
+// within occlusion_reach blocks it; one that enters the hit cylinder itself is
+// blocked at once, with no walk.
+INLINE void start_occlusion_ray(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray) camera,
+                                INOUT(TaskState) task) {
+    task.phase = PHASE_OCCLUSION;
+    task.reach = frame.occlusion_reach;
+    vec3 dir = occlusion_ray_dir(frame, px, py, camera, task);
+    bool self_blocked = blocks_itself(shape_of(CYLINDER(task.hit - 1u)), point_at(camera, task.hit_t),
+                                      task.normal, dir);
+    task.cosine = self_blocked ? real(0) : real(1);
+    end_walk(task);
+    if (!self_blocked) {
+        begin_walk(frame, task);
+    }
+}
+
+// The ambient light that reaches the hit: all of it, or the share of open occlusion rays.
+INLINE real ambient_at(IN(FrameParams) frame, IN(TaskState) task) {
+    if (frame.occlusion_rays == 0u) {
+        return frame.ambient;
+    }
+    return frame.ambient * (real(task.open_rays) / real(frame.occlusion_rays));
+}
+
+// A colour sample's colour: shaded and fogged where it hit, the background where not
+// (nothing where the background is transparent: resolve_pass averages the hits alone).
+INLINE vec3 sample_color(SCENE_IN IN(FrameParams) frame, IN(TaskState) task) {
+    if (task.hit == 0u) {
+        return frame.transparent != 0u ? vec3(real(0)) : frame.background;
+    }
+    vec3 albedo = CYLINDER(task.hit - 1u).albedo;
+    return fogged(frame, shade(albedo, ambient_at(frame, task), task.lit) + task.highlight, task.hit_t);
+}
+
+// The samples' sum made their mean: over all samples, or over those that hit where the
+// background is transparent (the colour is not premultiplied by coverage).
+INLINE vec3 sample_mean(IN(FrameParams) frame, vec3 sum, uint covered) {
+    uint count = frame.transparent != 0u ? covered : sample_count(frame);
+    if (count <= 1u) {
+        return sum;
+    }
+    return sum / real(count);
+}
+
 // Shade the pass's sample, add it to the pixel's colour, write the AOVs from the
 // centre ray, and go on to the next pass.
 INLINE void resolve_pass(SCENE_IN IN(FrameParams) frame, INOUT(TaskState) task, INOUT(PixelOut) pixel) {
     uint sample_index = sample_of_pass(frame, task.pass);
     bool hit_something = task.hit != 0u;
-    vec3 albedo = vec3(real(0));
-    if (hit_something) {
-        albedo = CYLINDER(task.hit - 1u).albedo;
-    }
     if (writes_aovs(frame, sample_index)) {
         pixel.id = hit_something ? task.hit_id + 1u : 0u;
         pixel.depth = hit_something ? task.hit_t : uintBitsToFloat(NO_HIT_DEPTH_BITS);
         pixel.normal = task.normal;
     }
     if (sample_index != SAMPLE_CENTRE) {
-        vec3 color = hit_something ? shade(albedo, frame.ambient, task.lit) : frame.background;
+        vec3 color = sample_color(SCENE_ARG frame, task);
         pixel.color = sample_index == 0u ? color : pixel.color + color;
-        uint count = sample_count(frame);
-        if (count > 1u && sample_index == count - 1u) {
-            pixel.color = pixel.color / real(count);
+        task.covered = task.covered + (hit_something ? 1u : 0u);
+        pixel.coverage = task.covered;
+        if (sample_index == sample_count(frame) - 1u) {
+            pixel.color = sample_mean(frame, pixel.color, task.covered);
         }
     }
     task.pass = task.pass + 1u;
@@ -121,17 +203,24 @@ INLINE void resolve_pass(SCENE_IN IN(FrameParams) frame, INOUT(TaskState) task, 
     start_pass(frame, task);
 }
 
-// A walk is over: after the nearest hit, or after a light's shadow walk (whose
-// cosine is 0 if something blocked it), test the next light or resolve the pass.
-INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(TaskState) task,
+// A walk is over: after the nearest hit, a light's shadow walk (whose cosine is 0 if
+// something blocked it) or an occlusion ray's walk, start the next light's, then the
+// next occlusion ray's, or resolve the pass.
+INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray) camera, INOUT(TaskState) task,
                         INOUT(PixelOut) pixel) {
     if (task.phase == PHASE_SHADOW) {
-        task.lit = task.lit + LIGHT(task.light).color * task.cosine;
+        add_light(SCENE_ARG frame, camera, task);
         task.light = task.light + 1u;
+    }
+    if (task.phase == PHASE_OCCLUSION) {
+        task.open_rays = task.open_rays + (task.cosine != real(0) ? 1u : 0u);
+        task.occlusion_ray = task.occlusion_ray + 1u;
     }
     bool lit_sample = task.hit != 0u && sample_of_pass(frame, task.pass) != SAMPLE_CENTRE;
     if (lit_sample && task.light < frame.light_count) {
         start_light(SCENE_ARG frame, camera, task);
+    } else if (lit_sample && task.occlusion_ray < frame.occlusion_rays) {
+        start_occlusion_ray(SCENE_ARG frame, px, py, camera, task);
     } else {
         resolve_pass(SCENE_ARG frame, task, pixel);
     }
@@ -143,14 +232,14 @@ INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(Ta
 INLINE uint run_pass(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint spent, uint budget,
                      INOUT(TaskState) task, INOUT(PixelOut) pixel) {
     Ray camera = camera_ray_of_pass(frame, px, py, task.pass);
-    Ray ray = walked_ray(SCENE_ARG camera, task);
+    Ray ray = walked_ray(SCENE_ARG frame, px, py, camera, task);
     uint steps = 0u;
     if (task.node != NO_NODE) {
         steps = walk_pass(SCENE_ARG ray, budget - spent, task);
     }
     spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
     if (task.node == NO_NODE) {
-        finish_walk(SCENE_ARG frame, camera, task, pixel);
+        finish_walk(SCENE_ARG frame, px, py, camera, task, pixel);
     }
     return spent;
 }

@@ -123,7 +123,8 @@ inline void walk_nearest(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
     }
 }
 
-// Whether anything blocks a shadow ray: any order will do, and the first blocker ends it.
+// Whether anything blocks a shadow or occlusion ray before its reach: any order will
+// do, and the first blocker ends it.
 inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
     uint pending[kPendingSize];
     int depth = 0;
@@ -139,7 +140,7 @@ inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
         } else {
             const WideNode &node = scene.wide[at];
             real entry[4];
-            uint bits = meet_children(node, r, UNBOUNDED, entry);
+            uint bits = meet_children(node, r, task.reach, entry);
             if (depth + 4 > kPendingSize) overflowed();
             for (int k = 0; k < 4; ++k) {
                 if (bits >> k & 1u) pending[depth++] = node.child[k];

@@ -7,7 +7,12 @@
 #include <atomic>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <bit>
+#include <cstring>
 #include <numbers>
+
+#include "util/error.h"
+#include "util/text.h"
 
 namespace cylcast {
 namespace {
@@ -56,7 +61,7 @@ kernel::CameraRays camera_rays(const CameraDesc &cam, unsigned width, unsigned h
     return rays;
 }
 
-kernel::Cylinder device_cylinder(const CylinderDesc &c, std::uint32_t index) {
+kernel::Cylinder device_cylinder(const CylinderDesc &c, std::uint32_t index, std::uint32_t material) {
     glm::dvec3 span = glm::dvec3(c.top) - glm::dvec3(c.base);
     double height = glm::length(span);
     kernel::Cylinder out{};
@@ -65,17 +70,80 @@ kernel::Cylinder device_cylinder(const CylinderDesc &c, std::uint32_t index) {
     out.axis = to_float(span / height);
     out.height = float(height);
     out.albedo = c.color;
-    out.flags = index << kernel::CYLINDER_INDEX_SHIFT | (c.caps ? kernel::CYLINDER_CAPPED : 0u);
+    out.flags = index << kernel::CYLINDER_INDEX_SHIFT | material << kernel::CYLINDER_MATERIAL_SHIFT |
+                (c.caps ? kernel::CYLINDER_CAPPED : 0u);
     return out;
 }
 
-kernel::Light device_light(const LightDesc &l, const ViewBasis &camera) {
-    glm::dvec3 d(l.direction);
-    if (l.space == LightSpace::camera) d = camera.right * d.x + camera.up * d.y + camera.back * d.z;
+// The material table: the scene's specular weight, then each other weight a cylinder
+// names, in the order of first use; a cylinder's entry goes into its flags.
+class MaterialTable {
+public:
+    explicit MaterialTable(float scene_weight) : weights_{scene_weight} {}
+
+    std::uint32_t entry(const CylinderDesc &c, std::size_t index) {
+        if (c.specular < 0 || c.specular == weights_[0]) return 0;
+        if (c.specular == last_weight_) return last_entry_;
+        auto found = std::find(weights_.begin(), weights_.end(), c.specular);
+        if (found == weights_.end()) {
+            if (weights_.size() == kMaxSpecularValues) {
+                throw InputError("cylinders[" + std::to_string(index) + "].specular: a scene may use at most " +
+                                 std::to_string(kMaxSpecularValues) + " specular weights, the material's included; " +
+                                 "this cylinder's " + shortest_text(c.specular) + " is one more");
+            }
+            found = weights_.insert(weights_.end(), c.specular);
+        }
+        last_weight_ = c.specular;
+        last_entry_ = std::uint32_t(found - weights_.begin());
+        return last_entry_;
+    }
+
+    std::vector<float> weights() const { return weights_; }
+
+private:
+    std::vector<float> weights_;
+    float last_weight_ = -1;
+    std::uint32_t last_entry_ = 0;
+};
+
+glm::dvec3 in_world(const ViewBasis &camera, glm::dvec3 v) {
+    return camera.right * v.x + camera.up * v.y + camera.back * v.z;
+}
+
+// A camera-space point light sits at its position from the eye, in the camera's axes.
+kernel::Light device_light(const LightDesc &l, const CameraDesc &view, const ViewBasis &camera) {
+    const bool in_camera = l.space == LightSpace::camera;
     kernel::Light out{};
-    out.to_light = to_float(-glm::normalize(d));
     out.color = l.color;
+    if (l.positional) {
+        const glm::dvec3 p(l.position);
+        out.to_light = to_float(in_camera ? glm::dvec3(view.eye) + in_world(camera, p) : p);
+        out.kind = l.falloff == Falloff::inverse_square ? kernel::LIGHT_POINT_INVERSE_SQUARE : kernel::LIGHT_POINT;
+        return out;
+    }
+    const glm::dvec3 d(l.direction);
+    out.to_light = to_float(-glm::normalize(in_camera ? in_world(camera, d) : d));
+    out.kind = kernel::LIGHT_DIRECTIONAL;
     return out;
+}
+
+// How far into the fog a distance is, as the kernel scales it (lighting.h: fogged).
+// Start and end from the bounding sphere as the eye sees it: from its nearest point to
+// its farthest.
+void set_fog(kernel::FrameParams &f, const FogDesc &fog, const BoundingSphere &bounds, const CameraDesc &camera,
+             glm::vec3 background) {
+    f.fog_scale = 0;
+    if (!fog.enabled) return;
+    double start = fog.start, end = fog.end;
+    if (fog.automatic) {
+        const double distance = glm::length(glm::dvec3(camera.eye) - bounds.centre);
+        start = std::max(0.0, distance - bounds.radius);
+        end = distance + bounds.radius;
+    }
+    const double scale = end > start ? 1 / (end - start) : double(kernel::FOG_MAX_SCALE);
+    f.fog_start = float(start);
+    f.fog_scale = float(std::min(scale, double(kernel::FOG_MAX_SCALE)));
+    f.fog_color = fog.has_color ? fog.color : background;
 }
 
 }  // namespace
@@ -117,11 +185,13 @@ float origin_reach(const kernel::CameraRays &rays, unsigned width, unsigned heig
 // axis' ends' coordinates), so boxes are padded for the largest of those.
 void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, float reach, DeviceScene &out) {
     out.cylinders.reserve(scene.cylinders.size());
+    MaterialTable materials(scene.material.specular);
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
         const CylinderDesc &c = scene.cylinders[i];
-        out.cylinders.push_back(device_cylinder(c, std::uint32_t(i)));
+        out.cylinders.push_back(device_cylinder(c, std::uint32_t(i), materials.entry(c, i)));
         reach = std::max({reach, largest_coordinate(c.base) + c.radius, largest_coordinate(c.top) + c.radius});
     }
+    out.materials = materials.weights();
     release(scene.cylinders);
     out.reach = reach;
     Bvh bvh = build_bvh(out.cylinders, threads, reach);
@@ -151,8 +221,18 @@ void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const Ligh
     scene.frame.camera = camera_rays(camera, scene.frame.width, scene.frame.height);
     const ViewBasis basis = view_basis(camera);
     scene.lights.clear();
-    for (const LightDesc &l : lights) scene.lights.push_back(device_light(l, basis));
+    for (const LightDesc &l : lights) scene.lights.push_back(device_light(l, camera, basis));
     scene.frame.light_count = unsigned(scene.lights.size());
+    set_fog(scene.frame, scene.fog, scene.bounds, camera, scene.frame.background);
+}
+
+std::vector<std::uint32_t> light_texels(const DeviceScene &scene) {
+    static_assert(sizeof(kernel::Light) == 8 * sizeof(std::uint32_t), "two texels of four");
+    std::vector<std::uint32_t> texels(scene.lights.size() * 8);
+    std::memcpy(texels.data(), scene.lights.data(), scene.lights.size() * sizeof(kernel::Light));
+    for (float weight : scene.materials) texels.push_back(std::bit_cast<std::uint32_t>(weight));
+    texels.resize((texels.size() + 3) / 4 * 4, 0);
+    return texels;
 }
 
 DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout, float reach) {
@@ -161,8 +241,15 @@ DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout, float
     kernel::FrameParams &f = out.frame;
     f.width = unsigned(scene.image.width);
     f.height = unsigned(scene.image.height);
-    f.background = scene.background;
+    f.background = scene.transparent ? glm::vec3(0) : scene.background;
+    f.transparent = scene.transparent ? 1u : 0u;
     f.ambient = scene.ambient;
+    f.shininess = unsigned(scene.material.shininess);
+    out.bounds = bounding_sphere(scene.cylinders);
+    out.fog = scene.fog;
+    f.occlusion_rays = unsigned(scene.occlusion.samples);
+    f.occlusion_reach = scene.occlusion.distance > 0 ? scene.occlusion.distance
+                                                     : float(out.bounds.radius * kAutomaticOcclusionShare);
     f.cylinder_count = unsigned(scene.cylinders.size());
     f.samples = unsigned(scene.image.spp);
     f.shadows = scene.shadows ? 1u : 0u;

@@ -8,6 +8,7 @@
 #include "accel/bvh_builder.h"
 #include "accel/wide_bvh.h"
 #include "kernel/kernel.h"
+#include "scene/framing.h"
 #include "scene/scene.h"
 
 namespace cylcast {
@@ -16,6 +17,9 @@ struct DeviceScene {
     kernel::FrameParams frame{};
     LargeVector<kernel::Cylinder> cylinders;  // in the order of the BVH's leaves
     std::vector<kernel::Light> lights;
+    std::vector<float> materials;  // each material's specular weight; 0 is the scene's
+    BoundingSphere bounds;         // of the cylinders, for the fog that follows the view
+    FogDesc fog;
     NodeArray nodes;
     WideBvh wide;  // the CPU's layout of the same hierarchy
     unsigned bvh_depth = 0;
@@ -28,8 +32,8 @@ struct DeviceScene {
     kernel::SceneData data(bool binary_only = false) const {
         static const kernel::WideNode no_nodes{};  // a wide layout with only a leaf or no root has no node
         const kernel::WideNode *wide_nodes = wide.nodes.empty() ? &no_nodes : wide.nodes.data();
-        return {cylinders.data(), lights.data(), nodes.data(), binary_only || !wide.built ? nullptr : wide_nodes,
-                wide.root};
+        return {cylinders.data(), lights.data(), nodes.data(), materials.data(),
+                binary_only || !wide.built ? nullptr : wide_nodes, wide.root};
     }
 };
 
@@ -47,6 +51,8 @@ float ray_origin_reach(const CameraDesc &camera, const ImageDesc &image);
 // camera's space turn with it). The boxes must already hold its rays' origins.
 void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const LightDesc> lights);
 void add_wide_layout(DeviceScene &scene);
+// The lights and then the material table, as the shader reads them from one texel buffer.
+std::vector<std::uint32_t> light_texels(const DeviceScene &scene);
 // Frees the cylinders and the hierarchy, keeping the frame and the lights: all that
 // a renderer holding its own copy needs for set_view.
 void release_arrays(DeviceScene &scene);

@@ -26,10 +26,17 @@ struct CameraDesc {
 // z towards the viewer), so that it turns with the view: a turntable stays lit.
 enum class LightSpace { world, camera };
 
+// A directional light, or a point light: light from `position` in every direction,
+// with no fall-off or with the inverse-square law.
+enum class Falloff { none, inverse_square };
+
 struct LightDesc {
     glm::vec3 direction{0, -1, 0};  // the way the light travels (not normalised)
     glm::vec3 color{1, 1, 1};       // linear
     LightSpace space = LightSpace::world;
+    bool positional = false;        // true: a point light at `position`, `direction` unused
+    glm::vec3 position{0, 0, 0};    // in the world's axes, or the camera's (from the eye)
+    Falloff falloff = Falloff::none;
 };
 
 struct CylinderDesc {
@@ -38,6 +45,7 @@ struct CylinderDesc {
     float radius = 0.5f;
     glm::vec3 color{0.8f, 0.8f, 0.8f};  // linear albedo
     bool caps = true;                   // false: an open tube
+    float specular = -1;                // its own specular weight; < 0: the scene's material's
 };
 
 struct ImageDesc {
@@ -46,12 +54,42 @@ struct ImageDesc {
     int spp = 1;  // samples per pixel
 };
 
+// Ambient occlusion: `samples` rays a colour sample over the hemisphere; cylinders
+// closer than `distance` block them. 0 samples: off.
+struct OcclusionDesc {
+    int samples = 0;
+    float distance = 0;  // 0: kAutomaticOcclusionShare of the scene's bounding radius
+};
+inline constexpr double kAutomaticOcclusionShare = 0.2;
+inline constexpr int kDefaultOcclusionSamples = 16;  // "ambient_occlusion": true
+
+// Blinn-Phong highlights: weight 0 (the default) adds none.
+struct MaterialDesc {
+    float specular = 0;
+    int shininess = 32;
+};
+
+// Depth cueing: colours blend linearly towards `color` from `start` to `end` (distances
+// from the eye); `automatic` takes them from the scene's bounding sphere.
+struct FogDesc {
+    bool enabled = false;
+    bool automatic = false;
+    float start = 0;
+    float end = 0;
+    bool has_color = false;  // else the background's (black behind a transparent one)
+    glm::vec3 color{0, 0, 0};
+};
+
 struct Scene {
     CameraDesc camera;
     bool has_camera = true;  // false: the scene is framed (scene/framing.h) before it is rendered
     ImageDesc image;
     glm::vec3 background{0, 0, 0};
+    bool transparent = false;  // "background": "transparent": alpha is each pixel's coverage
     float ambient = 0.1f;
+    OcclusionDesc occlusion;
+    MaterialDesc material;
+    FogDesc fog;
     std::vector<LightDesc> lights;
     bool shadows = true;
     LargeVector<CylinderDesc> cylinders;
@@ -67,5 +105,8 @@ inline constexpr unsigned kMaxCylinders = (1u << 24) - 1;  // ids are 24-bit in 
 // float overflow, so no inf (and no 0 * inf = NaN) can reach a pixel.
 inline constexpr double kMaxColor = 1e6;
 inline constexpr unsigned kMaxLights = 1024;
+inline constexpr int kMaxOcclusionSamples = 1024;
+inline constexpr int kMaxShininess = 4096;           // kernel::MAX_SHININESS
+inline constexpr unsigned kMaxSpecularValues = 128;  // kernel::MATERIAL_TABLE_SIZE, the scene's included
 
 }  // namespace cylcast

@@ -26,6 +26,7 @@
 #include "scene/json_diagnosis.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
+#include "util/text.h"
 #include "util/read_file.h"
 
 // simdjson's On-Demand API reads the file in one pass and builds the Scene as it goes:
@@ -247,6 +248,12 @@ public:
         return take(value_.get_bool());
     }
 
+    std::string_view text() const { return text_; }
+    std::string_view string() { return take(value_.get_string()); }
+    bool is_string() { return type() == od::json_type::string; }
+    bool is_boolean() { return type() == od::json_type::boolean; }
+    bool is_array() { return type() == od::json_type::array; }
+
     // The index of the string among `choices`, which the message lists.
     template <std::size_t N>
     std::size_t choice(const Keys<N> &choices) {
@@ -388,11 +395,14 @@ ImageDesc read_image(Field &field) {
     return image;
 }
 
+// A directional light ("direction") or a point light ("position", with "falloff").
 LightDesc read_light(Field &field) {
-    enum { kDirection, kColor, kSpace };
-    static constexpr Keys<3> known{"direction", "color", "space"};
+    enum { kDirection, kColor, kSpace, kPosition, kFalloff };
+    static constexpr Keys<5> known{"direction", "color", "space", "position", "falloff"};
     static constexpr Keys<2> spaces{"world", "camera"};
+    static constexpr Keys<2> falloffs{"none", "inverse_square"};
     LightDesc light;
+    std::string_view position_text, falloff_text;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
         case kDirection:
@@ -401,15 +411,93 @@ LightDesc read_light(Field &field) {
             break;
         case kColor: light.color = member.vec3(&Field::color_component); break;
         case kSpace: light.space = LightSpace(member.choice(spaces)); break;
+        case kPosition: light.position = member.vec3_keeping(position_text, &Field::coordinate); break;
+        case kFalloff: falloff_text = member.text(); light.falloff = Falloff(member.choice(falloffs)); break;
         }
     });
-    field.require(seen, known, {kDirection});
+    light.positional = (seen & (1u << kPosition)) != 0;
+    if (light.positional && (seen & (1u << kDirection)))
+        field.fail_member("position", position_text, "and direction exclude each other: a light is a point or has a direction");
+    if (!light.positional) {
+        if (seen & (1u << kFalloff)) field.fail_member("falloff", falloff_text, "is for a point light (one with a position) only");
+        if ((seen & (1u << kDirection)) == 0) field.fail_member("direction", "is missing (or give a position, for a point light)");
+    }
     return light;
 }
 
+// "ambient_occlusion": {"samples": S, "distance": D}, or true for 16 samples at the
+// automatic distance, or false.
+OcclusionDesc read_occlusion(Field &field) {
+    enum { kSamples, kDistance };
+    static constexpr Keys<2> known{"samples", "distance"};
+    OcclusionDesc occlusion;
+    if (field.is_boolean()) {
+        if (field.boolean()) occlusion.samples = kDefaultOcclusionSamples;
+        return occlusion;
+    }
+    const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
+        switch (key) {
+        case kSamples: occlusion.samples = member.integer(1, kMaxOcclusionSamples); break;
+        case kDistance: occlusion.distance = member.positive_coordinate(); break;
+        }
+    });
+    field.require(seen, known, {kSamples});
+    return occlusion;
+}
+
+MaterialDesc read_material(Field &field) {
+    enum { kSpecular, kShininess };
+    static constexpr Keys<2> known{"specular", "shininess"};
+    MaterialDesc material;
+    field.members(known, [&](std::size_t key, Field &member) {
+        switch (key) {
+        case kSpecular: material.specular = member.color_component(); break;
+        case kShininess: material.shininess = member.integer(1, kMaxShininess); break;
+        }
+    });
+    return material;
+}
+
+// "fog": {"start": A, "end": B, "color": C}, or true (or an object without start and
+// end) for the bounding sphere's, or false.
+FogDesc read_fog(Field &field) {
+    enum { kStart, kEnd, kColor };
+    static constexpr Keys<3> known{"start", "end", "color"};
+    FogDesc fog;
+    if (field.is_boolean()) {
+        fog.enabled = fog.automatic = field.boolean();
+        return fog;
+    }
+    std::string_view start_text;
+    const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
+        switch (key) {
+        case kStart: start_text = member.text(); fog.start = member.non_negative(); break;
+        case kEnd: fog.end = member.non_negative(); break;
+        case kColor: fog.has_color = true; fog.color = member.vec3(&Field::color_component); break;
+        }
+    });
+    fog.enabled = true;
+    const bool has_start = (seen & (1u << kStart)) != 0, has_end = (seen & (1u << kEnd)) != 0;
+    fog.automatic = !has_start && !has_end;
+    if (has_start != has_end) field.require(seen, known, {kStart, kEnd});
+    if (fog.start > fog.end)
+        field.fail_member("start", start_text, "must be <= fog.end (" + shortest_text(fog.end) + ")");
+    return fog;
+}
+
+// A colour, or "transparent".
+void read_background(Field &field, Scene &scene) {
+    if (field.is_array()) {
+        scene.background = field.vec3(&Field::color_component);
+        return;
+    }
+    if (!field.is_string() || field.string() != "transparent") field.fail("must be an array of 3 numbers or \"transparent\"");
+    scene.transparent = true;
+}
+
 CylinderDesc read_cylinder(Field &field) {
-    enum { kBase, kTop, kRadius, kColor, kCaps };
-    static constexpr Keys<5> known{"base", "top", "radius", "color", "caps"};
+    enum { kBase, kTop, kRadius, kColor, kCaps, kSpecular };
+    static constexpr Keys<6> known{"base", "top", "radius", "color", "caps", "specular"};
     CylinderDesc cylinder;
     std::string_view top_text;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
@@ -419,6 +507,7 @@ CylinderDesc read_cylinder(Field &field) {
         case kRadius: cylinder.radius = member.positive_coordinate(); break;
         case kColor: cylinder.color = member.vec3(&Field::color_component); break;
         case kCaps: cylinder.caps = member.boolean(); break;
+        case kSpecular: cylinder.specular = member.color_component(); break;
         }
     });
     field.require(seen, known, {kBase, kTop, kRadius});
@@ -434,18 +523,19 @@ constexpr std::size_t kShortestCylinder = 42;
 // A defaults file (--scene-defaults) is a scene file without cylinders: `seen` tells
 // which of its keys replace the defaults.
 enum class Role { scene, defaults };
-enum SceneKey { kVersion, kCamera, kImage, kBackground, kAmbient, kLights, kShadows, kCylinders };
+enum SceneKey { kVersion, kCamera, kImage, kBackground, kAmbient, kLights, kShadows, kCylinders, kOcclusion,
+                kMaterial, kFog };
 
 Scene read_scene(Field &root, Role role, unsigned &seen) {
-    static constexpr Keys<8> known{"version", "camera",  "image",   "background",
-                                   "ambient", "lights", "shadows", "cylinders"};
+    static constexpr Keys<11> known{"version", "camera",  "image",     "background",        "ambient", "lights",
+                                    "shadows", "cylinders", "ambient_occlusion", "material", "fog"};
     Scene scene;
     seen = root.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
         case kVersion: member.integer(1, 1); break;  // only a check: version 1 is the one format there is
         case kCamera: scene.camera = read_camera(member); break;  // without it, the scene is framed
         case kImage: scene.image = read_image(member); break;
-        case kBackground: scene.background = member.vec3(&Field::color_component); break;
+        case kBackground: read_background(member, scene); break;
         case kAmbient: scene.ambient = member.color_component(); break;
         case kLights: scene.lights = member.array_of<std::vector<LightDesc>>(kMaxLights, kShortestLight, read_light); break;
         case kShadows: scene.shadows = member.boolean(); break;
@@ -453,6 +543,9 @@ Scene read_scene(Field &root, Role role, unsigned &seen) {
             if (role == Role::defaults) member.fail("must not be in a defaults file, which holds no geometry");
             scene.cylinders = member.array_of<LargeVector<CylinderDesc>>(kMaxCylinders, kShortestCylinder, read_cylinder);
             break;
+        case kOcclusion: scene.occlusion = read_occlusion(member); break;
+        case kMaterial: scene.material = read_material(member); break;
+        case kFog: scene.fog = read_fog(member); break;
         }
     });
     if (role == Role::scene) root.require(seen, known, {kCylinders});
@@ -740,7 +833,13 @@ void apply_defaults_file(Scene &scene, const std::filesystem::path &path) {
         scene.has_camera = true;
     }
     if (has(kImage)) scene.image = defaults.image;
-    if (has(kBackground)) scene.background = defaults.background;
+    if (has(kBackground)) {
+        scene.background = defaults.background;
+        scene.transparent = defaults.transparent;
+    }
+    if (has(kOcclusion)) scene.occlusion = defaults.occlusion;
+    if (has(kMaterial)) scene.material = defaults.material;
+    if (has(kFog)) scene.fog = defaults.fog;
     if (has(kAmbient)) scene.ambient = defaults.ambient;
     if (has(kLights)) scene.lights = std::move(defaults.lights);
     if (has(kShadows)) scene.shadows = defaults.shadows;

@@ -1,6 +1,7 @@
-// Counts in messages, in the grammar a reader expects: "1 light", "2 lights".
+// Counts and numbers in messages: "1 light", "2 lights"; a float as short as it reads.
 #pragma once
 
+#include <charconv>
 #include <cstdint>
 #include <string>
 
@@ -10,5 +11,11 @@ inline std::string count_of(std::uint64_t n, const std::string &one, const std::
     return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 inline std::string count_of(std::uint64_t n, const std::string &one) { return count_of(n, one, one + "s"); }
+
+// The shortest text that reads back as x.
+inline std::string shortest_text(float x) {
+    char text[32];
+    return std::string(text, std::to_chars(text, text + sizeof text, x).ptr);
+}
 
 }  // namespace cylcast

@@ -368,6 +368,12 @@ Buffer VulkanRenderer::scene_array(const LargeVector<T> &array, VkBufferUsageFla
     return filled_buffer(array.data(), array.size() * sizeof(T), usage, what);
 }
 
+// The lights with the material table after them (render.comp: load_material).
+Buffer VulkanRenderer::light_buffer(const DeviceScene &scene, VkBufferUsageFlags usage) {
+    const std::vector<std::uint32_t> texels = light_texels(scene);
+    return filled_buffer(texels.data(), texels.size() * sizeof(std::uint32_t), usage, "light");
+}
+
 // The chunk's outputs where the host reads them: the pixel buffer itself, or where
 // it is device-local, a copy in cached host memory.
 const kernel::PixelOut *VulkanRenderer::read_back(std::uint32_t pixels) {
@@ -404,7 +410,7 @@ std::vector<BufferRequest> VulkanRenderer::requests(const DeviceScene &scene) co
     std::vector<BufferRequest> r{
         {sizeof(kernel::FrameParams), Memory::device, "frame parameters"},
         {scene.cylinders.size() * sizeof(kernel::Cylinder), Memory::device, "cylinder"},
-        {scene.lights.size() * sizeof(kernel::Light), Memory::device, "light"},
+        {light_texels(scene).size() * sizeof(std::uint32_t), Memory::device, "light"},
         {scene.nodes.size() * sizeof(kernel::BvhNode), Memory::device, "BVH node"},
         {std::size_t(lanes_) * sizeof(kernel::LaneSlot), Memory::device, "lane slot"},
         {kChunkPixels * sizeof(kernel::PixelOut), Memory::device, "pixel"},
@@ -436,7 +442,7 @@ void VulkanRenderer::adopt(const DeviceScene &scene) {
     buffers_ = std::make_unique<SceneBuffers>(SceneBuffers{
         filled_buffer(&scene.frame, sizeof scene.frame, storage, "frame parameters"),
         scene_array(scene.cylinders, texels, "cylinder"),
-        filled_buffer(scene.lights.data(), scene.lights.size() * sizeof(kernel::Light), texels, "light"),
+        light_buffer(scene, texels),
         scene_array(scene.nodes, texels, "BVH node"),
         dev.create_buffer(std::size_t(lanes_) * sizeof(kernel::LaneSlot), storage | transfer, "lane slot", local),
         dev.create_buffer(kChunkPixels * sizeof(kernel::PixelOut), storage | transfer, "pixel", local),
@@ -475,8 +481,7 @@ void VulkanRenderer::adopt_view(const DeviceScene &scene) {
     SceneBuffers &b = *buffers_;
     b.frame = filled_buffer(&scene.frame, sizeof scene.frame, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "frame parameters");
     b.light_texels = {};  // before the buffer it views
-    b.lights = filled_buffer(scene.lights.data(), scene.lights.size() * sizeof(kernel::Light),
-                             VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, "light");
+    b.lights = light_buffer(scene, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
     b.light_texels = texel_view(device_->get(), b.lights);
     bind_buffers();
 }

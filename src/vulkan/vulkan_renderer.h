@@ -54,6 +54,7 @@ private:
     template <class Fill>
     void run_commands(Fill fill);
     Buffer filled_buffer(const void *data, std::size_t bytes, VkBufferUsageFlags usage, const char *what);
+    Buffer light_buffer(const DeviceScene &scene, VkBufferUsageFlags usage);
     template <typename T>
     Buffer scene_array(const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what);
     const kernel::PixelOut *read_back(std::uint32_t pixels);

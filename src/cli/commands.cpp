@@ -49,6 +49,7 @@ struct RenderFlags {
     InputOptions input;
     std::vector<double> view;  // --view azimuth,elevation
     bool orthographic = false;
+    bool transparent = false;
     unsigned threads = 0;
     std::optional<unsigned> device;
     bool validate = false;
@@ -92,6 +93,8 @@ struct RenderFlags {
             ->delimiter(',')
             ->expected(2);
         cmd.add_flag("--orthographic", orthographic, "Parallel projection (a framed scene, or the camera's view)");
+        cmd.add_flag("--transparent", transparent,
+                     "A transparent background: an RGBA PNG whose alpha is each pixel's coverage");
     }
 
     // --view, checked like a scene's numbers.
@@ -144,6 +147,7 @@ struct RenderFlags {
         in.parse = {.threads = threads, .report = &report};
         Scene s = load_input(scene, in);
         apply_overrides(s, overrides);
+        if (transparent) s.transparent = true;
         shape.band_rows = band_rows;
         shape.text_bytes = report.text_bytes;
         shape.chunked = report.chunked;
@@ -387,6 +391,7 @@ struct RenderCommand {
                           .vulkan = backend() != Backend::cpu,
                           .wide_layout = backend() != Backend::vulkan};
         Scene read = flags.read(shape, p.load_ms);
+        check_aov_encoding(p.aov, p.eight_bit, preview, read.transparent);
         p.views = cameras(read);
         float reach = 0;  // the boxes hold every frame's rays
         for (const CameraDesc &camera : p.views) reach = std::max(reach, ray_origin_reach(camera, read.image));

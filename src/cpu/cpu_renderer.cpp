@@ -34,6 +34,7 @@ Frame CpuRenderer::render_rows(RowRange rows) {
     frame.width = scene.width();
     frame.height = rows.count;
     frame.first_row = rows.first;
+    frame.alpha_samples = scene.frame.transparent != 0 ? scene.frame.samples : 0;
     frame.pixels.assign(std::size_t(frame.width) * frame.height, kernel::PixelOut{});
 
     // Rows are handed out one at a time, so an expensive band of the image does not

@@ -71,7 +71,10 @@ std::uint8_t srgb_encode(float linear) {
     return std::uint8_t(std::upper_bound(t.begin(), t.end(), linear) - t.begin());
 }
 
-void check_aov_encoding(Aov aov, bool eight_bit, bool preview) {
+void check_aov_encoding(Aov aov, bool eight_bit, bool preview, bool alpha) {
+    if (alpha && aov == Aov::color && !eight_bit) {
+        throw InputError("a transparent background needs an image with alpha, and PFM has none: give -o a .png name");
+    }
     if (preview && (aov == Aov::color || aov == Aov::normal)) {
         throw InputError(std::string("--preview is for --aov id (false colours) and depth (a grey ramp); the ") +
                          aov_name(aov) + " AOV is viewable as it is: leave --preview out");
@@ -108,15 +111,23 @@ std::array<std::uint8_t, 3> id_preview_color(std::uint32_t id) {
     return {byte(rgb[sector][0]), byte(rgb[sector][1]), byte(rgb[sector][2])};
 }
 
+// Coverage as alpha: 8-bit, rounded to nearest in integers; or the fraction.
+float alpha_of(std::uint32_t coverage, unsigned samples, bool eight_bit) {
+    if (!eight_bit) return float(double(coverage) / samples);
+    return float((std::uint64_t(coverage) * 255 + samples / 2) / samples);
+}
+
 Image aov_image(const Frame &frame, Aov aov, bool eight_bit, bool preview) {
-    check_aov_encoding(aov, eight_bit, preview);
+    const bool alpha = aov == Aov::color && frame.alpha_samples != 0;
+    check_aov_encoding(aov, eight_bit, preview);  // a float RGBA image is for comparing: PFM refuses it
     const bool ramp = aov == Aov::depth && eight_bit;
-    Image image = blank(frame, aov == Aov::depth ? 1 : 3, eight_bit && !ramp);
+    Image image = blank(frame, aov == Aov::depth ? 1 : alpha ? 4 : 3, eight_bit && !ramp);
     if (ramp) image.pending = Pending::depth_ramp;
     for (const kernel::PixelOut &p : frame.pixels) {
         switch (aov) {
             case Aov::color:
                 for (int c = 0; c < 3; ++c) image.samples.push_back(eight_bit ? srgb_encode(p.color[c]) : p.color[c]);
+                if (alpha) image.samples.push_back(alpha_of(p.coverage, frame.alpha_samples, eight_bit));
                 break;
             case Aov::id:
                 if (preview) {

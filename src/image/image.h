@@ -37,7 +37,9 @@ struct Image {
 };
 
 // The AOV as the image written to a file, for programs by default:
-//   color:  8-bit sRGB, or linear float;
+//   color:  8-bit sRGB, or linear float; behind a transparent background (Frame.alpha_samples)
+//           a fourth channel, alpha, each pixel's coverage (8-bit: 255 * coverage rounded;
+//           float: the fraction), the colour not premultiplied;
 //   id:     8-bit RGB, cylinder k (from 0, in file order) is k + 1 = r + 256 g + 65536 b, background 0;
 //   depth:  float, t of the centre ray (distance from the eye), +infinity for the background;
 //   normal: float, or 8-bit with each component mapped from [-1, 1] to [0, 255].
@@ -50,7 +52,8 @@ struct Image {
 // Throws InputError for combinations that lose the AOV (float id, or a float preview) and for
 // a preview of color or normal, which are viewable as they are.
 Image aov_image(const Frame &frame, Aov aov, bool eight_bit, bool preview = false);
-void check_aov_encoding(Aov aov, bool eight_bit, bool preview = false);  // the same check, before rendering
+// The same check, before rendering; `alpha`: the background is transparent.
+void check_aov_encoding(Aov aov, bool eight_bit, bool preview = false, bool alpha = false);
 
 // Applies image.pending (see Pending) and returns the image as it is written.
 Image finish_image(Image image);

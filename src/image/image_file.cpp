@@ -97,6 +97,10 @@ void check_writable_as(const Image &image, FileFormat format, const std::filesys
     if (format == FileFormat::png && !eight_bit) {
         throw InputError(path.string() + ": this image holds floats: write it as .pfm");
     }
+    if (format == FileFormat::pfm && image.channels == 4) {
+        throw InputError(path.string() + ": a transparent background needs an image with alpha, and PFM has none: "
+                                         "write it as .png");
+    }
     if (format == FileFormat::pfm && (eight_bit || (image.channels != 1 && image.channels != 3))) {
         throw InputError(path.string() + ": this image is 8-bit: write it as .png");
     }

@@ -44,9 +44,16 @@ Scene import_defaults() {
     scene.has_camera = false;
     scene.image = {1280, 960, 4};
     scene.background = {1, 1, 1};
-    scene.ambient = 0.3f;
-    // A key light over the viewer's left shoulder that turns with the view.
-    scene.lights = {{{1, -1, -1}, {0.8f, 0.8f, 0.8f}, LightSpace::camera}};
+    // Ambient occlusion on, as in VMD's figures: a strong ambient term that the
+    // occlusion shades, under a key light over the viewer's left shoulder that turns
+    // with the view.
+    scene.ambient = 0.5f;
+    scene.occlusion = {kImportOcclusionSamples, 0};
+    LightDesc key;
+    key.direction = {1, -1, -1};
+    key.color = {0.6f, 0.6f, 0.6f};
+    key.space = LightSpace::camera;
+    scene.lights = {key};
     scene.shadows = true;
     return scene;
 }

@@ -22,6 +22,9 @@ InputFormat input_format(const std::filesystem::path &path);
 
 // What an imported file is rendered with unless told otherwise: documented in
 // docs/importers.md. No camera: it is framed.
+// Ambient occlusion rays a colour sample for an imported file: with its 4 samples a
+// pixel, 32 rays a pixel.
+inline constexpr int kImportOcclusionSamples = 8;
 Scene import_defaults();
 
 struct InputOptions {

@@ -68,11 +68,13 @@ INLINE real blinn_phong(vec3 facing, vec3 to_light, vec3 ray_dir, uint shininess
     return whole_power(max(real(0), dot(facing, halfway) / halfway_norm), shininess);
 }
 
-// Depth cueing: the colour moved towards the fog's by how far into the fog the hit lies.
+// Depth cueing: the colour moved towards the fog's by how far into the fog the hit
+// lies; written as a weighted sum, so that before the start it is the colour exactly
+// and past the end the fog's.
 INLINE vec3 fogged(IN(FrameParams) frame, vec3 color, real distance) {
     if (frame.fog_scale == real(0)) {
         return color;
     }
     real amount = min(real(1), max(real(0), (distance - frame.fog_start) * frame.fog_scale));
-    return color + (frame.fog_color - color) * amount;
+    return color * (real(1) - amount) + frame.fog_color * amount;
 }

@@ -28,6 +28,9 @@ struct Frame {
     unsigned width = 0;
     unsigned height = 0;     // rows in this frame
     unsigned first_row = 0;  // of the image
+    // Behind a transparent background, a pixel's alpha is its coverage over this many
+    // colour samples; 0: the background is opaque.
+    unsigned alpha_samples = 0;
     LargeVector<kernel::PixelOut> pixels;
 };
 

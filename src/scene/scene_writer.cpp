@@ -62,8 +62,14 @@ void append_lights(std::string &out, const std::vector<LightDesc> &lights) {
     out += "  \"lights\": [";
     for (std::size_t i = 0; i < lights.size(); ++i) {
         out += i == 0 ? "\n    {" : ",\n    {";
-        append_member(out, "direction", lights[i].direction, true);
-        append_member(out, "color", lights[i].color);
+        const LightDesc &l = lights[i];
+        if (l.positional) {
+            append_member(out, "position", l.position, true);
+            if (l.falloff == Falloff::inverse_square) append_member(out, "falloff", "\"inverse_square\"");
+        } else {
+            append_member(out, "direction", l.direction, true);
+        }
+        append_member(out, "color", l.color);
         if (lights[i].space == LightSpace::camera) append_member(out, "space", "\"camera\"");
         out += '}';
     }
@@ -77,7 +83,34 @@ void append_cylinder(std::string &out, const CylinderDesc &c) {
     append_member(out, "radius", c.radius);
     append_member(out, "color", c.color);
     append_member(out, "caps", c.caps);
+    if (c.specular >= 0) append_member(out, "specular", c.specular);
     out += '}';
+}
+
+// The figure's settings, each only where it differs from the default.
+void append_figure(std::string &out, const Scene &scene) {
+    if (scene.occlusion.samples > 0) {
+        out += "  \"ambient_occlusion\": {\"samples\": " + std::to_string(scene.occlusion.samples);
+        if (scene.occlusion.distance > 0) append_member(out, "distance", scene.occlusion.distance);
+        out += "},\n";
+    }
+    const MaterialDesc material;
+    if (scene.material.specular != material.specular || scene.material.shininess != material.shininess) {
+        out += "  \"material\": {";
+        append_member(out, "specular", scene.material.specular, true);
+        out += ", \"shininess\": " + std::to_string(scene.material.shininess) + "},\n";
+    }
+    const FogDesc &fog = scene.fog;
+    if (!fog.enabled) return;
+    out += "  \"fog\": {";
+    bool first = true;
+    if (!fog.automatic) {
+        append_member(out, "start", fog.start, true);
+        append_member(out, "end", fog.end);
+        first = false;
+    }
+    if (fog.has_color) append_member(out, "color", fog.color, first);
+    out += "},\n";
 }
 
 }  // namespace
@@ -89,10 +122,12 @@ std::string scene_json(const Scene &scene) {
     out += "  \"image\": {\"width\": " + std::to_string(image.width) + ", \"height\": " +
            std::to_string(image.height) + ", \"spp\": " + std::to_string(image.spp) + "},\n";
     out += "  \"background\": ";
-    append_vec3(out, scene.background);
+    if (scene.transparent) out += "\"transparent\"";
+    else append_vec3(out, scene.background);
     out += ",\n  \"ambient\": ";
     append_number(out, scene.ambient);
     out += scene.shadows ? ",\n  \"shadows\": true,\n" : ",\n  \"shadows\": false,\n";
+    append_figure(out, scene);
     append_lights(out, scene.lights);
     out += "  \"cylinders\": [";
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {

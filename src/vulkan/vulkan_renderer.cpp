@@ -522,6 +522,7 @@ Frame VulkanRenderer::render_rows(RowRange rows) {
     frame.width = frame_.width;
     frame.height = rows.count;
     frame.first_row = rows.first;
+    frame.alpha_samples = frame_.transparent != 0 ? frame_.samples : 0;
     frame.pixels.resize(std::size_t(frame.width) * frame.height);
     timings_.trace = timings_.readback = 0;
     timings_.submissions = 0;

@@ -100,6 +100,7 @@ add_library(cylcast_core STATIC
   src/scene/warnings.cpp
   src/image/image_diff.cpp
   src/image/frame_compare.cpp
+  src/image/outline.cpp
   src/cli/progress.cpp
   src/cli/commands.cpp)
 add_dependencies(cylcast_core shaders)

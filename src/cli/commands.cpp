@@ -16,6 +16,7 @@
 #include "cli/progress.h"
 #include "image/frame_compare.h"
 #include "image/image_file.h"
+#include "image/outline.h"
 #include "import/import.h"
 #include "render/resource_limits.h"
 #include "scene/framing.h"
@@ -40,6 +41,17 @@ bool validation_requested_by_environment() {
 // Ctrl-C during the load or the build, which do not poll, takes effect after them.
 void stop_if_interrupted() {
     if (interrupt_requested().load()) throw Cancelled();
+}
+
+// Numbers as a flag's message shows them: "1.5,nan,2".
+std::string format_numbers(const std::vector<double> &values) {
+    std::string text;
+    for (double v : values) {
+        char number[32];
+        std::snprintf(number, sizeof number, "%g", v);
+        text += (text.empty() ? "" : ",") + std::string(number);
+    }
+    return text;
 }
 
 // Options shared by the commands that render.
@@ -100,10 +112,8 @@ struct RenderFlags {
         if (view.empty()) return options;
         for (double degrees : view) {
             if (!(std::abs(degrees) <= 1e6)) {
-                char text[32];
-                std::snprintf(text, sizeof text, "%g", degrees);
-                throw InputError(std::string("--view must be two angles in degrees, each between -1e6 and 1e6, got ") +
-                                 text);
+                throw InputError("--view must be two angles in degrees, each between -1e6 and 1e6, got " +
+                                 format_numbers({degrees}));
             }
         }
         options.view = glm::dvec2(view[0], view[1]);
@@ -267,6 +277,8 @@ struct RenderCommand {
     std::string backend_name = "auto";
     std::optional<unsigned> frames;
     double orbit_degrees = 360;
+    std::optional<double> outline_width;
+    std::vector<double> outline_color;  // R,G,B
 
     void add_to(CLI::App &app) {
         CLI::App *cmd = app.add_subcommand("render", "Render a scene to an image file");
@@ -286,6 +298,12 @@ struct RenderCommand {
             ->check(CLI::Range(1u, 100000u));
         cmd->add_option("--orbit", orbit_degrees, "Degrees the turntable turns over its frames (default 360)")
             ->check(CLI::Range(-1e6, 1e6));
+        cmd->add_option("--outline", outline_width,
+                        "Lines WIDTH pixels across (a fraction fades the rim; at most 64) where the id or the depth "
+                        "jumps, drawn over the color AOV");
+        cmd->add_option("--outline-color", outline_color, "R,G,B of --outline's lines, linear, each in [0, 1] (default 0,0,0)")
+            ->delimiter(',')
+            ->expected(3);
         cmd->final_callback([this] { run(); });
     }
 
@@ -306,6 +324,31 @@ struct RenderCommand {
         return out;
     }
 
+    // --outline and --outline-color, checked; none without --outline.
+    std::optional<OutlineStyle> outline_style(Aov aov) const {
+        if (!outline_width) {
+            if (!outline_color.empty()) throw InputError("--outline-color colours the lines of --outline: give --outline WIDTH too");
+            return std::nullopt;
+        }
+        if (!(*outline_width > 0 && *outline_width <= kMaxOutlineWidth)) {
+            throw InputError("--outline must be a width in pixels, greater than 0 and at most " +
+                             format_numbers({kMaxOutlineWidth}) + ", got " + format_numbers({*outline_width}));
+        }
+        if (aov != Aov::color) {
+            throw InputError(std::string("--outline draws on the color AOV; the ") + cylcast::aov_name(aov) +
+                             " AOV is written as rendered: leave --outline out");
+        }
+        OutlineStyle style{.width = *outline_width};
+        for (std::size_t c = 0; c < outline_color.size(); ++c) {
+            if (!(outline_color[c] >= 0 && outline_color[c] <= 1)) {
+                throw InputError("--outline-color must be R,G,B, linear, each between 0 and 1, got " +
+                                 format_numbers(outline_color));
+            }
+            style.color[int(c)] = float(outline_color[c]);
+        }
+        return style;
+    }
+
     std::string path_of(unsigned frame) const { return frames ? frame_path(output, frame) : output; }
 
     // What Ctrl-C leaves: the frames written before it, and no partial one.
@@ -315,29 +358,35 @@ struct RenderCommand {
                          " frames written, " + path_of(0) + " to " + path_of(written - 1) + ", and no partial frame");
     }
 
-    // One frame's pixels as the image --aov asks for; `seen` is set if any pixel hit.
-    Image render_image(Renderer &renderer, const kernel::FrameParams &frame, Aov aov, bool eight_bit, bool &seen) const {
-        Image image;
-        image.samples.reserve(std::size_t(frame.width) * frame.height * (aov == Aov::depth ? 1 : 3));
-        for (RowRange band : bands(frame.width, frame.height, flags.band_rows, kRenderBandBytes)) {
-            const Frame rows = renderer.render_rows(band);
-            seen = seen || std::any_of(rows.pixels.begin(), rows.pixels.end(),
-                                       [](const kernel::PixelOut &p) { return p.id != 0; });
-            append_rows(image, aov_image(rows, aov, eight_bit, preview));
-        }
-        return image;
-    }
-
     // Where a run stands: what it renders, and what it has done so far.
     struct Progress {
         Aov aov = Aov::color;
         bool eight_bit = true;
         std::vector<CameraDesc> views;  // frame k's camera
         std::vector<LightDesc> lights;  // as the scene states them; camera-space ones turn with each view
+        std::optional<OutlineStyle> outline;
         double load_ms = 0, build_ms = 0, render_ms = 0, write_ms = 0;
         unsigned written = 0;  // frames
         Stopwatch watch;
     };
+
+    // One frame's pixels as the image --aov asks for; `seen` is set if any pixel hit.
+    // Outlines are drawn as the bands come in, each band's rows once the rows below
+    // that they look at are in (BandOutliner).
+    Image render_image(Renderer &renderer, const kernel::FrameParams &frame, const Progress &p, bool &seen) const {
+        Image image;
+        image.samples.reserve(std::size_t(frame.width) * frame.height * (p.aov == Aov::depth ? 1 : 3));
+        std::optional<BandOutliner> outliner;
+        if (p.outline) outliner.emplace(*p.outline, frame.height);
+        for (RowRange band : bands(frame.width, frame.height, flags.band_rows, kRenderBandBytes)) {
+            Frame rows = renderer.render_rows(band);
+            seen = seen || std::any_of(rows.pixels.begin(), rows.pixels.end(),
+                                       [](const kernel::PixelOut &pixel) { return pixel.id != 0; });
+            if (outliner) rows = outliner->add(rows);
+            if (rows.height > 0) append_rows(image, aov_image(rows, p.aov, p.eight_bit, preview));
+        }
+        return image;
+    }
 
     void write_frame(Progress &p, Image image) const {
         p.watch.restart();
@@ -362,7 +411,7 @@ struct RenderCommand {
             }
             if (frames) bar.set_label("frame " + std::to_string(k + 1) + "/" + std::to_string(p.views.size()));
             bool seen = false;
-            Image image = render_image(renderer, frame, p.aov, p.eight_bit, seen);
+            Image image = render_image(renderer, frame, p, seen);
             p.render_ms += p.watch.milliseconds();
             if (!seen && frame.cylinder_count > 0 && !flags.quiet) {
                 const std::string which = frames ? " in frame " + std::to_string(k) : "";
@@ -380,8 +429,11 @@ struct RenderCommand {
         p.aov = *parse_aov(aov_name);
         p.eight_bit = check_output_path(path_of(0)) == FileFormat::png;
         check_aov_encoding(p.aov, p.eight_bit, preview);  // before the render, not after
-        // auto may end on the CPU: both its renderers are counted.
+        p.outline = outline_style(p.aov);
+        // auto may end on the CPU: both its renderers are counted. An outline holds the
+        // band, its window with the halos, and the rows outlined.
         RenderShape shape{.band_budget = kRenderBandBytes,
+                          .bands_held = p.outline ? 3u : 1u,
                           .image_channels = p.aov == Aov::depth ? 1u : 3u,
                           .png = p.eight_bit,
                           .vulkan = backend() != Backend::cpu,

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -1057,6 +1058,75 @@ TEST_F(Cli, CheckStatsSplitsTheTime) {
     EXPECT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.err.find("stats: load "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(", peak "), std::string::npos) << r.err;
+}
+
+// ---- outlines ---------------------------------------------------------------------
+
+// Outlines are drawn on the host from AOVs the backends agree on, each band's rows
+// once the rows below them are in: the same bytes for any --threads and --band-rows,
+// on either backend, and in every frame of a turntable.
+TEST_F(Cli, OutlinesAreTheSameBytesWhateverTheThreadsBandsAndBackend) {
+    const std::string scene = (kSource / "scenes" / "demo.json").string() + " --width 96 --height 72";
+    const std::string outline = " --outline 2.5 --outline-color 0.1,0.2,0.3";
+    ASSERT_EQ(run("render " + scene + " -o " + path("plain.pfm") + " --backend cpu").code, 0);
+    ASSERT_EQ(run("render " + scene + outline + " -o " + path("reference.pfm") + " --backend cpu --threads 1").code, 0);
+    const std::string expected = slurp(path("reference.pfm"));
+    ASSERT_GT(expected.size(), 96u * 72 * 12);
+    EXPECT_NE(expected, slurp(path("plain.pfm")));
+    for (const char *options : {"--backend cpu --threads 2 --band-rows 1", "--backend cpu --threads 3 --band-rows 7",
+                                "--backend vulkan --band-rows 1", "--backend vulkan --band-rows 5", "--backend vulkan"}) {
+        Outcome r = run("render " + scene + outline + " -o " + path("o.pfm") + " " + options);
+        ASSERT_EQ(r.code, 0) << options << "\n" << r.err;
+        EXPECT_TRUE(slurp(path("o.pfm")) == expected) << options;
+    }
+    Outcome turn = run("render " + scene + outline + " -o " + path("f%d.pfm") + " --frames 2 --orbit 0 --band-rows 3");
+    ASSERT_EQ(turn.code, 0) << turn.err;
+    EXPECT_TRUE(slurp(path("f0.pfm")) == expected);
+    EXPECT_TRUE(slurp(path("f1.pfm")) == expected);
+}
+
+// Only the colour is outlined: 8-bit output too, and black by default.
+TEST_F(Cli, OutlinesDarkenThePngAtTheSilhouette) {
+    fs::path scene = write("s.json", kSmallScene);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("plain.png") + " --backend cpu").code, 0);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("ink.png") + " --backend cpu --outline 1").code, 0);
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("id.png") + " --aov id --backend cpu").code, 0);
+    const cylcast::Image plain = cylcast::read_image(path("plain.png")), ink = cylcast::read_image(path("ink.png"));
+    const std::vector<std::uint32_t> ids = cylcast::decode_ids(cylcast::read_image(path("id.png")));
+    std::size_t changed = 0;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        if (std::equal(ink.pixel(i), ink.pixel(i) + 3, plain.pixel(i))) continue;
+        ++changed;
+        EXPECT_TRUE(ink.pixel(i)[0] == 0 && ink.pixel(i)[1] == 0 && ink.pixel(i)[2] == 0) << i;
+        EXPECT_NE(ids[i], 0u) << i;  // on the cylinder, never on the background
+    }
+    EXPECT_GT(changed, 20u);
+}
+
+// Bad values are refused before the render, naming the option and the value.
+TEST_F(Cli, BadOutlinesAreRefusedNamingTheOption) {
+    fs::path scene = write("s.json", kSmallScene);
+    const std::pair<std::string, std::string> cases[] = {
+        {"--outline 0", "--outline must be a width in pixels, greater than 0 and at most 64, got 0"},
+        {"--outline -1", "--outline must be a width in pixels, greater than 0 and at most 64, got -1"},
+        {"--outline nan", "--outline must be a width in pixels, greater than 0 and at most 64, got nan"},
+        {"--outline 65", "--outline must be a width in pixels, greater than 0 and at most 64, got 65"},
+        {"--outline abc", "--outline = abc"},
+        {"--outline 1 --outline-color 1.5,0,0", "--outline-color must be R,G,B, linear, each between 0 and 1, got 1.5,0,0"},
+        {"--outline 1 --outline-color 0,-0.1,0", "--outline-color must be R,G,B, linear, each between 0 and 1, got 0,-0.1,0"},
+        {"--outline 1 --outline-color 0,nan,0", "--outline-color must be R,G,B, linear, each between 0 and 1, got 0,nan,0"},
+        {"--outline 1 --outline-color 0,0", "--outline-color: At least 3 required but received 2"},
+        {"--outline 1 --outline-color 0,0,0,0", "--outline-color: At Most 3 required but received 4"},
+        {"--outline 1 --outline-color a,b,c", "--outline-color = a,b,c"},
+        {"--outline-color 0,0,0", "--outline-color colours the lines of --outline: give --outline WIDTH too"},
+        {"--outline 1 --aov depth", "--outline draws on the color AOV; the depth AOV is written as rendered"},
+    };
+    for (const auto &[args, message] : cases) {
+        Outcome r = run("render " + scene.string() + " -o " + path("x.pfm") + " --backend cpu " + args);
+        EXPECT_EQ(r.code, 2) << args;
+        EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
+        EXPECT_FALSE(fs::exists(path("x.pfm"))) << args;
+    }
 }
 
 }  // namespace

@@ -12,6 +12,7 @@ if one did not.
     bench/peers.py --quick                   # smoke check: N = 1, 100 at 480x270
     bench/peers.py                           # N = 1, 100, 10^4, 10^6 at 1920x1080
     bench/peers.py --counts 1000000 --tools pov,tachyon,embree
+    bench/peers.py --counts 10000,1000000 --ao 16   # ambient occlusion: cylcast and Tachyon
 
 Python 3 standard library only (runs with Debian's /usr/bin/python3).
 See bench/README.md for what is measured and why.
@@ -31,6 +32,7 @@ import zlib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ALL_TOOLS = ["vulkan", "cpu", "pov", "tachyon", "embree"]
+AO_TOOLS = ["vulkan", "cpu", "tachyon"]  # the tools that render the scene's ambient occlusion (--ao)
 THREADS = 2  # every tool gets the same number of threads: the machine's 2 cores
 LIGHT_DIRECTION = (-1.0, -2.0, -1.5)
 # The box the cylinders fill, centred on the origin: 16:9 across the view, so that the
@@ -152,6 +154,25 @@ def make_scene(n, width, height, seed, workload="random"):
     }
 
 
+# ---- ambient occlusion ---------------------------------------------------------------------
+
+def ao_distance(cylinders):
+    """The diagonal of the box that holds every cylinder whole: no two points of the scene
+    are farther apart, so an occlusion ray of this length reaches every occluder. Tachyon
+    0.99's occlusion rays have no length limit (its scene files have no keyword for one),
+    so this makes cylcast's bounded rays find what Tachyon's find."""
+    lo, hi = [math.inf] * 3, [-math.inf] * 3
+    for b, t, r, _ in cylinders:
+        for k in range(3):
+            lo[k] = min(lo[k], b[k] - r, t[k] - r)
+            hi[k] = max(hi[k], b[k] + r, t[k] + r)
+    return f32(math.sqrt(sum((h - l) ** 2 for l, h in zip(lo, hi))) * 1.001)
+
+
+def add_ambient_occlusion(scene, samples):
+    scene["ao"] = {"samples": samples, "distance": ao_distance(scene["cylinders"])}
+
+
 def write_json(scene, path):
     with open(path, "w") as out:
         out.write('{"version": 1,\n')
@@ -159,6 +180,9 @@ def write_json(scene, path):
                   % (vec(scene["eye"]), vec(scene["target"]), vec(scene["up"]), num(scene["fov"])))
         out.write(' "image": {"width": %d, "height": %d, "spp": 1},\n' % (scene["width"], scene["height"]))
         out.write(' "background": %s, "ambient": %s,\n' % (vec(scene["background"]), num(scene["ambient"])))
+        if scene.get("ao"):
+            out.write(' "ambient_occlusion": {"samples": %d, "distance": %s},\n'
+                      % (scene["ao"]["samples"], num(scene["ao"]["distance"])))
         out.write(' "lights": [{"direction": %s, "color": %s}],\n' % (vec(scene["light"]), vec(scene["light_color"])))
         out.write(' "shadows": true,\n "cylinders": [\n')
         lines = ['  {"base": %s, "top": %s, "radius": %s, "color": %s, "caps": true}'
@@ -280,7 +304,21 @@ def tachyon_cylinder(b, t, r, tex):
             + "RING CENTER %s NORMAL %s INNER -1 OUTER %s %s\n" % (tvec(t), tvec(axis), num(r), tex))
 
 
+def tachyon_ambient_occlusion(scene):
+    """Tachyon 0.99's occlusion block, read among the optional shader modes. With it each
+    hit adds AMBIENT_COLOR x diffuse x colour x the unoccluded share of SAMPLES rays over the
+    hemisphere (1 where nothing occludes), on top of the texture's own AMBIENT term, and
+    RESCALE_DIRECT scales the lights. So the scene's ambient goes into AMBIENT_COLOR,
+    the textures get AMBIENT 0, and the light stays as it is: cylcast's ambient scaled by
+    the unblocked fraction, plus the same Lambert term."""
+    a = num(scene["ambient"])
+    return ("SHADER_MODE\n  FULL\n  AMBIENT_OCCLUSION\n    AMBIENT_COLOR %s %s %s\n    RESCALE_DIRECT 1\n"
+            "    SAMPLES %d\nEND_SHADER_MODE\n" % (a, a, a, scene["ao"]["samples"]))
+
+
 def write_tachyon(scene, path, id_colours):
+    occlusion = bool(scene.get("ao")) and not id_colours
+    ambient = 0 if occlusion else scene["ambient"]
     with open(path, "w") as out:
         out.write("BEGIN_SCENE\n  RESOLUTION %d %d\n" % (scene["width"], scene["height"]))
         out.write(tachyon_camera(scene))
@@ -288,9 +326,10 @@ def write_tachyon(scene, path, id_colours):
             out.write("BACKGROUND 0 0 0\n")
         else:
             out.write("BACKGROUND %s\n" % tvec(scene["background"]))
+            out.write(tachyon_ambient_occlusion(scene) if occlusion else "")
             out.write("DIRECTIONAL_LIGHT DIRECTION %s COLOR %s\n" % (tvec(scene["light"]), tvec(scene["light_color"])))
         for k, (b, t, r, c) in enumerate(scene["cylinders"]):
-            tex = tachyon_texture(1, 0, id_colour(k + 1)) if id_colours else tachyon_texture(scene["ambient"], 1, c)
+            tex = tachyon_texture(1, 0, id_colour(k + 1)) if id_colours else tachyon_texture(ambient, 1, c)
             out.write(tachyon_cylinder(b, t, r, tex))
         out.write("END_SCENE\n")
 
@@ -595,12 +634,14 @@ def print_notes(args, ctx):
     split = ("`render --stats`" if ctx.stats else
              "this build has no --stats, so only render, the time of its own output line, Vulkan setup included")
     print(machine_summary(ctx))
-    print("%dx%d, 1 spp, 1 directional light with shadows; times in seconds." % (args.width, args.height))
+    ao = ", %d ambient occlusion samples" % args.ao if args.ao else ""
+    print("%dx%d, 1 spp, 1 directional light with shadows%s; times in seconds." % (args.width, args.height, ao))
     print("wall: the whole process, scene file to colour PNG. load / build / render / write: each tool's own")
     print("split. cylcast: %s." % split)
     print("POV-Ray: parse / bounding / trace. Tachyon: parsing / preprocessing / ray tracing / image I/O.")
     print("Embree: its stats line (simdjson DOM load, rtcCommitScene, rays, colour PNG).")
-    print("Mrays/s: (camera rays + one shadow ray per pixel that hits a cylinder, counted in the reference id")
+    print("Mrays/s: (camera rays + one shadow ray%s per pixel that hits a cylinder, counted in the reference id"
+          % (" and %d occlusion rays" % args.ao if args.ao else ""))
     print("image) / render time, the same count for every tool; * = over wall time. peak MB: the child's peak")
     print("RSS. vk/x, cpu/x: cylcast vulkan's and cpu's wall time over this tool's, from this same run.")
 
@@ -632,7 +673,10 @@ def parse_args(argv):
     p.add_argument("--width", type=int, default=1920)
     p.add_argument("--height", type=int, default=1080)
     p.add_argument("--quick", action="store_true", help="smoke check: counts 1,100 at 480x270")
-    p.add_argument("--tools", default=",".join(ALL_TOOLS), help="any of " + ",".join(ALL_TOOLS))
+    p.add_argument("--tools", help="any of %s (default: all; with --ao, %s)" % (",".join(ALL_TOOLS), ",".join(AO_TOOLS)))
+    p.add_argument("--ao", type=int, default=0, metavar="SAMPLES",
+                   help="ambient occlusion with SAMPLES rays a hit, reaching across the whole scene: cylcast's "
+                        "ambient_occlusion key and Tachyon's AMBIENT_OCCLUSION shader mode (default: off)")
     p.add_argument("--workload", choices=("random", "streamlines"), default="random",
                    help="random: cylinders of random direction; streamlines: tractography-like lines of "
                         "%d short connected segments" % STREAMLINE_STEPS)
@@ -650,10 +694,17 @@ def parse_args(argv):
     if args.quick:
         args.counts, args.width, args.height = "1,100", 480, 270
     args.counts = [int(c) for c in args.counts.split(",")]
-    args.tools = [t for t in args.tools.split(",") if t]
+    if args.ao < 0:
+        p.error("--ao must be a number of samples, 1 or more, got %d" % args.ao)
+    default_tools = AO_TOOLS if args.ao else ALL_TOOLS
+    args.tools = [t for t in (args.tools or ",".join(default_tools)).split(",") if t]
     unknown = set(args.tools) - set(ALL_TOOLS)
     if unknown:
         p.error("unknown tools: " + ", ".join(sorted(unknown)))
+    no_ao = set(args.tools) - set(AO_TOOLS)
+    if args.ao and no_ao:
+        p.error("--ao: no ambient occlusion from %s here; use --tools from %s"
+                % (", ".join(sorted(no_ao)), ",".join(AO_TOOLS)))
     return args
 
 
@@ -715,9 +766,13 @@ def main(argv):
 def bench_count(n, args, ctx):
     """Every tool on the scene of n cylinders: (runs by tool, rays per frame, ids agree)."""
     name = "N%d_%dx%d" % (n, args.width, args.height) + ("" if args.workload == "random" else "_" + args.workload)
+    name += "_ao%d" % args.ao if args.ao else ""
     d = os.path.join(args.workdir, name)
     os.makedirs(d, exist_ok=True)
     scene = make_scene(n, args.width, args.height, args.seed, args.workload)
+    if args.ao:
+        add_ambient_occlusion(scene, args.ao)
+        print("  N=%d: %d ambient occlusion samples, distance %s" % (n, args.ao, num(scene["ao"]["distance"])))
     tools = [t for t in args.tools if n <= args.cylcast_max_n or t not in ("vulkan", "cpu")]
     write_scene_files(scene, d, tools)
     if tools != args.tools:
@@ -729,14 +784,16 @@ def bench_count(n, args, ctx):
     ok, hits = True, args.width * args.height  # without the check: every pixel, an upper bound
     if not args.no_check:
         ok, hits = check_ids(n, d, tools, ctx, scene, (args.threshold, args.whole_threshold))
-    return runs, args.width * args.height + hits, ok  # one light: one shadow ray per hit pixel
+    # One light: one shadow ray per hit pixel, and the occlusion rays.
+    return runs, args.width * args.height + hits * (1 + args.ao), ok
 
 
 def bench(args):
     ctx = prepare_tools(args)
     sys.stdout.reconfigure(line_buffering=True)
-    print("bench/peers.py: %s scenes, %dx%d, 1 spp, 1 directional light, shadows on; N = %s; tools %s"
-          % (args.workload, args.width, args.height, ", ".join(map(str, args.counts)), ", ".join(args.tools)))
+    ao = ", %d ambient occlusion samples" % args.ao if args.ao else ""
+    print("bench/peers.py: %s scenes, %dx%d, 1 spp, 1 directional light, shadows on%s; N = %s; tools %s"
+          % (args.workload, args.width, args.height, ao, ", ".join(map(str, args.counts)), ", ".join(args.tools)))
     print(machine_summary(ctx))
     results, all_ok = [], True
     for n in args.counts:

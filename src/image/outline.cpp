@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace cylcast {
@@ -62,12 +63,14 @@ std::vector<std::uint16_t> row_distances(const std::vector<std::uint8_t> &seed, 
     return distance;
 }
 
+constexpr unsigned kNoSeed = std::numeric_limits<unsigned>::max();
+
 // The squared distance from window pixel (x, y) to its nearest seed within reach, or
-// none * none.
+// kNoSeed.
 unsigned squared_distance(const std::vector<std::uint16_t> &along, const Frame &w, unsigned x, unsigned y,
                           unsigned none) {
     const unsigned r = none - 1;
-    unsigned best = none * none;
+    unsigned best = kNoSeed;
     const unsigned top = y >= r ? y - r : 0, bottom = std::min(y + r, w.height - 1);
     for (unsigned row = top; row <= bottom; ++row) {
         const unsigned h = along[std::size_t(row) * w.width + x], dy = row > y ? row - y : y - row;
@@ -102,7 +105,7 @@ Frame outline_rows(const Frame &window, RowRange rows, const OutlineStyle &style
     for (unsigned y = 0; y < rows.count; ++y) {
         for (unsigned x = 0; x < window.width; ++x) {
             const unsigned d2 = squared_distance(along, window, x, y + skip, none);
-            if (d2 == none * none) continue;
+            if (d2 == kNoSeed) continue;
             const double coverage = std::clamp(style.width / 2 + 0.5 - std::sqrt(double(d2)), 0.0, 1.0);
             if (coverage > 0) blend(out.pixels[std::size_t(y) * window.width + x], style.color, coverage);
         }

@@ -53,21 +53,49 @@ std::string cpu_model() {
 
 struct Rays {
     double camera = 0;
-    double shadow = 0;  // one per hit pixel and light (an upper bound: those facing away are skipped)
+    double shadow = 0;     // one per hit pixel and light (an upper bound: those facing away are skipped)
+    double occlusion = 0;  // the ambient occlusion rays of each hit pixel (an upper bound, as above)
 };
 
 Rays count_rays(const Frame &f, const DeviceScene &scene) {
     Rays r;
     r.camera = double(f.pixels.size()) * kernel::sample_count(scene.frame);
-    for (const kernel::PixelOut &p : f.pixels) r.shadow += p.id != 0 ? scene.frame.light_count : 0;
+    for (const kernel::PixelOut &p : f.pixels) {
+        r.shadow += p.id != 0 ? scene.frame.light_count : 0;
+        r.occlusion += p.id != 0 ? scene.frame.occlusion_rays : 0;
+    }
     return r;
 }
 
 void print_row(int n, const char *backend, double build_ms, double total_ms, double trace_ms, const Rays &rays,
                const char *same) {
-    double rays_per_s = (rays.camera + rays.shadow) / (trace_ms / 1000);
-    std::printf("%8d  %-7s %9.1f %10.1f %10.1f %9.2f   %s\n", n, backend, build_ms, total_ms, trace_ms, rays_per_s / 1e6,
-                same);
+    double rays_per_s = (rays.camera + rays.shadow + rays.occlusion) / (trace_ms / 1000);
+    std::printf("%8d  %-11s %9.1f %10.1f %10.1f %9.2f   %s\n", n, backend, build_ms, total_ms, trace_ms,
+                rays_per_s / 1e6, same);
+}
+
+// The scene again with `rays` occlusion rays a hit, on the renderers that rendered it
+// plain: the rows say what the occlusion costs, over the plain rows' trace times.
+void print_occlusion_rows(int n, int rays, DeviceScene &scene, VulkanRenderer &vulkan, CpuRenderer &cpu,
+                          double vulkan_plain_ms, double cpu_plain_ms) {
+    scene.frame.occlusion_rays = unsigned(rays);
+    scene.frame.occlusion_reach = float(scene.bounds.radius * kAutomaticOcclusionShare);
+    Stopwatch watch;
+    Frame gpu = vulkan.render(scene);
+    double vulkan_total = watch.milliseconds();
+    watch.restart();
+    Frame reference = cpu.render(scene);
+    double cpu_ms = watch.milliseconds();
+    bool same = std::memcmp(gpu.pixels.data(), reference.pixels.data(), gpu.pixels.size() * sizeof(kernel::PixelOut)) == 0;
+    Rays counted = count_rays(reference, scene);
+    const std::string label = "+ao" + std::to_string(rays);
+    char vulkan_note[64], cpu_note[64];
+    std::snprintf(vulkan_note, sizeof vulkan_note, "%s, %.2fx", same ? "identical" : "DIFFERENT",
+                  vulkan.timings().trace / vulkan_plain_ms);
+    std::snprintf(cpu_note, sizeof cpu_note, "%.2fx", cpu_ms / cpu_plain_ms);
+    print_row(n, ("vulkan" + label).c_str(), 0, vulkan_total, vulkan.timings().trace, counted, vulkan_note);
+    print_row(n, ("cpu" + label).c_str(), 0, cpu_ms, cpu_ms, counted, cpu_note);
+    scene.frame.occlusion_rays = 0;
 }
 
 }  // namespace
@@ -77,7 +105,11 @@ int main(int argc, char **argv) {
     std::vector<int> counts{1, 100, 10000, 1000000};
     int width = 1920, height = 1080;
     unsigned threads = 0;
+    int occlusion = 0;
     app.add_option("--counts", counts, "Cylinder counts")->delimiter(',');
+    app.add_option("--ao", occlusion, "Also render each scene with this many ambient occlusion rays a pixel, at the "
+                   "automatic distance, and print those rows beside the plain ones")
+        ->check(CLI::Range(1, kMaxOcclusionSamples));
     app.add_option("--width", width)->check(CLI::Range(1, 16384));
     app.add_option("--height", height)->check(CLI::Range(1, 16384));
     app.add_option("--threads", threads, "CPU backend threads (default: all)");
@@ -91,8 +123,14 @@ int main(int argc, char **argv) {
         std::printf("machine: %s, %u hardware threads; %s\n", cpu_model().c_str(), std::thread::hardware_concurrency(),
                     cpu.description().c_str());
         std::printf("build: device layout and BVH; total: the render with its set-up; trace: the submissions alone\n");
-        std::printf("Mrays/s counts camera rays and one shadow ray per hit pixel, over the trace time\n\n");
-        std::printf("%8s  %-7s %9s %10s %10s %9s   %s\n", "N", "backend", "build ms", "total ms", "trace ms", "Mrays/s",
+        std::printf("Mrays/s counts camera rays and one shadow ray per hit pixel, over the trace time\n");
+        if (occlusion > 0) {
+            std::printf("+ao%d rows: the same scene with %d ambient occlusion rays a hit pixel (counted in Mrays/s), "
+                        "reach %.1f%% of the bounding radius; 'x' is their trace time over the plain row's\n",
+                        occlusion, occlusion, 100 * kAutomaticOcclusionShare);
+        }
+        std::printf("\n");
+        std::printf("%8s  %-11s %9s %10s %10s %9s   %s\n", "N", "backend", "build ms", "total ms", "trace ms", "Mrays/s",
                     "frames");
         std::vector<std::string> fixed;
         for (int n : counts) {
@@ -104,7 +142,7 @@ int main(int argc, char **argv) {
             VulkanRenderer vulkan{VulkanOptions{}};
             Frame gpu = vulkan.render(scene);
             double vulkan_total = watch.milliseconds();
-            const VulkanTimings &t = vulkan.timings();
+            const VulkanTimings t = vulkan.timings();
 
             watch.restart();
             Frame reference = cpu.render(scene);
@@ -115,6 +153,7 @@ int main(int argc, char **argv) {
             Rays rays = count_rays(reference, scene);
             print_row(n, "vulkan", build_ms, vulkan_total, t.trace, rays, same ? "identical" : "DIFFERENT");
             print_row(n, "cpu", build_ms, cpu_ms, cpu_ms, rays, "");
+            if (occlusion > 0) print_occlusion_rows(n, occlusion, scene, vulkan, cpu, t.trace, cpu_ms);
             char line[512];
             std::snprintf(line, sizeof line,
                           "%8d  instance %.1f, device %.1f, pipeline %.1f, upload %.1f, first dispatch %.1f, "

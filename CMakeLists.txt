@@ -48,7 +48,7 @@ option(CYLCAST_FUZZ "Build only the libFuzzer target of the scene loader (with c
 if(CYLCAST_FUZZ)
   set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
   add_executable(scene_fuzz tests/fuzz/scene_fuzz.cpp ${scene_sources})
-  target_include_directories(scene_fuzz PRIVATE src)
+  target_include_directories(scene_fuzz PRIVATE src include)
   target_include_directories(scene_fuzz SYSTEM PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
   target_compile_options(scene_fuzz PRIVATE ${sanitizers} -fno-omit-frame-pointer)
   target_link_options(scene_fuzz PRIVATE ${sanitizers})
@@ -109,9 +109,26 @@ target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR} PRIVAT
 target_compile_definitions(cylcast_core PUBLIC VK_NO_PROTOTYPES)
 target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Headers nlohmann_json::nlohmann_json CLI11::CLI11
                                           PkgConfig::STB Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson PkgConfig::DEFLATE ZLIB::ZLIB)
+# Position-independent and hidden, so that the shared libcylcast.so below can hold it
+# and export only the public API.
+set_target_properties(cylcast_core PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
+                                              VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(cylcast_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
+
+# --- The public API (include/cylcast/, src/api/) ----------------------------------
+include(cmake/library.cmake)
 
 add_executable(cylcast src/cli/main.cpp)
-target_link_libraries(cylcast PRIVATE cylcast_core)
+target_link_libraries(cylcast PRIVATE cylcast_api)
+install(TARGETS cylcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+option(CYLCAST_PYTHON "Build the Python module (pybind11 and numpy; not with CYLCAST_SANITIZE)" OFF)
+if(CYLCAST_PYTHON AND CYLCAST_SANITIZE)
+  # An ASan runtime must come first in a process, which a Python interpreter's is not.
+  message(STATUS "CYLCAST_SANITIZE: the Python module is not built")
+elseif(CYLCAST_PYTHON)
+  add_subdirectory(python)
+endif()
 
 add_executable(cylcast_bench bench/bench.cpp)
 target_link_libraries(cylcast_bench PRIVATE cylcast_core)

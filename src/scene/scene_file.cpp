@@ -729,6 +729,12 @@ Scene load_scene(const std::filesystem::path &path, const ParseOptions &options)
     return scene ? std::move(*scene) : parse_padded(text, name);
 }
 
+Scene parse_settings(std::string_view json_text, const std::string &source) {
+    std::string text(json_text);
+    pad(text);
+    return parse_padded(text, source, false, Role::defaults);
+}
+
 void apply_defaults_file(Scene &scene, const std::filesystem::path &path) {
     std::string text = read_file(path);
     pad(text);

@@ -32,6 +32,10 @@ Scene parse_scene(std::string_view json_text, const std::string &source, const P
 // Reads the file, then parse_scene with the file's path as the source.
 Scene load_scene(const std::filesystem::path &path, const ParseOptions &options = {});
 
+// A scene file without cylinders, as a scene built in code states its settings
+// (include/cylcast/cylcast.h): every key read and checked as parse_scene does.
+Scene parse_settings(std::string_view json_text, const std::string &source);
+
 // --scene-defaults: a scene file without cylinders, each of whose top-level keys
 // replaces that key of `scene` whole (a camera also ends the framing).
 void apply_defaults_file(Scene &scene, const std::filesystem::path &path);

@@ -1,0 +1,165 @@
+// The public API (include/cylcast/cylcast.h): scenes from arrays checked as scene
+// files are, rendered to the very floats of the scene file, saved as the CLI saves.
+#include "cylcast/cylcast.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "image/image_file.h"
+#include "scene/scene_file.h"
+
+namespace api = cylcast::api;
+
+namespace {
+
+// Two crossed cylinders, as arrays and as the scene file that states them.
+struct TwoCylinders {
+    std::vector<float> base{0, 0, 0, -2, 0, 0};
+    std::vector<float> top{0, 2, 0, 2, 0.5f, 0};
+    std::vector<double> radius{0.5, 0.25};
+    std::vector<float> color{0.9f, 0.3f, 0.2f, 0.2f, 0.4f, 0.8f};
+    bool caps[2] = {true, false};
+
+    api::CylinderArrays arrays() const {
+        return {api::ArrayView(base, 3), api::ArrayView(top, 3), api::ArrayView(radius, 1), api::ArrayView(color, 3),
+                api::ArrayView(std::span<const bool>(caps, 2))};
+    }
+};
+
+constexpr const char *kSettings = R"({"image": {"width": 48, "height": 32, "spp": 2}, "lights": [{"direction": [-1, -2, -1]}]})";
+constexpr const char *kSceneFile = R"({"image": {"width": 48, "height": 32, "spp": 2}, "lights": [{"direction": [-1, -2, -1]}],
+  "cylinders": [{"base": [0, 0, 0], "top": [0, 2, 0], "radius": 0.5, "color": [0.9, 0.3, 0.2], "caps": true},
+                {"base": [-2, 0, 0], "top": [2, 0.5, 0], "radius": 0.25, "color": [0.2, 0.4, 0.8], "caps": false}]})";
+
+std::string message_of(const TwoCylinders &c) {
+    try {
+        api::Scene::from_arrays(c.arrays(), "{}", "test");
+    } catch (const api::InputError &e) {
+        return e.what();
+    }
+    return "accepted";
+}
+
+std::filesystem::path temp_path(const std::string &name) {
+    return std::filesystem::temp_directory_path() / ("cylcast_api_test_" + std::to_string(getpid()) + "_" + name);
+}
+
+bool same_bits(const std::vector<float> &a, const std::vector<float> &b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+}  // namespace
+
+TEST(Api, ArraysRenderAsTheSceneFileOnBothBackends) {
+    const TwoCylinders c;
+    const api::Scene arrays = api::Scene::from_arrays(c.arrays(), kSettings);
+    const std::filesystem::path file = temp_path("two.json");
+    {
+        FILE *out = std::fopen(file.c_str(), "w");
+        std::fputs(kSceneFile, out);
+        std::fclose(out);
+    }
+    const api::Scene loaded = api::Scene::load(file);
+    std::filesystem::remove(file);
+    for (api::Backend backend : {api::Backend::cpu, api::Backend::vulkan}) {
+        for (api::Aov aov : {api::Aov::color, api::Aov::depth, api::Aov::normal}) {
+            const api::Image a = api::render(arrays, aov, {.backend = backend});
+            EXPECT_EQ(a.values.size(), 48u * 32u * a.channels);
+            EXPECT_TRUE(same_bits(a.values, api::render(loaded, aov, {.backend = backend}).values)) << api::name_of(aov);
+        }
+        const api::Image ids = api::render(arrays, api::Aov::id, {.backend = backend});
+        EXPECT_EQ(ids.ids, api::render(loaded, api::Aov::id, {.backend = backend}).ids);
+        EXPECT_NE(std::count(ids.ids.begin(), ids.ids.end(), 2u), 0);
+    }
+}
+
+TEST(Api, StridedArraysAreReadWhereTheyLie) {
+    // The bases in a column-major 3 x 2 block: rows 1 element apart, columns 2.
+    const TwoCylinders c;
+    const std::vector<double> base_columns{0, -2, 0, 0, 0, 0};
+    api::CylinderArrays arrays = c.arrays();
+    arrays.base = api::ArrayView(base_columns.data(), api::Element::float64, 2, 3, sizeof(double), 2 * sizeof(double));
+    const float one_radius = 0.5f;
+    arrays.radius = api::ArrayView(&one_radius, api::Element::float32, 2, 1, 0, 0);  // one value for every row
+    api::CylinderArrays same = c.arrays();
+    const std::vector<double> radius{0.5, 0.5};
+    same.radius = api::ArrayView(radius, 1);
+    EXPECT_EQ(api::render(api::Scene::from_arrays(arrays, kSettings), api::Aov::id, {.backend = api::Backend::cpu}).ids,
+              api::render(api::Scene::from_arrays(same, kSettings), api::Aov::id, {.backend = api::Backend::cpu}).ids);
+}
+
+TEST(Api, BadArraysAreNamedWithRowAndValue) {
+    TwoCylinders c;
+    c.radius[1] = -1;
+    EXPECT_EQ(message_of(c), "test: radius[1] must be > 0, got -1");
+    c = {};
+    c.base[4] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_EQ(message_of(c), "test: base[1][1] must be a finite number, got nan");
+    c = {};
+    c.top[3] = -2, c.top[4] = 0;
+    EXPECT_EQ(message_of(c), "test: top[1] must differ from base[1], got [-2, 0, 0]");
+    c = {};
+    c.color[2] = 2e6;
+    EXPECT_EQ(message_of(c), "test: color[0][2] must be <= 1e6, got 2e+06");
+    c = {};
+    c.top[0] = 2e9;
+    EXPECT_EQ(message_of(c), "test: top[0][0] must be between -1e9 and 1e9, got 2e+09");
+    c = {};
+    c.top.resize(3);
+    EXPECT_EQ(message_of(c), "test: top must have a row for each of the 2 cylinders, got 1");
+}
+
+TEST(Api, SettingsAreReadAsTheSceneFileReadsThem) {
+    const TwoCylinders c;
+    try {
+        api::Scene::from_arrays(c.arrays(), R"({"camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "fov": 200}})", "s");
+        FAIL() << "accepted";
+    } catch (const api::InputError &e) {
+        EXPECT_STREQ(e.what(), "s: camera.fov must be > 0 and < 180, got 200");
+    }
+    EXPECT_THROW(api::Scene::from_arrays(c.arrays(), R"({"cylinders": []})"), api::InputError);
+    const api::Scene framed = api::Scene::from_arrays(c.arrays(), kSettings);
+    EXPECT_EQ(framed.width(), 48u);
+    EXPECT_EQ(framed.cylinder_count(), 2u);
+}
+
+TEST(Api, SaveWritesWhatTheRenderWrites) {
+    const TwoCylinders c;
+    const api::Scene scene = api::Scene::from_arrays(c.arrays(), kSettings);
+    const api::Image depth = api::render(scene, api::Aov::depth, {.backend = api::Backend::cpu});
+    const std::filesystem::path path = temp_path("depth.pfm");
+    api::save(depth, path);
+    const cylcast::Image read = cylcast::read_image(path);
+    std::filesystem::remove(path);
+    EXPECT_TRUE(same_bits(depth.values, std::vector<float>(read.samples.begin(), read.samples.end())));
+    EXPECT_THROW(api::save(api::render(scene, api::Aov::id, {.backend = api::Backend::cpu}), temp_path("id.pfm")),
+                 api::InputError);
+}
+
+TEST(Api, CheckAgreesOnLavapipe) {
+    const TwoCylinders c;
+    const api::CheckResult result = api::check(api::Scene::from_arrays(c.arrays(), kSettings));
+    EXPECT_TRUE(result.pass);
+    EXPECT_TRUE(result.exact);
+    ASSERT_EQ(result.aovs.size(), 4u);
+    for (const api::AovComparison &a : result.aovs) EXPECT_EQ(a.identical, 48u * 32u) << api::name_of(a.aov);
+}
+
+TEST(Api, ACancelFlagSetStopsTheRender) {
+    const TwoCylinders c;
+    const std::atomic<bool> cancel{true};
+    EXPECT_THROW(api::render(api::Scene::from_arrays(c.arrays(), kSettings), api::Aov::color,
+                             {.backend = api::Backend::cpu, .cancel = &cancel}),
+                 api::Cancelled);
+}

@@ -12,6 +12,31 @@ foreach(name kernel scene accel image render cpu vulkan vk_context cli util impo
   gtest_discover_tests(${name}_test TEST_FILTER "-*LargestScene*" PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# The public API, as the library's users call it.
+add_executable(api_test api_test.cpp test_main.cpp)
+target_link_libraries(api_test PRIVATE cylcast_api GTest::gtest)
+gtest_discover_tests(api_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+
 # Tests of the largest scenes take gigabytes: alone, and not in the sanitized run.
 gtest_discover_tests(vulkan_test TEST_FILTER "*LargestScene*" TEST_SUFFIX ".large" DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 900 LABELS large RUN_SERIAL TRUE)
+
+# The installed package as another project uses it (not under the sanitizers: the
+# example is built without them, and their runtime must come first in a program).
+if(NOT CYLCAST_SANITIZE)
+  add_test(NAME Library.CppExampleFromFreshInstall
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_example -P ${CMAKE_CURRENT_SOURCE_DIR}/install_example.cmake)
+  set_tests_properties(Library.CppExampleFromFreshInstall PROPERTIES TIMEOUT 600)
+endif()
+
+# The Python module's tests (python/tests), with the interpreter it was built for,
+# the module of this build tree and the cylcast binary to compare with.
+if(TARGET _cylcast)
+  foreach(name arrays render interrupt)
+    add_test(NAME Python.${name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests/test_${name}.py)
+    set_tests_properties(Python.${name} PROPERTIES TIMEOUT 600 ENVIRONMENT
+                         "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CYLCAST_BINARY=$<TARGET_FILE:cylcast>")
+  endforeach()
+endif()

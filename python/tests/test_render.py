@@ -1,0 +1,86 @@
+# A scene from numpy renders to the very bits the CLI writes for the same scene as a
+# scene file, on both backends; check() is `cylcast check`.
+import json
+
+import numpy as np
+import pytest
+
+import cylcast
+from conftest import SETTINGS, helix, read_pfm
+
+
+def scene_file(path, base, top, radius, color, **settings):
+    """The scene as a scene file, the floats written to read back as they are."""
+    cylinders = [dict(base=b, top=t, radius=r, color=c)
+                 for b, t, r, c in zip(base.tolist(), top.tolist(), radius.tolist(), color.tolist())]
+    settings = dict(settings)
+    settings["image"] = dict(width=settings.pop("width"), height=settings.pop("height"), spp=settings.pop("spp"))
+    path.write_text(json.dumps(dict(settings, cylinders=cylinders)))
+    return path
+
+
+def same_bits(a, b):
+    return a.shape == b.shape and a.dtype == b.dtype and np.array_equal(a.view(np.uint32), b.view(np.uint32))
+
+
+@pytest.mark.parametrize("backend", ["cpu", "vulkan"])
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_numpy_scene_renders_as_the_cli_renders_its_scene_file(tmp_path, cli, backend, dtype):
+    arrays = helix(dtype=dtype)
+    scene = cylcast.Scene(*arrays, **SETTINGS)
+    path = scene_file(tmp_path / "helix.json", *arrays, **SETTINGS)
+    for aov in ("color", "depth", "normal"):
+        cli("render", path, "-o", tmp_path / f"{aov}.pfm", "--aov", aov, "--backend", backend, "--quiet")
+        image = cylcast.render(scene, aov=aov, backend=backend)
+        assert image.dtype == np.float32 and image.shape[:2] == (48, 64)
+        assert same_bits(image, read_pfm(tmp_path / f"{aov}.pfm")), aov
+    ids = cylcast.render(scene, aov="id", backend=backend)
+    assert ids.dtype == np.uint32 and ids.shape == (48, 64)
+    assert set(np.unique(ids)) > {0, 1}
+    cli("render", path, "-o", tmp_path / "id.png", "--aov", "id", "--backend", backend, "--quiet")
+    cylcast.save(ids, tmp_path / "saved_id.png")
+    assert (tmp_path / "saved_id.png").read_bytes() == (tmp_path / "id.png").read_bytes()
+
+
+def test_save_writes_the_bytes_of_the_cli(tmp_path, cli):
+    scene = cylcast.Scene(*helix(), **SETTINGS)
+    path = scene_file(tmp_path / "helix.json", *helix(), **SETTINGS)
+    for aov, name in [("color", "c.png"), ("depth", "d.png"), ("normal", "n.png"), ("color", "c.pfm")]:
+        cli("render", path, "-o", tmp_path / name, "--aov", aov, "--backend", "cpu", "--quiet")
+        cylcast.save(cylcast.render(scene, aov=aov, backend="cpu"), tmp_path / f"saved_{name}", aov=aov)
+        assert (tmp_path / f"saved_{name}").read_bytes() == (tmp_path / name).read_bytes(), name
+
+
+def test_a_framed_scene_matches_the_cli(tmp_path, cli):
+    settings = dict(width=40, height=30)
+    path = scene_file(tmp_path / "framed.json", *helix(), spp=1, **settings)
+    cli("render", path, "-o", tmp_path / "framed.pfm", "--backend", "cpu", "--quiet")
+    image = cylcast.render(cylcast.Scene(*helix(), **settings), backend="cpu")
+    assert same_bits(image, read_pfm(tmp_path / "framed.pfm"))
+
+
+def test_load_reads_what_render_reads(tmp_path, cli):
+    table = tmp_path / "pipes.csv"
+    table.write_text("x0,y0,z0,x1,y1,z1,radius\n0,0,0,0,2,0,0.5\n-2,0,0,2,0,0,0.25\n")
+    scene = cylcast.load(table)
+    assert len(scene) == 2 and (scene.width, scene.height) == (1280, 960)
+    cli("render", table, "-o", tmp_path / "pipes.pfm", "--aov", "depth", "--backend", "cpu", "--quiet")
+    assert same_bits(cylcast.render(scene, aov="depth", backend="cpu"), read_pfm(tmp_path / "pipes.pfm"))
+
+
+def test_load_refuses_with_the_cli_message(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"cylinders": [{"base": [0, 0, 0], "top": [0, 1, 0], "radius": -1}]}')
+    with pytest.raises(ValueError, match=r"bad.json: cylinders\[0\].radius must be > 0, got -1"):
+        cylcast.load(bad)
+    with pytest.raises(ValueError, match=r"scene.txt: unknown kind of file '.txt'"):
+        cylcast.load(tmp_path / "scene.txt")
+
+
+def test_check_compares_every_aov():
+    result = cylcast.check(cylcast.Scene(*helix(), **SETTINGS))
+    assert result["pass"] and result["tolerance"] == "exact"
+    assert set(result["aovs"]) == {"color", "id", "depth", "normal"}
+    for aov in result["aovs"].values():
+        assert aov["pass"] and aov["compared"] == aov["identical"] == 64 * 48 and aov["different"] == 0
+    assert "llvmpipe" in result["vulkan"] and result["cpu"].startswith("cpu")

@@ -52,12 +52,7 @@ CheckResult check(const Scene &scene, Tolerance tolerance, const RenderOptions &
     cpu->control.cancel = options.cancel;
     const bool exact = tolerance == Tolerance::exact || (tolerance == Tolerance::automatic && vulkan->is_lavapipe());
     FrameComparison comparison(cylcast::Tolerance{.exact = exact});
-    try {
-        compare_bands(*vulkan, *cpu, device, comparison);
-    } catch (...) {
-        keep(std::move(vulkan));
-        throw;
-    }
+    keep_on_failure(vulkan, [&] { compare_bands(*vulkan, *cpu, device, comparison); });
     CheckResult result = result_of(comparison, exact);
     result.vulkan = vulkan->description();
     result.cpu = cpu->description();

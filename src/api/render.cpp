@@ -40,12 +40,7 @@ Image render(const Scene &scene, Aov aov, const RenderOptions &options) {
     if (renderer->walks_wide_layout()) add_wide_layout(device);
     renderer->control.cancel = options.cancel;
     Image image;
-    try {
-        image = render_bands(*renderer, device, aov);
-    } catch (...) {
-        keep(std::move(renderer));
-        throw;
-    }
+    keep_on_failure(renderer, [&] { image = render_bands(*renderer, device, aov); });
     renderer.reset();  // the layer reports leaks as the renderer goes
     validation.check();
     return image;

@@ -9,6 +9,7 @@
 #include "render/renderer.h"
 #include "render/resource_limits.h"
 #include "scene/scene.h"
+#include "util/error.h"
 
 namespace cylcast::api {
 
@@ -33,5 +34,20 @@ private:
 // A renderer whose render failed may have left work on the device (past the
 // timeout): it is kept, never destroyed under the device, until the process exits.
 void keep(std::unique_ptr<cylcast::Renderer> renderer);
+
+// Runs `work`, keeping `renderer` if it fails. A cancelled render has waited for its
+// last submission: that renderer is freed as usual, so a Python session that is
+// interrupted again and again holds no renderers.
+template <class R, class Work>
+void keep_on_failure(std::unique_ptr<R> &renderer, Work work) {
+    try {
+        work();
+    } catch (const Cancelled &) {
+        throw;
+    } catch (...) {
+        keep(std::move(renderer));
+        throw;
+    }
+}
 
 }  // namespace cylcast::api

@@ -52,6 +52,23 @@ api::Scene from_arrays(const py::array &base, const py::array &top, const py::ar
     return api::Scene::from_arrays(arrays, settings, source);
 }
 
+bool is_cancelled(const std::exception_ptr &error) {
+    try {
+        if (error) std::rethrow_exception(error);
+    } catch (const api::Cancelled &) {
+        return true;
+    } catch (...) {
+    }
+    return false;
+}
+
+// What the signal handler raised; a KeyboardInterrupt says so when it stopped the render.
+[[noreturn]] void raise_interrupt(const std::exception_ptr &error) {
+    py::error_already_set raised;  // taken from Python, and dropped if replaced
+    if (raised.matches(PyExc_KeyboardInterrupt) && is_cancelled(error)) throw api::Cancelled("the render was stopped");
+    throw raised;
+}
+
 // Runs `work` on a thread of its own while this one, holding the GIL now and then,
 // lets Python handle its signals: a KeyboardInterrupt (Ctrl-C) sets `cancel`, which
 // stops the render, and is raised here once it has stopped.
@@ -89,7 +106,7 @@ auto interruptible(std::atomic<bool> &cancel, Work work) {
         hold.unlock();
         worker.join();
     }
-    if (interrupted) throw py::error_already_set();
+    if (interrupted) raise_interrupt(error);
     if (error) std::rethrow_exception(error);
     return std::move(*result);
 }

@@ -1,30 +1,33 @@
 # Ctrl-C during a render: SIGINT, sent to this process while the render runs on
 # another thread with the GIL released, stops it and raises KeyboardInterrupt.
+import inspect
 import os
 import signal
 import subprocess
 import sys
 import threading
 
-import numpy as np
 import pytest
 
 import cylcast
 from conftest import helix
 
-RENDER = os.path.join(os.path.dirname(cylcast.__file__), "__init__.py")
-
-
-def main_thread_in_render():
-    frame = sys._current_frames().get(threading.main_thread().ident)
-    return frame is not None and frame.f_code.co_name == "render" and frame.f_code.co_filename == RENDER
+def native_call_line():
+    """The line of cylcast.render that calls into the module."""
+    lines, first = inspect.getsourcelines(cylcast.render)
+    return first + next(i for i, line in enumerate(lines) if "_cylcast.render(" in line)
 
 
 def interrupt_once_rendering(done):
-    """SIGINT to this process, again and again, once the main thread is in render()."""
-    while not done.is_set() and not main_thread_in_render():
+    """One SIGINT to this process, once the main thread is in the native render."""
+    main, line = threading.main_thread().ident, native_call_line()
+    while not done.is_set():
+        frame = sys._current_frames().get(main)
+        if frame is not None and frame.f_code is cylcast.render.__code__ and frame.f_lineno == line:
+            break
         done.wait(0.01)
-    while not done.wait(0.2):
+    # Past the call's first instructions: the render has begun, and it takes minutes.
+    if not done.wait(0.5):
         os.kill(os.getpid(), signal.SIGINT)
 
 
@@ -40,8 +43,10 @@ def test_ctrl_c_stops_a_long_render():
     finally:
         done.set()
         sender.join()
-    # Raised by the render itself, not by Python between two lines of the test.
-    assert error.traceback[-1].frame.code.name == "render"
+    # The render was stopped, and said so, from the native call.
+    assert str(error.value) == "the render was stopped"
+    last = error.traceback[-1]
+    assert last.frame.code.raw is cylcast.render.__code__ and last.lineno + 1 == native_call_line()
     # The module works on after it.
     small = cylcast.Scene(*helix(), width=16, height=12)
     assert cylcast.render(small, backend="cpu").shape == (12, 16, 3)

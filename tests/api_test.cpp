@@ -59,6 +59,15 @@ bool same_bits(const std::vector<float> &a, const std::vector<float> &b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
+// The InputError's message, in full.
+#define EXPECT_THROW_WITH(call, message)                          \
+    try {                                                         \
+        call;                                                     \
+        ADD_FAILURE() << "accepted";                              \
+    } catch (const api::InputError &e) {                          \
+        EXPECT_STREQ(e.what(), message);                          \
+    }
+
 }  // namespace
 
 TEST(Api, ArraysRenderAsTheSceneFileOnBothBackends) {
@@ -118,17 +127,22 @@ TEST(Api, BadArraysAreNamedWithRowAndValue) {
     c = {};
     c.top.resize(3);
     EXPECT_EQ(message_of(c), "test: top must have a row for each of the 2 cylinders, got 1");
+    api::CylinderArrays arrays = TwoCylinders{}.arrays();
+    std::swap(arrays.radius, arrays.caps);
+    EXPECT_THROW_WITH(api::Scene::from_arrays(arrays), "scene: radius must be an array of numbers");
+    arrays.radius = arrays.caps;
+    EXPECT_THROW_WITH(api::Scene::from_arrays(arrays), "scene: caps must be an array of booleans");
+    arrays.base = {};
+    EXPECT_THROW_WITH(api::Scene::from_arrays(arrays), "scene: base is missing");
 }
 
 TEST(Api, SettingsAreReadAsTheSceneFileReadsThem) {
     const TwoCylinders c;
-    try {
-        api::Scene::from_arrays(c.arrays(), R"({"camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "fov": 200}})", "s");
-        FAIL() << "accepted";
-    } catch (const api::InputError &e) {
-        EXPECT_STREQ(e.what(), "s: camera.fov must be > 0 and < 180, got 200");
-    }
-    EXPECT_THROW(api::Scene::from_arrays(c.arrays(), R"({"cylinders": []})"), api::InputError);
+    EXPECT_THROW_WITH(
+        api::Scene::from_arrays(c.arrays(), R"({"camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "fov": 200}})", "s"),
+        "s: camera.fov must be > 0 and < 180, got 200");
+    EXPECT_THROW_WITH(api::Scene::from_arrays(c.arrays(), R"({"cylinders": []})"),
+                      "scene: cylinders must not be in a defaults file, which holds no geometry, got []");
     const api::Scene framed = api::Scene::from_arrays(c.arrays(), kSettings);
     EXPECT_EQ(framed.width(), 48u);
     EXPECT_EQ(framed.cylinder_count(), 2u);

@@ -69,9 +69,11 @@ public:
     // `settings` is a scene file without "cylinders", as JSON text: any of its other
     // keys ("camera", "image", "lights", "background", ...; docs/scene-format.md),
     // read by the scene file's own parser, so its rules and messages are the file's.
-    // `source` names the settings in messages. Without a "camera", the scene is framed.
+    // `source` begins every message: "scene: radius[3] must be > 0, got -1",
+    // "scene: camera.fov must be > 0 and < 180, got 200". Without a "camera", the
+    // scene is framed.
     static Scene from_arrays(const CylinderArrays &cylinders, std::string_view settings = "{}",
-                             const std::string &source = "settings");
+                             const std::string &source = "scene");
     // Any file `cylcast render` accepts: a scene file (.json), a molecule (.pdb, .cif,
     // also .gz), a neuron (.swc) or a table (.csv); an imported file with the settings
     // of docs/importers.md.

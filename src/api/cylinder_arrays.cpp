@@ -29,8 +29,10 @@ public:
         throw InputError(source_ + ": " + name_ + where + " " + problem);
     }
 
-    void require_shape(std::size_t rows, std::size_t columns) const {
+    void require_shape(std::size_t rows, std::size_t columns, Element kind = Element::float64) const {
         if (view_.data == nullptr) fail("", "is missing");
+        if (kind == Element::boolean && view_.element != Element::boolean) fail("", "must be an array of booleans");
+        if (kind != Element::boolean && view_.element == Element::boolean) fail("", "must be an array of numbers");
         if (view_.columns != columns)
             fail("", "must have " + std::to_string(columns) + " column" + (columns == 1 ? "" : "s") + ", got " +
                          std::to_string(view_.columns));
@@ -90,7 +92,7 @@ public:
     }
 
     static std::string row_index(std::size_t row) {
-        std::string text = "[";  // not "[" + ...: gcc 12 warns of an overlap there that is none
+        std::string text = "[";  // as in point_text
         text += std::to_string(row);
         return text += "]";
     }
@@ -113,7 +115,9 @@ private:
 };
 
 std::string point_text(glm::vec3 p) {
-    return "[" + shown(p.x) + ", " + shown(p.y) + ", " + shown(p.z) + "]";
+    std::string text = "[";  // appended, not "[" + ...: gcc 12 warns of an overlap there that is none
+    text += shown(p.x) + ", " + shown(p.y) + ", " + shown(p.z);
+    return text += "]";
 }
 
 }  // namespace
@@ -129,8 +133,7 @@ LargeVector<CylinderDesc> read_cylinders(const CylinderArrays &arrays, const std
     top.require_shape(n, 3);
     radius.require_shape(n, 1);
     if (!arrays.color.empty()) color.require_shape(n, 3);
-    if (!arrays.caps.empty()) caps.require_shape(n, 1);
-    if (!arrays.caps.empty() && arrays.caps.element != Element::boolean) caps.fail("", "must be an array of booleans");
+    if (!arrays.caps.empty()) caps.require_shape(n, 1, Element::boolean);
 
     LargeVector<CylinderDesc> cylinders(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -140,7 +143,8 @@ LargeVector<CylinderDesc> read_cylinders(const CylinderArrays &arrays, const std
         c.radius = radius.radius(i);
         if (!arrays.color.empty()) c.color = color.color(i);
         if (!arrays.caps.empty()) c.caps = caps.flag(i);
-        if (c.top == c.base) top.fail(Column::row_index(i), "must differ from base" + Column::row_index(i) + ", got " + point_text(c.top));
+        if (c.top == c.base)
+            top.fail(Column::row_index(i), "must differ from base" + Column::row_index(i) + ", got " + point_text(c.top));
     }
     return cylinders;
 }

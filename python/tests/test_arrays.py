@@ -113,6 +113,8 @@ def test_settings_are_checked_by_the_scene_file_rules():
         cylcast.Scene(BASE, TOP, RADIUS, cylinders=[])
     scene = cylcast.Scene(BASE, TOP, RADIUS, image=dict(width=20), height=10, shadows=False, ambient=np.float32(0.25))
     assert (len(scene), scene.width, scene.height) == (3, 20, 10)
+    assert not scene.warnings
+    assert "0-255 values? divide them by 255" in cylcast.Scene(BASE, TOP, RADIUS, color=[200, 100, 50]).warnings[0]
 
 
 def test_render_and_save_refuse_bad_arguments(tmp_path):

@@ -113,7 +113,8 @@ CYLCAST_API Aov aov_from_name(std::string_view name);
 CYLCAST_API const char *name_of(Aov aov);
 
 // One AOV of a render, row-major from the top-left:
-//   color:  3 floats a pixel, linear RGB;
+//   color:  3 floats a pixel, linear RGB; behind a transparent background 4, the fourth
+//           the alpha (the pixel's coverage), the colour not premultiplied;
 //   id:     in `ids`, cylinder index + 1 (in the order given), 0 for the background;
 //   depth:  1 float a pixel, the distance from the eye (+infinity for the background);
 //   normal: 3 floats a pixel, the outward unit normal (0 for the background).
@@ -121,7 +122,7 @@ struct Image {
     Aov aov = Aov::color;
     unsigned width = 0;
     unsigned height = 0;
-    unsigned channels = 3;            // 0 for id
+    unsigned channels = 3;            // 0 for id; 4 for a transparent background's colour
     std::vector<float> values;        // color, depth, normal
     std::vector<std::uint32_t> ids;   // id
 };

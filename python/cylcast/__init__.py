@@ -197,7 +197,9 @@ def _device(device):
 def render(scene, aov="color", backend="auto", threads=None, *, validate=False, device=None):
     """Render a Scene and return one AOV as a numpy array, row 0 at the top:
 
-      "color":  float32 H x W x 3, linear RGB;
+      "color":  float32 H x W x 3, linear RGB; H x W x 4 behind a transparent
+                background, the fourth channel the alpha (each pixel's coverage),
+                the colour not premultiplied;
       "id":     uint32 H x W, the cylinder's index + 1, 0 for the background;
       "depth":  float32 H x W, the distance from the eye (+inf for the background);
       "normal": float32 H x W x 3, the outward unit normal (0 for the background).
@@ -235,8 +237,10 @@ def save(image, path, aov=None, preview=False):
     image = np.asarray(image)
     aov = _aov_of(image, aov)
     channels = {"color": 3, "normal": 3, "depth": 1, "id": 1}.get(aov)  # _cylcast names a wrong aov
-    if channels == 1 and image.ndim != 2 or channels == 3 and (image.ndim != 3 or image.shape[2] != 3):
-        raise ValueError(f"a {aov} image must be H x W{' x 3' if channels == 3 else ''}, got shape {image.shape}")
+    rgba = aov == "color" and image.ndim == 3 and image.shape[2] == 4
+    if channels == 1 and image.ndim != 2 or channels == 3 and not rgba and (image.ndim != 3 or image.shape[2] != 3):
+        raise ValueError(f"a {aov} image must be H x W{' x 3' if channels == 3 else ''}"
+                         f"{' (or x 4, with alpha)' if aov == 'color' else ''}, got shape {image.shape}")
     if aov == "id":
         if image.dtype.kind not in "iu" or image.size and (image.min() < 0 or image.max() > 0xFFFFFF):
             raise ValueError(f"an id image must hold integers from 0 to 2**24 - 1, got dtype {image.dtype}")

@@ -84,3 +84,22 @@ def test_check_compares_every_aov():
     for aov in result["aovs"].values():
         assert aov["pass"] and aov["compared"] == aov["identical"] == 64 * 48 and aov["different"] == 0
     assert "llvmpipe" in result["vulkan"] and result["cpu"].startswith("cpu")
+
+
+def test_figure_keys_and_a_transparent_background_match_the_cli(tmp_path, cli):
+    arrays = helix()
+    figure = dict(SETTINGS, background="transparent", ambient_occlusion=dict(samples=4, distance=1.0),
+                  material=dict(specular=0.4, shininess=20), fog=True)
+    scene = cylcast.Scene(*arrays, **figure)
+    image = cylcast.render(scene, backend="cpu")
+    assert image.shape == (48, 64, 4)
+    alpha = image[:, :, 3]
+    assert alpha.min() == 0.0 and alpha.max() == 1.0
+    assert np.all(image[alpha == 0][:, :3] == 0), "no background colour behind alpha 0"
+    assert same_bits(image, cylcast.render(scene, backend="vulkan"))
+    path = scene_file(tmp_path / "figure.json", *arrays, **figure)
+    cli("render", path, "-o", tmp_path / "cli.png", "--backend", "cpu", "--quiet")
+    cylcast.save(image, tmp_path / "numpy.png")
+    assert (tmp_path / "numpy.png").read_bytes() == (tmp_path / "cli.png").read_bytes()
+    with pytest.raises(ValueError, match="PFM has none"):
+        cylcast.save(image, tmp_path / "numpy.pfm")

@@ -1,6 +1,7 @@
 #include "api/images.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "image/image.h"
@@ -18,11 +19,16 @@ unsigned channels_of(Aov aov) {
     return aov == Aov::id ? 0 : aov == Aov::depth ? 1 : 3;
 }
 
+// Alpha as a coverage over this many samples: fine enough that the 8-bit alpha the
+// command line writes comes out of the fraction as it would from the samples.
+constexpr unsigned kAlphaSteps = 1u << 16;
+
 // The image as the renderer's pixels, so that the command line's own encoding
 // (image/image.h: aov_image) writes it: only the AOV's field is read there.
 Frame frame_of(const Image &image) {
     const std::size_t pixels = std::size_t(image.width) * image.height;
-    const unsigned channels = channels_of(image.aov);
+    const bool alpha = image.aov == Aov::color && image.channels == 4;
+    const unsigned channels = alpha ? 4 : channels_of(image.aov);
     const std::size_t held = image.aov == Aov::id ? image.ids.size() : image.values.size();
     if (image.channels != channels || held != pixels * std::max(1u, channels)) {
         throw InputError(std::string("a ") + name_of(image.aov) + " image of " + std::to_string(image.width) + "x" +
@@ -30,11 +36,15 @@ Frame frame_of(const Image &image) {
                          " channel(s) a pixel, got " + std::to_string(image.channels) + " channel(s) and " +
                          std::to_string(held) + " values");
     }
-    Frame frame{image.width, image.height, 0, LargeVector<kernel::PixelOut>(pixels)};
+    Frame frame{image.width, image.height, 0, alpha ? kAlphaSteps : 0, LargeVector<kernel::PixelOut>(pixels)};
     for (std::size_t i = 0; i < pixels; ++i) {
         kernel::PixelOut &p = frame.pixels[i];
+        const float *v = image.values.data() + channels * i;
         switch (image.aov) {
-        case Aov::color: p.color = {image.values[3 * i], image.values[3 * i + 1], image.values[3 * i + 2]}; break;
+        case Aov::color:
+            p.color = {v[0], v[1], v[2]};
+            if (alpha) p.coverage = std::uint32_t(std::lround(std::clamp(v[3], 0.0f, 1.0f) * kAlphaSteps));
+            break;
         case Aov::normal: p.normal = {image.values[3 * i], image.values[3 * i + 1], image.values[3 * i + 2]}; break;
         case Aov::depth: p.depth = image.values[i]; break;
         case Aov::id: p.id = image.ids[i]; break;
@@ -72,6 +82,7 @@ void append_band(Image &image, const Frame &band) {
         return;
     }
     const cylcast::Image floats = aov_image(band, internal(image.aov), false);
+    image.channels = floats.channels;  // colour behind a transparent background: RGBA
     image.values.insert(image.values.end(), floats.samples.begin(), floats.samples.end());
 }
 

@@ -32,7 +32,8 @@ find_path(PEGTL_INCLUDE_DIR tao/pegtl.hpp REQUIRED)
 find_package(ZLIB REQUIRED)
 
 # The path from scene bytes to the device layout and its BVH: all that the fuzz target needs.
-set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scene/framing.cpp src/util/read_file.cpp
+set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scene/framing.cpp src/scene/materials.cpp
+                  src/util/read_file.cpp
                   src/import/fields.cpp src/import/swc.cpp src/import/csv.cpp
                   src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
                   src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp

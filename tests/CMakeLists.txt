@@ -24,9 +24,15 @@ gtest_discover_tests(vulkan_test TEST_FILTER "*LargestScene*" TEST_SUFFIX ".larg
 # The installed package as another project uses it (not under the sanitizers: the
 # example is built without them, and their runtime must come first in a program).
 if(NOT CYLCAST_SANITIZE)
+  # With the Python module, the installed package is imported too.
+  set(installed_python "")
+  if(TARGET _cylcast)
+    set(installed_python -DPYTHON=${Python3_EXECUTABLE} -DPYTHON_DIR=${CYLCAST_PYTHON_INSTALL_DIR})
+  endif()
   add_test(NAME Library.CppExampleFromFreshInstall
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
-                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_example -P ${CMAKE_CURRENT_SOURCE_DIR}/install_example.cmake)
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_example ${installed_python}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_example.cmake)
   set_tests_properties(Library.CppExampleFromFreshInstall PROPERTIES TIMEOUT 600)
 endif()
 

@@ -1,6 +1,8 @@
 # The C++ example built against a fresh install: cmake --install into a prefix of its
 # own, examples/cpp configured, built and run there, and what it wrote checked.
-#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -P install_example.cmake
+# With -DPYTHON (the interpreter) and -DPYTHON_DIR (the package's folder under the
+# prefix), the installed Python package is imported and renders too.
+#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... [-DPYTHON=... -DPYTHON_DIR=...] -P install_example.cmake
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT status EQUAL 0)
@@ -35,4 +37,16 @@ endif()
 file(READ ${WORK_DIR}/helix.png head LIMIT 24 HEX)
 if(NOT head STREQUAL "89504e470d0a1a0a0000000d4948445200000140000000f0")
   message(FATAL_ERROR "helix.png is not a 320x240 PNG: ${head}")
+endif()
+
+if(DEFINED PYTHON)
+  # A file, as run() would split a -c program at its semicolons.
+  file(WRITE ${WORK_DIR}/installed.py
+       "import numpy as np\nimport cylcast\n"
+       "scene = cylcast.Scene(np.zeros((1, 3)), np.ones((1, 3)), 0.5, width=8, height=6)\n"
+       "print(cylcast.__file__, cylcast.render(scene, backend='cpu').shape)\n")
+  run(${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${PYTHON_DIR} ${PYTHON} ${WORK_DIR}/installed.py)
+  if(NOT out MATCHES "^${prefix}/.*cylcast/__init__.py \\(6, 8, 3\\)")
+    message(FATAL_ERROR "the installed Python package did not import from the prefix: ${out}")
+  endif()
 endif()

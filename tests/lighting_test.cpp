@@ -103,6 +103,24 @@ TEST(Figure, EachSettingAloneAndAllTogetherGiveTheSameBytesEverywhere) {
     }
 }
 
+// Identical cylinders defeat the hierarchy, so each occlusion ray's walk visits every
+// node and outlasts a dispatch's loop budget: its tasks are stored and resumed
+// (layout.h: MAX_STEP_BUDGET) and must still give the CPU's bytes.
+TEST(AmbientOcclusion, RaysLongerThanADispatchAreResumed) {
+    Scene s = test::empty_scene(8, 6);
+    s.camera.fov_degrees = 20;
+    s.lights = {{{0.3f, -1, -0.5f}, {1, 1, 1}}};
+    s.cylinders.assign(30000, test::cylinder({-1, -1, 0}, {1, 1, 0}, 1.5f));
+    s.cylinders.push_back(test::cylinder({-1, -1, 2}, {1, 1, 2}, 0.2f));  // in front: it occludes
+    s.occlusion = {4, 5};
+    DeviceScene scene = prepare_scene(s);
+    VulkanRenderer vulkan = validated_vulkan();
+    const Frame gpu = vulkan.render(scene);
+    EXPECT_GT(vulkan.timings().submissions, 4u);
+    EXPECT_EQ(differing(gpu, CpuRenderer(2).render(scene)), 0u);
+    EXPECT_EQ(validation_message_count(), 0u);
+}
+
 // Seen from straight above, orthographically: a floor (the top cap of a wide, flat
 // cylinder at y = 0) with a log of radius 0.5 lying along x at z = 0. No lights, an
 // ambient of 1 and a white albedo: a pixel's colour is the share of open rays.
@@ -256,6 +274,22 @@ TEST(Specular, AtMost128WeightsAScene) {
     }
     s.cylinders.resize(128);
     EXPECT_NO_THROW(prepare_scene(s));
+}
+
+// The scene file's loader refuses what the table cannot hold, before any render.
+TEST(Specular, TheLoaderRefusesA129thWeight) {
+    std::string cylinders;
+    for (int i = 0; i < 129; ++i) {
+        cylinders += std::string(i ? "," : "") + R"({"base": [0, 0, 0], "top": [0, 1, 0], "radius": 1, "specular": )" +
+                     std::to_string(i + 1) + "}";
+    }
+    try {
+        parse_scene(R"({"cylinders": [)" + cylinders + "]}", "s.json");
+        ADD_FAILURE() << "accepted";
+    } catch (const InputError &e) {
+        EXPECT_EQ(std::string(e.what()), "s.json: cylinders[127].specular: a scene may use at most 128 specular "
+                                         "weights, the material's included; this cylinder's 128 is one more");
+    }
 }
 
 std::string error_of(const std::string &json) {

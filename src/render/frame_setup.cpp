@@ -2,6 +2,7 @@
 
 #include "accel/bvh_builder.h"
 #include "scene/framing.h"
+#include "scene/materials.h"
 
 #include <algorithm>
 #include <atomic>
@@ -12,7 +13,6 @@
 #include <numbers>
 
 #include "util/error.h"
-#include "util/text.h"
 
 namespace cylcast {
 namespace {
@@ -74,37 +74,6 @@ kernel::Cylinder device_cylinder(const CylinderDesc &c, std::uint32_t index, std
                 (c.caps ? kernel::CYLINDER_CAPPED : 0u);
     return out;
 }
-
-// The material table: the scene's specular weight, then each other weight a cylinder
-// names, in the order of first use; a cylinder's entry goes into its flags.
-class MaterialTable {
-public:
-    explicit MaterialTable(float scene_weight) : weights_{scene_weight} {}
-
-    std::uint32_t entry(const CylinderDesc &c, std::size_t index) {
-        if (c.specular < 0 || c.specular == weights_[0]) return 0;
-        if (c.specular == last_weight_) return last_entry_;
-        auto found = std::find(weights_.begin(), weights_.end(), c.specular);
-        if (found == weights_.end()) {
-            if (weights_.size() == kMaxSpecularValues) {
-                throw InputError("cylinders[" + std::to_string(index) + "].specular: a scene may use at most " +
-                                 std::to_string(kMaxSpecularValues) + " specular weights, the material's included; " +
-                                 "this cylinder's " + shortest_text(c.specular) + " is one more");
-            }
-            found = weights_.insert(weights_.end(), c.specular);
-        }
-        last_weight_ = c.specular;
-        last_entry_ = std::uint32_t(found - weights_.begin());
-        return last_entry_;
-    }
-
-    std::vector<float> weights() const { return weights_; }
-
-private:
-    std::vector<float> weights_;
-    float last_weight_ = -1;
-    std::uint32_t last_entry_ = 0;
-};
 
 glm::dvec3 in_world(const ViewBasis &camera, glm::dvec3 v) {
     return camera.right * v.x + camera.up * v.y + camera.back * v.z;
@@ -229,7 +198,7 @@ void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const Ligh
 std::vector<std::uint32_t> light_texels(const DeviceScene &scene) {
     static_assert(sizeof(kernel::Light) == 8 * sizeof(std::uint32_t), "two texels of four");
     std::vector<std::uint32_t> texels(scene.lights.size() * 8);
-    std::memcpy(texels.data(), scene.lights.data(), scene.lights.size() * sizeof(kernel::Light));
+    if (!scene.lights.empty()) std::memcpy(texels.data(), scene.lights.data(), scene.lights.size() * sizeof(kernel::Light));
     for (float weight : scene.materials) texels.push_back(std::bit_cast<std::uint32_t>(weight));
     texels.resize((texels.size() + 3) / 4 * 4, 0);
     return texels;

@@ -24,6 +24,7 @@
 #include <glm/vec3.hpp>
 
 #include "scene/json_diagnosis.h"
+#include "scene/materials.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
 #include "util/text.h"
@@ -809,8 +810,14 @@ Scene parse_scene(std::string_view json_text, const std::string &source, const P
     text.reserve(json_text.size() + simdjson::SIMDJSON_PADDING);
     text.assign(json_text);
     pad(text);
-    if (std::optional<Scene> scene = parse_in_chunks(text, source, options)) return std::move(*scene);
-    return parse_padded(text, source);
+    std::optional<Scene> scene = parse_in_chunks(text, source, options);
+    if (!scene) scene = parse_padded(text, source);
+    try {
+        check_materials(*scene);
+    } catch (const InputError &e) {
+        throw InputError(source + ": " + e.what());
+    }
+    return std::move(*scene);
 }
 
 Scene load_scene(const std::filesystem::path &path, const ParseOptions &options) {

@@ -53,20 +53,35 @@ bool same(const glm::vec3 &a, const glm::vec3 &b) {
     return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
+bool same(float a, float b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+// The figure's settings; a transparent background's colour is never seen, nor written.
+bool same_figure(const cylcast::Scene &a, const cylcast::Scene &b) {
+    const cylcast::FogDesc &f = a.fog, &g = b.fog;
+    return a.transparent == b.transparent && (a.transparent || same(a.background, b.background)) &&
+           a.occlusion.samples == b.occlusion.samples && same(a.occlusion.distance, b.occlusion.distance) &&
+           same(a.material.specular, b.material.specular) && a.material.shininess == b.material.shininess &&
+           f.enabled == g.enabled && f.automatic == g.automatic && same(f.start, g.start) && same(f.end, g.end) &&
+           f.has_color == g.has_color && same(f.color, g.color);
+}
+
 bool same(const cylcast::Scene &a, const cylcast::Scene &b) {
     const auto same_cylinder = [](const cylcast::CylinderDesc &x, const cylcast::CylinderDesc &y) {
-        return same(x.base, y.base) && same(x.top, y.top) && std::memcmp(&x.radius, &y.radius, 4) == 0 &&
-               same(x.color, y.color) && x.caps == y.caps;
+        return same(x.base, y.base) && same(x.top, y.top) && same(x.radius, y.radius) && same(x.color, y.color) &&
+               x.caps == y.caps && same(x.specular, y.specular);
     };
     const auto same_light = [](const cylcast::LightDesc &x, const cylcast::LightDesc &y) {
-        return same(x.direction, y.direction) && same(x.color, y.color) && x.space == y.space;
+        return same(x.direction, y.direction) && same(x.color, y.color) && x.space == y.space &&
+               x.positional == y.positional && same(x.position, y.position) && x.falloff == y.falloff;
     };
     return a.has_camera == b.has_camera && same(a.camera.eye, b.camera.eye) && same(a.camera.target, b.camera.target) &&
-           same(a.camera.up, b.camera.up) && std::memcmp(&a.camera.fov_degrees, &b.camera.fov_degrees, 4) == 0 &&
-           a.camera.projection == b.camera.projection && std::memcmp(&a.camera.height, &b.camera.height, 4) == 0 &&
+           same(a.camera.up, b.camera.up) && same(a.camera.fov_degrees, b.camera.fov_degrees) &&
+           a.camera.projection == b.camera.projection && same(a.camera.height, b.camera.height) &&
            a.image.width == b.image.width && a.image.height == b.image.height && a.image.spp == b.image.spp &&
-           same(a.background, b.background) && std::memcmp(&a.ambient, &b.ambient, 4) == 0 &&
-           a.shadows == b.shadows && std::equal(a.lights.begin(), a.lights.end(), b.lights.begin(), b.lights.end(), same_light) &&
+           same_figure(a, b) && same(a.ambient, b.ambient) && a.shadows == b.shadows &&
+           std::equal(a.lights.begin(), a.lights.end(), b.lights.begin(), b.lights.end(), same_light) &&
            std::equal(a.cylinders.begin(), a.cylinders.end(), b.cylinders.begin(), b.cylinders.end(), same_cylinder);
 }
 

@@ -112,7 +112,8 @@ protected:
     // not; "" when the process ends first (it is left to finish() to reap).
     std::string wait_for_temporary(pid_t pid, const std::string &prefix) {
         std::string last;
-        for (cylcast::Stopwatch watch; watch.milliseconds() < 60000;) {
+        // Long enough for an 8192x8192 render under the sanitizers on a loaded machine.
+        for (cylcast::Stopwatch watch; watch.milliseconds() < 300000;) {
             siginfo_t info{};
             if (waitid(P_PID, id_t(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid) return "";
             std::vector<std::string> names = names_starting(prefix);
@@ -511,8 +512,9 @@ TEST_F(Cli, InterruptWhileTheImageIsEncodedWritesNothing) {
     fs::path scene = write("s.json", R"({"camera": {"eye": [0, 0, 6], "target": [0, 0, 0]}, "lights": [],
       "cylinders": [{"base": [0, -1, 0], "top": [0, 1, 0], "radius": 0.8}]})");
     write("out.png", "the previous image");
+    // --quiet: under the sanitizers the render may last long enough to print its estimate.
     pid_t pid = start({"render", scene.string(), "-o", path("out.png"), "--backend", "cpu", "--width", "8192",
-                       "--height", "8192", "--aov", "normal"});
+                       "--height", "8192", "--aov", "normal", "--quiet"});
     ASSERT_GT(pid, 0);
     std::string temporary = wait_for_temporary(pid, ".out.png.");
     cylcast::Stopwatch since_signal;

@@ -478,15 +478,16 @@ TEST_F(Cli, CheckOfABadSceneIsExitTwo) {
 }
 
 // A scene that keeps cylcast busy for minutes: identical cylinders defeat the BVH,
-// so every pixel that meets them walks all of them, 16 times. Minutes on many fast
-// cores too: the estimate test needs more than one.
+// so every pixel that meets them walks all of them. Minutes on many fast cores too
+// (the estimate test needs more than one), in rows short enough that progress, and
+// so the estimate, comes within a second or two, even under the sanitizers.
 std::string endless_scene() {
     std::string cylinders;
     for (int i = 0; i < 40000; ++i) {
         cylinders += std::string(i ? "," : "") + R"({"base": [-1, -1, 0], "top": [1, 1, 0], "radius": 1.5})";
     }
-    return R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "fov": 20}, "image": {"width": 320, "height": 240,
-      "spp": 16}, "lights": [{"direction": [0.3, -1, -0.5]}], "cylinders": [)" + cylinders + "]}";
+    return R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "fov": 20}, "image": {"width": 320, "height": 3840},
+      "lights": [{"direction": [0.3, -1, -0.5]}], "cylinders": [)" + cylinders + "]}";
 }
 
 // Ctrl-C (SIGINT, as `timeout` sends it) stops a render on either backend within a
@@ -513,8 +514,14 @@ TEST_F(Cli, InterruptWhileTheImageIsEncodedWritesNothing) {
       "cylinders": [{"base": [0, -1, 0], "top": [0, 1, 0], "radius": 0.8}]})");
     write("out.png", "the previous image");
     // --quiet: under the sanitizers the render may last long enough to print its estimate.
-    pid_t pid = start({"render", scene.string(), "-o", path("out.png"), "--backend", "cpu", "--width", "8192",
-                       "--height", "8192", "--aov", "normal", "--quiet"});
+    // There a quarter of the pixels still takes seconds to encode, and renders 4x sooner.
+#ifdef __SANITIZE_ADDRESS__
+    const std::string side = "4096";
+#else
+    const std::string side = "8192";
+#endif
+    pid_t pid = start({"render", scene.string(), "-o", path("out.png"), "--backend", "cpu", "--width", side,
+                       "--height", side, "--aov", "normal", "--quiet"});
     ASSERT_GT(pid, 0);
     std::string temporary = wait_for_temporary(pid, ".out.png.");
     cylcast::Stopwatch since_signal;

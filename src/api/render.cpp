@@ -33,6 +33,7 @@ Image render(const Scene &scene, Aov aov, const RenderOptions &options) {
                             .wide_layout = options.backend != Backend::vulkan,
                             .threads = options.threads};
     cylcast::Scene framed = framed_scene(scene, shape);
+    if (aov != Aov::color) keep_centre_rays_only(framed);
     const float reach = ray_origin_reach(framed.camera, framed.image);
     const ValidationWatch validation(options);
     DeviceScene device = prepare_scene(std::move(framed), options.threads, false, reach);

@@ -444,6 +444,7 @@ struct RenderCommand {
                           .wide_layout = backend() != Backend::vulkan};
         Scene read = flags.read(shape, p.load_ms);
         check_aov_encoding(p.aov, p.eight_bit, preview, read.transparent);
+        if (p.aov != Aov::color) keep_centre_rays_only(read);
         p.views = cameras(read);
         float reach = 0;  // the boxes hold every frame's rays
         for (const CameraDesc &camera : p.views) reach = std::max(reach, ray_origin_reach(camera, read.image));

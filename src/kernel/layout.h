@@ -184,6 +184,8 @@ struct TaskState {
     uint open_rays;      // the sample's occlusion rays that nothing blocked
     uint covered;        // colour samples that hit a cylinder
     uint pad0;
+    vec3 walk_dir;       // PHASE_SHADOW and PHASE_OCCLUSION: the walked ray's direction, from the hit
+    uint pad1;
 };
 
 // A lane's slot in the task buffer: the task it stopped in the middle of, for the
@@ -229,13 +231,13 @@ static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offseto
               offsetof(BvhNode, count) == 28);
 static_assert(sizeof(DispatchParams) == 16 && offsetof(DispatchParams, step_budget) == 12);
 static_assert(sizeof(LaneCounters) == 16 && offsetof(LaneCounters, suspended) == 8);
-static_assert(sizeof(TaskState) == 96 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
+static_assert(sizeof(TaskState) == 112 && offsetof(TaskState, walk_dir) == 96 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
               offsetof(TaskState, node) == 32 && offsetof(TaskState, hit_id) == 40 &&
               offsetof(TaskState, normal) == 48 && offsetof(TaskState, cosine) == 60 &&
               offsetof(TaskState, highlight) == 64 && offsetof(TaskState, reach) == 76 &&
               offsetof(TaskState, occlusion_ray) == 80 && offsetof(TaskState, covered) == 88);
-static_assert(sizeof(LaneSlot) == 112 + 8 * BVH_STACK_SIZE && offsetof(LaneSlot, pixel) == 96 &&
-              offsetof(LaneSlot, stack) == 112);
+static_assert(sizeof(LaneSlot) == 128 + 8 * BVH_STACK_SIZE && offsetof(LaneSlot, pixel) == 112 &&
+              offsetof(LaneSlot, stack) == 128);
 static_assert(sizeof(PixelOut) == 48 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&
               offsetof(PixelOut, id) == 28 && offsetof(PixelOut, coverage) == 32);
 #endif

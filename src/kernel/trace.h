@@ -1,10 +1,11 @@
 // One pixel's work as a task that both backends run step by step: the colour
 // samples (then the centre ray for the AOVs when spp > 1), each a nearest-hit walk of
-// the BVH followed by one shadow walk per light and one walk per ambient occlusion ray. lavapipe silently stops a shader's
-// loops after 65535 passes (layout.h: MAX_STEP_BUDGET), so the shader runs a task for
-// a budget of loop passes, stores it when the budget runs out and resumes it in the
-// next dispatch; the CPU runs it to the end in one go. A task holds everything it
-// needs to go on exactly, so where it was cut makes no difference to a single bit.
+// the BVH followed by one shadow walk per light and one walk per ambient occlusion
+// ray. lavapipe silently stops a shader's loops after 65535 passes (layout.h:
+// MAX_STEP_BUDGET), so the shader runs a task for a budget of loop passes, stores it
+// when the budget runs out and resumes it in the next dispatch; the CPU runs it to
+// the end in one go. A task holds everything it needs to go on exactly, so where it
+// was cut makes no difference to a single bit.
 // Kernel header, single precision only: it reads the device layout (layout.h).
 //
 // The scene's arrays are reached through CYLINDER(i) and LIGHT(i), and functions that
@@ -56,19 +57,14 @@ INLINE vec3 occlusion_ray_dir(IN(FrameParams) frame, uint px, uint py, IN(Ray) c
     return occlusion_direction(hit_facing(camera, task), task.occlusion_ray, frame.occlusion_rays, hash);
 }
 
-// The ray the task walks: the pass's camera ray, in PHASE_SHADOW the ray from its hit
-// towards the current light, in PHASE_OCCLUSION the current occlusion ray.
-INLINE Ray walked_ray(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray) camera, IN(TaskState) task) {
+// The ray the task walks: the pass's camera ray, or from its hit the direction that
+// start_light or start_occlusion_ray chose, kept so that no pass works it out again
+// (lavapipe would run that work in every pass, for every lane).
+INLINE Ray walked_ray(IN(Ray) camera, IN(TaskState) task) {
     Ray ray = camera;
-    if (task.phase == PHASE_SHADOW || task.phase == PHASE_OCCLUSION) {
+    if (task.phase != PHASE_NEAREST) {
         ray.origin = point_at(camera, task.hit_t);
-    }
-    if (task.phase == PHASE_SHADOW) {
-        real distance;
-        ray.dir = towards_light(LIGHT(task.light), ray.origin, distance);
-    }
-    if (task.phase == PHASE_OCCLUSION) {
-        ray.dir = occlusion_ray_dir(frame, px, py, camera, task);
+        ray.dir = task.walk_dir;
     }
     return ray;
 }
@@ -93,6 +89,8 @@ INLINE void start_task(IN(FrameParams) frame, OUT(TaskState) task) {
     task.pass = 0u;
     task.covered = 0u;
     task.pad0 = 0u;
+    task.walk_dir = vec3(real(0));
+    task.pad1 = 0u;
     start_pass(frame, task);
 }
 
@@ -105,6 +103,7 @@ INLINE void start_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(Ta
     vec3 to_light = towards_light(LIGHT(task.light), point, distance);
     task.phase = PHASE_SHADOW;
     task.reach = distance;
+    task.walk_dir = to_light;
     real cosine = lambert(hit_facing(camera, task), to_light);
     bool self_blocked = frame.shadows != 0u &&
                         blocks_itself(shape_of(CYLINDER(task.hit - 1u)), point, task.normal, to_light);
@@ -115,17 +114,15 @@ INLINE void start_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(Ta
     }
 }
 
-// What a visible light adds: Lambert's term to `lit`, and the highlight of a cylinder
-// whose material has a specular weight.
+// What a visible light adds, from the direction and distance start_light found:
+// Lambert's term to `lit`, and the highlight of a cylinder whose material has a
+// specular weight.
 INLINE void add_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(TaskState) task) {
-    Light light = LIGHT(task.light);
-    real distance;
-    vec3 to_light = towards_light(light, point_at(camera, task.hit_t), distance);
-    vec3 arriving = arriving_light(light, distance);
+    vec3 arriving = arriving_light(LIGHT(task.light), task.reach);
     task.lit = task.lit + arriving * task.cosine;
     real weight = MATERIAL((CYLINDER(task.hit - 1u).flags >> CYLINDER_MATERIAL_SHIFT) & CYLINDER_MATERIAL_MASK);
     if (weight != real(0) && task.cosine != real(0)) {
-        real highlight = weight * blinn_phong(hit_facing(camera, task), to_light, camera.dir, frame.shininess);
+        real highlight = weight * blinn_phong(hit_facing(camera, task), task.walk_dir, camera.dir, frame.shininess);
         task.highlight = task.highlight + arriving * highlight;
     }
 }
@@ -138,6 +135,7 @@ INLINE void start_occlusion_ray(SCENE_IN IN(FrameParams) frame, uint px, uint py
     task.phase = PHASE_OCCLUSION;
     task.reach = frame.occlusion_reach;
     vec3 dir = occlusion_ray_dir(frame, px, py, camera, task);
+    task.walk_dir = dir;
     bool self_blocked = blocks_itself(shape_of(CYLINDER(task.hit - 1u)), point_at(camera, task.hit_t),
                                       task.normal, dir);
     task.cosine = self_blocked ? real(0) : real(1);
@@ -232,7 +230,7 @@ INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray
 INLINE uint run_pass(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint spent, uint budget,
                      INOUT(TaskState) task, INOUT(PixelOut) pixel) {
     Ray camera = camera_ray_of_pass(frame, px, py, task.pass);
-    Ray ray = walked_ray(SCENE_ARG frame, px, py, camera, task);
+    Ray ray = walked_ray(camera, task);
     uint steps = 0u;
     if (task.node != NO_NODE) {
         steps = walk_pass(SCENE_ARG ray, budget - spent, task);

@@ -170,6 +170,12 @@ void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, float rea
     out.bvh_depth = bvh.depth;
 }
 
+void keep_centre_rays_only(Scene &scene) {
+    scene.image.spp = 1;
+    scene.lights.clear();
+    scene.occlusion.samples = 0;
+}
+
 void release_arrays(DeviceScene &scene) {
     release(scene.cylinders);
     release(scene.nodes);

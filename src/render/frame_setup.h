@@ -37,6 +37,11 @@ struct DeviceScene {
     }
 };
 
+// A render that writes no colour needs the centre ray alone (trace.h): one sample a
+// pixel, no light and no occlusion, whose ids, depths and normals are the full
+// render's to the bit.
+void keep_centre_rays_only(Scene &scene);
+
 // `threads` builds the BVH (0: one per hardware thread). The wide layout, which only
 // the CPU backend walks, is left out without `wide_layout`; add_wide_layout adds it.
 // The scene's cylinders are freed as soon as they are converted, before the BVH's

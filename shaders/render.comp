@@ -10,6 +10,10 @@
 #define real float
 #include "kernel/bridge.h"
 #include "kernel/layout.h"
+// The figure's features the pipeline compiles in (layout.h: FEATURE_*), all of them
+// unless the host specializes it for the scene.
+layout(constant_id = 0) const uint FIGURE_FEATURES = ALL_FEATURES;
+#define USES(feature) ((FIGURE_FEATURES & (feature)) != 0u)
 #include "kernel/ray.h"
 #include "kernel/cylinder.h"
 #include "kernel/camera.h"
@@ -18,6 +22,7 @@
 #include "kernel/occlusion.h"
 
 layout(local_size_x = WORKGROUP_SIZE) in;
+
 
 // Storage buffers, not uniforms: vulkan_renderer.cpp says why.
 layout(std430, binding = 0) readonly buffer Frame { FrameParams frame; };

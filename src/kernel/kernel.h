@@ -23,6 +23,8 @@ using glm::sqrt;
 using glm::uintBitsToFloat;
 
 #include "kernel/layout.h"
+// The CPU's branches cost only when taken: every feature is compiled in (layout.h).
+#define USES(feature) true
 #include "kernel/ray.h"
 #include "kernel/cylinder.h"
 #include "kernel/camera.h"

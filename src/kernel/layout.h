@@ -102,6 +102,16 @@ struct FrameParams {
     uint pad1;
     uint pad2;
 };
+// The kinds of a figure's work a scene may ask for. The shader has them as a
+// specialization constant (render.comp: USES), so that its pipeline compiles in only
+// those the scene uses: lavapipe runs the code of every branch for all lanes, taken or
+// not. Leaving one out only removes code that the scene's values would never run.
+const uint FEATURE_OCCLUSION = 1u;     // FrameParams.occlusion_rays > 0
+const uint FEATURE_HIGHLIGHTS = 2u;    // a material with a specular weight above 0
+const uint FEATURE_POINT_LIGHTS = 4u;  // a light that is not directional
+const uint FEATURE_FOG = 8u;           // FrameParams.fog_scale > 0
+const uint ALL_FEATURES = 15u;
+
 // Shininess is a whole number, so that the power is a fixed run of products (shading.h).
 const uint MAX_SHININESS = 4096u;
 const uint SHININESS_BITS = 13u;

@@ -8,7 +8,7 @@
 // (UNBOUNDED for a directional one). A point light at the point itself lights
 // nothing: the direction is zero, so its cosine is 0.
 INLINE vec3 towards_light(IN(Light) light, vec3 point, OUT(real) distance) {
-    if (light.kind == LIGHT_DIRECTIONAL) {
+    if (!USES(FEATURE_POINT_LIGHTS) || light.kind == LIGHT_DIRECTIONAL) {
         distance = UNBOUNDED;
         return light.to_light;
     }
@@ -25,7 +25,7 @@ INLINE vec3 towards_light(IN(Light) light, vec3 point, OUT(real) distance) {
 // still leaves colour / distance^2 far below float overflow (kMaxColor, scene.h).
 const real CLOSEST_FALLOFF_SQUARED = real(1.0e-12);
 INLINE vec3 arriving_light(IN(Light) light, real distance) {
-    if (light.kind != LIGHT_POINT_INVERSE_SQUARE) {
+    if (!USES(FEATURE_POINT_LIGHTS) || light.kind != LIGHT_POINT_INVERSE_SQUARE) {
         return light.color;
     }
     return light.color / max(distance * distance, CLOSEST_FALLOFF_SQUARED);
@@ -72,7 +72,7 @@ INLINE real blinn_phong(vec3 facing, vec3 to_light, vec3 ray_dir, uint shininess
 // lies; written as a weighted sum, so that before the start it is the colour exactly
 // and past the end the fog's.
 INLINE vec3 fogged(IN(FrameParams) frame, vec3 color, real distance) {
-    if (frame.fog_scale == real(0)) {
+    if (!USES(FEATURE_FOG) || frame.fog_scale == real(0)) {
         return color;
     }
     real amount = min(real(1), max(real(0), (distance - frame.fog_start) * frame.fog_scale));

@@ -120,8 +120,11 @@ INLINE void start_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(Ta
 INLINE void add_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(TaskState) task) {
     vec3 arriving = arriving_light(LIGHT(task.light), task.reach);
     task.lit = task.lit + arriving * task.cosine;
+    if (!USES(FEATURE_HIGHLIGHTS) || task.cosine == real(0)) {
+        return;
+    }
     real weight = MATERIAL((CYLINDER(task.hit - 1u).flags >> CYLINDER_MATERIAL_SHIFT) & CYLINDER_MATERIAL_MASK);
-    if (weight != real(0) && task.cosine != real(0)) {
+    if (weight != real(0)) {
         real highlight = weight * blinn_phong(hit_facing(camera, task), task.walk_dir, camera.dir, frame.shininess);
         task.highlight = task.highlight + arriving * highlight;
     }
@@ -147,7 +150,7 @@ INLINE void start_occlusion_ray(SCENE_IN IN(FrameParams) frame, uint px, uint py
 
 // The ambient light that reaches the hit: all of it, or the share of open occlusion rays.
 INLINE real ambient_at(IN(FrameParams) frame, IN(TaskState) task) {
-    if (frame.occlusion_rays == 0u) {
+    if (!USES(FEATURE_OCCLUSION) || frame.occlusion_rays == 0u) {
         return frame.ambient;
     }
     return frame.ambient * (real(task.open_rays) / real(frame.occlusion_rays));
@@ -210,14 +213,14 @@ INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray
         add_light(SCENE_ARG frame, camera, task);
         task.light = task.light + 1u;
     }
-    if (task.phase == PHASE_OCCLUSION) {
+    if (USES(FEATURE_OCCLUSION) && task.phase == PHASE_OCCLUSION) {
         task.open_rays = task.open_rays + (task.cosine != real(0) ? 1u : 0u);
         task.occlusion_ray = task.occlusion_ray + 1u;
     }
     bool lit_sample = task.hit != 0u && sample_of_pass(frame, task.pass) != SAMPLE_CENTRE;
     if (lit_sample && task.light < frame.light_count) {
         start_light(SCENE_ARG frame, camera, task);
-    } else if (lit_sample && task.occlusion_ray < frame.occlusion_rays) {
+    } else if (USES(FEATURE_OCCLUSION) && lit_sample && task.occlusion_ray < frame.occlusion_rays) {
         start_occlusion_ray(SCENE_ARG frame, px, py, camera, task);
     } else {
         resolve_pass(SCENE_ARG frame, task, pixel);

@@ -201,6 +201,19 @@ void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const Ligh
     set_fog(scene.frame, scene.fog, scene.bounds, camera, scene.frame.background);
 }
 
+std::uint32_t scene_features(const DeviceScene &scene) {
+    const kernel::FrameParams &f = scene.frame;
+    std::uint32_t features = 0;
+    if (f.occlusion_rays > 0) features |= kernel::FEATURE_OCCLUSION;
+    if (f.fog_scale != 0) features |= kernel::FEATURE_FOG;
+    if (std::any_of(scene.materials.begin(), scene.materials.end(), [](float w) { return w != 0; }))
+        features |= kernel::FEATURE_HIGHLIGHTS;
+    if (std::any_of(scene.lights.begin(), scene.lights.end(),
+                    [](const kernel::Light &l) { return l.kind != kernel::LIGHT_DIRECTIONAL; }))
+        features |= kernel::FEATURE_POINT_LIGHTS;
+    return features;
+}
+
 std::vector<std::uint32_t> light_texels(const DeviceScene &scene) {
     static_assert(sizeof(kernel::Light) == 8 * sizeof(std::uint32_t), "two texels of four");
     std::vector<std::uint32_t> texels(scene.lights.size() * 8);

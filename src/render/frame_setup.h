@@ -56,6 +56,9 @@ float ray_origin_reach(const CameraDesc &camera, const ImageDesc &image);
 // camera's space turn with it). The boxes must already hold its rays' origins.
 void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const LightDesc> lights);
 void add_wide_layout(DeviceScene &scene);
+// The figure's features the scene uses (layout.h: FEATURE_*), for the shader's
+// specialization: a superset of what its values ask for.
+std::uint32_t scene_features(const DeviceScene &scene);
 // The lights and then the material table, as the shader reads them from one texel buffer.
 std::vector<std::uint32_t> light_texels(const DeviceScene &scene);
 // Frees the cylinders and the hierarchy, keeping the frame and the lights: all that

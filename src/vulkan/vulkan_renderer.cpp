@@ -42,6 +42,7 @@ struct VulkanRenderer::Pipeline {
     VkCommandBuffer commands = VK_NULL_HANDLE;  // freed with the pool
     DeviceHandle<VkFence, vkDestroyFence> fence;
     bool stuck = false;  // a submission outlived its timeout: the device may still use everything
+    std::uint32_t features = 0;  // the shader's specialization: none until a scene asks for them
 };
 
 struct VulkanRenderer::SceneBuffers {
@@ -79,7 +80,9 @@ DeviceHandle<VkPipelineLayout, vkDestroyPipelineLayout> make_pipeline_layout(VkD
     return {device, layout};
 }
 
-DeviceHandle<VkPipeline, vkDestroyPipeline> make_compute_pipeline(VkDevice device, VkPipelineLayout layout) {
+// The shader specialized for the figure's features (render.comp: FIGURE_FEATURES).
+DeviceHandle<VkPipeline, vkDestroyPipeline> make_compute_pipeline(VkDevice device, VkPipelineLayout layout,
+                                                                  std::uint32_t features) {
     VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     module_info.codeSize = sizeof(render_comp_spv);
     module_info.pCode = render_comp_spv;
@@ -92,6 +95,9 @@ DeviceHandle<VkPipeline, vkDestroyPipeline> make_compute_pipeline(VkDevice devic
     info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     info.stage.module = module.get();
     info.stage.pName = "main";
+    const VkSpecializationMapEntry entry{0, 0, sizeof features};
+    const VkSpecializationInfo specialization{1, &entry, sizeof features, &features};
+    info.stage.pSpecializationInfo = &specialization;
     info.layout = layout;
     VkPipeline pipeline;
     vk_check(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline), "vkCreateComputePipelines");
@@ -250,7 +256,7 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     Pipeline &p = *pipeline_;
     p.set_layout = make_set_layout(dev);
     p.layout = make_pipeline_layout(dev, p.set_layout.get());
-    p.pipeline = make_compute_pipeline(dev, p.layout.get());
+    p.pipeline = make_compute_pipeline(dev, p.layout.get(), p.features);
     p.descriptor_pool = make_descriptor_pool(dev);
     p.descriptor_set = allocate_descriptor_set(dev, p.descriptor_pool.get(), p.set_layout.get());
     p.command_pool = make_command_pool(dev, device_->queue_family());
@@ -462,7 +468,20 @@ void VulkanRenderer::adopt(const DeviceScene &scene) {
     b.light_texels = texel_view(dev.get(), b.lights);
     b.node_texels = texel_view(dev.get(), b.nodes);
     bind_buffers();
+    specialize_for(scene);
     timings_.upload = watch.milliseconds();
+}
+
+// The pipeline for the scene's features, made anew where it lacks one it uses or has
+// one it does not (lavapipe pays for compiled-in work even where no lane takes it).
+// Called after the last submission was waited for; the new shader is warmed up again.
+void VulkanRenderer::specialize_for(const DeviceScene &scene) {
+    Pipeline &p = *pipeline_;
+    const std::uint32_t features = scene_features(scene);
+    if (features == p.features) return;
+    p.pipeline = make_compute_pipeline(device_->get(), p.layout.get(), features);
+    p.features = features;
+    warmed_up_ = false;
 }
 
 void VulkanRenderer::bind_buffers() {
@@ -484,6 +503,7 @@ void VulkanRenderer::adopt_view(const DeviceScene &scene) {
     b.lights = light_buffer(scene, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
     b.light_texels = texel_view(device_->get(), b.lights);
     bind_buffers();
+    specialize_for(scene);
 }
 
 // Dispatches over the chunk of d until every pixel of it is done: each lane takes

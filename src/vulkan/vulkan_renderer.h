@@ -50,6 +50,7 @@ private:
     void adopt(const DeviceScene &scene) override;
     void adopt_view(const DeviceScene &scene) override;
     void bind_buffers();
+    void specialize_for(const DeviceScene &scene);
     std::vector<BufferRequest> requests(const DeviceScene &scene) const;
     template <class Fill>
     void run_commands(Fill fill);

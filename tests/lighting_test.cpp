@@ -103,6 +103,20 @@ TEST(Figure, EachSettingAloneAndAllTogetherGiveTheSameBytesEverywhere) {
     }
 }
 
+// One renderer for scenes with different features: its pipeline is specialized anew
+// for each (vulkan_renderer.cpp: specialize_for), and each frame is the CPU's.
+TEST(Figure, OneVulkanRendererFollowsEachScenesFeatures) {
+    VulkanRenderer vulkan = validated_vulkan();
+    Scene plain = test::random_scene(400, 40, 32, 24, 36);
+    for (int f : {-1, int(Feature::occlusion), int(Feature::specular), -1, int(Feature::falloff), int(Feature::fog)}) {
+        Scene s = plain;
+        if (f >= 0) add(s, Feature(f));
+        DeviceScene device = prepare_scene(s);
+        EXPECT_EQ(differing(vulkan.render(device), CpuRenderer(2).render(device)), 0u) << "feature " << f;
+    }
+    EXPECT_EQ(validation_message_count(), 0u);
+}
+
 // Identical cylinders defeat the hierarchy, so each occlusion ray's walk visits every
 // node and outlasts a dispatch's loop budget: its tasks are stored and resumed
 // (layout.h: MAX_STEP_BUDGET) and must still give the CPU's bytes.

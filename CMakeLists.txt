@@ -44,7 +44,10 @@ set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scen
 # residue numbers, negative ones too (-1 is common), by a left shift: undefined before
 # C++20, two's complement in C++20 and in gcc and clang alike, so the sanitizers are
 # told not to stop there.
-set_source_files_properties(src/import/molecule.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17;-fno-sanitize=shift-base")
+# gemmi's number readers (atox.hpp) let a long run of digits overflow an int, which
+# the fuzzer finds: -fwrapv makes that wrap, defined, in the one file that includes them.
+set_source_files_properties(src/import/molecule.cpp PROPERTIES COMPILE_OPTIONS
+                            "-std=c++17;-fwrapv;-fno-sanitize=shift-base,signed-integer-overflow")
 option(CYLCAST_FUZZ "Build only the libFuzzer target of the scene loader (with clang; no Vulkan)" OFF)
 if(CYLCAST_FUZZ)
   set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)

@@ -199,20 +199,24 @@ Split best_split(const Binning &binning, float parent_area) {
 }
 
 // The two sides of the plane, with their boxes from the bins and their centroids'
-// bounds gathered on the way.
+// bounds gathered on the way. Which side a cylinder goes to is a coin toss to the
+// branch predictor, so the loop has no branch on it: each reference swaps with the
+// first of the right side's, and then the left side or the right one grows by it
+// (Lomuto), its centroid bounds chosen by index.
 void Builder::partition(const Range &range, const Binning &binning, const Split &plane, Range &left, Range &right) {
-    left = {range.begin, range.begin, {}, {}};
-    right = {range.begin, range.end, {}, {}};
+    Box4 centroids[2];  // the right side's, the left side's
+    std::size_t boundary = range.begin;
     for (std::size_t i = range.begin; i < range.end; ++i) {
-        const V4 c = refs_[i].centroid2();
-        if (binning.bin_of(plane.axis, c[plane.axis]) <= plane.bin) {
-            left.centroids.grow(c);
-            std::swap(refs_[i], refs_[left.end++]);
-        } else {
-            right.centroids.grow(c);
-        }
+        const Ref ref = refs_[i];
+        const V4 c = ref.centroid2();
+        const int goes_left = binning.bin_of(plane.axis, c[plane.axis]) <= plane.bin ? 1 : 0;
+        refs_[i] = refs_[boundary];
+        refs_[boundary] = ref;
+        boundary += std::size_t(goes_left);
+        centroids[goes_left].grow(c);
     }
-    right.begin = left.end;
+    left = {range.begin, boundary, {}, centroids[1]};
+    right = {boundary, range.end, {}, centroids[0]};
     for (int b = 0; b < binning.used; ++b) (b <= plane.bin ? left : right).bounds.grow(binning.bins[plane.axis][b].bounds);
 }
 

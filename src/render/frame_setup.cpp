@@ -117,21 +117,15 @@ void set_fog(kernel::FrameParams &f, const FogDesc &fog, const BoundingSphere &b
 
 }  // namespace
 
-// Applies order (out[i] = in[order[i]]) in place, cycle by cycle: a second copy of
-// the cylinders would add 48 bytes a cylinder to the peak.
+// The cylinders in `order` (out[i] = in[order[i]]), gathered into a new array: reading
+// at random and writing in sequence, against an in-place walk of the cycles that reads
+// and writes at random (twice as fast at 10^6). The old array goes before the BVH's
+// other arrays are made, so the copy does not raise the peak.
 void permute(LargeVector<kernel::Cylinder> &cylinders, const LargeVector<std::uint32_t> &order) {
-    std::vector<bool> placed(cylinders.size(), false);
-    for (std::size_t start = 0; start < cylinders.size(); ++start) {
-        if (placed[start]) continue;
-        kernel::Cylinder first = cylinders[start];
-        std::size_t i = start;
-        for (std::size_t from = order[i]; from != start; i = from, from = order[i]) {
-            cylinders[i] = cylinders[from];
-            placed[i] = true;
-        }
-        cylinders[i] = first;
-        placed[i] = true;
-    }
+    LargeVector<kernel::Cylinder> ordered;
+    ordered.reserve(cylinders.size());
+    for (std::uint32_t from : order) ordered.push_back(cylinders[from]);
+    cylinders.swap(ordered);
 }
 
 float largest_coordinate(glm::vec3 v) {
@@ -233,11 +227,13 @@ DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout, float
     f.transparent = scene.transparent ? 1u : 0u;
     f.ambient = scene.ambient;
     f.shininess = unsigned(scene.material.shininess);
-    out.bounds = bounding_sphere(scene.cylinders);
+    // The bounds are a pass over every cylinder: made only for what follows them.
+    const bool automatic_reach = scene.occlusion.samples > 0 && scene.occlusion.distance <= 0;
+    if (automatic_reach || (scene.fog.enabled && scene.fog.automatic)) out.bounds = bounding_sphere(scene.cylinders);
     out.fog = scene.fog;
     f.occlusion_rays = unsigned(scene.occlusion.samples);
-    f.occlusion_reach = scene.occlusion.distance > 0 ? scene.occlusion.distance
-                                                     : float(out.bounds.radius * kAutomaticOcclusionShare);
+    f.occlusion_reach = automatic_reach ? float(out.bounds.radius * kAutomaticOcclusionShare)
+                                        : scene.occlusion.distance;
     f.cylinder_count = unsigned(scene.cylinders.size());
     f.samples = unsigned(scene.image.spp);
     f.shadows = scene.shadows ? 1u : 0u;

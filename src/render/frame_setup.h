@@ -18,7 +18,7 @@ struct DeviceScene {
     LargeVector<kernel::Cylinder> cylinders;  // in the order of the BVH's leaves
     std::vector<kernel::Light> lights;
     std::vector<float> materials;  // each material's specular weight; 0 is the scene's
-    BoundingSphere bounds;         // of the cylinders, for the fog that follows the view
+    BoundingSphere bounds;         // of the cylinders, for the fog that follows the view (else empty)
     FogDesc fog;
     NodeArray nodes;
     WideBvh wide;  // the CPU's layout of the same hierarchy

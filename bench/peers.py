@@ -20,6 +20,7 @@ See bench/README.md for what is measured and why.
 
 import argparse
 import math
+import mmap
 import os
 import random
 import re
@@ -644,6 +645,10 @@ def print_notes(args, ctx):
           % (" and %d occlusion rays" % args.ao if args.ao else ""))
     print("image) / render time, the same count for every tool; * = over wall time. peak MB: the child's peak")
     print("RSS. vk/x, cpu/x: cylcast vulkan's and cpu's wall time over this tool's, from this same run.")
+    if args.repeat > 1:
+        print("Each tool ran %d times, in rounds of all tools; each row is its fastest run." % args.repeat)
+    if args.warm_memory > 0:
+        print("%d MiB of memory were touched once before the first run (--warm-memory)." % args.warm_memory)
 
 
 def machine_summary(ctx):
@@ -688,12 +693,19 @@ def parse_args(argv):
     p.add_argument("--whole-threshold", type=float, default=0.999,
                    help="least id agreement over all pixels, silhouettes included (default 0.999)")
     p.add_argument("--no-check", action="store_true", help="skip the id images and their comparison")
+    p.add_argument("--repeat", type=int, default=1,
+                   help="rounds of every tool in turn; the table keeps each tool's fastest (default 1)")
+    p.add_argument("--warm-memory", type=int, default=4096, metavar="MIB",
+                   help="MiB of memory touched once before the runs, so that no tool pays for pages a "
+                        "virtual machine's host has not backed yet (default 4096; 0: none)")
     p.add_argument("--cylcast-max-n", type=int, default=1000000,
                    help="largest N that cylcast renders (default 10^6; the peers render every N)")
     args = p.parse_args(argv)
     if args.quick:
         args.counts, args.width, args.height = "1,100", 480, 270
     args.counts = [int(c) for c in args.counts.split(",")]
+    if args.repeat < 1:
+        p.error("--repeat must be 1 or more, got %d" % args.repeat)
     if args.ao < 0:
         p.error("--ao must be a number of samples, 1 or more, got %d" % args.ao)
     default_tools = AO_TOOLS if args.ao else ALL_TOOLS
@@ -778,9 +790,14 @@ def bench_count(n, args, ctx):
     if tools != args.tools:
         print("  N=%d: cylcast skipped (N > --cylcast-max-n %d)" % (n, args.cylcast_max_n))
     runs = {}
-    for tool in tools:
-        runs[tool] = run_tool(tool, ctx, d, scene)
-        print("  N=%d %s: %.3f s" % (n, tool, runs[tool].wall))
+    # Rounds of every tool in turn, each tool's fastest run kept: a spell of noise then
+    # falls on all of them rather than on the one that happened to run in it.
+    for _ in range(args.repeat):
+        for tool in tools:
+            run = run_tool(tool, ctx, d, scene)
+            print("  N=%d %s: %.3f s" % (n, tool, run.wall))
+            if tool not in runs or run.wall < runs[tool].wall:
+                runs[tool] = run
     ok, hits = True, args.width * args.height  # without the check: every pixel, an upper bound
     if not args.no_check:
         ok, hits = check_ids(n, d, tools, ctx, scene, (args.threshold, args.whole_threshold))
@@ -788,8 +805,24 @@ def bench_count(n, args, ctx):
     return runs, args.width * args.height + hits * (1 + args.ao), ok
 
 
+def warm_memory(mib):
+    """Touches `mib` MiB once, a byte a page, and gives it back.
+
+    On a virtual machine the host may back a guest page only when the guest first
+    touches it: here 256 MB written for the first time took 529 ms, and 23 ms once the
+    guest had used and freed those pages before. Whichever tool ran first on fresh
+    pages would pay for it, so every tool starts on pages the guest has used."""
+    if mib <= 0:
+        return
+    page = mmap.PAGESIZE
+    with mmap.mmap(-1, mib << 20) as m:
+        for offset in range(0, mib << 20, page):
+            m[offset] = 1
+
+
 def bench(args):
     ctx = prepare_tools(args)
+    warm_memory(args.warm_memory)
     sys.stdout.reconfigure(line_buffering=True)
     ao = ", %d ambient occlusion samples" % args.ao if args.ao else ""
     print("bench/peers.py: %s scenes, %dx%d, 1 spp, 1 directional light, shadows on%s; N = %s; tools %s"

@@ -28,8 +28,10 @@
 // deflate took 0.3 s for a 1080p frame of 10^6 cylinders at level 2, libdeflate at
 // level 1 45 ms, to a smaller file (3.65 against 5.16 MB). libspng, the other PNG
 // library in Debian, compresses with zlib: 170 ms. stb's implementation is compiled
-// here, static, with the hook stb documents for its compressor, and allocates through
-// the huge-page hint (a first touch of 4 KiB pages costs more than the compression).
+// here, static, with the hooks stb documents for its compressor and its CRC (stb's
+// own, a byte at a time, took 10 ms of the 90 a 1080p frame's PNG takes), and
+// allocates through the huge-page hint (a first touch of 4 KiB pages costs more than
+// the compression).
 namespace {
 unsigned char *deflate_for_png(unsigned char *data, int size, int *out_size, int quality);
 void *png_malloc(std::size_t size);
@@ -38,6 +40,7 @@ void *png_malloc(std::size_t size);
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STBI_WRITE_NO_STDIO
 #define STBIW_ZLIB_COMPRESS deflate_for_png
+#define STBIW_CRC32(buffer, len) unsigned(libdeflate_crc32(0, buffer, std::size_t(len)))
 #define STBIW_MALLOC(size) png_malloc(size)
 #define STBIW_REALLOC(p, size) std::realloc(p, size)
 #define STBIW_FREE(p) std::free(p)

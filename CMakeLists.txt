@@ -71,22 +71,44 @@ pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 # --- Shaders: compiled at build time, every float operation made exact, embedded --
 add_executable(spirv_embed shaders/spirv_embed.cpp)
-set(shader_spv ${CMAKE_BINARY_DIR}/generated/render.comp.spv)
-set(shader_header ${CMAKE_BINARY_DIR}/generated/render_comp_spv.h)
-add_custom_command(
-  OUTPUT ${shader_spv}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
-  COMMAND Vulkan::glslangValidator --quiet --target-env vulkan1.1 -I${CMAKE_SOURCE_DIR}/src
-          --depfile ${shader_spv}.d -o ${shader_spv} ${CMAKE_SOURCE_DIR}/shaders/render.comp
-  MAIN_DEPENDENCY ${CMAKE_SOURCE_DIR}/shaders/render.comp
-  DEPFILE ${shader_spv}.d
-  COMMENT "Compiling shaders/render.comp to SPIR-V")
-add_custom_command(
-  OUTPUT ${shader_header}
-  COMMAND spirv_embed ${shader_spv} ${shader_header} render_comp_spv
-  DEPENDS spirv_embed ${shader_spv}
-  COMMENT "Embedding the SPIR-V, NoContraction on every float operation")
-add_custom_target(shaders DEPENDS ${shader_header})
+find_program(SPIRV_OPT spirv-opt REQUIRED)
+# Two builds of the one shader text, each embedded: render_comp, the figure's features
+# behind a specialization constant, and render_plain_comp, without them and with the
+# dead code taken out by spirv-opt before it ships (constant propagation, dead
+# branches, code and functions: no pass that rewrites arithmetic). lavapipe inlines
+# and optimizes all of a module at every pipeline creation, dead code included: the
+# plain scene's pipeline takes 141-148 ms to create against 176-187 ms.
+function(cylcast_shader name)
+  cmake_parse_arguments(SHADER "STRIP_DEAD_CODE" "" "DEFINES" ${ARGN})
+  set(generated ${CMAKE_BINARY_DIR}/generated)
+  set(spv ${generated}/${name}.spv)
+  set(header ${generated}/${name}_spv.h)
+  set(strip_dead_code)
+  if(SHADER_STRIP_DEAD_CODE)
+    set(strip_dead_code COMMAND ${SPIRV_OPT} --fold-spec-const-op-composite --ccp --eliminate-dead-branches
+        --eliminate-dead-code-aggressive --eliminate-dead-functions --merge-blocks --eliminate-dead-branches
+        --eliminate-dead-code-aggressive --eliminate-dead-functions ${spv} -o ${spv})
+  endif()
+  add_custom_command(
+    OUTPUT ${spv}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${generated}
+    COMMAND Vulkan::glslangValidator --quiet --target-env vulkan1.1 -I${CMAKE_SOURCE_DIR}/src ${SHADER_DEFINES}
+            --depfile ${spv}.d -o ${spv} ${CMAKE_SOURCE_DIR}/shaders/render.comp
+    ${strip_dead_code}
+    DEPENDS ${CMAKE_SOURCE_DIR}/shaders/render.comp
+    DEPFILE ${spv}.d
+    COMMENT "Compiling shaders/render.comp to SPIR-V (${name})")
+  add_custom_command(
+    OUTPUT ${header}
+    COMMAND spirv_embed ${spv} ${header} ${name}_spv
+    DEPENDS spirv_embed ${spv}
+    COMMENT "Embedding the SPIR-V, NoContraction on every float operation (${name})")
+  set_property(GLOBAL APPEND PROPERTY cylcast_shader_headers ${header})
+endfunction()
+cylcast_shader(render_comp)
+cylcast_shader(render_plain_comp DEFINES -DPLAIN_FIGURE STRIP_DEAD_CODE)
+get_property(shader_headers GLOBAL PROPERTY cylcast_shader_headers)
+add_custom_target(shaders DEPENDS ${shader_headers})
 
 # --- The library: everything but main() -----------------------------------------
 add_library(cylcast_core STATIC

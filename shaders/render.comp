@@ -10,9 +10,14 @@
 #define real float
 #include "kernel/bridge.h"
 #include "kernel/layout.h"
-// The figure's features the pipeline compiles in (layout.h: FEATURE_*), all of them
-// unless the host specializes it for the scene.
+// The figure's features the pipeline compiles in (layout.h: FEATURE_*): none in the
+// plain build (CMakeLists.txt), else all of them unless the host specializes it for
+// the scene.
+#ifdef PLAIN_FIGURE
+const uint FIGURE_FEATURES = 0u;
+#else
 layout(constant_id = 0) const uint FIGURE_FEATURES = ALL_FEATURES;
+#endif
 #define USES(feature) ((FIGURE_FEATURES & (feature)) != 0u)
 #include "kernel/ray.h"
 #include "kernel/cylinder.h"

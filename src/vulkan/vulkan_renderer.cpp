@@ -5,7 +5,8 @@
 #include <cstdio>
 #include <cstring>
 
-#include "render_comp_spv.h"  // generated at build time from shaders/render.comp
+#include "render_comp_spv.h"        // generated at build time from shaders/render.comp
+#include "render_plain_comp_spv.h"  // the same without the figure's features
 #include "util/error.h"
 #include "util/text.h"
 #include "util/stopwatch.h"
@@ -80,12 +81,14 @@ DeviceHandle<VkPipelineLayout, vkDestroyPipelineLayout> make_pipeline_layout(VkD
     return {device, layout};
 }
 
-// The shader specialized for the figure's features (render.comp: FIGURE_FEATURES).
+// The shader for the figure's features (render.comp: FIGURE_FEATURES): the plain
+// build where the scene uses none, else the full one specialized.
 DeviceHandle<VkPipeline, vkDestroyPipeline> make_compute_pipeline(VkDevice device, VkPipelineLayout layout,
                                                                   std::uint32_t features) {
+    const bool plain = features == 0;
     VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    module_info.codeSize = sizeof(render_comp_spv);
-    module_info.pCode = render_comp_spv;
+    module_info.codeSize = plain ? sizeof(render_plain_comp_spv) : sizeof(render_comp_spv);
+    module_info.pCode = plain ? render_plain_comp_spv : render_comp_spv;
     VkShaderModule raw_module;
     vk_check(vkCreateShaderModule(device, &module_info, nullptr, &raw_module), "vkCreateShaderModule");
     DeviceHandle<VkShaderModule, vkDestroyShaderModule> module(device, raw_module);
@@ -97,7 +100,7 @@ DeviceHandle<VkPipeline, vkDestroyPipeline> make_compute_pipeline(VkDevice devic
     info.stage.pName = "main";
     const VkSpecializationMapEntry entry{0, 0, sizeof features};
     const VkSpecializationInfo specialization{1, &entry, sizeof features, &features};
-    info.stage.pSpecializationInfo = &specialization;
+    info.stage.pSpecializationInfo = plain ? nullptr : &specialization;
     info.layout = layout;
     VkPipeline pipeline;
     vk_check(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline), "vkCreateComputePipelines");

@@ -146,17 +146,31 @@ INLINE void visit_leaf(SCENE_IN IN(Ray) ray, uint leaf, INOUT(TaskState) task) {
     }
 }
 
-// Budget accounting, in passes of the loops of a SIMD vector (layout.h). A pass of the
-// walk's loop takes the descent's passes (its lanes' most iterations, and the one in
-// which all have stopped), the leaf's (at most kMaxLeafSize + 1) and its own.
-const uint LEAF_PASSES = 5u;
-const uint WALK_PASS_OVERHEAD = LEAF_PASSES + 2u;
+// Leaves a pass of the task loop walks to. lavapipe runs all of a pass's code for
+// every lane, the shading of a walk that ended included, so a pass should do more
+// walking than one leaf's worth: four took lavapipe 8-13% less time than one on 10^6
+// streamline segments, and as long on 1 to 10^6 random cylinders (eight: no better).
+const uint LEAVES_PER_PASS = 4u;
 
-// A leaf's worth of the walk, at most `cap` descent steps: the unit of work a pass of
-// the task loop takes (trace.h: run_pass). Returns the descent's steps.
+// Budget accounting, in passes of the loops of a SIMD vector (layout.h). Each leaf
+// of a pass takes the descent's passes (its lanes' most iterations, and the one in
+// which all have stopped), the leaf's (at most kMaxLeafSize + 1) and one of the loop
+// over leaves; a pass adds that loop's exit and its own.
+const uint LEAF_PASSES = 5u;
+const uint WALK_PASS_OVERHEAD = LEAVES_PER_PASS * (LEAF_PASSES + 2u) + 2u;
+
+// LEAVES_PER_PASS leaves' worth of the walk, at most `cap` loop passes spent on
+// descents: the unit of work a pass of the task loop takes (trace.h: run_pass). All
+// lanes run the loop to the end, a finished walk doing nothing, so that the subgroup
+// maximum is taken by all of them. Returns the passes spent on descents.
 INLINE uint binary_walk_pass(SCENE_IN IN(Ray) ray, uint cap, INOUT(TaskState) task) {
-    uint leaf;
-    uint steps = descend(SCENE_ARG ray_slabs(ray), cap, task, leaf);
-    visit_leaf(SCENE_ARG ray, leaf, task);
-    return steps;
+    RaySlabs r = ray_slabs(ray);
+    uint spent = 0u;
+    for (uint k = 0u; k < LEAVES_PER_PASS; ++k) {
+        uint leaf;
+        uint steps = descend(SCENE_ARG r, cap - min(spent, cap), task, leaf);
+        visit_leaf(SCENE_ARG ray, leaf, task);
+        spent = spent + SUBGROUP_MAX(steps);
+    }
+    return spent;
 }

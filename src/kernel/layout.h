@@ -151,7 +151,7 @@ const uint NO_PIXEL = 0xffffffffu;
 // the descent each lane adds the most passes any lane of its subgroup (the vector, on
 // lavapipe) needed, so all lanes agree on what was spent and stop together (trace.h:
 // run_task). A task stops once it has spent the budget, its last pass overrunning it
-// by at most WALK_PASS_OVERHEAD (7, bvh.h) and the loop's exit by one more; the
+// by at most WALK_PASS_OVERHEAD (30, bvh.h) and the loop's exit by one more; the
 // shader's main() has no loop of its own. So a budget of at most 64512 keeps every
 // vector under the limit.
 const uint MAX_STEP_BUDGET = 64512u;

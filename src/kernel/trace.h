@@ -10,8 +10,8 @@
 //
 // The scene's arrays are reached through CYLINDER(i) and LIGHT(i), and functions that
 // need them take SCENE_IN / pass SCENE_ARG: globals in GLSL, a SceneData and a
-// TraversalStack in C++ (kernel.h). Each ray is walked by walk_pass(): a leaf's worth
-// of the binary walk of kernel/bvh.h in the shader; in C++, that or, where the scene
+// TraversalStack in C++ (kernel.h). Each ray is walked by walk_pass(): a few leaves'
+// worth of the binary walk of kernel/bvh.h in the shader; in C++, that or, where the scene
 // has the wide layout, the CPU's whole walk of it (kernel/wide_walk.h).
 
 INLINE uint sample_count(IN(FrameParams) frame) {
@@ -227,18 +227,14 @@ INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray
     }
 }
 
-// One pass of run_task's loop: a leaf's worth of the walk of the task's current ray
+// One pass of run_task's loop: a few leaves' worth of the walk of the task's current ray
 // and, for a lane whose walk is over, the move to its next ray, without waiting for
 // the other lanes' walks. Returns `spent` with the pass's loop passes added (layout.h).
 INLINE uint run_pass(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint spent, uint budget,
                      INOUT(TaskState) task, INOUT(PixelOut) pixel) {
     Ray camera = camera_ray_of_pass(frame, px, py, task.pass);
     Ray ray = walked_ray(camera, task);
-    uint steps = 0u;
-    if (task.node != NO_NODE) {
-        steps = walk_pass(SCENE_ARG ray, budget - spent, task);
-    }
-    spent = spent + SUBGROUP_MAX(steps) + WALK_PASS_OVERHEAD;
+    spent = spent + walk_pass(SCENE_ARG ray, budget - spent, task) + WALK_PASS_OVERHEAD;
     if (task.node == NO_NODE) {
         finish_walk(SCENE_ARG frame, px, py, camera, task, pixel);
     }

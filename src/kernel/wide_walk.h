@@ -154,9 +154,10 @@ inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
 }  // namespace wide
 
 // The walk trace.h asks for (run_pass): the wide one, to the end in one go, where the
-// scene has it; else a leaf's worth of the binary one. Returns the descent's steps.
+// scene has it; else a pass's worth of the binary one. Returns the loop passes spent.
 INLINE uint walk_pass(SCENE_IN IN(Ray) ray, uint cap, INOUT(TaskState) task) {
     if (scene.wide == nullptr) return binary_walk_pass(SCENE_ARG ray, cap, task);
+    if (task.node == NO_NODE) return 0u;  // no walk: the light is behind or blocked by the hit cylinder
     wide::Ray4 r = wide::ray4(ray_slabs(ray));
     if (task.phase == PHASE_NEAREST) {
         wide::walk_nearest(scene, ray, r, task);

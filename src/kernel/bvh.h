@@ -146,10 +146,13 @@ INLINE void visit_leaf(SCENE_IN IN(Ray) ray, uint leaf, INOUT(TaskState) task) {
     }
 }
 
-// Leaves a pass of the task loop walks to. lavapipe runs all of a pass's code for
-// every lane, the shading of a walk that ended included, so a pass should do more
-// walking than one leaf's worth: four took lavapipe 8-13% less time than one on 10^6
-// streamline segments, and as long on 1 to 10^6 random cylinders (eight: no better).
+// Leaves a pass of the task loop walks to, at most. lavapipe runs all of a pass's code
+// for every lane, the shading of a walk that ended included, so a pass should do more
+// walking than one leaf's worth; it stops early once no lane of the subgroup walks on,
+// or a scene whose walks need one leaf (N = 1) pays for the empty rounds (45% more
+// trace time). Four against one on lavapipe (cylcast_bench; 960x540 renders): N = 1
+// as fast, 10^4 random cylinders 16% faster, 10^6 as fast, 10^6 streamline segments
+// 3-13% faster; eight, no better.
 const uint LEAVES_PER_PASS = 4u;
 
 // Budget accounting, in passes of the loops of a SIMD vector (layout.h). Each leaf
@@ -160,13 +163,15 @@ const uint LEAF_PASSES = 5u;
 const uint WALK_PASS_OVERHEAD = LEAVES_PER_PASS * (LEAF_PASSES + 2u) + 2u;
 
 // LEAVES_PER_PASS leaves' worth of the walk, at most `cap` loop passes spent on
-// descents: the unit of work a pass of the task loop takes (trace.h: run_pass). All
-// lanes run the loop to the end, a finished walk doing nothing, so that the subgroup
-// maximum is taken by all of them. Returns the passes spent on descents.
+// descents: the unit of work a pass of the task loop takes (trace.h: run_pass). The
+// lanes of a subgroup leave the loop together, a finished walk doing nothing until
+// then, so that each subgroup maximum is taken by all of them. Returns the passes
+// spent on descents.
 INLINE uint binary_walk_pass(SCENE_IN IN(Ray) ray, uint cap, INOUT(TaskState) task) {
     RaySlabs r = ray_slabs(ray);
     uint spent = 0u;
     for (uint k = 0u; k < LEAVES_PER_PASS; ++k) {
+        if (SUBGROUP_MAX(task.node != NO_NODE ? 1u : 0u) == 0u) break;  // no lane walks on
         uint leaf;
         uint steps = descend(SCENE_ARG r, cap - min(spent, cap), task, leaf);
         visit_leaf(SCENE_ARG ray, leaf, task);

@@ -805,6 +805,14 @@ def bench_count(n, args, ctx):
     return runs, args.width * args.height + hits * (1 + args.ao), ok
 
 
+def available_mib():
+    with open("/proc/meminfo") as f:
+        for line in f:
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) // 1024
+    return 0
+
+
 def warm_memory(mib):
     """Touches `mib` MiB once, a byte a page, and gives it back.
 
@@ -812,6 +820,7 @@ def warm_memory(mib):
     touches it: here 256 MB written for the first time took 529 ms, and 23 ms once the
     guest had used and freed those pages before. Whichever tool ran first on fresh
     pages would pay for it, so every tool starts on pages the guest has used."""
+    mib = min(mib, available_mib() // 2)  # never a reason to swap
     if mib <= 0:
         return
     page = mmap.PAGESIZE

@@ -77,7 +77,7 @@ find_program(SPIRV_OPT spirv-opt REQUIRED)
 # dead code taken out by spirv-opt before it ships (constant propagation, dead
 # branches, code and functions: no pass that rewrites arithmetic). lavapipe inlines
 # and optimizes all of a module at every pipeline creation, dead code included: the
-# plain scene's pipeline takes 141-148 ms to create against 176-187 ms.
+# plain scene's pipeline takes 124-148 ms to create against 176-187 ms.
 function(cylcast_shader name)
   cmake_parse_arguments(SHADER "STRIP_DEAD_CODE" "" "DEFINES" ${ARGN})
   set(generated ${CMAKE_BINARY_DIR}/generated)

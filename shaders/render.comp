@@ -28,7 +28,6 @@ layout(constant_id = 0) const uint FIGURE_FEATURES = ALL_FEATURES;
 
 layout(local_size_x = WORKGROUP_SIZE) in;
 
-
 // Storage buffers, not uniforms: vulkan_renderer.cpp says why.
 layout(std430, binding = 0) readonly buffer Frame { FrameParams frame; };
 // Cylinders, lights and nodes as texels of four uints (vulkan_renderer.cpp says why).

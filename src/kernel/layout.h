@@ -152,8 +152,8 @@ const uint NO_PIXEL = 0xffffffffu;
 // lavapipe) needed, so all lanes agree on what was spent and stop together (trace.h:
 // run_task). A task stops once it has spent the budget, its last pass overrunning it
 // by at most WALK_PASS_OVERHEAD (30, bvh.h) and the loop's exit by one more; the
-// shader's main() has no loop of its own. So a budget of at most 64512 keeps every
-// vector under the limit.
+// shader's main() runs that task loop and no other. So a budget of at most 64512
+// keeps every vector under the limit.
 const uint MAX_STEP_BUDGET = 64512u;
 
 // Where a pixel's work stands (TaskState.phase).
@@ -241,11 +241,12 @@ static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offseto
               offsetof(BvhNode, count) == 28);
 static_assert(sizeof(DispatchParams) == 16 && offsetof(DispatchParams, step_budget) == 12);
 static_assert(sizeof(LaneCounters) == 16 && offsetof(LaneCounters, suspended) == 8);
-static_assert(sizeof(TaskState) == 112 && offsetof(TaskState, walk_dir) == 96 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
+static_assert(sizeof(TaskState) == 112 && offsetof(TaskState, lit) == 16 && offsetof(TaskState, hit_t) == 28 &&
               offsetof(TaskState, node) == 32 && offsetof(TaskState, hit_id) == 40 &&
               offsetof(TaskState, normal) == 48 && offsetof(TaskState, cosine) == 60 &&
               offsetof(TaskState, highlight) == 64 && offsetof(TaskState, reach) == 76 &&
-              offsetof(TaskState, occlusion_ray) == 80 && offsetof(TaskState, covered) == 88);
+              offsetof(TaskState, occlusion_ray) == 80 && offsetof(TaskState, covered) == 88 &&
+              offsetof(TaskState, walk_dir) == 96);
 static_assert(sizeof(LaneSlot) == 128 + 8 * BVH_STACK_SIZE && offsetof(LaneSlot, pixel) == 112 &&
               offsetof(LaneSlot, stack) == 128);
 static_assert(sizeof(PixelOut) == 48 && offsetof(PixelOut, depth) == 12 && offsetof(PixelOut, normal) == 16 &&

@@ -11,8 +11,8 @@
 // The scene's arrays are reached through CYLINDER(i) and LIGHT(i), and functions that
 // need them take SCENE_IN / pass SCENE_ARG: globals in GLSL, a SceneData and a
 // TraversalStack in C++ (kernel.h). Each ray is walked by walk_pass(): a few leaves'
-// worth of the binary walk of kernel/bvh.h in the shader; in C++, that or, where the scene
-// has the wide layout, the CPU's whole walk of it (kernel/wide_walk.h).
+// worth of the binary walk of kernel/bvh.h in the shader; in C++, that or, where the
+// scene has the wide layout, the CPU's whole walk of it (kernel/wide_walk.h).
 
 INLINE uint sample_count(IN(FrameParams) frame) {
     return frame.samples;
@@ -227,9 +227,9 @@ INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray
     }
 }
 
-// One pass of run_task's loop: a few leaves' worth of the walk of the task's current ray
-// and, for a lane whose walk is over, the move to its next ray, without waiting for
-// the other lanes' walks. Returns `spent` with the pass's loop passes added (layout.h).
+// One pass of run_task's loop: a few leaves' worth of the walk of the task's current
+// ray and, for a lane whose walk is over, the move to its next ray, without waiting
+// for the other lanes' walks. Returns `spent` with the pass's loop passes added (layout.h).
 INLINE uint run_pass(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint spent, uint budget,
                      INOUT(TaskState) task, INOUT(PixelOut) pixel) {
     Ray camera = camera_ray_of_pass(frame, px, py, task.pass);

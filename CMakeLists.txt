@@ -37,7 +37,7 @@ set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scen
                   src/import/fields.cpp src/import/swc.cpp src/import/csv.cpp
                   src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
                   src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp
-                  src/scene/scene_writer.cpp src/image/output_file.cpp)
+                  src/scene/scene_writer.cpp src/util/output_file.cpp)
 # gemmi 0.5.7's cifdoc.hpp keeps a std::vector of a type not yet complete, which clang 14
 # with libstdc++ 12 refuses in C++20 (constexpr vector); the one file that includes gemmi
 # is C++17 (the later -std wins), for gcc and the clang fuzz build alike. gemmi hashes
@@ -110,10 +110,13 @@ cylcast_shader(render_plain_comp DEFINES -DPLAIN_FIGURE STRIP_DEAD_CODE)
 get_property(shader_headers GLOBAL PROPERTY cylcast_shader_headers)
 add_custom_target(shaders DEPENDS ${shader_headers})
 
-# --- The library: everything but main() -----------------------------------------
+# --- The renderer: everything below the public API -------------------------------
+# The folders are layers that only point down (scripts/check-layers.py says which):
+# file -> scene -> BVH -> backend -> frame -> image -> file, the session over them.
 add_library(cylcast_core STATIC
   ${scene_sources}
-  src/render/renderer.cpp
+  src/frame/frame.cpp
+  src/render/backends.cpp
   src/render/resource_limits.cpp
   src/cpu/cpu_renderer.cpp
   src/vulkan/volk.cpp
@@ -127,14 +130,15 @@ add_library(cylcast_core STATIC
   src/image/image_diff.cpp
   src/image/frame_compare.cpp
   src/image/outline.cpp
-  src/cli/progress.cpp
-  src/cli/commands.cpp)
+  src/session/backends.cpp
+  src/session/images.cpp
+  src/session/session.cpp)
 add_dependencies(cylcast_core shaders)
 target_include_directories(cylcast_core PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR} PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
 # No Vulkan prototypes anywhere: every vk* name is volk's function pointer.
 target_compile_definitions(cylcast_core PUBLIC VK_NO_PROTOTYPES)
-target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Headers nlohmann_json::nlohmann_json CLI11::CLI11
+target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Headers nlohmann_json::nlohmann_json
                                           PkgConfig::STB Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson PkgConfig::DEFLATE ZLIB::ZLIB)
 # Position-independent and hidden, so that the shared libcylcast.so below can hold it
 # and export only the public API.
@@ -145,8 +149,9 @@ target_include_directories(cylcast_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 # --- The public API (include/cylcast/, src/api/) ----------------------------------
 include(cmake/library.cmake)
 
-add_executable(cylcast src/cli/main.cpp)
-target_link_libraries(cylcast PRIVATE cylcast_api)
+# The command line: a client of the public API alone, and the one user of CLI11.
+add_executable(cylcast src/cli/main.cpp src/cli/commands.cpp src/cli/progress.cpp)
+target_link_libraries(cylcast PRIVATE cylcast_api CLI11::CLI11)
 install(TARGETS cylcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 option(CYLCAST_PYTHON "Build the Python module (pybind11 and numpy; not with CYLCAST_SANITIZE)" OFF)
@@ -158,7 +163,7 @@ elseif(CYLCAST_PYTHON)
 endif()
 
 add_executable(cylcast_bench bench/bench.cpp)
-target_link_libraries(cylcast_bench PRIVATE cylcast_core)
+target_link_libraries(cylcast_bench PRIVATE cylcast_core CLI11::CLI11)
 
 add_executable(cylcast_import_bench bench/import_bench.cpp)
 target_link_libraries(cylcast_import_bench PRIVATE cylcast_core)

@@ -46,3 +46,8 @@ if(TARGET _cylcast)
                          "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CYLCAST_BINARY=$<TARGET_FILE:cylcast>")
   endforeach()
 endif()
+
+# The folders of src/ are layers that only point down, the command line and the
+# Python module use the public API alone, and no library links CLI11.
+find_program(PYTHON3 python3 REQUIRED)
+add_test(NAME Layers.IncludesPointDown COMMAND ${PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check-layers.py)

@@ -23,7 +23,7 @@
 #include "image/frame_compare.h"
 #include "image/image_diff.h"
 #include "image/image_file.h"
-#include "image/output_file.h"
+#include "util/output_file.h"
 #include "util/error.h"
 #include "util/stopwatch.h"
 

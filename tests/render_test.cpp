@@ -5,6 +5,7 @@
 #include <fstream>
 #include <string>
 
+#include "kernel/kernel.h"
 #include "render/resource_limits.h"
 #include "test_scenes.h"
 #include "util/error.h"
@@ -53,14 +54,16 @@ TEST(ResourceLimits, CylinderCountIsCapped) {
 // more in whole 2 MiB pages.
 TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
     const std::uint64_t n = 100000, mib = kMiB;
+    const std::uint64_t record = sizeof(kernel::PixelOut);  // a band's bytes a pixel
     const ImageDesc image{1000, 1000, 1};
     auto pages = [](std::uint64_t bytes) { return bytes < mib ? bytes : (bytes + 2 * mib - 1) / (2 * mib) * 2 * mib; };
     RenderShape cpu{.image_channels = 3, .png = true, .vulkan = false, .wide_layout = true, .text_bytes = 18500000};
     MemoryEstimate e = estimate_memory(n, image, cpu);
     EXPECT_EQ(e.load, kProcessBytes + pages(18500000) + pages(n * sizeof(CylinderDesc)) + kParserBytes);
-    const std::uint64_t device = pages(n * 48), nodes = pages(2 * n * 32), wide = pages(2 * n * 24);
+    const std::uint64_t device = pages(n * sizeof(kernel::Cylinder)), nodes = pages(2 * n * sizeof(kernel::BvhNode));
+    const std::uint64_t wide = pages(2 * n * 24);
     EXPECT_EQ(e.build, kProcessBytes + device + std::max(pages(n * 32) + nodes, 2 * nodes + pages(n * 4)) + wide);
-    EXPECT_EQ(e.render, kProcessBytes + kRenderBytes + device + nodes + wide + pages(1000000 * 32) + 2 * pages(1000000 * 12));
+    EXPECT_EQ(e.render, kProcessBytes + kRenderBytes + device + nodes + wide + pages(1000000 * record) + 2 * pages(1000000 * 12));
     EXPECT_EQ(e.encode, kProcessBytes + pages(1000000 * 12) + 3 * pages(1000000 * 3));
     EXPECT_EQ(e.peak(), std::max({e.load, e.build, e.render, e.encode}));
 
@@ -70,22 +73,23 @@ TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
     EXPECT_EQ(estimate_memory(n, image, vulkan).render, e.render - wide + kVulkanBytes);
     RenderShape built = vulkan;  // the BVH as built: 110000 nodes
     built.bvh_nodes = 110000;
-    EXPECT_EQ(estimate_memory(n, image, built).render, e.render - wide + kVulkanBytes - nodes + pages(110000 * 32));
+    EXPECT_EQ(estimate_memory(n, image, built).render, e.render - wide + kVulkanBytes - nodes + pages(110000 * sizeof(kernel::BvhNode)));
     RenderShape whole = cpu;  // a file read in one piece: simdjson's index of all of it
     whole.chunked = false;
     EXPECT_EQ(estimate_memory(n, image, whole).load, e.load - kParserBytes + pages(18500000));
     RenderShape check{.bands_held = 2, .vulkan = true, .wide_layout = true, .compares = true};
     EXPECT_EQ(estimate_memory(0, image, check).render,
-              kProcessBytes + kRenderBytes + kVulkanBytes + 2 * pages(1000000 * 32) + pages(1000000 * kCompareBytesPerPixel));
+              kProcessBytes + kRenderBytes + kVulkanBytes + 2 * pages(1000000 * record) + pages(1000000 * kCompareBytesPerPixel));
     EXPECT_EQ(estimate_memory(0, image, check).encode, 0u);  // no image is written
 }
 
 TEST(ResourceLimits, TooLittleMemorySaysWhatWouldFit) {
     Scene s = with_cylinders(1000, 1000, 100000);
     const RenderShape shape{.image_channels = 3, .vulkan = false, .wide_layout = true};
-    std::string refused = input_error_of(s, shape, 65000000);
-    EXPECT_EQ(refused.find("s.json: the render needs 71.0 MiB"), 0u) << refused;
-    EXPECT_NE(refused.find(" more but 62.0 MiB of memory is available; at most "), std::string::npos) << refused;
+    const std::uint64_t kAvailable = 80000000;
+    std::string refused = input_error_of(s, shape, kAvailable);
+    EXPECT_EQ(refused.find("s.json: the render needs 85.0 MiB"), 0u) << refused;
+    EXPECT_NE(refused.find(" more but 76.3 MiB of memory is available; at most "), std::string::npos) << refused;
     // The suggestions do fit, and one cylinder or row more would not.
     auto number_after = [&](const std::string &what) {
         std::size_t at = refused.find(what);
@@ -94,11 +98,11 @@ TEST(ResourceLimits, TooLittleMemorySaysWhatWouldFit) {
     const std::uint64_t cylinders = number_after("at most "), rows = number_after("--band-rows ");
     ASSERT_GT(cylinders, 0u) << refused;
     ASSERT_GT(rows, 0u) << refused;
-    EXPECT_EQ(input_error_of(with_cylinders(1000, 1000, cylinders), shape, 65000000), "(accepted)");
-    EXPECT_NE(input_error_of(with_cylinders(1000, 1000, cylinders + 1), shape, 65000000), "(accepted)");
+    EXPECT_EQ(input_error_of(with_cylinders(1000, 1000, cylinders), shape, kAvailable), "(accepted)");
+    EXPECT_NE(input_error_of(with_cylinders(1000, 1000, cylinders + 1), shape, kAvailable), "(accepted)");
     RenderShape narrower = shape;
     narrower.band_rows = unsigned(rows);
-    EXPECT_EQ(input_error_of(s, narrower, 65000000).find("--band-rows"), std::string::npos);
+    EXPECT_EQ(input_error_of(s, narrower, kAvailable).find("--band-rows"), std::string::npos);
     EXPECT_EQ(input_error_of(s, shape, 1000000).find("only a smaller image fits") != std::string::npos, true);
     EXPECT_EQ(input_error_of(s, shape, std::nullopt), "(accepted)");  // unknown: not checked
 }

@@ -7,7 +7,7 @@
 
 #include "cylcast/export.h"
 
-namespace cylcast {
+namespace cylcast::api {
 
 // The user's input is wrong: a scene file, an image, a flag, an array. Exit code 2. The
 // message names the file, the field and the value: "scene.json: cylinders[3].radius must be > 0, got -1".
@@ -21,7 +21,7 @@ struct CYLCAST_API RenderError : std::runtime_error {
 };
 
 // This machine cannot run Vulkan at all: no loader, no driver, no device that can
-// compute. `--backend auto` renders on the CPU instead; anything else is exit code 3.
+// compute. Backend::automatic renders on the CPU instead; anything else is exit code 3.
 struct CYLCAST_API NoDeviceError : RenderError {
     using RenderError::RenderError;
 };
@@ -33,4 +33,4 @@ struct CYLCAST_API Cancelled : std::runtime_error {
     explicit Cancelled(const std::string &what) : std::runtime_error(what) {}  // what was written after all
 };
 
-}  // namespace cylcast
+}  // namespace cylcast::api

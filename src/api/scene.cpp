@@ -1,7 +1,8 @@
 #include <utility>
 
 #include "api/cylinder_arrays.h"
-#include "api/scene_data.h"
+#include "api/guard.h"
+#include "session/scene_data.h"
 #include "import/import.h"
 #include "scene/scene_file.h"
 #include "scene/warnings.h"
@@ -20,18 +21,29 @@ ArrayView::ArrayView(std::span<const bool> values)
     : data(values.data()), element(Element::boolean), rows(values.size()), row_stride(sizeof(bool)) {}
 
 Scene Scene::from_arrays(const CylinderArrays &cylinders, std::string_view settings, const std::string &source) {
-    auto data = std::make_shared<Data>();
-    data->source = source;
-    data->scene = parse_settings(settings, source);
-    data->scene.cylinders = read_cylinders(cylinders, source);
-    return Scene(std::move(data));
+    return guarded([&] {
+        auto data = std::make_shared<Data>();
+        data->source = source;
+        data->scene = parse_settings(settings, source);
+        data->scene.cylinders = read_cylinders(cylinders, source);
+        return Scene(std::move(data));
+    });
 }
 
-Scene Scene::load(const std::filesystem::path &path) {
-    auto data = std::make_shared<Data>();
-    data->source = path.string();
-    data->scene = load_input(path, InputOptions{});
-    return Scene(std::move(data));
+Scene Scene::load(const std::filesystem::path &path, const LoadOptions &options) {
+    return guarded([&] {
+        auto data = std::make_shared<Data>();
+        data->source = path.string();
+        InputOptions in;
+        in.molecule = {options.molecule.bond_radius, options.molecule.model, options.molecule.hydrogens,
+                       options.molecule.waters};
+        in.scene_defaults = options.scene_defaults;
+        in.parse = {.threads = options.threads, .report = &data->report};
+        data->scene = load_input(path, in);
+        apply_overrides(data->scene, {options.width, options.height, options.spp});
+        if (options.transparent) data->scene.transparent = true;
+        return Scene(std::move(data));
+    });
 }
 
 std::size_t Scene::cylinder_count() const {
@@ -44,6 +56,18 @@ unsigned Scene::width() const {
 
 unsigned Scene::height() const {
     return unsigned(data_->scene.image.height);
+}
+
+unsigned Scene::samples() const {
+    return unsigned(data_->scene.image.spp);
+}
+
+bool Scene::transparent() const {
+    return data_->scene.transparent;
+}
+
+const std::string &Scene::source() const {
+    return data_->source;
 }
 
 std::vector<std::string> Scene::warnings() const {

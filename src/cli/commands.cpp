@@ -4,43 +4,32 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <cctype>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <future>
-#include <thread>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cli/progress.h"
-#include "image/frame_compare.h"
-#include "image/image_file.h"
-#include "image/outline.h"
-#include "import/import.h"
-#include "render/resource_limits.h"
-#include "scene/framing.h"
-#include "scene/scene_file.h"
-#include "scene/scene_writer.h"
-#include "scene/warnings.h"
-#include "util/error.h"
-#include "util/stopwatch.h"
-#include "util/text.h"
-#include "vulkan/vulkan_renderer.h"
+#include "cylcast/cylcast.h"
+
+// The command line is a client of the public API (include/cylcast/) and of nothing
+// else: it turns flags into the API's options, prints what the API reports, and maps
+// its exceptions to exit codes. scripts/check-layers.py keeps it so.
 
 namespace cylcast {
 namespace {
 
-// CYLCAST_VALIDATE=1 validates every Vulkan run, as if --validate were given: the
-// tests set it for every command they run.
-bool validation_requested_by_environment() {
-    const char *env = std::getenv("CYLCAST_VALIDATE");
-    return env != nullptr && std::string(env) == "1";
-}
+namespace api = cylcast::api;
 
-// Ctrl-C during the load or the build, which do not poll, takes effect after them.
+// The largest side a flag may set: the scene file's own limit (scene/scene.h).
+constexpr unsigned kMaxImageSide = 16384;
+
+// Ctrl-C during the load, which does not poll, takes effect after it.
 void stop_if_interrupted() {
-    if (interrupt_requested().load()) throw Cancelled();
+    if (interrupt_requested().load()) throw api::Cancelled();
 }
 
 // Numbers as a flag's message shows them: "1.5,nan,2".
@@ -54,14 +43,57 @@ std::string format_numbers(const std::vector<double> &values) {
     return text;
 }
 
+std::string count_of(std::uint64_t n, const std::string &one) {
+    return std::to_string(n) + " " + (n == 1 ? one : one + "s");
+}
+
+double milliseconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+double peak_memory_mb() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_maxrss) / 1024;  // kilobytes on Linux
+}
+
+// The stats line of --stats: the split of the time, the peak, and its estimate, in MiB.
+void print_stats(double load_ms, const api::RenderReport &report, double write_ms) {
+    std::fprintf(stderr, "stats: load %.1f ms, build %.1f ms, render %.1f ms, write %.1f ms, peak %.0f MB, estimate %.0f MB\n",
+                 load_ms, report.build_ms, report.render_ms, write_ms, peak_memory_mb(),
+                 double(report.memory_estimate) / double(1u << 20));
+}
+
+// The progress bar, made on the first report, when the total is known.
+class BarHook {
+public:
+    explicit BarHook(bool wanted) : wanted_(wanted) {}
+    void operator()(const api::Progress &p) {
+        if (!bar_) bar_ = std::make_unique<ProgressBar>(p.total, wanted_);
+        if (p.turntable && (!labelled_ || p.frame != frame_)) {
+            frame_ = p.frame;
+            labelled_ = true;
+            bar_->set_label("frame " + std::to_string(p.frame + 1) + "/" + std::to_string(p.frames));
+        }
+        bar_->add(p.done - reported_);
+        reported_ = p.done;
+    }
+    void finish() { bar_.reset(); }
+
+private:
+    bool wanted_;
+    std::unique_ptr<ProgressBar> bar_;
+    std::uint64_t reported_ = 0;
+    unsigned frame_ = 0;
+    bool labelled_ = false;
+};
+
 // Options shared by the commands that render.
 struct RenderFlags {
     std::string scene;
-    ImageOverrides overrides;
-    InputOptions input;
+    api::LoadOptions input;
     std::vector<double> view;  // --view azimuth,elevation
     bool orthographic = false;
-    bool transparent = false;
     unsigned threads = 0;
     std::optional<unsigned> device;
     bool validate = false;
@@ -69,15 +101,14 @@ struct RenderFlags {
     unsigned band_rows = 0;
     bool quiet = false;
     bool stats = false;
-    mutable std::string backend_choice;  // what --backend auto chose, for --stats
 
     void add_to(CLI::App &cmd) {
         cmd.add_option("scene", scene, "Scene file (.json), molecule (.pdb, .ent, .cif, .mmcif, also .gz), neuron (.swc) "
                        "or table of cylinders (.csv)")->required();
         add_input_to(cmd);
-        cmd.add_option("--width", overrides.width, "Override the image width");
-        cmd.add_option("--height", overrides.height, "Override the image height");
-        cmd.add_option("--spp", overrides.spp, "Override the samples per pixel");
+        cmd.add_option("--width", input.width, "Override the image width");
+        cmd.add_option("--height", input.height, "Override the image height");
+        cmd.add_option("--spp", input.spp, "Override the samples per pixel");
         cmd.add_option("--threads", threads, "CPU backend threads (default: all cores)")->check(CLI::Range(1u, 1024u));
         cmd.add_option("--device", device, "Vulkan device index, as listed by `cylcast devices`");
         cmd.add_flag("--validate", validate, "Enable the Khronos validation layer; any message fails the run");
@@ -85,7 +116,7 @@ struct RenderFlags {
             ->check(CLI::Range(0.001, 1e6));
         cmd.add_option("--band-rows", band_rows, "Rows rendered at a time (default: as many as fit 16 MiB of pixel records for render, 256 MiB "
                        "for check)")
-            ->check(CLI::Range(1u, unsigned(kMaxImageSide)));
+            ->check(CLI::Range(1u, kMaxImageSide));
         cmd.add_flag("-q,--quiet", quiet, "Print nothing on success, and no progress bar");
         cmd.add_flag("--stats", stats, "Print where the time and memory went, on stderr");
     }
@@ -105,173 +136,46 @@ struct RenderFlags {
             ->delimiter(',')
             ->expected(2);
         cmd.add_flag("--orthographic", orthographic, "Parallel projection (a framed scene, or the camera's view)");
-        cmd.add_flag("--transparent", transparent,
+        cmd.add_flag("--transparent", input.transparent,
                      "A transparent background: an RGBA PNG whose alpha is each pixel's coverage");
     }
 
-    // --view, checked like a scene's numbers.
-    ViewOptions view_options() const {
-        ViewOptions options{.orthographic = orthographic};
-        if (view.empty()) return options;
-        for (double degrees : view) {
-            if (!(std::abs(degrees) <= 1e6)) {
-                throw InputError("--view must be two angles in degrees, each between -1e6 and 1e6, got " +
-                                 format_numbers({degrees}));
-            }
-        }
-        options.view = glm::dvec2(view[0], view[1]);
-        return options;
+    api::View view_of() const {
+        api::View v{.orthographic = orthographic};
+        if (!view.empty()) v.orbit = std::array<double, 2>{view[0], view[1]};
+        return v;
     }
 
-    // One line a likely mistake in a valid scene, unless --quiet.
-    void warn(const Scene &s) const {
-        if (quiet) return;
-        for (const std::string &line : likely_mistakes(s, scene)) std::fprintf(stderr, "cylcast: warning: %s\n", line.c_str());
-    }
-
-    // The scene in the camera it is rendered with.
-    Scene read_framed(RenderShape &shape, double &load_ms) const {
-        Scene s = read(shape, load_ms);
-        frame_scene(s, view_options());
-        return s;
-    }
-
-    RendererOptions options(Backend backend) const {
-        RendererOptions o;
+    api::RenderOptions options(api::Backend backend, BarHook &bar) const {
+        api::RenderOptions o;
         o.backend = backend;
-        o.choice = &backend_choice;
         o.threads = threads;
-        o.vulkan.device = device;
-        o.vulkan.validate = validate || validation_requested_by_environment();
-        o.vulkan.timeout_seconds = timeout;
+        o.device = device;
+        o.validate = validate;
+        o.timeout_seconds = timeout;
+        o.band_rows = band_rows;
+        o.cancel = &interrupt_requested();
+        o.progress = [&bar](const api::Progress &p) { bar(p); };
+        o.warning = [quiet = quiet](const api::Warning &w) {
+            // A fallback to the CPU is told even with --quiet: the run is not what was asked.
+            if (quiet && w.kind != api::Warning::backend) return;
+            std::fprintf(stderr, "cylcast: warning: %s\n", w.text.c_str());
+        };
         return o;
     }
 
-    // The scene file read and validated (load_ms), checked against the limits of
-    // render/resource_limits.h before anything big is allocated; `shape` is completed
-    // with what the load found.
-    Scene read(RenderShape &shape, double &load_ms) const {
-        Stopwatch watch;
-        LoadReport report;
-        InputOptions in = input;
-        in.parse = {.threads = threads, .report = &report};
-        Scene s = load_input(scene, in);
-        apply_overrides(s, overrides);
-        if (transparent) s.transparent = true;
-        shape.band_rows = band_rows;
-        shape.text_bytes = report.text_bytes;
-        shape.chunked = report.chunked;
-        shape.threads = threads != 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
-        check_resource_limits(scene, s, shape, available_memory());
-        load_ms = watch.milliseconds();
+    // The scene as the flags read it (load_ms), the interrupt looked at after it.
+    api::Scene read(double &load_ms) {
+        const auto start = std::chrono::steady_clock::now();
+        input.threads = threads;
+        api::Scene s = api::Scene::load(scene, input);
+        load_ms = milliseconds_since(start);
         stop_if_interrupted();
         return s;
     }
-
-    // The scene reduced to the device layout with its BVH (build_ms), while `make`
-    // creates the renderers on a thread of their own: Vulkan's set-up (instance,
-    // device, pipeline; 0.1-0.3 s) runs beside the build. The Scene is freed as soon
-    // as it is reduced; the wide layout is added only for a renderer that walks it.
-    template <class Make>
-    auto build(Scene scene, Make make, bool wide_layout, double &build_ms, float reach = 0) const {
-        auto made = std::async(std::launch::async, make);
-        Stopwatch watch;
-        DeviceScene device = prepare_scene(std::move(scene), threads, wide_layout, reach);
-        build_ms = watch.milliseconds();
-        auto renderers = made.get();
-        stop_if_interrupted();
-        return std::make_pair(std::move(device), std::move(renderers));
-    }
 };
-
-// Hooks a renderer up to the progress bar and to Ctrl-C while it lives; the renderer
-// may outlive the bar (a failed one is kept), so the hook goes with it.
-class Attachment {
-public:
-    Attachment(Renderer &renderer, ProgressBar &bar) : renderer_(renderer) {
-        renderer.control.progress = [&bar](std::uint64_t pixels) { bar.add(pixels); };
-        renderer.control.cancel = &interrupt_requested();
-    }
-    ~Attachment() { renderer_.control = {}; }
-    Attachment(const Attachment &) = delete;
-    Attachment &operator=(const Attachment &) = delete;
-
-private:
-    Renderer &renderer_;
-};
-
-double peak_memory_mb() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return double(usage.ru_maxrss) / 1024;  // kilobytes on Linux
-}
-
-// The stats line of --stats: the split of the time, the peak, and its estimate with
-// the BVH as built, in MiB.
-void print_stats(double load_ms, double build_ms, double render_ms, double write_ms, std::uint64_t estimate) {
-    std::fprintf(stderr, "stats: load %.1f ms, build %.1f ms, render %.1f ms, write %.1f ms, peak %.0f MB, estimate %.0f MB\n",
-                 load_ms, build_ms, render_ms, write_ms, peak_memory_mb(), double(estimate) / double(kMiB));
-}
-
-// The run's estimated peak (render/resource_limits.h) now that the BVH is built.
-std::uint64_t estimate_with(RenderShape shape, std::uint64_t cylinders, const ImageDesc &image, const DeviceScene &scene) {
-    shape.bvh_nodes = scene.nodes.size();
-    shape.wide_nodes = scene.wide.nodes.size();
-    return estimate_memory(cylinders, image, shape).peak();
-}
-
-// The validation layer reports through a callback; a run that drew any message fails.
-void check_validation() {
-    std::size_t messages = validation_message_count();
-    if (messages > 0) {
-        throw RenderError("the Vulkan validation layer reported " + std::to_string(messages) + " message(s)");
-    }
-}
-
-// Runs `work`. A render that failed may have left a submission running on the device
-// (one past --timeout): its renderer is then kept, reachable, until the process exits,
-// rather than destroyed under the device, which would be undefined.
-template <typename R, typename Work>
-void keep_on_failure(std::unique_ptr<R> &renderer, Work work) {
-    try {
-        work();
-    } catch (...) {
-        static auto *kept = new std::vector<std::unique_ptr<Renderer>>;  // never freed, on purpose
-        kept->push_back(std::move(renderer));
-        throw;
-    }
-}
 
 // ---- render ---------------------------------------------------------------------
-
-// -o of a turntable: a printf-style pattern with one integer conversion, %d or %0Nd
-// (N of one or two digits); %% is a percent sign. Anything else is refused, so the
-// pattern is safe to hand to snprintf.
-std::string frame_path(const std::string &pattern, unsigned frame) {
-    int conversions = 0;
-    for (std::size_t i = 0; i < pattern.size(); ++i) {
-        if (pattern[i] != '%') continue;
-        if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
-            ++i;
-            continue;
-        }
-        std::size_t j = i + 1;
-        if (j < pattern.size() && pattern[j] == '0') ++j;
-        std::size_t digits = 0;
-        while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j])) && digits < 2) ++j, ++digits;
-        if (j >= pattern.size() || pattern[j] != 'd') conversions = -100;
-        ++conversions;
-        i = j;
-    }
-    if (conversions != 1) {
-        throw InputError("-o must hold one frame number such as %04d when --frames is given (%% for a percent sign), got " +
-                         pattern);
-    }
-    char path[4096];
-    const int n = std::snprintf(path, sizeof path, pattern.c_str(), frame);
-    if (n < 0 || std::size_t(n) >= sizeof path) throw InputError("-o is too long, got " + pattern);
-    return path;
-}
 
 struct RenderCommand {
     RenderFlags flags;
@@ -290,8 +194,10 @@ struct RenderCommand {
         cmd->add_option("-o,--output", output,
                         "Output image: .png (8-bit) or .pfm (32-bit float); with --frames a pattern such as turn_%04d.png")
             ->required();
+        std::vector<std::string> aovs;
+        for (api::Aov aov : api::all_aovs()) aovs.emplace_back(api::name_of(aov));
         cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal (depth to a .png: a grey ramp to look at)")
-            ->check(CLI::IsMember({"color", "id", "depth", "normal"}));
+            ->check(CLI::IsMember(aovs));
         cmd->add_flag("--preview", preview,
                       "With --aov id: false colours in a .png for people, not ids for programs (a depth .png is always a "
                       "grey ramp)");
@@ -311,178 +217,60 @@ struct RenderCommand {
         cmd->final_callback([this] { run(); });
     }
 
-    Backend backend() const {
-        if (backend_name == "cpu") return Backend::cpu;
-        return backend_name == "vulkan" ? Backend::vulkan : Backend::automatic;
-    }
-
-    // The camera of every frame: frame k turned by k * orbit / N about the up axis.
-    std::vector<CameraDesc> cameras(const Scene &scene) const {
-        const ViewOptions view = flags.view_options();
-        const glm::dvec2 start = view.view.value_or(glm::dvec2(0));
-        const CameraDesc base = base_camera(scene, view.orthographic);
-        const unsigned count = frames.value_or(1);
-        std::vector<CameraDesc> out;
-        for (unsigned k = 0; k < count; ++k)
-            out.push_back(orbit(base, start.x + double(k) * orbit_degrees / double(count), start.y));
-        return out;
+    api::Backend backend() const {
+        if (backend_name == "cpu") return api::Backend::cpu;
+        return backend_name == "vulkan" ? api::Backend::vulkan : api::Backend::automatic;
     }
 
     // --outline and --outline-color, checked; none without --outline.
-    std::optional<OutlineStyle> outline_style(Aov aov) const {
+    std::optional<api::Outline> outline(api::Aov aov) const {
         if (!outline_width) {
-            if (!outline_color.empty()) throw InputError("--outline-color colours the lines of --outline: give --outline WIDTH too");
+            if (!outline_color.empty()) throw api::InputError("--outline-color colours the lines of --outline: give --outline WIDTH too");
             return std::nullopt;
         }
-        if (!(*outline_width > 0 && *outline_width <= kMaxOutlineWidth)) {
-            throw InputError("--outline must be a width in pixels, greater than 0 and at most " +
-                             format_numbers({kMaxOutlineWidth}) + ", got " + format_numbers({*outline_width}));
+        if (!(*outline_width > 0 && *outline_width <= api::kMaxOutlineWidth)) {
+            throw api::InputError("--outline must be a width in pixels, greater than 0 and at most " +
+                                  format_numbers({api::kMaxOutlineWidth}) + ", got " + format_numbers({*outline_width}));
         }
-        if (aov != Aov::color) {
-            throw InputError(std::string("--outline draws on the color AOV; the ") + cylcast::aov_name(aov) +
-                             " AOV is written as rendered: leave --outline out");
+        if (aov != api::Aov::color) {
+            throw api::InputError(std::string("--outline draws on the color AOV; the ") + api::name_of(aov) +
+                                  " AOV is written as rendered: leave --outline out");
         }
-        OutlineStyle style{.width = *outline_width};
+        api::Outline style{.width = *outline_width};
         for (std::size_t c = 0; c < outline_color.size(); ++c) {
             if (!(outline_color[c] >= 0 && outline_color[c] <= 1)) {
-                throw InputError("--outline-color must be R,G,B, linear, each between 0 and 1, got " +
-                                 format_numbers(outline_color));
+                throw api::InputError("--outline-color must be R,G,B, linear, each between 0 and 1, got " +
+                                      format_numbers(outline_color));
             }
-            style.color[int(c)] = float(outline_color[c]);
+            style.color[c] = float(outline_color[c]);
         }
         return style;
     }
 
-    std::string path_of(unsigned frame) const { return frames ? frame_path(output, frame) : output; }
-
-    // What Ctrl-C leaves: the frames written before it, and no partial one.
-    Cancelled interrupted(unsigned written, std::size_t count) const {
-        if (written == 0) return Cancelled();
-        return Cancelled("interrupted; " + std::to_string(written) + " of " + std::to_string(count) +
-                         " frames written, " + path_of(0) + " to " + path_of(written - 1) + ", and no partial frame");
-    }
-
-    // Where a run stands: what it renders, and what it has done so far.
-    struct Progress {
-        Aov aov = Aov::color;
-        bool eight_bit = true;
-        std::vector<CameraDesc> views;  // frame k's camera
-        std::vector<LightDesc> lights;  // as the scene states them; camera-space ones turn with each view
-        std::optional<OutlineStyle> outline;
-        double load_ms = 0, build_ms = 0, render_ms = 0, write_ms = 0;
-        unsigned written = 0;  // frames
-        Stopwatch watch;
-    };
-
-    // One frame's pixels as the image --aov asks for; `seen` is set if any pixel hit.
-    // Outlines are drawn as the bands come in, each band's rows once the rows below
-    // that they look at are in (BandOutliner).
-    Image render_image(Renderer &renderer, const kernel::FrameParams &frame, const Progress &p, bool &seen) const {
-        Image image;
-        image.samples.reserve(std::size_t(frame.width) * frame.height * (p.aov == Aov::depth ? 1 : 3));
-        std::optional<BandOutliner> outliner;
-        if (p.outline) outliner.emplace(*p.outline, frame.height);
-        for (RowRange band : bands(frame.width, frame.height, flags.band_rows, kRenderBandBytes)) {
-            Frame rows = renderer.render_rows(band);
-            seen = seen || std::any_of(rows.pixels.begin(), rows.pixels.end(),
-                                       [](const kernel::PixelOut &pixel) { return pixel.id != 0; });
-            if (outliner) rows = outliner->add(rows);
-            if (rows.height > 0) append_rows(image, aov_image(rows, p.aov, p.eight_bit, preview));
-        }
-        return image;
-    }
-
-    void write_frame(Progress &p, Image image) const {
-        p.watch.restart();
-        write_image(path_of(p.written), std::move(image), &interrupt_requested());
-        p.write_ms += p.watch.milliseconds();
-        ++p.written;
-    }
-
-    // Every frame but the last written as it is done; the last one returned, to be
-    // written once the renderer and the scene are freed, as a single image is.
-    Image render_frames(Renderer &renderer, DeviceScene &scene, Progress &p) const {
-        const kernel::FrameParams frame = scene.frame;
-        renderer.set_scene(scene);
-        if (renderer.holds_own_copy()) release_arrays(scene);  // the device's copy is the one rendered
-        ProgressBar bar(std::uint64_t(frame.width) * frame.height * p.views.size(), !flags.quiet);
-        Attachment attached(renderer, bar);
-        for (unsigned k = 0;; ++k) {
-            if (k > 0) {
-                set_view(scene, p.views[k], p.lights);
-                renderer.set_view(scene);
-                p.watch.restart();
-            }
-            if (frames) bar.set_label("frame " + std::to_string(k + 1) + "/" + std::to_string(p.views.size()));
-            bool seen = false;
-            Image image = render_image(renderer, frame, p, seen);
-            p.render_ms += p.watch.milliseconds();
-            if (!seen && frame.cylinder_count > 0 && !flags.quiet) {
-                const std::string which = frames ? " in frame " + std::to_string(k) : "";
-                std::fprintf(stderr, "cylcast: warning: %s: no cylinder is in view%s\n", flags.scene.c_str(), which.c_str());
-            }
-            stop_if_interrupted();  // the renderers look at the flag only while they render
-            check_validation();
-            if (k + 1 == p.views.size()) return image;
-            write_frame(p, std::move(image));
-        }
-    }
-
     void run() {
-        Progress p;
-        p.aov = *parse_aov(aov_name);
-        p.eight_bit = check_output_path(path_of(0)) == FileFormat::png;
-        check_aov_encoding(p.aov, p.eight_bit, preview);  // before the render, not after
-        p.outline = outline_style(p.aov);
-        // auto may end on the CPU: both its renderers are counted. An outline holds the
-        // band, its window with the halos, and the rows outlined.
-        RenderShape shape{.band_budget = kRenderBandBytes,
-                          .bands_held = p.outline ? 3u : 1u,
-                          .image_channels = p.aov == Aov::depth ? 1u : 3u,
-                          .png = p.eight_bit,
-                          .vulkan = backend() != Backend::cpu,
-                          .wide_layout = backend() != Backend::vulkan};
-        Scene read = flags.read(shape, p.load_ms);
-        check_aov_encoding(p.aov, p.eight_bit, preview, read.transparent);
-        if (p.aov != Aov::color) keep_centre_rays_only(read);
-        p.views = cameras(read);
-        float reach = 0;  // the boxes hold every frame's rays
-        for (const CameraDesc &camera : p.views) reach = std::max(reach, ray_origin_reach(camera, read.image));
-        read.camera = p.views[0];
-        read.has_camera = true;
-        flags.warn(read);
-        p.lights = read.lights;
-        const std::uint64_t cylinders = read.cylinders.size();
-        const ImageDesc image_size = read.image;
-        p.watch.restart();
-        auto [scene, renderer] = flags.build(
-            std::move(read), [this] { return make_renderer(flags.options(backend())); }, false, p.build_ms, reach);
-        if (renderer->walks_wide_layout()) {
-            Stopwatch widen_watch;
-            add_wide_layout(scene);
-            p.build_ms += widen_watch.milliseconds();
-        }
-        p.render_ms = -p.build_ms;  // the renderer's set-up beyond the build counts as render
-        const std::string description = renderer->description();
-        const kernel::FrameParams frame = scene.frame;
-        const std::uint64_t estimate = estimate_with(shape, cylinders, image_size, scene);
-        try {
-            Image last;
-            keep_on_failure(renderer, [&] { last = render_frames(*renderer, scene, p); });
-            renderer.reset();
-            scene = DeviceScene{};  // not needed by the encoding
-            write_frame(p, std::move(last));
-        } catch (const Cancelled &) {
-            throw interrupted(p.written, p.views.size());
-        }
+        api::RenderRequest request;
+        request.aov = api::aov_from_name(aov_name);
+        request.frames = frames.value_or(0);
+        request.orbit_degrees = orbit_degrees;
+        request.preview = preview;
+        request.view = flags.view_of();
+        api::check_output(frames ? api::frame_path(output, 0) : output, request.aov, preview);  // before the render
+        request.outline = outline(request.aov);
+        double load_ms = 0;
+        api::Scene scene = flags.read(load_ms);
+        BarHook bar(!flags.quiet);
+        api::Session session(flags.options(backend(), bar));
+        const api::RenderReport report = session.render_to_files(std::move(scene), request, output);
+        bar.finish();
+        session.close();
         if (!flags.quiet) {
-            const std::string what = frames ? std::to_string(p.views.size()) + " frames " + output : output;
-            std::printf("%s: %ux%u %s, %s, %s, %.1f ms\n", what.c_str(), frame.width, frame.height, aov_name.c_str(),
-                        count_of(frame.cylinder_count, "cylinder").c_str(), description.c_str(), p.render_ms);
+            const std::string what = frames ? std::to_string(report.frames_written) + " frames " + output : output;
+            std::printf("%s: %ux%u %s, %s, %s, %.1f ms\n", what.c_str(), report.width, report.height, aov_name.c_str(),
+                        count_of(report.cylinders, "cylinder").c_str(), report.renderer.c_str(), report.render_ms);
         }
         if (!flags.stats) return;
-        if (!flags.backend_choice.empty()) std::fprintf(stderr, "stats: %s\n", flags.backend_choice.c_str());
-        print_stats(p.load_ms, p.build_ms, p.render_ms, p.write_ms, estimate);
+        if (!report.backend_choice.empty()) std::fprintf(stderr, "stats: %s\n", report.backend_choice.c_str());
+        print_stats(load_ms, report, report.write_ms);
     }
 };
 
@@ -497,40 +285,39 @@ struct ConvertCommand {
         cmd->add_option("input", flags.scene, "Molecule (.pdb, .ent, .cif, .mmcif, also .gz), neuron (.swc), table "
                         "(.csv) or scene file (.json)")->required();
         flags.add_input_to(*cmd);
-        cmd->add_option("--width", flags.overrides.width, "Override the image width");
-        cmd->add_option("--height", flags.overrides.height, "Override the image height");
-        cmd->add_option("--spp", flags.overrides.spp, "Override the samples per pixel");
+        cmd->add_option("--width", flags.input.width, "Override the image width");
+        cmd->add_option("--height", flags.input.height, "Override the image height");
+        cmd->add_option("--spp", flags.input.spp, "Override the samples per pixel");
         cmd->add_flag("-q,--quiet", flags.quiet, "Print nothing on success");
         cmd->add_option("-o,--output", output, "Scene file to write (.json)")->required();
         cmd->final_callback([this] { run(); });
     }
 
     void run() {
-        check_scene_output_path(output);
-        RenderShape shape{};
+        api::check_scene_output(output);
         double load_ms = 0;
-        Scene scene = flags.read_framed(shape, load_ms);
-        flags.warn(scene);
-        stop_if_interrupted();
-        write_scene_file(output, scene, &interrupt_requested());
-        if (!flags.quiet) std::printf("%s: %s\n", output.c_str(), count_of(scene.cylinders.size(), "cylinder").c_str());
+        const api::Scene scene = flags.read(load_ms);
+        BarHook bar(false);
+        api::Session session(flags.options(api::Backend::cpu, bar));
+        session.write_scene(scene, flags.view_of(), output);
+        if (!flags.quiet) std::printf("%s: %s\n", output.c_str(), count_of(scene.cylinder_count(), "cylinder").c_str());
     }
 };
 
 // ---- check ----------------------------------------------------------------------
 
-void print_reports(const std::vector<AovComparison> &reports) {
+void print_reports(const std::vector<api::AovComparison> &reports) {
     std::printf("  %-7s %10s %10s %10s %15s\n", "aov", "compared", "identical", "different", "max difference");
-    for (const AovComparison &r : reports) {
+    for (const api::AovComparison &r : reports) {
         // An id differs or not: a largest difference means nothing for it.
-        const std::string largest = r.aov == Aov::id ? "-" : [&] {
+        const std::string largest = r.aov == api::Aov::id ? "-" : [&] {
             char text[32];
-            std::snprintf(text, sizeof text, "%.9g", r.stats.max_difference);
+            std::snprintf(text, sizeof text, "%.9g", r.max_difference);
             return std::string(text);
         }();
-        std::printf("  %-7s %10zu %10zu %10zu %15s", aov_name(r.aov), r.stats.compared, r.stats.identical,
-                    r.stats.different, largest.c_str());
-        if (r.aov == Aov::id) std::printf("   %zu off silhouettes", r.stats.off_silhouette);
+        std::printf("  %-7s %10zu %10zu %10zu %15s", api::name_of(r.aov), r.compared, r.identical, r.different,
+                    largest.c_str());
+        if (r.aov == api::Aov::id) std::printf("   %zu off silhouettes", r.off_silhouette);
         std::printf("   %s\n", r.pass ? "ok" : "FAIL");
     }
 }
@@ -550,75 +337,37 @@ struct CheckCommand {
         cmd->final_callback([this] { run(); });
     }
 
+    api::Tolerance tolerance_of() const {
+        if (tolerance == "exact") return api::Tolerance::exact;
+        return tolerance == "gpu" ? api::Tolerance::gpu : api::Tolerance::automatic;
+    }
+
     void run() {
-        double load_ms = 0, build_ms = 0;
-        RenderShape shape{.bands_held = 2, .vulkan = true, .wide_layout = true, .compares = true};
-        Scene read = flags.read_framed(shape, load_ms);
-        flags.warn(read);
-        const std::uint64_t cylinders = read.cylinders.size();
-        const ImageDesc image_size = read.image;
-        auto make_vulkan = [this] {
-            try {
-                return std::make_unique<VulkanRenderer>(flags.options(Backend::vulkan).vulkan);
-            } catch (const NoDeviceError &e) {
-                throw NoDeviceError(std::string("check needs a Vulkan device: ") + e.what());
-            }
-        };
-        auto [scene, vulkan] = flags.build(std::move(read), make_vulkan, true, build_ms);
-        std::unique_ptr<Renderer> cpu = make_renderer(flags.options(Backend::cpu));
-        const std::uint64_t estimate = estimate_with(shape, cylinders, image_size, scene);
-        Tolerance tol;
-        tol.exact = tolerance == "exact" || (tolerance == "auto" && vulkan->is_lavapipe());
-
-        // Band by band, so that a 16384x16384 check holds two bands, not two images.
-        FrameComparison comparison(tol);
-        double gpu_ms = 0, cpu_ms = 0;
-        keep_on_failure(vulkan, [&] {
-            vulkan->set_scene(scene);
-            cpu->set_scene(scene);
-            std::vector<RowRange> bands_checked = bands(scene.width(), scene.height(), flags.band_rows);
-            std::uint64_t rows_rendered = 0;  // the bands overlap by a row, for the silhouettes
-            for (RowRange band : bands_checked) rows_rendered += FrameComparison::rows_for(band, scene.height()).count;
-            ProgressBar bar(2 * rows_rendered * scene.width(), !flags.quiet);
-            Attachment vulkan_attached(*vulkan, bar);
-            Attachment cpu_attached(*cpu, bar);
-            for (RowRange band : bands_checked) {
-                RowRange rows = FrameComparison::rows_for(band, scene.height());
-                Stopwatch watch;
-                Frame gpu = vulkan->render_rows(rows);
-                gpu_ms += watch.milliseconds();
-                watch.restart();
-                Frame reference = cpu->render_rows(rows);
-                cpu_ms += watch.milliseconds();
-                comparison.add(reference, gpu, band);
-            }
-        });
-        std::string gpu_name = vulkan->description();
-        vulkan.reset();
-        stop_if_interrupted();  // during the last band's comparison, which does not look
-        check_validation();
-
-        if (flags.stats) print_stats(load_ms, build_ms, gpu_ms + cpu_ms, 0, estimate);
-        std::vector<AovComparison> reports = comparison.results();
-        bool pass = comparison.pass();
-        result = pass ? kExitOk : kExitDiffers;
-        if (flags.quiet && pass) return;
-        std::printf("%s: %ux%u, %u spp, %s, %s\n", flags.scene.c_str(), scene.width(), scene.height(),
-                    kernel::sample_count(scene.frame), count_of(scene.frame.cylinder_count, "cylinder").c_str(),
-                    count_of(scene.frame.light_count, "light").c_str());
-        std::printf("  %s (%.1f ms) against %s (%.1f ms), tolerance %s\n", cpu->description().c_str(), cpu_ms,
-                    gpu_name.c_str(), gpu_ms, tol.exact ? "exact" : "gpu");
-        print_reports(reports);
-        std::printf("%s\n", pass ? "agree" : "DIFFER");
+        double load_ms = 0;
+        const api::Scene scene = flags.read(load_ms);
+        BarHook bar(!flags.quiet);
+        api::Session session(flags.options(api::Backend::vulkan, bar));
+        const api::CheckResult r = session.check(scene, tolerance_of(), flags.view_of());
+        bar.finish();
+        session.close();
+        if (flags.stats) print_stats(load_ms, r.report, 0);
+        result = r.pass ? kExitOk : kExitDiffers;
+        if (flags.quiet && r.pass) return;
+        std::printf("%s: %ux%u, %u spp, %s, %s\n", flags.scene.c_str(), r.report.width, r.report.height,
+                    r.report.samples, count_of(r.report.cylinders, "cylinder").c_str(),
+                    count_of(r.report.lights, "light").c_str());
+        std::printf("  %s (%.1f ms) against %s (%.1f ms), tolerance %s\n", r.cpu.c_str(), r.cpu_ms, r.vulkan.c_str(),
+                    r.vulkan_ms, r.exact ? "exact" : "gpu");
+        print_reports(r.aovs);
+        std::printf("%s\n", r.pass ? "agree" : "DIFFER");
     }
 };
 
 // ---- diff -----------------------------------------------------------------------
 
 struct DiffCommand {
-    std::string first, second, heat;
-    bool ids = false;
-    double tolerance = 0;
+    std::string first, second;
+    api::DiffOptions options;
     double max_fraction = 0;
     int result = kExitOk;
 
@@ -626,40 +375,20 @@ struct DiffCommand {
         CLI::App *cmd = app.add_subcommand("diff", "Compare two images of the same size");
         cmd->add_option("a", first, "First image (.png or .pfm)")->required();
         cmd->add_option("b", second, "Second image")->required();
-        cmd->add_option("-o,--output", heat, "Write a heat map of the differences (.png)");
-        cmd->add_flag("--id", ids, "The images are id AOVs: report differences away from silhouettes");
-        cmd->add_option("--tolerance", tolerance, "Largest per-channel difference that counts as equal (file units)")
+        cmd->add_option("-o,--output", options.heat_map, "Write a heat map of the differences (.png)");
+        cmd->add_flag("--id", options.ids, "The images are id AOVs: report differences away from silhouettes");
+        cmd->add_option("--tolerance", options.tolerance, "Largest per-channel difference that counts as equal (file units)")
             ->check(CLI::NonNegativeNumber);
         cmd->add_option("--max-fraction", max_fraction, "Fraction of pixels allowed beyond the tolerance")
             ->check(CLI::Range(0.0, 1.0));
         cmd->final_callback([this] { run(); });
     }
 
-    // An id image's ids, or an InputError naming its file.
-    static std::vector<std::uint32_t> ids_of(const Image &image, const std::string &path) {
-        try {
-            return decode_ids(image);
-        } catch (const InputError &e) {
-            throw InputError(path + ": " + e.what());
-        }
-    }
-
     void run() {
-        if (!heat.empty()) check_output_path(heat);
-        Image a = read_image(first), b = read_image(second);
-        if (a.width != b.width || a.height != b.height) {
-            auto size = [](const Image &i) { return std::to_string(i.width) + "x" + std::to_string(i.height); };
-            throw InputError(first + " is " + size(a) + " but " + second + " is " + size(b));
-        }
-        DiffStats s;
-        if (ids) {
-            s = diff_ids(a.width, a.height, ids_of(a, first), ids_of(b, second));
-        } else {
-            s = diff_values(a, b, tolerance);
-        }
-        bool pass = double(s.beyond) <= max_fraction * double(s.compared) && s.off_silhouette == 0;
-        if (!heat.empty()) write_image(heat, heat_map(a, b), &interrupt_requested());
-        if (ids) {  // an id is the same or another: no difference to measure, no tolerance
+        options.cancel = &interrupt_requested();
+        const api::DiffResult s = api::diff_files(first, second, options);
+        const bool pass = double(s.beyond) <= max_fraction * double(s.compared) && s.off_silhouette == 0;
+        if (options.ids) {  // an id is the same or another: no difference to measure, no tolerance
             std::printf("compared %zu pixels: %zu identical, %zu with another id (%zu on silhouettes, %zu off them)",
                         s.compared, s.identical, s.different, s.different - s.off_silhouette, s.off_silhouette);
         } else {
@@ -674,15 +403,13 @@ struct DiffCommand {
 // ---- devices --------------------------------------------------------------------
 
 void list_devices(bool validate) {
-    Instance instance(validate || validation_requested_by_environment());
-    std::vector<PhysicalDeviceInfo> devices = instance.physical_devices();
-    unsigned chosen = default_device(devices);
+    const std::vector<api::DeviceInfo> devices = api::devices(validate);
     for (unsigned i = 0; i < devices.size(); ++i) {
-        const PhysicalDeviceInfo &d = devices[i];
-        const char *why = d.unusable();
-        std::printf("%c %u: %s (%s, Vulkan %u.%u.%u)%s%s%s\n", i == chosen ? '*' : ' ', i, d.name.c_str(),
-                    device_type_name(d.type), VK_API_VERSION_MAJOR(d.api_version), VK_API_VERSION_MINOR(d.api_version),
-                    VK_API_VERSION_PATCH(d.api_version), why ? " [unusable: " : "", why ? why : "", why ? "]" : "");
+        const api::DeviceInfo &d = devices[i];
+        const bool unusable = !d.unusable.empty();
+        std::printf("%c %u: %s (%s, Vulkan %u.%u.%u)%s%s%s\n", d.is_default ? '*' : ' ', i, d.name.c_str(),
+                    d.type.c_str(), d.api_major, d.api_minor, d.api_patch, unusable ? " [unusable: " : "",
+                    d.unusable.c_str(), unusable ? "]" : "");
     }
     std::printf("(* the default; pick another with --device N)\n");
 }
@@ -730,7 +457,7 @@ void suggest_options(const CLI::App &app, int argc, char **argv) {
 int run(int argc, char **argv) {
     CLI::App app{"cylcast: a headless Vulkan compute ray-caster of capped cylinders, cross-checked on the CPU"};
     app.require_subcommand(1);
-    app.set_version_flag("--version", "cylcast 1.0.0");
+    app.set_version_flag("--version", std::string("cylcast ") + api::version());
     RenderCommand render;
     CheckCommand check;
     ConvertCommand convert;
@@ -752,7 +479,6 @@ int run(int argc, char **argv) {
         app.exit(e);
         return kExitBadInput;
     }
-    check_validation();
     return check.result != kExitOk ? check.result : diff.result;
 }
 
@@ -762,10 +488,10 @@ int run_cli(int argc, char **argv) {
     install_interrupt_handler();
     try {
         return run(argc, argv);
-    } catch (const Cancelled &e) {
+    } catch (const api::Cancelled &e) {
         std::fprintf(stderr, "cylcast: %s\n", e.what());
         return interrupted_exit_code();
-    } catch (const InputError &e) {
+    } catch (const api::InputError &e) {
         std::fprintf(stderr, "cylcast: %s\n", e.what());
         return kExitBadInput;
     } catch (const std::exception &e) {

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "image/output_file.h"
+#include "cylcast/tools.h"
 
 namespace cylcast {
 namespace {
@@ -31,7 +31,7 @@ extern "C" void on_interrupt(int signal) {
     std::int64_t now = monotonic_ns();
     std::int64_t first = first_signal_ns.load();
     if (first != 0 && now - first > 1000000000) {
-        discard_pending_temporary();
+        api::discard_pending_outputs();
         _exit(128 + signal);
     }
     if (first == 0) first_signal_ns.store(now);
@@ -69,6 +69,10 @@ std::string duration_text(double seconds) {
     return text;
 }
 
+double ProgressBar::elapsed_ms() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+}
+
 void ProgressBar::set_label(std::string label) {
     label_ = std::move(label);
 }
@@ -81,7 +85,7 @@ double ProgressBar::seconds_left(double now_ms) const {
 
 void ProgressBar::add(std::uint64_t done) {
     done_ = std::min(total_, done_ + done);
-    double now = since_start_.milliseconds();
+    double now = elapsed_ms();
     announce_if_long(now);
     if (!shown_ || now - last_draw_ms_ < 100) return;
     last_draw_ms_ = now;
@@ -107,7 +111,7 @@ void ProgressBar::draw() {
     char bar[kWidth + 1];
     for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
     bar[kWidth] = '\0';
-    const double now = since_start_.milliseconds(), left = seconds_left(now);
+    const double now = elapsed_ms(), left = seconds_left(now);
     const std::string eta = left < 0 ? "" : ", " + duration_text(left) + " left";
     std::fprintf(stderr, "\r%s [%s] %3d%%  %.1f s%s ", label_.c_str(), bar, int(fraction * 100), now / 1000,
                  eta.c_str());

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "util/stopwatch.h"
+#include <chrono>
 
 namespace cylcast {
 
@@ -45,7 +45,8 @@ private:
     bool shown_;
     bool announced_ = false;
     bool drawn_ = false;
-    Stopwatch since_start_;
+    double elapsed_ms() const;
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
     double last_draw_ms_ = -1e9;
     std::string label_ = "rendering";
 };

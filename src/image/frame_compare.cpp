@@ -29,7 +29,8 @@ void FrameComparison::add(const Frame &a, const Frame &b, RowRange band) {
 
 std::vector<AovComparison> FrameComparison::results() const {
     std::vector<AovComparison> out;
-    for (Aov aov : {Aov::color, Aov::id, Aov::depth, Aov::normal}) {
+    for (const AovInfo &info : kAovs) {
+        const Aov aov = info.aov;
         const DiffStats &s = totals_[int(aov)];
         bool pass = tolerance_.exact ? s.different == 0
                                      : s.off_silhouette == 0 &&

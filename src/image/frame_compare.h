@@ -42,7 +42,7 @@ public:
 
 private:
     Tolerance tolerance_;
-    DiffStats totals_[4];  // indexed by Aov
+    DiffStats totals_[kAovCount];  // indexed by Aov
 };
 
 }  // namespace cylcast

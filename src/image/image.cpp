@@ -11,8 +11,6 @@
 namespace cylcast {
 namespace {
 
-constexpr const char *kAovNames[] = {"color", "id", "depth", "normal"};
-
 float unit_to_byte(float v) {
     return std::round(std::clamp(v, 0.0f, 1.0f) * 255.0f);
 }
@@ -26,14 +24,28 @@ Image blank(const Frame &frame, unsigned channels, bool eight_bit) {
 }  // namespace
 
 std::optional<Aov> parse_aov(std::string_view name) {
-    for (int i = 0; i < 4; ++i) {
-        if (name == kAovNames[i]) return Aov(i);
+    for (const AovInfo &info : kAovs) {
+        if (name == info.name) return info.aov;
     }
     return std::nullopt;
 }
 
 const char *aov_name(Aov aov) {
-    return kAovNames[int(aov)];
+    return kAovs[int(aov)].name;
+}
+
+unsigned aov_channels(Aov aov, bool alpha) {
+    return aov == Aov::color && alpha ? 4 : kAovs[int(aov)].channels;
+}
+
+std::string aov_choices() {
+    std::string text;
+    for (std::size_t i = 0; i < kAovCount; ++i) {
+        text += i == 0 ? "\"" : i + 1 == kAovCount ? " or \"" : ", \"";
+        text += kAovs[i].name;
+        text += "\"";
+    }
+    return text;
 }
 
 namespace {

@@ -19,7 +19,7 @@
 #include <string>
 #include <thread>
 
-#include "image/output_file.h"
+#include "util/output_file.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
 #include "util/read_file.h"

@@ -1,7 +1,7 @@
 // Image files: 8-bit PNG (stb) and 32-bit float PFM, chosen by the extension.
 // Writes go to a temporary file beside the target, renamed over it only when
 // complete: a failed or interrupted run never leaves a partial file or clobbers an
-// old one (image/output_file.h).
+// old one (util/output_file.h).
 #pragma once
 
 #include <atomic>

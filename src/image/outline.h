@@ -19,7 +19,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "render/renderer.h"
+#include "frame/frame.h"
 
 namespace cylcast {
 

@@ -146,16 +146,18 @@ float origin_reach(const kernel::CameraRays &rays, unsigned width, unsigned heig
 // The cylinders in the order the BVH's leaves name them, each keeping its index.
 // Rays start at the eye or at a hit, anywhere on a cylinder (within its radius of the
 // axis' ends' coordinates), so boxes are padded for the largest of those.
-void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, float reach, DeviceScene &out) {
-    out.cylinders.reserve(scene.cylinders.size());
+void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders,
+                     LargeVector<CylinderDesc> *consumed, unsigned threads, bool wide_layout, float reach,
+                     DeviceScene &out) {
+    out.cylinders.reserve(cylinders.size());
     MaterialTable materials(scene.material.specular);
-    for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
-        const CylinderDesc &c = scene.cylinders[i];
+    for (std::size_t i = 0; i < cylinders.size(); ++i) {
+        const CylinderDesc &c = cylinders[i];
         out.cylinders.push_back(device_cylinder(c, std::uint32_t(i), materials.entry(c, i)));
         reach = std::max({reach, largest_coordinate(c.base) + c.radius, largest_coordinate(c.top) + c.radius});
     }
     out.materials = materials.weights();
-    release(scene.cylinders);
+    if (consumed != nullptr) release(*consumed);
     out.reach = reach;
     Bvh bvh = build_bvh(out.cylinders, threads, reach);
     permute(out.cylinders, bvh.order);
@@ -164,7 +166,7 @@ void build_hierarchy(Scene &scene, unsigned threads, bool wide_layout, float rea
     out.bvh_depth = bvh.depth;
 }
 
-void keep_centre_rays_only(Scene &scene) {
+void keep_centre_rays_only(SceneSettings &scene) {
     scene.image.spp = 1;
     scene.lights.clear();
     scene.occlusion.samples = 0;
@@ -218,7 +220,12 @@ std::vector<std::uint32_t> light_texels(const DeviceScene &scene) {
 }
 
 DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout, float reach) {
-    if (!scene.has_camera) frame_scene(scene, {});
+    return prepare_scene(scene, scene.cylinders, &scene.cylinders, threads, wide_layout, reach);
+}
+
+DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &cylinders,
+                          LargeVector<CylinderDesc> *consumed, unsigned threads, bool wide_layout, float reach) {
+    if (!scene.has_camera) frame_scene(scene, cylinders, {});
     DeviceScene out;
     kernel::FrameParams &f = out.frame;
     f.width = unsigned(scene.image.width);
@@ -229,18 +236,18 @@ DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout, float
     f.shininess = unsigned(scene.material.shininess);
     // The bounds are a pass over every cylinder: made only for what follows them.
     const bool automatic_reach = scene.occlusion.samples > 0 && scene.occlusion.distance <= 0;
-    if (automatic_reach || (scene.fog.enabled && scene.fog.automatic)) out.bounds = bounding_sphere(scene.cylinders);
+    if (automatic_reach || (scene.fog.enabled && scene.fog.automatic)) out.bounds = bounding_sphere(cylinders);
     out.fog = scene.fog;
     f.occlusion_rays = unsigned(scene.occlusion.samples);
     f.occlusion_reach = automatic_reach ? float(out.bounds.radius * kAutomaticOcclusionShare)
                                         : scene.occlusion.distance;
-    f.cylinder_count = unsigned(scene.cylinders.size());
+    f.cylinder_count = unsigned(cylinders.size());
     f.samples = unsigned(scene.image.spp);
     f.shadows = scene.shadows ? 1u : 0u;
     set_view(out, scene.camera, scene.lights);
 
     reach = std::max(reach, ray_origin_reach(scene.camera, scene.image));
-    build_hierarchy(scene, threads, wide_layout, reach, out);
+    build_hierarchy(scene, cylinders, consumed, threads, wide_layout, reach, out);
     f.node_count = unsigned(out.nodes.size());
     f.root = out.nodes.empty() ? kernel::NO_NODE : kernel::node_ref(out.nodes[0]);
     return out;

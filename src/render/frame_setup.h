@@ -40,7 +40,7 @@ struct DeviceScene {
 // A render that writes no colour needs the centre ray alone (trace.h): one sample a
 // pixel, no light and no occlusion, whose ids, depths and normals are the full
 // render's to the bit.
-void keep_centre_rays_only(Scene &scene);
+void keep_centre_rays_only(SceneSettings &scene);
 
 // `threads` builds the BVH (0: one per hardware thread). The wide layout, which only
 // the CPU backend walks, is left out without `wide_layout`; add_wide_layout adds it.
@@ -50,6 +50,10 @@ void keep_centre_rays_only(Scene &scene);
 // for rays that start at coordinates up to `reach` (ray_origin_reach), and at least
 // for the scene's own camera: a turntable passes the largest of all its frames.
 DeviceScene prepare_scene(Scene scene, unsigned threads = 0, bool wide_layout = true, float reach = 0);
+// The same from the settings and the cylinders apart; `consumed`, where given (the
+// cylinders themselves, which nothing reads after), is freed once converted.
+DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &cylinders,
+                          LargeVector<CylinderDesc> *consumed, unsigned threads, bool wide_layout, float reach);
 // The largest coordinate of any camera ray's origin under `camera`.
 float ray_origin_reach(const CameraDesc &camera, const ImageDesc &image);
 // Another view of the same cylinders: the camera and the lights (lights in the

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "kernel/kernel.h"
-#include "render/renderer.h"
+#include "frame/frame.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
 
@@ -31,12 +31,12 @@ std::uint64_t band_rows(const ImageDesc &image, const RenderShape &shape) {
     return bands(unsigned(image.width), unsigned(image.height), shape.band_rows, shape.band_budget).front().count;
 }
 
-void check_samples(const std::string &file, const Scene &scene) {
-    std::uint64_t pixels = std::uint64_t(scene.image.width) * std::uint64_t(scene.image.height);
-    std::uint64_t samples = pixels * std::uint64_t(scene.image.spp);
+void check_samples(const std::string &file, const ImageDesc &image) {
+    std::uint64_t pixels = std::uint64_t(image.width) * std::uint64_t(image.height);
+    std::uint64_t samples = pixels * std::uint64_t(image.spp);
     if (samples <= kMaxTotalSamples) return;
-    throw InputError(file + ": " + std::to_string(scene.image.width) + "x" + std::to_string(scene.image.height) +
-                     " at " + std::to_string(scene.image.spp) + " spp is " + std::to_string(samples) +
+    throw InputError(file + ": " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                     " at " + std::to_string(image.spp) + " spp is " + std::to_string(samples) +
                      " samples, more than the limit of " + std::to_string(kMaxTotalSamples) + "; at most --spp " +
                      std::to_string(std::max<std::uint64_t>(1, kMaxTotalSamples / pixels)) + " fits this image");
 }
@@ -54,26 +54,24 @@ std::uint64_t largest_fitting(std::uint64_t most, Fits fits) {
 }
 
 // What the run would hold beyond what it holds once the scene is loaded.
-std::uint64_t needed_after_load(const Scene &scene, const RenderShape &shape) {
-    const std::uint64_t held = kProcessBytes + pages(scene.cylinders.size() * kSceneBytesPerCylinder);
-    const std::uint64_t rest = estimate_memory(scene.cylinders.size(), scene.image, shape).after_load();
+std::uint64_t needed_after_load(std::uint64_t cylinders, const ImageDesc &image, const RenderShape &shape) {
+    const std::uint64_t held = kProcessBytes + pages(cylinders * kSceneBytesPerCylinder);
+    const std::uint64_t rest = estimate_memory(cylinders, image, shape).after_load();
     return rest > held ? rest - held : 0;
 }
 
 // What would fit instead: fewer cylinders, or narrower bands, where either can.
-std::string what_fits(const Scene &scene, const RenderShape &shape, std::uint64_t available) {
-    Scene fewer = scene;
-    const std::uint64_t cylinders = largest_fitting(scene.cylinders.size(), [&](std::uint64_t n) {
-        fewer.cylinders.resize(n);
-        return needed_after_load(fewer, shape) <= available;
+std::string what_fits(std::uint64_t count, const ImageDesc &image, const RenderShape &shape, std::uint64_t available) {
+    const std::uint64_t cylinders = largest_fitting(count, [&](std::uint64_t n) {
+        return needed_after_load(n, image, shape) <= available;
     });
     RenderShape narrower = shape;
-    const std::uint64_t rows = largest_fitting(std::uint64_t(scene.image.height), [&](std::uint64_t r) {
+    const std::uint64_t rows = largest_fitting(std::uint64_t(image.height), [&](std::uint64_t r) {
         narrower.band_rows = unsigned(std::max<std::uint64_t>(r, 1));
-        return needed_after_load(scene, narrower) <= available;
+        return needed_after_load(count, image, narrower) <= available;
     });
     std::string fits;
-    if (cylinders > 0 && cylinders < scene.cylinders.size()) fits = std::to_string(cylinders) + " cylinders";
+    if (cylinders > 0 && cylinders < count) fits = std::to_string(cylinders) + " cylinders";
     if (rows >= 1) fits += (fits.empty() ? "" : " or ") + std::string("--band-rows ") + std::to_string(rows);
     return fits.empty() ? "only a smaller image fits" : "at most " + fits + " fit";
 }
@@ -142,15 +140,15 @@ std::optional<std::uint64_t> available_memory(const std::filesystem::path &memin
     return std::nullopt;
 }
 
-void check_resource_limits(const std::string &file, const Scene &scene, const RenderShape &shape,
-                           std::optional<std::uint64_t> available) {
-    check_samples(file, scene);
-    check_cylinder_count(file, scene.cylinders.size());
+void check_resource_limits(const std::string &file, const ImageDesc &image, std::uint64_t cylinders,
+                           const RenderShape &shape, std::optional<std::uint64_t> available) {
+    check_samples(file, image);
+    check_cylinder_count(file, cylinders);
     if (!available) return;
-    std::uint64_t needed = needed_after_load(scene, shape);
+    std::uint64_t needed = needed_after_load(cylinders, image, shape);
     if (needed <= *available) return;
     throw InputError(file + ": the render needs " + size_text(needed) + " more but " + size_text(*available) +
-                     " of memory is available; " + what_fits(scene, shape, *available));
+                     " of memory is available; " + what_fits(cylinders, image, shape, *available));
 }
 
 }  // namespace cylcast

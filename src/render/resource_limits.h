@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "render/renderer.h"
+#include "frame/frame.h"
 #include "scene/scene.h"
 
 namespace cylcast {
@@ -34,7 +34,7 @@ inline constexpr std::uint64_t kDeviceBytesPerCylinder = 48;   // kernel::Cylind
 inline constexpr std::uint64_t kBuildRefBytesPerCylinder = 32; // the builder's box a cylinder
 inline constexpr std::uint64_t kBvhNodeBytes = 32;             // at most 2 nodes a cylinder
 inline constexpr std::uint64_t kWideBytesPerBinaryNode = 24;   // the wide layout: 23 MB for 35 MB of binary nodes
-inline constexpr std::uint64_t kBandBytesPerPixel = 32;        // kernel::PixelOut
+inline constexpr std::uint64_t kBandBytesPerPixel = kPixelRecordBytes;  // kernel::PixelOut
 // check's comparison of a band (image/frame_compare.cpp): two id arrays, a mask, and
 // the two renders' images of one AOV at a time.
 inline constexpr std::uint64_t kCompareBytesPerPixel = 2 * 4 + 1 + 2 * 12;
@@ -79,7 +79,11 @@ std::optional<std::uint64_t> available_memory(const std::filesystem::path &memin
 // Throws InputError naming `file`, the limit hit and what would fit. `available` is
 // compared, after the load, with what the rest of the run will hold beyond the scene
 // it has loaded; with no `available` figure the memory check is skipped.
-void check_resource_limits(const std::string &file, const Scene &scene, const RenderShape &shape,
-                           std::optional<std::uint64_t> available);
+void check_resource_limits(const std::string &file, const ImageDesc &image, std::uint64_t cylinders,
+                           const RenderShape &shape, std::optional<std::uint64_t> available);
+inline void check_resource_limits(const std::string &file, const Scene &scene, const RenderShape &shape,
+                                  std::optional<std::uint64_t> available) {
+    check_resource_limits(file, scene.image, scene.cylinders.size(), shape, available);
+}
 
 }  // namespace cylcast

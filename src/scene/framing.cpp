@@ -98,14 +98,14 @@ CameraDesc orthographic_view(const CameraDesc &camera) {
     return out;
 }
 
-CameraDesc base_camera(const Scene &scene, bool orthographic) {
+CameraDesc base_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, bool orthographic) {
     const Projection projection = orthographic ? Projection::orthographic : Projection::perspective;
-    if (!scene.has_camera) return framing_camera(bounding_sphere(scene.cylinders), scene.image, projection);
+    if (!scene.has_camera) return framing_camera(bounding_sphere(cylinders), scene.image, projection);
     return orthographic ? orthographic_view(scene.camera) : scene.camera;
 }
 
-void frame_scene(Scene &scene, const ViewOptions &options) {
-    scene.camera = base_camera(scene, options.orthographic);
+void frame_scene(SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, const ViewOptions &options) {
+    scene.camera = base_camera(scene, cylinders, options.orthographic);
     if (options.view) scene.camera = orbit(scene.camera, options.view->x, options.view->y);
     scene.has_camera = true;
 }

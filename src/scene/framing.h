@@ -46,8 +46,12 @@ struct ViewOptions {
 
 // The camera the scene is rendered with: framed where the scene has none, made
 // orthographic on request, then orbited by `view`. Sets has_camera.
-void frame_scene(Scene &scene, const ViewOptions &options);
+void frame_scene(SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, const ViewOptions &options);
+inline void frame_scene(Scene &scene, const ViewOptions &options) { frame_scene(scene, scene.cylinders, options); }
 // As frame_scene without the orbit: the camera turntables and views orbit.
-CameraDesc base_camera(const Scene &scene, bool orthographic);
+CameraDesc base_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, bool orthographic);
+inline CameraDesc base_camera(const Scene &scene, bool orthographic) {
+    return base_camera(scene, scene.cylinders, orthographic);
+}
 
 }  // namespace cylcast

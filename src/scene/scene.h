@@ -80,7 +80,8 @@ struct FogDesc {
     glm::vec3 color{0, 0, 0};
 };
 
-struct Scene {
+// Everything but the cylinders: small, copied freely (a render copies it to frame it).
+struct SceneSettings {
     CameraDesc camera;
     bool has_camera = true;  // false: the scene is framed (scene/framing.h) before it is rendered
     ImageDesc image;
@@ -92,6 +93,9 @@ struct Scene {
     FogDesc fog;
     std::vector<LightDesc> lights;
     bool shadows = true;
+};
+
+struct Scene : SceneSettings {
     LargeVector<CylinderDesc> cylinders;
 };
 

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <type_traits>
 
-#include "image/output_file.h"
+#include "util/output_file.h"
 #include "util/error.h"
 
 namespace cylcast {
@@ -88,7 +88,7 @@ void append_cylinder(std::string &out, const CylinderDesc &c) {
 }
 
 // The figure's settings, each only where it differs from the default.
-void append_figure(std::string &out, const Scene &scene) {
+void append_figure(std::string &out, const SceneSettings &scene) {
     if (scene.occlusion.samples > 0) {
         out += "  \"ambient_occlusion\": {\"samples\": " + std::to_string(scene.occlusion.samples);
         if (scene.occlusion.distance > 0) append_member(out, "distance", scene.occlusion.distance);
@@ -115,7 +115,7 @@ void append_figure(std::string &out, const Scene &scene) {
 
 }  // namespace
 
-std::string scene_json(const Scene &scene) {
+std::string scene_json(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders) {
     std::string out = "{\n  \"version\": 1,\n";
     if (scene.has_camera) append_camera(out, scene.camera);
     const ImageDesc &image = scene.image;
@@ -130,11 +130,11 @@ std::string scene_json(const Scene &scene) {
     append_figure(out, scene);
     append_lights(out, scene.lights);
     out += "  \"cylinders\": [";
-    for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
+    for (std::size_t i = 0; i < cylinders.size(); ++i) {
         out += i == 0 ? "\n    " : ",\n    ";
-        append_cylinder(out, scene.cylinders[i]);
+        append_cylinder(out, cylinders[i]);
     }
-    out += scene.cylinders.empty() ? "]\n}\n" : "\n  ]\n}\n";
+    out += cylinders.empty() ? "]\n}\n" : "\n  ]\n}\n";
     return out;
 }
 
@@ -145,8 +145,9 @@ void check_scene_output_path(const std::filesystem::path &path) {
     TemporaryFile probe{OutputTarget(path)};  // as check_output_path does for images
 }
 
-void write_scene_file(const std::filesystem::path &path, const Scene &scene, const std::atomic<bool> *cancel) {
-    write_file_replacing(path, scene_json(scene), cancel);
+void write_scene_file(const std::filesystem::path &path, const SceneSettings &scene,
+                      const LargeVector<CylinderDesc> &cylinders, const std::atomic<bool> *cancel) {
+    write_file_replacing(path, scene_json(scene, cylinders), cancel);
 }
 
 }  // namespace cylcast

@@ -13,11 +13,13 @@ namespace cylcast {
 
 // The scene as JSON, version 1 (docs/scene-format.md): one cylinder a line. A scene
 // without a camera is written without one, and is framed again when read.
-std::string scene_json(const Scene &scene);
+std::string scene_json(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders);
+inline std::string scene_json(const Scene &scene) { return scene_json(scene, scene.cylinders); }
 
 // InputError unless `path` ends in .json and a file can be made there.
 void check_scene_output_path(const std::filesystem::path &path);
-// scene_json written in place of `path`, as images are (image/output_file.h).
-void write_scene_file(const std::filesystem::path &path, const Scene &scene, const std::atomic<bool> *cancel);
+// scene_json written in place of `path`, as images are (util/output_file.h).
+void write_scene_file(const std::filesystem::path &path, const SceneSettings &scene,
+                      const LargeVector<CylinderDesc> &cylinders, const std::atomic<bool> *cancel);
 
 }  // namespace cylcast

@@ -19,9 +19,9 @@ bool inside(const CylinderDesc &c, const glm::dvec3 &p) {
 
 }  // namespace
 
-std::vector<std::string> likely_mistakes(const Scene &scene, const std::string &source) {
+std::vector<std::string> likely_mistakes(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders,
+                                         const std::string &source) {
     std::vector<std::string> out;
-    const LargeVector<CylinderDesc> &cylinders = scene.cylinders;
     bool all_bright = !cylinders.empty();
     for (const CylinderDesc &c : cylinders) all_bright = all_bright && above_one(c.color);
     if (all_bright) {

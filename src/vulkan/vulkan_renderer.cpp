@@ -279,6 +279,14 @@ VulkanRenderer::~VulkanRenderer() {
     }
 }
 
+bool VulkanRenderer::may_still_be_running() const {
+    return pipeline_ && pipeline_->stuck;
+}
+
+void VulkanRenderer::release_scene() {
+    if (!may_still_be_running()) buffers_.reset();
+}
+
 std::string VulkanRenderer::description() const {
     return "vulkan: " + device_->name();
 }

@@ -43,6 +43,10 @@ public:
     // lavapipe rounds every operation as IEEE single precision does and never fuses
     // a multiply-add: its frames match the CPU backend's bit for bit.
     bool is_lavapipe() const { return driver_ == VK_DRIVER_ID_MESA_LLVMPIPE; }
+    bool bit_exact_with_cpu() const override { return is_lavapipe(); }
+    bool may_still_be_running() const override;
+    // The buffers freed; the last submission was waited for.
+    void release_scene() override;
 
 private:
     struct Pipeline;

@@ -1,10 +1,11 @@
-#include "image/output_file.h"
+#include "util/output_file.h"
 
 #include <fcntl.h>
 #include <limits.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -118,6 +119,32 @@ void TemporaryFile::replace_target(const std::atomic<bool> *cancel) {
     std::string message = synced ? "" : system_error(target_.name(), "replaced, but its folder cannot be synced");
     ::close(folder);
     if (!synced) throw RenderError(message);
+}
+
+std::string frame_file_path(const std::string &pattern, unsigned frame) {
+    int conversions = 0;
+    for (std::size_t i = 0; i < pattern.size(); ++i) {
+        if (pattern[i] != '%') continue;
+        if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+            ++i;
+            continue;
+        }
+        std::size_t j = i + 1;
+        if (j < pattern.size() && pattern[j] == '0') ++j;
+        std::size_t digits = 0;
+        while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j])) && digits < 2) ++j, ++digits;
+        if (j >= pattern.size() || pattern[j] != 'd') conversions = -100;
+        ++conversions;
+        i = j;
+    }
+    if (conversions != 1) {
+        throw InputError("-o must hold one frame number such as %04d when --frames is given (%% for a percent sign), got " +
+                         pattern);
+    }
+    char path[4096];
+    const int n = std::snprintf(path, sizeof path, pattern.c_str(), frame);
+    if (n < 0 || std::size_t(n) >= sizeof path) throw InputError("-o is too long, got " + pattern);
+    return path;
 }
 
 void discard_pending_temporary() noexcept {

@@ -60,6 +60,11 @@ void close_file(int fd, const std::string &name);
 // `bytes` as the whole new content of `path`, in the way above.
 void write_file_replacing(const std::filesystem::path &path, std::string_view bytes, const std::atomic<bool> *cancel);
 
+// The file of frame `frame` of a turntable: `pattern` holds one printf-style integer
+// conversion, %d or %0Nd (N of one or two digits); %% is a percent sign. Anything
+// else is an InputError, so the pattern is safe to hand to snprintf.
+std::string frame_file_path(const std::string &pattern, unsigned frame);
+
 // Unlinks the temporary file being written, if there is one. Async-signal-safe: for a
 // signal handler that ends the process, which would leave it behind.
 void discard_pending_temporary() noexcept;

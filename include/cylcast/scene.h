@@ -1,0 +1,104 @@
+// Scenes: cylinders from arrays, or any file `cylcast render` reads, validated.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cylcast/export.h"
+
+namespace cylcast::api {
+
+// A read-only view of a rows x columns array of float, double or bool, strided in
+// bytes, as numpy lays arrays out: a transposed or sliced array is read where it is.
+enum class Element { float32, float64, boolean };
+struct CYLCAST_API ArrayView {
+    const void *data = nullptr;
+    Element element = Element::float32;
+    std::size_t rows = 0;
+    std::size_t columns = 1;
+    std::ptrdiff_t row_stride = 0;     // bytes from a row to the next (0 for one value every row)
+    std::ptrdiff_t column_stride = 0;  // bytes from a column to the next
+
+    ArrayView() = default;
+    ArrayView(const void *data, Element element, std::size_t rows, std::size_t columns, std::ptrdiff_t row_stride,
+              std::ptrdiff_t column_stride)
+        : data(data), element(element), rows(rows), columns(columns), row_stride(row_stride),
+          column_stride(column_stride) {}
+    // C order: `values` holds values.size() / columns rows.
+    ArrayView(std::span<const float> values, std::size_t columns);
+    ArrayView(std::span<const double> values, std::size_t columns);
+    explicit ArrayView(std::span<const bool> values);  // one column
+    bool empty() const { return data == nullptr; }
+};
+
+// The cylinders as columns: N x 3 bases and tops, N radii, and optionally N x 3 linear
+// colours and N caps flags (closed by default). They are checked as the scene file's
+// cylinders are, and an error names the array and the row: "radius[3] must be > 0, got -1".
+struct CylinderArrays {
+    ArrayView base;
+    ArrayView top;
+    ArrayView radius;
+    ArrayView color;  // empty: the scene file's default colour
+    ArrayView caps;   // empty: capped
+};
+
+// How a file is read (`cylcast render`'s input flags).
+struct MoleculeOptions {
+    float bond_radius = 0.15f;  // --bond-radius, in the file's units (Angstrom)
+    int model = 1;              // --model: 1-based, in file order
+    bool hydrogens = true;      // false: --no-hydrogens
+    bool waters = true;         // false: --no-waters
+};
+struct LoadOptions {
+    MoleculeOptions molecule;
+    std::string scene_defaults;    // --scene-defaults: a scene file without cylinders for an imported file
+    std::optional<int> width;      // --width, --height, --spp: replace the file's, checked as its are
+    std::optional<int> height;
+    std::optional<int> spp;
+    bool transparent = false;      // --transparent: alpha is each pixel's coverage
+    unsigned threads = 0;          // parse a large scene file on this many threads (0: one a core)
+};
+
+// A validated scene, cheap to copy (its cylinders are shared, never changed).
+class CYLCAST_API Scene {
+public:
+    // `settings` is a scene file without "cylinders", as JSON text: any of its other
+    // keys ("camera", "image", "lights", "background", ...; docs/scene-format.md),
+    // read by the scene file's own parser, so its rules and messages are the file's.
+    // `source` begins every message: "scene: radius[3] must be > 0, got -1",
+    // "scene: camera.fov must be > 0 and < 180, got 200". Without a "camera", the
+    // scene is framed.
+    static Scene from_arrays(const CylinderArrays &cylinders, std::string_view settings = "{}",
+                             const std::string &source = "scene");
+    // Any file `cylcast render` accepts: a scene file (.json), a molecule (.pdb, .cif,
+    // also .gz), a neuron (.swc) or a table (.csv); an imported file with the settings
+    // of docs/importers.md.
+    static Scene load(const std::filesystem::path &path, const LoadOptions &options = {});
+
+    std::size_t cylinder_count() const;
+    unsigned width() const;
+    unsigned height() const;
+    unsigned samples() const;    // per pixel
+    bool transparent() const;    // behind a transparent background
+    const std::string &source() const;  // the name its messages give it
+    // Lines about a valid scene that is most likely not what was meant (0-255 colours...),
+    // as the command line prints them as warnings.
+    std::vector<std::string> warnings() const;
+
+    struct Data;  // the scene as the renderer reads it (src/api/scene_data.h)
+    const Data &data() const { return *data_; }
+    long data_use_count() const { return data_.use_count(); }
+    explicit Scene(std::shared_ptr<const Data> data) : data_(std::move(data)) {}
+
+private:
+    std::shared_ptr<const Data> data_;
+};
+
+}  // namespace cylcast::api

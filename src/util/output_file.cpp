@@ -9,6 +9,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <optional>
+#include <random>
 
 #include "util/error.h"
 
@@ -18,18 +20,48 @@ namespace {
 // Linux's own limit on the links one path resolution follows (MAXSYMLINKS).
 constexpr int kMaxLinks = 40;
 
-// The temporary a signal handler may have to unlink, in a static buffer because a
-// handler may not allocate. One at a time: cylcast writes one file after another.
-char pending_path[PATH_MAX];
-std::atomic<bool> pending{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler reads it");
+// The temporaries a signal handler may have to unlink, in static slots because a
+// handler may not allocate: one a file being written, on any thread. A slot is taken
+// (free -> filling), filled, then published (-> pending); the handler reads only
+// published ones. Writes past the slots go unrecorded: their temporaries could be
+// left behind by a signal, nothing worse.
+constexpr int kSlots = 64;
+enum Slot : int { kFree, kFilling, kPending };
+char pending_path[kSlots][PATH_MAX];
+std::atomic<int> pending_state[kSlots];
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads it");
 
-void remember_pending(const std::string &path) {
-    pending.store(false);
-    // mkstemp cannot have created a longer path: open() refuses it (ENAMETOOLONG).
-    if (path.size() >= sizeof pending_path) return;
-    std::memcpy(pending_path, path.c_str(), path.size() + 1);
-    pending.store(true);
+int remember_pending(const std::string &path) {
+    // open() refuses a longer path (ENAMETOOLONG), so none was created.
+    if (path.size() >= PATH_MAX) return -1;
+    for (int slot = 0; slot < kSlots; ++slot) {
+        int expected = kFree;
+        if (!pending_state[slot].compare_exchange_strong(expected, kFilling)) continue;
+        std::memcpy(pending_path[slot], path.c_str(), path.size() + 1);
+        pending_state[slot].store(kPending);
+        return slot;
+    }
+    return -1;
+}
+
+void forget_pending(int slot) {
+    if (slot >= 0) pending_state[slot].store(kFree);
+}
+
+// A fresh name beside the target, ".NAME.XXXXXX" with six random letters, created
+// with O_EXCL. Not mkstemp: it creates with mode 0600, and fixing the mode after
+// would need the umask, which can only be read by changing it, for every thread of
+// the process at once. open() applies the umask (and a default ACL) itself.
+int create_unique(std::string &path, mode_t mode) {
+    static constexpr char kLetters[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+    thread_local std::mt19937_64 random{std::random_device{}()};
+    const std::size_t suffix = path.size() - 6;
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        for (std::size_t i = suffix; i < path.size(); ++i) path[i] = kLetters[random() % (sizeof kLetters - 1)];
+        const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, mode);
+        if (fd >= 0 || errno != EEXIST) return fd;
+    }
+    return -1;
 }
 
 std::string system_error(const std::string &name, const char *what) {
@@ -50,13 +82,12 @@ std::filesystem::path follow_links(const std::filesystem::path &given) {
 }
 
 // The old file's permission bits, so that replacing a private file keeps it private,
-// without its set-id and sticky bits; for a new file, those a plain create gives.
-mode_t mode_for(const std::filesystem::path &file) {
+// without its set-id and sticky bits; none for a new file, which gets those a plain
+// create gives.
+std::optional<mode_t> old_mode(const std::filesystem::path &file) {
     struct stat info {};
     if (::stat(file.c_str(), &info) == 0) return info.st_mode & 0777;
-    mode_t mask = umask(0);
-    umask(mask);
-    return 0666 & ~mask;
+    return std::nullopt;
 }
 
 std::filesystem::path folder_of(const std::filesystem::path &file) {
@@ -87,19 +118,20 @@ TemporaryFile::TemporaryFile(const OutputTarget &target) : target_(target) {
     name += target.file.filename().string();
     name += ".XXXXXX";
     path_ = (folder_of(target.file) / name).string();
-    fd_ = mkstemp(path_.data());
+    const std::optional<mode_t> mode = old_mode(target.file);
+    fd_ = create_unique(path_, 0666);
     if (fd_ < 0) throw InputError(system_error(target.name(), "cannot create the output file"));
-    remember_pending(path_);
+    slot_ = remember_pending(path_);
     // Best effort: a file system without permission bits (vfat) refuses, and the file
     // is no less written for that.
-    (void)fchmod(fd_, mode_for(target.file));
+    if (mode) (void)fchmod(fd_, *mode);
 }
 
 TemporaryFile::~TemporaryFile() {
     if (fd_ >= 0) ::close(fd_);
     if (replaced_) return;
     ::unlink(path_.c_str());
-    pending.store(false);
+    forget_pending(slot_);
 }
 
 void TemporaryFile::replace_target(const std::atomic<bool> *cancel) {
@@ -110,7 +142,7 @@ void TemporaryFile::replace_target(const std::atomic<bool> *cancel) {
         throw InputError(message);
     }
     replaced_ = true;
-    pending.store(false);
+    forget_pending(slot_);
     // A folder this process may write but not read cannot be opened to be synced;
     // the file is in place all the same.
     int folder = ::open(folder_of(target_.file).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -148,7 +180,8 @@ std::string frame_file_path(const std::string &pattern, unsigned frame) {
 }
 
 void discard_pending_temporary() noexcept {
-    if (pending.load()) ::unlink(pending_path);
+    for (int slot = 0; slot < kSlots; ++slot)
+        if (pending_state[slot].load() == kPending) ::unlink(pending_path[slot]);
 }
 
 namespace {

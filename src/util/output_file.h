@@ -46,6 +46,7 @@ private:
     OutputTarget target_;
     std::string path_;
     int fd_ = -1;
+    int slot_ = -1;  // among the temporaries a signal handler removes
     bool replaced_ = false;
 };
 
@@ -65,8 +66,8 @@ void write_file_replacing(const std::filesystem::path &path, std::string_view by
 // else is an InputError, so the pattern is safe to hand to snprintf.
 std::string frame_file_path(const std::string &pattern, unsigned frame);
 
-// Unlinks the temporary file being written, if there is one. Async-signal-safe: for a
-// signal handler that ends the process, which would leave it behind.
+// Unlinks the temporary files being written, on any thread. Async-signal-safe: for a
+// signal handler that ends the process, which would leave them behind.
 void discard_pending_temporary() noexcept;
 
 }  // namespace cylcast

@@ -13,9 +13,11 @@ foreach(name kernel scene accel image render cpu vulkan vk_context cli util impo
 endforeach()
 
 # The public API, as the library's users call it.
-add_executable(api_test api_test.cpp test_main.cpp)
-target_link_libraries(api_test PRIVATE cylcast_api GTest::gtest)
-gtest_discover_tests(api_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+foreach(name api session)
+  add_executable(${name}_test ${name}_test.cpp test_main.cpp)
+  target_link_libraries(${name}_test PRIVATE cylcast_api GTest::gtest)
+  gtest_discover_tests(${name}_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+endforeach()
 
 # Tests of the largest scenes take gigabytes: alone, and not in the sanitized run.
 gtest_discover_tests(vulkan_test TEST_FILTER "*LargestScene*" TEST_SUFFIX ".large" DISCOVERY_TIMEOUT 60

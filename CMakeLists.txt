@@ -168,15 +168,14 @@ target_link_libraries(cylcast_bench PRIVATE cylcast_core CLI11::CLI11)
 add_executable(cylcast_import_bench bench/import_bench.cpp)
 target_link_libraries(cylcast_import_bench PRIVATE cylcast_core)
 
-# The Embree 3 peer of bench/peers.py. Optional: cylcast itself needs neither Embree
-# nor simdjson, so a machine without them still builds everything else.
+# The Embree 3 peer of bench/peers.py. Optional: cylcast itself does not need Embree,
+# so a machine without it still builds everything else.
 find_package(embree 3 QUIET)
-find_package(simdjson QUIET)
-if(embree_FOUND AND simdjson_FOUND)
+if(embree_FOUND)
   add_executable(embree_cylinders bench/embree_cylinders.cpp)
   target_link_libraries(embree_cylinders PRIVATE embree simdjson::simdjson PkgConfig::STB Threads::Threads)
 else()
-  message(STATUS "embree 3 or simdjson not found: bench/embree_cylinders.cpp is not built")
+  message(STATUS "embree 3 not found: bench/embree_cylinders.cpp is not built")
 endif()
 
 # --- Tests -----------------------------------------------------------------------

@@ -889,9 +889,9 @@ TEST_F(Cli, ReadmePicturesMatchTheirCommands) {
 void write_ids(const std::string &file, unsigned width, unsigned height,
                const std::vector<std::pair<std::size_t, std::uint32_t>> &set) {
     cylcast::Image image{width, height, 3, true, {}};
-    image.samples.assign(std::size_t(width) * height * 3, 0.0f);
+    image.bytes.assign(std::size_t(width) * height * 3, 0);
     for (const auto &[index, id] : set) {
-        for (int c = 0; c < 3; ++c) image.samples[index * 3 + c] = float((id >> (8 * c)) & 0xffu);
+        for (int c = 0; c < 3; ++c) image.bytes[index * 3 + c] = std::uint8_t((id >> (8 * c)) & 0xffu);
     }
     cylcast::write_image(file, image);
 }
@@ -968,12 +968,12 @@ TEST_F(Cli, DepthToPngIsAGreyRamp) {
     ASSERT_LT(near, far);
     std::size_t background = 0, nearest = 0, farthest = 0;
     for (std::size_t i = 0; i < grey.pixel_count(); ++i) {
-        EXPECT_EQ(grey.samples[i], cylcast::depth_ramp_level(depth.samples[i], near, far)) << i;
-        background += grey.samples[i] == 0;
-        nearest += grey.samples[i] == 255;
-        farthest += grey.samples[i] == 32;
+        EXPECT_EQ(grey.bytes[i], cylcast::depth_ramp_level(depth.samples[i], near, far)) << i;
+        background += grey.bytes[i] == 0;
+        nearest += grey.bytes[i] == 255;
+        farthest += grey.bytes[i] == 32;
         if (std::isfinite(depth.samples[i])) {
-            EXPECT_GE(grey.samples[i], 32) << i;
+            EXPECT_GE(grey.bytes[i], 32) << i;
         }
     }
     EXPECT_GT(background, 0u);
@@ -997,7 +997,7 @@ TEST_F(Cli, IdPreviewIsFalseColours) {
     std::size_t black = 0;
     for (std::size_t i = 0; i < ids.size(); ++i) {
         const std::array<std::uint8_t, 3> c = cylcast::id_preview_color(ids[i]);
-        for (int k = 0; k < 3; ++k) EXPECT_EQ(preview.pixel(i)[k], c[k]) << i;
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(preview.sample(i, k), c[k]) << i;
         black += ids[i] == 0;
     }
     EXPECT_GT(black, 0u);
@@ -1105,9 +1105,11 @@ TEST_F(Cli, OutlinesDarkenThePngAtTheSilhouette) {
     const std::vector<std::uint32_t> ids = cylcast::decode_ids(cylcast::read_image(path("id.png")));
     std::size_t changed = 0;
     for (std::size_t i = 0; i < ids.size(); ++i) {
-        if (std::equal(ink.pixel(i), ink.pixel(i) + 3, plain.pixel(i))) continue;
+        if (ink.sample(i, 0) == plain.sample(i, 0) && ink.sample(i, 1) == plain.sample(i, 1) &&
+            ink.sample(i, 2) == plain.sample(i, 2))
+            continue;
         ++changed;
-        EXPECT_TRUE(ink.pixel(i)[0] == 0 && ink.pixel(i)[1] == 0 && ink.pixel(i)[2] == 0) << i;
+        EXPECT_TRUE(ink.sample(i, 0) == 0 && ink.sample(i, 1) == 0 && ink.sample(i, 2) == 0) << i;
         EXPECT_NE(ids[i], 0u) << i;  // on the cylinder, never on the background
     }
     EXPECT_GT(changed, 20u);

@@ -52,9 +52,9 @@ Frame two_pixel_frame() {
 TEST(Aov, IdsAreRgbLittleEndian) {
     Image ids = aov_image(two_pixel_frame(), Aov::id, true);
     ASSERT_EQ(ids.channels, 3u);
-    EXPECT_EQ(ids.samples[0], 1);
-    EXPECT_EQ(ids.samples[1], 2);
-    EXPECT_EQ(ids.samples[2], 3);
+    EXPECT_EQ(ids.bytes[0], 1);
+    EXPECT_EQ(ids.bytes[1], 2);
+    EXPECT_EQ(ids.bytes[2], 3);
     EXPECT_EQ(decode_ids(ids), (std::vector<std::uint32_t>{1 + 2 * 256 + 3 * 65536, 0}));
 }
 
@@ -65,14 +65,14 @@ TEST(Aov, ColorIsSrgbEncoded) {
     EXPECT_EQ(srgb_encode(0.001f), 3);  // linear segment: 12.92 * 0.001 * 255 = 3.29
     EXPECT_EQ(srgb_encode(7), 255);
     Image c = aov_image(two_pixel_frame(), Aov::color, true);
-    EXPECT_EQ(c.samples[0], 255);
-    EXPECT_EQ(c.samples[1], 188);
+    EXPECT_EQ(c.bytes[0], 255);
+    EXPECT_EQ(c.bytes[1], 188);
 }
 
 TEST(Aov, NormalsAndDepth) {
     Image n = aov_image(two_pixel_frame(), Aov::normal, true);
-    EXPECT_EQ(n.samples[0], 128);  // 0 -> 127.5, rounded
-    EXPECT_EQ(n.samples[2], 255);
+    EXPECT_EQ(n.bytes[0], 128);  // 0 -> 127.5, rounded
+    EXPECT_EQ(n.bytes[2], 255);
     Image d = aov_image(two_pixel_frame(), Aov::depth, false);
     ASSERT_EQ(d.channels, 1u);
     EXPECT_EQ(d.samples[0], 3.5f);
@@ -89,7 +89,7 @@ TEST(ImageFile, PngAndPfmRoundTrip) {
     Image c = aov_image(two_pixel_frame(), Aov::color, true);
     write_image(dir / "c.png", c);
     Image back = read_image(dir / "c.png");
-    EXPECT_EQ(back.samples, c.samples);
+    EXPECT_EQ(back.bytes, c.bytes);
     EXPECT_TRUE(back.eight_bit);
 
     Frame tall;
@@ -129,7 +129,7 @@ TEST(ImageFile, WritesAreAtomicAndKeepPermissions) {
     EXPECT_EQ(st.st_mode & 0777, 0666 & ~mask);
     // A float image cannot go to a PNG: the old file stays, and no temporary is left.
     EXPECT_THROW(write_image(dir / "out.png", aov_image(two_pixel_frame(), Aov::depth, false)), InputError);
-    EXPECT_EQ(read_image(dir / "out.png").samples, c.samples);
+    EXPECT_EQ(read_image(dir / "out.png").bytes, c.bytes);
     EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
     fs::remove_all(dir);
 }
@@ -197,7 +197,7 @@ TEST(ImageFile, WritesThroughASymbolicLink) {
     write_image(dir / "link.png", c);
     ASSERT_TRUE(fs::is_symlink(dir / "link.png"));
     EXPECT_EQ(fs::read_symlink(dir / "link.png"), "real.png");
-    EXPECT_EQ(read_image(dir / "real.png").samples, c.samples);
+    EXPECT_EQ(read_image(dir / "real.png").bytes, c.bytes);
     EXPECT_EQ(names_in(dir), (std::vector<std::string>{"link.png", "real.png"}));
     fs::remove_all(dir);
 }
@@ -211,7 +211,7 @@ TEST(ImageFile, ReplacingAFileKeepsItsPermissionBits) {
         ASSERT_EQ(::chmod((dir / "out.png").c_str(), mode), 0);
         write_image(dir / "out.png", c);
         EXPECT_EQ(mode_of(dir / "out.png"), mode & 0777) << std::oct << mode;
-        EXPECT_EQ(read_image(dir / "out.png").samples, c.samples);
+        EXPECT_EQ(read_image(dir / "out.png").bytes, c.bytes);
     }
     EXPECT_EQ(names_in(dir), std::vector<std::string>{"out.png"});
     fs::remove_all(dir);
@@ -230,7 +230,7 @@ TEST(ImageFile, FollowsAChainOfLinks) {
     write_image(dir / "first.png", c);
     EXPECT_TRUE(fs::is_symlink(dir / "first.png"));
     EXPECT_TRUE(fs::is_symlink(dir / "sub" / "hop.png"));
-    EXPECT_EQ(read_image(dir / "real.png").samples, c.samples);
+    EXPECT_EQ(read_image(dir / "real.png").bytes, c.bytes);
     EXPECT_EQ(mode_of(dir / "real.png"), 0600u);
     EXPECT_EQ(names_in(dir), (std::vector<std::string>{"first.png", "real.png", "sub"}));
     EXPECT_EQ(names_in(dir / "sub"), std::vector<std::string>{"hop.png"});
@@ -250,7 +250,7 @@ TEST(ImageFile, DanglingLinkCreatesItsTarget) {
     }
     for (const char *created : {"new.png", "absolute_new.png"}) {
         EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(dir / created))) << created;
-        EXPECT_EQ(read_image(dir / created).samples, c.samples);
+        EXPECT_EQ(read_image(dir / created).bytes, c.bytes);
         EXPECT_EQ(mode_of(dir / created), plain_create_mode());
     }
     EXPECT_EQ(names_in(dir).size(), 4u);
@@ -287,9 +287,10 @@ TEST(ImageFile, LoopsFoldersAndFifosAreRefusedUpFront) {
 
 // Noise: its PNG takes libdeflate long enough to be interrupted in the middle.
 Image noise_image(unsigned width, unsigned height) {
-    Image image{width, height, 3, true, LargeVector<float>(std::size_t(width) * height * 3)};
+    Image image{width, height, 3, true, {}};
+    image.bytes.resize(std::size_t(width) * height * 3);
     std::mt19937 random(12);
-    for (float &v : image.samples) v = float(random() & 255);
+    for (std::uint8_t &v : image.bytes) v = std::uint8_t(random() & 255);
     return image;
 }
 
@@ -445,10 +446,10 @@ TEST(Diff, HeatMapShowsEveryDifference) {
     Image b{3, 1, 1, false, {0, 1e-6f, 1}};
     Image h = heat_map(a, b);
     ASSERT_EQ(h.channels, 3u);
-    EXPECT_EQ(h.samples[0] + h.samples[1] + h.samples[2], 0);  // identical: black
-    EXPECT_GT(h.samples[3], 0);                                // a tiny difference still shows
-    EXPECT_EQ(h.samples[6], 255);                              // the largest is white
-    EXPECT_EQ(h.samples[8], 255);
+    EXPECT_EQ(h.bytes[0] + h.bytes[1] + h.bytes[2], 0);  // identical: black
+    EXPECT_GT(h.bytes[3], 0);                                // a tiny difference still shows
+    EXPECT_EQ(h.bytes[6], 255);                              // the largest is white
+    EXPECT_EQ(h.bytes[8], 255);
 }
 
 // ---- FrameComparison: the cross-check of `cylcast check` --------------------------
@@ -558,16 +559,16 @@ TEST(Preview, DepthRampSpansTheWholeFrame) {
     EXPECT_EQ(done.channels, 1u);
     EXPECT_EQ(done.height, 2u);
     // nearest white, background black, halfway 255 - 223 / 2 = 143.5, farthest 32
-    EXPECT_EQ(std::vector<float>(done.samples.begin(), done.samples.end()), (std::vector<float>{255, 0, 144, 32}));
-    EXPECT_EQ(finish_image(aov_image(depth_frame(2, 1, {2, inf}), Aov::depth, true)).samples[0], 128);
+    EXPECT_EQ(std::vector<float>(done.bytes.begin(), done.bytes.end()), (std::vector<float>{255, 0, 144, 32}));
+    EXPECT_EQ(finish_image(aov_image(depth_frame(2, 1, {2, inf}), Aov::depth, true)).bytes[0], 128);
 }
 
 TEST(Preview, ConstantDepthIsMidGreyAndEmptyFrameBlack) {
     const float inf = std::numeric_limits<float>::infinity();
     Image one = finish_image(aov_image(depth_frame(3, 1, {5, 5, inf}), Aov::depth, true));
-    EXPECT_EQ(std::vector<float>(one.samples.begin(), one.samples.end()), (std::vector<float>{128, 128, 0}));
+    EXPECT_EQ(std::vector<float>(one.bytes.begin(), one.bytes.end()), (std::vector<float>{128, 128, 0}));
     Image none = finish_image(aov_image(depth_frame(2, 1, {inf, inf}), Aov::depth, true));
-    EXPECT_EQ(std::vector<float>(none.samples.begin(), none.samples.end()), (std::vector<float>{0, 0}));
+    EXPECT_EQ(std::vector<float>(none.bytes.begin(), none.bytes.end()), (std::vector<float>{0, 0}));
     EXPECT_EQ(depth_ramp_level(std::nanf(""), 1, 2), 0);
     EXPECT_EQ(depth_ramp_level(1, 1, 2), 255);
     EXPECT_EQ(depth_ramp_level(2, 1, 2), 32);
@@ -586,7 +587,7 @@ TEST(Preview, DepthPreviewIsWrittenAsAGreyPng) {
     Image back = read_image(dir / "d.png");
     EXPECT_TRUE(back.eight_bit);
     EXPECT_EQ(back.channels, 1u);
-    EXPECT_EQ(std::vector<float>(back.samples.begin(), back.samples.end()), (std::vector<float>{255, 32, 0, 144}));
+    EXPECT_EQ(std::vector<float>(back.bytes.begin(), back.bytes.end()), (std::vector<float>{255, 32, 0, 144}));
     EXPECT_EQ(input_error([&] { write_image(dir / "d.pfm", image); }),
               (dir / "d.pfm").string() + ": this image is 8-bit: write it as .png");
     fs::remove_all(dir);
@@ -612,7 +613,7 @@ TEST(Preview, IdsBecomeDistinctBrightColours) {
     EXPECT_TRUE(ids.eight_bit);
     ASSERT_EQ(ids.channels, 3u);
     std::array<std::uint8_t, 3> first = id_preview_color(1 + 2 * 256 + 3 * 65536);
-    EXPECT_EQ(std::vector<float>(ids.samples.begin(), ids.samples.end()),
+    EXPECT_EQ(std::vector<float>(ids.bytes.begin(), ids.bytes.end()),
               (std::vector<float>{float(first[0]), float(first[1]), float(first[2]), 0, 0, 0}));
     EXPECT_EQ(id_preview_color(1), (std::array<std::uint8_t, 3>{54, 113, 255}));
     EXPECT_EQ(id_preview_color(2), (std::array<std::uint8_t, 3>{201, 255, 125}));

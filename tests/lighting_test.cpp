@@ -238,7 +238,7 @@ TEST(TransparentBackground, AlphaIsEachPixelsCoverage) {
     ASSERT_EQ(image.channels, 4u);
     std::size_t partial = 0;
     for (std::size_t i = 0; i < image.pixel_count(); ++i) {
-        const float *p = image.pixel(i);
+        const float p[4] = {image.sample(i, 0), image.sample(i, 1), image.sample(i, 2), image.sample(i, 3)};
         const unsigned coverage = f.pixels[i].coverage;
         EXPECT_EQ(p[3], float((coverage * 255 + 2) / 4)) << i;  // 255 coverage / 4, rounded
         if (coverage == 0) {
@@ -247,8 +247,8 @@ TEST(TransparentBackground, AlphaIsEachPixelsCoverage) {
         partial += coverage > 0 && coverage < 4;
     }
     EXPECT_GT(partial, 0u);
-    EXPECT_EQ(image.pixel(0)[3], 0.0f);
-    EXPECT_EQ(image.pixel(15 * 40 + 20)[3], 255.0f);
+    EXPECT_EQ(image.sample(0, 3), 0.0f);
+    EXPECT_EQ(image.sample(15 * 40 + 20, 3), 255.0f);
     // Written as RGBA; PFM, which has no alpha, is refused.
     const fs::path dir = fs::path(testing::TempDir()) / "cylcast_transparent";
     fs::create_directories(dir);

@@ -57,29 +57,42 @@ TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
     const std::uint64_t record = sizeof(kernel::PixelOut);  // a band's bytes a pixel
     const ImageDesc image{1000, 1000, 1};
     auto pages = [](std::uint64_t bytes) { return bytes < mib ? bytes : (bytes + 2 * mib - 1) / (2 * mib) * 2 * mib; };
-    RenderShape cpu{.image_channels = 3, .png = true, .vulkan = false, .wide_layout = true, .text_bytes = 18500000};
+    // A colour PNG: its image held as a byte a sample.
+    RenderShape cpu{.image_channels = 3, .image_sample_bytes = 1, .png = true, .vulkan = false, .wide_layout = true,
+                    .text_bytes = 18500000};
     MemoryEstimate e = estimate_memory(n, image, cpu);
     EXPECT_EQ(e.load, kProcessBytes + pages(18500000) + pages(n * sizeof(CylinderDesc)) + kParserBytes);
     const std::uint64_t device = pages(n * sizeof(kernel::Cylinder)), nodes = pages(2 * n * sizeof(kernel::BvhNode));
     const std::uint64_t wide = pages(2 * n * 24);
     EXPECT_EQ(e.build, kProcessBytes + device + std::max(pages(n * 32) + nodes, 2 * nodes + pages(n * 4)) + wide);
-    EXPECT_EQ(e.render, kProcessBytes + kRenderBytes + device + nodes + wide + pages(1000000 * record) + 2 * pages(1000000 * 12));
-    EXPECT_EQ(e.encode, kProcessBytes + pages(1000000 * 12) + 3 * pages(1000000 * 3));
+    EXPECT_EQ(e.render, kProcessBytes + kRenderBytes + device + nodes + wide + pages(1000000 * record) + 2 * pages(1000000 * 3));
+    EXPECT_EQ(e.encode, kProcessBytes + kWriterBytes + pages(1000000 * 3) + 3 * pages(1000000 * 3));
+    RenderShape pfm = cpu;  // a PFM: floats, and the file as large
+    pfm.image_sample_bytes = 4;
+    pfm.png = false;
+    EXPECT_EQ(estimate_memory(n, image, pfm).encode, kProcessBytes + kWriterBytes + 2 * pages(1000000 * 12));
+    RenderShape api = pfm;  // the API's image, handed over: nothing is encoded
+    api.encodes = false;
+    EXPECT_EQ(estimate_memory(n, image, api).encode, 0u);
     EXPECT_EQ(e.peak(), std::max({e.load, e.build, e.render, e.encode}));
 
     RenderShape vulkan = cpu;
     vulkan.vulkan = true;
     vulkan.wide_layout = false;
-    EXPECT_EQ(estimate_memory(n, image, vulkan).render, e.render - wide + kVulkanBytes);
+    // Vulkan's pixel buffer: a chunk of 2^18 pixel records, 12 MiB.
+    const std::uint64_t chunk = pages((std::uint64_t(1) << 18) * record);
+    EXPECT_EQ(estimate_memory(n, image, vulkan).render, e.render - wide + kVulkanBytes + chunk);
     RenderShape built = vulkan;  // the BVH as built: 110000 nodes
     built.bvh_nodes = 110000;
-    EXPECT_EQ(estimate_memory(n, image, built).render, e.render - wide + kVulkanBytes - nodes + pages(110000 * sizeof(kernel::BvhNode)));
+    EXPECT_EQ(estimate_memory(n, image, built).render,
+              e.render - wide + kVulkanBytes + chunk - nodes + pages(110000 * sizeof(kernel::BvhNode)));
     RenderShape whole = cpu;  // a file read in one piece: simdjson's index of all of it
     whole.chunked = false;
     EXPECT_EQ(estimate_memory(n, image, whole).load, e.load - kParserBytes + pages(18500000));
     RenderShape check{.bands_held = 2, .vulkan = true, .wide_layout = true, .compares = true};
     EXPECT_EQ(estimate_memory(0, image, check).render,
-              kProcessBytes + kRenderBytes + kVulkanBytes + 2 * pages(1000000 * record) + pages(1000000 * kCompareBytesPerPixel));
+              kProcessBytes + kRenderBytes + kVulkanBytes + chunk + 2 * pages(1000000 * record) +
+                  pages(1000000 * kCompareBytesPerPixel));
     EXPECT_EQ(estimate_memory(0, image, check).encode, 0u);  // no image is written
 }
 

@@ -11,13 +11,14 @@
 namespace cylcast {
 namespace {
 
-float unit_to_byte(float v) {
-    return std::round(std::clamp(v, 0.0f, 1.0f) * 255.0f);
+std::uint8_t unit_to_byte(float v) {
+    return std::uint8_t(std::round(std::clamp(v, 0.0f, 1.0f) * 255.0f));
 }
 
 Image blank(const Frame &frame, unsigned channels, bool eight_bit) {
     Image image{frame.width, frame.height, channels, eight_bit, {}};
-    image.samples.reserve(image.pixel_count() * channels);
+    if (eight_bit) image.bytes.reserve(image.pixel_count() * channels);
+    else image.samples.reserve(image.pixel_count() * channels);
     return image;
 }
 
@@ -124,9 +125,48 @@ std::array<std::uint8_t, 3> id_preview_color(std::uint32_t id) {
 }
 
 // Coverage as alpha: 8-bit, rounded to nearest in integers; or the fraction.
-float alpha_of(std::uint32_t coverage, unsigned samples, bool eight_bit) {
-    if (!eight_bit) return float(double(coverage) / samples);
-    return float((std::uint64_t(coverage) * 255 + samples / 2) / samples);
+std::uint8_t alpha_byte(std::uint32_t coverage, unsigned samples) {
+    return std::uint8_t((std::uint64_t(coverage) * 255 + samples / 2) / samples);
+}
+float alpha_fraction(std::uint32_t coverage, unsigned samples) {
+    return float(double(coverage) / samples);
+}
+
+// One pixel's AOV, as aov_image writes it into an 8-bit image.
+void append_bytes(LargeVector<std::uint8_t> &out, const kernel::PixelOut &p, Aov aov, unsigned alpha_samples,
+                  bool preview) {
+    switch (aov) {
+        case Aov::color:
+            for (int c = 0; c < 3; ++c) out.push_back(srgb_encode(p.color[c]));
+            if (alpha_samples != 0) out.push_back(alpha_byte(p.coverage, alpha_samples));
+            break;
+        case Aov::id:
+            if (preview) {
+                for (std::uint8_t v : id_preview_color(p.id)) out.push_back(v);
+            } else {
+                for (int c = 0; c < 3; ++c) out.push_back(std::uint8_t((p.id >> (8 * c)) & 0xffu));
+            }
+            break;
+        case Aov::normal:
+            for (int c = 0; c < 3; ++c) out.push_back(unit_to_byte(p.normal[c] * 0.5f + 0.5f));
+            break;
+        case Aov::depth: break;  // a ramp, made of the floats by finish_image
+    }
+}
+
+// One pixel's AOV as floats: the values themselves.
+void append_floats(LargeVector<float> &out, const kernel::PixelOut &p, Aov aov, unsigned alpha_samples) {
+    switch (aov) {
+        case Aov::color:
+            for (int c = 0; c < 3; ++c) out.push_back(p.color[c]);
+            if (alpha_samples != 0) out.push_back(alpha_fraction(p.coverage, alpha_samples));
+            break;
+        case Aov::depth: out.push_back(p.depth); break;
+        case Aov::normal:
+            for (int c = 0; c < 3; ++c) out.push_back(p.normal[c]);
+            break;
+        case Aov::id: break;  // refused by check_aov_encoding
+    }
 }
 
 Image aov_image(const Frame &frame, Aov aov, bool eight_bit, bool preview) {
@@ -135,28 +175,10 @@ Image aov_image(const Frame &frame, Aov aov, bool eight_bit, bool preview) {
     const bool ramp = aov == Aov::depth && eight_bit;
     Image image = blank(frame, aov == Aov::depth ? 1 : alpha ? 4 : 3, eight_bit && !ramp);
     if (ramp) image.pending = Pending::depth_ramp;
+    const unsigned alpha_samples = alpha ? frame.alpha_samples : 0;
     for (const kernel::PixelOut &p : frame.pixels) {
-        switch (aov) {
-            case Aov::color:
-                for (int c = 0; c < 3; ++c) image.samples.push_back(eight_bit ? srgb_encode(p.color[c]) : p.color[c]);
-                if (alpha) image.samples.push_back(alpha_of(p.coverage, frame.alpha_samples, eight_bit));
-                break;
-            case Aov::id:
-                if (preview) {
-                    for (std::uint8_t v : id_preview_color(p.id)) image.samples.push_back(v);
-                } else {
-                    for (int c = 0; c < 3; ++c) image.samples.push_back(float((p.id >> (8 * c)) & 0xffu));
-                }
-                break;
-            case Aov::depth:
-                image.samples.push_back(p.depth);
-                break;
-            case Aov::normal:
-                for (int c = 0; c < 3; ++c) {
-                    image.samples.push_back(eight_bit ? unit_to_byte(p.normal[c] * 0.5f + 0.5f) : p.normal[c]);
-                }
-                break;
-        }
+        if (image.eight_bit) append_bytes(image.bytes, p, aov, alpha_samples, preview);
+        else append_floats(image.samples, p, aov, alpha_samples);
     }
     return image;
 }
@@ -167,11 +189,19 @@ Image finish_image(Image image) {
         for (float d : image.samples) {
             if (std::isfinite(d)) near = std::min(near, d), far = std::max(far, d);
         }
-        for (float &d : image.samples) d = depth_ramp_level(d, near, far);
+        image.bytes.reserve(image.samples.size());
+        for (float d : image.samples) image.bytes.push_back(std::uint8_t(depth_ramp_level(d, near, far)));
+        release(image.samples);
         image.eight_bit = true;
         image.pending = Pending::none;
     }
     return image;
+}
+
+void reserve_image(Image &image, std::size_t pixels, Aov aov, bool eight_bit, bool alpha) {
+    const std::size_t channels = aov == Aov::id ? 3 : aov_channels(aov, alpha);
+    if (eight_bit && aov != Aov::depth) image.bytes.reserve(pixels * channels);
+    else image.samples.reserve(pixels * channels);  // a depth ramp is made of the floats
 }
 
 void append_rows(Image &image, const Image &below) {
@@ -183,6 +213,7 @@ void append_rows(Image &image, const Image &below) {
     }
     image.height += below.height;
     image.samples.insert(image.samples.end(), below.samples.begin(), below.samples.end());
+    image.bytes.insert(image.bytes.end(), below.bytes.begin(), below.bytes.end());
 }
 
 std::vector<std::uint32_t> frame_ids(const Frame &frame) {
@@ -199,7 +230,7 @@ std::vector<std::uint32_t> decode_ids(const Image &image) {
     }
     std::vector<std::uint32_t> ids(image.pixel_count());
     for (std::size_t i = 0; i < ids.size(); ++i) {
-        const float *p = image.pixel(i);
+        const std::uint8_t *p = image.bytes.data() + i * image.channels;
         ids[i] = std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16;
     }
     return ids;

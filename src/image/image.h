@@ -40,8 +40,9 @@ std::string aov_choices();
 // known only once its last band is in.
 enum class Pending { none, depth_ramp };
 
-// Interleaved samples, row-major from the top-left. An 8-bit image holds the
-// integers 0..255 as floats, a float image holds the values themselves.
+// Interleaved samples, row-major from the top-left: an 8-bit image's in `bytes`, a
+// float image's in `samples` (a byte a sample, not four: a 16384x16384 colour PNG is
+// held in 0.8 GB before it is encoded).
 struct Image {
     unsigned width = 0;
     unsigned height = 0;
@@ -49,9 +50,14 @@ struct Image {
     bool eight_bit = false;
     LargeVector<float> samples;
     Pending pending = Pending::none;  // then eight_bit is false until finish_image
+    LargeVector<std::uint8_t> bytes;
 
     std::size_t pixel_count() const { return std::size_t(width) * height; }
-    const float *pixel(std::size_t index) const { return samples.data() + index * channels; }
+    // Sample c of pixel i, in file units (0..255 for an 8-bit image).
+    float sample(std::size_t i, unsigned c) const {
+        const std::size_t at = i * channels + c;
+        return eight_bit ? float(bytes[at]) : samples[at];
+    }
 };
 
 // The AOV as the image written to a file, for programs by default:
@@ -81,8 +87,10 @@ float depth_ramp_level(float depth, float near, float far);
 // The false colour of an id in the id preview, 8-bit RGB: black for 0.
 std::array<std::uint8_t, 3> id_preview_color(std::uint32_t id);
 
-// Puts `below`'s rows under `image`'s. Reserve image.samples for the whole image
-// first, and no band is copied twice.
+// Room for a whole image of `pixels` pixels of the AOV as aov_image makes it, so
+// that append_rows copies no band twice.
+void reserve_image(Image &image, std::size_t pixels, Aov aov, bool eight_bit, bool alpha);
+// Puts `below`'s rows under `image`'s. reserve_image first.
 void append_rows(Image &image, const Image &below);
 
 std::uint8_t srgb_encode(float linear);

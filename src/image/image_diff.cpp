@@ -35,7 +35,7 @@ double channel_difference(float a, float b, bool relative) {
 double pixel_difference(const Image &a, const Image &b, std::size_t i, bool relative) {
     double worst = 0;
     for (unsigned c = 0; c < a.channels; ++c) {
-        worst = std::max(worst, channel_difference(a.pixel(i)[c], b.pixel(i)[c], relative));
+        worst = std::max(worst, channel_difference(a.sample(i, c), b.sample(i, c), relative));
     }
     return worst;
 }
@@ -62,7 +62,8 @@ DiffStats diff_values(const Image &a, const Image &b, double tolerance, bool rel
         if (!mask.empty() && !mask[i]) continue;
         ++stats.compared;
         double d = pixel_difference(a, b, i, relative);
-        bool identical = std::equal(a.pixel(i), a.pixel(i) + a.channels, b.pixel(i), same_bits);
+        bool identical = true;
+        for (unsigned c = 0; c < a.channels; ++c) identical = identical && same_bits(a.sample(i, c), b.sample(i, c));
         (identical ? stats.identical : stats.different) += 1;
         stats.max_difference = std::max(stats.max_difference, d);
         if (d > tolerance) ++stats.beyond;
@@ -114,7 +115,7 @@ Image heat_map(const Image &a, const Image &b) {
         if (std::isfinite(diffs[i])) finite_max = std::max(finite_max, diffs[i]);
     }
     Image heat{a.width, a.height, 3, true, {}};
-    heat.samples.reserve(diffs.size() * 3);
+    heat.bytes.reserve(diffs.size() * 3);
     for (double d : diffs) {
         // Any difference at all shows; the largest (or an infinite one) is white.
         double level = d == 0 ? 0 : !std::isfinite(d) || finite_max == 0 ? 1 : 0.25 + 0.75 * d / finite_max;
@@ -122,7 +123,8 @@ Image heat_map(const Image &a, const Image &b) {
         float r = d == 0 ? 0 : float(std::min(1.0, level * 2.0) * 255);
         float g = float(std::clamp(level * 2.0 - 0.8, 0.0, 1.0) * 255);
         float bl = float(std::clamp(level * 4.0 - 3.0, 0.0, 1.0) * 255);
-        heat.samples.insert(heat.samples.end(), {std::round(r), std::round(g), std::round(bl)});
+        heat.bytes.insert(heat.bytes.end(), {std::uint8_t(std::round(r)), std::uint8_t(std::round(g)),
+                                             std::uint8_t(std::round(bl))});
     }
     return heat;
 }

@@ -60,9 +60,6 @@ std::string lowercase_extension(const std::filesystem::path &path) {
 using Bytes = LargeVector<char>;
 
 Bytes encode_png(const Image &image) {
-    LargeVector<unsigned char> bytes(image.samples.size());
-    std::transform(image.samples.begin(), image.samples.end(), bytes.begin(),
-                   [](float v) { return (unsigned char)std::clamp(v, 0.0f, 255.0f); });
     Bytes out;
     auto append = [](void *context, void *data, int size) {
         auto *bytes = static_cast<const char *>(data);
@@ -74,7 +71,7 @@ Bytes encode_png(const Image &image) {
     static std::once_flag no_filter;
     std::call_once(no_filter, [] { stbi_write_force_png_filter = 0; });
     int ok = stbi_write_png_to_func(append, &out, int(image.width), int(image.height), int(image.channels),
-                                    bytes.data(), int(image.width * image.channels));
+                                    image.bytes.data(), int(image.width * image.channels));
     if (!ok) throw RenderError("the PNG encoder failed (out of memory, or libdeflate refused)");
     return out;
 }
@@ -180,7 +177,7 @@ Image decode_png(const std::string &bytes, const std::filesystem::path &path) {
         stbi_image_free);
     if (!data) throw InputError(path.string() + ": not a readable PNG: " + stbi_failure_reason());
     Image image{unsigned(w), unsigned(h), unsigned(channels), true, {}};
-    image.samples.assign(data.get(), data.get() + std::size_t(w) * h * channels);
+    image.bytes.assign(data.get(), data.get() + std::size_t(w) * h * channels);
     return image;
 }
 

@@ -103,15 +103,19 @@ MemoryEstimate estimate_memory(std::uint64_t n, const ImageDesc &image, const Re
                                : shape.wide_nodes != 0 ? pages(shape.wide_nodes * sizeof(kernel::WideNode))
                                                        : pages(node_count * kWideBytesPerBinaryNode);
     const std::uint64_t band_pixels = std::uint64_t(image.width) * band_rows(image, shape);
+    const std::uint64_t chunk = shape.vulkan ? pages(std::min(band_pixels, shape.vulkan_chunk_pixels) * kBandBytesPerPixel) : 0;
     // A band's pixel records, and its image before it joins the whole one, or check's
     // comparison of the two renders' bands.
+    const std::uint64_t sample_bytes = shape.image_sample_bytes;
     const std::uint64_t band = shape.bands_held * pages(band_pixels * kBandBytesPerPixel) +
-                               pages(band_pixels * shape.image_channels * sizeof(float)) +
+                               pages(band_pixels * shape.image_channels * sample_bytes) +
                                (shape.compares ? pages(band_pixels * kCompareBytesPerPixel) : 0);
-    const std::uint64_t floats = pages(pixels * shape.image_channels * sizeof(float));
-    // PNG: a byte a sample, and two of stb's filtered rows, the compressed stream, its
-    // file and the copy written at a time (each at most about a byte a sample); PFM: the file.
-    const std::uint64_t encoded = shape.png ? 3 * pages(pixels * shape.image_channels) : floats;
+    // The image as it is held: a byte a sample for a PNG, a float for a PFM, the depth
+    // ramp (made of floats) and the API's images.
+    const std::uint64_t held = pages(pixels * shape.image_channels * sample_bytes);
+    // PNG: stb's filtered copy, the compressed stream, its file and the copy written,
+    // three of them at a time at most, each at most about a byte a sample; PFM: the file.
+    const std::uint64_t encoded = shape.png ? 3 * pages(pixels * shape.image_channels) : held;
 
     MemoryEstimate e;
     const std::uint64_t text = pages(shape.text_bytes);
@@ -122,9 +126,9 @@ MemoryEstimate estimate_memory(std::uint64_t n, const ImageDesc &image, const Re
     const std::uint64_t builder = std::max({scene_bytes, pages(n * kBuildRefBytesPerCylinder) + nodes,
                                             2 * nodes + pages(n * sizeof(std::uint32_t))});
     e.build = kProcessBytes + vulkan + device + builder + wide;
-    e.render = kProcessBytes + kRenderBytes + vulkan + device + nodes + wide + band + floats;
-    // The driver's libraries and heap outlive the renderer.
-    e.encode = shape.image_channels == 0 ? 0 : kProcessBytes + vulkan + floats + encoded;
+    e.render = kProcessBytes + kRenderBytes + vulkan + chunk + device + nodes + wide + band + held;
+    // The driver's libraries and heap outlive the renderer's scene.
+    e.encode = shape.image_channels == 0 || !shape.encodes ? 0 : kProcessBytes + kWriterBytes + vulkan + held + encoded;
     return e;
 }
 

@@ -26,7 +26,8 @@ inline constexpr std::uint64_t kMaxTotalSamples = std::uint64_t(1) << 34;
 inline constexpr std::uint64_t kMiB = std::uint64_t(1) << 20;
 inline constexpr std::uint64_t kProcessBytes = 6 * kMiB;   // the program, its libraries and stacks (5 MiB measured)
 inline constexpr std::uint64_t kRenderBytes = 1 * kMiB;    // the render's threads and small allocations
-inline constexpr std::uint64_t kVulkanBytes = 96 * kMiB;   // the loader, lavapipe, LLVM, the pipeline, the lanes' buffers
+inline constexpr std::uint64_t kWriterBytes = 4 * kMiB;    // the writer's thread and the file's header
+inline constexpr std::uint64_t kVulkanBytes = 96 * kMiB;   // the loader, lavapipe, LLVM, the pipeline, the lane slots
 inline constexpr std::uint64_t kParserBytes = 2 * kMiB;    // a thread's parser of 256 KiB chunks (scene_file.cpp)
 inline constexpr std::uint64_t kIndexBytesPerTextByte = 1; // simdjson's index of a file read in one piece
 inline constexpr std::uint64_t kSceneBytesPerCylinder = sizeof(CylinderDesc);
@@ -44,9 +45,14 @@ struct RenderShape {
     unsigned band_rows = 0;              // 0: the default bands of render/renderer.h
     std::size_t band_budget = kCheckBandBytes;  // bytes a default band aims at (render: kRenderBandBytes)
     unsigned bands_held = 1;             // check holds a Vulkan and a CPU band at once
-    unsigned image_channels = 0;         // of the image written; 0: none (check)
+    unsigned image_channels = 0;         // of the image held; 0: none (check)
+    unsigned image_sample_bytes = 4;     // 1: 8-bit samples (a PNG's), 4: floats or ids
+    bool encodes = true;                 // the image is encoded to a file (not the API's image)
     bool png = true;                     // the image is encoded as a PNG, else a PFM
     bool vulkan = true;                  // a Vulkan renderer is made
+    // The most pixels one Vulkan dispatch writes (vulkan_renderer.h: kChunkPixels): its
+    // pixel buffer, in host memory on lavapipe, beside the band.
+    std::uint64_t vulkan_chunk_pixels = std::uint64_t(1) << 18;
     bool wide_layout = false;            // the CPU renderer walks the wide layout
     bool compares = false;               // check: the two renders' bands are compared
     std::uint64_t text_bytes = 0;        // of the scene file, as read (LoadReport)

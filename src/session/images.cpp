@@ -68,7 +68,7 @@ Image file_image(const api::Image &image, bool eight_bit, bool preview) {
     const bool alpha = image.aov == api::Aov::color && image.channels == 4;
     check_holds(image, aov_channels(internal(image.aov), alpha));
     Image out;
-    out.samples.reserve(std::size_t(image.width) * image.height * std::max(1u, image.channels));
+    reserve_image(out, std::size_t(image.width) * image.height, internal(image.aov), eight_bit, alpha);
     const std::size_t pixels = std::size_t(image.width) * image.height;
     const std::size_t rows_at_a_time = std::max<std::size_t>(1, kRecordsAtATime / std::max(1u, image.width));
     for (std::size_t row = 0; row < image.height; row += rows_at_a_time) {

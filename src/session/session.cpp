@@ -73,14 +73,18 @@ std::optional<OutlineStyle> outline_style(const api::RenderRequest &request) {
 RenderShape shape_of(const api::RenderOptions &options, const api::RenderRequest &request,
                      const api::Scene::Data &data, bool files, bool png) {
     const Aov aov = internal(request.aov);
-    // Ids are written as 8-bit RGB, held as a float a channel until they are encoded.
+    // Ids are written as 8-bit RGB, and handed over as one integer a pixel.
     const unsigned channels = aov == Aov::id ? (files ? 3u : 1u) : aov_channels(aov, data.scene.transparent);
+    const bool bytes = files && png && aov != Aov::depth;  // a depth PNG is a ramp made of floats
     return {.band_rows = options.band_rows,
             .band_budget = kRenderBandBytes,
             .bands_held = request.outline ? 3u : 1u,
             .image_channels = channels,
+            .image_sample_bytes = bytes ? 1u : 4u,
+            .encodes = files,
             .png = files && png,
             .vulkan = options.backend != api::Backend::cpu,
+            .vulkan_chunk_pixels = kChunkPixels,
             .wide_layout = options.backend != api::Backend::vulkan,
             .text_bytes = data.report.text_bytes,
             .chunked = data.report.chunked,
@@ -171,8 +175,8 @@ struct FrameMaker {
 
     Image file_frame(Renderer &renderer, const kernel::FrameParams &frame, bool &seen) const {
         Image image;
-        image.samples.reserve(std::size_t(frame.width) * frame.height *
-                              aov_channels(internal(request.aov), frame.transparent != 0));
+        reserve_image(image, std::size_t(frame.width) * frame.height, internal(request.aov), png,
+                      frame.transparent != 0);
         seen = bands_of(renderer, frame, [&](const Frame &rows) {
             append_rows(image, aov_image(rows, internal(request.aov), png, request.preview));
         });
@@ -340,7 +344,8 @@ api::CheckResult RenderSession::check(const api::Scene &scene, api::Tolerance to
     check_cancelled();
     const api::Scene::Data &data = scene.data();
     SceneSettings settings = data.scene;
-    const RenderShape shape{.band_rows = options_.band_rows, .bands_held = 2, .vulkan = true, .wide_layout = true,
+    const RenderShape shape{.band_rows = options_.band_rows, .bands_held = 2, .vulkan = true,
+                            .vulkan_chunk_pixels = kChunkPixels, .wide_layout = true,
                             .compares = true, .text_bytes = data.report.text_bytes, .chunked = data.report.chunked,
                             .threads = thread_count(options_.threads)};
     check_limits(data, settings, shape);

@@ -24,7 +24,7 @@ struct VulkanTimings {
     std::uint64_t submissions = 0;  // of the last render_rows, resumptions included
 };
 
-// Pixels of a chunk (DispatchParams): 8 MiB of outputs in the pixel buffer, with a
+// Pixels of a chunk (DispatchParams): 12 MiB of outputs in the pixel buffer, with a
 // tail of lanes finishing their last pixels that is a fraction of a percent of it.
 inline constexpr std::size_t kChunkPixels = std::size_t(1) << 18;
 // About how long one submission may run: short enough to answer Ctrl-C at once and to

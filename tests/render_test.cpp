@@ -66,7 +66,7 @@ TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
     const std::uint64_t wide = pages(2 * n * 24);
     EXPECT_EQ(e.build, kProcessBytes + device + std::max(pages(n * 32) + nodes, 2 * nodes + pages(n * 4)) + wide);
     EXPECT_EQ(e.render, kProcessBytes + kRenderBytes + device + nodes + wide + pages(1000000 * record) + 2 * pages(1000000 * 3));
-    EXPECT_EQ(e.encode, kProcessBytes + kWriterBytes + pages(1000000 * 3) + 3 * pages(1000000 * 3));
+    EXPECT_EQ(e.encode, kProcessBytes + kWriterBytes + pages(1000000 * 3) + 2 * pages(1000000 * 3));
     RenderShape pfm = cpu;  // a PFM: floats, and the file as large
     pfm.image_sample_bytes = 4;
     pfm.png = false;

@@ -113,9 +113,11 @@ MemoryEstimate estimate_memory(std::uint64_t n, const ImageDesc &image, const Re
     // The image as it is held: a byte a sample for a PNG, a float for a PFM, the depth
     // ramp (made of floats) and the API's images.
     const std::uint64_t held = pages(pixels * shape.image_channels * sample_bytes);
-    // PNG: stb's filtered copy, the compressed stream, its file and the copy written,
-    // three of them at a time at most, each at most about a byte a sample; PFM: the file.
-    const std::uint64_t encoded = shape.png ? 3 * pages(pixels * shape.image_channels) : held;
+    // PNG: beside the image, stb's filtered copy and the compressed stream, then the
+    // stream, the file and its copy; each at most about a byte a sample, and the
+    // stream far less for an image that compresses well (so the estimate is up to 1.5x
+    // the peak there: bench/memory.py). PFM: the file.
+    const std::uint64_t encoded = shape.png ? 2 * pages(pixels * shape.image_channels) : held;
 
     MemoryEstimate e;
     const std::uint64_t text = pages(shape.text_bytes);

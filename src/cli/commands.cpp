@@ -350,6 +350,7 @@ struct CheckCommand {
         const api::CheckResult r = session.check(scene, tolerance_of(), flags.view_of());
         bar.finish();
         session.close();
+        stop_if_interrupted();  // a check that wrote nothing yet stops on Ctrl-C to the end
         if (flags.stats) print_stats(load_ms, r.report, 0);
         result = r.pass ? kExitOk : kExitDiffers;
         if (flags.quiet && r.pass) return;

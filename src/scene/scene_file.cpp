@@ -25,6 +25,7 @@
 
 #include "scene/json_diagnosis.h"
 #include "scene/materials.h"
+#include "scene/scene_keys.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
 #include "util/text.h"
@@ -115,8 +116,8 @@ private:
     mutable bool checked_ = false;
 };
 
-template <std::size_t N>
-using Keys = std::array<std::string_view, N>;
+using scene_keys::Keys;
+using scene_keys::index;
 
 std::string list(std::span<const std::string_view> keys) {
     std::string text;
@@ -342,8 +343,10 @@ const char *axis_across(glm::dvec3 view) {
 }
 
 CameraDesc read_camera(Field &field) {
-    enum { kEye, kTarget, kUp, kFov, kProjection, kHeight };
-    static constexpr Keys<6> known{"eye", "target", "up", "fov", "projection", "height"};
+    constexpr const auto &known = scene_keys::kCamera;
+    constexpr std::size_t kEye = index(known, "eye"), kTarget = index(known, "target"), kUp = index(known, "up"),
+                          kFov = index(known, "fov"), kProjection = index(known, "projection"),
+                          kHeight = index(known, "height");
     static constexpr Keys<2> projections{"perspective", "orthographic"};
     CameraDesc camera;
     std::string_view target_text, up_text, fov_text, height_text;
@@ -364,27 +367,27 @@ CameraDesc read_camera(Field &field) {
         }
     });
     field.require(seen, known, {kEye, kTarget});
-    if (camera.target == camera.eye) field.fail_member("target", target_text, "must differ from camera.eye");
+    if (camera.target == camera.eye) field.fail_member(known[kTarget], target_text, "must differ from camera.eye");
     const glm::dvec3 view = glm::dvec3(camera.target) - glm::dvec3(camera.eye);
     if (parallel(glm::dvec3(camera.up), view)) {
         static constexpr const char *kRule = "must not be parallel to the view direction (target - eye)";
-        if (seen & (1u << kUp)) field.fail_member("up", up_text, kRule);
+        if (seen & (1u << kUp)) field.fail_member(known[kUp], up_text, kRule);
         // The default is checked too, but the file never said it: say what to write.
-        field.fail_member("up", std::string("(default [0,1,0]) ") + kRule + ": set camera.up, for example to " +
+        field.fail_member(known[kUp], std::string("(default [0,1,0]) ") + kRule + ": set camera.up, for example to " +
                                     axis_across(view));
     }
     if (camera.projection == Projection::orthographic) {
         field.require(seen, known, {kHeight});
-        if (seen & (1u << kFov)) field.fail_member("fov", fov_text, "is for the perspective projection only");
+        if (seen & (1u << kFov)) field.fail_member(known[kFov], fov_text, "is for the perspective projection only");
     } else if (seen & (1u << kHeight)) {
-        field.fail_member("height", height_text, "is for the orthographic projection only");
+        field.fail_member(known[kHeight], height_text, "is for the orthographic projection only");
     }
     return camera;
 }
 
 ImageDesc read_image(Field &field) {
-    enum { kWidth, kHeight, kSpp };
-    static constexpr Keys<3> known{"width", "height", "spp"};
+    constexpr const auto &known = scene_keys::kImage;
+    constexpr std::size_t kWidth = index(known, "width"), kHeight = index(known, "height"), kSpp = index(known, "spp");
     ImageDesc image;
     field.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
@@ -398,8 +401,10 @@ ImageDesc read_image(Field &field) {
 
 // A directional light ("direction") or a point light ("position", with "falloff").
 LightDesc read_light(Field &field) {
-    enum { kDirection, kColor, kSpace, kPosition, kFalloff };
-    static constexpr Keys<5> known{"direction", "color", "space", "position", "falloff"};
+    constexpr const auto &known = scene_keys::kLight;
+    constexpr std::size_t kDirection = index(known, "direction"), kColor = index(known, "color"),
+                          kSpace = index(known, "space"), kPosition = index(known, "position"),
+                          kFalloff = index(known, "falloff");
     static constexpr Keys<2> spaces{"world", "camera"};
     static constexpr Keys<2> falloffs{"none", "inverse_square"};
     LightDesc light;
@@ -418,10 +423,10 @@ LightDesc read_light(Field &field) {
     });
     light.positional = (seen & (1u << kPosition)) != 0;
     if (light.positional && (seen & (1u << kDirection)))
-        field.fail_member("position", position_text, "and direction exclude each other: a light is a point or has a direction");
+        field.fail_member(known[kPosition], position_text, "and direction exclude each other: a light is a point or has a direction");
     if (!light.positional) {
-        if (seen & (1u << kFalloff)) field.fail_member("falloff", falloff_text, "is for a point light (one with a position) only");
-        if ((seen & (1u << kDirection)) == 0) field.fail_member("direction", "is missing (or give a position, for a point light)");
+        if (seen & (1u << kFalloff)) field.fail_member(known[kFalloff], falloff_text, "is for a point light (one with a position) only");
+        if ((seen & (1u << kDirection)) == 0) field.fail_member(known[kDirection], "is missing (or give a position, for a point light)");
     }
     return light;
 }
@@ -429,8 +434,8 @@ LightDesc read_light(Field &field) {
 // "ambient_occlusion": {"samples": S, "distance": D}, or true for 16 samples at the
 // automatic distance, or false.
 OcclusionDesc read_occlusion(Field &field) {
-    enum { kSamples, kDistance };
-    static constexpr Keys<2> known{"samples", "distance"};
+    constexpr const auto &known = scene_keys::kOcclusion;
+    constexpr std::size_t kSamples = index(known, "samples"), kDistance = index(known, "distance");
     OcclusionDesc occlusion;
     if (field.is_boolean()) {
         if (field.boolean()) occlusion.samples = kDefaultOcclusionSamples;
@@ -447,8 +452,8 @@ OcclusionDesc read_occlusion(Field &field) {
 }
 
 MaterialDesc read_material(Field &field) {
-    enum { kSpecular, kShininess };
-    static constexpr Keys<2> known{"specular", "shininess"};
+    constexpr const auto &known = scene_keys::kMaterial;
+    constexpr std::size_t kSpecular = index(known, "specular"), kShininess = index(known, "shininess");
     MaterialDesc material;
     field.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
@@ -462,8 +467,8 @@ MaterialDesc read_material(Field &field) {
 // "fog": {"start": A, "end": B, "color": C}, or true (or an object without start and
 // end) for the bounding sphere's, or false.
 FogDesc read_fog(Field &field) {
-    enum { kStart, kEnd, kColor };
-    static constexpr Keys<3> known{"start", "end", "color"};
+    constexpr const auto &known = scene_keys::kFog;
+    constexpr std::size_t kStart = index(known, "start"), kEnd = index(known, "end"), kColor = index(known, "color");
     FogDesc fog;
     if (field.is_boolean()) {
         fog.enabled = fog.automatic = field.boolean();
@@ -482,7 +487,7 @@ FogDesc read_fog(Field &field) {
     fog.automatic = !has_start && !has_end;
     if (has_start != has_end) field.require(seen, known, {kStart, kEnd});
     if (fog.start > fog.end)
-        field.fail_member("start", start_text, "must be <= fog.end (" + shortest_text(fog.end) + ")");
+        field.fail_member(known[kStart], start_text, "must be <= fog.end (" + shortest_text(fog.end) + ")");
     return fog;
 }
 
@@ -497,8 +502,10 @@ void read_background(Field &field, Scene &scene) {
 }
 
 CylinderDesc read_cylinder(Field &field) {
-    enum { kBase, kTop, kRadius, kColor, kCaps, kSpecular };
-    static constexpr Keys<6> known{"base", "top", "radius", "color", "caps", "specular"};
+    constexpr const auto &known = scene_keys::kCylinder;
+    constexpr std::size_t kBase = index(known, "base"), kTop = index(known, "top"), kRadius = index(known, "radius"),
+                          kColor = index(known, "color"), kCaps = index(known, "caps"),
+                          kSpecular = index(known, "specular");
     CylinderDesc cylinder;
     std::string_view top_text;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
@@ -512,7 +519,7 @@ CylinderDesc read_cylinder(Field &field) {
         }
     });
     field.require(seen, known, {kBase, kTop, kRadius});
-    if (cylinder.top == cylinder.base) field.fail_member("top", top_text, "must differ from base");
+    if (cylinder.top == cylinder.base) field.fail_member(known[kTop], top_text, "must differ from base");
     return cylinder;
 }
 
@@ -524,12 +531,16 @@ constexpr std::size_t kShortestCylinder = 42;
 // A defaults file (--scene-defaults) is a scene file without cylinders: `seen` tells
 // which of its keys replace the defaults.
 enum class Role { scene, defaults };
-enum SceneKey { kVersion, kCamera, kImage, kBackground, kAmbient, kLights, kShadows, kCylinders, kOcclusion,
-                kMaterial, kFog };
+constexpr const auto &kSceneKeys = scene_keys::kScene;
+constexpr std::size_t kVersion = index(kSceneKeys, "version"), kCamera = index(kSceneKeys, "camera"),
+                      kImage = index(kSceneKeys, "image"), kBackground = index(kSceneKeys, "background"),
+                      kAmbient = index(kSceneKeys, "ambient"), kLights = index(kSceneKeys, "lights"),
+                      kShadows = index(kSceneKeys, "shadows"), kCylinders = index(kSceneKeys, "cylinders"),
+                      kOcclusion = index(kSceneKeys, "ambient_occlusion"), kMaterial = index(kSceneKeys, "material"),
+                      kFog = index(kSceneKeys, "fog");
 
 Scene read_scene(Field &root, Role role, unsigned &seen) {
-    static constexpr Keys<11> known{"version", "camera",  "image",     "background",        "ambient", "lights",
-                                    "shadows", "cylinders", "ambient_occlusion", "material", "fog"};
+    constexpr const auto &known = kSceneKeys;
     Scene scene;
     seen = root.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
@@ -840,7 +851,7 @@ void apply_defaults_file(Scene &scene, const std::filesystem::path &path) {
     pad(text);
     unsigned seen = 0;
     Scene defaults = parse_padded(text, path.string(), false, Role::defaults, &seen);
-    const auto has = [seen](int key) { return (seen & (1u << key)) != 0; };
+    const auto has = [seen](std::size_t key) { return (seen & (1u << key)) != 0; };
     if (has(kCamera)) {
         scene.camera = defaults.camera;
         scene.has_camera = true;

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "image/output_file.h"
+#include "scene/scene_keys.h"
 #include "util/error.h"
 
 namespace cylcast {
@@ -32,45 +33,73 @@ void append_vec3(std::string &out, const glm::vec3 &v) {
     out += ']';
 }
 
+using scene_keys::key;
+namespace keys = scene_keys;
+
+// `"key": `, the key spelt as the table spells it.
+void append_key(std::string &out, std::string_view name) {
+    out += '"';
+    out += name;
+    out += "\": ";
+}
+
+// A member of the top level, on a line of its own.
+void append_top_key(std::string &out, std::string_view name) {
+    out += "  ";
+    append_key(out, name);
+}
+
 // `"key": value`, after a comma unless it is the object's first member.
 template <class Value>
-void append_member(std::string &out, const char *key, const Value &value, bool first = false) {
-    out += first ? "\"" : ", \"";
-    out += key;
-    out += "\": ";
+void append_member(std::string &out, std::string_view name, const Value &value, bool first = false) {
+    if (!first) out += ", ";
+    append_key(out, name);
     if constexpr (std::is_same_v<Value, glm::vec3>) append_vec3(out, value);
     else if constexpr (std::is_same_v<Value, bool>) out += value ? "true" : "false";
     else if constexpr (std::is_same_v<Value, float>) append_number(out, value);
+    else if constexpr (std::is_integral_v<Value>) out += std::to_string(value);
     else out += value;
 }
 
 void append_camera(std::string &out, const CameraDesc &c) {
-    out += "  \"camera\": {";
-    append_member(out, "eye", c.eye, true);
-    append_member(out, "target", c.target);
-    append_member(out, "up", c.up);
+    append_top_key(out, key(keys::kScene, "camera"));
+    out += '{';
+    append_member(out, key(keys::kCamera, "eye"), c.eye, true);
+    append_member(out, key(keys::kCamera, "target"), c.target);
+    append_member(out, key(keys::kCamera, "up"), c.up);
     if (c.projection == Projection::orthographic) {
-        append_member(out, "projection", "\"orthographic\"");
-        append_member(out, "height", c.height);
+        append_member(out, key(keys::kCamera, "projection"), "\"orthographic\"");
+        append_member(out, key(keys::kCamera, "height"), c.height);
     } else {
-        append_member(out, "fov", c.fov_degrees);
+        append_member(out, key(keys::kCamera, "fov"), c.fov_degrees);
     }
     out += "},\n";
 }
 
+void append_image(std::string &out, const ImageDesc &image) {
+    append_top_key(out, key(keys::kScene, "image"));
+    out += '{';
+    append_member(out, key(keys::kImage, "width"), image.width, true);
+    append_member(out, key(keys::kImage, "height"), image.height);
+    append_member(out, key(keys::kImage, "spp"), image.spp);
+    out += "},\n";
+}
+
 void append_lights(std::string &out, const std::vector<LightDesc> &lights) {
-    out += "  \"lights\": [";
+    append_top_key(out, key(keys::kScene, "lights"));
+    out += '[';
     for (std::size_t i = 0; i < lights.size(); ++i) {
         out += i == 0 ? "\n    {" : ",\n    {";
         const LightDesc &l = lights[i];
         if (l.positional) {
-            append_member(out, "position", l.position, true);
-            if (l.falloff == Falloff::inverse_square) append_member(out, "falloff", "\"inverse_square\"");
+            append_member(out, key(keys::kLight, "position"), l.position, true);
+            if (l.falloff == Falloff::inverse_square)
+                append_member(out, key(keys::kLight, "falloff"), "\"inverse_square\"");
         } else {
-            append_member(out, "direction", l.direction, true);
+            append_member(out, key(keys::kLight, "direction"), l.direction, true);
         }
-        append_member(out, "color", l.color);
-        if (lights[i].space == LightSpace::camera) append_member(out, "space", "\"camera\"");
+        append_member(out, key(keys::kLight, "color"), l.color);
+        if (lights[i].space == LightSpace::camera) append_member(out, key(keys::kLight, "space"), "\"camera\"");
         out += '}';
     }
     out += lights.empty() ? "],\n" : "\n  ],\n";
@@ -78,58 +107,67 @@ void append_lights(std::string &out, const std::vector<LightDesc> &lights) {
 
 void append_cylinder(std::string &out, const CylinderDesc &c) {
     out += '{';
-    append_member(out, "base", c.base, true);
-    append_member(out, "top", c.top);
-    append_member(out, "radius", c.radius);
-    append_member(out, "color", c.color);
-    append_member(out, "caps", c.caps);
-    if (c.specular >= 0) append_member(out, "specular", c.specular);
+    append_member(out, key(keys::kCylinder, "base"), c.base, true);
+    append_member(out, key(keys::kCylinder, "top"), c.top);
+    append_member(out, key(keys::kCylinder, "radius"), c.radius);
+    append_member(out, key(keys::kCylinder, "color"), c.color);
+    append_member(out, key(keys::kCylinder, "caps"), c.caps);
+    if (c.specular >= 0) append_member(out, key(keys::kCylinder, "specular"), c.specular);
     out += '}';
 }
 
 // The figure's settings, each only where it differs from the default.
 void append_figure(std::string &out, const Scene &scene) {
     if (scene.occlusion.samples > 0) {
-        out += "  \"ambient_occlusion\": {\"samples\": " + std::to_string(scene.occlusion.samples);
-        if (scene.occlusion.distance > 0) append_member(out, "distance", scene.occlusion.distance);
+        append_top_key(out, key(keys::kScene, "ambient_occlusion"));
+        out += '{';
+        append_member(out, key(keys::kOcclusion, "samples"), scene.occlusion.samples, true);
+        if (scene.occlusion.distance > 0) append_member(out, key(keys::kOcclusion, "distance"), scene.occlusion.distance);
         out += "},\n";
     }
     const MaterialDesc material;
     if (scene.material.specular != material.specular || scene.material.shininess != material.shininess) {
-        out += "  \"material\": {";
-        append_member(out, "specular", scene.material.specular, true);
-        out += ", \"shininess\": " + std::to_string(scene.material.shininess) + "},\n";
+        append_top_key(out, key(keys::kScene, "material"));
+        out += '{';
+        append_member(out, key(keys::kMaterial, "specular"), scene.material.specular, true);
+        append_member(out, key(keys::kMaterial, "shininess"), scene.material.shininess);
+        out += "},\n";
     }
     const FogDesc &fog = scene.fog;
     if (!fog.enabled) return;
-    out += "  \"fog\": {";
+    append_top_key(out, key(keys::kScene, "fog"));
+    out += '{';
     bool first = true;
     if (!fog.automatic) {
-        append_member(out, "start", fog.start, true);
-        append_member(out, "end", fog.end);
+        append_member(out, key(keys::kFog, "start"), fog.start, true);
+        append_member(out, key(keys::kFog, "end"), fog.end);
         first = false;
     }
-    if (fog.has_color) append_member(out, "color", fog.color, first);
+    if (fog.has_color) append_member(out, key(keys::kFog, "color"), fog.color, first);
     out += "},\n";
 }
 
 }  // namespace
 
 std::string scene_json(const Scene &scene) {
-    std::string out = "{\n  \"version\": 1,\n";
+    std::string out = "{\n";
+    append_top_key(out, key(keys::kScene, "version"));
+    out += "1,\n";
     if (scene.has_camera) append_camera(out, scene.camera);
-    const ImageDesc &image = scene.image;
-    out += "  \"image\": {\"width\": " + std::to_string(image.width) + ", \"height\": " +
-           std::to_string(image.height) + ", \"spp\": " + std::to_string(image.spp) + "},\n";
-    out += "  \"background\": ";
+    append_image(out, scene.image);
+    append_top_key(out, key(keys::kScene, "background"));
     if (scene.transparent) out += "\"transparent\"";
     else append_vec3(out, scene.background);
-    out += ",\n  \"ambient\": ";
+    out += ",\n";
+    append_top_key(out, key(keys::kScene, "ambient"));
     append_number(out, scene.ambient);
-    out += scene.shadows ? ",\n  \"shadows\": true,\n" : ",\n  \"shadows\": false,\n";
+    out += ",\n";
+    append_top_key(out, key(keys::kScene, "shadows"));
+    out += scene.shadows ? "true,\n" : "false,\n";
     append_figure(out, scene);
     append_lights(out, scene.lights);
-    out += "  \"cylinders\": [";
+    append_top_key(out, key(keys::kScene, "cylinders"));
+    out += '[';
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
         out += i == 0 ? "\n    " : ",\n    ";
         append_cylinder(out, scene.cylinders[i]);

@@ -1,0 +1,57 @@
+// The keys of each object of a scene file, in the order the loader's messages list
+// them ("is not a known key (known: ...)"). The loader matches keys against these
+// lists and the writer spells keys through them, so a key added here is known to both;
+// tests/scene_keys_test.cpp holds the fuzz dictionary and docs/scene-format.md to them.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string_view>
+
+namespace cylcast::scene_keys {
+
+template <std::size_t N>
+using Keys = std::array<std::string_view, N>;
+
+inline constexpr Keys<11> kScene{"version", "camera",    "image",             "background", "ambient", "lights",
+                                 "shadows", "cylinders", "ambient_occlusion", "material",   "fog"};
+inline constexpr Keys<6> kCamera{"eye", "target", "up", "fov", "projection", "height"};
+inline constexpr Keys<3> kImage{"width", "height", "spp"};
+inline constexpr Keys<5> kLight{"direction", "color", "space", "position", "falloff"};
+inline constexpr Keys<2> kOcclusion{"samples", "distance"};
+inline constexpr Keys<2> kMaterial{"specular", "shininess"};
+inline constexpr Keys<3> kFog{"start", "end", "color"};
+inline constexpr Keys<6> kCylinder{"base", "top", "radius", "color", "caps", "specular"};
+
+// The position of `name` in `keys`, for a switch over the keys read. A name missing
+// from the table is not a constant expression, so a misspelt key does not compile.
+template <std::size_t N>
+consteval std::size_t index(const Keys<N> &keys, std::string_view name) {
+    for (std::size_t k = 0; k < N; ++k)
+        if (keys[k] == name) return k;
+    throw "not a key of this object";
+}
+
+// `name` as the table spells it, for the writer: only the table's keys compile.
+template <std::size_t N>
+consteval std::string_view key(const Keys<N> &keys, std::string_view name) {
+    return keys[index(keys, name)];
+}
+
+// Each object by the heading docs/scene-format.md gives it, for the tests that walk
+// every table.
+struct Object {
+    std::string_view heading;
+    std::span<const std::string_view> keys;
+};
+inline constexpr std::array<Object, 8> kObjects{{{"Top level", kScene},
+                                                 {"camera", kCamera},
+                                                 {"image", kImage},
+                                                 {"lights", kLight},
+                                                 {"ambient_occlusion", kOcclusion},
+                                                 {"material", kMaterial},
+                                                 {"fog", kFog},
+                                                 {"cylinders", kCylinder}}};
+
+}  // namespace cylcast::scene_keys

@@ -790,6 +790,24 @@ TEST(LoadScene, ReadsAFile) {
     std::filesystem::remove(path);
 }
 
+// The memory estimate (render/resource_limits.h) reads the file's size and whether its
+// cylinders went in chunks: the padding the parser needs is no part of that size.
+TEST(LoadScene, ReportsTheFilesSizeAndWhetherItWasReadInChunks) {
+    const std::string large = large_scene(3000, 2, true);
+    const auto path = write_temp("cylcast_scene_report.json", large);
+    LoadReport report;
+    const Scene chunked = load_scene(path, {.threads = 2, .chunk_bytes = 500, .report = &report});
+    EXPECT_EQ(report.text_bytes, large.size());
+    EXPECT_TRUE(report.chunked);
+    expect_same(chunked, parse_scene(large, "scene.json", kWhole));
+    std::ofstream(path, std::ios::binary) << kFullScene;
+    const Scene whole = load_scene(path, {.report = &report});
+    EXPECT_EQ(report.text_bytes, std::string_view(kFullScene).size());
+    EXPECT_FALSE(report.chunked);
+    expect_same(whole, parse_scene(kFullScene, "scene.json"));
+    std::filesystem::remove(path);
+}
+
 TEST(LoadScene, NamesTheFileInContentErrors) {
     const auto path = write_temp("cylcast_scene_bad.json", with_field("/cylinders/1/radius", "-1"));
     EXPECT_EQ(load_error(path), path.string() + ": cylinders[1].radius must be > 0, got -1");

@@ -62,12 +62,12 @@ protected:
     std::thread writer_;
 };
 
-TEST_F(ReadWholeFile, ReadsTheBytesWithSpareCapacityAfterThem) {
+TEST_F(ReadWholeFile, ReadsTheBytesThenZerosOfPadding) {
     fs::path file = write("f", std::string("a\0b", 3));
-    std::string text = read_whole_file(file, {3, "the limit of this test"}, 64);
-    EXPECT_EQ(text, std::string("a\0b", 3));
-    EXPECT_GE(text.capacity(), text.size() + 64);
+    EXPECT_EQ(read_whole_file(file, {3, "the limit of this test"}, 64), std::string("a\0b", 3) + std::string(64, '\0'));
+    EXPECT_EQ(read_whole_file(file, {3, "the limit of this test"}), std::string("a\0b", 3));
     EXPECT_EQ(read_whole_file(write("empty", ""), {0, "the limit of this test"}), "");
+    EXPECT_EQ(read_whole_file(write("empty", ""), {0, "the limit of this test"}, 2), std::string(2, '\0'));
 }
 
 // The size is known: refused before a byte is read, however large (a sparse 1 TiB).
@@ -85,6 +85,9 @@ TEST_F(ReadWholeFile, StreamIsReadUpToTheLimitAndNoFurther) {
     const std::size_t limit = 200000;  // past the first buffer, so the buffer grows
     fs::path fifo = fifo_of(limit);
     EXPECT_EQ(read_whole_file(fifo, {limit, "the limit of this test"}), std::string(limit, 'x'));
+    join();
+    fifo = fifo_of(limit);
+    EXPECT_EQ(read_whole_file(fifo, {limit, "the limit of this test"}, 64), std::string(limit, 'x') + std::string(64, '\0'));
     join();
     fifo = fifo_of(limit + 1);
     EXPECT_EQ(error(fifo, limit),

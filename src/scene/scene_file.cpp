@@ -565,24 +565,53 @@ Scene read_scene(Field &root, Role role, unsigned &seen) {
     return scene;
 }
 
-// simdjson reads up to SIMDJSON_PADDING bytes past the end of the text; zeros there
-// keep those reads defined.
-void pad(std::string &text) {
-    const std::size_t size = text.size();
-    text.append(simdjson::SIMDJSON_PADDING, '\0');
-    text.resize(size);
+// simdjson reads up to SIMDJSON_PADDING bytes past the end of the text it parses. Here
+// they are zeros inside the string's size: bytes past size() are the string's to
+// read only up to its terminating NUL, whatever its capacity.
+class PaddedText {
+public:
+    PaddedText() = default;
+    // Bytes that end in SIMDJSON_PADDING bytes of padding, as read_file() gives them.
+    explicit PaddedText(std::string bytes) : bytes_(std::move(bytes)) {}
+
+    // The concatenation of `parts`, padded, in the memory the text had before.
+    void assign(std::initializer_list<std::string_view> parts) {
+        std::size_t size = simdjson::SIMDJSON_PADDING;
+        for (std::string_view part : parts) size += part.size();
+        bytes_.clear();
+        bytes_.reserve(size);
+        for (std::string_view part : parts) bytes_.append(part);
+        bytes_.append(simdjson::SIMDJSON_PADDING, '\0');
+    }
+
+    std::string_view text() const { return {bytes_.data(), bytes_.size() - simdjson::SIMDJSON_PADDING}; }
+
+    // The text from `offset` on, for simdjson, with the padding after it.
+    simdjson::padded_string_view json(std::size_t offset = 0) const {
+        return simdjson::padded_string_view(bytes_.data() + offset, text().size() - offset, bytes_.size() - offset);
+    }
+
+private:
+    std::string bytes_ = std::string(simdjson::SIMDJSON_PADDING, '\0');
+};
+
+PaddedText padded(std::initializer_list<std::string_view> parts) {
+    PaddedText text;
+    text.assign(parts);
+    return text;
 }
 
-Scene parse_padded(const std::string &text, const std::string &name, bool partial = false, Role role = Role::scene,
-                   unsigned *keys_seen = nullptr) {
+Scene parse_padded(const PaddedText &padded_text, const std::string &name, bool partial = false,
+                   Role role = Role::scene, unsigned *keys_seen = nullptr) {
+    const std::string_view text = padded_text.text();
     // simdjson indexes a text with 32-bit offsets.
     if (text.size() > simdjson::SIMDJSON_MAXSIZE_BYTES)
         throw InputError(name + ": is " + std::to_string(text.size()) + " bytes, more than the 4 GiB a scene may be");
     const Source source(text, name, partial);
-    if (text.find('\0') != std::string::npos) source.check();
+    if (text.find('\0') != std::string_view::npos) source.check();
     // nlohmann skipped a byte order mark; simdjson leaves that to its caller.
     const std::size_t bom = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
-    const simdjson::padded_string_view json(std::string_view(text).substr(bom), text.capacity() - bom);
+    const simdjson::padded_string_view json = padded_text.json(bom);
     od::parser parser;
     od::document document;
     if (const auto error = parser.iterate(json).get(document)) source.invalid(error, nullptr);
@@ -716,19 +745,15 @@ std::vector<Chunk> cut_into_chunks(std::string_view contents, std::size_t chunk_
 // One thread's parser and the chunk it reads, made a document: "[" + records + "]".
 struct ChunkReader {
     od::parser parser;
-    std::string document;
+    PaddedText document;
 
     void read(const Chunk &chunk, const std::string &name, CylinderDesc *out) {
         if (chunk.text.find('\0') != std::string_view::npos) throw ReadWhole{};
-        document.clear();
-        document.reserve(chunk.text.size() + 2 + simdjson::SIMDJSON_PADDING);
-        document.append("[").append(chunk.text).append("]");
-        pad(document);
-        const Source source(document, name, true);
-        const simdjson::padded_string_view json(document, document.capacity());
+        document.assign({"[", chunk.text, "]"});
+        const Source source(document.text(), name, true);
         od::document doc;
         od::array records;
-        if (parser.iterate(json).get(doc) || doc.get_array().get(records)) throw ReadWhole{};
+        if (parser.iterate(document.json()).get(doc) || doc.get_array().get(records)) throw ReadWhole{};
         std::size_t index = 0;
         for (auto element : records) {
             od::value value;
@@ -766,17 +791,15 @@ void read_chunks(const std::vector<Chunk> &chunks, const std::string &name, unsi
 
 // The scene with its array read in chunks, or nothing when the array is too small to
 // be worth it or any doubt arose.
-std::optional<Scene> parse_in_chunks(const std::string &text, const std::string &name, const ParseOptions &options,
+std::optional<Scene> parse_in_chunks(std::string_view text, const std::string &name, const ParseOptions &options,
                                      std::size_t begin, std::size_t end) {
-    const std::string_view contents = std::string_view(text).substr(begin, end - begin);
+    const std::string_view contents = text.substr(begin, end - begin);
     if (contents.size() <= options.chunk_bytes) return std::nullopt;
     try {
         const std::vector<Chunk> chunks = cut_into_chunks(contents, options.chunk_bytes);
         const std::size_t count = chunks.empty() ? 0 : chunks.back().first + chunks.back().count;
         if (count > kMaxCylinders) return std::nullopt;  // the ordinary path says so
-        std::string rest = text.substr(0, begin) + text.substr(end);
-        pad(rest);
-        Scene scene = parse_padded(rest, name, true);
+        Scene scene = parse_padded(padded({text.substr(0, begin), text.substr(end)}), name, true);
         scene.cylinders.resize(count);
         unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
         read_chunks(chunks, name, threads, scene.cylinders.data());
@@ -786,7 +809,7 @@ std::optional<Scene> parse_in_chunks(const std::string &text, const std::string 
     }
 }
 
-std::optional<Scene> parse_in_chunks(const std::string &text, const std::string &name, const ParseOptions &options) {
+std::optional<Scene> parse_in_chunks(std::string_view text, const std::string &name, const ParseOptions &options) {
     if (text.size() > simdjson::SIMDJSON_MAXSIZE_BYTES) return std::nullopt;
     const std::size_t begin = cylinders_array_begin(text);
     if (begin == std::string_view::npos) return std::nullopt;
@@ -801,10 +824,10 @@ std::optional<Scene> parse_in_chunks(const std::string &text, const std::string 
 
 // The limit of simdjson's 32-bit offsets, applied while the file is read: a stream
 // that never ends (/dev/zero) is refused at it, not held in memory first.
-std::string read_file(const std::filesystem::path &path) {
+PaddedText read_file(const std::filesystem::path &path) {
     static_assert(simdjson::SIMDJSON_MAXSIZE_BYTES == 0xFFFFFFFF, "the message below states the limit");
-    return read_whole_file(path, {simdjson::SIMDJSON_MAXSIZE_BYTES, "the 4 GiB a scene may be"},
-                           simdjson::SIMDJSON_PADDING);
+    return PaddedText(read_whole_file(path, {simdjson::SIMDJSON_MAXSIZE_BYTES, "the 4 GiB a scene may be"},
+                                      simdjson::SIMDJSON_PADDING));
 }
 
 void apply_override(const char *flag, std::optional<int> value, int hi, int &target) {
@@ -817,11 +840,8 @@ void apply_override(const char *flag, std::optional<int> value, int hi, int &tar
 }  // namespace
 
 Scene parse_scene(std::string_view json_text, const std::string &source, const ParseOptions &options) {
-    std::string text;
-    text.reserve(json_text.size() + simdjson::SIMDJSON_PADDING);
-    text.assign(json_text);
-    pad(text);
-    std::optional<Scene> scene = parse_in_chunks(text, source, options);
+    const PaddedText text = padded({json_text});
+    std::optional<Scene> scene = parse_in_chunks(text.text(), source, options);
     if (!scene) scene = parse_padded(text, source);
     try {
         check_materials(*scene);
@@ -832,25 +852,20 @@ Scene parse_scene(std::string_view json_text, const std::string &source, const P
 }
 
 Scene load_scene(const std::filesystem::path &path, const ParseOptions &options) {
-    std::string text = read_file(path);
-    pad(text);
+    const PaddedText text = read_file(path);
     const std::string name = path.string();
-    std::optional<Scene> scene = parse_in_chunks(text, name, options);
-    if (options.report) *options.report = {text.size(), scene.has_value()};
+    std::optional<Scene> scene = parse_in_chunks(text.text(), name, options);
+    if (options.report) *options.report = {text.text().size(), scene.has_value()};
     return scene ? std::move(*scene) : parse_padded(text, name);
 }
 
 Scene parse_settings(std::string_view json_text, const std::string &source) {
-    std::string text(json_text);
-    pad(text);
-    return parse_padded(text, source, false, Role::defaults);
+    return parse_padded(padded({json_text}), source, false, Role::defaults);
 }
 
 void apply_defaults_file(Scene &scene, const std::filesystem::path &path) {
-    std::string text = read_file(path);
-    pad(text);
     unsigned seen = 0;
-    Scene defaults = parse_padded(text, path.string(), false, Role::defaults, &seen);
+    Scene defaults = parse_padded(read_file(path), path.string(), false, Role::defaults, &seen);
     const auto has = [seen](std::size_t key) { return (seen & (1u << key)) != 0; };
     if (has(kCamera)) {
         scene.camera = defaults.camera;

@@ -41,7 +41,7 @@ private:
     int fd_;
 };
 
-// Room for `size` bytes and `spare` more, or false when memory runs out: a file too
+// Room for `size` bytes and `spare` more (the padding), or false when memory runs out: a file too
 // big for this process is refused as the input's fault, like a render past the memory
 // limits, rather than ending as std::bad_alloc (exit 3).
 bool grow(std::string &text, std::size_t size, std::size_t spare) {
@@ -85,7 +85,7 @@ std::size_t read_all(int fd, std::string &text, std::size_t spare, const std::fi
 
 }  // namespace
 
-std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, std::size_t spare) {
+std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, std::size_t padding) {
     Descriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
     if (fd.get() < 0) throw failure(path, "open");
     struct stat info {};
@@ -99,11 +99,13 @@ std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, 
     std::string text;
     // One byte more than the size, so that the first read meets the end of the file;
     // a directory opens fine on Linux, and it is the first read that fails (EISDIR).
-    if (size_known && !grow(text, std::size_t(info.st_size) + 1, spare)) {
+    if (size_known && !grow(text, std::size_t(info.st_size) + 1, padding)) {
         throw InputError(path.string() + ": is " + std::to_string(info.st_size) +
                          " bytes, more than this process has the memory to hold");
     }
-    text.resize(read_all(fd.get(), text, spare, path, limit));
+    text.resize(read_all(fd.get(), text, padding, path, limit));
+    // Within the capacity that grow() left: no byte moves.
+    text.append(padding, '\0');
     return text;
 }
 

@@ -15,10 +15,11 @@ struct ReadLimit {
     const char *description;  // for the messages: "the 4 GiB a scene may be"
 };
 
-// The file's bytes, with at least `spare` bytes of capacity after them. Throws
+// The file's bytes, then `padding` zero bytes, counted in the size: a parser that reads
+// past the end of its text (simdjson) reads bytes the string holds. Throws
 // InputError naming the path: "<path>: cannot open: <reason>", "<path>: cannot read:
 // <reason>", "<path>: is N bytes, more than <limit>", or, for a file whose size is
 // not known, "<path>: holds more than <limit> ..." and "<path>: memory ran out ...".
-std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, std::size_t spare = 0);
+std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, std::size_t padding = 0);
 
 }  // namespace cylcast

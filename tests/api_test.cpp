@@ -124,6 +124,18 @@ TEST(Api, BadArraysAreNamedWithRowAndValue) {
     c = {};
     c.top[0] = 2e9;
     EXPECT_EQ(message_of(c), "test: top[0][0] must be between -1e9 and 1e9, got 2e+09");
+    // The radius is held to the rules after rounding to a float, as in a scene file
+    // (scene/cylinder_rules.h): one that rounds to zero is shown as given, one past the
+    // bound as the float it became.
+    c = {};
+    c.radius[0] = 1e-50;
+    EXPECT_EQ(message_of(c), "test: radius[0] must be > 0, got 1e-50");
+    c = {};
+    c.radius[1] = 1000000100;
+    EXPECT_EQ(message_of(c), "test: radius[1] must be between -1e9 and 1e9, got 1000000128");
+    c = {};
+    c.radius[1] = 1e39;
+    EXPECT_EQ(message_of(c), "test: radius[1] must be within float range, got 1e+39");
     c = {};
     c.top.resize(3);
     EXPECT_EQ(message_of(c), "test: top must have a row for each of the 2 cylinders, got 1");

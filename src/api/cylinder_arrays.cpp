@@ -1,10 +1,10 @@
 #include "api/cylinder_arrays.h"
 
-#include <cfloat>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 
+#include "scene/cylinder_rules.h"
 #include "util/error.h"
 
 namespace cylcast::api {
@@ -57,30 +57,27 @@ public:
     // The scene file's number(): finite and within float range, rounded once.
     float number(std::size_t row, std::size_t column) const {
         const double x = at(row, column);
-        if (!std::isfinite(x)) fail(index(row, column), "must be a finite number, got " + shown(x));
-        if (!(std::abs(x) <= FLT_MAX)) fail(index(row, column), "must be within float range, got " + shown(x));
+        obey(rules::finite(x), row, column, x);
+        obey(rules::float_range(x), row, column, x);
         return static_cast<float>(x);
     }
 
     float coordinate(std::size_t row, std::size_t column) const {
-        static_assert(kMaxCoordinate == 1e9, "the message below states the limit");
         const float x = number(row, column);
-        if (std::abs(x) > kMaxCoordinate) fail(index(row, column), "must be between -1e9 and 1e9, got " + shown(x));
+        obey(rules::coordinate(x), row, column, x);
         return x;
     }
 
+    // Shows the value as given, not its rounding: 1e-50 is positive but rounds to zero.
     float radius(std::size_t row) const {
         const float x = coordinate(row, 0);
-        // After rounding, as in the file: 1e-50 is positive but becomes a float zero.
-        if (!(x > 0)) fail(index(row, 0), "must be > 0, got " + shown(at(row, 0)));
+        obey(rules::positive(x), row, 0, at(row, 0));
         return x;
     }
 
     float color_component(std::size_t row, std::size_t column) const {
-        static_assert(kMaxColor == 1e6, "the message below states the limit");
         const float x = number(row, column);
-        if (x < 0) fail(index(row, column), "must be >= 0, got " + shown(x));
-        if (x > kMaxColor) fail(index(row, column), "must be <= 1e6, got " + shown(x));
+        obey(rules::color_component(x), row, column, x);
         return x;
     }
 
@@ -101,6 +98,10 @@ public:
     }
 
 private:
+    void obey(const char *problem, std::size_t row, std::size_t column, double shown_value) const {
+        if (problem != nullptr) fail(index(row, column), problem + (", got " + shown(shown_value)));
+    }
+
     // Strided arrays need not be aligned for their element.
     template <class T>
     static T load(const char *p) {
@@ -143,8 +144,8 @@ LargeVector<CylinderDesc> read_cylinders(const CylinderArrays &arrays, const std
         c.radius = radius.radius(i);
         if (!arrays.color.empty()) c.color = color.color(i);
         if (!arrays.caps.empty()) c.caps = caps.flag(i);
-        if (c.top == c.base)
-            top.fail(Column::row_index(i), "must differ from base" + Column::row_index(i) + ", got " + point_text(c.top));
+        if (const char *problem = rules::distinct_ends(c.base, c.top))
+            top.fail(Column::row_index(i), problem + Column::row_index(i) + ", got " + point_text(c.top));
     }
     return cylinders;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "import/fields.h"
+#include "scene/cylinder_rules.h"
 #include "util/error.h"
 #include "util/read_file.h"
 
@@ -236,9 +237,11 @@ Scene parse_csv(std::string_view text, const std::string &source) {
             switch (role) {
             case kIgnored: break;
             case kRadius:
-                // Unlike an SWC sample's, a row's radius of 0 is not skipped but refused.
+                // Unlike an SWC sample's, a row's radius of 0 is not skipped but refused, and a
+                // negative one in the same words.
                 problem = fields::radius(field, v[role]);
-                if (problem ? std::string_view(problem) == "must be >= 0" : !(v[role] > 0)) problem = "must be > 0";
+                if (!problem) problem = rules::positive(v[role]);
+                else if (std::string_view(problem) == rules::non_negative(-1)) problem = rules::positive(-1);
                 break;
             case kR: case kG: case kB: problem = fields::unit(field, v[role]); break;
             case kCaps:
@@ -253,7 +256,7 @@ Scene parse_csv(std::string_view text, const std::string &source) {
         cylinder.top = {v[kX1], v[kY1], v[kZ1]};
         cylinder.radius = v[kRadius];
         if (header.color) cylinder.color = {v[kR], v[kG], v[kB]};
-        if (cylinder.top == cylinder.base)
+        if (rules::distinct_ends(cylinder.base, cylinder.top))
             throw InputError(where + ", columns x1, y1, z1: must differ from x0, y0, z0 (as floats), got " +
                              fields::show(fields[header.column_of[kX1]]) + ", " +
                              fields::show(fields[header.column_of[kY1]]) + ", " +

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cmath>
+#include <initializer_list>
 #include <cstdio>
 #include <system_error>
 
-#include "scene/scene.h"
+#include "scene/cylinder_rules.h"
 
 namespace cylcast::fields {
 namespace {
@@ -54,12 +54,23 @@ const char *number(std::string_view field, double &out) {
     const auto [end, error] = std::from_chars(first, last, x, std::chars_format::general);
     if (field.empty() || end != last || error == std::errc::invalid_argument) return "must be a number";
     if (error == std::errc::result_out_of_range) {
-        if (too_large(field)) return "must be between -1e9 and 1e9";
+        if (too_large(field)) return rules::kCoordinateRange;
         x = field[0] == '-' ? -0.0 : 0.0;
-    } else if (!std::isfinite(x)) {
-        return "must be a finite number";
+    } else if (const char *problem = rules::finite(x)) {
+        return problem;
     }
     out = x;
+    return nullptr;
+}
+
+// The number, rounded to a float once `checks` pass; else the first problem. Each rule
+// takes any double, so the rounding comes after them and is always defined.
+const char *read(std::string_view field, float &out, std::initializer_list<const char *(*)(double)> checks) {
+    double x = 0;
+    if (const char *problem = number(field, x)) return problem;
+    for (auto check : checks)
+        if (const char *problem = check(x)) return problem;
+    out = static_cast<float>(x);
     return nullptr;
 }
 
@@ -100,34 +111,15 @@ std::string show(std::string_view field) {
 }
 
 const char *coordinate(std::string_view field, float &out) {
-    static_assert(kMaxCoordinate == 1e9, "the messages state the limit");
-    double x = 0;
-    if (const char *problem = number(field, x)) return problem;
-    // Checked as a float, as the JSON loader checks it: 1000000010 rounds to 1e9.
-    if (!(std::abs(x) <= 2 * kMaxCoordinate)) return "must be between -1e9 and 1e9";
-    const float f = static_cast<float>(x);
-    if (!(std::abs(f) <= kMaxCoordinate)) return "must be between -1e9 and 1e9";
-    out = f;
-    return nullptr;
+    return read(field, out, {rules::coordinate});
 }
 
 const char *radius(std::string_view field, float &out) {
-    double x = 0;
-    if (const char *problem = number(field, x)) return problem;
-    if (x < 0) return "must be >= 0";
-    if (!(x <= 2 * kMaxCoordinate)) return "must be <= 1e9";
-    const float f = static_cast<float>(x);
-    if (!(f <= kMaxCoordinate)) return "must be <= 1e9";
-    out = f;
-    return nullptr;
+    return read(field, out, {rules::non_negative, rules::radius_range});
 }
 
 const char *unit(std::string_view field, float &out) {
-    double x = 0;
-    if (const char *problem = number(field, x)) return problem;
-    if (!(x >= 0 && x <= 1)) return "must be between 0 and 1";
-    out = static_cast<float>(x);
-    return nullptr;
+    return read(field, out, {rules::unit});
 }
 
 const char *integer(std::string_view field, std::int64_t &out) {

@@ -1,13 +1,13 @@
 #include "import/swc.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <utility>
 #include <vector>
 
 #include "import/fields.h"
+#include "scene/cylinder_rules.h"
 #include "util/error.h"
 #include "util/read_file.h"
 
@@ -213,7 +213,7 @@ Scene parse_swc(std::string_view text, const std::string &source) {
     Scene scene;
     const auto add = [&](glm::vec3 base, glm::vec3 top, const Sample &s) {
         // Invisible, so skipped: a zero-length link and a zero radius.
-        if (base == top || !(s.radius > 0)) return;
+        if (rules::distinct_ends(base, top) || rules::positive(s.radius)) return;
         if (scene.cylinders.size() == kMaxCylinders)  // cannot happen: one cylinder a sample at most
             fail(source, s.line, "more than " + std::to_string(kMaxCylinders) + " cylinders");
         scene.cylinders.push_back({base, top, s.radius, swc_type_color(s.type), true});
@@ -229,7 +229,7 @@ Scene parse_swc(std::string_view text, const std::string &source) {
             for (int side = 0; side < 2; ++side) {
                 const double y = double(s.point.y) + (side ? 1.0 : -1.0) * double(s.radius);
                 ends[side] = static_cast<float>(y);
-                if (!(std::abs(ends[side]) <= kMaxCoordinate))
+                if (rules::coordinate(y))
                     fail(source, s.line,
                          std::string("radius takes the soma (y ") + (side ? "+" : "-") +
                              " radius) beyond -1e9..1e9, got " + spell(s.radius));

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <array>
-#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -23,6 +22,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "scene/cylinder_rules.h"
 #include "scene/json_diagnosis.h"
 #include "scene/materials.h"
 #include "scene/scene_keys.h"
@@ -195,38 +195,36 @@ public:
         return result;
     }
 
+    // A literal beyond a double's range (1e400) is read as infinite, so out of float range.
     float number() {
         if (type() != od::json_type::number) fail("must be a number");
         double x = 0;
         if (value_.get_double().get(x) != simdjson::SUCCESS) x = refused_number();
-        if (!(std::abs(x) <= FLT_MAX)) fail("must be within float range");
+        obey(rules::float_range(x));
         return static_cast<float>(x);
     }
 
     float coordinate() {
-        static_assert(kMaxCoordinate == 1e9, "the message below states the limit");
         const float x = number();
-        if (std::abs(x) > kMaxCoordinate) fail("must be between -1e9 and 1e9");
+        obey(rules::coordinate(x));
         return x;
     }
 
     float non_negative() {
         const float x = number();
-        if (x < 0) fail("must be >= 0");
+        obey(rules::non_negative(x));
         return x;
     }
 
     float color_component() {
-        static_assert(kMaxColor == 1e6, "the message below states the limit");
-        const float x = non_negative();
-        if (x > kMaxColor) fail("must be <= 1e6");
+        const float x = number();
+        obey(rules::color_component(x));
         return x;
     }
 
     float positive_coordinate() {
         const float x = coordinate();
-        // Checked after rounding: 1e-50 is positive but becomes a float zero.
-        if (!(x > 0)) fail("must be > 0");
+        obey(rules::positive(x));
         return x;
     }
 
@@ -295,6 +293,10 @@ public:
     }
 
 private:
+    void obey(const char *problem) const {
+        if (problem != nullptr) fail(problem);
+    }
+
     template <class T>
     T take(simdjson::simdjson_result<T> &&result) const {
         T value;
@@ -519,7 +521,8 @@ CylinderDesc read_cylinder(Field &field) {
         }
     });
     field.require(seen, known, {kBase, kTop, kRadius});
-    if (cylinder.top == cylinder.base) field.fail_member(known[kTop], top_text, "must differ from base");
+    if (const char *problem = rules::distinct_ends(cylinder.base, cylinder.top))
+        field.fail_member(known[kTop], top_text, problem);
     return cylinder;
 }
 

@@ -34,7 +34,7 @@ find_package(ZLIB REQUIRED)
 # The path from scene bytes to the device layout and its BVH: all that the fuzz target needs.
 set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scene/framing.cpp src/scene/materials.cpp
                   src/util/read_file.cpp
-                  src/import/fields.cpp src/import/swc.cpp src/import/csv.cpp
+                  src/import/fields.cpp src/import/swc.cpp src/import/csv.cpp src/import/formats.cpp
                   src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
                   src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp
                   src/scene/scene_writer.cpp src/image/output_file.cpp)

@@ -1,11 +1,14 @@
 // The SWC and CSV importers (src/import/): each rule of docs/importers.md and each
 // error of docs/bad-input.md's SWC and CSV sections, cylinder by cylinder.
 #include "import/csv.h"
+#include "import/formats.h"
+#include "import/import.h"
 #include "import/swc.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -479,6 +482,82 @@ TEST(LoadImported, TheSampleScenesLoadWithEveryKindOfPart) {
     EXPECT_GE(pipes.cylinders.size(), 10u);
     EXPECT_TRUE(std::any_of(pipes.cylinders.begin(), pipes.cylinders.end(), [](const CylinderDesc &c) { return !c.caps; }));
     expect_renderable(pipes);
+}
+
+// --- Formats by extension (import/formats.h) -----------------------------------------
+
+std::string upper(std::string_view text) {
+    std::string result(text);
+    for (char &c : result) c = char(std::toupper(static_cast<unsigned char>(c)));
+    return result;
+}
+
+// The message load_molecule gives a name, or "" when it takes the name for a molecule's
+// (and then fails to open it, as none of these files exists).
+std::string molecule_name_error(const std::string &name) {
+    try {
+        load_molecule("/nonexistent-cylcast/" + name, {});
+    } catch (const InputError &error) {
+        const std::string message = error.what();
+        return message.find(": cannot open: ") != std::string::npos ? "" : message;
+    }
+    ADD_FAILURE() << name << " was read";
+    return "";
+}
+
+TEST(InputFormat, EachExtensionOfTheTableInAnyCaseAndWithGzWhereAllowed) {
+    for (const Extension &e : kExtensions) {
+        // A name with no extension of its own gets none.
+        const std::string stem = e.spelling.empty() ? "a" : "a.b";
+        for (bool capitals : {false, true}) {
+            const std::string name = capitals ? upper(stem + std::string(e.spelling)) : stem + std::string(e.spelling);
+            EXPECT_EQ(input_format(name), e.format) << name;
+            const std::string gz = name + (capitals ? ".GZ" : ".gz");
+            if (e.gzip) {
+                EXPECT_EQ(input_format(gz), e.format) << gz;
+            } else {
+                EXPECT_THROW(input_format(gz), InputError) << gz;
+            }
+        }
+    }
+}
+
+TEST(InputFormat, AnUnknownExtensionIsToldEveryExtensionOfTheTable) {
+    std::string message;
+    try {
+        input_format("molecule.XYZ");
+    } catch (const InputError &error) {
+        message = error.what();
+    }
+    EXPECT_EQ(message, "molecule.XYZ: unknown kind of file '.xyz' (known: .json, .pdb, .ent, .cif, .mmcif, each of the "
+                       "molecules also .gz, .swc, .csv)");
+    const std::string known = message.substr(message.find("(known: "));
+    for (const Extension &e : kExtensions) {
+        if (e.spelling.empty()) continue;
+        const bool listed = known.find(" " + std::string(e.spelling) + ",") != std::string::npos ||
+                            known.find(" " + std::string(e.spelling) + ")") != std::string::npos;
+        EXPECT_TRUE(listed) << e.spelling;
+    }
+    EXPECT_EQ(molecule_extensions(), ".pdb, .ent, .cif or .mmcif");
+}
+
+// The molecule importer reads the names that the command line sends it, and no other.
+TEST(InputFormat, TheMoleculeImporterTakesTheNamesInputFormatCallsMolecules) {
+    const std::string refused = "not a known molecule file name: use .pdb, .ent, .cif or .mmcif, each optionally with .gz";
+    for (const char *name : {"a.pdb", "a.ENT.gz", "b.x.cif", "c.MmCif.Gz", "a.json", "a.csv", "a.swc", "a.swc.gz", "noext",
+                             "a.gz", "a.pdb.gz.gz", "a.xyz", ".pdb"}) {
+        bool molecule = false;
+        try {
+            const InputFormat format = input_format(name);
+            molecule = format == InputFormat::pdb || format == InputFormat::mmcif;
+        } catch (const InputError &) {
+        }
+        const std::string error = molecule_name_error(name);
+        EXPECT_EQ(error.empty(), molecule) << name << ": " << error;
+        if (!molecule) {
+            EXPECT_EQ(error, "/nonexistent-cylcast/" + std::string(name) + ": " + refused);
+        }
+    }
 }
 
 }  // namespace

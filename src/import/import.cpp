@@ -1,19 +1,12 @@
 #include "import/import.h"
 
-#include <algorithm>
-#include <cctype>
-
 #include "import/csv.h"
+#include "import/formats.h"
 #include "import/swc.h"
 #include "util/error.h"
 
 namespace cylcast {
 namespace {
-
-std::string lower(std::string text) {
-    std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return text;
-}
 
 Scene load_geometry(InputFormat format, const std::filesystem::path &path, const InputOptions &options) {
     switch (format) {
@@ -26,17 +19,9 @@ Scene load_geometry(InputFormat format, const std::filesystem::path &path, const
 }  // namespace
 
 InputFormat input_format(const std::filesystem::path &path) {
-    std::filesystem::path name = path.filename();
-    std::string extension = lower(name.extension().string());
-    const bool gzipped = extension == ".gz";
-    if (gzipped) extension = lower(name.stem().extension().string());
-    if (extension == ".pdb" || extension == ".ent") return InputFormat::pdb;
-    if (extension == ".cif" || extension == ".mmcif") return InputFormat::mmcif;
-    if (!gzipped && extension == ".swc") return InputFormat::swc;
-    if (!gzipped && extension == ".csv") return InputFormat::csv;
-    if (!gzipped && (extension == ".json" || extension.empty())) return InputFormat::scene;
-    throw InputError(path.string() + ": unknown kind of file '" + lower(name.extension().string()) +
-                     "' (known: .json, .pdb, .ent, .cif, .mmcif, each of the molecules also .gz, .swc, .csv)");
+    if (const std::optional<NamedFormat> named = format_of(path)) return named->format;
+    throw InputError(path.string() + ": unknown kind of file '" + lower_extension(path) + "' (known: " +
+                     known_extensions() + ")");
 }
 
 Scene import_defaults() {

@@ -7,17 +7,16 @@
 #include <filesystem>
 #include <string>
 
+#include "import/formats.h"
 #include "import/molecule.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 
 namespace cylcast {
 
-enum class InputFormat { scene, pdb, mmcif, swc, csv };
-
-// By extension, in any case: .json (and a name without one) is a scene file; .pdb,
-// .ent, .cif and .mmcif, each also with .gz, are molecules; .swc neurons; .csv tables.
-// InputError for any other extension, listing these.
+// By extension, in any case, as formats.h's table says: .json (and a name without one)
+// is a scene file; .pdb, .ent, .cif and .mmcif, each also with .gz, are molecules; .swc
+// neurons; .csv tables. InputError for any other extension, listing these.
 InputFormat input_format(const std::filesystem::path &path);
 
 // What an imported file is rendered with unless told otherwise: documented in

@@ -17,6 +17,7 @@
 #include <gemmi/pdb.hpp>
 
 #include "import/elements.h"
+#include "import/formats.h"
 #include "util/error.h"
 #include "util/read_file.h"
 
@@ -590,11 +591,6 @@ Scene build(const gemmi::Structure &st, const std::vector<std::pair<int, int>> *
     return stick_model(kept, std::move(bonds), options, source, stats);
 }
 
-bool ends_with_nocase(const std::string &text, const char *suffix) {
-    const std::size_t n = std::strlen(suffix);
-    return text.size() >= n && starts_with_nocase(text.substr(text.size() - n), suffix);
-}
-
 }  // namespace
 
 Scene parse_molecule(std::string_view text, const std::string &source, bool mmcif, const MoleculeOptions &options,
@@ -691,20 +687,14 @@ std::string gunzip(std::string_view data, const std::string &source, std::size_t
 Scene load_molecule(const std::filesystem::path &path, const MoleculeOptions &options, MoleculeStats *stats) {
     check_options(options);
     const std::string source = path.string();
-    std::string name = path.filename().string();
-    const bool gz = ends_with_nocase(name, ".gz");
-    if (gz) name.resize(name.size() - 3);
-    bool mmcif;
-    if (ends_with_nocase(name, ".pdb") || ends_with_nocase(name, ".ent")) {
-        mmcif = false;
-    } else if (ends_with_nocase(name, ".cif") || ends_with_nocase(name, ".mmcif")) {
-        mmcif = true;
-    } else {
-        throw InputError(source + ": not a known molecule file name: use .pdb, .ent, .cif or .mmcif, each optionally with .gz");
+    const std::optional<NamedFormat> named = format_of(path);
+    if (!named || (named->format != InputFormat::pdb && named->format != InputFormat::mmcif)) {
+        throw InputError(source + ": not a known molecule file name: use " + molecule_extensions() +
+                         ", each optionally with .gz");
     }
     std::string bytes = read_whole_file(path, {kMaxMoleculeBytes, kLimitText});
-    if (gz) bytes = gunzip(bytes, source);
-    return parse_molecule(bytes, source, mmcif, options, stats);
+    if (named->gzipped) bytes = gunzip(bytes, source);
+    return parse_molecule(bytes, source, named->format == InputFormat::mmcif, options, stats);
 }
 
 }  // namespace cylcast

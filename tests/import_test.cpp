@@ -541,6 +541,24 @@ TEST(InputFormat, AnUnknownExtensionIsToldEveryExtensionOfTheTable) {
     EXPECT_EQ(molecule_extensions(), ".pdb, .ent, .cif or .mmcif");
 }
 
+// docs/importers.md's table of extensions, a row a format: each extension of the table in
+// its row, with "each also `.gz`" where .gz may follow.
+TEST(InputFormat, TheImportersPageNamesEveryExtension) {
+    std::ifstream in(std::filesystem::path(CYLCAST_SOURCE_DIR) / "docs/importers.md");
+    ASSERT_TRUE(in);
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(in, line);)
+        if (line.starts_with("| `")) rows.push_back(line);
+    for (const Extension &e : kExtensions) {
+        if (e.spelling.empty()) continue;
+        const auto row = std::find_if(rows.begin(), rows.end(), [&](const std::string &r) {
+            return r.find("`" + std::string(e.spelling) + "`") != std::string::npos;
+        });
+        ASSERT_NE(row, rows.end()) << e.spelling;
+        EXPECT_EQ(row->find("each also `.gz`") != std::string::npos, e.gzip) << *row;
+    }
+}
+
 // The molecule importer reads the names that the command line sends it, and no other.
 TEST(InputFormat, TheMoleculeImporterTakesTheNamesInputFormatCallsMolecules) {
     const std::string refused = "not a known molecule file name: use .pdb, .ent, .cif or .mmcif, each optionally with .gz";

@@ -241,7 +241,13 @@ TEST(ParseScene, WhitespaceAndKeyOrderDoNotMatter) {
     // nlohmann keeps keys sorted; writing them in reverse order exercises the parser.
     std::string reversed = "{";
     for (auto it = compact.rbegin(); it != compact.rend(); ++it)
-        reversed += (reversed.size() > 1 ? "," : "") + json(it.key()).dump() + ":" + it.value().dump();
+    {
+        // Appended piece by piece: gcc 12 warns of an overlap (-Wrestrict) in "," + string that is none.
+        if (reversed.size() > 1) reversed += ',';
+        reversed += json(it.key()).dump();
+        reversed += ':';
+        reversed += it.value().dump();
+    }
     reversed += "}";
     const Scene expected = parse_scene(kFullScene, "scene.json");
     expect_same(parse_scene(spread, "scene.json"), expected);
@@ -787,6 +793,24 @@ std::string load_error(const std::filesystem::path &path) {
 TEST(LoadScene, ReadsAFile) {
     const auto path = write_temp("cylcast_scene_ok.json", kFullScene);
     expect_same(load_scene(path), parse_scene(kFullScene, "scene.json"));
+    std::filesystem::remove(path);
+}
+
+// The memory estimate (render/resource_limits.h) reads the file's size and whether its
+// cylinders went in chunks: the padding the parser needs is no part of that size.
+TEST(LoadScene, ReportsTheFilesSizeAndWhetherItWasReadInChunks) {
+    const std::string large = large_scene(3000, 2, true);
+    const auto path = write_temp("cylcast_scene_report.json", large);
+    LoadReport report;
+    const Scene chunked = load_scene(path, {.threads = 2, .chunk_bytes = 500, .report = &report});
+    EXPECT_EQ(report.text_bytes, large.size());
+    EXPECT_TRUE(report.chunked);
+    expect_same(chunked, parse_scene(large, "scene.json", kWhole));
+    std::ofstream(path, std::ios::binary) << kFullScene;
+    const Scene whole = load_scene(path, {.report = &report});
+    EXPECT_EQ(report.text_bytes, std::string_view(kFullScene).size());
+    EXPECT_FALSE(report.chunked);
+    expect_same(whole, parse_scene(kFullScene, "scene.json"));
     std::filesystem::remove(path);
 }
 

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <array>
-#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -23,8 +22,10 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "scene/cylinder_rules.h"
 #include "scene/json_diagnosis.h"
 #include "scene/materials.h"
+#include "scene/scene_keys.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
 #include "util/text.h"
@@ -115,8 +116,8 @@ private:
     mutable bool checked_ = false;
 };
 
-template <std::size_t N>
-using Keys = std::array<std::string_view, N>;
+using scene_keys::Keys;
+using scene_keys::index;
 
 std::string list(std::span<const std::string_view> keys) {
     std::string text;
@@ -194,38 +195,36 @@ public:
         return result;
     }
 
+    // A literal beyond a double's range (1e400) is read as infinite, so out of float range.
     float number() {
         if (type() != od::json_type::number) fail("must be a number");
         double x = 0;
         if (value_.get_double().get(x) != simdjson::SUCCESS) x = refused_number();
-        if (!(std::abs(x) <= FLT_MAX)) fail("must be within float range");
+        obey(rules::float_range(x));
         return static_cast<float>(x);
     }
 
     float coordinate() {
-        static_assert(kMaxCoordinate == 1e9, "the message below states the limit");
         const float x = number();
-        if (std::abs(x) > kMaxCoordinate) fail("must be between -1e9 and 1e9");
+        obey(rules::coordinate(x));
         return x;
     }
 
     float non_negative() {
         const float x = number();
-        if (x < 0) fail("must be >= 0");
+        obey(rules::non_negative(x));
         return x;
     }
 
     float color_component() {
-        static_assert(kMaxColor == 1e6, "the message below states the limit");
-        const float x = non_negative();
-        if (x > kMaxColor) fail("must be <= 1e6");
+        const float x = number();
+        obey(rules::color_component(x));
         return x;
     }
 
     float positive_coordinate() {
         const float x = coordinate();
-        // Checked after rounding: 1e-50 is positive but becomes a float zero.
-        if (!(x > 0)) fail("must be > 0");
+        obey(rules::positive(x));
         return x;
     }
 
@@ -294,6 +293,10 @@ public:
     }
 
 private:
+    void obey(const char *problem) const {
+        if (problem != nullptr) fail(problem);
+    }
+
     template <class T>
     T take(simdjson::simdjson_result<T> &&result) const {
         T value;
@@ -342,8 +345,10 @@ const char *axis_across(glm::dvec3 view) {
 }
 
 CameraDesc read_camera(Field &field) {
-    enum { kEye, kTarget, kUp, kFov, kProjection, kHeight };
-    static constexpr Keys<6> known{"eye", "target", "up", "fov", "projection", "height"};
+    constexpr const auto &known = scene_keys::kCamera;
+    constexpr std::size_t kEye = index(known, "eye"), kTarget = index(known, "target"), kUp = index(known, "up"),
+                          kFov = index(known, "fov"), kProjection = index(known, "projection"),
+                          kHeight = index(known, "height");
     static constexpr Keys<2> projections{"perspective", "orthographic"};
     CameraDesc camera;
     std::string_view target_text, up_text, fov_text, height_text;
@@ -364,27 +369,27 @@ CameraDesc read_camera(Field &field) {
         }
     });
     field.require(seen, known, {kEye, kTarget});
-    if (camera.target == camera.eye) field.fail_member("target", target_text, "must differ from camera.eye");
+    if (camera.target == camera.eye) field.fail_member(known[kTarget], target_text, "must differ from camera.eye");
     const glm::dvec3 view = glm::dvec3(camera.target) - glm::dvec3(camera.eye);
     if (parallel(glm::dvec3(camera.up), view)) {
         static constexpr const char *kRule = "must not be parallel to the view direction (target - eye)";
-        if (seen & (1u << kUp)) field.fail_member("up", up_text, kRule);
+        if (seen & (1u << kUp)) field.fail_member(known[kUp], up_text, kRule);
         // The default is checked too, but the file never said it: say what to write.
-        field.fail_member("up", std::string("(default [0,1,0]) ") + kRule + ": set camera.up, for example to " +
+        field.fail_member(known[kUp], std::string("(default [0,1,0]) ") + kRule + ": set camera.up, for example to " +
                                     axis_across(view));
     }
     if (camera.projection == Projection::orthographic) {
         field.require(seen, known, {kHeight});
-        if (seen & (1u << kFov)) field.fail_member("fov", fov_text, "is for the perspective projection only");
+        if (seen & (1u << kFov)) field.fail_member(known[kFov], fov_text, "is for the perspective projection only");
     } else if (seen & (1u << kHeight)) {
-        field.fail_member("height", height_text, "is for the orthographic projection only");
+        field.fail_member(known[kHeight], height_text, "is for the orthographic projection only");
     }
     return camera;
 }
 
 ImageDesc read_image(Field &field) {
-    enum { kWidth, kHeight, kSpp };
-    static constexpr Keys<3> known{"width", "height", "spp"};
+    constexpr const auto &known = scene_keys::kImage;
+    constexpr std::size_t kWidth = index(known, "width"), kHeight = index(known, "height"), kSpp = index(known, "spp");
     ImageDesc image;
     field.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
@@ -398,8 +403,10 @@ ImageDesc read_image(Field &field) {
 
 // A directional light ("direction") or a point light ("position", with "falloff").
 LightDesc read_light(Field &field) {
-    enum { kDirection, kColor, kSpace, kPosition, kFalloff };
-    static constexpr Keys<5> known{"direction", "color", "space", "position", "falloff"};
+    constexpr const auto &known = scene_keys::kLight;
+    constexpr std::size_t kDirection = index(known, "direction"), kColor = index(known, "color"),
+                          kSpace = index(known, "space"), kPosition = index(known, "position"),
+                          kFalloff = index(known, "falloff");
     static constexpr Keys<2> spaces{"world", "camera"};
     static constexpr Keys<2> falloffs{"none", "inverse_square"};
     LightDesc light;
@@ -418,10 +425,10 @@ LightDesc read_light(Field &field) {
     });
     light.positional = (seen & (1u << kPosition)) != 0;
     if (light.positional && (seen & (1u << kDirection)))
-        field.fail_member("position", position_text, "and direction exclude each other: a light is a point or has a direction");
+        field.fail_member(known[kPosition], position_text, "and direction exclude each other: a light is a point or has a direction");
     if (!light.positional) {
-        if (seen & (1u << kFalloff)) field.fail_member("falloff", falloff_text, "is for a point light (one with a position) only");
-        if ((seen & (1u << kDirection)) == 0) field.fail_member("direction", "is missing (or give a position, for a point light)");
+        if (seen & (1u << kFalloff)) field.fail_member(known[kFalloff], falloff_text, "is for a point light (one with a position) only");
+        if ((seen & (1u << kDirection)) == 0) field.fail_member(known[kDirection], "is missing (or give a position, for a point light)");
     }
     return light;
 }
@@ -429,8 +436,8 @@ LightDesc read_light(Field &field) {
 // "ambient_occlusion": {"samples": S, "distance": D}, or true for 16 samples at the
 // automatic distance, or false.
 OcclusionDesc read_occlusion(Field &field) {
-    enum { kSamples, kDistance };
-    static constexpr Keys<2> known{"samples", "distance"};
+    constexpr const auto &known = scene_keys::kOcclusion;
+    constexpr std::size_t kSamples = index(known, "samples"), kDistance = index(known, "distance");
     OcclusionDesc occlusion;
     if (field.is_boolean()) {
         if (field.boolean()) occlusion.samples = kDefaultOcclusionSamples;
@@ -447,8 +454,8 @@ OcclusionDesc read_occlusion(Field &field) {
 }
 
 MaterialDesc read_material(Field &field) {
-    enum { kSpecular, kShininess };
-    static constexpr Keys<2> known{"specular", "shininess"};
+    constexpr const auto &known = scene_keys::kMaterial;
+    constexpr std::size_t kSpecular = index(known, "specular"), kShininess = index(known, "shininess");
     MaterialDesc material;
     field.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
@@ -462,8 +469,8 @@ MaterialDesc read_material(Field &field) {
 // "fog": {"start": A, "end": B, "color": C}, or true (or an object without start and
 // end) for the bounding sphere's, or false.
 FogDesc read_fog(Field &field) {
-    enum { kStart, kEnd, kColor };
-    static constexpr Keys<3> known{"start", "end", "color"};
+    constexpr const auto &known = scene_keys::kFog;
+    constexpr std::size_t kStart = index(known, "start"), kEnd = index(known, "end"), kColor = index(known, "color");
     FogDesc fog;
     if (field.is_boolean()) {
         fog.enabled = fog.automatic = field.boolean();
@@ -482,7 +489,7 @@ FogDesc read_fog(Field &field) {
     fog.automatic = !has_start && !has_end;
     if (has_start != has_end) field.require(seen, known, {kStart, kEnd});
     if (fog.start > fog.end)
-        field.fail_member("start", start_text, "must be <= fog.end (" + shortest_text(fog.end) + ")");
+        field.fail_member(known[kStart], start_text, "must be <= fog.end (" + shortest_text(fog.end) + ")");
     return fog;
 }
 
@@ -497,8 +504,10 @@ void read_background(Field &field, Scene &scene) {
 }
 
 CylinderDesc read_cylinder(Field &field) {
-    enum { kBase, kTop, kRadius, kColor, kCaps, kSpecular };
-    static constexpr Keys<6> known{"base", "top", "radius", "color", "caps", "specular"};
+    constexpr const auto &known = scene_keys::kCylinder;
+    constexpr std::size_t kBase = index(known, "base"), kTop = index(known, "top"), kRadius = index(known, "radius"),
+                          kColor = index(known, "color"), kCaps = index(known, "caps"),
+                          kSpecular = index(known, "specular");
     CylinderDesc cylinder;
     std::string_view top_text;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
@@ -512,7 +521,8 @@ CylinderDesc read_cylinder(Field &field) {
         }
     });
     field.require(seen, known, {kBase, kTop, kRadius});
-    if (cylinder.top == cylinder.base) field.fail_member("top", top_text, "must differ from base");
+    if (const char *problem = rules::distinct_ends(cylinder.base, cylinder.top))
+        field.fail_member(known[kTop], top_text, problem);
     return cylinder;
 }
 
@@ -524,12 +534,16 @@ constexpr std::size_t kShortestCylinder = 42;
 // A defaults file (--scene-defaults) is a scene file without cylinders: `seen` tells
 // which of its keys replace the defaults.
 enum class Role { scene, defaults };
-enum SceneKey { kVersion, kCamera, kImage, kBackground, kAmbient, kLights, kShadows, kCylinders, kOcclusion,
-                kMaterial, kFog };
+constexpr const auto &kSceneKeys = scene_keys::kScene;
+constexpr std::size_t kVersion = index(kSceneKeys, "version"), kCamera = index(kSceneKeys, "camera"),
+                      kImage = index(kSceneKeys, "image"), kBackground = index(kSceneKeys, "background"),
+                      kAmbient = index(kSceneKeys, "ambient"), kLights = index(kSceneKeys, "lights"),
+                      kShadows = index(kSceneKeys, "shadows"), kCylinders = index(kSceneKeys, "cylinders"),
+                      kOcclusion = index(kSceneKeys, "ambient_occlusion"), kMaterial = index(kSceneKeys, "material"),
+                      kFog = index(kSceneKeys, "fog");
 
 Scene read_scene(Field &root, Role role, unsigned &seen) {
-    static constexpr Keys<11> known{"version", "camera",  "image",     "background",        "ambient", "lights",
-                                    "shadows", "cylinders", "ambient_occlusion", "material", "fog"};
+    constexpr const auto &known = kSceneKeys;
     Scene scene;
     seen = root.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
@@ -554,24 +568,53 @@ Scene read_scene(Field &root, Role role, unsigned &seen) {
     return scene;
 }
 
-// simdjson reads up to SIMDJSON_PADDING bytes past the end of the text; zeros there
-// keep those reads defined.
-void pad(std::string &text) {
-    const std::size_t size = text.size();
-    text.append(simdjson::SIMDJSON_PADDING, '\0');
-    text.resize(size);
+// simdjson reads up to SIMDJSON_PADDING bytes past the end of the text it parses. Here
+// they are zeros inside the string's size: bytes past size() are the string's to
+// read only up to its terminating NUL, whatever its capacity.
+class PaddedText {
+public:
+    PaddedText() = default;
+    // Bytes that end in SIMDJSON_PADDING bytes of padding, as read_file() gives them.
+    explicit PaddedText(std::string bytes) : bytes_(std::move(bytes)) {}
+
+    // The concatenation of `parts`, padded, in the memory the text had before.
+    void assign(std::initializer_list<std::string_view> parts) {
+        std::size_t size = simdjson::SIMDJSON_PADDING;
+        for (std::string_view part : parts) size += part.size();
+        bytes_.clear();
+        bytes_.reserve(size);
+        for (std::string_view part : parts) bytes_.append(part);
+        bytes_.append(simdjson::SIMDJSON_PADDING, '\0');
+    }
+
+    std::string_view text() const { return {bytes_.data(), bytes_.size() - simdjson::SIMDJSON_PADDING}; }
+
+    // The text from `offset` on, for simdjson, with the padding after it.
+    simdjson::padded_string_view json(std::size_t offset = 0) const {
+        return simdjson::padded_string_view(bytes_.data() + offset, text().size() - offset, bytes_.size() - offset);
+    }
+
+private:
+    std::string bytes_ = std::string(simdjson::SIMDJSON_PADDING, '\0');
+};
+
+PaddedText padded(std::initializer_list<std::string_view> parts) {
+    PaddedText text;
+    text.assign(parts);
+    return text;
 }
 
-Scene parse_padded(const std::string &text, const std::string &name, bool partial = false, Role role = Role::scene,
-                   unsigned *keys_seen = nullptr) {
+Scene parse_padded(const PaddedText &padded_text, const std::string &name, bool partial = false,
+                   Role role = Role::scene, unsigned *keys_seen = nullptr) {
+    const std::string_view text = padded_text.text();
     // simdjson indexes a text with 32-bit offsets.
     if (text.size() > simdjson::SIMDJSON_MAXSIZE_BYTES)
         throw InputError(name + ": is " + std::to_string(text.size()) + " bytes, more than the 4 GiB a scene may be");
     const Source source(text, name, partial);
-    if (text.find('\0') != std::string::npos) source.check();
+    if (text.find('\0') != std::string_view::npos) source.check();
     // nlohmann skipped a byte order mark; simdjson leaves that to its caller.
     const std::size_t bom = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;
-    const simdjson::padded_string_view json(std::string_view(text).substr(bom), text.capacity() - bom);
+    const simdjson::padded_string_view json = padded_text.json(bom);
     od::parser parser;
     od::document document;
     if (const auto error = parser.iterate(json).get(document)) source.invalid(error, nullptr);
@@ -705,19 +748,15 @@ std::vector<Chunk> cut_into_chunks(std::string_view contents, std::size_t chunk_
 // One thread's parser and the chunk it reads, made a document: "[" + records + "]".
 struct ChunkReader {
     od::parser parser;
-    std::string document;
+    PaddedText document;
 
     void read(const Chunk &chunk, const std::string &name, CylinderDesc *out) {
         if (chunk.text.find('\0') != std::string_view::npos) throw ReadWhole{};
-        document.clear();
-        document.reserve(chunk.text.size() + 2 + simdjson::SIMDJSON_PADDING);
-        document.append("[").append(chunk.text).append("]");
-        pad(document);
-        const Source source(document, name, true);
-        const simdjson::padded_string_view json(document, document.capacity());
+        document.assign({"[", chunk.text, "]"});
+        const Source source(document.text(), name, true);
         od::document doc;
         od::array records;
-        if (parser.iterate(json).get(doc) || doc.get_array().get(records)) throw ReadWhole{};
+        if (parser.iterate(document.json()).get(doc) || doc.get_array().get(records)) throw ReadWhole{};
         std::size_t index = 0;
         for (auto element : records) {
             od::value value;
@@ -755,17 +794,15 @@ void read_chunks(const std::vector<Chunk> &chunks, const std::string &name, unsi
 
 // The scene with its array read in chunks, or nothing when the array is too small to
 // be worth it or any doubt arose.
-std::optional<Scene> parse_in_chunks(const std::string &text, const std::string &name, const ParseOptions &options,
+std::optional<Scene> parse_in_chunks(std::string_view text, const std::string &name, const ParseOptions &options,
                                      std::size_t begin, std::size_t end) {
-    const std::string_view contents = std::string_view(text).substr(begin, end - begin);
+    const std::string_view contents = text.substr(begin, end - begin);
     if (contents.size() <= options.chunk_bytes) return std::nullopt;
     try {
         const std::vector<Chunk> chunks = cut_into_chunks(contents, options.chunk_bytes);
         const std::size_t count = chunks.empty() ? 0 : chunks.back().first + chunks.back().count;
         if (count > kMaxCylinders) return std::nullopt;  // the ordinary path says so
-        std::string rest = text.substr(0, begin) + text.substr(end);
-        pad(rest);
-        Scene scene = parse_padded(rest, name, true);
+        Scene scene = parse_padded(padded({text.substr(0, begin), text.substr(end)}), name, true);
         scene.cylinders.resize(count);
         unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
         read_chunks(chunks, name, threads, scene.cylinders.data());
@@ -775,7 +812,7 @@ std::optional<Scene> parse_in_chunks(const std::string &text, const std::string 
     }
 }
 
-std::optional<Scene> parse_in_chunks(const std::string &text, const std::string &name, const ParseOptions &options) {
+std::optional<Scene> parse_in_chunks(std::string_view text, const std::string &name, const ParseOptions &options) {
     if (text.size() > simdjson::SIMDJSON_MAXSIZE_BYTES) return std::nullopt;
     const std::size_t begin = cylinders_array_begin(text);
     if (begin == std::string_view::npos) return std::nullopt;
@@ -790,10 +827,10 @@ std::optional<Scene> parse_in_chunks(const std::string &text, const std::string 
 
 // The limit of simdjson's 32-bit offsets, applied while the file is read: a stream
 // that never ends (/dev/zero) is refused at it, not held in memory first.
-std::string read_file(const std::filesystem::path &path) {
+PaddedText read_file(const std::filesystem::path &path) {
     static_assert(simdjson::SIMDJSON_MAXSIZE_BYTES == 0xFFFFFFFF, "the message below states the limit");
-    return read_whole_file(path, {simdjson::SIMDJSON_MAXSIZE_BYTES, "the 4 GiB a scene may be"},
-                           simdjson::SIMDJSON_PADDING);
+    return PaddedText(read_whole_file(path, {simdjson::SIMDJSON_MAXSIZE_BYTES, "the 4 GiB a scene may be"},
+                                      simdjson::SIMDJSON_PADDING));
 }
 
 void apply_override(const char *flag, std::optional<int> value, int hi, int &target) {
@@ -806,11 +843,8 @@ void apply_override(const char *flag, std::optional<int> value, int hi, int &tar
 }  // namespace
 
 Scene parse_scene(std::string_view json_text, const std::string &source, const ParseOptions &options) {
-    std::string text;
-    text.reserve(json_text.size() + simdjson::SIMDJSON_PADDING);
-    text.assign(json_text);
-    pad(text);
-    std::optional<Scene> scene = parse_in_chunks(text, source, options);
+    const PaddedText text = padded({json_text});
+    std::optional<Scene> scene = parse_in_chunks(text.text(), source, options);
     if (!scene) scene = parse_padded(text, source);
     try {
         check_materials(*scene);
@@ -821,26 +855,21 @@ Scene parse_scene(std::string_view json_text, const std::string &source, const P
 }
 
 Scene load_scene(const std::filesystem::path &path, const ParseOptions &options) {
-    std::string text = read_file(path);
-    pad(text);
+    const PaddedText text = read_file(path);
     const std::string name = path.string();
-    std::optional<Scene> scene = parse_in_chunks(text, name, options);
-    if (options.report) *options.report = {text.size(), scene.has_value()};
+    std::optional<Scene> scene = parse_in_chunks(text.text(), name, options);
+    if (options.report) *options.report = {text.text().size(), scene.has_value()};
     return scene ? std::move(*scene) : parse_padded(text, name);
 }
 
 Scene parse_settings(std::string_view json_text, const std::string &source) {
-    std::string text(json_text);
-    pad(text);
-    return parse_padded(text, source, false, Role::defaults);
+    return parse_padded(padded({json_text}), source, false, Role::defaults);
 }
 
 void apply_defaults_file(Scene &scene, const std::filesystem::path &path) {
-    std::string text = read_file(path);
-    pad(text);
     unsigned seen = 0;
-    Scene defaults = parse_padded(text, path.string(), false, Role::defaults, &seen);
-    const auto has = [seen](int key) { return (seen & (1u << key)) != 0; };
+    Scene defaults = parse_padded(read_file(path), path.string(), false, Role::defaults, &seen);
+    const auto has = [seen](std::size_t key) { return (seen & (1u << key)) != 0; };
     if (has(kCamera)) {
         scene.camera = defaults.camera;
         scene.has_camera = true;

@@ -17,6 +17,10 @@ add_executable(api_test api_test.cpp test_main.cpp)
 target_link_libraries(api_test PRIVATE cylcast_api GTest::gtest)
 gtest_discover_tests(api_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 
+# No Vulkan call in src/vulkan/ goes through volk's process-wide pointers.
+add_test(NAME Source.VulkanCallsGoThroughTables
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_calls_check.sh ${CMAKE_SOURCE_DIR})
+
 # Tests of the largest scenes take gigabytes: alone, and not in the sanitized run.
 gtest_discover_tests(vulkan_test TEST_FILTER "*LargestScene*" TEST_SUFFIX ".large" DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 900 LABELS large RUN_SERIAL TRUE)

@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "util/error.h"
@@ -140,36 +141,73 @@ TEST(VkContext, NoDriverIsANoDeviceError) {
     setenv("VK_DRIVER_FILES", saved.c_str(), 1);
 }
 
-// Two writes to one buffer with no barrier between them: only synchronization
-// validation sees this hazard. It must be reported on stderr and counted, which is
-// what makes a cylcast run with a validation message fail.
-TEST(Validation, SynchronizationHazardIsCountedAndReported) {
-    Gpu gpu;
+// Two writes to one buffer with no barrier between them, recorded on the device of
+// `gpu`: only synchronization validation sees this hazard.
+void record_write_after_write(const Gpu &gpu) {
     VkDevice dev = gpu.device.get();
+    const VolkDeviceTable &fn = gpu.device.fn();
     Buffer buffer = gpu.device.create_buffer(256, VK_BUFFER_USAGE_TRANSFER_DST_BIT, "hazard");
     VkCommandPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pool_info.queueFamilyIndex = gpu.device.queue_family();
     VkCommandPool raw_pool = VK_NULL_HANDLE;
-    vk_check(vkCreateCommandPool(dev, &pool_info, nullptr, &raw_pool), "vkCreateCommandPool");
-    DeviceHandle<VkCommandPool, vkDestroyCommandPool> pool(dev, raw_pool);
+    vk_check(fn.vkCreateCommandPool(dev, &pool_info, nullptr, &raw_pool), "vkCreateCommandPool");
+    DeviceHandle<VkCommandPool, &VolkDeviceTable::vkDestroyCommandPool> pool(gpu.device, raw_pool);
     VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     alloc.commandPool = pool.get();
     alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     alloc.commandBufferCount = 1;
     VkCommandBuffer commands = VK_NULL_HANDLE;
-    vk_check(vkAllocateCommandBuffers(dev, &alloc, &commands), "vkAllocateCommandBuffers");
+    vk_check(fn.vkAllocateCommandBuffers(dev, &alloc, &commands), "vkAllocateCommandBuffers");
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    vk_check(vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
+    vk_check(fn.vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
+    fn.vkCmdFillBuffer(commands, buffer.buffer.get(), 0, 256, 1);
+    fn.vkCmdFillBuffer(commands, buffer.buffer.get(), 0, 256, 2);
+    vk_check(fn.vkEndCommandBuffer(commands), "vkEndCommandBuffer");
+}
 
+// The hazard must be reported on stderr and counted, which is what makes a cylcast
+// run with a validation message fail.
+TEST(Validation, SynchronizationHazardIsCountedAndReported) {
+    Gpu gpu;
     std::size_t before = validation_message_count();
     ::testing::internal::CaptureStderr();
-    vkCmdFillBuffer(commands, buffer.buffer.get(), 0, 256, 1);
-    vkCmdFillBuffer(commands, buffer.buffer.get(), 0, 256, 2);
+    record_write_after_write(gpu);
     std::string err = ::testing::internal::GetCapturedStderr();
     EXPECT_EQ(validation_message_count(), before + 1);
+    EXPECT_EQ(gpu.instance.validation_log()->count(), 1u);
     EXPECT_NE(err.find("cylcast: vulkan validation:"), std::string::npos) << err;
     EXPECT_NE(err.find("SYNC-HAZARD-WRITE-AFTER-WRITE"), std::string::npos) << err;
-    vk_check(vkEndCommandBuffer(commands), "vkEndCommandBuffer");
+}
+
+// Each instance counts its own messages: a hazard on one device is in its instance's
+// log only, though another instance with the validation layer lives beside it.
+TEST(Validation, EachInstanceCountsItsOwnMessages) {
+    Gpu quiet, noisy;
+    ::testing::internal::CaptureStderr();
+    record_write_after_write(noisy);
+    (void)::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(noisy.instance.validation_log()->count(), 1u);
+    EXPECT_EQ(quiet.instance.validation_log()->count(), 0u);
+}
+
+// A buffer never destroyed is reported while its device is destroyed, after which
+// the instance goes too: the log, shared, still has the message.
+TEST(Validation, MessagesWhileDestroyingAreCountedInTheLog) {
+    std::shared_ptr<const ValidationLog> log;
+    ::testing::internal::CaptureStderr();
+    {
+        Gpu gpu;
+        log = gpu.instance.validation_log();
+        VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+        info.size = 256;
+        info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+        VkBuffer leaked = VK_NULL_HANDLE;
+        vk_check(gpu.device.fn().vkCreateBuffer(gpu.device.get(), &info, nullptr, &leaked), "vkCreateBuffer");
+        EXPECT_EQ(log->count(), 0u);
+    }
+    std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_GE(log->count(), 1u);
+    EXPECT_NE(err.find("VkBuffer"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -19,40 +19,8 @@ namespace cylcast {
 namespace {
 
 constexpr const char *kValidationLayer = "VK_LAYER_KHRONOS_validation";
+// Every instance's messages together, for validation_message_count.
 std::atomic<std::size_t> g_validation_messages{0};
-
-// Messages that arrive while vkCreateInstance runs are held back: when it fails (no
-// driver), they are the loader's account of the failure that cylcast reports itself,
-// and `--backend auto` must print one line of warning, not the loader's log.
-std::mutex g_held_mutex;
-std::optional<std::vector<std::string>> g_held;
-
-void report(const char *message) {
-    std::lock_guard lock(g_held_mutex);
-    if (g_held) {
-        g_held->emplace_back(message);
-        return;
-    }
-    ++g_validation_messages;
-    std::fprintf(stderr, "cylcast: vulkan validation: %s\n", message);
-}
-
-void hold_messages() {
-    std::lock_guard lock(g_held_mutex);
-    g_held.emplace();
-}
-
-// Reports the held messages, or drops them when `keep` is false.
-void release_messages(bool keep) {
-    std::vector<std::string> held;
-    {
-        std::lock_guard lock(g_held_mutex);
-        held = std::move(*g_held);
-        g_held.reset();
-    }
-    if (!keep) return;
-    for (const std::string &m : held) report(m.c_str());
-}
 
 bool layer_available(const char *name) {
     uint32_t count = 0;
@@ -65,8 +33,8 @@ bool layer_available(const char *name) {
 
 VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                      VkDebugUtilsMessageTypeFlagsEXT,
-                                                     const VkDebugUtilsMessengerCallbackDataEXT *data, void *) {
-    if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) report(data->pMessage);
+                                                     const VkDebugUtilsMessengerCallbackDataEXT *data, void *log) {
+    if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) static_cast<ValidationLog *>(log)->report(data->pMessage);
     return VK_FALSE;
 }
 
@@ -91,29 +59,64 @@ void pin_loaded_libraries() {
 void pin_loaded_libraries() {}
 #endif
 
-VkDebugUtilsMessengerCreateInfoEXT messenger_info() {
+VkDebugUtilsMessengerCreateInfoEXT messenger_info(ValidationLog *log) {
     VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
     info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
     info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                        VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     info.pfnUserCallback = on_validation_message;
+    info.pUserData = log;
     return info;
 }
 
 // cylcast does not link libvulkan: volk opens it here, once, so that a machine
-// without the loader gets a message instead of a binary that cannot start.
+// without the loader gets a message instead of a binary that cannot start. The only
+// volk globals written are set here, under the static's initialization, never again:
+// the loader's functions, and vkGetDeviceProcAddr, which volkLoadDeviceTable calls.
+// That one is the loader's exported trampoline, which serves every device of every
+// instance (vkGetInstanceProcAddr would name it for one instance).
 void load_vulkan_loader() {
-    static const VkResult loaded = volkInitialize();
+    static const VkResult loaded = [] {
+        VkResult result = volkInitialize();
+        if (result != VK_SUCCESS) return result;
+        void *loader = dlopen("libvulkan.so.1", RTLD_NOW | RTLD_NOLOAD);
+        if (loader == nullptr) loader = dlopen("libvulkan.so", RTLD_NOW | RTLD_NOLOAD);
+        if (loader != nullptr) {
+            vkGetDeviceProcAddr = reinterpret_cast<PFN_vkGetDeviceProcAddr>(dlsym(loader, "vkGetDeviceProcAddr"));
+            dlclose(loader);  // volk's own handle keeps it loaded
+        }
+        return vkGetDeviceProcAddr != nullptr ? VK_SUCCESS : VK_ERROR_INITIALIZATION_FAILED;
+    }();
     if (loaded != VK_SUCCESS) {
         throw NoDeviceError("the Vulkan loader libvulkan.so.1 cannot be opened (Debian package libvulkan1)");
     }
 }
 
-std::optional<uint32_t> compute_family(VkPhysicalDevice device) {
+InstanceTable load_instance_table(VkInstance instance) {
+    InstanceTable fn;
+#define CYLCAST_LOAD(name) fn.name = reinterpret_cast<PFN_##name>(vkGetInstanceProcAddr(instance, #name));
+    CYLCAST_INSTANCE_FUNCTIONS(CYLCAST_LOAD)
+    CYLCAST_DEBUG_FUNCTIONS(CYLCAST_LOAD)
+#undef CYLCAST_LOAD
+    return fn;
+}
+
+// The first function cylcast needs that the instance lacks, or nullptr.
+const char *missing_function(const InstanceTable &fn, bool validate) {
+#define CYLCAST_REQUIRE(name) \
+    if (fn.name == nullptr) return #name;
+    CYLCAST_INSTANCE_FUNCTIONS(CYLCAST_REQUIRE)
+    if (!validate) return nullptr;
+    CYLCAST_DEBUG_FUNCTIONS(CYLCAST_REQUIRE)
+#undef CYLCAST_REQUIRE
+    return nullptr;
+}
+
+std::optional<uint32_t> compute_family(const InstanceTable &fn, VkPhysicalDevice device) {
     uint32_t count = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
+    fn.vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
     std::vector<VkQueueFamilyProperties> families(count);
-    vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
+    fn.vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
     // Any family with compute will do; lavapipe has exactly one (graphics|compute|transfer).
     for (uint32_t i = 0; i < count; ++i) {
         if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) return i;
@@ -122,27 +125,28 @@ std::optional<uint32_t> compute_family(VkPhysicalDevice device) {
 }
 
 // Vulkan 1.1's subgroup arithmetic (subgroupMax) in compute shaders.
-bool has_subgroup_max(VkPhysicalDevice device, uint32_t api_version) {
+bool has_subgroup_max(const InstanceTable &fn, VkPhysicalDevice device, uint32_t api_version) {
     if (api_version < VK_API_VERSION_1_1) return false;
     VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
     props2.pNext = &subgroup;
-    vkGetPhysicalDeviceProperties2(device, &props2);
+    fn.vkGetPhysicalDeviceProperties2(device, &props2);
     return (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) &&
            (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
 }
 
-VkDriverId driver_id(VkPhysicalDevice device, const VkPhysicalDeviceProperties &props) {
+VkDriverId driver_id(const InstanceTable &fn, VkPhysicalDevice device, const VkPhysicalDeviceProperties &props) {
     if (props.apiVersion < VK_API_VERSION_1_2) return VkDriverId(0);
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
     props2.pNext = &driver;
-    vkGetPhysicalDeviceProperties2(device, &props2);
+    fn.vkGetPhysicalDeviceProperties2(device, &props2);
     return driver.driverID;
 }
 
 // maxMemoryAllocationSize and maxBufferSize, where the device's Vulkan version has them.
-std::pair<VkDeviceSize, VkDeviceSize> size_limits(VkPhysicalDevice device, uint32_t api_version) {
+std::pair<VkDeviceSize, VkDeviceSize> size_limits(const InstanceTable &fn, VkPhysicalDevice device,
+                                                  uint32_t api_version) {
     VkDeviceSize none = ~VkDeviceSize(0);
     if (api_version < VK_API_VERSION_1_1) return {none, none};
     VkPhysicalDeviceMaintenance4Properties four{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_PROPERTIES};
@@ -150,15 +154,16 @@ std::pair<VkDeviceSize, VkDeviceSize> size_limits(VkPhysicalDevice device, uint3
     if (api_version >= VK_API_VERSION_1_3) three.pNext = &four;
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
     props2.pNext = &three;
-    vkGetPhysicalDeviceProperties2(device, &props2);
+    fn.vkGetPhysicalDeviceProperties2(device, &props2);
     return {three.maxMemoryAllocationSize, api_version >= VK_API_VERSION_1_3 ? four.maxBufferSize : none};
 }
 
-bool has_extension(VkPhysicalDevice device, const char *name) {
+bool has_extension(const InstanceTable &fn, VkPhysicalDevice device, const char *name) {
     uint32_t count = 0;
-    vk_check(vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr), "vkEnumerateDeviceExtensionProperties");
+    vk_check(fn.vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr),
+             "vkEnumerateDeviceExtensionProperties");
     std::vector<VkExtensionProperties> extensions(count);
-    vk_check(vkEnumerateDeviceExtensionProperties(device, nullptr, &count, extensions.data()),
+    vk_check(fn.vkEnumerateDeviceExtensionProperties(device, nullptr, &count, extensions.data()),
              "vkEnumerateDeviceExtensionProperties");
     return std::any_of(extensions.begin(), extensions.end(),
                        [&](const VkExtensionProperties &e) { return std::strcmp(e.extensionName, name) == 0; });
@@ -166,15 +171,16 @@ bool has_extension(VkPhysicalDevice device, const char *name) {
 
 // minImportedHostPointerAlignment where host memory is worth importing: on a CPU
 // device, whose memory is the process's anyway (a GPU would read it across the bus).
-VkDeviceSize host_import_alignment(VkPhysicalDevice device, const VkPhysicalDeviceProperties &props) {
+VkDeviceSize host_import_alignment(const InstanceTable &fn, VkPhysicalDevice device,
+                                   const VkPhysicalDeviceProperties &props) {
     if (props.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU || props.apiVersion < VK_API_VERSION_1_1 ||
-        !has_extension(device, VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME)) {
+        !has_extension(fn, device, VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME)) {
         return 0;
     }
     VkPhysicalDeviceExternalMemoryHostPropertiesEXT host{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTERNAL_MEMORY_HOST_PROPERTIES_EXT};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
     props2.pNext = &host;
-    vkGetPhysicalDeviceProperties2(device, &props2);
+    fn.vkGetPhysicalDeviceProperties2(device, &props2);
     return host.minImportedHostPointerAlignment;
 }
 
@@ -273,6 +279,39 @@ std::size_t validation_message_count() {
     return g_validation_messages;
 }
 
+void ValidationLog::report(const char *message) {
+    {
+        std::lock_guard lock(mutex_);
+        if (held_) {
+            held_->emplace_back(message);
+            return;
+        }
+    }
+    ++count_;
+    ++g_validation_messages;
+    std::fprintf(stderr, "cylcast: vulkan validation: %s\n", message);
+}
+
+// Messages that arrive while vkCreateInstance runs are held back: when it fails (no
+// driver), they are the loader's account of the failure that cylcast reports itself,
+// and `--backend auto` must print one line of warning, not the loader's log.
+void ValidationLog::hold() {
+    std::lock_guard lock(mutex_);
+    held_.emplace();
+}
+
+// Reports the held messages, or drops them when `keep` is false.
+void ValidationLog::release(bool keep) {
+    std::vector<std::string> held;
+    {
+        std::lock_guard lock(mutex_);
+        held = std::move(*held_);
+        held_.reset();
+    }
+    if (!keep) return;
+    for (const std::string &m : held) report(m.c_str());
+}
+
 const char *device_type_name(VkPhysicalDeviceType type) {
     switch (type) {
         case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
@@ -317,7 +356,7 @@ Instance::Instance(bool validate) {
     features.enabledValidationFeatureCount = uint32_t(enables.size());
     features.pEnabledValidationFeatures = enables.data();
     // Chained on the instance too, so instance creation and destruction are checked.
-    VkDebugUtilsMessengerCreateInfoEXT messenger = messenger_info();
+    VkDebugUtilsMessengerCreateInfoEXT messenger = messenger_info(log_.get());
     features.pNext = &messenger;
 
     const char *extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
@@ -330,60 +369,57 @@ Instance::Instance(bool validate) {
         info.enabledExtensionCount = 1;
         info.ppEnabledExtensionNames = extensions;
     }
-    hold_messages();
+    log_->hold();
     VkResult created = vkCreateInstance(&info, nullptr, &instance_);
-    release_messages(created == VK_SUCCESS);
+    log_->release(created == VK_SUCCESS);
     if (created == VK_ERROR_INCOMPATIBLE_DRIVER) {
         throw NoDeviceError("vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER: no Vulkan driver found, "
                             "install mesa-vulkan-drivers; VK_LOADER_DEBUG=error,warn explains");
     }
     vk_check(created, "vkCreateInstance");
-    volkLoadInstance(instance_);
+    fn_ = load_instance_table(instance_);
     pin_loaded_libraries();
-    if (!validate) return;
-
-    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-        vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
-    if (create == nullptr) {
-        vkDestroyInstance(instance_, nullptr);
-        throw RenderError("vkGetInstanceProcAddr: vkCreateDebugUtilsMessengerEXT is missing");
+    if (const char *missing = missing_function(fn_, validate)) {
+        if (fn_.vkDestroyInstance != nullptr) fn_.vkDestroyInstance(instance_, nullptr);
+        throw RenderError(std::string("vkGetInstanceProcAddr: ") + missing + " is missing");
     }
-    VkResult made = create(instance_, &messenger, nullptr, &messenger_);
-    if (made != VK_SUCCESS) vkDestroyInstance(instance_, nullptr);
+    if (validate) create_messenger(messenger);
+}
+
+void Instance::create_messenger(const VkDebugUtilsMessengerCreateInfoEXT &info) {
+    VkResult made = fn_.vkCreateDebugUtilsMessengerEXT(instance_, &info, nullptr, &messenger_);
+    if (made != VK_SUCCESS) fn_.vkDestroyInstance(instance_, nullptr);
     vk_check(made, "vkCreateDebugUtilsMessengerEXT");
 }
 
 Instance::~Instance() {
-    if (messenger_ != VK_NULL_HANDLE) {
-        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-            vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
-        if (destroy != nullptr) destroy(instance_, messenger_, nullptr);
-    }
-    vkDestroyInstance(instance_, nullptr);
+    if (messenger_ != VK_NULL_HANDLE) fn_.vkDestroyDebugUtilsMessengerEXT(instance_, messenger_, nullptr);
+    fn_.vkDestroyInstance(instance_, nullptr);
 }
 
 std::vector<PhysicalDeviceInfo> Instance::physical_devices() const {
     uint32_t count = 0;
-    vk_check(vkEnumeratePhysicalDevices(instance_, &count, nullptr), "vkEnumeratePhysicalDevices");
+    vk_check(fn_.vkEnumeratePhysicalDevices(instance_, &count, nullptr), "vkEnumeratePhysicalDevices");
     std::vector<VkPhysicalDevice> handles(count);
-    vk_check(vkEnumeratePhysicalDevices(instance_, &count, handles.data()), "vkEnumeratePhysicalDevices");
+    vk_check(fn_.vkEnumeratePhysicalDevices(instance_, &count, handles.data()), "vkEnumeratePhysicalDevices");
     if (handles.empty()) throw NoDeviceError("vkEnumeratePhysicalDevices found no device (is mesa-vulkan-drivers installed?)");
     std::vector<PhysicalDeviceInfo> devices;
     for (VkPhysicalDevice handle : handles) {
         VkPhysicalDeviceProperties props;
-        vkGetPhysicalDeviceProperties(handle, &props);
-        devices.push_back({handle, props.deviceName, props.deviceType, props.apiVersion, driver_id(handle, props),
-                           compute_family(handle), has_subgroup_max(handle, props.apiVersion)});
+        fn_.vkGetPhysicalDeviceProperties(handle, &props);
+        devices.push_back({handle, props.deviceName, props.deviceType, props.apiVersion, driver_id(fn_, handle, props),
+                           compute_family(fn_, handle), has_subgroup_max(fn_, handle, props.apiVersion)});
     }
     return devices;
 }
 
-Device::Device(const Instance &, const PhysicalDeviceInfo &physical)
+Device::Device(const Instance &instance, const PhysicalDeviceInfo &physical)
     : physical_(physical.handle), queue_family_(physical.compute_family.value()) {
-    vkGetPhysicalDeviceProperties(physical_, &properties_);
-    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
-    std::tie(max_allocation_, max_buffer_) = size_limits(physical_, properties_.apiVersion);
-    import_alignment_ = host_import_alignment(physical_, properties_);
+    const InstanceTable &fn = instance.fn();
+    fn.vkGetPhysicalDeviceProperties(physical_, &properties_);
+    fn.vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    std::tie(max_allocation_, max_buffer_) = size_limits(fn, physical_, properties_.apiVersion);
+    import_alignment_ = host_import_alignment(fn, physical_, properties_);
     const char *extensions[] = {VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME};
     float priority = 1.0f;
     VkDeviceQueueCreateInfo queue{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
@@ -395,16 +431,16 @@ Device::Device(const Instance &, const PhysicalDeviceInfo &physical)
     info.pQueueCreateInfos = &queue;
     info.enabledExtensionCount = import_alignment_ != 0 ? 1 : 0;
     info.ppEnabledExtensionNames = extensions;
-    VkResult created = vkCreateDevice(physical_, &info, nullptr, &device_);
+    VkResult created = fn.vkCreateDevice(physical_, &info, nullptr, &device_);
     if (created != VK_SUCCESS) throw NoDeviceError(std::string("vkCreateDevice: ") + vk_result_name(created));
-    // Straight to the driver, past the loader's dispatch. The pointers are global:
-    // cylcast holds one device at a time, and each new Device loads its own.
-    volkLoadDevice(device_);
-    vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+    // Straight to the driver, past the loader's dispatch, and this device's own: no
+    // process-wide pointer is written, so devices on other threads are untouched.
+    volkLoadDeviceTable(&fn_, device_);
+    fn_.vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 }
 
 Device::~Device() {
-    vkDestroyDevice(device_, nullptr);
+    fn_.vkDestroyDevice(device_, nullptr);
 }
 
 uint32_t Device::pick_memory_type(uint32_t allowed_types, Memory memory, const char *what) const {
@@ -430,9 +466,9 @@ Buffer Device::unbound_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const
     info.usage = usage;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     VkBuffer buffer = VK_NULL_HANDLE;
-    vk_check(vkCreateBuffer(device_, &info, nullptr, &buffer), "vkCreateBuffer");
-    out.buffer = {device_, buffer};
-    vkGetBufferMemoryRequirements(device_, buffer, &needs);
+    vk_check(fn_.vkCreateBuffer(device_, &info, nullptr, &buffer), "vkCreateBuffer");
+    out.buffer = {*this, buffer};
+    fn_.vkGetBufferMemoryRequirements(device_, buffer, &needs);
     return out;
 }
 
@@ -448,17 +484,17 @@ Buffer Device::create_buffer(VkDeviceSize size, VkBufferUsageFlags usage, const 
     check_size(needs.size, memory_.memoryHeaps[memory_.memoryTypes[alloc.memoryTypeIndex].heapIndex].size,
                "memory heap size", what);
     VkDeviceMemory memory_handle = VK_NULL_HANDLE;
-    VkResult allocated = vkAllocateMemory(device_, &alloc, nullptr, &memory_handle);
+    VkResult allocated = fn_.vkAllocateMemory(device_, &alloc, nullptr, &memory_handle);
     if (allocated != VK_SUCCESS) {
         throw RenderError(std::string("vkAllocateMemory: ") + vk_result_name(allocated) + " for the " + what +
                           " buffer (" + std::to_string(needs.size) + " bytes)");
     }
-    out.memory = {device_, memory_handle};
-    vk_check(vkBindBufferMemory(device_, buffer, memory_handle, 0), "vkBindBufferMemory");
+    out.memory = {*this, memory_handle};
+    vk_check(fn_.vkBindBufferMemory(device_, buffer, memory_handle, 0), "vkBindBufferMemory");
     const VkMemoryPropertyFlags flags = memory_.memoryTypes[alloc.memoryTypeIndex].propertyFlags;
     out.coherent = (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
     if (!(flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)) return out;
-    vk_check(vkMapMemory(device_, memory_handle, 0, VK_WHOLE_SIZE, 0, &out.mapped), "vkMapMemory");
+    vk_check(fn_.vkMapMemory(device_, memory_handle, 0, VK_WHOLE_SIZE, 0, &out.mapped), "vkMapMemory");
     // lavapipe's memory is the process's own, mapped as it is: still untouched here.
     prefer_huge_pages(out.mapped, size);
     return out;
@@ -475,7 +511,7 @@ Buffer Device::import_buffer(void *host, VkDeviceSize size, VkDeviceSize allocat
     check_size(allocation, max_allocation_, "maxMemoryAllocationSize", what);
     const auto handle_type = VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT;
     VkMemoryHostPointerPropertiesEXT pointer{VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT};
-    vk_check(vkGetMemoryHostPointerPropertiesEXT(device_, handle_type, host, &pointer), "vkGetMemoryHostPointerPropertiesEXT");
+    vk_check(fn_.vkGetMemoryHostPointerPropertiesEXT(device_, handle_type, host, &pointer), "vkGetMemoryHostPointerPropertiesEXT");
 
     VkExternalMemoryBufferCreateInfo external{VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO};
     external.handleTypes = handle_type;
@@ -491,13 +527,13 @@ Buffer Device::import_buffer(void *host, VkDeviceSize size, VkDeviceSize allocat
     alloc.allocationSize = allocation;
     alloc.memoryTypeIndex = pick_memory_type(needs.memoryTypeBits & pointer.memoryTypeBits, Memory::mapped, what);
     VkDeviceMemory memory = VK_NULL_HANDLE;
-    VkResult allocated = vkAllocateMemory(device_, &alloc, nullptr, &memory);
+    VkResult allocated = fn_.vkAllocateMemory(device_, &alloc, nullptr, &memory);
     if (allocated != VK_SUCCESS) {
         throw RenderError(std::string("vkAllocateMemory: ") + vk_result_name(allocated) + " importing the " + what +
                           " array (" + std::to_string(allocation) + " bytes)");
     }
-    out.memory = {device_, memory};
-    vk_check(vkBindBufferMemory(device_, buffer, memory, 0), "vkBindBufferMemory");
+    out.memory = {*this, memory};
+    vk_check(fn_.vkBindBufferMemory(device_, buffer, memory, 0), "vkBindBufferMemory");
     out.mapped = host;
     return out;
 }

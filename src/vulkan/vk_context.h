@@ -5,7 +5,10 @@
 
 #include <volk.h>
 
+#include <atomic>
 #include <cstddef>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -13,26 +16,31 @@
 
 namespace cylcast {
 
-// Owns one handle created from a VkDevice; destroyed with `destroy`, one of volk's
-// function pointers (hence a reference: it is read when the handle dies, once loaded).
-template <typename T, auto &destroy>
+class Device;
+
+// Owns one handle created from a VkDevice; destroyed with `destroy`, a member of the
+// device's own function table (VolkDeviceTable), so that devices on several threads
+// never share a function pointer that another one loaded.
+template <typename T, auto destroy>
 class DeviceHandle {
 public:
     DeviceHandle() = default;
-    DeviceHandle(VkDevice device, T handle) : device_(device), handle_(handle) {}
+    DeviceHandle(const Device &device, T handle);
     DeviceHandle(DeviceHandle &&other) noexcept
-        : device_(other.device_), handle_(std::exchange(other.handle_, VK_NULL_HANDLE)) {}
+        : fn_(other.fn_), device_(other.device_), handle_(std::exchange(other.handle_, VK_NULL_HANDLE)) {}
     DeviceHandle &operator=(DeviceHandle &&other) noexcept {
+        std::swap(fn_, other.fn_);
         std::swap(device_, other.device_);
         std::swap(handle_, other.handle_);
         return *this;
     }
     ~DeviceHandle() {
-        if (handle_ != VK_NULL_HANDLE) destroy(device_, handle_, nullptr);
+        if (handle_ != VK_NULL_HANDLE) (fn_->*destroy)(device_, handle_, nullptr);
     }
     T get() const { return handle_; }
 
 private:
+    const VolkDeviceTable *fn_ = nullptr;
     VkDevice device_ = VK_NULL_HANDLE;
     T handle_ = VK_NULL_HANDLE;
 };
@@ -56,25 +64,75 @@ const char *device_type_name(VkPhysicalDeviceType type);
 // or virtual one, else a CPU implementation such as lavapipe. Throws if none is usable.
 unsigned default_device(const std::vector<PhysicalDeviceInfo> &devices);
 
+// The validation layer's warnings and errors about one instance and all that was
+// made from it: counted, and printed on stderr. Shared, so that it outlives the
+// instance, whose destruction may still report (objects leaked), and so that
+// instances created at once on several threads each count their own.
+class ValidationLog {
+public:
+    std::size_t count() const { return count_.load(); }
+    void report(const char *message);
+    // Held messages are kept apart, neither counted nor printed, until release: those
+    // of vkCreateInstance (vk_context.cpp says why).
+    void hold();
+    void release(bool keep);
+
+private:
+    std::atomic<std::size_t> count_{0};
+    std::mutex mutex_;
+    std::optional<std::vector<std::string>> held_;
+};
+
+// The instance-level functions cylcast calls, loaded for each instance from
+// vkGetInstanceProcAddr: volk 239 has no instance table, and volkLoadInstance writes
+// process-wide pointers that another thread may be calling through.
+#define CYLCAST_INSTANCE_FUNCTIONS(X)          \
+    X(vkDestroyInstance)                       \
+    X(vkEnumeratePhysicalDevices)              \
+    X(vkGetPhysicalDeviceProperties)           \
+    X(vkGetPhysicalDeviceProperties2)          \
+    X(vkGetPhysicalDeviceMemoryProperties)     \
+    X(vkGetPhysicalDeviceQueueFamilyProperties) \
+    X(vkEnumerateDeviceExtensionProperties)    \
+    X(vkCreateDevice)
+// Those of VK_EXT_debug_utils, loaded where validation enabled it.
+#define CYLCAST_DEBUG_FUNCTIONS(X) \
+    X(vkCreateDebugUtilsMessengerEXT) \
+    X(vkDestroyDebugUtilsMessengerEXT)
+
+struct InstanceTable {
+#define CYLCAST_DECLARE(name) PFN_##name name = nullptr;
+    CYLCAST_INSTANCE_FUNCTIONS(CYLCAST_DECLARE)
+    CYLCAST_DEBUG_FUNCTIONS(CYLCAST_DECLARE)
+#undef CYLCAST_DECLARE
+};
+
 class Instance {
 public:
     // With `validate`, enables VK_LAYER_KHRONOS_validation (synchronization checks
-    // included) and counts every warning or error it reports.
+    // included) and counts every warning or error it reports in validation_log().
     explicit Instance(bool validate);
     ~Instance();
     Instance(const Instance &) = delete;
     Instance &operator=(const Instance &) = delete;
 
     VkInstance get() const { return instance_; }
+    const InstanceTable &fn() const { return fn_; }
+    std::shared_ptr<const ValidationLog> validation_log() const { return log_; }
     std::vector<PhysicalDeviceInfo> physical_devices() const;
 
 private:
+    void create_messenger(const VkDebugUtilsMessengerCreateInfoEXT &info);
+
+    std::shared_ptr<ValidationLog> log_ = std::make_shared<ValidationLog>();
     VkInstance instance_ = VK_NULL_HANDLE;
+    InstanceTable fn_;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
 };
 
 // Warnings and errors the validation layer reported in this process so far, by any
-// instance, including those reported while objects were destroyed (leaks).
+// instance, including those reported while objects were destroyed (leaks): the sum
+// of every ValidationLog's count.
 std::size_t validation_message_count();
 
 // Where a buffer's memory lies.
@@ -110,8 +168,8 @@ std::optional<std::string> heap_shortfall(const VkPhysicalDeviceMemoryProperties
 // Memory that the host can map and the device can read and write (Memory::mapped):
 // the only kind lavapipe has. A device-local buffer that needs staging has no mapping.
 struct Buffer {
-    DeviceHandle<VkDeviceMemory, vkFreeMemory> memory;  // declared first: freed after the buffer
-    DeviceHandle<VkBuffer, vkDestroyBuffer> buffer;
+    DeviceHandle<VkDeviceMemory, &VolkDeviceTable::vkFreeMemory> memory;  // declared first: freed after the buffer
+    DeviceHandle<VkBuffer, &VolkDeviceTable::vkDestroyBuffer> buffer;
     void *mapped = nullptr;
     VkDeviceSize size = 0;
     bool coherent = true;  // false: what the device wrote is read after vkInvalidateMappedMemoryRanges
@@ -125,6 +183,8 @@ public:
     Device &operator=(const Device &) = delete;
 
     VkDevice get() const { return device_; }
+    // This device's functions, straight to its driver (volkLoadDeviceTable).
+    const VolkDeviceTable &fn() const { return fn_; }
     VkQueue queue() const { return queue_; }
     uint32_t queue_family() const { return queue_family_; }
     const VkPhysicalDeviceLimits &limits() const { return properties_.limits; }
@@ -160,8 +220,13 @@ private:
     VkDeviceSize max_buffer_ = ~VkDeviceSize(0);      // maxBufferSize (Vulkan 1.3)
     VkDeviceSize import_alignment_ = 0;               // 0: no imports of host memory
     VkDevice device_ = VK_NULL_HANDLE;
+    VolkDeviceTable fn_{};
     VkQueue queue_ = VK_NULL_HANDLE;
     uint32_t queue_family_ = 0;
 };
+
+template <typename T, auto destroy>
+DeviceHandle<T, destroy>::DeviceHandle(const Device &device, T handle)
+    : fn_(&device.fn()), device_(device.get()), handle_(handle) {}
 
 }  // namespace cylcast

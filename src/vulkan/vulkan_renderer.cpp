@@ -31,17 +31,23 @@ constexpr VkDescriptorType kBindingTypes[kBindingCount] = {
 constexpr VkFormat kTexelFormat = VK_FORMAT_R32G32B32A32_UINT;  // exact bits, reinterpreted in the shader
 constexpr std::size_t kTexelSize = 16;
 
+// A command buffer being recorded, with the functions of its device.
+struct Recording {
+    const VolkDeviceTable &fn;
+    VkCommandBuffer commands;
+};
+
 }  // namespace
 
 struct VulkanRenderer::Pipeline {
-    DeviceHandle<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout> set_layout;
-    DeviceHandle<VkPipelineLayout, vkDestroyPipelineLayout> layout;
-    DeviceHandle<VkPipeline, vkDestroyPipeline> pipeline;
-    DeviceHandle<VkDescriptorPool, vkDestroyDescriptorPool> descriptor_pool;
+    DeviceHandle<VkDescriptorSetLayout, &VolkDeviceTable::vkDestroyDescriptorSetLayout> set_layout;
+    DeviceHandle<VkPipelineLayout, &VolkDeviceTable::vkDestroyPipelineLayout> layout;
+    DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> pipeline;
+    DeviceHandle<VkDescriptorPool, &VolkDeviceTable::vkDestroyDescriptorPool> descriptor_pool;
     VkDescriptorSet descriptor_set = VK_NULL_HANDLE;  // freed with the pool
-    DeviceHandle<VkCommandPool, vkDestroyCommandPool> command_pool;
+    DeviceHandle<VkCommandPool, &VolkDeviceTable::vkDestroyCommandPool> command_pool;
     VkCommandBuffer commands = VK_NULL_HANDLE;  // freed with the pool
-    DeviceHandle<VkFence, vkDestroyFence> fence;
+    DeviceHandle<VkFence, &VolkDeviceTable::vkDestroyFence> fence;
     bool stuck = false;  // a submission outlived its timeout: the device may still use everything
     std::uint32_t features = 0;  // the shader's specialization: none until a scene asks for them
 };
@@ -50,12 +56,12 @@ struct VulkanRenderer::SceneBuffers {
     Buffer frame, cylinders, lights, nodes, slots, pixels, counters, dispatch;
     Buffer readback;  // where the pixels are device-local: their copy in cached host memory
     // Declared after the buffers: destroyed before them.
-    DeviceHandle<VkBufferView, vkDestroyBufferView> cylinder_texels, light_texels, node_texels;
+    DeviceHandle<VkBufferView, &VolkDeviceTable::vkDestroyBufferView> cylinder_texels, light_texels, node_texels;
 };
 
 namespace {
 
-DeviceHandle<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout> make_set_layout(VkDevice device) {
+DeviceHandle<VkDescriptorSetLayout, &VolkDeviceTable::vkDestroyDescriptorSetLayout> make_set_layout(const Device &device) {
     VkDescriptorSetLayoutBinding bindings[kBindingCount]{};
     for (uint32_t i = 0; i < kBindingCount; ++i) {
         bindings[i].binding = i;
@@ -67,31 +73,31 @@ DeviceHandle<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout> make_set_layou
     info.bindingCount = kBindingCount;
     info.pBindings = bindings;
     VkDescriptorSetLayout layout;
-    vk_check(vkCreateDescriptorSetLayout(device, &info, nullptr, &layout), "vkCreateDescriptorSetLayout");
+    vk_check(device.fn().vkCreateDescriptorSetLayout(device.get(), &info, nullptr, &layout), "vkCreateDescriptorSetLayout");
     return {device, layout};
 }
 
-DeviceHandle<VkPipelineLayout, vkDestroyPipelineLayout> make_pipeline_layout(VkDevice device,
+DeviceHandle<VkPipelineLayout, &VolkDeviceTable::vkDestroyPipelineLayout> make_pipeline_layout(const Device &device,
                                                                               VkDescriptorSetLayout set_layout) {
     VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     info.setLayoutCount = 1;
     info.pSetLayouts = &set_layout;
     VkPipelineLayout layout;
-    vk_check(vkCreatePipelineLayout(device, &info, nullptr, &layout), "vkCreatePipelineLayout");
+    vk_check(device.fn().vkCreatePipelineLayout(device.get(), &info, nullptr, &layout), "vkCreatePipelineLayout");
     return {device, layout};
 }
 
 // The shader for the figure's features (render.comp: FIGURE_FEATURES): the plain
 // build where the scene uses none, else the full one specialized.
-DeviceHandle<VkPipeline, vkDestroyPipeline> make_compute_pipeline(VkDevice device, VkPipelineLayout layout,
+DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> make_compute_pipeline(const Device &device, VkPipelineLayout layout,
                                                                   std::uint32_t features) {
     const bool plain = features == 0;
     VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     module_info.codeSize = plain ? sizeof(render_plain_comp_spv) : sizeof(render_comp_spv);
     module_info.pCode = plain ? render_plain_comp_spv : render_comp_spv;
     VkShaderModule raw_module;
-    vk_check(vkCreateShaderModule(device, &module_info, nullptr, &raw_module), "vkCreateShaderModule");
-    DeviceHandle<VkShaderModule, vkDestroyShaderModule> module(device, raw_module);
+    vk_check(device.fn().vkCreateShaderModule(device.get(), &module_info, nullptr, &raw_module), "vkCreateShaderModule");
+    DeviceHandle<VkShaderModule, &VolkDeviceTable::vkDestroyShaderModule> module(device, raw_module);
 
     VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     info.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
@@ -103,11 +109,11 @@ DeviceHandle<VkPipeline, vkDestroyPipeline> make_compute_pipeline(VkDevice devic
     info.stage.pSpecializationInfo = plain ? nullptr : &specialization;
     info.layout = layout;
     VkPipeline pipeline;
-    vk_check(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline), "vkCreateComputePipelines");
+    vk_check(device.fn().vkCreateComputePipelines(device.get(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline), "vkCreateComputePipelines");
     return {device, pipeline};
 }
 
-DeviceHandle<VkDescriptorPool, vkDestroyDescriptorPool> make_descriptor_pool(VkDevice device) {
+DeviceHandle<VkDescriptorPool, &VolkDeviceTable::vkDestroyDescriptorPool> make_descriptor_pool(const Device &device) {
     VkDescriptorPoolSize sizes[kBindingCount];
     for (uint32_t i = 0; i < kBindingCount; ++i) sizes[i] = {kBindingTypes[i], 1};
     VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -115,54 +121,54 @@ DeviceHandle<VkDescriptorPool, vkDestroyDescriptorPool> make_descriptor_pool(VkD
     info.poolSizeCount = kBindingCount;
     info.pPoolSizes = sizes;
     VkDescriptorPool pool;
-    vk_check(vkCreateDescriptorPool(device, &info, nullptr, &pool), "vkCreateDescriptorPool");
+    vk_check(device.fn().vkCreateDescriptorPool(device.get(), &info, nullptr, &pool), "vkCreateDescriptorPool");
     return {device, pool};
 }
 
-VkDescriptorSet allocate_descriptor_set(VkDevice device, VkDescriptorPool pool, VkDescriptorSetLayout layout) {
+VkDescriptorSet allocate_descriptor_set(const Device &device, VkDescriptorPool pool, VkDescriptorSetLayout layout) {
     VkDescriptorSetAllocateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
     info.descriptorPool = pool;
     info.descriptorSetCount = 1;
     info.pSetLayouts = &layout;
     VkDescriptorSet set;
-    vk_check(vkAllocateDescriptorSets(device, &info, &set), "vkAllocateDescriptorSets");
+    vk_check(device.fn().vkAllocateDescriptorSets(device.get(), &info, &set), "vkAllocateDescriptorSets");
     return set;
 }
 
-DeviceHandle<VkCommandPool, vkDestroyCommandPool> make_command_pool(VkDevice device, uint32_t family) {
+DeviceHandle<VkCommandPool, &VolkDeviceTable::vkDestroyCommandPool> make_command_pool(const Device &device, uint32_t family) {
     VkCommandPoolCreateInfo info{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     info.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     info.queueFamilyIndex = family;
     VkCommandPool pool;
-    vk_check(vkCreateCommandPool(device, &info, nullptr, &pool), "vkCreateCommandPool");
+    vk_check(device.fn().vkCreateCommandPool(device.get(), &info, nullptr, &pool), "vkCreateCommandPool");
     return {device, pool};
 }
 
-VkCommandBuffer allocate_command_buffer(VkDevice device, VkCommandPool pool) {
+VkCommandBuffer allocate_command_buffer(const Device &device, VkCommandPool pool) {
     VkCommandBufferAllocateInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     info.commandPool = pool;
     info.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     info.commandBufferCount = 1;
     VkCommandBuffer commands;
-    vk_check(vkAllocateCommandBuffers(device, &info, &commands), "vkAllocateCommandBuffers");
+    vk_check(device.fn().vkAllocateCommandBuffers(device.get(), &info, &commands), "vkAllocateCommandBuffers");
     return commands;
 }
 
-DeviceHandle<VkFence, vkDestroyFence> make_fence(VkDevice device) {
+DeviceHandle<VkFence, &VolkDeviceTable::vkDestroyFence> make_fence(const Device &device) {
     VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     VkFence fence;
-    vk_check(vkCreateFence(device, &info, nullptr, &fence), "vkCreateFence");
+    vk_check(device.fn().vkCreateFence(device.get(), &info, nullptr, &fence), "vkCreateFence");
     return {device, fence};
 }
 
 // Makes the writes of `src_stage` before it visible to `dst_stage` after it, in this
 // submission and the later ones.
-void barrier(VkCommandBuffer commands, VkPipelineStageFlags src_stage, VkAccessFlags src_access,
+void barrier(const Recording &r, VkPipelineStageFlags src_stage, VkAccessFlags src_access,
              VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
     VkMemoryBarrier memory{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     memory.srcAccessMask = src_access;
     memory.dstAccessMask = dst_access;
-    vkCmdPipelineBarrier(commands, src_stage, dst_stage, 0, 1, &memory, 0, nullptr, 0, nullptr);
+    r.fn.vkCmdPipelineBarrier(r.commands, src_stage, dst_stage, 0, 1, &memory, 0, nullptr, 0, nullptr);
 }
 
 constexpr VkPipelineStageFlags kCompute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
@@ -191,14 +197,14 @@ void check_texels(const Device &device, std::size_t count, const char *what) {
                "maxTexelBufferElements (in 16-byte texels)");
 }
 
-DeviceHandle<VkBufferView, vkDestroyBufferView> texel_view(VkDevice device, const Buffer &buffer) {
+DeviceHandle<VkBufferView, &VolkDeviceTable::vkDestroyBufferView> texel_view(const Device &device, const Buffer &buffer) {
     VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
     info.buffer = buffer.buffer.get();
     info.format = kTexelFormat;
     info.offset = 0;
     info.range = VK_WHOLE_SIZE;
     VkBufferView view;
-    vk_check(vkCreateBufferView(device, &info, nullptr, &view), "vkCreateBufferView");
+    vk_check(device.fn().vkCreateBufferView(device.get(), &info, nullptr, &view), "vkCreateBufferView");
     return {device, view};
 }
 
@@ -208,7 +214,7 @@ struct Binding {
     VkBufferView view = VK_NULL_HANDLE;
 };
 
-void write_descriptors(VkDevice device, VkDescriptorSet set, const Binding (&bindings)[kBindingCount]) {
+void write_descriptors(const Device &device, VkDescriptorSet set, const Binding (&bindings)[kBindingCount]) {
     VkDescriptorBufferInfo infos[kBindingCount];
     VkWriteDescriptorSet writes[kBindingCount];
     for (uint32_t i = 0; i < kBindingCount; ++i) {
@@ -224,7 +230,7 @@ void write_descriptors(VkDevice device, VkDescriptorSet set, const Binding (&bin
             writes[i].pBufferInfo = &infos[i];
         }
     }
-    vkUpdateDescriptorSets(device, kBindingCount, writes, 0, nullptr);
+    device.fn().vkUpdateDescriptorSets(device.get(), kBindingCount, writes, 0, nullptr);
 }
 
 }  // namespace
@@ -254,7 +260,7 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     staged_ = options.force_staging || needs_staging(device_->memory_properties());
 
     watch.restart();
-    VkDevice dev = device_->get();
+    const Device &dev = *device_;
     pipeline_ = std::make_unique<Pipeline>();
     Pipeline &p = *pipeline_;
     p.set_layout = make_set_layout(dev);
@@ -289,10 +295,10 @@ void VulkanRenderer::submit_and_wait() {
     submit.commandBufferCount = 1;
     submit.pCommandBuffers = &p.commands;
     VkFence fence = p.fence.get();
-    vk_check(vkResetFences(device_->get(), 1, &fence), "vkResetFences");
-    vk_check(vkQueueSubmit(device_->queue(), 1, &submit, fence), "vkQueueSubmit");
+    vk_check(device_->fn().vkResetFences(device_->get(), 1, &fence), "vkResetFences");
+    vk_check(device_->fn().vkQueueSubmit(device_->queue(), 1, &submit, fence), "vkQueueSubmit");
     auto timeout = uint64_t(options_.timeout_seconds * 1e9);
-    VkResult waited = vkWaitForFences(device_->get(), 1, &fence, VK_TRUE, timeout);
+    VkResult waited = device_->fn().vkWaitForFences(device_->get(), 1, &fence, VK_TRUE, timeout);
     if (waited == VK_TIMEOUT) {
         p.stuck = true;
         char limit[32];
@@ -306,33 +312,37 @@ void VulkanRenderer::submit_and_wait() {
 // One dispatch, on its own in the command buffer. The barrier before it orders it
 // after the last dispatch's writes of the tasks; the host's reset of the suspended
 // count is made visible by the submission itself.
-void VulkanRenderer::record(const kernel::DispatchParams &d) {
+void VulkanRenderer::record_dispatch(const kernel::DispatchParams &d) {
     const uint32_t workgroups = lanes_ / WORKGROUP_SIZE;
-    Pipeline &p = *pipeline_;
-    vk_check(vkResetCommandBuffer(p.commands, 0), "vkResetCommandBuffer");
+    const Pipeline &p = *pipeline_;
+    record([&](const Recording &r) {
+        r.fn.vkCmdBindPipeline(r.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline.get());
+        r.fn.vkCmdBindDescriptorSets(r.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout.get(), 0, 1,
+                                     &p.descriptor_set, 0, nullptr);
+        barrier(r, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kCompute, kShaderAccess);
+        std::memcpy(buffers_->dispatch.mapped, &d, sizeof d);  // seen by the device at the submission
+        r.fn.vkCmdDispatch(r.commands, workgroups, 1, 1);
+        barrier(r, kCompute, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+    });
+}
+
+// Records what `fill` puts in the command buffer, on its own.
+template <class Fill>
+void VulkanRenderer::record(Fill fill) {
+    const VolkDeviceTable &fn = device_->fn();
+    VkCommandBuffer commands = pipeline_->commands;
+    vk_check(fn.vkResetCommandBuffer(commands, 0), "vkResetCommandBuffer");
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    vk_check(vkBeginCommandBuffer(p.commands, &begin), "vkBeginCommandBuffer");
-    vkCmdBindPipeline(p.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline.get());
-    vkCmdBindDescriptorSets(p.commands, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout.get(), 0, 1, &p.descriptor_set, 0,
-                            nullptr);
-    barrier(p.commands, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kCompute, kShaderAccess);
-    std::memcpy(buffers_->dispatch.mapped, &d, sizeof d);  // seen by the device at the submission
-    vkCmdDispatch(p.commands, workgroups, 1, 1);
-    barrier(p.commands, kCompute, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
-    vk_check(vkEndCommandBuffer(p.commands), "vkEndCommandBuffer");
+    vk_check(fn.vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
+    fill(Recording{fn, commands});
+    vk_check(fn.vkEndCommandBuffer(commands), "vkEndCommandBuffer");
 }
 
 // Records what `fill` puts in the command buffer, on its own, submits it and waits.
 template <class Fill>
 void VulkanRenderer::run_commands(Fill fill) {
-    Pipeline &p = *pipeline_;
-    vk_check(vkResetCommandBuffer(p.commands, 0), "vkResetCommandBuffer");
-    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    vk_check(vkBeginCommandBuffer(p.commands, &begin), "vkBeginCommandBuffer");
-    fill(p.commands);
-    vk_check(vkEndCommandBuffer(p.commands), "vkEndCommandBuffer");
+    record(fill);
     submit_and_wait();
 }
 
@@ -353,10 +363,10 @@ Buffer VulkanRenderer::filled_buffer(const void *data, std::size_t bytes, VkBuff
     for (std::size_t offset = 0; offset < bytes; offset += kStagingBytes) {
         const std::size_t piece = std::min(kStagingBytes, bytes - offset);
         std::memcpy(staging.mapped, static_cast<const char *>(data) + offset, piece);
-        run_commands([&](VkCommandBuffer commands) {
+        run_commands([&](const Recording &r) {
             VkBufferCopy region{0, offset, piece};
-            vkCmdCopyBuffer(commands, staging.buffer.get(), buffer.buffer.get(), 1, &region);
-            barrier(commands, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderAccess);
+            r.fn.vkCmdCopyBuffer(r.commands, staging.buffer.get(), buffer.buffer.get(), 1, &region);
+            barrier(r, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderAccess);
         });
     }
     return buffer;
@@ -388,17 +398,17 @@ Buffer VulkanRenderer::light_buffer(const DeviceScene &scene, VkBufferUsageFlags
 const kernel::PixelOut *VulkanRenderer::read_back(std::uint32_t pixels) {
     SceneBuffers &b = *buffers_;
     if (!staged_) return static_cast<const kernel::PixelOut *>(b.pixels.mapped);
-    run_commands([&](VkCommandBuffer commands) {
-        barrier(commands, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
+    run_commands([&](const Recording &r) {
+        barrier(r, kCompute, VK_ACCESS_SHADER_WRITE_BIT, kTransfer, VK_ACCESS_TRANSFER_READ_BIT);
         VkBufferCopy region{0, 0, VkDeviceSize(pixels) * sizeof(kernel::PixelOut)};
-        vkCmdCopyBuffer(commands, b.pixels.buffer.get(), b.readback.buffer.get(), 1, &region);
-        barrier(commands, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+        r.fn.vkCmdCopyBuffer(r.commands, b.pixels.buffer.get(), b.readback.buffer.get(), 1, &region);
+        barrier(r, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
     });
     if (!b.readback.coherent) {
         VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
         range.memory = b.readback.memory.get();
         range.size = VK_WHOLE_SIZE;
-        vk_check(vkInvalidateMappedMemoryRanges(device_->get(), 1, &range), "vkInvalidateMappedMemoryRanges");
+        vk_check(device_->fn().vkInvalidateMappedMemoryRanges(device_->get(), 1, &range), "vkInvalidateMappedMemoryRanges");
     }
     return static_cast<const kernel::PixelOut *>(b.readback.mapped);
 }
@@ -408,7 +418,7 @@ const kernel::PixelOut *VulkanRenderer::read_back(std::uint32_t pixels) {
 void VulkanRenderer::warm_up() {
     Stopwatch watch;
     kernel::DispatchParams d{};
-    record(d);
+    record_dispatch(d);
     submit_and_wait();
     timings_.first_dispatch = watch.milliseconds();
     warmed_up_ = true;
@@ -463,13 +473,13 @@ void VulkanRenderer::adopt(const DeviceScene &scene) {
     });
     SceneBuffers &b = *buffers_;
     // Every slot's fields all ones: its pixel is NO_PIXEL, so no lane holds a task.
-    run_commands([&](VkCommandBuffer commands) {
-        vkCmdFillBuffer(commands, b.slots.buffer.get(), 0, VK_WHOLE_SIZE, kernel::NO_PIXEL);
-        barrier(commands, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderAccess);
+    run_commands([&](const Recording &r) {
+        r.fn.vkCmdFillBuffer(r.commands, b.slots.buffer.get(), 0, VK_WHOLE_SIZE, kernel::NO_PIXEL);
+        barrier(r, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderAccess);
     });
-    b.cylinder_texels = texel_view(dev.get(), b.cylinders);
-    b.light_texels = texel_view(dev.get(), b.lights);
-    b.node_texels = texel_view(dev.get(), b.nodes);
+    b.cylinder_texels = texel_view(dev, b.cylinders);
+    b.light_texels = texel_view(dev, b.lights);
+    b.node_texels = texel_view(dev, b.nodes);
     bind_buffers();
     specialize_for(scene);
     timings_.upload = watch.milliseconds();
@@ -482,14 +492,14 @@ void VulkanRenderer::specialize_for(const DeviceScene &scene) {
     Pipeline &p = *pipeline_;
     const std::uint32_t features = scene_features(scene);
     if (features == p.features) return;
-    p.pipeline = make_compute_pipeline(device_->get(), p.layout.get(), features);
+    p.pipeline = make_compute_pipeline(*device_, p.layout.get(), features);
     p.features = features;
     warmed_up_ = false;
 }
 
 void VulkanRenderer::bind_buffers() {
     SceneBuffers &b = *buffers_;
-    write_descriptors(device_->get(), pipeline_->descriptor_set,
+    write_descriptors(*device_, pipeline_->descriptor_set,
                       {{&b.frame}, {&b.cylinders, b.cylinder_texels.get()}, {&b.lights, b.light_texels.get()},
                        {&b.nodes, b.node_texels.get()},
                        {&b.slots}, {&b.pixels}, {&b.counters}, {&b.dispatch}});
@@ -504,7 +514,7 @@ void VulkanRenderer::adopt_view(const DeviceScene &scene) {
     b.frame = filled_buffer(&scene.frame, sizeof scene.frame, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "frame parameters");
     b.light_texels = {};  // before the buffer it views
     b.lights = light_buffer(scene, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
-    b.light_texels = texel_view(device_->get(), b.lights);
+    b.light_texels = texel_view(*device_, b.lights);
     bind_buffers();
     specialize_for(scene);
 }
@@ -523,7 +533,7 @@ void VulkanRenderer::trace_chunk(kernel::DispatchParams d) {
         d.step_budget = step_budget_;
         counters->suspended = 0;
         Stopwatch watch;
-        record(d);
+        record_dispatch(d);
         submit_and_wait();
         ++timings_.submissions;
         double seconds = watch.milliseconds() / 1000;

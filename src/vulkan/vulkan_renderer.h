@@ -43,6 +43,9 @@ public:
     // lavapipe rounds every operation as IEEE single precision does and never fuses
     // a multiply-add: its frames match the CPU backend's bit for bit.
     bool is_lavapipe() const { return driver_ == VK_DRIVER_ID_MESA_LLVMPIPE; }
+    // The validation layer's messages about this renderer's instance (none without
+    // VulkanOptions::validate), those of its destruction included.
+    std::shared_ptr<const ValidationLog> validation_log() const { return instance_->validation_log(); }
 
 private:
     struct Pipeline;
@@ -53,6 +56,8 @@ private:
     void specialize_for(const DeviceScene &scene);
     std::vector<BufferRequest> requests(const DeviceScene &scene) const;
     template <class Fill>
+    void record(Fill fill);
+    template <class Fill>
     void run_commands(Fill fill);
     Buffer filled_buffer(const void *data, std::size_t bytes, VkBufferUsageFlags usage, const char *what);
     Buffer light_buffer(const DeviceScene &scene, VkBufferUsageFlags usage);
@@ -60,7 +65,7 @@ private:
     Buffer scene_array(const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what);
     const kernel::PixelOut *read_back(std::uint32_t pixels);
     void warm_up();
-    void record(const kernel::DispatchParams &d);
+    void record_dispatch(const kernel::DispatchParams &d);
     void submit_and_wait();
     void trace_chunk(kernel::DispatchParams d);
 

@@ -222,6 +222,30 @@ TEST(VulkanRenderer, RowsOfTheImage) {
     EXPECT_EQ(std::memcmp(band.pixels.data(), cpu_band.pixels.data(), band.pixels.size() * sizeof(kernel::PixelOut)), 0);
 }
 
+// Every lane that finds its chunk used up still adds itself to LaneCounters.next, once
+// a dispatch; the host pulls it back before each one, so over the many dispatches of
+// a chunk's last tasks it stays within the chunk's pixels plus the lanes. Unchecked it
+// grew by the idle lanes at every dispatch, to wrap after 2^32 / lanes of them (out of
+// a test's reach: 67 million dispatches with these 64 lanes) and hand pixels out again.
+// One workgroup of lanes, 64 loop passes a dispatch: hundreds of dispatches.
+TEST(VulkanRenderer, WorkCounterStaysWithinTheChunkOverManyDispatches) {
+    VulkanOptions options = validated();
+    options.test_lanes = WORKGROUP_SIZE;
+    options.test_max_step_budget = 64;
+    VulkanRenderer vulkan(options);
+    ASSERT_EQ(vulkan.lanes(), std::uint32_t(WORKGROUP_SIZE));
+    const unsigned width = 24, height = 16;
+    Scene s = test::random_scene(300, 30, width, height, 29);
+    s.image.spp = 32;  // hundreds of loop passes a pixel, more where it meets cylinders
+    DeviceScene scene = prepare_scene(s);
+    Frame gpu = vulkan.render(scene);
+    EXPECT_GT(vulkan.timings().submissions, 100u);
+    EXPECT_GE(vulkan.timings().next_high_water, width * height);
+    EXPECT_LE(vulkan.timings().next_high_water, width * height + vulkan.lanes());
+    EXPECT_EQ(differing(gpu, CpuRenderer(2).render(scene)), 0u);
+    EXPECT_EQ(vulkan.validation_log()->count(), 0u);
+}
+
 TEST(VulkanRenderer, LavapipeIsRecognised) {
     EXPECT_TRUE(VulkanRenderer(validated()).is_lavapipe());  // the tests force lavapipe (test_main.cpp)
 }

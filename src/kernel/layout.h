@@ -133,7 +133,8 @@ struct DispatchParams {
 };
 
 // What the lanes share, reset by the host for each chunk (next, completed) and each
-// dispatch (suspended).
+// dispatch (suspended). Before each dispatch the host also pulls `next` back to
+// chunk_pixels, which every lane that finds no pixel still adds itself to.
 struct LaneCounters {
     uint next;       // the chunk's next pixel to take
     uint completed;  // pixels finished

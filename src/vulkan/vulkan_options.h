@@ -12,6 +12,11 @@ struct VulkanOptions {
     // Device-local buffers filled and read through staging copies even where the host
     // could map them: the tests run the path a discrete GPU takes on lavapipe.
     bool force_staging = false;
+    // Tests only, so that a small frame takes many dispatches: the lanes of a dispatch
+    // (a multiple of WORKGROUP_SIZE; 0: the device's default) and the most loop passes
+    // one may take (at least 64; 0: MAX_STEP_BUDGET).
+    unsigned test_lanes = 0;
+    unsigned test_max_step_budget = 0;
 };
 
 }  // namespace cylcast

@@ -254,6 +254,8 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     // lavapipe runs each SIMD vector of lanes to the end of its budget, so a few dozen
     // a thread keep it busy; a GPU needs tens of thousands of lanes in flight.
     lanes_ = devices[index].type == VK_PHYSICAL_DEVICE_TYPE_CPU ? 16 * WORKGROUP_SIZE : 2048 * WORKGROUP_SIZE;
+    if (options.test_lanes != 0) lanes_ = (options.test_lanes + WORKGROUP_SIZE - 1) / WORKGROUP_SIZE * WORKGROUP_SIZE;
+    if (options.test_max_step_budget != 0) step_budget_ = std::min(step_budget_, max_step_budget());
     watch.restart();
     device_ = std::make_unique<Device>(*instance_, devices[index]);
     timings_.device = watch.milliseconds();
@@ -521,9 +523,8 @@ void VulkanRenderer::adopt_view(const DeviceScene &scene) {
 
 // Dispatches over the chunk of d until every pixel of it is done: each lane takes
 // pixels until the chunk or its budget is used up, keeping an unfinished task for the
-// next dispatch. The step budget follows the time a submission took, so that each
-// stays near kSubmissionSeconds whatever a pixel costs; the pixels come out the same
-// either way. Progress is reported as pixels finish.
+// next dispatch. The step budget adapts (adapt_step_budget); the pixels come out the
+// same either way. Progress is reported as pixels finish.
 void VulkanRenderer::trace_chunk(kernel::DispatchParams d) {
     auto *counters = static_cast<kernel::LaneCounters *>(buffers_->counters.mapped);
     *counters = kernel::LaneCounters{};
@@ -532,19 +533,34 @@ void VulkanRenderer::trace_chunk(kernel::DispatchParams d) {
         if (control.cancelled()) throw Cancelled();
         d.step_budget = step_budget_;
         counters->suspended = 0;
+        // Every lane that finds the chunk used up still counts itself in `next`, once
+        // a dispatch: pulled back, it stays within chunk_pixels + lanes however many
+        // dispatches the chunk's last tasks take, where it would wrap after 2^32 / lanes.
+        counters->next = std::min(counters->next, d.chunk_pixels);
         Stopwatch watch;
         record_dispatch(d);
         submit_and_wait();
         ++timings_.submissions;
-        double seconds = watch.milliseconds() / 1000;
-        if (counters->suspended != 0 || seconds > kSubmissionSeconds) {
-            double scale = std::clamp(kSubmissionSeconds / std::max(seconds, 1e-6), 0.25, 4.0);
-            step_budget_ = unsigned(std::clamp(step_budget_ * scale, 64.0, double(kernel::MAX_STEP_BUDGET)));
-        }
+        timings_.next_high_water = std::max(timings_.next_high_water, counters->next);
+        adapt_step_budget(watch.milliseconds() / 1000, counters->suspended != 0);
         if (control.progress && counters->completed > reported) control.progress(counters->completed - reported);
         reported = counters->completed;
         if (counters->next >= d.chunk_pixels && counters->suspended == 0) return;
     }
+}
+
+// The step budget follows the time a submission took, so that each stays near
+// kSubmissionSeconds whatever a pixel costs.
+void VulkanRenderer::adapt_step_budget(double seconds, bool suspended) {
+    if (!suspended && seconds <= kSubmissionSeconds) return;
+    const double scale = std::clamp(kSubmissionSeconds / std::max(seconds, 1e-6), 0.25, 4.0);
+    const double most = max_step_budget();
+    step_budget_ = unsigned(std::clamp(step_budget_ * scale, std::min(64.0, most), most));
+}
+
+unsigned VulkanRenderer::max_step_budget() const {
+    const unsigned cap = options_.test_max_step_budget;
+    return cap != 0 ? std::min(cap, kernel::MAX_STEP_BUDGET) : kernel::MAX_STEP_BUDGET;
 }
 
 Frame VulkanRenderer::render_rows(RowRange rows) {
@@ -559,6 +575,7 @@ Frame VulkanRenderer::render_rows(RowRange rows) {
     frame.pixels.resize(std::size_t(frame.width) * frame.height);
     timings_.trace = timings_.readback = 0;
     timings_.submissions = 0;
+    timings_.next_high_water = 0;
     for (std::size_t first = 0; first < frame.pixels.size(); first += kChunkPixels) {
         kernel::DispatchParams d{};
         d.first_row = rows.first;

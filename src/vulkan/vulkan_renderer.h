@@ -22,6 +22,9 @@ struct VulkanTimings {
     double trace = 0;           // submissions of the real work, waited for
     double readback = 0;        // copying pixels out of mapped memory
     std::uint64_t submissions = 0;  // of the last render_rows, resumptions included
+    // The largest LaneCounters.next the host saw after a dispatch of the last
+    // render_rows: at most the chunk's pixels plus the lanes (trace_chunk).
+    std::uint32_t next_high_water = 0;
 };
 
 // Pixels of a chunk (DispatchParams): 8 MiB of outputs in the pixel buffer, with a
@@ -46,6 +49,7 @@ public:
     // The validation layer's messages about this renderer's instance (none without
     // VulkanOptions::validate), those of its destruction included.
     std::shared_ptr<const ValidationLog> validation_log() const { return instance_->validation_log(); }
+    std::uint32_t lanes() const { return lanes_; }
 
 private:
     struct Pipeline;
@@ -68,6 +72,8 @@ private:
     void record_dispatch(const kernel::DispatchParams &d);
     void submit_and_wait();
     void trace_chunk(kernel::DispatchParams d);
+    void adapt_step_budget(double seconds, bool suspended);
+    unsigned max_step_budget() const;
 
     VulkanOptions options_;
     VulkanTimings timings_;

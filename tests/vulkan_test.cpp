@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <memory>
 
 #include "cpu/cpu_renderer.h"
 #include "scene/framing.h"
@@ -244,6 +245,39 @@ TEST(VulkanRenderer, WorkCounterStaysWithinTheChunkOverManyDispatches) {
     EXPECT_LE(vulkan.timings().next_high_water, width * height + vulkan.lanes());
     EXPECT_EQ(differing(gpu, CpuRenderer(2).render(scene)), 0u);
     EXPECT_EQ(vulkan.validation_log()->count(), 0u);
+}
+
+// A staged upload whose copy outlives its timeout (held on an event that only the
+// test sets): the error names VK_TIMEOUT, the renderer says its submission may still
+// run and refuses more work, and the staging buffer and its destination are kept
+// while the copy may use them (freed at the error, as they were, the released copy
+// read freed memory: the test crashed). Released, the renderer is freed cleanly.
+TEST(VulkanRenderer, StagedUploadThatOutlivesItsTimeoutKeepsItsBuffers) {
+    VulkanOptions options = validated();
+    options.force_staging = true;
+    options.test_hold_submissions = true;
+    options.timeout_seconds = 0;  // the held copy cannot be done: the wait times out at once
+    std::shared_ptr<const ValidationLog> log;
+    {
+        VulkanRenderer vulkan(options);
+        log = vulkan.validation_log();
+        EXPECT_FALSE(vulkan.may_still_be_running());
+        DeviceScene scene = prepare_scene(test::random_scene(50, 5, 16, 12, 37));
+        try {
+            vulkan.set_scene(scene);
+            ADD_FAILURE() << "no timeout";
+        } catch (const RenderError &e) {
+            EXPECT_NE(std::string(e.what()).find("VK_TIMEOUT"), std::string::npos) << e.what();
+        }
+        EXPECT_TRUE(vulkan.may_still_be_running());
+        EXPECT_EQ(log->count(), 0u);
+        EXPECT_THROW(vulkan.set_scene(scene), RenderError);  // refused: nothing more is submitted
+        EXPECT_TRUE(vulkan.may_still_be_running());
+        vulkan.test_release_submissions();
+        EXPECT_FALSE(vulkan.may_still_be_running());
+    }
+    EXPECT_EQ(log->count(), 0u);
+    EXPECT_FALSE(CpuRenderer(1).may_still_be_running());
 }
 
 TEST(VulkanRenderer, LavapipeIsRecognised) {

@@ -67,6 +67,10 @@ public:
     }
     // Rows of the scene set.
     virtual Frame render_rows(RowRange rows) = 0;
+    // Whether work it submitted may still run, after a failure: a device that outlived
+    // a submission's timeout may still read and write the renderer's memory, which
+    // must then never be freed.
+    virtual bool may_still_be_running() const { return false; }
     Frame render(const DeviceScene &scene) {
         set_scene(scene);
         return render_rows({0, frame_.height});

@@ -17,6 +17,10 @@ struct VulkanOptions {
     // one may take (at least 64; 0: MAX_STEP_BUDGET).
     unsigned test_lanes = 0;
     unsigned test_max_step_budget = 0;
+    // Tests only: every submission first waits for an event that only
+    // VulkanRenderer::test_release_submissions sets, so that one certainly outlives
+    // its timeout.
+    bool test_hold_submissions = false;
 };
 
 }  // namespace cylcast

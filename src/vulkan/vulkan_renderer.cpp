@@ -49,6 +49,8 @@ struct VulkanRenderer::Pipeline {
     VkCommandBuffer commands = VK_NULL_HANDLE;  // freed with the pool
     DeviceHandle<VkFence, &VolkDeviceTable::vkDestroyFence> fence;
     bool stuck = false;  // a submission outlived its timeout: the device may still use everything
+    std::vector<Buffer> kept;  // buffers of a staged upload that a stuck submission may still read
+    DeviceHandle<VkEvent, &VolkDeviceTable::vkDestroyEvent> hold;  // VulkanOptions::test_hold_submissions
     std::uint32_t features = 0;  // the shader's specialization: none until a scene asks for them
 };
 
@@ -152,6 +154,13 @@ VkCommandBuffer allocate_command_buffer(const Device &device, VkCommandPool pool
     VkCommandBuffer commands;
     vk_check(device.fn().vkAllocateCommandBuffers(device.get(), &info, &commands), "vkAllocateCommandBuffers");
     return commands;
+}
+
+DeviceHandle<VkEvent, &VolkDeviceTable::vkDestroyEvent> make_event(const Device &device) {
+    VkEventCreateInfo info{VK_STRUCTURE_TYPE_EVENT_CREATE_INFO};
+    VkEvent event;
+    vk_check(device.fn().vkCreateEvent(device.get(), &info, nullptr, &event), "vkCreateEvent");
+    return {device, event};
 }
 
 DeviceHandle<VkFence, &VolkDeviceTable::vkDestroyFence> make_fence(const Device &device) {
@@ -273,6 +282,7 @@ VulkanRenderer::VulkanRenderer(const VulkanOptions &options) : options_(options)
     p.command_pool = make_command_pool(dev, device_->queue_family());
     p.commands = allocate_command_buffer(dev, p.command_pool.get());
     p.fence = make_fence(dev);
+    if (options.test_hold_submissions) p.hold = make_event(dev);
     timings_.pipeline = watch.milliseconds();
 }
 
@@ -285,6 +295,29 @@ VulkanRenderer::~VulkanRenderer() {
         (void)device_.release();
         (void)instance_.release();
     }
+}
+
+bool VulkanRenderer::may_still_be_running() const {
+    return pipeline_ && pipeline_->stuck;
+}
+
+// Nothing more is submitted after a timeout: the fence, the command buffer and the
+// buffers may all still be in use.
+void VulkanRenderer::refuse_if_stuck() const {
+    if (may_still_be_running()) {
+        throw RenderError("an earlier Vulkan submission outlived its timeout and may still run: "
+                          "this renderer cannot be used again");
+    }
+}
+
+void VulkanRenderer::test_release_submissions() {
+    Pipeline &p = *pipeline_;
+    const VolkDeviceTable &fn = device_->fn();
+    vk_check(fn.vkSetEvent(device_->get(), p.hold.get()), "vkSetEvent");
+    VkFence fence = p.fence.get();
+    vk_check(fn.vkWaitForFences(device_->get(), 1, &fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+    p.stuck = false;
+    p.kept.clear();
 }
 
 std::string VulkanRenderer::description() const {
@@ -337,6 +370,10 @@ void VulkanRenderer::record(Fill fill) {
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     vk_check(fn.vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
+    if (VkEvent hold = pipeline_->hold.get(); hold != VK_NULL_HANDLE) {
+        fn.vkCmdWaitEvents(commands, 1, &hold, VK_PIPELINE_STAGE_HOST_BIT, kTransfer | kCompute, 0, nullptr, 0, nullptr,
+                           0, nullptr);
+    }
     fill(Recording{fn, commands});
     vk_check(fn.vkEndCommandBuffer(commands), "vkEndCommandBuffer");
 }
@@ -362,6 +399,21 @@ Buffer VulkanRenderer::filled_buffer(const void *data, std::size_t bytes, VkBuff
     if (bytes == 0) return buffer;
     Buffer staging = device_->create_buffer(std::min(bytes, kStagingBytes), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                             "staging", Memory::staging);
+    try {
+        copy_through(staging, data, bytes, buffer);
+    } catch (...) {
+        // A copy that outlived its timeout may still read the one and write the other.
+        if (pipeline_->stuck) {
+            pipeline_->kept.push_back(std::move(staging));
+            pipeline_->kept.push_back(std::move(buffer));
+        }
+        throw;
+    }
+    return buffer;
+}
+
+// Copies `bytes` at `data` into `buffer`, a staging buffer's size at a time.
+void VulkanRenderer::copy_through(const Buffer &staging, const void *data, std::size_t bytes, const Buffer &buffer) {
     for (std::size_t offset = 0; offset < bytes; offset += kStagingBytes) {
         const std::size_t piece = std::min(kStagingBytes, bytes - offset);
         std::memcpy(staging.mapped, static_cast<const char *>(data) + offset, piece);
@@ -371,7 +423,6 @@ Buffer VulkanRenderer::filled_buffer(const void *data, std::size_t bytes, VkBuff
             barrier(r, kTransfer, VK_ACCESS_TRANSFER_WRITE_BIT, kCompute, kShaderAccess);
         });
     }
-    return buffer;
 }
 
 // A large array of the scene: on lavapipe the array itself, imported where it lies
@@ -446,6 +497,7 @@ std::vector<BufferRequest> VulkanRenderer::requests(const DeviceScene &scene) co
 
 // The scene's buffers, created and filled: the device then holds all it needs.
 void VulkanRenderer::adopt(const DeviceScene &scene) {
+    refuse_if_stuck();
     const Device &dev = *device_;
     check_texels<kernel::Cylinder>(dev, scene.cylinders.size(), "cylinders");
     check_texels<kernel::BvhNode>(dev, scene.nodes.size(), "BVH nodes");
@@ -511,6 +563,7 @@ void VulkanRenderer::bind_buffers() {
 // last submission was waited for, so neither old buffer is in use.
 void VulkanRenderer::adopt_view(const DeviceScene &scene) {
     if (!buffers_) throw RenderError("set_view before set_scene");
+    refuse_if_stuck();
     check_texels<kernel::Light>(*device_, scene.lights.size(), "lights");
     SceneBuffers &b = *buffers_;
     b.frame = filled_buffer(&scene.frame, sizeof scene.frame, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, "frame parameters");
@@ -565,6 +618,7 @@ unsigned VulkanRenderer::max_step_budget() const {
 
 Frame VulkanRenderer::render_rows(RowRange rows) {
     if (!buffers_) throw RenderError("render_rows before set_scene");
+    refuse_if_stuck();
     if (!warmed_up_) warm_up();
 
     Frame frame;

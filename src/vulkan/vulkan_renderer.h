@@ -46,10 +46,15 @@ public:
     // lavapipe rounds every operation as IEEE single precision does and never fuses
     // a multiply-add: its frames match the CPU backend's bit for bit.
     bool is_lavapipe() const { return driver_ == VK_DRIVER_ID_MESA_LLVMPIPE; }
+    // A submission outlived its timeout: the renderer keeps everything it may use.
+    bool may_still_be_running() const override;
     // The validation layer's messages about this renderer's instance (none without
     // VulkanOptions::validate), those of its destruction included.
     std::shared_ptr<const ValidationLog> validation_log() const { return instance_->validation_log(); }
     std::uint32_t lanes() const { return lanes_; }
+    // Tests only (VulkanOptions::test_hold_submissions): lets the held submission run
+    // and waits for it, after which nothing is in use and the renderer may be freed.
+    void test_release_submissions();
 
 private:
     struct Pipeline;
@@ -64,6 +69,8 @@ private:
     template <class Fill>
     void run_commands(Fill fill);
     Buffer filled_buffer(const void *data, std::size_t bytes, VkBufferUsageFlags usage, const char *what);
+    void copy_through(const Buffer &staging, const void *data, std::size_t bytes, const Buffer &buffer);
+    void refuse_if_stuck() const;
     Buffer light_buffer(const DeviceScene &scene, VkBufferUsageFlags usage);
     template <typename T>
     Buffer scene_array(const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what);

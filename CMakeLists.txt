@@ -21,6 +21,16 @@ if(CYLCAST_SANITIZE)
   add_compile_options(${sanitize_flags})
   add_link_options(${sanitize_flags})
 endif()
+# ThreadSanitizer, which cannot be combined with ASan: scripts/test-sanitized.sh
+# builds only the test binaries of the concurrency tests with it, in build-tsan/.
+option(CYLCAST_SANITIZE_THREAD "Build with ThreadSanitizer (gcc)" OFF)
+if(CYLCAST_SANITIZE_THREAD)
+  if(CYLCAST_SANITIZE)
+    message(FATAL_ERROR "CYLCAST_SANITIZE and CYLCAST_SANITIZE_THREAD exclude each other")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
@@ -149,10 +159,10 @@ add_executable(cylcast src/cli/main.cpp)
 target_link_libraries(cylcast PRIVATE cylcast_api)
 install(TARGETS cylcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-option(CYLCAST_PYTHON "Build the Python module (pybind11 and numpy; not with CYLCAST_SANITIZE)" OFF)
-if(CYLCAST_PYTHON AND CYLCAST_SANITIZE)
-  # An ASan runtime must come first in a process, which a Python interpreter's is not.
-  message(STATUS "CYLCAST_SANITIZE: the Python module is not built")
+option(CYLCAST_PYTHON "Build the Python module (pybind11 and numpy; not with the sanitizers)" OFF)
+if(CYLCAST_PYTHON AND (CYLCAST_SANITIZE OR CYLCAST_SANITIZE_THREAD))
+  # A sanitizer's runtime must come first in a process, which a Python interpreter's is not.
+  message(STATUS "CYLCAST_SANITIZE(_THREAD): the Python module is not built")
 elseif(CYLCAST_PYTHON)
   add_subdirectory(python)
 endif()

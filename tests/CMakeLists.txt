@@ -27,7 +27,7 @@ gtest_discover_tests(vulkan_test TEST_FILTER "*LargestScene*" TEST_SUFFIX ".larg
 
 # The installed package as another project uses it (not under the sanitizers: the
 # example is built without them, and their runtime must come first in a program).
-if(NOT CYLCAST_SANITIZE)
+if(NOT CYLCAST_SANITIZE AND NOT CYLCAST_SANITIZE_THREAD)
   # With the Python module, the installed package is imported too.
   set(installed_python "")
   if(TARGET _cylcast)

@@ -4,7 +4,8 @@
 
 #include <algorithm>
 #include <cstring>
-#include <memory>
+#include <thread>
+#include <vector>
 
 #include "cpu/cpu_renderer.h"
 #include "scene/framing.h"
@@ -278,6 +279,59 @@ TEST(VulkanRenderer, StagedUploadThatOutlivesItsTimeoutKeepsItsBuffers) {
     }
     EXPECT_EQ(log->count(), 0u);
     EXPECT_FALSE(CpuRenderer(1).may_still_be_running());
+}
+
+// Scenes unlike each other (features, sizes, staged buffers or not) for the
+// concurrency test.
+std::vector<DeviceScene> concurrent_scenes() {
+    std::vector<DeviceScene> scenes;
+    for (unsigned k = 0; k < 4; ++k) {
+        Scene s = test::random_scene(150 + 150 * k, 20, 40 + 8 * k, 30, 41 + k, 1 + k);
+        s.image.spp = 1 + k % 2;
+        scenes.push_back(prepare_scene(s));
+    }
+    return scenes;
+}
+
+VulkanOptions concurrent_options(unsigned k) {
+    VulkanOptions o = validated();
+    o.force_staging = k == 1;
+    return o;
+}
+
+// Four threads render at once, each with its own VulkanRenderer (instance, device,
+// validation layer and log) and a CPU renderer: every frame equals the same render
+// done alone, and no thread's validation log holds a message.
+TEST(VulkanRenderer, ConcurrentRendersEqualTheSameRendersAlone) {
+    const std::vector<DeviceScene> scenes = concurrent_scenes();
+    std::vector<Frame> alone;
+    for (unsigned k = 0; k < scenes.size(); ++k) alone.push_back(VulkanRenderer(concurrent_options(k)).render(scenes[k]));
+    std::vector<Frame> gpu(scenes.size()), cpu(scenes.size());
+    std::vector<std::size_t> messages(scenes.size(), 1);
+    std::vector<std::string> errors(scenes.size());
+    std::vector<std::thread> threads;
+    for (unsigned k = 0; k < scenes.size(); ++k) {
+        threads.emplace_back([&, k] {
+            try {
+                VulkanRenderer vulkan(concurrent_options(k));
+                gpu[k] = vulkan.render(scenes[k]);
+                cpu[k] = CpuRenderer(1).render(scenes[k]);
+                messages[k] = vulkan.validation_log()->count();
+            } catch (const std::exception &e) {
+                errors[k] = e.what();
+            }
+        });
+    }
+    for (std::thread &t : threads) t.join();
+    for (unsigned k = 0; k < scenes.size(); ++k) {
+        EXPECT_EQ(errors[k], "") << k;
+        ASSERT_EQ(gpu[k].pixels.size(), alone[k].pixels.size()) << k;
+        ASSERT_EQ(cpu[k].pixels.size(), alone[k].pixels.size()) << k;
+        EXPECT_EQ(differing(gpu[k], alone[k]), 0u) << k;
+        EXPECT_EQ(differing(cpu[k], alone[k]), 0u) << k;
+        EXPECT_EQ(messages[k], 0u) << k;
+    }
+    EXPECT_EQ(validation_message_count(), 0u);
 }
 
 TEST(VulkanRenderer, LavapipeIsRecognised) {

@@ -38,12 +38,14 @@ VKAPI_ATTR VkBool32 VKAPI_CALL on_validation_message(VkDebugUtilsMessageSeverity
     return VK_FALSE;
 }
 
-#ifdef __SANITIZE_ADDRESS__
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 // Sanitized builds only. The loader unloads the driver and the layers at
 // vkDestroyInstance, and LeakSanitizer, which runs at exit, then cannot tell which
-// library leaked: it prints an unknown module, or whatever is mapped there later.
-// Every library loaded by now is made never to unload, so that tests/lsan.supp can
-// name the third-party libraries and nothing else. RTLD_NOLOAD: no second copy.
+// library leaked: it prints an unknown module, or whatever is mapped there later;
+// ThreadSanitizer stops at once when a library that tests/tsan.supp names unloads.
+// Every library loaded by now is made never to unload, so that tests/lsan.supp and
+// tests/tsan.supp can name the third-party libraries and nothing else. RTLD_NOLOAD:
+// no second copy.
 // The names are collected first: dlopen must not run inside dl_iterate_phdr.
 void pin_loaded_libraries() {
     std::vector<std::string> names;

@@ -19,13 +19,17 @@ foreach(name api session)
   gtest_discover_tests(${name}_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# No Vulkan call in src/vulkan/ goes through volk's process-wide pointers.
+add_test(NAME Source.VulkanCallsGoThroughTables
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_calls_check.sh ${CMAKE_SOURCE_DIR})
+
 # Tests of the largest scenes take gigabytes: alone, and not in the sanitized run.
 gtest_discover_tests(vulkan_test TEST_FILTER "*LargestScene*" TEST_SUFFIX ".large" DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 900 LABELS large RUN_SERIAL TRUE)
 
 # The installed package as another project uses it (not under the sanitizers: the
 # example is built without them, and their runtime must come first in a program).
-if(NOT CYLCAST_SANITIZE)
+if(NOT CYLCAST_SANITIZE AND NOT CYLCAST_SANITIZE_THREAD)
   # With the Python module, the installed package is imported too.
   set(installed_python "")
   if(TARGET _cylcast)

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <thread>
+#include <vector>
 
 #include "cpu/cpu_renderer.h"
 #include "scene/framing.h"
@@ -220,6 +222,116 @@ TEST(VulkanRenderer, RowsOfTheImage) {
     EXPECT_EQ(band.first_row, 11u);
     EXPECT_EQ(std::memcmp(band.pixels.data(), whole.pixels.data() + 37 * 11, band.pixels.size() * sizeof(kernel::PixelOut)), 0);
     EXPECT_EQ(std::memcmp(band.pixels.data(), cpu_band.pixels.data(), band.pixels.size() * sizeof(kernel::PixelOut)), 0);
+}
+
+// Every lane that finds its chunk used up still adds itself to LaneCounters.next, once
+// a dispatch; the host pulls it back before each one, so over the many dispatches of
+// a chunk's last tasks it stays within the chunk's pixels plus the lanes. Unchecked it
+// grew by the idle lanes at every dispatch, to wrap after 2^32 / lanes of them (out of
+// a test's reach: 67 million dispatches with these 64 lanes) and hand pixels out again.
+// One workgroup of lanes, 64 loop passes a dispatch: hundreds of dispatches.
+TEST(VulkanRenderer, WorkCounterStaysWithinTheChunkOverManyDispatches) {
+    VulkanOptions options = validated();
+    options.test_lanes = WORKGROUP_SIZE;
+    options.test_max_step_budget = 64;
+    VulkanRenderer vulkan(options);
+    ASSERT_EQ(vulkan.lanes(), std::uint32_t(WORKGROUP_SIZE));
+    const unsigned width = 24, height = 16;
+    Scene s = test::random_scene(300, 30, width, height, 29);
+    s.image.spp = 32;  // hundreds of loop passes a pixel, more where it meets cylinders
+    DeviceScene scene = prepare_scene(s);
+    Frame gpu = vulkan.render(scene);
+    EXPECT_GT(vulkan.timings().submissions, 100u);
+    EXPECT_GE(vulkan.timings().next_high_water, width * height);
+    EXPECT_LE(vulkan.timings().next_high_water, width * height + vulkan.lanes());
+    EXPECT_EQ(differing(gpu, CpuRenderer(2).render(scene)), 0u);
+    EXPECT_EQ(vulkan.validation_log()->count(), 0u);
+}
+
+// A staged upload whose copy outlives its timeout (held on an event that only the
+// test sets): the error names VK_TIMEOUT, the renderer says its submission may still
+// run and refuses more work, and the staging buffer and its destination are kept
+// while the copy may use them (freed at the error, as they were, the released copy
+// read freed memory: the test crashed). Released, the renderer is freed cleanly.
+TEST(VulkanRenderer, StagedUploadThatOutlivesItsTimeoutKeepsItsBuffers) {
+    VulkanOptions options = validated();
+    options.force_staging = true;
+    options.test_hold_submissions = true;
+    options.timeout_seconds = 0;  // the held copy cannot be done: the wait times out at once
+    std::shared_ptr<const ValidationLog> log;
+    {
+        VulkanRenderer vulkan(options);
+        log = vulkan.validation_log();
+        EXPECT_FALSE(vulkan.may_still_be_running());
+        DeviceScene scene = prepare_scene(test::random_scene(50, 5, 16, 12, 37));
+        try {
+            vulkan.set_scene(scene);
+            ADD_FAILURE() << "no timeout";
+        } catch (const RenderError &e) {
+            EXPECT_NE(std::string(e.what()).find("VK_TIMEOUT"), std::string::npos) << e.what();
+        }
+        EXPECT_TRUE(vulkan.may_still_be_running());
+        EXPECT_EQ(log->count(), 0u);
+        EXPECT_THROW(vulkan.set_scene(scene), RenderError);  // refused: nothing more is submitted
+        EXPECT_TRUE(vulkan.may_still_be_running());
+        vulkan.test_release_submissions();
+        EXPECT_FALSE(vulkan.may_still_be_running());
+    }
+    EXPECT_EQ(log->count(), 0u);
+    EXPECT_FALSE(CpuRenderer(1).may_still_be_running());
+}
+
+// Scenes unlike each other (features, sizes, staged buffers or not) for the
+// concurrency test.
+std::vector<DeviceScene> concurrent_scenes() {
+    std::vector<DeviceScene> scenes;
+    for (unsigned k = 0; k < 4; ++k) {
+        Scene s = test::random_scene(150 + 150 * k, 20, 40 + 8 * k, 30, 41 + k, 1 + k);
+        s.image.spp = 1 + k % 2;
+        scenes.push_back(prepare_scene(s));
+    }
+    return scenes;
+}
+
+VulkanOptions concurrent_options(unsigned k) {
+    VulkanOptions o = validated();
+    o.force_staging = k == 1;
+    return o;
+}
+
+// Four threads render at once, each with its own VulkanRenderer (instance, device,
+// validation layer and log) and a CPU renderer: every frame equals the same render
+// done alone, and no thread's validation log holds a message.
+TEST(VulkanRenderer, ConcurrentRendersEqualTheSameRendersAlone) {
+    const std::vector<DeviceScene> scenes = concurrent_scenes();
+    std::vector<Frame> alone;
+    for (unsigned k = 0; k < scenes.size(); ++k) alone.push_back(VulkanRenderer(concurrent_options(k)).render(scenes[k]));
+    std::vector<Frame> gpu(scenes.size()), cpu(scenes.size());
+    std::vector<std::size_t> messages(scenes.size(), 1);
+    std::vector<std::string> errors(scenes.size());
+    std::vector<std::thread> threads;
+    for (unsigned k = 0; k < scenes.size(); ++k) {
+        threads.emplace_back([&, k] {
+            try {
+                VulkanRenderer vulkan(concurrent_options(k));
+                gpu[k] = vulkan.render(scenes[k]);
+                cpu[k] = CpuRenderer(1).render(scenes[k]);
+                messages[k] = vulkan.validation_log()->count();
+            } catch (const std::exception &e) {
+                errors[k] = e.what();
+            }
+        });
+    }
+    for (std::thread &t : threads) t.join();
+    for (unsigned k = 0; k < scenes.size(); ++k) {
+        EXPECT_EQ(errors[k], "") << k;
+        ASSERT_EQ(gpu[k].pixels.size(), alone[k].pixels.size()) << k;
+        ASSERT_EQ(cpu[k].pixels.size(), alone[k].pixels.size()) << k;
+        EXPECT_EQ(differing(gpu[k], alone[k]), 0u) << k;
+        EXPECT_EQ(differing(cpu[k], alone[k]), 0u) << k;
+        EXPECT_EQ(messages[k], 0u) << k;
+    }
+    EXPECT_EQ(validation_message_count(), 0u);
 }
 
 TEST(VulkanRenderer, LavapipeIsRecognised) {

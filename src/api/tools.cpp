@@ -32,10 +32,11 @@ std::vector<DeviceInfo> devices(bool validate) {
     return guarded([&] {
         RenderOptions options;
         options.validate = validate;
-        const std::size_t before = validation_message_count();
         std::vector<DeviceInfo> out;
+        std::shared_ptr<const ValidationLog> log;
         {
             const Instance instance(session::validation_wanted(options));
+            log = instance.validation_log();
             const std::vector<PhysicalDeviceInfo> found = instance.physical_devices();
             const unsigned chosen = default_device(found);
             for (unsigned i = 0; i < found.size(); ++i) {
@@ -46,9 +47,9 @@ std::vector<DeviceInfo> devices(bool validate) {
                                why != nullptr ? why : "", i == chosen});
             }
         }  // destroyed before the verdict, which counts what it reports as it goes
-        if (validation_message_count() > before) {
-            throw cylcast::RenderError("the Vulkan validation layer reported " +
-                                       std::to_string(validation_message_count() - before) + " message(s)");
+        if (log->count() > 0) {
+            throw cylcast::RenderError("the Vulkan validation layer reported " + std::to_string(log->count()) +
+                                       " message(s)");
         }
         return out;
     });

@@ -16,9 +16,10 @@ namespace {
 // itself a CPU implementation (lavapipe), which the CPU backend outruns at every
 // scene size the benchmark measures (README); nullopt: render on Vulkan. A device
 // named is a device wanted.
-std::optional<std::string> cpu_device_instead(const VulkanOptions &options) {
+std::optional<std::string> cpu_device_instead(const VulkanOptions &options, ValidationLogs &logs) {
     if (options.device) return std::nullopt;
     const Instance probe(options.validate);
+    logs.add(probe.validation_log());
     const std::vector<PhysicalDeviceInfo> devices = probe.physical_devices();
     const PhysicalDeviceInfo &chosen = devices[default_device(devices)];
     if (chosen.unusable() != nullptr || chosen.type != VK_PHYSICAL_DEVICE_TYPE_CPU) return std::nullopt;
@@ -40,19 +41,37 @@ VulkanOptions vulkan_options(const api::RenderOptions &options) {
     return vulkan;
 }
 
-BackendRegistry backend_registry(const api::RenderOptions &options) {
+void ValidationLogs::add(std::shared_ptr<const ValidationLog> log) {
+    const std::lock_guard<std::mutex> hold(lock_);
+    logs_.push_back(std::move(log));
+}
+
+std::size_t ValidationLogs::count() const {
+    const std::lock_guard<std::mutex> hold(lock_);
+    std::size_t total = 0;
+    for (const auto &log : logs_) total += log->count();
+    return total;
+}
+
+BackendRegistry backend_registry(const api::RenderOptions &options, ValidationLogs &logs) {
     const VulkanOptions vulkan = vulkan_options(options);
     const unsigned threads = options.threads;
     BackendRegistry registry;
     registry.add(Backend::cpu, {[threads] { return std::make_unique<CpuRenderer>(threads); }, nullptr});
-    registry.add(Backend::vulkan, {[vulkan] { return std::make_unique<VulkanRenderer>(vulkan); },
-                                   [vulkan] { return cpu_device_instead(vulkan); }});
+    registry.add(Backend::vulkan, {[vulkan, &logs]() -> std::unique_ptr<Renderer> {
+                                       auto renderer = std::make_unique<VulkanRenderer>(vulkan);
+                                       logs.add(renderer->validation_log());
+                                       return renderer;
+                                   },
+                                   [vulkan, &logs] { return cpu_device_instead(vulkan, logs); }});
     return registry;
 }
 
-std::unique_ptr<VulkanRenderer> make_vulkan_for_check(const api::RenderOptions &options) {
+std::unique_ptr<VulkanRenderer> make_vulkan_for_check(const api::RenderOptions &options, ValidationLogs &logs) {
     try {
-        return std::make_unique<VulkanRenderer>(vulkan_options(options));
+        auto renderer = std::make_unique<VulkanRenderer>(vulkan_options(options));
+        logs.add(renderer->validation_log());
+        return renderer;
     } catch (const NoDeviceError &e) {
         throw NoDeviceError(std::string("check needs a Vulkan device: ") + e.what());
     }

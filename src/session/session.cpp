@@ -193,8 +193,7 @@ struct FrameMaker {
 }  // namespace
 
 RenderSession::RenderSession(const api::RenderOptions &options)
-    : options_(options), registry_(backend_registry(options)), renderers_(std::make_unique<Renderers>()),
-      validation_start_(validation_message_count()) {}
+    : options_(options), registry_(backend_registry(options, logs_)), renderers_(std::make_unique<Renderers>()) {}
 
 RenderSession::~RenderSession() {
     try {
@@ -219,7 +218,7 @@ void RenderSession::check_cancelled() const {
 // The validation layer reports through a callback; a run that drew any message fails.
 void RenderSession::check_validation() const {
     if (!validation_wanted(options_)) return;
-    const std::size_t messages = validation_message_count() - validation_start_;
+    const std::size_t messages = logs_.count();
     if (messages > 0) {
         throw RenderError("the Vulkan validation layer reported " + std::to_string(messages) + " message(s)");
     }
@@ -357,7 +356,7 @@ api::CheckResult RenderSession::check(const api::Scene &scene, api::Tolerance to
     Stopwatch watch;
     std::unique_ptr<Renderer> vulkan = std::move(renderers_->asked[int(Backend::vulkan)]);
     auto made = std::async(std::launch::async, [&]() -> std::unique_ptr<Renderer> {
-        return vulkan ? nullptr : make_vulkan_for_check(options_);
+        return vulkan ? nullptr : make_vulkan_for_check(options_, logs_);
     });
     DeviceScene device = prepare_scene(settings, cylinders, nullptr, options_.threads, true, 0);
     if (!vulkan) vulkan = made.get();

@@ -14,6 +14,7 @@
 #include "cylcast/scene.h"
 #include "cylcast/session.h"
 #include "render/backends.h"
+#include "session/backends.h"
 
 namespace cylcast::session {
 
@@ -48,9 +49,9 @@ private:
     void check_validation() const;
 
     api::RenderOptions options_;
+    ValidationLogs logs_;  // before the registry, whose makers add to it
     BackendRegistry registry_;
     std::unique_ptr<Renderers> renderers_;
-    std::size_t validation_start_ = 0;
 };
 
 }  // namespace cylcast::session

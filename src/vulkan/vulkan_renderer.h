@@ -22,6 +22,9 @@ struct VulkanTimings {
     double trace = 0;           // submissions of the real work, waited for
     double readback = 0;        // copying pixels out of mapped memory
     std::uint64_t submissions = 0;  // of the last render_rows, resumptions included
+    // The largest LaneCounters.next the host saw after a dispatch of the last
+    // render_rows: at most the chunk's pixels plus the lanes (trace_chunk).
+    std::uint32_t next_high_water = 0;
 };
 
 // Pixels of a chunk (DispatchParams): 12 MiB of outputs in the pixel buffer, with a
@@ -44,9 +47,17 @@ public:
     // a multiply-add: its frames match the CPU backend's bit for bit.
     bool is_lavapipe() const { return driver_ == VK_DRIVER_ID_MESA_LLVMPIPE; }
     bool bit_exact_with_cpu() const override { return is_lavapipe(); }
-    bool may_still_be_running() const override;
     // The buffers freed; the last submission was waited for.
     void release_scene() override;
+    // A submission outlived its timeout: the renderer keeps everything it may use.
+    bool may_still_be_running() const override;
+    // The validation layer's messages about this renderer's instance (none without
+    // VulkanOptions::validate), those of its destruction included.
+    std::shared_ptr<const ValidationLog> validation_log() const { return instance_->validation_log(); }
+    std::uint32_t lanes() const { return lanes_; }
+    // Tests only (VulkanOptions::test_hold_submissions): lets the held submission run
+    // and waits for it, after which nothing is in use and the renderer may be freed.
+    void test_release_submissions();
 
 private:
     struct Pipeline;
@@ -57,16 +68,22 @@ private:
     void specialize_for(const DeviceScene &scene);
     std::vector<BufferRequest> requests(const DeviceScene &scene) const;
     template <class Fill>
+    void record(Fill fill);
+    template <class Fill>
     void run_commands(Fill fill);
     Buffer filled_buffer(const void *data, std::size_t bytes, VkBufferUsageFlags usage, const char *what);
+    void copy_through(const Buffer &staging, const void *data, std::size_t bytes, const Buffer &buffer);
+    void refuse_if_stuck() const;
     Buffer light_buffer(const DeviceScene &scene, VkBufferUsageFlags usage);
     template <typename T>
     Buffer scene_array(const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what);
     const kernel::PixelOut *read_back(std::uint32_t pixels);
     void warm_up();
-    void record(const kernel::DispatchParams &d);
+    void record_dispatch(const kernel::DispatchParams &d);
     void submit_and_wait();
     void trace_chunk(kernel::DispatchParams d);
+    void adapt_step_budget(double seconds, bool suspended);
+    unsigned max_step_budget() const;
 
     VulkanOptions options_;
     VulkanTimings timings_;

@@ -61,11 +61,16 @@ ProgressBar::~ProgressBar() {
     if (drawn_) std::fprintf(stderr, "\r%70s\r", "");
 }
 
+// Rounded before it is split, or 59.6 s would read "60 s" and 119.6 s "1 min 60 s";
+// the hour form rounds to the minute the same way. In doubles, so that no estimate,
+// however large, overflows an integer.
 std::string duration_text(double seconds) {
-    char text[32];
-    if (seconds < 60) std::snprintf(text, sizeof text, "%.0f s", seconds);
-    else if (seconds < 3600) std::snprintf(text, sizeof text, "%.0f min %02.0f s", std::floor(seconds / 60), std::fmod(seconds, 60));
-    else std::snprintf(text, sizeof text, "%.0f h %02.0f min", std::floor(seconds / 3600), std::floor(std::fmod(seconds, 3600) / 60));
+    char text[48];
+    const double whole = std::round(seconds);
+    const double minutes = std::round(seconds / 60);
+    if (whole < 60) std::snprintf(text, sizeof text, "%.0f s", whole);
+    else if (whole < 3600) std::snprintf(text, sizeof text, "%.0f min %02.0f s", std::floor(whole / 60), std::fmod(whole, 60));
+    else std::snprintf(text, sizeof text, "%.0f h %02.0f min", std::floor(minutes / 60), std::fmod(minutes, 60));
     return text;
 }
 

@@ -3,8 +3,12 @@
 // validation layer on (CYLCAST_VALIDATE=1 comes from ctest).
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <spawn.h>
+#include <sys/inotify.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,17 +17,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "image/image.h"
 #include "image/image_file.h"
-#include "util/stopwatch.h"
 
 extern char **environ;
 
@@ -48,6 +52,77 @@ std::string slurp(const fs::path &path) {
     return s.str();
 }
 
+// Waits until `fd` can be read, or the process `pid` has ended: true if there is
+// something to read (what is left to read comes before the end), false if it ended.
+bool wait_readable(int fd, pid_t pid) {
+    const int ended = int(syscall(SYS_pidfd_open, pid, 0));  // readable once the process ends
+    pollfd fds[2] = {{fd, POLLIN, 0}, {ended, POLLIN, 0}};
+    while (poll(fds, 2, -1) < 0 && errno == EINTR) {
+    }
+    if (ended >= 0) ::close(ended);
+    return fds[0].revents != 0;
+}
+
+// Reads `fd` (a pipe, or a terminal's master side) into `read` until `text` is in it;
+// false once the process `pid` has ended, or the other side closed, without it.
+bool read_until(int fd, pid_t pid, const std::string &text, std::string &read) {
+    while (read.find(text) == std::string::npos) {
+        char buffer[4096];
+        const ssize_t n = wait_readable(fd, pid) ? ::read(fd, buffer, sizeof buffer) : 0;
+        if (n <= 0) return false;  // the end of a pipe; EIO on a terminal no one holds
+        read.append(buffer, std::size_t(n));
+    }
+    return true;
+}
+
+// What inotify reports of one folder, in the order it happened; watched from before
+// the child starts, so that nothing it does there is missed.
+class FolderWatch {
+public:
+    FolderWatch(const fs::path &folder, std::uint32_t events) : fd_(inotify_init1(IN_CLOEXEC)) {
+        EXPECT_GE(inotify_add_watch(fd_, folder.c_str(), events), 0) << folder;
+    }
+    ~FolderWatch() { ::close(fd_); }
+    FolderWatch(const FolderWatch &) = delete;
+    FolderWatch &operator=(const FolderWatch &) = delete;
+
+    struct Event {
+        std::uint32_t mask;
+        std::string name;
+    };
+
+    // The next event; none once `pid` has ended with no event left unread (a process
+    // has made all its events by the time it ends).
+    std::optional<Event> next(pid_t pid) {
+        if (queued_.empty() && wait_readable(fd_, pid)) {
+            alignas(inotify_event) char buffer[8192];
+            const ssize_t n = ::read(fd_, buffer, sizeof buffer);
+            for (ssize_t at = 0; at < n;) {
+                const auto *e = reinterpret_cast<const inotify_event *>(buffer + at);
+                queued_.push_back({e->mask, e->len > 0 ? std::string(e->name) : ""});
+                at += ssize_t(sizeof(inotify_event) + e->len);
+            }
+        }
+        if (queued_.empty()) return std::nullopt;
+        Event e = queued_.front();
+        queued_.pop_front();
+        return e;
+    }
+
+    // The name of the next of `events` (IN_CREATE, IN_MOVED_TO, ...) to a file whose
+    // name starts with `prefix`; "" if `pid` ends first.
+    std::string next_named(pid_t pid, const std::string &prefix, std::uint32_t events) {
+        while (std::optional<Event> e = next(pid)) {
+            if ((e->mask & events) != 0 && e->name.starts_with(prefix)) return e->name;
+        }
+        return "";
+    }
+
+private:
+    int fd_;
+    std::deque<Event> queued_;
+};
+
 class Cli : public ::testing::Test {
 protected:
     void SetUp() override {
@@ -71,14 +146,16 @@ protected:
         return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
     }
 
-    // cylcast started in the background, its output going where run() puts it.
-    pid_t start(const std::vector<std::string> &args) {
+    // cylcast started in the background, its output going where run() puts it, or its
+    // stderr to `err_fd` (a pipe, a terminal) if one is given.
+    pid_t start(const std::vector<std::string> &args, int err_fd = -1) {
         const std::string out = path("stdout"), err = path("stderr");
         posix_spawn_file_actions_t files;
         posix_spawn_file_actions_init(&files);
         posix_spawn_file_actions_addopen(&files, 0, "/dev/null", O_RDONLY, 0);
         posix_spawn_file_actions_addopen(&files, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        posix_spawn_file_actions_addopen(&files, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (err_fd >= 0) posix_spawn_file_actions_adddup2(&files, err_fd, 2);
+        else posix_spawn_file_actions_addopen(&files, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         std::vector<std::string> words{kBinary};
         words.insert(words.end(), args.begin(), args.end());
         std::vector<char *> argv;
@@ -96,6 +173,25 @@ protected:
         return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
     }
 
+    // cylcast started with its stderr on a pipe, which `err` reads.
+    pid_t start_piped(const std::vector<std::string> &args, int &err) {
+        int ends[2] = {-1, -1};
+        if (pipe2(ends, O_CLOEXEC) != 0) return -1;
+        pid_t pid = start(args, ends[1]);
+        ::close(ends[1]);
+        err = ends[0];
+        return pid;
+    }
+
+    // finish() for start_piped: the rest of the pipe is the stderr.
+    Outcome finish_piped(pid_t pid, int err, std::string read) {
+        read_until(err, pid, std::string(1, '\0'), read);  // a NUL that never comes: all of it
+        ::close(err);
+        Outcome r = finish(pid);
+        r.err = read;
+        return r;
+    }
+
     // The names in the test's folder that start with `prefix`: ".out.png." for the
     // temporaries of out.png.
     std::vector<std::string> names_starting(const std::string &prefix) const {
@@ -107,31 +203,33 @@ protected:
         return names;
     }
 
-    // The name of a temporary starting with `prefix` that lasts, seen twice 5 ms
-    // apart, which the probe `render` makes and removes at once before it renders is
-    // not; "" when the process ends first (it is left to finish() to reap).
-    std::string wait_for_temporary(pid_t pid, const std::string &prefix) {
-        std::string last;
-        // Long enough for an 8192x8192 render under the sanitizers on a loaded machine.
-        for (cylcast::Stopwatch watch; watch.milliseconds() < 300000;) {
-            siginfo_t info{};
-            if (waitid(P_PID, id_t(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid) return "";
-            std::vector<std::string> names = names_starting(prefix);
-            std::string now = names.empty() ? "" : names.front();
-            if (!now.empty() && now == last) return now;
-            last = now;
-            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    // The temporary that the image is written into, named `prefix`...: the one created
+    // after the probe that `render` makes and removes before it renders (at the start,
+    // to refuse an unwritable -o before the work); "" if the process ends first.
+    static std::string written_temporary(FolderWatch &watch, pid_t pid, const std::string &prefix) {
+        bool probed = false;
+        while (std::optional<FolderWatch::Event> e = watch.next(pid)) {
+            if (!e->name.starts_with(prefix)) continue;
+            if ((e->mask & IN_DELETE) != 0) probed = true;
+            if ((e->mask & IN_CREATE) != 0 && probed) return e->name;
         }
         return "";
     }
 
-    // cylcast under gdb, which stops it at the first call of `function` and sends it
-    // SIGINT there: an interrupt at that very moment, however fast the machine. The
-    // code is the one gdb reports (in octal); LeakSanitizer does not run under ptrace.
-    Outcome run_interrupted_at(const std::string &function, const std::string &args) {
-        Outcome r = run_shell("ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" gdb -nx -batch -ex 'set pagination off' "
-                              "-ex 'set breakpoint pending on' -ex 'handle SIGINT pass nostop noprint' -ex 'break " +
-                              function + "' -ex run -ex delete -ex 'signal SIGINT' --args " + kBinary + " " + args);
+    // cylcast under gdb, stopped at its first system call `call` whose arguments pass
+    // `condition` (gdb's, on the registers below; "" for any), and sent SIGINT there: an
+    // interrupt at that very moment, however fast the machine, found by what the
+    // process asks of the kernel rather than by any function of its own. On a
+    // terminal, the run's output is gdb's, stderr included. The code is the one gdb
+    // reports (in octal); LeakSanitizer does not run under ptrace.
+    Outcome run_interrupted_at(const std::string &call, const std::string &condition, const std::string &args,
+                               bool on_a_terminal = false) {
+        std::string commands = "set pagination off\nhandle SIGINT pass nostop noprint\ncatch syscall " + call + "\n";
+        if (!condition.empty()) commands += "condition 1 " + condition + "\n";
+        write("interrupt.gdb", commands + "run\ndelete\nsignal SIGINT\n");
+        const std::string gdb = "gdb -nx -batch -x " + path("interrupt.gdb") + " --args " + kBinary + " " + args;
+        Outcome r = run_shell("ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" " +
+                              (on_a_terminal ? "script -qec '" + gdb + "' /dev/null" : gdb));
         const std::string coded = "exited with code ";
         std::size_t at = r.out.find(coded);
         if (at != std::string::npos) r.code = std::stoi(r.out.substr(at + coded.size(), 4), nullptr, 8);
@@ -148,6 +246,15 @@ protected:
 
     fs::path dir_;
 };
+
+// A system call's first two arguments, as gdb names the registers that hold them.
+#if defined(__x86_64__)
+const std::string kFirstArgument = "$rdi", kSecondArgument = "$rsi";
+#elif defined(__aarch64__)
+const std::string kFirstArgument = "$x0", kSecondArgument = "$x1";
+#else
+#error "name the registers of the first two system call arguments for gdb"
+#endif
 
 const char *kSmallScene = R"({"camera": {"eye": [0, 0, 6], "target": [0, 0, 0]},
   "image": {"width": 32, "height": 24},
@@ -413,7 +520,9 @@ TEST_F(Cli, DiffExitCodesAndHeatMap) {
     ASSERT_EQ(run("render " + scene.string() + " -o " + path("a.png") + " --backend cpu").code, 0);
     ASSERT_EQ(run("render " + scene.string() + " -o " + path("b.png") + " --backend cpu --width 31").code, 0);
     ASSERT_EQ(run("render " + scene.string() + " -o " + path("c.png") + " --backend cpu --spp 4").code, 0);
-    Outcome same = run("diff " + path("a.png") + " " + path("a.png"));
+    // The same scene on the other backend: another file, the same pixels.
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("v.png") + " --backend vulkan --band-rows 5").code, 0);
+    Outcome same = run("diff " + path("a.png") + " " + path("v.png"));
     EXPECT_EQ(same.code, 0);
     EXPECT_NE(same.out.find("768 identical"), std::string::npos) << same.out;
     Outcome differ = run("diff " + path("a.png") + " " + path("c.png") + " -o " + path("heat.png"));
@@ -427,9 +536,17 @@ TEST_F(Cli, DiffExitCodesAndHeatMap) {
 TEST_F(Cli, DiffOfIdImagesCountsSilhouettes) {
     fs::path scene = write("s.json", kSmallScene);
     ASSERT_EQ(run("render " + scene.string() + " -o " + path("a.png") + " --aov id --backend cpu").code, 0);
-    Outcome r = run("diff --id " + path("a.png") + " " + path("a.png"));
+    ASSERT_EQ(run("render " + scene.string() + " -o " + path("v.png") + " --aov id --backend vulkan").code, 0);
+    Outcome r = run("diff --id " + path("a.png") + " " + path("v.png"));
     EXPECT_EQ(r.code, 0);
     EXPECT_EQ(r.out, "compared 768 pixels: 768 identical, 0 with another id (0 on silhouettes, 0 off them)\nagree\n");
+    // The cylinder moved to the right: some of its silhouette's pixels change.
+    fs::path moved_scene = write("moved.json", R"({"camera": {"eye": [0, 0, 6], "target": [0, 0, 0]},
+      "image": {"width": 32, "height": 24}, "lights": [{"direction": [-1, -1, -1]}],
+      "cylinders": [{"base": [0.3, -1, 0], "top": [0.3, 1, 0], "radius": 0.8}]})");
+    ASSERT_EQ(run("render " + moved_scene.string() + " -o " + path("w.png") + " --aov id --backend cpu").code, 0);
+    Outcome moved = run("diff --id " + path("a.png") + " " + path("w.png"));
+    EXPECT_EQ(moved.code, 1) << moved.out << moved.err;
 }
 
 TEST_F(Cli, DevicesMarksTheDefault) {
@@ -490,25 +607,30 @@ std::string endless_scene() {
       "lights": [{"direction": [0.3, -1, -0.5]}], "cylinders": [)" + cylinders + "]}";
 }
 
-// Ctrl-C (SIGINT, as `timeout` sends it) stops a render on either backend within a
-// moment, with exit 130, and leaves the file that was there untouched.
+// Ctrl-C (SIGINT) stops a render on either backend, under way (it has told its
+// estimate), with exit 130, and leaves the file that was there untouched. A render
+// that did not stop would run for minutes, past ctest's TIMEOUT.
 TEST_F(Cli, InterruptStopsCleanlyAndWritesNothing) {
     fs::path scene = write("endless.json", endless_scene());
     for (const char *backend : {"vulkan", "cpu"}) {
         write("out.png", "the previous image");
-        cylcast::Stopwatch watch;
-        Outcome r = run_shell("timeout --preserve-status -s INT 2 " + kBinary + " render " + scene.string() + " -o " +
-                              path("out.png") + " --backend " + backend);
+        int err = -1;
+        pid_t pid = start_piped({"render", scene.string(), "-o", path("out.png"), "--backend", backend}, err);
+        ASSERT_GT(pid, 0);
+        std::string said;
+        EXPECT_TRUE(read_until(err, pid, "cylcast: this render will take about ", said)) << backend << "\n" << said;
+        kill(pid, SIGINT);
+        Outcome r = finish_piped(pid, err, said);
         EXPECT_EQ(r.code, 130) << backend << "\n" << r.err;
-        EXPECT_LT(watch.milliseconds(), 20000) << backend;
-        EXPECT_NE(r.err.find("interrupted; no file written"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("cylcast: interrupted; no file written\n"), std::string::npos) << r.err;
         EXPECT_EQ(slurp(path("out.png")), "the previous image") << backend;
     }
 }
 
 // Ctrl-C while a large image is encoded: the encoding (0.7-1.3 s here, after 2-4 s of
 // render) is given up at once, the old file stays as it was, and no temporary is
-// left. The temporary appears as the write begins.
+// left. The temporary appears as the write begins: the signal is sent then, while the
+// encoder has the whole image ahead of it.
 TEST_F(Cli, InterruptWhileTheImageIsEncodedWritesNothing) {
     fs::path scene = write("s.json", R"({"camera": {"eye": [0, 0, 6], "target": [0, 0, 0]}, "lights": [],
       "cylinders": [{"base": [0, -1, 0], "top": [0, 1, 0], "radius": 0.8}]})");
@@ -520,42 +642,54 @@ TEST_F(Cli, InterruptWhileTheImageIsEncodedWritesNothing) {
 #else
     const std::string side = "8192";
 #endif
+    FolderWatch watch(dir_, IN_CREATE | IN_DELETE);
     pid_t pid = start({"render", scene.string(), "-o", path("out.png"), "--backend", "cpu", "--width", side,
                        "--height", side, "--aov", "normal", "--quiet"});
     ASSERT_GT(pid, 0);
-    std::string temporary = wait_for_temporary(pid, ".out.png.");
-    cylcast::Stopwatch since_signal;
+    const std::string temporary = written_temporary(watch, pid, ".out.png.");
+    // Held open, the temporary shows what was written into it after cylcast unlinks it.
+    const int held = temporary.empty() ? -1 : ::open(path(temporary).c_str(), O_RDONLY | O_CLOEXEC);
     kill(pid, SIGINT);
     Outcome r = finish(pid);
-    [[maybe_unused]] double exit_ms = since_signal.milliseconds();  // unused under ASan
     EXPECT_NE(temporary, "") << "the render ended before a temporary file was seen";
+    EXPECT_GE(held, 0) << temporary;
     EXPECT_EQ(r.code, 130) << r.err;
     EXPECT_EQ(r.err, "cylcast: interrupted; no file written\n");
     EXPECT_EQ(slurp(path("out.png")).substr(0, 32), "the previous image");  // a PNG in its place, cut short
     EXPECT_EQ(names_starting(".out.png."), std::vector<std::string>{});
+    struct stat written {};
+    ASSERT_EQ(fstat(held, &written), 0);
+    ::close(held);
 #ifndef __SANITIZE_ADDRESS__
-    // Not waited for: waiting would take the rest of the encoding. (Under ASan the exit
-    // itself is slow: LeakSanitizer scans the gigabyte the abandoned encoder holds.)
-    EXPECT_LT(exit_ms, 500);
+    // The encoder writes the file in one piece once it is done: an empty temporary
+    // means the process ended first, without waiting for it. (Under ASan the exit
+    // itself takes seconds, LeakSanitizer scanning the gigabyte the abandoned encoder
+    // holds, and the encoder may finish meanwhile.)
+    EXPECT_EQ(written.st_size, 0);
 #endif
 }
 
-// Interrupts at the last moments, where no renderer looks at the flag any more: in
-// libdeflate, compressing the PNG on the writer thread, and in `check`'s comparison
-// of its last band, after both renders. Each is exit 130 and writes nothing.
+// Interrupts at the last moments, where no renderer looks at the flag any more: on
+// the writer thread, as the encoded PNG is synced to the disk (its first fsync), and
+// in `check`, once the last band is compared, as the progress bar is erased from the
+// terminal (the write to stderr of "\r" and spaces). Each is exit 130 and writes
+// nothing.
 TEST_F(Cli, InterruptAfterTheLastBandIsHonoured) {
     if (std::system("gdb --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "needs gdb (scripts/setup-debian.sh)";
     fs::path scene = write("s.json", kSmallScene);
     write("out.png", "the previous image");
-    Outcome encoding = run_interrupted_at("libdeflate_zlib_compress",
-                                          "render " + scene.string() + " -o " + path("out.png") + " --backend cpu");
+    Outcome encoding = run_interrupted_at("fsync", "", "render " + scene.string() + " -o " + path("out.png") +
+                                                           " --backend cpu");
     EXPECT_EQ(encoding.code, 130) << encoding.out << encoding.err;
     EXPECT_NE(encoding.err.find("cylcast: interrupted; no file written"), std::string::npos) << encoding.err;
-    EXPECT_EQ(slurp(path("out.png")).substr(0, 32), "the previous image");  // a PNG in its place, cut short
+    EXPECT_EQ(slurp(path("out.png")), "the previous image");
     EXPECT_EQ(names_starting(".out.png."), std::vector<std::string>{});
 
-    Outcome comparing = run_interrupted_at("cylcast::FrameComparison::add", "check " + scene.string());
-    EXPECT_EQ(comparing.code, 130) << comparing.out << comparing.err;
+    const std::string erasing = kFirstArgument + " == 2 && *(unsigned char *)" + kSecondArgument +
+                                " == 13 && *(unsigned char *)(" + kSecondArgument + " + 1) == 32";
+    Outcome comparing = run_interrupted_at("write", erasing, "check " + scene.string(), true);
+    EXPECT_EQ(comparing.code, 130) << comparing.out;
+    EXPECT_NE(comparing.out.find("cylcast: interrupted; no file written"), std::string::npos) << comparing.out;
     EXPECT_EQ(comparing.out.find("agree"), std::string::npos) << comparing.out;
 }
 
@@ -582,12 +716,10 @@ TEST_F(Cli, EndlessOrHugeInputsAreRefusedAtTheirLimit) {
          "the 4 GiB an image file may be (a 16384x16384 RGB PFM, the largest cylcast writes, is 3.2 GB)\n"},
     };
     for (const auto &[args, start, limit] : cases) {
-        cylcast::Stopwatch watch;
         Outcome r = run_shell("ulimit -v 1500000; " + kBinary + " " + args);
         EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
         EXPECT_TRUE(r.err.starts_with(start)) << r.err;
         EXPECT_NE(r.err.find(limit), std::string::npos) << r.err;
-        EXPECT_LT(watch.milliseconds(), 20000) << args;
         EXPECT_FALSE(fs::exists(path("o.png")));
     }
 }
@@ -624,11 +756,24 @@ TEST_F(Cli, ProgressBarOnlyOnATerminal) {
     EXPECT_EQ(quiet.out.find("rendering ["), std::string::npos) << quiet.out;
     Outcome file = run("render " + scene.string() + " --width 200 --height 150 -o " + path("p.png"));
     EXPECT_EQ(file.err, "");
-    // A longer render shows the time left once half a second has gone by.
+    // A longer render shows the time left once half a second has gone by; it is
+    // stopped once the bar says so.
     fs::path endless = write("endless.json", endless_scene());
-    Outcome slow = run_shell("script -qec '" + kBinary + " render " + endless.string() + " --backend cpu -o " +
-                             path("e.png") + " & sleep 3; kill -INT $!; wait' /dev/null");
-    EXPECT_NE(slow.out.find(" left"), std::string::npos) << slow.out;
+    const int master = posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
+    ASSERT_GE(master, 0);
+    ASSERT_EQ(grantpt(master), 0);
+    ASSERT_EQ(unlockpt(master), 0);
+    const int terminal = ::open(ptsname(master), O_RDWR | O_NOCTTY | O_CLOEXEC);
+    ASSERT_GE(terminal, 0);
+    pid_t pid = start({"render", endless.string(), "--backend", "cpu", "-o", path("e.png")}, terminal);
+    ::close(terminal);
+    ASSERT_GT(pid, 0);
+    std::string shown;
+    EXPECT_TRUE(read_until(master, pid, " left ", shown)) << shown;
+    kill(pid, SIGINT);
+    Outcome slow = finish_piped(pid, master, shown);
+    EXPECT_EQ(slow.code, 130) << slow.err;
+    EXPECT_NE(slow.err.find("rendering ["), std::string::npos) << slow.err;
 }
 
 TEST_F(Cli, StatsSplitTheTime) {
@@ -763,11 +908,12 @@ TEST_F(Cli, InterruptedTurntableKeepsTheFinishedFrames) {
                  ", 0], \"top\": [" + std::to_string(i % 20) + ".5, " + std::to_string(i / 20) + ", 1], \"radius\": 0.4}";
         return c;
     }() + "]}");
+    FolderWatch watch(dir_, IN_MOVED_TO);  // a frame is renamed into place once whole
     pid_t pid = start({"render", path("slow.json"), "-o", path("f_%03d.png"), "--frames", "500", "--backend", "cpu",
                        "--threads", "1"});
     ASSERT_GT(pid, 0);
-    for (cylcast::Stopwatch watch; !fs::exists(path("f_001.png")) && watch.milliseconds() < 60000;)
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_EQ(watch.next_named(pid, "f_000.png", IN_MOVED_TO), "f_000.png");
+    EXPECT_EQ(watch.next_named(pid, "f_001.png", IN_MOVED_TO), "f_001.png");
     kill(pid, SIGINT);
     Outcome r = finish(pid);
     EXPECT_EQ(r.code, 130) << r.err;
@@ -777,8 +923,8 @@ TEST_F(Cli, InterruptedTurntableKeepsTheFinishedFrames) {
     EXPECT_LT(names.size(), 500u);
     EXPECT_TRUE(names_starting(".f_").empty());  // no temporary left
     for (const std::string &name : names) {
-        Outcome same = run("diff " + path(name) + " " + path(name));  // each decodes: a whole PNG
-        EXPECT_EQ(same.code, 0) << name << same.err;
+        const cylcast::Image frame = cylcast::read_image(path(name));  // each decodes: a whole PNG
+        EXPECT_EQ(frame.width * frame.height * frame.channels, 160u * 120 * 3) << name;
     }
 }
 
@@ -853,25 +999,41 @@ TEST_F(Cli, CountsReadAsEnglish) {
 }
 
 // A render that will take more than a minute says so early, in one line, off a
-// terminal too; --quiet silences it.
+// terminal too; --quiet silences it. Both runs are on one thread and may use 4 s of
+// CPU time (RLIMIT_CPU: the kernel then ends the process with SIGXCPU), so a run is
+// ended no sooner than 4 s after it starts, well past the first second whose rate
+// the estimate is told from: the first run must tell it before then, and is stopped
+// once it has; the quiet one is left to be ended, and must have said nothing.
 TEST_F(Cli, LongRendersTellTheirEstimate) {
     fs::path scene = write("endless.json", endless_scene());
-    for (bool quiet : {false, true}) {
-        std::vector<std::string> args{"render", scene.string(), "-o", path("out.png"), "--backend", "cpu"};
-        if (quiet) args.push_back("--quiet");
-        pid_t pid = start(args);
-        ASSERT_GT(pid, 0);
-        const std::string line = "cylcast: this render will take about ";
-        for (cylcast::Stopwatch watch; watch.milliseconds() < (quiet ? 3000 : 60000);) {
-            if (slurp(path("stderr")).find(line) != std::string::npos) break;
-            std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        }
-        kill(pid, SIGINT);
-        Outcome r = finish(pid);
-        EXPECT_EQ(r.code, 130) << r.err;
-        EXPECT_EQ(r.err.find(line) != std::string::npos, !quiet) << r.err;
-        if (!quiet) EXPECT_NE(r.err.find(" more (from the rate of its first "), std::string::npos) << r.err;
-    }
+    const std::vector<std::string> args{"render", scene.string(), "-o", path("out.png"), "--backend", "cpu",
+                                        "--threads", "1"};
+    const auto limit = [](pid_t pid) {
+        const rlimit cpu{4, RLIM_INFINITY}, no_core{0, 0};
+        EXPECT_EQ(prlimit(pid, RLIMIT_CORE, &no_core, nullptr), 0);
+        EXPECT_EQ(prlimit(pid, RLIMIT_CPU, &cpu, nullptr), 0);
+    };
+    const std::string line = "cylcast: this render will take about ";
+    int err = -1;
+    pid_t pid = start_piped(args, err);
+    ASSERT_GT(pid, 0);
+    limit(pid);
+    std::string said;
+    EXPECT_TRUE(read_until(err, pid, line, said)) << said;
+    kill(pid, SIGINT);
+    Outcome told = finish_piped(pid, err, said);
+    EXPECT_EQ(told.code, 130) << told.err;
+    EXPECT_NE(told.err.find(" more (from the rate of its first "), std::string::npos) << told.err;
+
+    std::vector<std::string> quiet = args;
+    quiet.push_back("--quiet");
+    pid = start(quiet);
+    ASSERT_GT(pid, 0);
+    limit(pid);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU) << status;
+    EXPECT_EQ(slurp(path("stderr")), "");
 }
 
 // The README's pictures are what their commands render today, byte for byte.
@@ -905,7 +1067,8 @@ TEST_F(Cli, DiffOfIdImagesSaysWhatChanged) {
     Outcome r = run("diff --id " + path("a.png") + " " + path("b.png"));
     EXPECT_EQ(r.code, 1) << r.err;
     EXPECT_EQ(r.out, "compared 24 pixels: 19 identical, 5 with another id (4 on silhouettes, 1 off them)\nDIFFER\n");
-    Outcome same = run("diff --id " + path("a.png") + " " + path("a.png"));
+    write_ids(path("a2.png"), 6, 4, {{7, 1}, {8, 1}, {13, 1}, {14, 1}});  // a's pixels, another file
+    Outcome same = run("diff --id " + path("a.png") + " " + path("a2.png"));
     EXPECT_EQ(same.code, 0);
     EXPECT_EQ(same.out, "compared 24 pixels: 24 identical, 0 with another id (0 on silhouettes, 0 off them)\nagree\n");
     // The plain diff of the same files keeps its values.

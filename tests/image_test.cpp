@@ -2,11 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <functional>
 
 #include <bit>
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <sys/inotify.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
@@ -25,7 +28,7 @@
 #include "image/image_file.h"
 #include "image/output_file.h"
 #include "util/error.h"
-#include "util/stopwatch.h"
+#include "bytes_read.h"
 
 namespace {
 
@@ -293,32 +296,47 @@ Image noise_image(unsigned width, unsigned height) {
     return image;
 }
 
-// write_image on a thread of the test, interrupted once its temporary exists.
+// write_image on a thread of the test, interrupted once its temporary exists. The
+// folder is watched (inotify) from before the write begins, and the thread says when
+// it is done (an eventfd), so the wait for the temporary ends on one or the other.
 class InterruptedWrite {
 public:
-    InterruptedWrite(const fs::path &dir, Image image) : dir_(dir) {
+    InterruptedWrite(const fs::path &dir, Image image)
+        : dir_(dir), watch_(inotify_init1(IN_CLOEXEC)), done_(eventfd(0, EFD_CLOEXEC)) {
+        // IN_ATTRIB: the temporary's permission bits, set once write_image has made it
+        // the one a signal handler would discard.
+        EXPECT_GE(inotify_add_watch(watch_, dir.c_str(), IN_ATTRIB), 0);
         writer_ = std::thread([this, image = std::move(image)]() mutable {
             try {
                 write_image(dir_ / "out.png", std::move(image), &cancel_);
             } catch (...) {
                 failure_ = std::current_exception();
             }
-            done_ = true;
+            const std::uint64_t one = 1;
+            EXPECT_EQ(::write(done_, &one, sizeof one), ssize_t(sizeof one));
         });
     }
     ~InterruptedWrite() {
         if (writer_.joinable()) writer_.join();
+        ::close(watch_);
+        ::close(done_);
     }
 
-    // The temporary's name, once it is there; "" if the write ended first.
+    // The temporary's name, once write_image has it pending; "" if the write ended first.
     std::string temporary() const {
-        while (!done_) {
-            for (const std::string &name : names_in(dir_)) {
+        for (;;) {
+            pollfd fds[2] = {{watch_, POLLIN, 0}, {done_, POLLIN, 0}};
+            if (poll(fds, 2, -1) < 0 && errno == EINTR) continue;
+            if (fds[0].revents == 0) return "";
+            alignas(inotify_event) char buffer[4096];
+            const ssize_t n = ::read(watch_, buffer, sizeof buffer);
+            for (ssize_t at = 0; at < n;) {
+                const auto *e = reinterpret_cast<const inotify_event *>(buffer + at);
+                const std::string name = e->len > 0 ? e->name : "";
                 if (name.starts_with(".out.png.")) return name;
+                at += ssize_t(sizeof(inotify_event) + e->len);
             }
-            std::this_thread::sleep_for(std::chrono::milliseconds(1));
         }
-        return "";
     }
 
     // Whether write_image gave up with Cancelled once told to.
@@ -337,8 +355,9 @@ public:
 
 private:
     fs::path dir_;
+    int watch_;
+    int done_;
     std::atomic<bool> cancel_{false};
-    std::atomic<bool> done_{false};
     std::exception_ptr failure_;
     std::thread writer_;
 };
@@ -369,11 +388,8 @@ TEST(ImageFile, PendingTemporaryCanBeDiscardedFromASignalHandler) {
         InterruptedWrite write(dir, noise_image(4096, 2048));
         std::string temporary = write.temporary();
         ASSERT_NE(temporary, "");
-        // The file is seen a few instructions before write_image names it pending;
-        // a loaded machine may run the test in between, so it asks again until then.
-        auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-        do discard_pending_temporary();
-        while (fs::exists(dir / temporary) && std::chrono::steady_clock::now() < deadline);
+        ASSERT_TRUE(fs::exists(dir / temporary));
+        discard_pending_temporary();
         EXPECT_FALSE(fs::exists(dir / temporary));
         EXPECT_TRUE(write.cancel());
     }
@@ -382,18 +398,19 @@ TEST(ImageFile, PendingTemporaryCanBeDiscardedFromASignalHandler) {
     fs::remove_all(dir);
 }
 
-// Past the 4 GiB an image file may be, refused before a byte is read (a sparse file):
-// at once, where reading it took tens of seconds and more memory than that.
+// Past the 4 GiB an image file may be, refused before a byte is read (a sparse file),
+// where reading it took tens of seconds and more memory than that: the process reads
+// less than a mebibyte meanwhile (/proc/self/io itself, for one).
 TEST(ImageFile, ImagesPastTheLimitAreRefusedUnread) {
     fs::path dir = temp_dir();
     std::ofstream(dir / "huge.pfm").close();
     fs::resize_file(dir / "huge.pfm", (std::uintmax_t(4) << 30) + 1);
-    Stopwatch watch;
+    const std::uint64_t before = bytes_read();
     EXPECT_EQ(input_error([&] { read_image(dir / "huge.pfm"); }),
               (dir / "huge.pfm").string() +
                   ": is 4294967297 bytes, more than the 4 GiB an image file may be (a 16384x16384 RGB PFM, the "
                   "largest cylcast writes, is 3.2 GB)");
-    EXPECT_LT(watch.milliseconds(), 1000);
+    EXPECT_LT(bytes_read() - before, std::uint64_t(1) << 20);
     fs::remove_all(dir);
 }
 

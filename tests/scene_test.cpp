@@ -14,7 +14,7 @@
 
 #include "render/frame_setup.h"
 #include "util/error.h"
-#include "util/stopwatch.h"
+#include "bytes_read.h"
 
 namespace cylcast {
 namespace {
@@ -823,14 +823,14 @@ TEST(LoadScene, ReadsAStream) {
     std::filesystem::remove(fifo);
 }
 
-// Past simdjson's 4 GiB, refused before a byte is read (a sparse file): at once, where
-// reading it took seconds and 4 GB.
+// Past simdjson's 4 GiB, refused before a byte is read (a sparse file), where reading
+// it took seconds and 4 GB: the process reads less than a mebibyte meanwhile.
 TEST(LoadScene, FileBeyondTheLimitIsRefusedUnread) {
     const auto path = write_temp("cylcast_scene_huge.json", "");
     std::filesystem::resize_file(path, std::uintmax_t(4) << 30);
-    Stopwatch watch;
+    const std::uint64_t before = bytes_read();
     EXPECT_EQ(load_error(path), path.string() + ": is 4294967296 bytes, more than the 4 GiB a scene may be");
-    EXPECT_LT(watch.milliseconds(), 1000);
+    EXPECT_LT(bytes_read() - before, std::uint64_t(1) << 20);
     std::filesystem::remove(path);
 }
 

@@ -1,5 +1,6 @@
 // Images (src/image): AOV encodings, PNG and PFM files, atomic writes, and the diff.
 #include <gtest/gtest.h>
+#include <libdeflate.h>
 
 #include <algorithm>
 #include <functional>
@@ -284,6 +285,132 @@ TEST(ImageFile, LoopsFoldersAndFifosAreRefusedUpFront) {
               (dir / "fifo.png").string() + ": exists and is not a regular file");
     EXPECT_EQ(names_in(dir), (std::vector<std::string>{"fifo.png", "folder.png", "loop.png", "to_folder.png"}));
     fs::remove_all(dir);
+}
+
+// ---- PNG files from elsewhere (what tests/fuzz/image_fuzz.cpp found) --------------
+
+std::string big_endian32(std::uint32_t v) {
+    return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+}
+
+// A PNG chunk: its length, type, data and CRC (which stb does not look at).
+std::string png_chunk(const std::string &type, const std::string &data) {
+    const std::string typed = type + data;
+    return big_endian32(std::uint32_t(data.size())) + typed +
+           big_endian32(std::uint32_t(libdeflate_crc32(0, typed.data(), typed.size())));
+}
+
+std::string png_header(std::uint32_t width, std::uint32_t height, char depth, char color_type) {
+    return "\x89PNG\r\n\x1a\n" +
+           png_chunk("IHDR", big_endian32(width) + big_endian32(height) + std::string{depth, color_type, 0, 0, 0});
+}
+
+// `rows` (each with its filter byte) as zlib data, the way a PNG's IDAT holds them.
+std::string zlib_of(const std::string &rows) {
+    libdeflate_compressor *compressor = libdeflate_alloc_compressor(12);
+    std::string out(libdeflate_zlib_compress_bound(compressor, rows.size()), '\0');
+    out.resize(libdeflate_zlib_compress(compressor, rows.data(), rows.size(), out.data(), out.size()));
+    libdeflate_free_compressor(compressor);
+    return out;
+}
+
+std::string png_error(const fs::path &dir, const std::string &bytes) {
+    std::ofstream(dir / "in.png", std::ios::binary) << bytes;
+    return input_error([&] { read_image(dir / "in.png"); });
+}
+
+// Bytes of another format named .png were decoded by whichever of the dozen decoders
+// of Debian's libstb recognised them: this PGM (the fuzzer's) as an image of no
+// pixels, which `diff` then found to agree with anything as empty. Only a PNG is read.
+TEST(PngFile, OnlyAPngIsReadAsOne) {
+    fs::path dir = temp_dir();
+    const std::string name = (dir / "in.png").string();
+    EXPECT_EQ(png_error(dir, std::string("P5\375\n1 \246\377", 8)), name + ": not a readable PNG: no PNG signature");
+    EXPECT_EQ(png_error(dir, "BM" + std::string(60, '\0')), name + ": not a readable PNG: no PNG signature");
+    EXPECT_EQ(png_error(dir, "\x89PNG\r\n\x1a\n"), name + ": not a readable PNG: the file ends after its signature");
+    EXPECT_EQ(png_error(dir, "\x89PNG\r\n\x1a\n" + png_chunk("IDAT", "") + png_chunk("IEND", "")),
+              name + ": not a readable PNG: the first chunk is not a 13-byte IHDR");
+    fs::remove_all(dir);
+}
+
+// stb grows its buffer to a chunk's length before it reads the chunk: 120 bytes saying
+// their IDAT holds a gigabyte made it allocate one. Every chunk must fit in the file.
+TEST(PngFile, AChunkPastTheEndIsRefusedUnallocated) {
+    fs::path dir = temp_dir();
+    const std::string file = png_header(1, 1, 8, 2) + big_endian32(0x3ffffff0) + "IDAT" + std::string(16, '\0');
+    EXPECT_EQ(png_error(dir, file), (dir / "in.png").string() +
+                                        ": not a readable PNG: chunk IDAT at byte 33 says it holds 1073741808 bytes, "
+                                        "more than the 12 left in the file");
+    EXPECT_EQ(png_error(dir, png_header(1, 1, 8, 2) + std::string(2, '\0')),
+              (dir / "in.png").string() + ": not a readable PNG: the file ends within the chunk at byte 33");
+    // A header and nothing else: stb gave no reason at all for it.
+    EXPECT_EQ(png_error(dir, png_header(1, 1, 8, 2)),
+              (dir / "in.png").string() + ": not a readable PNG: no IDAT chunk: the file holds no pixels");
+    fs::remove_all(dir);
+}
+
+// stb sizes the decoded rows from the header alone, before it inflates them: a header
+// of 20000x20000 RGBA over a few bytes of data made it allocate 1.6 GB. The data must
+// be able to hold the rows (DEFLATE packs at most 1032 bytes into one), and a side is
+// at most 65536 pixels, as a PFM's.
+TEST(PngFile, AHeaderPromisingMoreThanItsDataIsRefused) {
+    fs::path dir = temp_dir();
+    const std::string name = (dir / "in.png").string();
+    const std::string data = png_chunk("IDAT", zlib_of(std::string(4000, '\0'))) + png_chunk("IEND", "");
+    EXPECT_EQ(png_error(dir, png_header(20000, 20000, 8, 6) + data),
+              name + ": not a readable PNG: IHDR size 20000x20000 needs 1600020000 bytes of rows, more than its " +
+                  std::to_string(zlib_of(std::string(4000, '\0')).size()) + " bytes of IDAT can hold");
+    EXPECT_EQ(png_error(dir, png_header(70000, 1, 8, 0) + data),
+              name + ": not a readable PNG: IHDR size 70000x1 (at most 65536 on a side)");
+    EXPECT_EQ(png_error(dir, png_header(0, 5, 8, 0) + data),
+              name + ": not a readable PNG: IHDR size 0x5 (at most 65536 on a side)");
+    EXPECT_EQ(png_error(dir, png_header(4, 4, 8, 5) + data), name + ": not a readable PNG: IHDR colour type 5");
+    // The same rows, whole, are a PNG: 40x25 grey, 41 bytes a row with its filter byte.
+    std::ofstream(dir / "in.png", std::ios::binary)
+        << png_header(40, 25, 8, 0) + png_chunk("IDAT", zlib_of(std::string(41 * 25, '\0'))) + png_chunk("IEND", "");
+    const Image grey = read_image(dir / "in.png");
+    EXPECT_EQ(grey.width * grey.height * grey.channels, 1000u);
+    fs::remove_all(dir);
+}
+
+// An empty IDAT before the image data had stb copy it from a buffer not yet
+// allocated, memcpy from null (the fuzzer's find, which UBSan stops at); such chunks
+// hold nothing and are left out. The fuzzer's file has no other IDAT.
+TEST(PngFile, EmptyImageDataChunksHoldNothing) {
+    fs::path dir = temp_dir();
+    std::string rows;
+    for (int y = 0; y < 2; ++y) rows += std::string(1, '\0') + std::string{char(10 * y), 20, 30, 40, 50, char(60 + y)};
+    const std::string data = png_chunk("IDAT", zlib_of(rows)), end = png_chunk("IEND", "");
+    std::ofstream(dir / "plain.png", std::ios::binary) << png_header(2, 2, 8, 2) + data + end;
+    std::ofstream(dir / "empty.png", std::ios::binary)
+        << png_header(2, 2, 8, 2) + png_chunk("IDAT", "") + data + png_chunk("IDAT", "") + end;
+    const Image plain = read_image(dir / "plain.png"), empty = read_image(dir / "empty.png");
+    EXPECT_EQ(plain.samples, (LargeVector<float>{0, 20, 30, 40, 50, 60, 10, 20, 30, 40, 50, 61}));
+    EXPECT_EQ(empty.samples, plain.samples);
+    const std::string found = png_header(3, 2, 8, 6) + png_chunk("bDAT", zlib_of(std::string(26, '\0'))) +
+                              png_chunk("IDAT", "");
+    EXPECT_EQ(png_error(dir, found), (dir / "in.png").string() + ": not a readable PNG: no IDAT chunk: the file holds no pixels");
+    fs::remove_all(dir);
+}
+
+// What other programs write and cylcast does not (palettes, 1- to 16-bit samples,
+// grey with alpha, Adam7, several IDATs: tests/fuzz/make_image_corpus.py), read as
+// before the checks above, with the channels stb gives them.
+TEST(PngFile, TheFuzzCorpusReads) {
+    const fs::path corpus = fs::path(CYLCAST_SOURCE_DIR) / "tests" / "fuzz" / "image_corpus";
+    const std::pair<const char *, unsigned> expected[] = {
+        {"grey_alpha_5x3.png", 2},   {"rgb16_4x3.png", 3},       {"rgba16_2x2.png", 4},  {"palette1_9x4.png", 3},
+        {"palette4_9x4.png", 3},     {"palette_trns_6x2.png", 4}, {"grey2_13x3.png", 1}, {"grey_trns_3x3.png", 2},
+        {"filters_split_7x5.png", 3}, {"interlaced_10x9.png", 3},  {"alpha_31x7.png", 4}, {"depth_16x12.png", 1},
+    };
+    for (const auto &[name, channels] : expected) {
+        const std::string file = name;
+        const std::string size = file.substr(file.rfind('_') + 1, file.find('.') - file.rfind('_') - 1);
+        const Image image = read_image(corpus / name);
+        EXPECT_EQ(std::to_string(image.width) + "x" + std::to_string(image.height), size) << name;
+        EXPECT_EQ(image.channels, channels) << name;
+        EXPECT_TRUE(image.eight_bit) << name;
+    }
 }
 
 // ---- interrupted writes ---------------------------------------------------------

@@ -1,7 +1,6 @@
 #include "image/image_file.h"
 
 #include <libdeflate.h>
-#include <stb_image.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "image/output_file.h"
 #include "util/error.h"
@@ -45,6 +45,22 @@ void *png_malloc(std::size_t size);
 #define STBIW_REALLOC(p, size) std::realloc(p, size)
 #define STBIW_FREE(p) std::free(p)
 #include <stb_image_write.h>
+// stb's PNG decoder is compiled here too, static and alone: the shared libstb that
+// Debian ships decodes a dozen formats by sniffing (a TGA has no signature, so many
+// a corrupt file "decodes" as one), and is neither fuzzed with cylcast nor seen by the
+// sanitizers. A PNG's chunks are checked against the file's length before stb sees
+// them (png_layout below).
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#define STBI_ONLY_PNG
+#define STBI_NO_STDIO
+#define STBI_NO_LINEAR
+#define STBI_MAX_DIMENSIONS 65536
+// Static, stb declares decoders it then leaves out (GIF, with STBI_ONLY_PNG).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#include <stb_image.h>
+#pragma GCC diagnostic pop
 
 namespace cylcast {
 namespace {
@@ -168,17 +184,91 @@ std::string read_file(const std::filesystem::path &path) {
                                   "writes, is 3.2 GB)"});
 }
 
+std::uint32_t big_endian32(const std::string &bytes, std::size_t at) {
+    auto byte = [&](std::size_t k) { return std::uint32_t(static_cast<unsigned char>(bytes[at + k])); };
+    return byte(0) << 24 | byte(1) << 16 | byte(2) << 8 | byte(3);
+}
+
+// What a PNG's chunks say of it, read before any pixel is decoded: stb sizes its
+// buffers from the header and from each chunk's length before it reads the bytes
+// behind them, so a file of a hundred bytes could make it allocate gigabytes.
+// Every chunk must lie within the file, and the image data must be able to hold
+// the rows the header promises: DEFLATE packs at most 1032 bytes into one. Returns
+// where the empty IDAT chunks are: stb copies one into a buffer it may not have
+// allocated yet (memcpy from null, undefined), and they hold nothing.
+std::vector<std::size_t> check_png_layout(const std::string &bytes, const std::filesystem::path &path) {
+    auto bad = [&](const std::string &why) { return InputError(path.string() + ": not a readable PNG: " + why); };
+    static constexpr char kSignature[] = "\x89PNG\r\n\x1a\n";
+    if (bytes.size() < 8 || bytes.compare(0, 8, kSignature, 8) != 0) throw bad("no PNG signature");
+    std::uint64_t width = 0, height = 0, bits_per_pixel = 0, image_data = 0;
+    std::vector<std::size_t> empty_image_data;
+    for (std::size_t at = 8; at < bytes.size();) {
+        if (bytes.size() - at < 12) throw bad("the file ends within the chunk at byte " + std::to_string(at));
+        const std::uint32_t length = big_endian32(bytes, at);
+        const std::string type = bytes.substr(at + 4, 4);
+        if (length > bytes.size() - at - 12) {
+            throw bad("chunk " + type + " at byte " + std::to_string(at) + " says it holds " + std::to_string(length) +
+                      " bytes, more than the " + std::to_string(bytes.size() - at - 12) + " left in the file");
+        }
+        if (at == 8) {
+            if (type != "IHDR" || length != 13) throw bad("the first chunk is not a 13-byte IHDR");
+            width = big_endian32(bytes, at + 8);
+            height = big_endian32(bytes, at + 12);
+            const unsigned depth = static_cast<unsigned char>(bytes[at + 16]);
+            const unsigned color = static_cast<unsigned char>(bytes[at + 17]);
+            const unsigned samples = color == 0 ? 1 : color == 2 ? 3 : color == 3 ? 1 : color == 4 ? 2 : color == 6 ? 4 : 0;
+            if (samples == 0) throw bad("IHDR colour type " + std::to_string(color));
+            if (width == 0 || height == 0 || width > STBI_MAX_DIMENSIONS || height > STBI_MAX_DIMENSIONS) {
+                throw bad("IHDR size " + std::to_string(width) + "x" + std::to_string(height) + " (at most " +
+                          std::to_string(STBI_MAX_DIMENSIONS) + " on a side)");
+            }
+            bits_per_pixel = std::uint64_t(samples) * depth;
+        }
+        if (type == "IDAT") image_data += length;
+        if (type == "IDAT" && length == 0) empty_image_data.push_back(at);
+        if (type == "IEND") break;
+        at += 12 + std::size_t(length);
+    }
+    if (bits_per_pixel == 0) throw bad("the file ends after its signature");
+    if (image_data == 0) throw bad("no IDAT chunk: the file holds no pixels");
+    // Each row: a filter byte, then its pixels; an interlaced image needs a little
+    // more, which the bound's slack covers.
+    const std::uint64_t rows = height * (1 + (width * bits_per_pixel + 7) / 8);
+    if (rows > 1032 * image_data + 1024) {
+        throw bad("IHDR size " + std::to_string(width) + "x" + std::to_string(height) + " needs " + std::to_string(rows) +
+                  " bytes of rows, more than its " + std::to_string(image_data) + " bytes of IDAT can hold");
+    }
+    return empty_image_data;
+}
+
+// The file without the 12-byte chunks at `chunks`.
+std::string without_chunks(const std::string &bytes, const std::vector<std::size_t> &chunks) {
+    std::string out;
+    std::size_t from = 0;
+    for (std::size_t at : chunks) {
+        out.append(bytes, from, at - from);
+        from = at + 12;
+    }
+    return out.append(bytes, from);
+}
+
 Image decode_png(const std::string &bytes, const std::filesystem::path &path) {
     // stb takes the length as an int; a 16384x16384 PNG is at most 0.8 GB.
     if (bytes.size() > std::size_t(std::numeric_limits<int>::max())) {
         throw InputError(path.string() + ": not a readable PNG: " + std::to_string(bytes.size()) +
                          " bytes, more than the 2 GiB the PNG decoder reads");
     }
+    const std::vector<std::size_t> empty = check_png_layout(bytes, path);
+    const std::string cleaned = empty.empty() ? std::string() : without_chunks(bytes, empty);
+    const std::string &png = empty.empty() ? bytes : cleaned;
     int w = 0, h = 0, channels = 0;
     std::unique_ptr<stbi_uc, void (*)(void *)> data(
-        stbi_load_from_memory(reinterpret_cast<const stbi_uc *>(bytes.data()), int(bytes.size()), &w, &h, &channels, 0),
+        stbi_load_from_memory(reinterpret_cast<const stbi_uc *>(png.data()), int(png.size()), &w, &h, &channels, 0),
         stbi_image_free);
-    if (!data) throw InputError(path.string() + ": not a readable PNG: " + stbi_failure_reason());
+    if (!data) {
+        const char *why = stbi_failure_reason();  // none for some files that end early
+        throw InputError(path.string() + ": not a readable PNG: " + (why != nullptr && *why != 0 ? why : "corrupt data"));
+    }
     Image image{unsigned(w), unsigned(h), unsigned(channels), true, {}};
     image.samples.assign(data.get(), data.get() + std::size_t(w) * h * channels);
     return image;
@@ -282,10 +372,13 @@ void write_image(const std::filesystem::path &path, Image image, const std::atom
     temp.replace_target(cancel);
 }
 
+Image decode_image(const std::string &bytes, FileFormat format, const std::filesystem::path &path) {
+    return format == FileFormat::png ? decode_png(bytes, path) : decode_pfm(bytes, path);
+}
+
 Image read_image(const std::filesystem::path &path) {
     FileFormat format = file_format(path);
-    std::string bytes = read_file(path);
-    return format == FileFormat::png ? decode_png(bytes, path) : decode_pfm(bytes, path);
+    return decode_image(read_file(path), format, path);
 }
 
 }  // namespace cylcast

@@ -26,5 +26,8 @@ FileFormat check_output_path(const std::filesystem::path &path);
 void write_image(const std::filesystem::path &path, Image image, const std::atomic<bool> *cancel = nullptr);
 // Files of up to 4 GiB, the largest that cylcast writes with room to spare.
 Image read_image(const std::filesystem::path &path);
+// The bytes of a file read_image has read, `path` naming it in every InputError:
+// what tests/fuzz/image_fuzz.cpp gives bytes that no file holds.
+Image decode_image(const std::string &bytes, FileFormat format, const std::filesystem::path &path);
 
 }  // namespace cylcast

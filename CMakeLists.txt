@@ -48,7 +48,10 @@ set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scen
 # the fuzzer finds: -fwrapv makes that wrap, defined, in the one file that includes them.
 set_source_files_properties(src/import/molecule.cpp PROPERTIES COMPILE_OPTIONS
                             "-std=c++17;-fwrapv;-fno-sanitize=shift-base,signed-integer-overflow")
-option(CYLCAST_FUZZ "Build only the libFuzzer target of the scene loader (with clang; no Vulkan)" OFF)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+option(CYLCAST_FUZZ "Build only the libFuzzer targets of the scene loader and the image readers (with clang; no Vulkan)" OFF)
 if(CYLCAST_FUZZ)
   set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
   add_executable(scene_fuzz tests/fuzz/scene_fuzz.cpp ${scene_sources})
@@ -57,6 +60,13 @@ if(CYLCAST_FUZZ)
   target_compile_options(scene_fuzz PRIVATE ${sanitizers} -fno-omit-frame-pointer)
   target_link_options(scene_fuzz PRIVATE ${sanitizers})
   target_link_libraries(scene_fuzz PRIVATE glm::glm nlohmann_json::nlohmann_json simdjson::simdjson ZLIB::ZLIB Threads::Threads)
+  # The PNG and PFM readers of `diff` (image/image_file.cpp), stb's PNG decoder within.
+  add_executable(image_fuzz tests/fuzz/image_fuzz.cpp src/image/image_file.cpp src/image/image.cpp
+                            src/image/output_file.cpp src/util/read_file.cpp src/util/huge_pages.cpp)
+  target_include_directories(image_fuzz PRIVATE src include)
+  target_compile_options(image_fuzz PRIVATE ${sanitizers} -fno-omit-frame-pointer)
+  target_link_options(image_fuzz PRIVATE ${sanitizers})
+  target_link_libraries(image_fuzz PRIVATE glm::glm PkgConfig::STB PkgConfig::DEFLATE Threads::Threads)
   return()
 endif()
 
@@ -65,9 +75,6 @@ find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
 # machine without the Vulkan loader still runs cylcast: --backend auto renders on the CPU.
 find_path(VOLK_INCLUDE_DIR volk.h REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
-pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 # --- Shaders: compiled at build time, every float operation made exact, embedded --
 add_executable(spirv_embed shaders/spirv_embed.cpp)

@@ -1,9 +1,12 @@
 #!/bin/sh
-# Fuzzes the scene loader for a bounded time: builds build-fuzz/ (clang 14, libFuzzer,
-# ASan and UBSan; the loader alone, no Vulkan), then runs tests/fuzz/scene_fuzz on a
-# copy of tests/fuzz/corpus kept in build-fuzz/, so the source tree is never written.
-# Exits non-zero on any finding (a crash, a sanitizer report, a leak, a timeout, an
-# exception other than InputError); the input that caused it is in build-fuzz/findings/.
+# Fuzzes the scene loader and the image readers for a bounded time, half of it each:
+# builds build-fuzz/ (clang 14, libFuzzer, ASan and UBSan; the loader and the readers
+# alone, no Vulkan), then runs tests/fuzz/scene_fuzz on a copy of tests/fuzz/corpus
+# and tests/fuzz/image_fuzz on a copy of tests/fuzz/image_corpus, both kept in
+# build-fuzz/, so the source tree is never written. Exits non-zero on any finding of
+# either (a crash, a sanitizer report, a leak, a timeout, an allocation past the
+# limit, an exception other than InputError); the input that caused it is in
+# build-fuzz/findings/, named after its target.
 #
 # Usage: scripts/fuzz.sh [SECONDS]   (default 60; CYLCAST_FUZZ_JOBS sets the build's jobs)
 set -eu
@@ -16,14 +19,31 @@ cmake -S . -B "$build" -DCYLCAST_FUZZ=ON -DCMAKE_CXX_COMPILER=/usr/bin/clang++-1
   -DCMAKE_BUILD_TYPE=RelWithDebInfo </dev/null >/dev/null
 cmake --build "$build" -j"${CYLCAST_FUZZ_JOBS:-$(nproc)}" </dev/null
 
-# The corpus grows from run to run in build-fuzz/; old findings would only confuse.
-mkdir -p "$build/corpus"
+# The corpora grow from run to run in build-fuzz/; old findings would only confuse.
+mkdir -p "$build/corpus" "$build/image_corpus"
 cp tests/fuzz/corpus/* "$build/corpus/"
+cp tests/fuzz/image_corpus/* "$build/image_corpus/"
 rm -rf "$build/findings"
 mkdir "$build/findings"
 
+# Each target gets half the time (the scene loader the odd second), and the second
+# runs whatever the first found: a finding of either fails the run.
+image_seconds=$((seconds / 2))
+scene_seconds=$((seconds - image_seconds))
+[ "$image_seconds" -ge 1 ] || image_seconds=1
+status=0
+
 # -timeout: seconds per input; -rss_limit_mb also caps any single allocation;
 # -max_len: a scene's structure shows in 64 KiB, and longer inputs only run slower.
-"$build/scene_fuzz" "$build/corpus" -dict=tests/fuzz/scene.dict -max_total_time="$seconds" \
-  -timeout=10 -rss_limit_mb=1024 -max_len=65536 -artifact_prefix="$build/findings/" \
-  -print_final_stats=1 </dev/null
+"$build/scene_fuzz" "$build/corpus" -dict=tests/fuzz/scene.dict -max_total_time="$scene_seconds" \
+  -timeout=10 -rss_limit_mb=1024 -max_len=65536 -artifact_prefix="$build/findings/scene-" \
+  -print_final_stats=1 </dev/null || status=1
+
+# -max_len 4096: a PNG's chunks and a PFM's header show in a few KiB, and DEFLATE
+# lets 4 KiB of a valid PNG hold 4 MB of rows; decoded as floats, the largest image
+# such a file can hold stays within -rss_limit_mb.
+"$build/image_fuzz" "$build/image_corpus" -max_total_time="$image_seconds" \
+  -timeout=10 -rss_limit_mb=2048 -max_len=4096 -artifact_prefix="$build/findings/image-" \
+  -print_final_stats=1 </dev/null || status=1
+
+exit "$status"

@@ -343,9 +343,12 @@ TEST(PngFile, AChunkPastTheEndIsRefusedUnallocated) {
                                         "more than the 12 left in the file");
     EXPECT_EQ(png_error(dir, png_header(1, 1, 8, 2) + std::string(2, '\0')),
               (dir / "in.png").string() + ": not a readable PNG: the file ends within the chunk at byte 33");
-    // A header and nothing else: stb gave no reason at all for it.
+    // A header and nothing else, and a file cut after its data: stb read zeros past
+    // the end, an unknown chunk of no name, and gave "" as the reason.
     EXPECT_EQ(png_error(dir, png_header(1, 1, 8, 2)),
               (dir / "in.png").string() + ": not a readable PNG: no IDAT chunk: the file holds no pixels");
+    EXPECT_EQ(png_error(dir, png_header(1, 1, 8, 2) + png_chunk("IDAT", zlib_of(std::string(4, '\0')))),
+              (dir / "in.png").string() + ": not a readable PNG: the file ends before its IEND chunk");
     fs::remove_all(dir);
 }
 

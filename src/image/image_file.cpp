@@ -49,7 +49,7 @@ void *png_malloc(std::size_t size);
 // Debian ships decodes a dozen formats by sniffing (a TGA has no signature, so many
 // a corrupt file "decodes" as one), and is neither fuzzed with cylcast nor seen by the
 // sanitizers. A PNG's chunks are checked against the file's length before stb sees
-// them (png_layout below).
+// them (check_png_layout below).
 #define STB_IMAGE_STATIC
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_ONLY_PNG
@@ -201,6 +201,7 @@ std::vector<std::size_t> check_png_layout(const std::string &bytes, const std::f
     static constexpr char kSignature[] = "\x89PNG\r\n\x1a\n";
     if (bytes.size() < 8 || bytes.compare(0, 8, kSignature, 8) != 0) throw bad("no PNG signature");
     std::uint64_t width = 0, height = 0, bits_per_pixel = 0, image_data = 0;
+    bool headed = false, ended = false;
     std::vector<std::size_t> empty_image_data;
     for (std::size_t at = 8; at < bytes.size();) {
         if (bytes.size() - at < 12) throw bad("the file ends within the chunk at byte " + std::to_string(at));
@@ -223,14 +224,19 @@ std::vector<std::size_t> check_png_layout(const std::string &bytes, const std::f
                           std::to_string(STBI_MAX_DIMENSIONS) + " on a side)");
             }
             bits_per_pixel = std::uint64_t(samples) * depth;
+            headed = true;
         }
         if (type == "IDAT") image_data += length;
         if (type == "IDAT" && length == 0) empty_image_data.push_back(at);
-        if (type == "IEND") break;
+        if (type == "IEND") {
+            ended = true;
+            break;
+        }
         at += 12 + std::size_t(length);
     }
-    if (bits_per_pixel == 0) throw bad("the file ends after its signature");
+    if (!headed) throw bad("the file ends after its signature");
     if (image_data == 0) throw bad("no IDAT chunk: the file holds no pixels");
+    if (!ended) throw bad("the file ends before its IEND chunk");
     // Each row: a filter byte, then its pixels; an interlaced image needs a little
     // more, which the bound's slack covers.
     const std::uint64_t rows = height * (1 + (width * bits_per_pixel + 7) / 8);
@@ -262,11 +268,12 @@ Image decode_png(const std::string &bytes, const std::filesystem::path &path) {
     const std::string cleaned = empty.empty() ? std::string() : without_chunks(bytes, empty);
     const std::string &png = empty.empty() ? bytes : cleaned;
     int w = 0, h = 0, channels = 0;
+    stbi__g_failure_reason = nullptr;  // stb fails on some truncated files without one, leaving the last in place
     std::unique_ptr<stbi_uc, void (*)(void *)> data(
         stbi_load_from_memory(reinterpret_cast<const stbi_uc *>(png.data()), int(png.size()), &w, &h, &channels, 0),
         stbi_image_free);
     if (!data) {
-        const char *why = stbi_failure_reason();  // none for some files that end early
+        const char *why = stbi_failure_reason();
         throw InputError(path.string() + ": not a readable PNG: " + (why != nullptr && *why != 0 ? why : "corrupt data"));
     }
     Image image{unsigned(w), unsigned(h), unsigned(channels), true, {}};

@@ -998,28 +998,36 @@ TEST_F(Cli, CountsReadAsEnglish) {
         << device.err;
 }
 
+// The CPU time a process has used so far, user and system, in seconds.
+double cpu_seconds(pid_t pid) {
+    const std::string stat = slurp("/proc/" + std::to_string(pid) + "/stat");
+    std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // past the command's name
+    std::string field;
+    double ticks = 0;
+    for (int k = 3; fields >> field && k <= 15; ++k) {
+        if (k >= 14) ticks += std::stod(field);  // utime and stime
+    }
+    return ticks / double(sysconf(_SC_CLK_TCK));
+}
+
 // A render that will take more than a minute says so early, in one line, off a
-// terminal too; --quiet silences it. Both runs are on one thread and may use 4 s of
-// CPU time (RLIMIT_CPU: the kernel then ends the process with SIGXCPU), so a run is
-// ended no sooner than 4 s after it starts, well past the first second whose rate
-// the estimate is told from: the first run must tell it before then, and is stopped
-// once it has; the quiet one is left to be ended, and must have said nothing.
+// terminal too; --quiet silences it. Both runs are on one thread, so that CPU time
+// measures how far a run has come, however loaded the machine, and is never more
+// than the time it has run: the first is stopped once it has told its estimate, and
+// the quiet one may use twice the CPU time that took, and a second more (RLIMIT_CPU:
+// the kernel then ends it with SIGXCPU), well past the point where it would have
+// told it; it must have said nothing.
 TEST_F(Cli, LongRendersTellTheirEstimate) {
     fs::path scene = write("endless.json", endless_scene());
     const std::vector<std::string> args{"render", scene.string(), "-o", path("out.png"), "--backend", "cpu",
                                         "--threads", "1"};
-    const auto limit = [](pid_t pid) {
-        const rlimit cpu{4, RLIM_INFINITY}, no_core{0, 0};
-        EXPECT_EQ(prlimit(pid, RLIMIT_CORE, &no_core, nullptr), 0);
-        EXPECT_EQ(prlimit(pid, RLIMIT_CPU, &cpu, nullptr), 0);
-    };
     const std::string line = "cylcast: this render will take about ";
     int err = -1;
     pid_t pid = start_piped(args, err);
     ASSERT_GT(pid, 0);
-    limit(pid);
     std::string said;
     EXPECT_TRUE(read_until(err, pid, line, said)) << said;
+    const double telling = cpu_seconds(pid);
     kill(pid, SIGINT);
     Outcome told = finish_piped(pid, err, said);
     EXPECT_EQ(told.code, 130) << told.err;
@@ -1029,7 +1037,9 @@ TEST_F(Cli, LongRendersTellTheirEstimate) {
     quiet.push_back("--quiet");
     pid = start(quiet);
     ASSERT_GT(pid, 0);
-    limit(pid);
+    const rlimit cpu{rlim_t(2 * telling + 1), RLIM_INFINITY}, no_core{0, 0};
+    EXPECT_EQ(prlimit(pid, RLIMIT_CORE, &no_core, nullptr), 0);
+    EXPECT_EQ(prlimit(pid, RLIMIT_CPU, &cpu, nullptr), 0);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU) << status;

@@ -9,7 +9,7 @@ set -eu
 # clang-14 and libclang-rt-14-dev (libFuzzer and the sanitizers) are for scripts/fuzz.sh;
 # gemmi-dev (with tao-pegtl-dev) and zlib1g-dev read molecules; pymol-data holds the real PDB files tests read.
 # spirv-tools' spirv-opt takes the dead code out of the plain shader (CMakeLists.txt).
-# gdb is for tests/cli_test.cpp, which stops cylcast at a chosen function to interrupt it there.
+# gdb is for tests/cli_test.cpp, which stops cylcast at a chosen system call to interrupt it there.
 # pybind11-dev, python3-dev and python3-numpy build the Python module; python3-pytest runs its tests.
 packages="build-essential cmake pkg-config gdb
   mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev vulkan-validationlayers glslang-tools spirv-tools

@@ -1,12 +1,16 @@
 // Images (src/image): AOV encodings, PNG and PFM files, atomic writes, and the diff.
 #include <gtest/gtest.h>
+#include <libdeflate.h>
 
 #include <algorithm>
-#include <chrono>
 #include <functional>
 
 #include <bit>
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <sys/inotify.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
@@ -25,7 +29,7 @@
 #include "image/image_file.h"
 #include "util/output_file.h"
 #include "util/error.h"
-#include "util/stopwatch.h"
+#include "bytes_read.h"
 
 namespace {
 
@@ -283,6 +287,135 @@ TEST(ImageFile, LoopsFoldersAndFifosAreRefusedUpFront) {
     fs::remove_all(dir);
 }
 
+// ---- PNG files from elsewhere (what tests/fuzz/image_fuzz.cpp found) --------------
+
+std::string big_endian32(std::uint32_t v) {
+    return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+}
+
+// A PNG chunk: its length, type, data and CRC (which stb does not look at).
+std::string png_chunk(const std::string &type, const std::string &data) {
+    const std::string typed = type + data;
+    return big_endian32(std::uint32_t(data.size())) + typed +
+           big_endian32(std::uint32_t(libdeflate_crc32(0, typed.data(), typed.size())));
+}
+
+std::string png_header(std::uint32_t width, std::uint32_t height, char depth, char color_type) {
+    return "\x89PNG\r\n\x1a\n" +
+           png_chunk("IHDR", big_endian32(width) + big_endian32(height) + std::string{depth, color_type, 0, 0, 0});
+}
+
+// `rows` (each with its filter byte) as zlib data, the way a PNG's IDAT holds them.
+std::string zlib_of(const std::string &rows) {
+    libdeflate_compressor *compressor = libdeflate_alloc_compressor(12);
+    std::string out(libdeflate_zlib_compress_bound(compressor, rows.size()), '\0');
+    out.resize(libdeflate_zlib_compress(compressor, rows.data(), rows.size(), out.data(), out.size()));
+    libdeflate_free_compressor(compressor);
+    return out;
+}
+
+std::string png_error(const fs::path &dir, const std::string &bytes) {
+    std::ofstream(dir / "in.png", std::ios::binary) << bytes;
+    return input_error([&] { read_image(dir / "in.png"); });
+}
+
+// Bytes of another format named .png were decoded by whichever of the dozen decoders
+// of Debian's libstb recognised them: this PGM (the fuzzer's) as an image of no
+// pixels, which `diff` then found to agree with anything as empty. Only a PNG is read.
+TEST(PngFile, OnlyAPngIsReadAsOne) {
+    fs::path dir = temp_dir();
+    const std::string name = (dir / "in.png").string();
+    EXPECT_EQ(png_error(dir, std::string("P5\375\n1 \246\377", 8)), name + ": not a readable PNG: no PNG signature");
+    EXPECT_EQ(png_error(dir, "BM" + std::string(60, '\0')), name + ": not a readable PNG: no PNG signature");
+    EXPECT_EQ(png_error(dir, "\x89PNG\r\n\x1a\n"), name + ": not a readable PNG: the file ends after its signature");
+    EXPECT_EQ(png_error(dir, "\x89PNG\r\n\x1a\n" + png_chunk("IDAT", "") + png_chunk("IEND", "")),
+              name + ": not a readable PNG: the first chunk is not a 13-byte IHDR");
+    fs::remove_all(dir);
+}
+
+// stb grows its buffer to a chunk's length before it reads the chunk: 120 bytes saying
+// their IDAT holds a gigabyte made it allocate one. Every chunk must fit in the file.
+TEST(PngFile, AChunkPastTheEndIsRefusedUnallocated) {
+    fs::path dir = temp_dir();
+    const std::string file = png_header(1, 1, 8, 2) + big_endian32(0x3ffffff0) + "IDAT" + std::string(16, '\0');
+    EXPECT_EQ(png_error(dir, file), (dir / "in.png").string() +
+                                        ": not a readable PNG: chunk IDAT at byte 33 says it holds 1073741808 bytes, "
+                                        "more than the 12 left in the file");
+    EXPECT_EQ(png_error(dir, png_header(1, 1, 8, 2) + std::string(2, '\0')),
+              (dir / "in.png").string() + ": not a readable PNG: the file ends within the chunk at byte 33");
+    // A header and nothing else, and a file cut after its data: stb read zeros past
+    // the end, an unknown chunk of no name, and gave "" as the reason.
+    EXPECT_EQ(png_error(dir, png_header(1, 1, 8, 2)),
+              (dir / "in.png").string() + ": not a readable PNG: no IDAT chunk: the file holds no pixels");
+    EXPECT_EQ(png_error(dir, png_header(1, 1, 8, 2) + png_chunk("IDAT", zlib_of(std::string(4, '\0')))),
+              (dir / "in.png").string() + ": not a readable PNG: the file ends before its IEND chunk");
+    fs::remove_all(dir);
+}
+
+// stb sizes the decoded rows from the header alone, before it inflates them: a header
+// of 20000x20000 RGBA over a few bytes of data made it allocate 1.6 GB. The data must
+// be able to hold the rows (DEFLATE packs at most 1032 bytes into one), and a side is
+// at most 65536 pixels, as a PFM's.
+TEST(PngFile, AHeaderPromisingMoreThanItsDataIsRefused) {
+    fs::path dir = temp_dir();
+    const std::string name = (dir / "in.png").string();
+    const std::string data = png_chunk("IDAT", zlib_of(std::string(4000, '\0'))) + png_chunk("IEND", "");
+    EXPECT_EQ(png_error(dir, png_header(20000, 20000, 8, 6) + data),
+              name + ": not a readable PNG: IHDR size 20000x20000 needs 1600020000 bytes of rows, more than its " +
+                  std::to_string(zlib_of(std::string(4000, '\0')).size()) + " bytes of IDAT can hold");
+    EXPECT_EQ(png_error(dir, png_header(70000, 1, 8, 0) + data),
+              name + ": not a readable PNG: IHDR size 70000x1 (at most 65536 on a side)");
+    EXPECT_EQ(png_error(dir, png_header(0, 5, 8, 0) + data),
+              name + ": not a readable PNG: IHDR size 0x5 (at most 65536 on a side)");
+    EXPECT_EQ(png_error(dir, png_header(4, 4, 8, 5) + data), name + ": not a readable PNG: IHDR colour type 5");
+    // The same rows, whole, are a PNG: 40x25 grey, 41 bytes a row with its filter byte.
+    std::ofstream(dir / "in.png", std::ios::binary)
+        << png_header(40, 25, 8, 0) + png_chunk("IDAT", zlib_of(std::string(41 * 25, '\0'))) + png_chunk("IEND", "");
+    const Image grey = read_image(dir / "in.png");
+    EXPECT_EQ(grey.width * grey.height * grey.channels, 1000u);
+    fs::remove_all(dir);
+}
+
+// An empty IDAT before the image data had stb copy it from a buffer not yet
+// allocated, memcpy from null (the fuzzer's find, which UBSan stops at); such chunks
+// hold nothing and are left out. The fuzzer's file has no other IDAT.
+TEST(PngFile, EmptyImageDataChunksHoldNothing) {
+    fs::path dir = temp_dir();
+    std::string rows;
+    for (int y = 0; y < 2; ++y) rows += std::string(1, '\0') + std::string{char(10 * y), 20, 30, 40, 50, char(60 + y)};
+    const std::string data = png_chunk("IDAT", zlib_of(rows)), end = png_chunk("IEND", "");
+    std::ofstream(dir / "plain.png", std::ios::binary) << png_header(2, 2, 8, 2) + data + end;
+    std::ofstream(dir / "empty.png", std::ios::binary)
+        << png_header(2, 2, 8, 2) + png_chunk("IDAT", "") + data + png_chunk("IDAT", "") + end;
+    const Image plain = read_image(dir / "plain.png"), empty = read_image(dir / "empty.png");
+    EXPECT_EQ(plain.samples, (LargeVector<float>{0, 20, 30, 40, 50, 60, 10, 20, 30, 40, 50, 61}));
+    EXPECT_EQ(empty.samples, plain.samples);
+    const std::string found = png_header(3, 2, 8, 6) + png_chunk("bDAT", zlib_of(std::string(26, '\0'))) +
+                              png_chunk("IDAT", "");
+    EXPECT_EQ(png_error(dir, found), (dir / "in.png").string() + ": not a readable PNG: no IDAT chunk: the file holds no pixels");
+    fs::remove_all(dir);
+}
+
+// What other programs write and cylcast does not (palettes, 1- to 16-bit samples,
+// grey with alpha, Adam7, several IDATs: tests/fuzz/make_image_corpus.py), read as
+// before the checks above, with the channels stb gives them.
+TEST(PngFile, TheFuzzCorpusReads) {
+    const fs::path corpus = fs::path(CYLCAST_SOURCE_DIR) / "tests" / "fuzz" / "image_corpus";
+    const std::pair<const char *, unsigned> expected[] = {
+        {"grey_alpha_5x3.png", 2},   {"rgb16_4x3.png", 3},       {"rgba16_2x2.png", 4},  {"palette1_9x4.png", 3},
+        {"palette4_9x4.png", 3},     {"palette_trns_6x2.png", 4}, {"grey2_13x3.png", 1}, {"grey_trns_3x3.png", 2},
+        {"filters_split_7x5.png", 3}, {"interlaced_10x9.png", 3},  {"alpha_31x7.png", 4}, {"depth_16x12.png", 1},
+    };
+    for (const auto &[name, channels] : expected) {
+        const std::string file = name;
+        const std::string size = file.substr(file.rfind('_') + 1, file.find('.') - file.rfind('_') - 1);
+        const Image image = read_image(corpus / name);
+        EXPECT_EQ(std::to_string(image.width) + "x" + std::to_string(image.height), size) << name;
+        EXPECT_EQ(image.channels, channels) << name;
+        EXPECT_TRUE(image.eight_bit) << name;
+    }
+}
+
 // ---- interrupted writes ---------------------------------------------------------
 
 // Noise: its PNG takes libdeflate long enough to be interrupted in the middle.
@@ -294,32 +427,47 @@ Image noise_image(unsigned width, unsigned height) {
     return image;
 }
 
-// write_image on a thread of the test, interrupted once its temporary exists.
+// write_image on a thread of the test, interrupted once its temporary exists. The
+// folder is watched (inotify) from before the write begins, and the thread says when
+// it is done (an eventfd), so the wait for the temporary ends on one or the other.
 class InterruptedWrite {
 public:
-    InterruptedWrite(const fs::path &dir, Image image) : dir_(dir) {
+    InterruptedWrite(const fs::path &dir, Image image)
+        : dir_(dir), watch_(inotify_init1(IN_CLOEXEC)), done_(eventfd(0, EFD_CLOEXEC)) {
+        // IN_ATTRIB: the temporary's permission bits, set once write_image has made it
+        // the one a signal handler would discard.
+        EXPECT_GE(inotify_add_watch(watch_, dir.c_str(), IN_ATTRIB), 0);
         writer_ = std::thread([this, image = std::move(image)]() mutable {
             try {
                 write_image(dir_ / "out.png", std::move(image), &cancel_);
             } catch (...) {
                 failure_ = std::current_exception();
             }
-            done_ = true;
+            const std::uint64_t one = 1;
+            EXPECT_EQ(::write(done_, &one, sizeof one), ssize_t(sizeof one));
         });
     }
     ~InterruptedWrite() {
         if (writer_.joinable()) writer_.join();
+        ::close(watch_);
+        ::close(done_);
     }
 
-    // The temporary's name, once it is there; "" if the write ended first.
+    // The temporary's name, once write_image has it pending; "" if the write ended first.
     std::string temporary() const {
-        while (!done_) {
-            for (const std::string &name : names_in(dir_)) {
+        for (;;) {
+            pollfd fds[2] = {{watch_, POLLIN, 0}, {done_, POLLIN, 0}};
+            if (poll(fds, 2, -1) < 0 && errno == EINTR) continue;
+            if (fds[0].revents == 0) return "";
+            alignas(inotify_event) char buffer[4096];
+            const ssize_t n = ::read(watch_, buffer, sizeof buffer);
+            for (ssize_t at = 0; at < n;) {
+                const auto *e = reinterpret_cast<const inotify_event *>(buffer + at);
+                const std::string name = e->len > 0 ? e->name : "";
                 if (name.starts_with(".out.png.")) return name;
+                at += ssize_t(sizeof(inotify_event) + e->len);
             }
-            std::this_thread::sleep_for(std::chrono::milliseconds(1));
         }
-        return "";
     }
 
     // Whether write_image gave up with Cancelled once told to.
@@ -338,8 +486,9 @@ public:
 
 private:
     fs::path dir_;
+    int watch_;
+    int done_;
     std::atomic<bool> cancel_{false};
-    std::atomic<bool> done_{false};
     std::exception_ptr failure_;
     std::thread writer_;
 };
@@ -370,11 +519,8 @@ TEST(ImageFile, PendingTemporaryCanBeDiscardedFromASignalHandler) {
         InterruptedWrite write(dir, noise_image(4096, 2048));
         std::string temporary = write.temporary();
         ASSERT_NE(temporary, "");
-        // The file is seen a few instructions before write_image names it pending;
-        // a loaded machine may run the test in between, so it asks again until then.
-        auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-        do discard_pending_temporary();
-        while (fs::exists(dir / temporary) && std::chrono::steady_clock::now() < deadline);
+        ASSERT_TRUE(fs::exists(dir / temporary));
+        discard_pending_temporary();
         EXPECT_FALSE(fs::exists(dir / temporary));
         EXPECT_TRUE(write.cancel());
     }
@@ -383,18 +529,19 @@ TEST(ImageFile, PendingTemporaryCanBeDiscardedFromASignalHandler) {
     fs::remove_all(dir);
 }
 
-// Past the 4 GiB an image file may be, refused before a byte is read (a sparse file):
-// at once, where reading it took tens of seconds and more memory than that.
+// Past the 4 GiB an image file may be, refused before a byte is read (a sparse file),
+// where reading it took tens of seconds and more memory than that: the process reads
+// less than a mebibyte meanwhile (/proc/self/io itself, for one).
 TEST(ImageFile, ImagesPastTheLimitAreRefusedUnread) {
     fs::path dir = temp_dir();
     std::ofstream(dir / "huge.pfm").close();
     fs::resize_file(dir / "huge.pfm", (std::uintmax_t(4) << 30) + 1);
-    Stopwatch watch;
+    const std::uint64_t before = bytes_read();
     EXPECT_EQ(input_error([&] { read_image(dir / "huge.pfm"); }),
               (dir / "huge.pfm").string() +
                   ": is 4294967297 bytes, more than the 4 GiB an image file may be (a 16384x16384 RGB PFM, the "
                   "largest cylcast writes, is 3.2 GB)");
-    EXPECT_LT(watch.milliseconds(), 1000);
+    EXPECT_LT(bytes_read() - before, std::uint64_t(1) << 20);
     fs::remove_all(dir);
 }
 

@@ -15,7 +15,7 @@ endforeach()
 # The command line's own text: src/cli/progress.cpp is compiled into the test, as into
 # the executable, whichever library it may or may not be part of.
 add_executable(progress_test progress_test.cpp ${CMAKE_SOURCE_DIR}/src/cli/progress.cpp test_main.cpp)
-target_link_libraries(progress_test PRIVATE cylcast_core GTest::gtest)
+target_link_libraries(progress_test PRIVATE cylcast_api GTest::gtest)
 gtest_discover_tests(progress_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 
 # The public API, as the library's users call it.

@@ -388,8 +388,8 @@ TEST(PngFile, EmptyImageDataChunksHoldNothing) {
     std::ofstream(dir / "empty.png", std::ios::binary)
         << png_header(2, 2, 8, 2) + png_chunk("IDAT", "") + data + png_chunk("IDAT", "") + end;
     const Image plain = read_image(dir / "plain.png"), empty = read_image(dir / "empty.png");
-    EXPECT_EQ(plain.samples, (LargeVector<float>{0, 20, 30, 40, 50, 60, 10, 20, 30, 40, 50, 61}));
-    EXPECT_EQ(empty.samples, plain.samples);
+    EXPECT_EQ(plain.bytes, (LargeVector<std::uint8_t>{0, 20, 30, 40, 50, 60, 10, 20, 30, 40, 50, 61}));
+    EXPECT_EQ(empty.bytes, plain.bytes);
     const std::string found = png_header(3, 2, 8, 6) + png_chunk("bDAT", zlib_of(std::string(26, '\0'))) +
                               png_chunk("IDAT", "");
     EXPECT_EQ(png_error(dir, found), (dir / "in.png").string() + ": not a readable PNG: no IDAT chunk: the file holds no pixels");

@@ -135,6 +135,10 @@ public:
     // turntable to the files of the pattern `path` (frame_path). An interrupted
     // turntable keeps the frames written and says which in its Cancelled.
     RenderReport render_to_files(const Scene &scene, const RenderRequest &request, const std::string &path);
+    // What render_to_files checks of the request and its files before it renders
+    // (check_output, a turntable's pattern, the outline), for a front end to make
+    // before it loads the scene; a render_to_files of the same path does not repeat it.
+    void check_output(const RenderRequest &request, const std::string &path);
     // The same with the scene handed over: where this was its last copy, its
     // cylinders are freed as soon as they are converted, which lowers the peak.
     RenderReport render_to_files(Scene &&scene, const RenderRequest &request, const std::string &path);

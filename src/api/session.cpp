@@ -45,6 +45,11 @@ RenderReport Session::render_to_files(Scene &&scene, const RenderRequest &reques
     return guarded([&] { return state_->session.render(held, only_reference, request, {{}, path}); });
 }
 
+void Session::check_output(const RenderRequest &request, const std::string &path) {
+    const std::lock_guard<std::mutex> hold(state_->lock);
+    guarded([&] { state_->session.check_output(request, path); });
+}
+
 CheckResult Session::check(const Scene &scene, Tolerance tolerance, const View &view) {
     const std::lock_guard<std::mutex> hold(state_->lock);
     return guarded([&] { return state_->session.check(scene, tolerance, view); });

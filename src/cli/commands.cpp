@@ -254,12 +254,12 @@ struct RenderCommand {
         request.orbit_degrees = orbit_degrees;
         request.preview = preview;
         request.view = flags.view_of();
-        api::check_output(frames ? api::frame_path(output, 0) : output, request.aov, preview);  // before the render
+        BarHook bar(!flags.quiet);
+        api::Session session(flags.options(backend(), bar));
+        session.check_output(request, output);  // before the load and the render
         request.outline = outline(request.aov);
         double load_ms = 0;
         api::Scene scene = flags.read(load_ms);
-        BarHook bar(!flags.quiet);
-        api::Session session(flags.options(backend(), bar));
         const api::RenderReport report = session.render_to_files(std::move(scene), request, output);
         bar.finish();
         session.close();

@@ -235,10 +235,9 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     const api::Scene::Data &data = scene.data();
     const bool files = !output.path.empty();
     const bool turntable = request.frames > 0;
-    const bool png = files && check_output_path(turntable ? frame_file_path(output.path, 0) : output.path) ==
-                                  FileFormat::png;
+    if (files && output.path != checked_output_) check_output(request, output.path);
+    const bool png = files && file_format(turntable ? frame_file_path(output.path, 0) : output.path) == FileFormat::png;
     const Aov aov = internal(request.aov);
-    if (files) check_aov_encoding(aov, png, request.preview);  // before the render, not after
     const std::optional<OutlineStyle> outline = outline_style(request);
     SceneSettings settings = data.scene;
     const RenderShape shape = shape_of(options_, request, data, files, png);
@@ -337,6 +336,14 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     renderers_->asked[slot] = std::move(renderer);
     report.render_ms = watch.milliseconds() - report.build_ms - report.write_ms;
     return report;
+}
+
+void RenderSession::check_output(const api::RenderRequest &request, const std::string &path) {
+    checked_output_.clear();
+    const bool png = check_output_path(request.frames > 0 ? frame_file_path(path, 0) : path) == FileFormat::png;
+    check_aov_encoding(internal(request.aov), png, request.preview);
+    outline_style(request);
+    checked_output_ = path;
 }
 
 api::CheckResult RenderSession::check(const api::Scene &scene, api::Tolerance tolerance, const api::View &view) {

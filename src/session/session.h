@@ -36,6 +36,9 @@ public:
     // its cylinders are freed as soon as they are converted (a large scene's peak).
     api::RenderReport render(const api::Scene &scene, bool consume, const api::RenderRequest &request,
                              const Output &output);
+    // Checks the request's files (a probe file made and removed beside the first);
+    // remembered, so that the render of the same path does not probe again.
+    void check_output(const api::RenderRequest &request, const std::string &path);
     api::CheckResult check(const api::Scene &scene, api::Tolerance tolerance, const api::View &view);
     void write_scene(const api::Scene &scene, const api::View &view, const std::filesystem::path &path);
     // Frees the renderers; a RenderError if the validation layer reported anything
@@ -52,6 +55,7 @@ private:
     ValidationLogs logs_;  // before the registry, whose makers add to it
     BackendRegistry registry_;
     std::unique_ptr<Renderers> renderers_;
+    std::string checked_output_;  // the path check_output last passed
 };
 
 }  // namespace cylcast::session

@@ -249,14 +249,55 @@ TEST_F(DefaultsFile, ReplacesEveryTopLevelKeyButCylindersAndVersion) {
     }
 }
 
-TEST(SceneKeys, TheFuzzDictionaryHoldsEveryKey) {
+// The string values, each with a scene that holds it at `%`.
+struct Choice {
+    std::span<const std::string_view> values;
+    std::string scene;
+};
+const Choice kChoices[] = {
+    {scene_keys::kProjections,
+     R"({"camera": {"eye": [0, 0, 5], "target": [0, 0, 0], "height": 2, "projection": %}, "cylinders": []})"},
+    {scene_keys::kLightSpaces, R"({"lights": [{"direction": [0, 0, -1], "space": %}], "cylinders": []})"},
+    {scene_keys::kFalloffs, R"({"lights": [{"position": [0, 0, 5], "falloff": %}], "cylinders": []})"},
+    {std::span<const std::string_view>(&scene_keys::kTransparent, 1), R"({"background": %, "cylinders": []})"},
+};
+
+std::string holding(const Choice &choice, std::string_view value) {
+    std::string quoted = "\"";  // appended, not "\"" + ...: gcc 12 warns of an overlap that is none
+    quoted.append(value).append("\"");
+    std::string text = choice.scene;
+    return text.replace(text.find('%'), 1, quoted);
+}
+
+// Each value is read and written back as itself; the first, the default, is not written.
+TEST(SceneKeys, EveryStringValueIsReadAndWrittenBack) {
+    for (const Choice &choice : kChoices) {
+        for (std::size_t k = 0; k < choice.values.size(); ++k) {
+            std::string text = holding(choice, choice.values[k]);
+            if (choice.values[k] == "perspective") text.erase(text.find(R"("height": 2, )"), 13);
+            const std::string written = scene_json(parse_scene(text, "scene.json"));
+            const bool is_written = written.find(holding({{}, "%"}, choice.values[k])) != std::string::npos;
+            EXPECT_EQ(is_written, k > 0 || choice.values.size() == 1) << text << " -> " << written;
+            EXPECT_EQ(scene_json(parse_scene(written, "written.json")), written);
+        }
+    }
+    // The positions stand for scene.h's values.
+    EXPECT_EQ(parse_scene(holding(kChoices[0], "orthographic"), "s").camera.projection, Projection::orthographic);
+    EXPECT_EQ(parse_scene(holding(kChoices[1], "camera"), "s").lights[0].space, LightSpace::camera);
+    EXPECT_EQ(parse_scene(holding(kChoices[2], "inverse_square"), "s").lights[0].falloff, Falloff::inverse_square);
+    EXPECT_TRUE(parse_scene(holding(kChoices[3], "transparent"), "s").transparent);
+}
+
+TEST(SceneKeys, TheFuzzDictionaryHoldsEveryKeyAndStringValue) {
     const std::string dict = read_source_file("tests/fuzz/scene.dict");
     std::set<std::string> lines;
     std::istringstream in(dict);
     for (std::string line; std::getline(in, line);) lines.insert(line);
+    const auto entry = [](std::string_view word) { return "\"\\\"" + std::string(word) + "\\\"\""; };
     for (const scene_keys::Object &object : kObjects)
-        for (std::string_view key : object.keys)
-            EXPECT_TRUE(lines.contains("\"\\\"" + std::string(key) + "\\\"\"")) << object.heading << "." << key;
+        for (std::string_view key : object.keys) EXPECT_TRUE(lines.contains(entry(key))) << object.heading << "." << key;
+    for (const Choice &choice : kChoices)
+        for (std::string_view value : choice.values) EXPECT_TRUE(lines.contains(entry(value))) << value;
 }
 
 // Each object's section of docs/scene-format.md has a table whose rows are its keys.

@@ -349,7 +349,6 @@ CameraDesc read_camera(Field &field) {
     constexpr std::size_t kEye = index(known, "eye"), kTarget = index(known, "target"), kUp = index(known, "up"),
                           kFov = index(known, "fov"), kProjection = index(known, "projection"),
                           kHeight = index(known, "height");
-    static constexpr Keys<2> projections{"perspective", "orthographic"};
     CameraDesc camera;
     std::string_view target_text, up_text, fov_text, height_text;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
@@ -364,7 +363,7 @@ CameraDesc read_camera(Field &field) {
             camera.fov_degrees = member.number_keeping(fov_text);
             if (!(camera.fov_degrees > 0 && camera.fov_degrees < 180)) member.fail("must be > 0 and < 180");
             break;
-        case kProjection: camera.projection = Projection(member.choice(projections)); break;
+        case kProjection: camera.projection = Projection(member.choice(scene_keys::kProjections)); break;
         case kHeight: camera.height = member.positive_coordinate_keeping(height_text); break;
         }
     });
@@ -407,8 +406,6 @@ LightDesc read_light(Field &field) {
     constexpr std::size_t kDirection = index(known, "direction"), kColor = index(known, "color"),
                           kSpace = index(known, "space"), kPosition = index(known, "position"),
                           kFalloff = index(known, "falloff");
-    static constexpr Keys<2> spaces{"world", "camera"};
-    static constexpr Keys<2> falloffs{"none", "inverse_square"};
     LightDesc light;
     std::string_view position_text, falloff_text;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
@@ -418,9 +415,9 @@ LightDesc read_light(Field &field) {
             if (light.direction == glm::vec3(0)) member.fail("must not be the zero vector");
             break;
         case kColor: light.color = member.vec3(&Field::color_component); break;
-        case kSpace: light.space = LightSpace(member.choice(spaces)); break;
+        case kSpace: light.space = LightSpace(member.choice(scene_keys::kLightSpaces)); break;
         case kPosition: light.position = member.vec3_keeping(position_text, &Field::coordinate); break;
-        case kFalloff: falloff_text = member.text(); light.falloff = Falloff(member.choice(falloffs)); break;
+        case kFalloff: falloff_text = member.text(); light.falloff = Falloff(member.choice(scene_keys::kFalloffs)); break;
         }
     });
     light.positional = (seen & (1u << kPosition)) != 0;
@@ -499,7 +496,8 @@ void read_background(Field &field, Scene &scene) {
         scene.background = field.vec3(&Field::color_component);
         return;
     }
-    if (!field.is_string() || field.string() != "transparent") field.fail("must be an array of 3 numbers or \"transparent\"");
+    if (!field.is_string() || field.string() != scene_keys::kTransparent)
+        field.fail("must be an array of 3 numbers or \"" + std::string(scene_keys::kTransparent) + "\"");
     scene.transparent = true;
 }
 

@@ -24,6 +24,13 @@ inline constexpr Keys<2> kMaterial{"specular", "shininess"};
 inline constexpr Keys<3> kFog{"start", "end", "color"};
 inline constexpr Keys<6> kCylinder{"base", "top", "radius", "color", "caps", "specular"};
 
+// The strings a key may hold, each at the position of its value in scene.h's enum:
+// the loader reads the position as the value, the writer writes the value's string.
+inline constexpr Keys<2> kProjections{"perspective", "orthographic"};  // Projection
+inline constexpr Keys<2> kLightSpaces{"world", "camera"};              // LightSpace
+inline constexpr Keys<2> kFalloffs{"none", "inverse_square"};          // Falloff
+inline constexpr std::string_view kTransparent = "transparent";        // the one string "background" may be
+
 // The position of `name` in `keys`, for a switch over the keys read. A name missing
 // from the table is not a constant expression, so a misspelt key does not compile.
 template <std::size_t N>

@@ -43,6 +43,14 @@ void append_key(std::string &out, std::string_view name) {
     out += "\": ";
 }
 
+// A value that is one of the table's strings. Appended, not "\"" + ...: gcc 12 warns of
+// an overlap there that is none.
+std::string quoted(std::string_view text) {
+    std::string result = "\"";
+    result += text;
+    return result += '"';
+}
+
 // A member of the top level, on a line of its own.
 void append_top_key(std::string &out, std::string_view name) {
     out += "  ";
@@ -68,7 +76,7 @@ void append_camera(std::string &out, const CameraDesc &c) {
     append_member(out, key(keys::kCamera, "target"), c.target);
     append_member(out, key(keys::kCamera, "up"), c.up);
     if (c.projection == Projection::orthographic) {
-        append_member(out, key(keys::kCamera, "projection"), "\"orthographic\"");
+        append_member(out, key(keys::kCamera, "projection"), quoted(keys::kProjections[std::size_t(c.projection)]));
         append_member(out, key(keys::kCamera, "height"), c.height);
     } else {
         append_member(out, key(keys::kCamera, "fov"), c.fov_degrees);
@@ -93,13 +101,14 @@ void append_lights(std::string &out, const std::vector<LightDesc> &lights) {
         const LightDesc &l = lights[i];
         if (l.positional) {
             append_member(out, key(keys::kLight, "position"), l.position, true);
-            if (l.falloff == Falloff::inverse_square)
-                append_member(out, key(keys::kLight, "falloff"), "\"inverse_square\"");
+            if (l.falloff != Falloff::none)
+                append_member(out, key(keys::kLight, "falloff"), quoted(keys::kFalloffs[std::size_t(l.falloff)]));
         } else {
             append_member(out, key(keys::kLight, "direction"), l.direction, true);
         }
         append_member(out, key(keys::kLight, "color"), l.color);
-        if (lights[i].space == LightSpace::camera) append_member(out, key(keys::kLight, "space"), "\"camera\"");
+        if (l.space != LightSpace::world)
+            append_member(out, key(keys::kLight, "space"), quoted(keys::kLightSpaces[std::size_t(l.space)]));
         out += '}';
     }
     out += lights.empty() ? "],\n" : "\n  ],\n";
@@ -156,7 +165,7 @@ std::string scene_json(const Scene &scene) {
     if (scene.has_camera) append_camera(out, scene.camera);
     append_image(out, scene.image);
     append_top_key(out, key(keys::kScene, "background"));
-    if (scene.transparent) out += "\"transparent\"";
+    if (scene.transparent) out += quoted(keys::kTransparent);
     else append_vec3(out, scene.background);
     out += ",\n";
     append_top_key(out, key(keys::kScene, "ambient"));

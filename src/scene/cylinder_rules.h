@@ -2,8 +2,8 @@
 // (scene_file.cpp), arrays handed to the API (api/cylinder_arrays.cpp) or an imported
 // table or neuron (import/fields.cpp). Each source words where the value sits in its
 // own way; what is wrong with it comes from here, so the sources cannot drift apart.
-// Each function returns nullptr when the value passes, else the problem, worded to
-// follow the field's name ("must be > 0").
+// Each check returns nullptr when the value passes, else the problem, worded to follow
+// the field's name ("must be > 0").
 #pragma once
 
 #include <cfloat>
@@ -33,9 +33,9 @@ inline const char *float_range(double x) {
     return std::abs(x) <= FLT_MAX ? nullptr : "must be within float range";
 }
 
-// |x| <= kMaxCoordinate once rounded to a float (1000000010 rounds to 1e9). Twice the
-// limit is checked first, so that only a double that fits a float is rounded: any
-// double may be asked.
+// What coordinate() and radius_range() share: |x| <= kMaxCoordinate once rounded to a
+// float (1000000010 rounds to 1e9). Twice the limit is checked first, so that only a
+// double that fits a float is rounded: any double may be asked.
 inline bool rounds_within_limit(double x) {
     return std::abs(x) <= 2 * kMaxCoordinate && std::abs(static_cast<float>(x)) <= kMaxCoordinate;
 }

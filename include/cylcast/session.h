@@ -144,6 +144,8 @@ public:
     RenderReport render_to_files(Scene &&scene, const RenderRequest &request, const std::string &path);
     // `cylcast check`, band by band.
     CheckResult check(const Scene &scene, Tolerance tolerance = Tolerance::automatic, const View &view = {});
+    // The same with the scene handed over, freed as soon as it is converted.
+    CheckResult check(Scene &&scene, Tolerance tolerance = Tolerance::automatic, const View &view = {});
     // `cylcast convert`: the scene as it would be rendered (framed, viewed), as an
     // editable scene file (.json).
     void write_scene(const Scene &scene, const View &view, const std::filesystem::path &path);

@@ -52,7 +52,14 @@ void Session::check_output(const RenderRequest &request, const std::string &path
 
 CheckResult Session::check(const Scene &scene, Tolerance tolerance, const View &view) {
     const std::lock_guard<std::mutex> hold(state_->lock);
-    return guarded([&] { return state_->session.check(scene, tolerance, view); });
+    return guarded([&] { return state_->session.check(scene, false, tolerance, view); });
+}
+
+CheckResult Session::check(Scene &&scene, Tolerance tolerance, const View &view) {
+    const std::lock_guard<std::mutex> hold(state_->lock);
+    const Scene held = std::move(scene);
+    const bool only_reference = held.data_use_count() == 1;
+    return guarded([&] { return state_->session.check(held, only_reference, tolerance, view); });
 }
 
 void Session::write_scene(const Scene &scene, const View &view, const std::filesystem::path &path) {

@@ -344,10 +344,10 @@ struct CheckCommand {
 
     void run() {
         double load_ms = 0;
-        const api::Scene scene = flags.read(load_ms);
+        api::Scene scene = flags.read(load_ms);
         BarHook bar(!flags.quiet);
         api::Session session(flags.options(api::Backend::vulkan, bar));
-        const api::CheckResult r = session.check(scene, tolerance_of(), flags.view_of());
+        const api::CheckResult r = session.check(std::move(scene), tolerance_of(), flags.view_of());
         bar.finish();
         session.close();
         stop_if_interrupted();  // a check that wrote nothing yet stops on Ctrl-C to the end

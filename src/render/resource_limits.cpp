@@ -128,9 +128,11 @@ MemoryEstimate estimate_memory(std::uint64_t n, const ImageDesc &image, const Re
     const std::uint64_t builder = std::max({scene_bytes, pages(n * kBuildRefBytesPerCylinder) + nodes,
                                             2 * nodes + pages(n * sizeof(std::uint32_t))});
     e.build = kProcessBytes + vulkan + device + builder + wide;
-    e.render = kProcessBytes + kRenderBytes + vulkan + chunk + device + nodes + wide + band + held;
+    const std::uint64_t kept = shape.scene_held ? scene_bytes : 0;
+    e.render = kProcessBytes + kRenderBytes + vulkan + chunk + kept + device + nodes + wide + band + held;
     // The driver's libraries and heap outlive the renderer's scene.
-    e.encode = shape.image_channels == 0 || !shape.encodes ? 0 : kProcessBytes + kWriterBytes + vulkan + held + encoded;
+    e.encode = shape.image_channels == 0 || !shape.encodes ? 0
+                                                           : kProcessBytes + kWriterBytes + vulkan + kept + held + encoded;
     return e;
 }
 

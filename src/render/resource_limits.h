@@ -27,7 +27,7 @@ inline constexpr std::uint64_t kMiB = std::uint64_t(1) << 20;
 inline constexpr std::uint64_t kProcessBytes = 6 * kMiB;   // the program, its libraries and stacks (5 MiB measured)
 inline constexpr std::uint64_t kRenderBytes = 1 * kMiB;    // the render's threads and small allocations
 inline constexpr std::uint64_t kWriterBytes = 6 * kMiB;    // the writer's thread and the file's header
-inline constexpr std::uint64_t kVulkanBytes = 100 * kMiB;  // the loader, lavapipe, LLVM, the pipeline, the lane slots
+inline constexpr std::uint64_t kVulkanBytes = 112 * kMiB;  // the loader, lavapipe, LLVM, the pipeline, the lane slots
 inline constexpr std::uint64_t kParserBytes = 2 * kMiB;    // a thread's parser of 256 KiB chunks (scene_file.cpp)
 inline constexpr std::uint64_t kIndexBytesPerTextByte = 1; // simdjson's index of a file read in one piece
 inline constexpr std::uint64_t kSceneBytesPerCylinder = sizeof(CylinderDesc);
@@ -48,6 +48,7 @@ struct RenderShape {
     unsigned image_channels = 0;         // of the image held; 0: none (check)
     unsigned image_sample_bytes = 4;     // 1: 8-bit samples (a PNG's), 4: floats or ids
     bool encodes = true;                 // the image is encoded to a file (not the API's image)
+    bool scene_held = false;             // the scene's cylinders live on (a scene the caller keeps)
     bool png = true;                     // the image is encoded as a PNG, else a PFM
     bool vulkan = true;                  // a Vulkan renderer is made
     // The most pixels one Vulkan dispatch writes (vulkan_renderer.h: kChunkPixels): its

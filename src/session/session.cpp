@@ -71,7 +71,7 @@ std::optional<OutlineStyle> outline_style(const api::RenderRequest &request) {
 
 // What a render holds besides the scene (render/resource_limits.h).
 RenderShape shape_of(const api::RenderOptions &options, const api::RenderRequest &request,
-                     const api::Scene::Data &data, bool files, bool png) {
+                     const api::Scene::Data &data, bool files, bool png, bool consume) {
     const Aov aov = internal(request.aov);
     // Ids are written as 8-bit RGB, and handed over as one integer a pixel.
     const unsigned channels = aov == Aov::id ? (files ? 3u : 1u) : aov_channels(aov, data.scene.transparent);
@@ -82,6 +82,7 @@ RenderShape shape_of(const api::RenderOptions &options, const api::RenderRequest
             .image_channels = channels,
             .image_sample_bytes = bytes ? 1u : 4u,
             .encodes = files,
+            .scene_held = !consume,
             .png = files && png,
             .vulkan = options.backend != api::Backend::cpu,
             .vulkan_chunk_pixels = kChunkPixels,
@@ -240,7 +241,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     const Aov aov = internal(request.aov);
     const std::optional<OutlineStyle> outline = outline_style(request);
     SceneSettings settings = data.scene;
-    const RenderShape shape = shape_of(options_, request, data, files, png);
+    const RenderShape shape = shape_of(options_, request, data, files, png, consume);
     check_limits(data, settings, shape);
     if (files) check_aov_encoding(aov, png, request.preview, settings.transparent);
     if (aov != Aov::color) keep_centre_rays_only(settings);
@@ -346,11 +347,12 @@ void RenderSession::check_output(const api::RenderRequest &request, const std::s
     checked_output_ = path;
 }
 
-api::CheckResult RenderSession::check(const api::Scene &scene, api::Tolerance tolerance, const api::View &view) {
+api::CheckResult RenderSession::check(const api::Scene &scene, bool consume, api::Tolerance tolerance,
+                                      const api::View &view) {
     check_cancelled();
     const api::Scene::Data &data = scene.data();
     SceneSettings settings = data.scene;
-    const RenderShape shape{.band_rows = options_.band_rows, .bands_held = 2, .vulkan = true,
+    const RenderShape shape{.band_rows = options_.band_rows, .bands_held = 2, .scene_held = !consume, .vulkan = true,
                             .vulkan_chunk_pixels = kChunkPixels, .wide_layout = true,
                             .compares = true, .text_bytes = data.report.text_bytes, .chunked = data.report.chunked,
                             .threads = thread_count(options_.threads)};
@@ -365,7 +367,8 @@ api::CheckResult RenderSession::check(const api::Scene &scene, api::Tolerance to
     auto made = std::async(std::launch::async, [&]() -> std::unique_ptr<Renderer> {
         return vulkan ? nullptr : make_vulkan_for_check(options_, logs_);
     });
-    DeviceScene device = prepare_scene(settings, cylinders, nullptr, options_.threads, true, 0);
+    auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
+    DeviceScene device = prepare_scene(settings, cylinders, consumed, options_.threads, true, 0);
     if (!vulkan) vulkan = made.get();
     std::unique_ptr<Renderer> cpu = std::move(renderers_->asked[int(Backend::cpu)]);
     if (!cpu) cpu = registry_.make(Backend::cpu, renderers_->choice[int(Backend::cpu)]);

@@ -39,7 +39,7 @@ public:
     // Checks the request's files (a probe file made and removed beside the first);
     // remembered, so that the render of the same path does not probe again.
     void check_output(const api::RenderRequest &request, const std::string &path);
-    api::CheckResult check(const api::Scene &scene, api::Tolerance tolerance, const api::View &view);
+    api::CheckResult check(const api::Scene &scene, bool consume, api::Tolerance tolerance, const api::View &view);
     void write_scene(const api::Scene &scene, const api::View &view, const std::filesystem::path &path);
     // Frees the renderers; a RenderError if the validation layer reported anything
     // since the session began, their destruction included (leaks).

@@ -367,13 +367,14 @@ api::CheckResult RenderSession::check(const api::Scene &scene, bool consume, api
     auto made = std::async(std::launch::async, [&]() -> std::unique_ptr<Renderer> {
         return vulkan ? nullptr : make_vulkan_for_check(options_, logs_);
     });
+    const std::uint64_t count = cylinders.size();  // before they are consumed
     auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
     DeviceScene device = prepare_scene(settings, cylinders, consumed, options_.threads, true, 0);
     if (!vulkan) vulkan = made.get();
     std::unique_ptr<Renderer> cpu = std::move(renderers_->asked[int(Backend::cpu)]);
     if (!cpu) cpu = registry_.make(Backend::cpu, renderers_->choice[int(Backend::cpu)]);
     result.report.build_ms = watch.milliseconds();
-    result.report.memory_estimate = estimate_with(shape, cylinders.size(), settings.image, device);
+    result.report.memory_estimate = estimate_with(shape, count, settings.image, device);
     check_cancelled();
     result.exact = tolerance == api::Tolerance::exact ||
                    (tolerance == api::Tolerance::automatic && vulkan->bit_exact_with_cpu());

@@ -72,7 +72,7 @@ if(CYLCAST_FUZZ)
   target_link_libraries(scene_fuzz PRIVATE glm::glm nlohmann_json::nlohmann_json simdjson::simdjson ZLIB::ZLIB Threads::Threads)
   # The PNG and PFM readers of `diff` (image/image_file.cpp), stb's PNG decoder within.
   add_executable(image_fuzz tests/fuzz/image_fuzz.cpp src/image/image_file.cpp src/image/image.cpp
-                            src/image/output_file.cpp src/util/read_file.cpp src/util/huge_pages.cpp)
+                            src/util/output_file.cpp src/util/read_file.cpp src/util/huge_pages.cpp)
   target_include_directories(image_fuzz PRIVATE src include)
   target_compile_options(image_fuzz PRIVATE ${sanitizers} -fno-omit-frame-pointer)
   target_link_options(image_fuzz PRIVATE ${sanitizers})

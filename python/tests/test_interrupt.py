@@ -18,24 +18,29 @@ def native_call_line():
     return first + next(i for i, line in enumerate(lines) if "_cylcast.render(" in line)
 
 
-def interrupt_once_rendering(done):
-    """One SIGINT to this process, once the main thread is in the native render."""
+def thread_count():
+    return len(os.listdir("/proc/self/task"))
+
+
+def interrupt_once_rendering(done, threads_before):
+    """One SIGINT to this process, once the main thread is in the native render: at
+    the call's line, and with the module's render thread started, which only the
+    native call starts (a signal before it would stop the Python code around it)."""
     main, line = threading.main_thread().ident, native_call_line()
     while not done.is_set():
         frame = sys._current_frames().get(main)
-        if frame is not None and frame.f_code is cylcast.render.__code__ and frame.f_lineno == line:
-            break
+        in_call = frame is not None and frame.f_code is cylcast.render.__code__ and frame.f_lineno == line
+        if in_call and thread_count() > threads_before:
+            os.kill(os.getpid(), signal.SIGINT)
+            return
         done.wait(0.01)
-    # Past the call's first instructions: the render has begun, and it takes minutes.
-    if not done.wait(0.5):
-        os.kill(os.getpid(), signal.SIGINT)
 
 
 def test_ctrl_c_stops_a_long_render():
     # 2048 x 2048 pixels of 2048 samples: many minutes on any CPU, were it not stopped.
     scene = cylcast.Scene(*helix(200), width=2048, height=2048, spp=2048)
     done = threading.Event()
-    sender = threading.Thread(target=interrupt_once_rendering, args=(done,))
+    sender = threading.Thread(target=interrupt_once_rendering, args=(done, thread_count() + 1))
     sender.start()
     try:
         with pytest.raises(KeyboardInterrupt) as error:

@@ -24,12 +24,13 @@ void decode(const std::string &bytes, cylcast::FileFormat format, const std::str
         return;
     }
     if (image.width == 0 || image.height == 0) std::abort();
-    if (image.samples.size() != std::size_t(image.width) * image.height * image.channels) std::abort();
+    const std::size_t samples = std::size_t(image.width) * image.height * image.channels;
     if (format == cylcast::FileFormat::png) {
+        // 8-bit: every sample a byte, and no floats beside them.
         if (!image.eight_bit || image.channels < 1 || image.channels > 4) std::abort();
-        for (float v : image.samples)
-            if (!(v >= 0 && v <= 255 && v == float(int(v)))) std::abort();
-    } else if (image.eight_bit || (image.channels != 1 && image.channels != 3)) {
+        if (image.bytes.size() != samples || !image.samples.empty()) std::abort();
+    } else if (image.eight_bit || (image.channels != 1 && image.channels != 3) || image.samples.size() != samples ||
+               !image.bytes.empty()) {
         std::abort();
     }
 }

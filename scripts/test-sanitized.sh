@@ -20,7 +20,7 @@ cmake --build build-asan -j"$jobs"
 ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE large
 
 # ThreadSanitizer, on the tests that render on several threads at once (named
-# *Concurrent*, in vulkan_test and api_test): only those two binaries are built, to
+# *Concurrent*, in vulkan_test and session_test): only those two binaries are built, to
 # keep CI's two cores within its time. Any report fails the run (exitcode), and
 # tests/tsan.supp may name only third-party libraries, each with its reason.
 export TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp:halt_on_error=1:exitcode=66:second_deadlock_stack=1"

@@ -64,7 +64,7 @@ std::vector<api::Scene> four_scenes() {
 bool same_bits(const api::Image &a, const api::Image &b) {
     return a.width == b.width && a.height == b.height && a.channels == b.channels && a.ids == b.ids &&
            a.values.size() == b.values.size() &&
-           std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float)) == 0;
+           (a.values.empty() || std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float)) == 0);
 }
 
 api::RenderOptions on(api::Backend backend) {

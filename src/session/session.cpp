@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <future>
+#include <mutex>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -140,7 +141,11 @@ private:
 // A renderer that may still be running may read the scene's arrays where they lie
 // (lavapipe imports them): they go with it, never freed.
 void keep_for(const Renderer &renderer, DeviceScene scene) {
-    if (renderer.may_still_be_running()) (void)new DeviceScene(std::move(scene));
+    if (!renderer.may_still_be_running()) return;
+    static std::mutex lock;
+    static auto *kept = new std::vector<DeviceScene>;  // never freed, on purpose, and reachable
+    const std::lock_guard<std::mutex> hold(lock);
+    kept->push_back(std::move(scene));
 }
 
 // What Ctrl-C leaves of a turntable: the frames written before it, and no partial one.

@@ -266,12 +266,12 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     const int slot = int(internal(options_.backend));
     std::unique_ptr<Renderer> renderer = std::move(renderers_->asked[slot]);
     BackendChoice &choice = renderers_->choice[slot];
-    auto made = std::async(std::launch::async, [&]() -> std::unique_ptr<Renderer> {
-        return renderer ? nullptr : registry_.make(internal(options_.backend), choice);
-    });
+    // A renderer made on a thread of its own: Vulkan's set-up (0.1-0.3 s) beside the build.
+    std::future<std::unique_ptr<Renderer>> made;
+    if (!renderer) made = std::async(std::launch::async, [&] { return registry_.make(internal(options_.backend), choice); });
     auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
     DeviceScene device = prepare_scene(settings, cylinders, consumed, options_.threads, false, reach);
-    if (!renderer) renderer = made.get();
+    if (made.valid()) renderer = made.get();
     if (!choice.warning.empty()) warn(api::Warning::backend, std::exchange(choice.warning, ""));
     if (renderer->walks_wide_layout()) add_wide_layout(device);
     report.build_ms = watch.milliseconds();
@@ -369,13 +369,14 @@ api::CheckResult RenderSession::check(const api::Scene &scene, bool consume, api
     api::CheckResult result;
     Stopwatch watch;
     std::unique_ptr<Renderer> vulkan = std::move(renderers_->asked[int(Backend::vulkan)]);
-    auto made = std::async(std::launch::async, [&]() -> std::unique_ptr<Renderer> {
-        return vulkan ? nullptr : make_vulkan_for_check(options_, logs_);
+    std::future<std::unique_ptr<Renderer>> made;
+    if (!vulkan) made = std::async(std::launch::async, [&]() -> std::unique_ptr<Renderer> {
+        return make_vulkan_for_check(options_, logs_);
     });
     const std::uint64_t count = cylinders.size();  // before they are consumed
     auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
     DeviceScene device = prepare_scene(settings, cylinders, consumed, options_.threads, true, 0);
-    if (!vulkan) vulkan = made.get();
+    if (made.valid()) vulkan = made.get();
     std::unique_ptr<Renderer> cpu = std::move(renderers_->asked[int(Backend::cpu)]);
     if (!cpu) cpu = registry_.make(Backend::cpu, renderers_->choice[int(Backend::cpu)]);
     result.report.build_ms = watch.milliseconds();

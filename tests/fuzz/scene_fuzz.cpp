@@ -12,6 +12,7 @@
 // rejects with another message, when it cuts the cylinders array into chunks (at a
 // size taken from the input, so that every cut is tried). Built by scripts/fuzz.sh
 // (-DCYLCAST_FUZZ=ON).
+#include <cctype>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -27,6 +28,7 @@
 #include "import/csv.h"
 #include "import/elements.h"
 #include "import/fields.h"
+#include "import/formats.h"
 #include "import/molecule.h"
 #include "import/swc.h"
 #include "scene/scene_file.h"
@@ -181,12 +183,23 @@ struct Reader {
     void (*fuzz)(std::string_view text);
 };
 
+// The extension table of import/formats.h, with the text as a file name: a name and
+// the same name in upper case go to the same reader, or to none, and never throw.
+void fuzz_file_name(std::string_view text) {
+    std::string upper(text);
+    for (char &c : upper) c = char(std::toupper(static_cast<unsigned char>(c)));
+    const std::optional<cylcast::NamedFormat> a = cylcast::format_of(std::string(text)), b = cylcast::format_of(upper);
+    if (a.has_value() != b.has_value()) std::abort();
+    if (a && (a->format != b->format || a->gzipped != b->gzipped)) std::abort();
+}
+
 // The pieces the text and molecule importers share, read directly: the field readers
 // of import/fields.h must give a finite float within their range or a problem, and a
 // shown field must be printable ASCII of bounded length; the element table of
 // import/elements.h must give a colour within [0, 1] for any element number,
-// unknown ones included.
+// unknown ones included; and the file-name table (fuzz_file_name).
 void fuzz_fields(std::string_view text) {
+    fuzz_file_name(text);
     namespace f = cylcast::fields;
     float x = 0;
     if (f::coordinate(text, x) == nullptr && !(std::abs(x) <= cylcast::kMaxCoordinate)) std::abort();

@@ -162,7 +162,7 @@ struct FrameMaker {
     const api::RenderRequest &request;
     const std::optional<OutlineStyle> &outline;
     unsigned band_rows;
-    bool files, png;
+    bool png;
 
     template <class Append>
     bool bands_of(Renderer &renderer, const kernel::FrameParams &frame, Append append) const {
@@ -286,7 +286,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     report.cylinders = device.frame.cylinder_count;
     report.memory_estimate = estimate_with(shape, count, image_size, device);
 
-    const FrameMaker maker{request, outline, options_.band_rows, files, png};
+    const FrameMaker maker{request, outline, options_.band_rows, png};
     const kernel::FrameParams frame = device.frame;
     api::Progress progress{0, std::uint64_t(frame.width) * frame.height * views.size(), 0, unsigned(views.size()),
                            turntable};

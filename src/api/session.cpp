@@ -12,9 +12,25 @@ namespace cylcast::api {
 // One call at a time: the session's renderers and callbacks are not shared.
 struct Session::State {
     explicit State(const RenderOptions &options) : session(options) {}
+
+    template <class Work>
+    auto call(Work &&work) {
+        const std::lock_guard<std::mutex> hold(lock);
+        return guarded([&] { return work(session); });
+    }
+
     std::mutex lock;
     session::RenderSession session;
 };
+
+namespace {
+
+// A scene handed over may be consumed where the caller held its last copy.
+bool last_copy(const Scene &held) {
+    return held.data_use_count() == 1;
+}
+
+}  // namespace
 
 Session::Session(const RenderOptions &options)
     : state_(guarded([&] { return std::make_unique<State>(options); })) {}
@@ -23,8 +39,7 @@ Session::~Session() = default;
 
 RenderReport Session::render(const Scene &scene, const RenderRequest &request,
                              const std::function<void(unsigned k, Image &&image)> &frame) {
-    const std::lock_guard<std::mutex> hold(state_->lock);
-    return guarded([&] { return state_->session.render(scene, false, request, {frame, {}}); });
+    return state_->call([&](session::RenderSession &s) { return s.render(scene, false, request, {frame, {}}); });
 }
 
 Image Session::render(const Scene &scene, Aov aov, const View &view) {
@@ -34,42 +49,33 @@ Image Session::render(const Scene &scene, Aov aov, const View &view) {
 }
 
 RenderReport Session::render_to_files(const Scene &scene, const RenderRequest &request, const std::string &path) {
-    const std::lock_guard<std::mutex> hold(state_->lock);
-    return guarded([&] { return state_->session.render(scene, false, request, {{}, path}); });
+    return state_->call([&](session::RenderSession &s) { return s.render(scene, false, request, {{}, path}); });
 }
 
 RenderReport Session::render_to_files(Scene &&scene, const RenderRequest &request, const std::string &path) {
-    const std::lock_guard<std::mutex> hold(state_->lock);
     const Scene held = std::move(scene);
-    const bool only_reference = held.data_use_count() == 1;
-    return guarded([&] { return state_->session.render(held, only_reference, request, {{}, path}); });
+    return state_->call([&](session::RenderSession &s) { return s.render(held, last_copy(held), request, {{}, path}); });
 }
 
 void Session::check_output(const RenderRequest &request, const std::string &path) {
-    const std::lock_guard<std::mutex> hold(state_->lock);
-    guarded([&] { state_->session.check_output(request, path); });
+    state_->call([&](session::RenderSession &s) { s.check_output(request, path); });
 }
 
 CheckResult Session::check(const Scene &scene, Tolerance tolerance, const View &view) {
-    const std::lock_guard<std::mutex> hold(state_->lock);
-    return guarded([&] { return state_->session.check(scene, false, tolerance, view); });
+    return state_->call([&](session::RenderSession &s) { return s.check(scene, false, tolerance, view); });
 }
 
 CheckResult Session::check(Scene &&scene, Tolerance tolerance, const View &view) {
-    const std::lock_guard<std::mutex> hold(state_->lock);
     const Scene held = std::move(scene);
-    const bool only_reference = held.data_use_count() == 1;
-    return guarded([&] { return state_->session.check(held, only_reference, tolerance, view); });
+    return state_->call([&](session::RenderSession &s) { return s.check(held, last_copy(held), tolerance, view); });
 }
 
 void Session::write_scene(const Scene &scene, const View &view, const std::filesystem::path &path) {
-    const std::lock_guard<std::mutex> hold(state_->lock);
-    guarded([&] { state_->session.write_scene(scene, view, path); });
+    state_->call([&](session::RenderSession &s) { s.write_scene(scene, view, path); });
 }
 
 void Session::close() {
-    const std::lock_guard<std::mutex> hold(state_->lock);
-    guarded([&] { state_->session.close(); });
+    state_->call([](session::RenderSession &s) { s.close(); });
 }
 
 Image render(const Scene &scene, Aov aov, const RenderOptions &options) {

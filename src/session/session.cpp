@@ -138,6 +138,15 @@ private:
     Renderer &renderer_;
 };
 
+// What the report says of the frame rendered.
+void describe(api::RenderReport &report, const kernel::FrameParams &frame) {
+    report.width = frame.width;
+    report.height = frame.height;
+    report.samples = kernel::sample_count(frame);
+    report.lights = frame.light_count;
+    report.cylinders = frame.cylinder_count;
+}
+
 // A renderer that may still be running may read the scene's arrays where they lie
 // (lavapipe imports them): they go with it, never freed.
 void keep_for(const Renderer &renderer, DeviceScene scene) {
@@ -279,11 +288,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
 
     report.renderer = renderer->description();
     report.backend_choice = choice.why;
-    report.width = device.width();
-    report.height = device.height();
-    report.samples = kernel::sample_count(device.frame);
-    report.lights = device.frame.light_count;
-    report.cylinders = device.frame.cylinder_count;
+    describe(report, device.frame);
     report.memory_estimate = estimate_with(shape, count, image_size, device);
 
     const FrameMaker maker{request, outline, options_.band_rows, png};
@@ -424,11 +429,7 @@ api::CheckResult RenderSession::check(const api::Scene &scene, bool consume, api
                                r.stats.max_difference, r.stats.off_silhouette, r.pass});
     }
     result.report.renderer = result.vulkan;
-    result.report.width = device.width();
-    result.report.height = device.height();
-    result.report.samples = kernel::sample_count(device.frame);
-    result.report.lights = device.frame.light_count;
-    result.report.cylinders = device.frame.cylinder_count;
+    describe(result.report, device.frame);
     result.report.render_ms = result.vulkan_ms + result.cpu_ms;
     return result;
 }

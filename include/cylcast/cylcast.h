@@ -7,6 +7,7 @@
 // renderer's inside, which the library does not export.
 #pragma once
 
+#include "cylcast/distributed.h"
 #include "cylcast/error.h"
 #include "cylcast/export.h"
 #include "cylcast/image.h"

@@ -64,6 +64,14 @@ struct LoadOptions {
     std::optional<int> spp;
     bool transparent = false;      // --transparent: alpha is each pixel's coverage
     unsigned threads = 0;          // parse a large scene file on this many threads (0: one a core)
+    // Read only share `index` of `count` of the cylinders: those of scene-file index
+    // [n * index / count, n * (index + 1) / count), each keeping its index. A scene
+    // file is streamed and an HDF5 table read by hyperslab, so no process holds the
+    // whole file; other formats are read whole and cut. For split_scene.
+    struct Share {
+        unsigned index = 0;
+        unsigned count = 1;
+    } share;
 };
 
 // A validated scene, cheap to copy (its cylinders are shared, never changed).

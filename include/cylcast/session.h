@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "cylcast/distributed.h"
 #include "cylcast/error.h"
 #include "cylcast/export.h"
 #include "cylcast/image.h"
@@ -58,6 +59,10 @@ struct RenderOptions {
     std::function<void(const Progress &)> progress;
     // Where warnings go; without it, to stderr as "cylcast: warning: TEXT".
     std::function<void(const Warning &)> warning;
+    // The scene split (distributed.h): the scene rendered is this rank's share
+    // (split_scene), every rank makes the same calls, and rank 0 alone writes files or
+    // hands frames over. Not owned; it must outlive the session's renders.
+    Exchange *exchange = nullptr;
 };
 
 // Where the eye is: the scene's camera (or the framing of a scene without one), seen
@@ -84,6 +89,16 @@ struct RenderRequest {
     double orbit_degrees = 360;
     std::optional<Outline> outline;  // color only
     bool preview = false;            // files: the id AOV's false colours
+    // A turntable's frames to make, first to last (from 0, inclusive): a job array's
+    // share, each frame the bytes it has in the whole turntable.
+    std::optional<std::array<unsigned, 2>> frame_range;
+    // The frames split (distributed.h): asked before each frame, the frame to make next
+    // (within frame_range), or nothing when there is none left.
+    std::function<std::optional<unsigned>()> next_frame;
+    // The rows split, on the rank that encodes: asked for each band of each frame in
+    // order (band_plan), that band's records rendered elsewhere, or nothing to render
+    // it here.
+    std::function<std::optional<Band>(const BandSpec &spec)> band_source;
 };
 
 // What a render did, for a front end to report.
@@ -142,6 +157,11 @@ public:
     // The same with the scene handed over: where this was its last copy, its
     // cylinders are freed as soon as they are converted, which lowers the peak.
     RenderReport render_to_files(Scene &&scene, const RenderRequest &request, const std::string &path);
+    // The rows split, on a rank that renders for another: the bands `next` deals
+    // (nothing: done), each handed to `done` as it is rendered. The scene is built once.
+    RenderReport render_bands(const Scene &scene, const RenderRequest &request,
+                              const std::function<std::optional<BandSpec>()> &next,
+                              const std::function<void(Band &&band)> &done);
     // `cylcast check`, band by band.
     CheckResult check(const Scene &scene, Tolerance tolerance = Tolerance::automatic, const View &view = {});
     // The same with the scene handed over, freed as soon as it is converted.

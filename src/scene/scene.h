@@ -97,6 +97,9 @@ struct SceneSettings {
 
 struct Scene : SceneSettings {
     LargeVector<CylinderDesc> cylinders;
+    // Each cylinder's index in the whole scene file, where this is a share of it
+    // (LoadOptions::share, split_scene); empty: its position.
+    LargeVector<std::uint32_t> indices;
 };
 
 // Limits the loader enforces, in one place so docs, tests and code agree.

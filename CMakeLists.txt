@@ -147,6 +147,8 @@ add_library(cylcast_core STATIC
   src/image/image_diff.cpp
   src/image/frame_compare.cpp
   src/image/outline.cpp
+  src/split/share.cpp
+  src/split/split_renderer.cpp
   src/session/backends.cpp
   src/session/images.cpp
   src/session/session.cpp)

@@ -120,15 +120,21 @@ void main() {
                 pixel_index = NO_PIXEL;
                 break;
             }
-            start_task(frame, task);
-            pixel.color = vec3(0.0);
-            pixel.depth = 0.0;
-            pixel.normal = vec3(0.0);
-            pixel.id = 0u;
-            pixel.coverage = 0u;
-            pixel.pad0 = 0u;
-            pixel.pad1 = 0u;
-            pixel.pad2 = 0u;
+            if (USES(FEATURE_RAYS) && frame.mode == MODE_RAYS) {
+                // The host wrote the query where its answer goes.
+                pixel = pixels[pixel_index];
+                start_query(frame, pixel, task);
+            } else {
+                start_task(frame, task);
+                pixel.color = vec3(0.0);
+                pixel.depth = 0.0;
+                pixel.normal = vec3(0.0);
+                pixel.id = 0u;
+                pixel.coverage = 0u;
+                pixel.pad0 = 0u;
+                pixel.pad1 = 0u;
+                pixel.pad2 = 0u;
+            }
         }
         uint band_pixel = dispatch.chunk_first + pixel_index;
         spent = run_pass(frame, band_pixel % frame.width, dispatch.first_row + band_pixel / frame.width, spent, budget,

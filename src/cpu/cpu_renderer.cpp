@@ -65,4 +65,26 @@ Frame CpuRenderer::render_rows(RowRange rows) {
     return frame;
 }
 
+// Queries are handed out a block at a time, as rows are.
+void CpuRenderer::answer(std::span<kernel::PixelOut> queries) {
+    constexpr std::size_t kBlock = 1024;
+    const DeviceScene &scene = *scene_;
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+        kernel::SceneData data = scene.data();
+        kernel::TraversalStack stack;
+        for (std::size_t first = next.fetch_add(kBlock); first < queries.size() && !control.cancelled();
+             first = next.fetch_add(kBlock)) {
+            const std::size_t end = std::min(queries.size(), first + kBlock);
+            for (std::size_t i = first; i < end; ++i) kernel::trace_query(data, stack, scene.frame, queries[i]);
+        }
+    };
+    {
+        std::vector<std::jthread> pool;
+        for (unsigned i = 1; i < threads_; ++i) pool.emplace_back(worker);
+        worker();
+    }
+    if (control.cancelled()) throw Cancelled();
+}
+
 }  // namespace cylcast

@@ -12,6 +12,7 @@ public:
     std::string description() const override;
     bool walks_wide_layout() const override { return true; }
     Frame render_rows(RowRange rows) override;
+    void answer(std::span<kernel::PixelOut> queries) override;
     void release_scene() override { scene_ = nullptr; }
 
 private:

@@ -98,7 +98,7 @@ struct FrameParams {
     vec3 fog_color;
     real fog_start;       // distance from the eye where the fog begins
     real fog_scale;       // 1 / (end - start), at most FOG_MAX_SCALE; 0: no fog
-    uint pad0;
+    uint mode;            // MODE_*
     uint pad1;
     uint pad2;
 };
@@ -110,7 +110,18 @@ const uint FEATURE_OCCLUSION = 1u;     // FrameParams.occlusion_rays > 0
 const uint FEATURE_HIGHLIGHTS = 2u;    // a material with a specular weight above 0
 const uint FEATURE_POINT_LIGHTS = 4u;  // a light that is not directional
 const uint FEATURE_FOG = 8u;           // FrameParams.fog_scale > 0
-const uint ALL_FEATURES = 15u;
+const uint FEATURE_RAYS = 16u;         // FrameParams.mode is MODE_RAYS
+const uint ALL_FEATURES = 31u;
+
+// What a "pixel" of a dispatch is (FrameParams.mode). MODE_IMAGE: a pixel of the
+// image, its samples, lights and occlusion rays (trace.h). MODE_RAYS: one ray query
+// of a batch that the host made and answers itself from (the scene split:
+// src/split/), held in PixelOut's place and answered there (trace.h: ray queries).
+const uint MODE_IMAGE = 0u;
+const uint MODE_RAYS = 1u;
+// A query's kind: the nearest hit, or whether anything blocks the ray within its reach.
+const uint QUERY_NEAREST = 0u;
+const uint QUERY_BLOCKED = 1u;
 
 // Shininess is a whole number, so that the power is a fixed run of products (shading.h).
 const uint MAX_SHININESS = 4096u;
@@ -237,7 +248,7 @@ static_assert(sizeof(FrameParams) == 192 && offsetof(FrameParams, background) ==
               offsetof(FrameParams, shadows) == 136 && offsetof(FrameParams, root) == 140 &&
               offsetof(FrameParams, occlusion_rays) == 144 && offsetof(FrameParams, transparent) == 156 &&
               offsetof(FrameParams, fog_color) == 160 && offsetof(FrameParams, fog_start) == 172 &&
-              offsetof(FrameParams, fog_scale) == 176);
+              offsetof(FrameParams, fog_scale) == 176 && offsetof(FrameParams, mode) == 180);
 static_assert(sizeof(BvhNode) == 32 && offsetof(BvhNode, first) == 12 && offsetof(BvhNode, hi) == 16 &&
               offsetof(BvhNode, count) == 28);
 static_assert(sizeof(DispatchParams) == 16 && offsetof(DispatchParams, step_budget) == 12);

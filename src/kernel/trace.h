@@ -94,21 +94,26 @@ INLINE void start_task(IN(FrameParams) frame, OUT(TaskState) task) {
     start_pass(frame, task);
 }
 
+// Aims the task at light task.light from the hit: the direction and distance to
+// walk, and Lambert's cosine there (0 behind the surface).
+INLINE real aim_light(SCENE_IN IN(Ray) camera, INOUT(TaskState) task) {
+    real distance;
+    vec3 to_light = towards_light(LIGHT(task.light), point_at(camera, task.hit_t), distance);
+    task.phase = PHASE_SHADOW;
+    task.reach = distance;
+    task.walk_dir = to_light;
+    end_walk(task);
+    return lambert(hit_facing(camera, task), to_light);
+}
+
 // Light task.light seen from the hit. Its cosine is 0, and no walk is needed, when
 // it lies behind the surface or the hit cylinder itself blocks it; a walk that meets
 // another cylinder before the light sets it to 0 too (visit_leaf).
 INLINE void start_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(TaskState) task) {
-    vec3 point = point_at(camera, task.hit_t);
-    real distance;
-    vec3 to_light = towards_light(LIGHT(task.light), point, distance);
-    task.phase = PHASE_SHADOW;
-    task.reach = distance;
-    task.walk_dir = to_light;
-    real cosine = lambert(hit_facing(camera, task), to_light);
-    bool self_blocked = frame.shadows != 0u &&
-                        blocks_itself(shape_of(CYLINDER(task.hit - 1u)), point, task.normal, to_light);
+    real cosine = aim_light(SCENE_ARG camera, task);
+    bool self_blocked = frame.shadows != 0u && blocks_itself(shape_of(CYLINDER(task.hit - 1u)),
+                                                             point_at(camera, task.hit_t), task.normal, task.walk_dir);
     task.cosine = self_blocked ? real(0) : cosine;
-    end_walk(task);
     if (task.cosine != real(0) && frame.shadows != 0u) {
         begin_walk(frame, task);
     }
@@ -130,19 +135,23 @@ INLINE void add_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(Task
     }
 }
 
+// Aims the task at occlusion ray task.occlusion_ray from the hit.
+INLINE void aim_occlusion_ray(IN(FrameParams) frame, uint px, uint py, IN(Ray) camera, INOUT(TaskState) task) {
+    task.phase = PHASE_OCCLUSION;
+    task.reach = frame.occlusion_reach;
+    task.walk_dir = occlusion_ray_dir(frame, px, py, camera, task);
+    end_walk(task);
+}
+
 // Occlusion ray task.occlusion_ray from the hit: open (cosine 1) until a cylinder
 // within occlusion_reach blocks it; one that enters the hit cylinder itself is
 // blocked at once, with no walk.
 INLINE void start_occlusion_ray(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray) camera,
                                 INOUT(TaskState) task) {
-    task.phase = PHASE_OCCLUSION;
-    task.reach = frame.occlusion_reach;
-    vec3 dir = occlusion_ray_dir(frame, px, py, camera, task);
-    task.walk_dir = dir;
+    aim_occlusion_ray(frame, px, py, camera, task);
     bool self_blocked = blocks_itself(shape_of(CYLINDER(task.hit - 1u)), point_at(camera, task.hit_t),
-                                      task.normal, dir);
+                                      task.normal, task.walk_dir);
     task.cosine = self_blocked ? real(0) : real(1);
-    end_walk(task);
     if (!self_blocked) {
         begin_walk(frame, task);
     }
@@ -176,9 +185,9 @@ INLINE vec3 sample_mean(IN(FrameParams) frame, vec3 sum, uint covered) {
     return sum / real(count);
 }
 
-// Shade the pass's sample, add it to the pixel's colour, write the AOVs from the
-// centre ray, and go on to the next pass.
-INLINE void resolve_pass(SCENE_IN IN(FrameParams) frame, INOUT(TaskState) task, INOUT(PixelOut) pixel) {
+// The pass's sample (its colour, where it is a colour sample) added to the pixel, and
+// the AOVs written from the centre ray.
+INLINE void record_pass(IN(FrameParams) frame, vec3 color, INOUT(TaskState) task, INOUT(PixelOut) pixel) {
     uint sample_index = sample_of_pass(frame, task.pass);
     bool hit_something = task.hit != 0u;
     if (writes_aovs(frame, sample_index)) {
@@ -187,7 +196,6 @@ INLINE void resolve_pass(SCENE_IN IN(FrameParams) frame, INOUT(TaskState) task, 
         pixel.normal = task.normal;
     }
     if (sample_index != SAMPLE_CENTRE) {
-        vec3 color = sample_color(SCENE_ARG frame, task);
         pixel.color = sample_index == 0u ? color : pixel.color + color;
         task.covered = task.covered + (hit_something ? 1u : 0u);
         pixel.coverage = task.covered;
@@ -195,6 +203,15 @@ INLINE void resolve_pass(SCENE_IN IN(FrameParams) frame, INOUT(TaskState) task, 
             pixel.color = sample_mean(frame, pixel.color, task.covered);
         }
     }
+}
+
+// Shade the pass's sample, add it to the pixel, and go on to the next pass.
+INLINE void resolve_pass(SCENE_IN IN(FrameParams) frame, INOUT(TaskState) task, INOUT(PixelOut) pixel) {
+    vec3 color = vec3(real(0));
+    if (sample_of_pass(frame, task.pass) != SAMPLE_CENTRE) {
+        color = sample_color(SCENE_ARG frame, task);
+    }
+    record_pass(frame, color, task, pixel);
     task.pass = task.pass + 1u;
     if (task.pass == pass_count(frame)) {
         task.phase = PHASE_DONE;
@@ -227,11 +244,56 @@ INLINE void finish_walk(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray
     }
 }
 
+// Ray queries (MODE_RAYS, FEATURE_RAYS): a ray the host made, held in its PixelOut
+// and answered there, walked as a camera ray (QUERY_NEAREST) or as a shadow ray
+// (QUERY_BLOCKED). The query: color the origin, normal the unit direction, depth
+// the reach of a blocked query, id the reordered index + 1 of the cylinder it
+// leaves (not tested; 0: none), coverage the kind.
+INLINE Ray query_ray(IN(PixelOut) query) {
+    Ray ray;
+    ray.origin = query.color;
+    ray.dir = query.normal;
+    return ray;
+}
+
+INLINE void start_query(IN(FrameParams) frame, IN(PixelOut) query, OUT(TaskState) task) {
+    start_task(frame, task);
+    if (query.coverage == QUERY_BLOCKED) {
+        task.phase = PHASE_SHADOW;
+        task.reach = query.depth;
+        task.hit = query.id;
+        task.cosine = real(1);
+    }
+}
+
+// The answer, in the query's place: for the nearest hit, id the scene-file index + 1
+// (0: none), depth its t, normal its normal and coverage its reordered index + 1;
+// for a blocked query, id 1 where something blocks the ray, else 0.
+INLINE void answer_query(INOUT(TaskState) task, INOUT(PixelOut) answer) {
+    if (task.phase == PHASE_NEAREST) {
+        bool hit_something = task.hit != 0u;
+        answer.id = hit_something ? task.hit_id + 1u : 0u;
+        answer.depth = hit_something ? task.hit_t : uintBitsToFloat(NO_HIT_DEPTH_BITS);
+        answer.normal = task.normal;
+        answer.coverage = task.hit;
+    } else {
+        answer.id = task.cosine == real(0) ? 1u : 0u;
+    }
+    task.phase = PHASE_DONE;
+}
+
 // One pass of run_task's loop: a few leaves' worth of the walk of the task's current
 // ray and, for a lane whose walk is over, the move to its next ray, without waiting
 // for the other lanes' walks. Returns `spent` with the pass's loop passes added (layout.h).
 INLINE uint run_pass(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint spent, uint budget,
                      INOUT(TaskState) task, INOUT(PixelOut) pixel) {
+    if (USES(FEATURE_RAYS) && frame.mode == MODE_RAYS) {
+        spent = spent + walk_pass(SCENE_ARG query_ray(pixel), budget - spent, task) + WALK_PASS_OVERHEAD;
+        if (task.node == NO_NODE) {
+            answer_query(task, pixel);
+        }
+        return spent;
+    }
     Ray camera = camera_ray_of_pass(frame, px, py, task.pass);
     Ray ray = walked_ray(camera, task);
     spent = spent + walk_pass(SCENE_ARG ray, budget - spent, task) + WALK_PASS_OVERHEAD;
@@ -250,6 +312,15 @@ INLINE uint run_task(SCENE_IN IN(FrameParams) frame, uint px, uint py, uint budg
         spent = run_pass(SCENE_ARG frame, px, py, spent, budget, task, pixel);
     }
     return spent;
+}
+
+// A whole query, start to end: the CPU backend.
+INLINE void trace_query(SCENE_IN IN(FrameParams) frame, INOUT(PixelOut) query) {
+    TaskState task;
+    start_query(frame, query, task);
+    while (task.phase != PHASE_DONE) {
+        run_task(SCENE_ARG frame, 0u, 0u, 0xffffffffu, task, query);
+    }
 }
 
 // A whole pixel, start to end: the CPU backend and the tests.

@@ -132,6 +132,10 @@ float largest_coordinate(glm::vec3 v) {
     return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
 }
 
+float origin_reach(const CylinderDesc &c) {
+    return std::max(largest_coordinate(c.base) + c.radius, largest_coordinate(c.top) + c.radius);
+}
+
 // Where camera rays start: the eye, or anywhere on an orthographic camera's image
 // rectangle, whose largest coordinate is at one of its corners.
 float origin_reach(const kernel::CameraRays &rays, unsigned width, unsigned height) {
@@ -147,14 +151,15 @@ float origin_reach(const kernel::CameraRays &rays, unsigned width, unsigned heig
 // Rays start at the eye or at a hit, anywhere on a cylinder (within its radius of the
 // axis' ends' coordinates), so boxes are padded for the largest of those.
 void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders,
-                     LargeVector<CylinderDesc> *consumed, unsigned threads, bool wide_layout, float reach,
-                     DeviceScene &out) {
+                     const LargeVector<std::uint32_t> &indices, LargeVector<CylinderDesc> *consumed, unsigned threads,
+                     bool wide_layout, float reach, DeviceScene &out) {
     out.cylinders.reserve(cylinders.size());
     MaterialTable materials(scene.material.specular);
     for (std::size_t i = 0; i < cylinders.size(); ++i) {
         const CylinderDesc &c = cylinders[i];
-        out.cylinders.push_back(device_cylinder(c, std::uint32_t(i), materials.entry(c, i)));
-        reach = std::max({reach, largest_coordinate(c.base) + c.radius, largest_coordinate(c.top) + c.radius});
+        const std::uint32_t index = indices.empty() ? std::uint32_t(i) : indices[i];
+        out.cylinders.push_back(device_cylinder(c, index, materials.entry(c, index)));
+        reach = std::max(reach, origin_reach(c));
     }
     out.materials = materials.weights();
     if (consumed != nullptr) release(*consumed);
@@ -199,6 +204,7 @@ void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const Ligh
 
 std::uint32_t scene_features(const DeviceScene &scene) {
     const kernel::FrameParams &f = scene.frame;
+    if (f.mode == kernel::MODE_RAYS) return kernel::FEATURE_RAYS;  // the host shades (src/split/)
     std::uint32_t features = 0;
     if (f.occlusion_rays > 0) features |= kernel::FEATURE_OCCLUSION;
     if (f.fog_scale != 0) features |= kernel::FEATURE_FOG;
@@ -220,11 +226,15 @@ std::vector<std::uint32_t> light_texels(const DeviceScene &scene) {
 }
 
 DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout, float reach) {
-    return prepare_scene(scene, scene.cylinders, &scene.cylinders, threads, wide_layout, reach);
+    return prepare_scene(scene, scene.cylinders, scene.indices, &scene.cylinders, threads, wide_layout, reach);
 }
 
 DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &cylinders,
-                          LargeVector<CylinderDesc> *consumed, unsigned threads, bool wide_layout, float reach) {
+                          const LargeVector<std::uint32_t> &indices, LargeVector<CylinderDesc> *consumed,
+                          unsigned threads, bool wide_layout, float reach) {
+    if (!indices.empty() && indices.size() != cylinders.size()) {
+        throw std::logic_error("a share's indices do not match its cylinders");
+    }
     if (!scene.has_camera) frame_scene(scene, cylinders, {});
     DeviceScene out;
     kernel::FrameParams &f = out.frame;
@@ -236,7 +246,9 @@ DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &
     f.shininess = unsigned(scene.material.shininess);
     // The bounds are a pass over every cylinder: made only for what follows them.
     const bool automatic_reach = scene.occlusion.samples > 0 && scene.occlusion.distance <= 0;
-    if (automatic_reach || (scene.fog.enabled && scene.fog.automatic)) out.bounds = bounding_sphere(cylinders);
+    if (automatic_reach || (scene.fog.enabled && scene.fog.automatic)) {
+        out.bounds = scene.whole ? scene.whole->bounds : bounding_sphere(cylinders);
+    }
     out.fog = scene.fog;
     f.occlusion_rays = unsigned(scene.occlusion.samples);
     f.occlusion_reach = automatic_reach ? float(out.bounds.radius * kAutomaticOcclusionShare)
@@ -247,7 +259,8 @@ DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &
     set_view(out, scene.camera, scene.lights);
 
     reach = std::max(reach, ray_origin_reach(scene.camera, scene.image));
-    build_hierarchy(scene, cylinders, consumed, threads, wide_layout, reach, out);
+    if (scene.whole) reach = std::max(reach, scene.whole->reach);  // rays from other shares' hits
+    build_hierarchy(scene, cylinders, indices, consumed, threads, wide_layout, reach, out);
     f.node_count = unsigned(out.nodes.size());
     f.root = out.nodes.empty() ? kernel::NO_NODE : kernel::node_ref(out.nodes[0]);
     return out;

@@ -50,10 +50,14 @@ void keep_centre_rays_only(SceneSettings &scene);
 // for rays that start at coordinates up to `reach` (ray_origin_reach), and at least
 // for the scene's own camera: a turntable passes the largest of all its frames.
 DeviceScene prepare_scene(Scene scene, unsigned threads = 0, bool wide_layout = true, float reach = 0);
-// The same from the settings and the cylinders apart; `consumed`, where given (the
+// The same from the settings and the cylinders apart (with a share's scene-file
+// indices: Scene::indices); `consumed`, where given (the
 // cylinders themselves, which nothing reads after), is freed once converted.
 DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &cylinders,
-                          LargeVector<CylinderDesc> *consumed, unsigned threads, bool wide_layout, float reach);
+                          const LargeVector<std::uint32_t> &indices, LargeVector<CylinderDesc> *consumed,
+                          unsigned threads, bool wide_layout, float reach);
+// The largest coordinate of a ray that starts on the cylinder (at a hit).
+float origin_reach(const CylinderDesc &cylinder);
 // The largest coordinate of any camera ray's origin under `camera`.
 float ray_origin_reach(const CameraDesc &camera, const ImageDesc &image);
 // Another view of the same cylinders: the camera and the lights (lights in the

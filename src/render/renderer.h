@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 
 #include "frame/frame.h"
@@ -57,6 +58,9 @@ public:
     }
     // Rows of the scene set.
     virtual Frame render_rows(RowRange rows) = 0;
+    // Ray queries against the scene set, whose frame is in MODE_RAYS, each answered in
+    // its place (kernel/trace.h: ray queries). Progress is not reported.
+    virtual void answer(std::span<kernel::PixelOut> queries) = 0;
     Frame render(const DeviceScene &scene) {
         set_scene(scene);
         return render_rows({0, frame_.height});

@@ -22,24 +22,30 @@ std::string degrees_text(double degrees) {
 
 }  // namespace
 
-// The centre of the cylinders' box, and the farthest end from it plus that
-// cylinder's radius: no point of a cylinder lies farther than its ends' distance
-// plus its radius.
-BoundingSphere bounding_sphere(const LargeVector<CylinderDesc> &cylinders) {
-    if (cylinders.empty()) return {};
-    glm::dvec3 lo(INFINITY), hi(-INFINITY);
+BoundingBox bounding_box(const LargeVector<CylinderDesc> &cylinders) {
+    BoundingBox box;
     for (const CylinderDesc &c : cylinders) {
         const double r = c.radius;
-        lo = glm::min(lo, glm::min(glm::dvec3(c.base), glm::dvec3(c.top)) - r);
-        hi = glm::max(hi, glm::max(glm::dvec3(c.base), glm::dvec3(c.top)) + r);
+        box.lo = glm::min(box.lo, glm::min(glm::dvec3(c.base), glm::dvec3(c.top)) - r);
+        box.hi = glm::max(box.hi, glm::max(glm::dvec3(c.base), glm::dvec3(c.top)) + r);
     }
-    BoundingSphere sphere{(lo + hi) * 0.5, 0};
+    return box;
+}
+
+double farthest_from(const glm::dvec3 &centre, const LargeVector<CylinderDesc> &cylinders) {
+    double radius = 0;
     for (const CylinderDesc &c : cylinders) {
-        const double ends = std::max(glm::length(glm::dvec3(c.base) - sphere.centre),
-                                     glm::length(glm::dvec3(c.top) - sphere.centre));
-        sphere.radius = std::max(sphere.radius, ends + double(c.radius));
+        const double ends = std::max(glm::length(glm::dvec3(c.base) - centre), glm::length(glm::dvec3(c.top) - centre));
+        radius = std::max(radius, ends + double(c.radius));
     }
-    return sphere;
+    return radius;
+}
+
+BoundingSphere bounding_sphere(const LargeVector<CylinderDesc> &cylinders) {
+    if (cylinders.empty()) return {};
+    const BoundingBox box = bounding_box(cylinders);
+    const glm::dvec3 centre = box.centre();
+    return {centre, farthest_from(centre, cylinders)};
 }
 
 CameraDesc framing_camera(const BoundingSphere &sphere, const ImageDesc &image, Projection projection) {
@@ -100,7 +106,10 @@ CameraDesc orthographic_view(const CameraDesc &camera) {
 
 CameraDesc base_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, bool orthographic) {
     const Projection projection = orthographic ? Projection::orthographic : Projection::perspective;
-    if (!scene.has_camera) return framing_camera(bounding_sphere(cylinders), scene.image, projection);
+    if (!scene.has_camera) {
+        const BoundingSphere sphere = scene.whole ? scene.whole->bounds : bounding_sphere(cylinders);
+        return framing_camera(sphere, scene.image, projection);
+    }
     return orthographic ? orthographic_view(scene.camera) : scene.camera;
 }
 

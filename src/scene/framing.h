@@ -5,18 +5,24 @@
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <cmath>
 #include <optional>
 
 #include "scene/scene.h"
 
 namespace cylcast {
 
-// A sphere holding every cylinder whole, caps and rims included.
-struct BoundingSphere {
-    glm::dvec3 centre{0};
-    double radius = 1;  // of an empty scene: a unit sphere at the origin
-};
+// The centre of the cylinders' box, and the farthest end from it plus that
+// cylinder's radius: no point of a cylinder lies farther than its ends' distance
+// plus its radius (scene.h: BoundingSphere). A scene split makes the same from its
+// shares' boxes and distances (split/share.cpp).
 BoundingSphere bounding_sphere(const LargeVector<CylinderDesc> &cylinders);
+struct BoundingBox {
+    glm::dvec3 lo{INFINITY}, hi{-INFINITY};  // empty
+    glm::dvec3 centre() const { return (lo + hi) * 0.5; }
+};
+BoundingBox bounding_box(const LargeVector<CylinderDesc> &cylinders);
+double farthest_from(const glm::dvec3 &centre, const LargeVector<CylinderDesc> &cylinders);
 
 // The field of view of a framed perspective camera: narrow enough that long shapes
 // keep their proportions, as molecular viewers do.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <glm/vec3.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,20 @@ struct FogDesc {
     glm::vec3 color{0, 0, 0};
 };
 
+// A sphere holding every cylinder whole, caps and rims included (scene/framing.h).
+struct BoundingSphere {
+    glm::dvec3 centre{0};
+    double radius = 1;  // of an empty scene: a unit sphere at the origin
+};
+
+// What a share of a scene (split_scene) takes from the whole: its bounding sphere, for
+// the framing, the fog and the occlusion's reach, and the largest coordinate a ray
+// can start at, for the boxes' padding (frame_setup.cpp: build_hierarchy).
+struct WholeScene {
+    BoundingSphere bounds;
+    float reach = 0;
+};
+
 // Everything but the cylinders: small, copied freely (a render copies it to frame it).
 struct SceneSettings {
     CameraDesc camera;
@@ -93,6 +108,7 @@ struct SceneSettings {
     FogDesc fog;
     std::vector<LightDesc> lights;
     bool shadows = true;
+    std::optional<WholeScene> whole;  // where this is a share of a scene (split_scene)
 };
 
 struct Scene : SceneSettings {

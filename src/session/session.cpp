@@ -20,6 +20,7 @@
 #include "session/backends.h"
 #include "session/conversions.h"
 #include "session/images.h"
+#include "split/split_renderer.h"
 #include "util/error.h"
 #include "util/output_file.h"
 #include "util/stopwatch.h"
@@ -217,7 +218,11 @@ RenderSession::~RenderSession() {
     }
 }
 
+// A scene split's other ranks see a share: rank 0 speaks for the whole.
+bool RenderSession::speaks() const { return options_.exchange == nullptr || options_.exchange->rank() == 0; }
+
 void RenderSession::warn(api::Warning::Kind kind, const std::string &text) const {
+    if (!speaks()) return;
     const api::Warning warning{kind, text};
     if (options_.warning) {
         options_.warning(warning);
@@ -250,7 +255,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     const api::Scene::Data &data = scene.data();
     const bool files = !output.path.empty();
     const bool turntable = request.frames > 0;
-    if (files && output.path != checked_output_) check_output(request, output.path);
+    if (files && speaks() && output.path != checked_output_) check_output(request, output.path);
     const bool png = files && file_format(turntable ? frame_file_path(output.path, 0) : output.path) == FileFormat::png;
     const Aov aov = internal(request.aov);
     const std::optional<OutlineStyle> outline = outline_style(request);
@@ -279,10 +284,14 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     std::future<std::unique_ptr<Renderer>> made;
     if (!renderer) made = std::async(std::launch::async, [&] { return registry_.make(internal(options_.backend), choice); });
     auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
-    DeviceScene device = prepare_scene(settings, cylinders, consumed, options_.threads, false, reach);
+    DeviceScene device = prepare_scene(settings, cylinders, data.scene.indices, consumed, options_.threads, false, reach);
     if (made.valid()) renderer = made.get();
     if (!choice.warning.empty()) warn(api::Warning::backend, std::exchange(choice.warning, ""));
     if (renderer->walks_wide_layout()) add_wide_layout(device);
+    if (options_.exchange != nullptr) {
+        prepare_for_split(device);
+        renderer = std::make_unique<SplitRenderer>(std::move(renderer), *options_.exchange);
+    }
     report.build_ms = watch.milliseconds();
     check_cancelled();
 
@@ -325,6 +334,10 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
                 renderer->release_scene();
                 device = DeviceScene{};
             }
+            if (!speaks()) {  // its frame is rank 0's, which hands it over
+                ++report.frames_written;
+                continue;
+            }
             if (!files) {
                 output.images(k, std::move(*image));
                 ++report.frames_written;
@@ -344,6 +357,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
         discard(std::move(renderer));
         throw;
     }
+    if (auto *split = dynamic_cast<SplitRenderer *>(renderer.get())) renderer = split->release_inner();
     renderers_->asked[slot] = std::move(renderer);
     report.render_ms = watch.milliseconds() - report.build_ms - report.write_ms;
     return report;
@@ -380,7 +394,7 @@ api::CheckResult RenderSession::check(const api::Scene &scene, bool consume, api
     });
     const std::uint64_t count = cylinders.size();  // before they are consumed
     auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
-    DeviceScene device = prepare_scene(settings, cylinders, consumed, options_.threads, true, 0);
+    DeviceScene device = prepare_scene(settings, cylinders, data.scene.indices, consumed, options_.threads, true, 0);
     if (made.valid()) vulkan = made.get();
     std::unique_ptr<Renderer> cpu = std::move(renderers_->asked[int(Backend::cpu)]);
     if (!cpu) cpu = registry_.make(Backend::cpu, renderers_->choice[int(Backend::cpu)]);

@@ -47,6 +47,7 @@ public:
 
 private:
     struct Renderers;
+    bool speaks() const;
     void warn(api::Warning::Kind kind, const std::string &text) const;
     void check_cancelled() const;
     void check_validation() const;

@@ -470,6 +470,19 @@ const kernel::PixelOut *VulkanRenderer::read_back(std::uint32_t pixels) {
     return static_cast<const kernel::PixelOut *>(b.readback.mapped);
 }
 
+// A chunk's queries into the pixel buffer, where the shader reads them (render.comp):
+// written where it is mapped, else copied through a staging buffer.
+void VulkanRenderer::write_queries(std::span<const kernel::PixelOut> queries) {
+    SceneBuffers &b = *buffers_;
+    if (!staged_) {
+        std::memcpy(b.pixels.mapped, queries.data(), queries.size_bytes());
+        return;
+    }
+    Buffer staging = device_->create_buffer(std::min(queries.size_bytes(), kStagingBytes),
+                                            VK_BUFFER_USAGE_TRANSFER_SRC_BIT, "staging", Memory::staging);
+    copy_through(staging, queries.data(), queries.size_bytes(), b.pixels);
+}
+
 // One dispatch over an empty chunk: every lane finds no pixel and stops, so what it
 // costs is the driver's work on first use of the pipeline.
 void VulkanRenderer::warm_up() {
@@ -647,6 +660,20 @@ Frame VulkanRenderer::render_rows(RowRange rows) {
         timings_.readback += watch.milliseconds();
     }
     return frame;
+}
+
+void VulkanRenderer::answer(std::span<kernel::PixelOut> queries) {
+    if (!buffers_) throw RenderError("answer before set_scene");
+    refuse_if_stuck();
+    if (!warmed_up_) warm_up();
+    for (std::size_t first = 0; first < queries.size(); first += kChunkPixels) {
+        const std::span<kernel::PixelOut> chunk = queries.subspan(first, std::min(kChunkPixels, queries.size() - first));
+        write_queries(chunk);
+        kernel::DispatchParams d{};
+        d.chunk_pixels = std::uint32_t(chunk.size());
+        trace_chunk(d);
+        std::copy_n(read_back(d.chunk_pixels), chunk.size(), chunk.begin());
+    }
 }
 
 }  // namespace cylcast

@@ -42,6 +42,7 @@ public:
     // lavapipe reads the scene's large arrays where they lie (vk_context.h: import_buffer).
     bool holds_own_copy() const override { return !imported_; }
     Frame render_rows(RowRange rows) override;
+    void answer(std::span<kernel::PixelOut> queries) override;
     const VulkanTimings &timings() const { return timings_; }
     // lavapipe rounds every operation as IEEE single precision does and never fuses
     // a multiply-add: its frames match the CPU backend's bit for bit.
@@ -78,6 +79,7 @@ private:
     template <typename T>
     Buffer scene_array(const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what);
     const kernel::PixelOut *read_back(std::uint32_t pixels);
+    void write_queries(std::span<const kernel::PixelOut> queries);
     void warm_up();
     void record_dispatch(const kernel::DispatchParams &d);
     void submit_and_wait();

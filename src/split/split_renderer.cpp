@@ -1,0 +1,266 @@
+#include "split/split_renderer.h"
+
+#include <algorithm>
+#include <bit>
+#include <limits>
+#include <vector>
+
+#include "util/error.h"
+
+namespace cylcast {
+namespace {
+
+using kernel::PixelOut;
+using kernel::TaskState;
+
+constexpr std::uint64_t kNoHit = std::numeric_limits<std::uint64_t>::max();
+// The queries a block of pixels makes at most: 48 MiB of them.
+constexpr std::size_t kBlockQueries = std::size_t(1) << 20;
+
+std::uint32_t bits(float x) { return std::bit_cast<std::uint32_t>(x); }
+float real_of(std::uint32_t x) { return std::bit_cast<float>(x); }
+
+// A camera ray's answer as a key whose least over the ranks is the nearest hit, ties
+// to the lower index: t >= 0, whose bits order as the floats do (-0 as +0).
+std::uint64_t key_of(const PixelOut &answer) {
+    if (answer.id == 0) return kNoHit;
+    const std::uint32_t t = answer.depth == 0 ? 0u : bits(answer.depth);
+    return std::uint64_t(t) << 32 | (answer.id - 1);
+}
+
+PixelOut query(const kernel::Ray &ray, std::uint32_t kind, float reach = 0, std::uint32_t skip = 0) {
+    PixelOut q{};
+    q.color = ray.origin;
+    q.normal = ray.dir;
+    q.depth = reach;
+    q.id = skip;
+    q.coverage = kind;
+    return q;
+}
+
+void set_bit(std::vector<std::uint32_t> &words, std::size_t i) { words[i / 32] |= 1u << (i % 32); }
+bool bit(const std::vector<std::uint32_t> &words, std::size_t i) { return (words[i / 32] >> (i % 32) & 1u) != 0; }
+
+}  // namespace
+
+// Pixels [first, first + count) of a band, each with `passes` camera rays (trace.h:
+// pass_count) and, for each colour sample that hits, `rays` shadow and occlusion rays.
+struct SplitRenderer::Block {
+    RowRange rows;
+    std::size_t first = 0;
+    std::size_t count = 0;
+    Frame *out = nullptr;
+    std::vector<PixelOut> nearest;       // this share's answers, count * passes
+    std::vector<std::uint64_t> keys;     // the least over the ranks
+    std::vector<std::uint32_t> hits;     // the winner's t and normal, four words a pass
+    std::vector<std::uint32_t> blocked;  // a bit a sample's ray: a walk somewhere met a cylinder
+    std::vector<std::uint32_t> colors;   // the owner's colour of each sample, three words
+
+    unsigned px(std::size_t j, const kernel::FrameParams &f) const { return unsigned((first + j) % f.width); }
+    unsigned py(std::size_t j, const kernel::FrameParams &f) const {
+        return rows.first + unsigned((first + j) / f.width);
+    }
+};
+
+namespace {
+
+// The task as the kernel has it after pass `pass`'s nearest walk found the hit
+// (`hit`: its reordered index + 1, or any non-zero value where another rank owns it).
+TaskState hit_task(const kernel::FrameParams &f, unsigned pass, std::uint32_t hit, std::uint64_t key,
+                   const std::uint32_t *t_and_normal) {
+    TaskState task;
+    kernel::start_task(f, task);
+    task.pass = pass;
+    task.hit = hit;
+    task.hit_id = std::uint32_t(key);
+    task.hit_t = real_of(t_and_normal[0]);
+    task.normal = glm::vec3(real_of(t_and_normal[1]), real_of(t_and_normal[2]), real_of(t_and_normal[3]));
+    return task;
+}
+
+}  // namespace
+
+SplitRenderer::SplitRenderer(std::unique_ptr<Renderer> inner, api::Exchange &exchange)
+    : inner_(std::move(inner)), exchange_(exchange) {}
+
+std::string SplitRenderer::description() const {
+    return inner_->description() + ", scene split over " + std::to_string(exchange_.size()) + " ranks";
+}
+
+void SplitRenderer::release_scene() {
+    inner_->release_scene();
+    scene_ = nullptr;
+}
+
+void SplitRenderer::adopt(const DeviceScene &scene) {
+    if (scene.frame.mode != kernel::MODE_RAYS) throw std::logic_error("a split scene's frame must be in MODE_RAYS");
+    scene_ = &scene;
+    image_ = scene.frame;
+    image_.mode = kernel::MODE_IMAGE;
+    inner_->set_scene(scene);
+}
+
+void SplitRenderer::adopt_view(const DeviceScene &scene) {
+    scene_ = &scene;
+    image_ = scene.frame;
+    image_.mode = kernel::MODE_IMAGE;
+    inner_->set_view(scene);
+}
+
+void SplitRenderer::answer(std::span<kernel::PixelOut> queries) {
+    inner_->control.cancel = control.cancel;
+    inner_->answer(queries);
+}
+
+Frame SplitRenderer::render_rows(RowRange rows) {
+    if (scene_ == nullptr) throw RenderError("render_rows before set_scene");
+    const kernel::FrameParams &f = image_;
+    Frame frame;
+    frame.width = f.width;
+    frame.height = rows.count;
+    frame.first_row = rows.first;
+    frame.alpha_samples = f.transparent != 0 ? f.samples : 0;
+    frame.pixels.assign(std::size_t(frame.width) * frame.height, PixelOut{});
+    // The same on every rank, which must make the same exchanges.
+    const std::size_t per_pixel = kernel::pass_count(f) + std::size_t(kernel::sample_count(f)) *
+                                                              (f.light_count + f.occlusion_rays);
+    const std::size_t block_pixels = std::max<std::size_t>(1, kBlockQueries / per_pixel);
+    for (std::size_t first = 0; first < frame.pixels.size(); first += block_pixels) {
+        Block block{.rows = rows, .first = first, .count = std::min(block_pixels, frame.pixels.size() - first),
+                    .out = &frame};
+        trace_block(block);
+        if (control.progress) control.progress(block.count);
+    }
+    return frame;
+}
+
+void SplitRenderer::trace_block(Block &b) {
+    const kernel::FrameParams &f = image_;
+    const kernel::SceneData data = scene_->data(true);
+    kernel::TraversalStack stack;
+    const unsigned passes = kernel::pass_count(f);
+    const unsigned samples = kernel::sample_count(f);
+    const unsigned rays = f.light_count + f.occlusion_rays;
+    const std::size_t n = b.count * passes;
+    auto camera = [&](std::size_t j, unsigned pass) { return kernel::camera_ray_of_pass(f, b.px(j, f), b.py(j, f), pass); };
+    auto owned = [&](std::size_t i) { return b.nearest[i].id != 0 && key_of(b.nearest[i]) == b.keys[i]; };
+
+    // 1. The nearest hit of every camera ray over all shares.
+    b.nearest.resize(n);
+    for (std::size_t j = 0; j < b.count; ++j)
+        for (unsigned pass = 0; pass < passes; ++pass) b.nearest[j * passes + pass] = query(camera(j, pass), kernel::QUERY_NEAREST);
+    answer(b.nearest);
+    b.keys.resize(n);
+    std::transform(b.nearest.begin(), b.nearest.end(), b.keys.begin(), key_of);
+    exchange_.all_min(b.keys);
+
+    // 2. Its t and normal, from the rank that owns it.
+    b.hits.assign(4 * n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!owned(i)) continue;
+        const PixelOut &a = b.nearest[i];
+        b.hits[4 * i] = bits(a.depth);
+        for (int c = 0; c < 3; ++c) b.hits[4 * i + 1 + std::size_t(c)] = bits(a.normal[c]);
+    }
+    exchange_.all_or(b.hits);
+
+    // 3. Each colour sample's shadow and occlusion rays, walked on every share.
+    std::vector<PixelOut> walks;
+    std::vector<std::size_t> walk_bit;
+    for (std::size_t j = 0; j < b.count && rays > 0; ++j) {
+        for (unsigned s = 0; s < samples; ++s) {
+            const std::size_t i = j * passes + s;  // a colour sample's pass is its index
+            if (b.keys[i] == kNoHit) continue;
+            const bool mine = owned(i);
+            TaskState task = hit_task(f, s, mine ? b.nearest[i].coverage : 1u, b.keys[i], &b.hits[4 * i]);
+            const kernel::Ray eye = camera(j, s);
+            const kernel::Ray from_hit{kernel::point_at(eye, task.hit_t), glm::vec3(0)};
+            const std::uint32_t skip = mine ? task.hit : 0u;
+            const std::size_t first_bit = (j * samples + s) * rays;
+            for (unsigned l = 0; l < f.light_count; ++l) {
+                task.light = l;
+                if (mine) {
+                    kernel::start_light(data, stack, f, eye, task);  // decides the self-shadow alone
+                } else {
+                    task.cosine = kernel::aim_light(data, stack, eye, task);
+                }
+                if (task.cosine == 0 || f.shadows == 0) continue;
+                walks.push_back(query({from_hit.origin, task.walk_dir}, kernel::QUERY_BLOCKED, task.reach, skip));
+                walk_bit.push_back(first_bit + l);
+            }
+            for (unsigned k = 0; k < f.occlusion_rays; ++k) {
+                task.occlusion_ray = k;
+                if (mine) {
+                    kernel::start_occlusion_ray(data, stack, f, b.px(j, f), b.py(j, f), eye, task);
+                    if (task.cosine == 0) continue;  // it blocks itself
+                } else {
+                    kernel::aim_occlusion_ray(f, b.px(j, f), b.py(j, f), eye, task);
+                }
+                walks.push_back(query({from_hit.origin, task.walk_dir}, kernel::QUERY_BLOCKED, task.reach, skip));
+                walk_bit.push_back(first_bit + f.light_count + k);
+            }
+        }
+    }
+    answer(walks);
+    b.blocked.assign((b.count * samples * rays + 31) / 32, 0);
+    for (std::size_t w = 0; w < walks.size(); ++w)
+        if (walks[w].id != 0) set_bit(b.blocked, walk_bit[w]);
+    if (rays > 0) exchange_.all_or(b.blocked);
+
+    // 4. The owner shades each sample as finish_walk would, with the walks' verdicts.
+    b.colors.assign(3 * b.count * samples, 0);
+    for (std::size_t j = 0; j < b.count; ++j) {
+        for (unsigned s = 0; s < samples; ++s) {
+            const std::size_t i = j * passes + s;
+            if (!owned(i)) continue;
+            TaskState task = hit_task(f, s, b.nearest[i].coverage, b.keys[i], &b.hits[4 * i]);
+            const kernel::Ray eye = camera(j, s);
+            const std::size_t first_bit = (j * samples + s) * rays;
+            for (unsigned l = 0; l < f.light_count; ++l) {
+                task.light = l;
+                kernel::start_light(data, stack, f, eye, task);
+                if (task.cosine != 0 && f.shadows != 0 && bit(b.blocked, first_bit + l)) task.cosine = 0;
+                kernel::end_walk(task);
+                kernel::add_light(data, stack, f, eye, task);
+            }
+            for (unsigned k = 0; k < f.occlusion_rays; ++k) {
+                task.occlusion_ray = k;
+                kernel::start_occlusion_ray(data, stack, f, b.px(j, f), b.py(j, f), eye, task);
+                if (task.cosine != 0 && bit(b.blocked, first_bit + f.light_count + k)) task.cosine = 0;
+                kernel::end_walk(task);
+                task.open_rays += task.cosine != 0 ? 1u : 0u;
+            }
+            const glm::vec3 color = kernel::sample_color(data, stack, f, task);
+            for (int c = 0; c < 3; ++c) b.colors[3 * (j * samples + s) + std::size_t(c)] = bits(color[c]);
+        }
+    }
+    exchange_.all_or(b.colors);
+
+    // 5. The pixels, their samples added up in order as the kernel adds them.
+    for (std::size_t j = 0; j < b.count; ++j) {
+        PixelOut &pixel = b.out->pixels[b.first + j];
+        TaskState task;
+        kernel::start_task(f, task);
+        for (unsigned pass = 0; pass < passes; ++pass) {
+            const std::size_t i = j * passes + pass;
+            const bool hit = b.keys[i] != kNoHit;
+            task.pass = pass;
+            task.hit = hit ? 1u : 0u;
+            task.hit_id = hit ? std::uint32_t(b.keys[i]) : 0u;
+            task.hit_t = hit ? real_of(b.hits[4 * i]) : kernel::UNBOUNDED;
+            task.normal = glm::vec3(real_of(b.hits[4 * i + 1]), real_of(b.hits[4 * i + 2]), real_of(b.hits[4 * i + 3]));
+            glm::vec3 color(0);
+            if (pass < samples && hit) {
+                const std::uint32_t *c = &b.colors[3 * (j * samples + pass)];
+                color = glm::vec3(real_of(c[0]), real_of(c[1]), real_of(c[2]));
+            } else if (pass < samples) {
+                color = kernel::sample_color(data, stack, f, task);  // the background
+            }
+            kernel::record_pass(f, color, task, pixel);
+        }
+    }
+}
+
+void prepare_for_split(DeviceScene &scene) { scene.frame.mode = kernel::MODE_RAYS; }
+
+}  // namespace cylcast

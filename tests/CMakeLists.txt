@@ -25,6 +25,12 @@ foreach(name api session)
   gtest_discover_tests(${name}_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# The scene split with ranks as threads: the public API and the split's own headers.
+# (The API's objects whole: the renderer's objects it pulls in call back into them.)
+add_executable(split_test split_test.cpp test_main.cpp $<TARGET_OBJECTS:cylcast_api_objects>)
+target_link_libraries(split_test PRIVATE cylcast_core GTest::gtest)
+gtest_discover_tests(split_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
+
 # No Vulkan call in src/vulkan/ goes through volk's process-wide pointers.
 add_test(NAME Source.VulkanCallsGoThroughTables
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/vulkan_calls_check.sh ${CMAKE_SOURCE_DIR})

@@ -148,7 +148,7 @@ std::vector<api::Image> render_split(const cylcast::Scene &whole, api::Backend b
                 share.whole = cylcast::whole_scene(share, exchange);
                 return as_api(std::move(share));
             }();
-            api::Session session({.backend = backend, .threads = 1, .validate = true, .exchange = &exchange});
+            api::Session session({.backend = backend, .threads = 2, .validate = true, .exchange = &exchange});
             session.render(scene, request, [&](unsigned, api::Image &&image) {
                 EXPECT_EQ(r, 0u) << "only rank 0 hands frames over";
                 frames.push_back(std::move(image));

@@ -290,7 +290,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     if (renderer->walks_wide_layout()) add_wide_layout(device);
     if (options_.exchange != nullptr) {
         prepare_for_split(device);
-        renderer = std::make_unique<SplitRenderer>(std::move(renderer), *options_.exchange);
+        renderer = std::make_unique<SplitRenderer>(std::move(renderer), *options_.exchange, thread_count(options_.threads));
     }
     report.build_ms = watch.milliseconds();
     check_cancelled();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <limits>
+#include <thread>
 #include <vector>
 
 #include "util/error.h"
@@ -80,8 +81,8 @@ TaskState hit_task(const kernel::FrameParams &f, unsigned pass, std::uint32_t hi
 
 }  // namespace
 
-SplitRenderer::SplitRenderer(std::unique_ptr<Renderer> inner, api::Exchange &exchange)
-    : inner_(std::move(inner)), exchange_(exchange) {}
+SplitRenderer::SplitRenderer(std::unique_ptr<Renderer> inner, api::Exchange &exchange, unsigned threads)
+    : inner_(std::move(inner)), exchange_(exchange), threads_(std::max(1u, threads)) {}
 
 std::string SplitRenderer::description() const {
     return inner_->description() + ", scene split over " + std::to_string(exchange_.size()) + " ranks";
@@ -134,131 +135,177 @@ Frame SplitRenderer::render_rows(RowRange rows) {
     return frame;
 }
 
-void SplitRenderer::trace_block(Block &b) {
-    const kernel::FrameParams &f = image_;
-    const kernel::SceneData data = scene_->data(true);
-    kernel::TraversalStack stack;
-    const unsigned passes = kernel::pass_count(f);
-    const unsigned samples = kernel::sample_count(f);
-    const unsigned rays = f.light_count + f.occlusion_rays;
-    const std::size_t n = b.count * passes;
-    auto camera = [&](std::size_t j, unsigned pass) { return kernel::camera_ray_of_pass(f, b.px(j, f), b.py(j, f), pass); };
-    auto owned = [&](std::size_t i) { return b.nearest[i].id != 0 && key_of(b.nearest[i]) == b.keys[i]; };
+// The pixels [0, count) in `threads` runs, each on a thread of its own.
+template <class Run>
+void in_runs(unsigned threads, std::size_t count, Run run) {
+    const std::size_t runs = std::clamp<std::size_t>(count / 256, 1, threads);
+    std::vector<std::jthread> pool;
+    for (std::size_t t = 1; t < runs; ++t) pool.emplace_back(run, t * count / runs, (t + 1) * count / runs);
+    run(std::size_t(0), count / runs);
+}
 
+// What the steps of a block read: the frame as an image, the host's copy of the
+// share, and the block's sizes.
+struct SplitRenderer::Steps {
+    const kernel::FrameParams &f;
+    const kernel::SceneData data;
+    Block &b;
+    unsigned passes = kernel::pass_count(f);
+    unsigned samples = kernel::sample_count(f);
+    unsigned rays = f.light_count + f.occlusion_rays;
+
+    kernel::Ray camera(std::size_t j, unsigned pass) const {
+        return kernel::camera_ray_of_pass(f, b.px(j, f), b.py(j, f), pass);
+    }
+    bool owned(std::size_t i) const { return b.nearest[i].id != 0 && key_of(b.nearest[i]) == b.keys[i]; }
+    TaskState task(std::size_t j, unsigned pass, bool mine) const {
+        const std::size_t i = j * passes + pass;
+        return hit_task(f, pass, mine ? b.nearest[i].coverage : 1u, b.keys[i], &b.hits[4 * i]);
+    }
+
+    void camera_queries(std::size_t j0, std::size_t j1) const {
+        for (std::size_t j = j0; j < j1; ++j)
+            for (unsigned pass = 0; pass < passes; ++pass)
+                b.nearest[j * passes + pass] = query(camera(j, pass), kernel::QUERY_NEAREST);
+    }
+
+    void owners_hits(std::size_t j0, std::size_t j1) const {
+        for (std::size_t i = j0 * passes; i < j1 * passes; ++i) {
+            if (!owned(i)) continue;
+            const PixelOut &a = b.nearest[i];
+            b.hits[4 * i] = bits(a.depth);
+            for (int c = 0; c < 3; ++c) b.hits[4 * i + 1 + std::size_t(c)] = bits(a.normal[c]);
+        }
+    }
+
+    // The shadow and occlusion rays this share walks for pixels [j0, j1), each with its
+    // bit: the owner skips its own cylinder, and what blocks itself it decides alone.
+    void walks(std::size_t j0, std::size_t j1, std::vector<PixelOut> &out, std::vector<std::size_t> &out_bits) const {
+        kernel::TraversalStack stack;
+        for (std::size_t j = j0; j < j1; ++j) {
+            for (unsigned s = 0; s < samples; ++s) {  // a colour sample's pass is its index
+                if (b.keys[j * passes + s] == kNoHit) continue;
+                const bool mine = owned(j * passes + s);
+                TaskState t = task(j, s, mine);
+                const kernel::Ray eye = camera(j, s);
+                const glm::vec3 from = kernel::point_at(eye, t.hit_t);
+                const std::uint32_t skip = mine ? t.hit : 0u;
+                const std::size_t first_bit = (j * samples + s) * rays;
+                for (unsigned l = 0; l < f.light_count; ++l) {
+                    t.light = l;
+                    if (mine) {
+                        kernel::start_light(data, stack, f, eye, t);
+                    } else {
+                        t.cosine = kernel::aim_light(data, stack, eye, t);
+                    }
+                    if (t.cosine == 0 || f.shadows == 0) continue;
+                    out.push_back(query({from, t.walk_dir}, kernel::QUERY_BLOCKED, t.reach, skip));
+                    out_bits.push_back(first_bit + l);
+                }
+                for (unsigned k = 0; k < f.occlusion_rays; ++k) {
+                    t.occlusion_ray = k;
+                    if (mine) {
+                        kernel::start_occlusion_ray(data, stack, f, b.px(j, f), b.py(j, f), eye, t);
+                        if (t.cosine == 0) continue;
+                    } else {
+                        kernel::aim_occlusion_ray(f, b.px(j, f), b.py(j, f), eye, t);
+                    }
+                    out.push_back(query({from, t.walk_dir}, kernel::QUERY_BLOCKED, t.reach, skip));
+                    out_bits.push_back(first_bit + f.light_count + k);
+                }
+            }
+        }
+    }
+
+    // The owner's colour of each of its samples, shaded as finish_walk shades it, with
+    // every share's verdict on each walk.
+    void shade(std::size_t j0, std::size_t j1) const {
+        kernel::TraversalStack stack;
+        for (std::size_t j = j0; j < j1; ++j) {
+            for (unsigned s = 0; s < samples; ++s) {
+                if (!owned(j * passes + s)) continue;
+                TaskState t = task(j, s, true);
+                const kernel::Ray eye = camera(j, s);
+                const std::size_t first_bit = (j * samples + s) * rays;
+                for (unsigned l = 0; l < f.light_count; ++l) {
+                    t.light = l;
+                    kernel::start_light(data, stack, f, eye, t);
+                    if (t.cosine != 0 && f.shadows != 0 && bit(b.blocked, first_bit + l)) t.cosine = 0;
+                    kernel::end_walk(t);
+                    kernel::add_light(data, stack, f, eye, t);
+                }
+                for (unsigned k = 0; k < f.occlusion_rays; ++k) {
+                    t.occlusion_ray = k;
+                    kernel::start_occlusion_ray(data, stack, f, b.px(j, f), b.py(j, f), eye, t);
+                    if (t.cosine != 0 && bit(b.blocked, first_bit + f.light_count + k)) t.cosine = 0;
+                    kernel::end_walk(t);
+                    t.open_rays += t.cosine != 0 ? 1u : 0u;
+                }
+                const glm::vec3 color = kernel::sample_color(data, stack, f, t);
+                for (int c = 0; c < 3; ++c) b.colors[3 * (j * samples + s) + std::size_t(c)] = bits(color[c]);
+            }
+        }
+    }
+
+    // The pixels, their samples added up in order as the kernel adds them.
+    void assemble(std::size_t j0, std::size_t j1) const {
+        kernel::TraversalStack stack;
+        for (std::size_t j = j0; j < j1; ++j) {
+            PixelOut &pixel = b.out->pixels[b.first + j];
+            TaskState t;
+            kernel::start_task(f, t);
+            for (unsigned pass = 0; pass < passes; ++pass) {
+                const std::size_t i = j * passes + pass;
+                const bool hit = b.keys[i] != kNoHit;
+                const std::uint32_t *h = &b.hits[4 * i];
+                t.pass = pass;
+                t.hit = hit ? 1u : 0u;
+                t.hit_id = hit ? std::uint32_t(b.keys[i]) : 0u;
+                t.hit_t = hit ? real_of(h[0]) : kernel::UNBOUNDED;
+                t.normal = glm::vec3(real_of(h[1]), real_of(h[2]), real_of(h[3]));
+                glm::vec3 color(0);
+                if (pass < samples && hit) {
+                    const std::uint32_t *c = &b.colors[3 * (j * samples + pass)];
+                    color = glm::vec3(real_of(c[0]), real_of(c[1]), real_of(c[2]));
+                } else if (pass < samples) {
+                    color = kernel::sample_color(data, stack, f, t);  // the background
+                }
+                kernel::record_pass(f, color, t, pixel);
+            }
+        }
+    }
+};
+
+void SplitRenderer::trace_block(Block &b) {
+    const Steps steps{image_, scene_->data(true), b};
+    const std::size_t n = b.count * steps.passes;
     // 1. The nearest hit of every camera ray over all shares.
     b.nearest.resize(n);
-    for (std::size_t j = 0; j < b.count; ++j)
-        for (unsigned pass = 0; pass < passes; ++pass) b.nearest[j * passes + pass] = query(camera(j, pass), kernel::QUERY_NEAREST);
+    in_runs(threads_, b.count, [&](std::size_t j0, std::size_t j1) { steps.camera_queries(j0, j1); });
     answer(b.nearest);
     b.keys.resize(n);
     std::transform(b.nearest.begin(), b.nearest.end(), b.keys.begin(), key_of);
     exchange_.all_min(b.keys);
-
     // 2. Its t and normal, from the rank that owns it.
     b.hits.assign(4 * n, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-        if (!owned(i)) continue;
-        const PixelOut &a = b.nearest[i];
-        b.hits[4 * i] = bits(a.depth);
-        for (int c = 0; c < 3; ++c) b.hits[4 * i + 1 + std::size_t(c)] = bits(a.normal[c]);
-    }
+    in_runs(threads_, b.count, [&](std::size_t j0, std::size_t j1) { steps.owners_hits(j0, j1); });
     exchange_.all_or(b.hits);
-
     // 3. Each colour sample's shadow and occlusion rays, walked on every share.
-    std::vector<PixelOut> walks;
-    std::vector<std::size_t> walk_bit;
-    for (std::size_t j = 0; j < b.count && rays > 0; ++j) {
-        for (unsigned s = 0; s < samples; ++s) {
-            const std::size_t i = j * passes + s;  // a colour sample's pass is its index
-            if (b.keys[i] == kNoHit) continue;
-            const bool mine = owned(i);
-            TaskState task = hit_task(f, s, mine ? b.nearest[i].coverage : 1u, b.keys[i], &b.hits[4 * i]);
-            const kernel::Ray eye = camera(j, s);
-            const kernel::Ray from_hit{kernel::point_at(eye, task.hit_t), glm::vec3(0)};
-            const std::uint32_t skip = mine ? task.hit : 0u;
-            const std::size_t first_bit = (j * samples + s) * rays;
-            for (unsigned l = 0; l < f.light_count; ++l) {
-                task.light = l;
-                if (mine) {
-                    kernel::start_light(data, stack, f, eye, task);  // decides the self-shadow alone
-                } else {
-                    task.cosine = kernel::aim_light(data, stack, eye, task);
-                }
-                if (task.cosine == 0 || f.shadows == 0) continue;
-                walks.push_back(query({from_hit.origin, task.walk_dir}, kernel::QUERY_BLOCKED, task.reach, skip));
-                walk_bit.push_back(first_bit + l);
-            }
-            for (unsigned k = 0; k < f.occlusion_rays; ++k) {
-                task.occlusion_ray = k;
-                if (mine) {
-                    kernel::start_occlusion_ray(data, stack, f, b.px(j, f), b.py(j, f), eye, task);
-                    if (task.cosine == 0) continue;  // it blocks itself
-                } else {
-                    kernel::aim_occlusion_ray(f, b.px(j, f), b.py(j, f), eye, task);
-                }
-                walks.push_back(query({from_hit.origin, task.walk_dir}, kernel::QUERY_BLOCKED, task.reach, skip));
-                walk_bit.push_back(first_bit + f.light_count + k);
-            }
-        }
+    b.blocked.assign((b.count * steps.samples * steps.rays + 31) / 32, 0);
+    if (steps.rays > 0) {
+        std::vector<PixelOut> walks;
+        std::vector<std::size_t> walk_bits;
+        steps.walks(0, b.count, walks, walk_bits);
+        answer(walks);
+        for (std::size_t w = 0; w < walks.size(); ++w)
+            if (walks[w].id != 0) set_bit(b.blocked, walk_bits[w]);
+        exchange_.all_or(b.blocked);
     }
-    answer(walks);
-    b.blocked.assign((b.count * samples * rays + 31) / 32, 0);
-    for (std::size_t w = 0; w < walks.size(); ++w)
-        if (walks[w].id != 0) set_bit(b.blocked, walk_bit[w]);
-    if (rays > 0) exchange_.all_or(b.blocked);
-
-    // 4. The owner shades each sample as finish_walk would, with the walks' verdicts.
-    b.colors.assign(3 * b.count * samples, 0);
-    for (std::size_t j = 0; j < b.count; ++j) {
-        for (unsigned s = 0; s < samples; ++s) {
-            const std::size_t i = j * passes + s;
-            if (!owned(i)) continue;
-            TaskState task = hit_task(f, s, b.nearest[i].coverage, b.keys[i], &b.hits[4 * i]);
-            const kernel::Ray eye = camera(j, s);
-            const std::size_t first_bit = (j * samples + s) * rays;
-            for (unsigned l = 0; l < f.light_count; ++l) {
-                task.light = l;
-                kernel::start_light(data, stack, f, eye, task);
-                if (task.cosine != 0 && f.shadows != 0 && bit(b.blocked, first_bit + l)) task.cosine = 0;
-                kernel::end_walk(task);
-                kernel::add_light(data, stack, f, eye, task);
-            }
-            for (unsigned k = 0; k < f.occlusion_rays; ++k) {
-                task.occlusion_ray = k;
-                kernel::start_occlusion_ray(data, stack, f, b.px(j, f), b.py(j, f), eye, task);
-                if (task.cosine != 0 && bit(b.blocked, first_bit + f.light_count + k)) task.cosine = 0;
-                kernel::end_walk(task);
-                task.open_rays += task.cosine != 0 ? 1u : 0u;
-            }
-            const glm::vec3 color = kernel::sample_color(data, stack, f, task);
-            for (int c = 0; c < 3; ++c) b.colors[3 * (j * samples + s) + std::size_t(c)] = bits(color[c]);
-        }
-    }
+    // 4. The owner's colours; 5. every rank's pixels.
+    b.colors.assign(3 * b.count * steps.samples, 0);
+    in_runs(threads_, b.count, [&](std::size_t j0, std::size_t j1) { steps.shade(j0, j1); });
     exchange_.all_or(b.colors);
-
-    // 5. The pixels, their samples added up in order as the kernel adds them.
-    for (std::size_t j = 0; j < b.count; ++j) {
-        PixelOut &pixel = b.out->pixels[b.first + j];
-        TaskState task;
-        kernel::start_task(f, task);
-        for (unsigned pass = 0; pass < passes; ++pass) {
-            const std::size_t i = j * passes + pass;
-            const bool hit = b.keys[i] != kNoHit;
-            task.pass = pass;
-            task.hit = hit ? 1u : 0u;
-            task.hit_id = hit ? std::uint32_t(b.keys[i]) : 0u;
-            task.hit_t = hit ? real_of(b.hits[4 * i]) : kernel::UNBOUNDED;
-            task.normal = glm::vec3(real_of(b.hits[4 * i + 1]), real_of(b.hits[4 * i + 2]), real_of(b.hits[4 * i + 3]));
-            glm::vec3 color(0);
-            if (pass < samples && hit) {
-                const std::uint32_t *c = &b.colors[3 * (j * samples + pass)];
-                color = glm::vec3(real_of(c[0]), real_of(c[1]), real_of(c[2]));
-            } else if (pass < samples) {
-                color = kernel::sample_color(data, stack, f, task);  // the background
-            }
-            kernel::record_pass(f, color, task, pixel);
-        }
-    }
+    in_runs(threads_, b.count, [&](std::size_t j0, std::size_t j1) { steps.assemble(j0, j1); });
 }
 
 void prepare_for_split(DeviceScene &scene) { scene.frame.mode = kernel::MODE_RAYS; }

@@ -22,7 +22,8 @@ namespace cylcast {
 
 class SplitRenderer final : public Renderer {
 public:
-    SplitRenderer(std::unique_ptr<Renderer> inner, api::Exchange &exchange);
+    // `threads`: the host's share of the work (rays made, pixels shaded) runs on as many.
+    SplitRenderer(std::unique_ptr<Renderer> inner, api::Exchange &exchange, unsigned threads);
     std::string description() const override;
     bool walks_wide_layout() const override { return inner_->walks_wide_layout(); }
     bool may_still_be_running() const override { return inner_->may_still_be_running(); }
@@ -38,12 +39,14 @@ public:
 
 private:
     struct Block;
+    struct Steps;
     void adopt(const DeviceScene &scene) override;
     void adopt_view(const DeviceScene &scene) override;
     void trace_block(Block &block);
 
     std::unique_ptr<Renderer> inner_;
     api::Exchange &exchange_;
+    unsigned threads_;
     const DeviceScene *scene_ = nullptr;
     kernel::FrameParams image_{};  // the frame as an image (the scene set's is in MODE_RAYS)
 };

@@ -374,6 +374,7 @@ void RenderSession::check_output(const api::RenderRequest &request, const std::s
 api::CheckResult RenderSession::check(const api::Scene &scene, bool consume, api::Tolerance tolerance,
                                       const api::View &view) {
     check_cancelled();
+    if (options_.exchange != nullptr) throw InputError("check compares two backends in one process, not a scene split");
     const api::Scene::Data &data = scene.data();
     SceneSettings settings = data.scene;
     const RenderShape shape{.band_rows = options_.band_rows, .bands_held = 2, .scene_held = !consume, .vulkan = true,

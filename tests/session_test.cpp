@@ -10,7 +10,9 @@
 #include <cstdlib>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -209,4 +211,128 @@ TEST(Session, FailedRendersLeaveNothingBehind) {
     const std::uint64_t after = resident_bytes();
     if (validate != nullptr) setenv("CYLCAST_VALIDATE", restore.c_str(), 1);
     EXPECT_LT(after, settled + (std::uint64_t(96) << 20)) << settled << " -> " << after;
+}
+
+namespace {
+
+std::string file_bytes(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A folder of its own for one test's files.
+std::string scratch_folder(const std::string &name) {
+    std::string folder = ::testing::TempDir() + "cylcast_session_" + name + "_" + std::to_string(getpid());
+    std::filesystem::remove_all(folder);
+    std::filesystem::create_directories(folder);
+    return folder;
+}
+
+}  // namespace
+
+// A job array's share of a turntable (--frame-range) and frames a dealer hands out
+// (the frames split) are each the bytes of the same frame of the whole turntable,
+// under the same names, and nothing else is written.
+TEST(Session, FrameRangesAndDealtFramesAreTheWholeTurntables) {
+    const api::Scene scene = four_scenes()[3];  // fog and a point light
+    const std::string folder = scratch_folder("frames");
+    api::Session session(on(api::Backend::cpu));
+    const api::RenderRequest whole{.frames = 5, .orbit_degrees = 200};
+    session.render_to_files(scene, whole, folder + "/whole_%02d.png");
+
+    api::RenderRequest range = whole;
+    range.frame_range = std::array<unsigned, 2>{1, 3};
+    EXPECT_EQ(session.render_to_files(scene, range, folder + "/range_%02d.png").frames_written, 3u);
+    api::RenderRequest dealt = whole;
+    std::vector<unsigned> deck{4, 0};
+    dealt.next_frame = [&]() -> std::optional<unsigned> {
+        if (deck.empty()) return std::nullopt;
+        const unsigned k = deck.front();
+        deck.erase(deck.begin());
+        return k;
+    };
+    EXPECT_EQ(session.render_to_files(scene, dealt, folder + "/dealt_%02d.png").frames_written, 2u);
+    for (unsigned k = 0; k < 5; ++k) {
+        const std::string name = "_0" + std::to_string(k) + ".png";
+        const std::string frame = file_bytes(folder + "/whole" + name);
+        ASSERT_FALSE(frame.empty()) << k;
+        const bool ranged = k >= 1 && k <= 3, was_dealt = k == 0 || k == 4;
+        EXPECT_EQ(file_bytes(folder + "/range" + name), ranged ? frame : "") << k;
+        EXPECT_EQ(file_bytes(folder + "/dealt" + name), was_dealt ? frame : "") << k;
+    }
+    std::filesystem::remove_all(folder);
+}
+
+// A frame range is checked before anything renders, naming the flag and its values.
+TEST(Session, FrameRangesOutsideTheTurntableAreRefused) {
+    const api::Scene scene = four_scenes()[0];
+    api::Session session(on(api::Backend::cpu));
+    auto refusal = [&](unsigned frames, unsigned first, unsigned last) {
+        api::RenderRequest request{.frames = frames};
+        request.frame_range = std::array<unsigned, 2>{first, last};
+        try {
+            session.render(scene, request, [](unsigned, api::Image &&) {});
+        } catch (const api::InputError &e) {
+            return std::string(e.what());
+        }
+        return std::string("rendered");
+    };
+    EXPECT_EQ(refusal(5, 3, 2), "--frame-range 3:2: LAST must not be less than FIRST");
+    EXPECT_EQ(refusal(5, 2, 5), "--frame-range 2:5 ends past the turntable's last frame, 4 (--frames 5)");
+    EXPECT_EQ(refusal(0, 0, 0), "--frame-range 0:0 picks frames of a turntable: give --frames N too");
+    api::RenderRequest request{.frames = 3};
+    request.next_frame = [] { return std::optional<unsigned>(7); };
+    EXPECT_THROW(session.render(scene, request, [](unsigned, api::Image &&) {}), api::RenderError);
+}
+
+// The rows split in one process: one session renders bands (render_bands), another
+// encodes them (band_source), rendering itself those it is not given; the files are
+// the plain render's bytes, with an outline, 4 samples a pixel and a transparent
+// background, and a band that does not fit is refused.
+TEST(Session, BandsRenderedElsewhereEncodeToThePlainRendersBytes) {
+    const api::Scene scene = RandomScene(150, 9).scene(
+        R"({"image": {"width": 40, "height": 31, "spp": 4}, "background": "transparent"})");
+    const std::string folder = scratch_folder("bands");
+    api::RenderOptions options = on(api::Backend::cpu);
+    options.band_rows = 4;
+    const api::RenderRequest request{.frames = 2, .orbit_degrees = 90, .outline = api::Outline{.width = 1.5}};
+    api::Session(options).render_to_files(scene, request, folder + "/plain_%d.png");
+
+    const std::vector<api::BandSpec> plan = api::band_plan(40, 31, options.band_rows);
+    ASSERT_EQ(plan.size(), 8u);
+    std::vector<api::BandSpec> deck;
+    for (unsigned k = 0; k < 2; ++k)
+        for (std::size_t i = 0; i < plan.size(); i += 1 + i % 2)  // some bands are left to the encoder
+            deck.push_back({k, plan[i].first_row, plan[i].rows});
+    std::vector<api::Band> rendered;
+    api::Session worker(on(api::Backend::vulkan));
+    std::size_t dealt = 0;
+    worker.render_bands(
+        scene, request, [&]() -> std::optional<api::BandSpec> {
+            if (dealt == deck.size()) return std::nullopt;
+            return deck[dealt++];
+        },
+        [&](api::Band &&band) { rendered.push_back(std::move(band)); });
+    ASSERT_EQ(rendered.size(), deck.size());
+
+    api::RenderRequest encoded = request;
+    unsigned asked = 0;
+    encoded.band_source = [&](const api::BandSpec &spec) -> std::optional<api::Band> {
+        ++asked;
+        for (const api::Band &band : rendered)
+            if (band.spec.frame == spec.frame && band.spec.first_row == spec.first_row) return band;
+        return std::nullopt;
+    };
+    api::Session encoder(options);
+    encoder.render_to_files(scene, encoded, folder + "/split_%d.png");
+    EXPECT_EQ(asked, 2 * plan.size());
+    for (unsigned k = 0; k < 2; ++k) {
+        const std::string name = "_" + std::to_string(k) + ".png";
+        ASSERT_FALSE(file_bytes(folder + "/plain" + name).empty());
+        EXPECT_EQ(file_bytes(folder + "/split" + name), file_bytes(folder + "/plain" + name)) << k;
+    }
+    encoded.band_source = [&](const api::BandSpec &) { return std::optional<api::Band>(rendered.back()); };
+    EXPECT_THROW(encoder.render_to_files(scene, encoded, folder + "/wrong_%d.png"), api::RenderError);
+    EXPECT_FALSE(std::filesystem::exists(folder + "/wrong_0.png"));
+    std::filesystem::remove_all(folder);
 }

@@ -57,6 +57,12 @@ RenderReport Session::render_to_files(Scene &&scene, const RenderRequest &reques
     return state_->call([&](session::RenderSession &s) { return s.render(held, last_copy(held), request, {{}, path}); });
 }
 
+RenderReport Session::render_bands(const Scene &scene, const RenderRequest &request,
+                                   const std::function<std::optional<BandSpec>()> &next,
+                                   const std::function<void(Band &&band)> &done) {
+    return state_->call([&](session::RenderSession &s) { return s.render(scene, false, request, {{}, {}, next, done}); });
+}
+
 void Session::check_output(const RenderRequest &request, const std::string &path) {
     state_->call([&](session::RenderSession &s) { s.check_output(request, path); });
 }

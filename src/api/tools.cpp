@@ -3,6 +3,8 @@
 #include <string>
 
 #include "api/guard.h"
+#include "cylcast/distributed.h"
+#include "frame/frame.h"
 #include "image/image_diff.h"
 #include "image/image_file.h"
 #include "scene/scene_writer.h"
@@ -77,6 +79,14 @@ std::string frame_path(const std::string &pattern, unsigned frame) {
 
 void check_scene_output(const std::filesystem::path &path) {
     guarded([&] { check_scene_output_path(path); });
+}
+
+std::vector<BandSpec> band_plan(unsigned width, unsigned height, unsigned band_rows) {
+    return guarded([&] {
+        std::vector<BandSpec> plan;
+        for (RowRange band : bands(width, height, band_rows, kRenderBandBytes)) plan.push_back({0, band.first, band.count});
+        return plan;
+    });
 }
 
 void discard_pending_outputs() noexcept {

@@ -1,6 +1,8 @@
 #include "session/session.h"
 
 #include <algorithm>
+#include <array>
+#include <cstring>
 #include <cmath>
 #include <future>
 #include <mutex>
@@ -157,12 +159,110 @@ void keep_for(const Renderer &renderer, DeviceScene scene) {
     kept->push_back(std::move(scene));
 }
 
-// What Ctrl-C leaves of a turntable: the frames written before it, and no partial one.
-Cancelled interrupted(const std::string &path, unsigned written, std::size_t count) {
-    if (written == 0) return Cancelled();
-    return Cancelled("interrupted; " + std::to_string(written) + " of " + std::to_string(count) +
-                     " frames written, " + frame_file_path(path, 0) + " to " + frame_file_path(path, written - 1) +
+// What Ctrl-C leaves of a turntable: the frames written before it (in the order
+// written), and no partial one.
+Cancelled interrupted(const std::string &path, const std::vector<unsigned> &written, std::size_t count) {
+    if (written.empty()) return Cancelled();
+    const bool run = written.back() - written.front() + 1 == written.size();  // as a range renders them
+    return Cancelled("interrupted; " + std::to_string(written.size()) + " of " + std::to_string(count) +
+                     " frames written" +
+                     (run ? ", " + frame_file_path(path, written.front()) + " to " + frame_file_path(path, written.back())
+                          : "") +
                      ", and no partial frame");
+}
+
+// The frames of request.frame_range, checked: a turntable's frames first to last.
+std::array<unsigned, 2> frame_span(const api::RenderRequest &request) {
+    const unsigned count = std::max(1u, request.frames);
+    if (!request.frame_range) return {0, count - 1};
+    const auto [first, last] = *request.frame_range;
+    const std::string given = "--frame-range " + std::to_string(first) + ":" + std::to_string(last);
+    if (request.frames == 0) throw InputError(given + " picks frames of a turntable: give --frames N too");
+    if (last < first) throw InputError(given + ": LAST must not be less than FIRST");
+    if (last >= count) {
+        throw InputError(given + " ends past the turntable's last frame, " + std::to_string(count - 1) +
+                         " (--frames " + std::to_string(count) + ")");
+    }
+    return {first, last};
+}
+
+// The frames a render makes, in order: every frame, a range of them (a job array's
+// share), or those a dealer hands out (the frames split); none where it renders dealt
+// bands instead (the rows split).
+class FrameOrder {
+public:
+    FrameOrder(const api::RenderRequest &request, bool bands)
+        : deal_(request.next_frame), span_(frame_span(request)), next_(span_[0]), bands_(bands) {}
+
+    std::optional<unsigned> next() {
+        if (bands_) return std::nullopt;
+        if (!deal_) return next_ <= span_[1] ? std::optional<unsigned>(next_++) : std::nullopt;
+        const std::optional<unsigned> k = deal_();
+        if (k && (*k < span_[0] || *k > span_[1])) {
+            throw RenderError("frame " + std::to_string(*k) + " was dealt, outside the frames rendered, " +
+                              std::to_string(span_[0]) + " to " + std::to_string(span_[1]));
+        }
+        return k;
+    }
+    // Whether no frame follows k: the last frame is encoded without the scene.
+    bool last(unsigned k) const { return !deal_ && k == span_[1]; }
+    unsigned count() const { return bands_ ? 0 : span_[1] - span_[0] + 1; }
+
+private:
+    std::function<std::optional<unsigned>()> deal_;
+    std::array<unsigned, 2> span_;
+    unsigned next_;
+    bool bands_;
+};
+
+// The camera of frame k on the device and its renderer; `shown`, the one they hold.
+void show_view(Renderer &renderer, DeviceScene &device, const std::vector<CameraDesc> &views,
+               const std::vector<LightDesc> &lights, unsigned k, unsigned &shown) {
+    if (k == shown) return;
+    set_view(device, views[k], lights);
+    renderer.set_view(device);
+    shown = k;
+}
+
+// The rows split: a band's pixel records as bytes, and back as the Frame the renderer
+// would have made of those rows.
+std::vector<std::byte> records_of(const Frame &rows) {
+    const auto *bytes = reinterpret_cast<const std::byte *>(rows.pixels.data());
+    return {bytes, bytes + rows.pixels.size() * kPixelRecordBytes};
+}
+
+Frame frame_of(const api::Band &band, const api::BandSpec &spec, const kernel::FrameParams &frame) {
+    const std::size_t pixels = std::size_t(frame.width) * spec.rows;
+    if (band.spec.frame != spec.frame || band.spec.first_row != spec.first_row || band.spec.rows != spec.rows ||
+        band.records.size() != pixels * kPixelRecordBytes) {
+        throw RenderError("the band source gave frame " + std::to_string(band.spec.frame) + ", rows " +
+                          std::to_string(band.spec.first_row) + "+" + std::to_string(band.spec.rows) + " (" +
+                          std::to_string(band.records.size()) + " bytes) for frame " + std::to_string(spec.frame) +
+                          ", rows " + std::to_string(spec.first_row) + "+" + std::to_string(spec.rows) + " (" +
+                          std::to_string(pixels * kPixelRecordBytes) + " bytes)");
+    }
+    Frame rows{.width = frame.width, .height = spec.rows, .first_row = spec.first_row,
+               .alpha_samples = frame.transparent != 0 ? frame.samples : 0u};
+    rows.pixels.resize(pixels);
+    std::memcpy(rows.pixels.data(), band.records.data(), band.records.size());
+    return rows;
+}
+
+// The rows split, on a rank that renders for another: each band dealt, with its
+// frame's camera, handed over as records.
+void render_dealt_bands(Renderer &renderer, DeviceScene &device, const std::vector<CameraDesc> &views,
+                        const std::vector<LightDesc> &lights, const Output &output, unsigned &shown) {
+    while (const std::optional<api::BandSpec> spec = output.next_band()) {
+        if (spec->frame >= views.size() || spec->rows == 0 || spec->first_row + spec->rows > device.height()) {
+            throw RenderError("band of frame " + std::to_string(spec->frame) + ", rows " +
+                              std::to_string(spec->first_row) + "+" + std::to_string(spec->rows) +
+                              " dealt outside the render's " + std::to_string(views.size()) + " frame(s) of " +
+                              std::to_string(device.height()) + " rows");
+        }
+        show_view(renderer, device, views, lights, spec->frame, shown);
+        const Frame rows = renderer.render_rows({spec->first_row, spec->rows});
+        output.band({*spec, records_of(rows)});
+    }
 }
 
 // One frame as the output wants it, band by band; `seen` is set if any pixel hit.
@@ -173,13 +273,23 @@ struct FrameMaker {
     unsigned band_rows;
     bool png;
 
+    // Band `band` of frame k: from the request's band source (the rows split) if it has
+    // it, else rendered here. Either way it counts as progress.
+    Frame band_of(Renderer &renderer, const kernel::FrameParams &frame, unsigned k, RowRange band) const {
+        const api::BandSpec spec{k, band.first, band.count};
+        std::optional<api::Band> given = request.band_source ? request.band_source(spec) : std::nullopt;
+        if (!given) return renderer.render_rows(band);
+        if (renderer.control.progress) renderer.control.progress(std::uint64_t(frame.width) * band.count);
+        return frame_of(*given, spec, frame);
+    }
+
     template <class Append>
-    bool bands_of(Renderer &renderer, const kernel::FrameParams &frame, Append append) const {
+    bool bands_of(Renderer &renderer, const kernel::FrameParams &frame, unsigned k, Append append) const {
         bool seen = false;
         std::optional<BandOutliner> outliner;
         if (outline) outliner.emplace(*outline, frame.height);
         for (RowRange band : bands(frame.width, frame.height, band_rows, kRenderBandBytes)) {
-            Frame rows = renderer.render_rows(band);
+            Frame rows = band_of(renderer, frame, k, band);
             seen = seen || std::any_of(rows.pixels.begin(), rows.pixels.end(),
                                        [](const kernel::PixelOut &pixel) { return pixel.id != 0; });
             if (outliner) rows = outliner->add(rows);
@@ -188,19 +298,19 @@ struct FrameMaker {
         return seen;
     }
 
-    Image file_frame(Renderer &renderer, const kernel::FrameParams &frame, bool &seen) const {
+    Image file_frame(Renderer &renderer, const kernel::FrameParams &frame, unsigned k, bool &seen) const {
         Image image;
         reserve_image(image, std::size_t(frame.width) * frame.height, internal(request.aov), png,
                       frame.transparent != 0);
-        seen = bands_of(renderer, frame, [&](const Frame &rows) {
+        seen = bands_of(renderer, frame, k, [&](const Frame &rows) {
             append_rows(image, aov_image(rows, internal(request.aov), png, request.preview));
         });
         return image;
     }
 
-    api::Image api_frame(Renderer &renderer, const kernel::FrameParams &frame, bool &seen) const {
+    api::Image api_frame(Renderer &renderer, const kernel::FrameParams &frame, unsigned k, bool &seen) const {
         api::Image image = blank_image(request.aov, frame.width, frame.height, frame.transparent != 0);
-        seen = bands_of(renderer, frame, [&](const Frame &rows) { append_band(image, rows); });
+        seen = bands_of(renderer, frame, k, [&](const Frame &rows) { append_band(image, rows); });
         return image;
     }
 };
@@ -293,27 +403,28 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
 
     const FrameMaker maker{request, outline, options_.band_rows, png};
     const kernel::FrameParams frame = device.frame;
-    api::Progress progress{0, std::uint64_t(frame.width) * frame.height * views.size(), 0, unsigned(views.size()),
+    FrameOrder order(request, bool(output.band));
+    api::Progress progress{0, std::uint64_t(frame.width) * frame.height * order.count(), 0, unsigned(views.size()),
                            turntable};
+    std::vector<unsigned> written;
     try {
         renderer->set_scene(device);
         if (renderer->holds_own_copy()) release_arrays(device);  // the device's copy is the one rendered
         const Attachment attached(*renderer, options_, progress);
         if (options_.progress) options_.progress(progress);  // the work begins
-        for (unsigned k = 0; k < views.size(); ++k) {
+        unsigned shown = 0;  // the view the device holds
+        while (const std::optional<unsigned> next = order.next()) {
+            const unsigned k = *next;
             progress.frame = k;
-            if (k > 0) {
-                set_view(device, views[k], lights);
-                renderer->set_view(device);
-            }
+            show_view(*renderer, device, views, lights, k, shown);
             bool seen = false;
-            const bool last = k + 1 == views.size();
+            const bool last = order.last(k);
             std::optional<Image> file;
             std::optional<api::Image> image;
             if (files) {
-                file = maker.file_frame(*renderer, frame, seen);
+                file = maker.file_frame(*renderer, frame, k, seen);
             } else {
-                image = maker.api_frame(*renderer, frame, seen);
+                image = maker.api_frame(*renderer, frame, k, seen);
             }
             if (!seen && frame.cylinder_count > 0) {
                 warn(api::Warning::scene, data.source + ": no cylinder is in view" +
@@ -334,11 +445,14 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
             write_image(turntable ? frame_file_path(output.path, k) : output.path, std::move(*file), options_.cancel);
             report.write_ms += write_watch.milliseconds();
             ++report.frames_written;
+            written.push_back(k);
         }
+        if (output.band) render_dealt_bands(*renderer, device, views, lights, output, shown);
+        renderer->release_scene();  // where no last frame did (dealt frames or bands)
     } catch (const Cancelled &) {
         discard(std::move(renderer));  // it has waited for its last submission
         if (!files) throw;
-        throw interrupted(output.path, report.frames_written, views.size());
+        throw interrupted(output.path, written, order.count());
     } catch (...) {
         keep_for(*renderer, std::move(device));
         discard(std::move(renderer));
@@ -351,6 +465,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
 
 void RenderSession::check_output(const api::RenderRequest &request, const std::string &path) {
     checked_output_.clear();
+    frame_span(request);
     const bool png = check_output_path(request.frames > 0 ? frame_file_path(path, 0) : path) == FileFormat::png;
     check_aov_encoding(internal(request.aov), png, request.preview);
     outline_style(request);

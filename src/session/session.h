@@ -19,10 +19,13 @@
 namespace cylcast::session {
 
 // Where a render's frames go: handed over as images, or written to files (`path`, a
-// pattern for a turntable, as `cylcast render -o` takes it).
+// pattern for a turntable, as `cylcast render -o` takes it); or, for the rows split,
+// no frame at all but the bands `next_band` deals, each handed to `band` as records.
 struct Output {
     std::function<void(unsigned k, api::Image &&image)> images;
     std::string path;
+    std::function<std::optional<api::BandSpec>()> next_band;
+    std::function<void(api::Band &&band)> band;
 };
 
 class RenderSession {

@@ -167,7 +167,7 @@ target_include_directories(cylcast_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 include(cmake/library.cmake)
 
 # The command line: a client of the public API alone, and the one user of CLI11.
-add_executable(cylcast src/cli/main.cpp src/cli/commands.cpp src/cli/progress.cpp)
+add_executable(cylcast src/cli/main.cpp src/cli/commands.cpp src/cli/render_options.cpp src/cli/progress.cpp)
 target_link_libraries(cylcast PRIVATE cylcast_api CLI11::CLI11)
 install(TARGETS cylcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

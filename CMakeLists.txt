@@ -171,6 +171,17 @@ add_executable(cylcast src/cli/main.cpp src/cli/commands.cpp src/cli/render_opti
 target_link_libraries(cylcast PRIVATE cylcast_api CLI11::CLI11)
 install(TARGETS cylcast RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# cylcast-mpi (src/mpi/): `cylcast render` over MPI ranks, another client of the public
+# API alone, with the command line's render flags (src/cli/render_options.cpp).
+option(CYLCAST_MPI "Build cylcast-mpi, the MPI front end (Open MPI: libopenmpi-dev, openmpi-bin)" OFF)
+if(CYLCAST_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_executable(cylcast-mpi src/mpi/main.cpp src/mpi/dealer.cpp src/mpi/exchange.cpp src/mpi/world.cpp
+                             src/cli/render_options.cpp src/cli/progress.cpp)
+  target_link_libraries(cylcast-mpi PRIVATE cylcast_api CLI11::CLI11 MPI::MPI_CXX)
+  install(TARGETS cylcast-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
 option(CYLCAST_PYTHON "Build the Python module (pybind11 and numpy; not with the sanitizers)" OFF)
 if(CYLCAST_PYTHON AND (CYLCAST_SANITIZE OR CYLCAST_SANITIZE_THREAD))
   # A sanitizer's runtime must come first in a process, which a Python interpreter's is not.

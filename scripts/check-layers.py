@@ -8,7 +8,8 @@ against the folders each folder may include, and prints the include graph.
 The order is the data flow (docs/how-it-works.md): file -> scene -> BVH -> backend ->
 frame -> image -> file. A folder may include itself and the folders listed for it,
 nothing else; include/cylcast/ (the public API) is "cylcast". The command line and
-the Python module are clients of the public API alone.
+the Python module are clients of the public API alone; so is the MPI front end
+(src/mpi/), which shares the command line's render flags (src/cli/render_options.h).
 """
 import collections
 import pathlib
@@ -33,6 +34,7 @@ ALLOWED = {
     "api": {"cylcast", "session", "cpu", "vulkan", "render", "image", "frame", "import", "accel", "kernel",
             "scene", "util"},
     "cli": {"cylcast"},
+    "mpi": {"cylcast", "cli"},
     "python": {"cylcast"},
     "cylcast": set(),
 }

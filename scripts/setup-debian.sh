@@ -16,7 +16,7 @@ packages="build-essential cmake pkg-config gdb
   libglm-dev libstb-dev libdeflate-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev
   clang-14 libclang-rt-14-dev libembree-dev
   gemmi-dev tao-pegtl-dev zlib1g-dev pymol-data
-  pybind11-dev python3-dev python3-numpy python3-pytest"
+  pybind11-dev python3-dev python3-numpy python3-pytest libopenmpi-dev openmpi-bin"
 # With --bench, also the peers that only bench/peers.py runs.
 if [ "${1:-}" = "--bench" ]; then packages="$packages povray tachyon time"; fi
 

@@ -218,7 +218,7 @@ std::optional<std::array<unsigned, 2>> RenderCommand::frames_picked() const {
     return std::array<unsigned, 2>{*first, *last};
 }
 
-api::RenderRequest RenderCommand::request(api::Session &session) const {
+api::RenderRequest RenderCommand::request(api::Session &session, bool writes) const {
     api::RenderRequest request;
     request.aov = api::aov_from_name(aov_name);
     request.frames = frames.value_or(0);
@@ -226,7 +226,7 @@ api::RenderRequest RenderCommand::request(api::Session &session) const {
     request.orbit_degrees = orbit_degrees;
     request.preview = preview;
     request.view = flags.view_of();
-    session.check_output(request, output);  // before the load and the render
+    if (writes) session.check_output(request, output);  // before the load and the render
     request.outline = outline(request.aov);
     return request;
 }

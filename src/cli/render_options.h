@@ -85,8 +85,8 @@ struct RenderCommand {
     CLI::App *add_to(CLI::App &app);
     api::Backend backend() const;
     // The request the flags make, its files checked by `session` (before the load)
-    // and then its outline.
-    api::RenderRequest request(api::Session &session) const;
+    // where this process `writes` them, and then its outline.
+    api::RenderRequest request(api::Session &session, bool writes = true) const;
     // "turn_%02d.png: 5 frames ..." as `render` prints it on success.
     void print_done(const api::RenderReport &report) const;
 

@@ -63,3 +63,16 @@ endif()
 # Python module use the public API alone, and no library links CLI11.
 find_program(PYTHON3 python3 REQUIRED)
 add_test(NAME Layers.IncludesPointDown COMMAND ${PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/check-layers.py)
+
+# cylcast-mpi's splits against cylcast's bytes, and its faults (tests/mpi/), with
+# Open MPI allowed to run as root here only, and ranks that yield when they wait (the
+# oversubscribed ones share 2 cores).
+if(CYLCAST_MPI)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)  # the Python module's, where it is built
+  foreach(name exactness faults)
+    add_test(NAME MPI.${name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_${name}.py)
+    set_tests_properties(MPI.${name} PROPERTIES TIMEOUT 600 ENVIRONMENT
+                         "CYLCAST_BINARY=$<TARGET_FILE:cylcast>;CYLCAST_MPI_BINARY=$<TARGET_FILE:cylcast-mpi>;MPIEXEC=${MPIEXEC_EXECUTABLE};CYLCAST_VALIDATE=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_mpi_yield_when_idle=1")
+  endforeach()
+endif()

@@ -1,20 +1,31 @@
 #include "mpi/dealer.h"
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 
 namespace cylcast::mpi {
 namespace {
 
-enum Tag : int { kAsk = 1, kDeal = 2, kBand = 3 };
+enum Tag : int { kAsk = 1, kDeal = 2, kBand = 3, kFailed = 4 };
 constexpr std::int64_t kNothingLeft = -1;
 // How long the dealing thread sleeps when nothing came: Open MPI's blocking calls
 // spin, which would take a core from the ranks that render on this machine.
 constexpr auto kPoll = std::chrono::microseconds(300);
+// How long a rank that reported its failure waits for rank 0 to end the job.
+constexpr auto kFailureHeard = std::chrono::seconds(30);
+
+[[noreturn]] void end_job(int code, const std::string &message) {
+    std::fprintf(stderr, "%s\n", message.c_str());
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, code);
+    std::abort();  // MPI_Abort does not return
+}
 
 }  // namespace
 
 Dealer::Dealer(const World &world, std::uint64_t items, std::uint64_t window)
-    : world_(world), items_(items), window_(window), dealt_(world.size, 0) {
+    : world_(world), items_(items), window_(window), dealt_(world.size) {
     if (world.size > 1) thread_ = std::thread([this] { serve(); });
 }
 
@@ -54,11 +65,19 @@ void Dealer::finish() {
     if (thread_.joinable()) thread_.join();
 }
 
-void Dealer::abort(int code) {
-    abort_code_.store(code);
-    finish();  // the dealing thread aborts, unless it has already ended
-    MPI_Abort(MPI_COMM_WORLD, code);
-    std::abort();  // MPI_Abort does not return
+std::vector<std::uint64_t> Dealer::unfinished() {
+    const std::lock_guard<std::mutex> hold(lock_);
+    std::vector<std::uint64_t> items;
+    for (const std::optional<std::uint64_t> &item : dealt_)
+        if (item) items.push_back(*item);
+    return items;
+}
+
+void Dealer::fail(int code, const std::string &message) {
+    failure_ = message;
+    failure_code_.store(code);
+    finish();  // the dealing thread ends the job, unless it has already ended
+    end_job(code, message);
 }
 
 // Deals `worker` its next item, or tells it none is left; or neither, where it must
@@ -66,7 +85,10 @@ void Dealer::abort(int code) {
 Dealer::Answer Dealer::answer(int worker) {
     const std::optional<std::uint64_t> item = take_within(window_ == 0 ? items_ : encoded_.load() + window_);
     if (!item && next_.load() < items_) return Answer::wait;
-    if (item) dealt_[std::size_t(worker)] = *item;
+    {
+        const std::lock_guard<std::mutex> hold(lock_);
+        dealt_[std::size_t(worker)] = item;
+    }
     send_number(item ? std::int64_t(*item) : kNothingLeft, worker, kDeal);
     return item ? Answer::dealt : Answer::nothing_left;
 }
@@ -74,7 +96,7 @@ Dealer::Answer Dealer::answer(int worker) {
 void Dealer::serve() {
     unsigned working = world_.size - 1;  // ranks not yet told that nothing is left
     while (working > 0) {
-        if (const int code = abort_code_.load()) MPI_Abort(MPI_COMM_WORLD, code);
+        if (const int code = failure_code_.load()) end_job(code, failure_);
         for (auto w = waiting_.begin(); w != waiting_.end();) {
             const Answer answered = answer(*w);
             if (answered == Answer::nothing_left) --working;
@@ -89,14 +111,21 @@ void Dealer::serve() {
             continue;
         }
         const int from = status.MPI_SOURCE;
+        if (status.MPI_TAG == kFailed) {
+            const int code = int(receive_number(from, kFailed));
+            const std::vector<std::byte> text = receive_bytes(from, kFailed);
+            end_job(code, std::string(reinterpret_cast<const char *>(text.data()), text.size()));
+        }
         if (status.MPI_TAG == kAsk) {
             receive_number(from, kAsk);
+            const std::lock_guard<std::mutex> hold(lock_);
+            dealt_[std::size_t(from)].reset();  // it has finished what it had
             waiting_.push_back(from);
             continue;
         }
         std::vector<std::byte> records = receive_bytes(from, kBand);
         const std::lock_guard<std::mutex> hold(lock_);
-        bands_.emplace(dealt_[std::size_t(from)], std::move(records));
+        bands_.emplace(*dealt_[std::size_t(from)], std::move(records));
         arrived_.notify_one();
     }
 }
@@ -110,6 +139,13 @@ std::optional<std::uint64_t> ask_for_item() {
 
 void send_band(const std::vector<std::byte> &records) {
     send_bytes(records, 0, kBand);
+}
+
+void report_failure(int code, const std::string &message) {
+    send_number(code, 0, kFailed);
+    send_bytes(std::as_bytes(std::span(message.data(), message.size())), 0, kFailed);
+    std::this_thread::sleep_for(kFailureHeard);  // rank 0 ends the job meanwhile
+    end_job(code, message);
 }
 
 }  // namespace cylcast::mpi

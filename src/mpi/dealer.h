@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -37,8 +38,11 @@ public:
     std::optional<std::vector<std::byte>> band(std::uint64_t i, const std::atomic<bool> &cancel);
     // Waits until every other rank has been told there is nothing left.
     void finish();
-    // Ends the whole job with `code`, from the thread that calls MPI.
-    [[noreturn]] void abort(int code);
+    // The items dealt to other ranks that they have not finished (asked again since).
+    std::vector<std::uint64_t> unfinished();
+    // Ends the whole job with `code` and rank 0's `message`, unless another rank's
+    // failure came first: the first alone is printed, by the thread that calls MPI.
+    [[noreturn]] void fail(int code, const std::string &message);
 
 private:
     enum class Answer { wait, dealt, nothing_left };
@@ -51,11 +55,12 @@ private:
     std::uint64_t window_;
     std::atomic<std::uint64_t> next_{0};      // the next undealt item
     std::atomic<std::uint64_t> encoded_{0};   // bands: the items rank 0 has taken in, in order
-    std::atomic<int> abort_code_{0};
+    std::atomic<int> failure_code_{0};
+    std::string failure_;  // rank 0's line, set before failure_code_
     std::mutex lock_;
     std::condition_variable arrived_;
     std::map<std::uint64_t, std::vector<std::byte>> bands_;  // received, not yet encoded
-    std::vector<std::uint64_t> dealt_;                       // by rank: the band it renders
+    std::vector<std::optional<std::uint64_t>> dealt_;        // by rank: the item it works on
     std::deque<int> waiting_;                                // ranks that asked, not yet answered
     std::thread thread_;
 };
@@ -64,5 +69,8 @@ private:
 std::optional<std::uint64_t> ask_for_item();
 // A rank other than 0: the records of the band it was dealt last.
 void send_band(const std::vector<std::byte> &records);
+// A rank other than 0 that failed: rank 0 prints `message`, unless another failure
+// came first, and ends the job with `code`.
+[[noreturn]] void report_failure(int code, const std::string &message);
 
 }  // namespace cylcast::mpi

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -120,14 +121,21 @@ public:
         return session_->render_to_files(mine, request_, output());
     }
 
-    // Ends the job mid-render: a failure, told by the rank that failed and ending
-    // every rank; an interrupt (mpirun passes it to every rank) quietly.
+    // Ends the job mid-render: a failure, told once (by rank 0, of the first failure
+    // it hears of) and ending every rank; an interrupt (mpirun passes it to every
+    // rank, and ends them so when one dies) quietly.
     [[noreturn]] void end(const Outcome &outcome) {
         api::discard_pending_outputs();
+        if (dealer_ && split_ == Split::frames) discard_unfinished_frames();
         if (outcome.interrupted) std::_Exit(outcome.code);
+        if (dealer_) dealer_->fail(outcome.code, outcome.message);
+        if (world_.rank != 0 && split_ != Split::scene) report_failure(outcome.code, outcome.message);
         std::fprintf(stderr, "%s\n", outcome.message.c_str());
         std::fflush(stderr);
-        if (dealer_) dealer_->abort(outcome.code);
+        if (world_.size == 1) {  // as `cylcast render` ends
+            MPI_Finalize();
+            std::exit(outcome.code);
+        }
         MPI_Abort(MPI_COMM_WORLD, outcome.code);
         std::abort();  // MPI_Abort does not return
     }
@@ -164,6 +172,23 @@ private:
     std::array<unsigned, 2> frame_span() const {
         if (request_.frame_range) return *request_.frame_range;
         return {0, std::max(1u, request_.frames) - 1};
+    }
+
+    // A rank killed while it wrote a frame leaves the library's temporary file beside
+    // it (".NAME.XXXXXX"): rank 0 removes those of the frames it dealt that were not
+    // finished, so that only whole frames are left.
+    void discard_unfinished_frames() {
+        for (const std::uint64_t item : dealer_->unfinished()) {
+            const std::filesystem::path frame =
+                request_.frames > 0 ? api::frame_path(output(), frame_span()[0] + unsigned(item)) : output();
+            const std::string prefix = "." + frame.filename().string() + ".";
+            const std::filesystem::path folder = frame.has_parent_path() ? frame.parent_path() : ".";
+            std::error_code ec;
+            for (const auto &entry : std::filesystem::directory_iterator(folder, ec)) {
+                const std::string name = entry.path().filename().string();
+                if (name.size() == prefix.size() + 6 && name.starts_with(prefix)) std::filesystem::remove(entry, ec);
+            }
+        }
     }
 
     // Every rank renders and writes the frames dealt to it, rank 0 among them.

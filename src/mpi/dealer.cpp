@@ -47,7 +47,7 @@ std::optional<std::uint64_t> Dealer::take() {
 std::optional<std::vector<std::byte>> Dealer::band(std::uint64_t i, const std::atomic<bool> &cancel) {
     std::uint64_t expected = i;
     if (next_.compare_exchange_strong(expected, i + 1)) {  // nobody took it: rank 0 renders it
-        encoded_.store(i + 1);
+        own_.store(i + 1);
         return std::nullopt;
     }
     std::unique_lock<std::mutex> hold(lock_);
@@ -57,7 +57,6 @@ std::optional<std::vector<std::byte>> Dealer::band(std::uint64_t i, const std::a
     }
     std::vector<std::byte> records = std::move(bands_.at(i));
     bands_.erase(i);
-    encoded_.store(i + 1);
     return records;
 }
 
@@ -83,7 +82,7 @@ void Dealer::fail(int code, const std::string &message) {
 // Deals `worker` its next item, or tells it none is left; or neither, where it must
 // wait for rank 0 to encode more bands first.
 Dealer::Answer Dealer::answer(int worker) {
-    const std::optional<std::uint64_t> item = take_within(window_ == 0 ? items_ : encoded_.load() + window_);
+    const std::optional<std::uint64_t> item = take_within(window_ == 0 ? items_ : own_.load() + window_);
     if (!item && next_.load() < items_) return Answer::wait;
     {
         const std::lock_guard<std::mutex> hold(lock_);

@@ -23,8 +23,10 @@ namespace cylcast::mpi {
 
 class Dealer {
 public:
-    // `window`: for bands, how many may be dealt beyond the one rank 0 encodes next
-    // (what rank 0 holds at most); 0 for frames, which their ranks write themselves.
+    // `window`: for bands, how many may be dealt beyond the last one rank 0 took
+    // itself, so that rank 0 renders its share too (it takes the band it encodes next
+    // where nobody has, while the others render the next ones) and holds at most that
+    // many; 0 for frames, which their ranks write themselves.
     Dealer(const World &world, std::uint64_t items, std::uint64_t window);
     ~Dealer();
     Dealer(const Dealer &) = delete;
@@ -54,7 +56,7 @@ private:
     std::uint64_t items_;
     std::uint64_t window_;
     std::atomic<std::uint64_t> next_{0};      // the next undealt item
-    std::atomic<std::uint64_t> encoded_{0};   // bands: the items rank 0 has taken in, in order
+    std::atomic<std::uint64_t> own_{0};       // bands: 1 + the last item rank 0 took itself
     std::atomic<int> failure_code_{0};
     std::string failure_;  // rank 0's line, set before failure_code_
     std::mutex lock_;

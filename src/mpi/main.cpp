@@ -217,7 +217,7 @@ private:
     api::RenderReport encode_rows() {
         const std::vector<api::BandSpec> plan = band_plan();
         const auto [first, last] = frame_span();
-        dealer_.emplace(world_, std::uint64_t(last - first + 1) * plan.size(), 2 * (world_.size - 1));
+        dealer_.emplace(world_, std::uint64_t(last - first + 1) * plan.size(), world_.size - 1);
         request_.band_source = [this, &plan, first = first](const api::BandSpec &spec) -> std::optional<api::Band> {
             const std::uint64_t i = std::uint64_t(spec.frame - first) * plan.size() + spec.first_row / plan[0].rows;
             std::optional<std::vector<std::byte>> records = dealer_->band(i, interrupt_requested());

@@ -111,14 +111,17 @@ public:
         request_ = command_.request(*session_, lead || split_ == Split::frames);
         if (split_ == Split::scene) flags.input.share = {world_.rank, world_.size};
         scene_ = flags.read(load_ms_);
+        if (split_ == Split::rows && flags.band_rows == 0 && world_.size > 1) {
+            options.band_rows = band_rows_for(scene_->width(), scene_->height());
+            session_ = std::make_unique<api::Session>(options);  // its bands are the plan's
+        }
     }
 
     api::RenderReport render() {
         if (world_.size == 1 && split_ != Split::scene) return session_->render_to_files(take_scene(), request_, output());
         if (split_ == Split::frames) return render_frames();
         if (split_ == Split::rows) return world_.rank == 0 ? encode_rows() : render_rows();
-        const api::Scene mine = api::split_scene(take_scene(), exchange_);
-        return session_->render_to_files(mine, request_, output());
+        return session_->render_to_files(api::split_scene(take_scene(), exchange_), request_, output());
     }
 
     // Ends the job mid-render: a failure, told once (by rank 0, of the first failure
@@ -127,7 +130,10 @@ public:
     [[noreturn]] void end(const Outcome &outcome) {
         api::discard_pending_outputs();
         if (dealer_ && split_ == Split::frames) discard_unfinished_frames();
-        if (outcome.interrupted) std::_Exit(outcome.code);
+        if (outcome.interrupted) {
+            if (world_.size == 1) std::fprintf(stderr, "%s\n", outcome.message.c_str());  // as `cylcast render`
+            std::_Exit(outcome.code);
+        }
         if (dealer_) dealer_->fail(outcome.code, outcome.message);
         if (world_.rank != 0 && split_ != Split::scene) report_failure(outcome.code, outcome.message);
         std::fprintf(stderr, "%s\n", outcome.message.c_str());
@@ -140,10 +146,14 @@ public:
         std::abort();  // MPI_Abort does not return
     }
 
-    // What rank 0 prints when the job is done, and with --stats what each rank did.
-    void report(api::RenderReport report) {
+    // The session's last word (the validation layer's verdict), agreed on.
+    void close() {
         bar_->finish();
         session_->close();
+    }
+
+    // What rank 0 prints when the job is done, and with --stats what each rank did.
+    void report(api::RenderReport report) {
         unsigned long long frames = report.frames_written;
         check(MPI_Allreduce(MPI_IN_PLACE, &frames, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD),
               "MPI_Allreduce");
@@ -155,7 +165,7 @@ public:
         if (lead && !report.backend_choice.empty()) std::fprintf(stderr, "stats: %s\n", report.backend_choice.c_str());
         print_stats(rank, load_ms_, report, report.write_ms);
         const auto [first, last] = frame_span();
-        std::fprintf(stderr, "%ssent %llu bytes, %.0f a frame\n", rank.c_str(), (unsigned long long)bytes_sent(),
+        std::fprintf(stderr, "%ssent %llu bytes, %.0f bytes a frame\n", rank.c_str(), (unsigned long long)bytes_sent(),
                      double(bytes_sent()) / double(last - first + 1));
     }
 
@@ -208,9 +218,19 @@ private:
         return report;
     }
 
+    // Without --band-rows, bands of at most the library's own size and at least 4 a
+    // rank and frame: rank 0 renders every P-th band in step with the others, so the
+    // finer the bands, the less a slow band holds them up.
+    unsigned band_rows_for(unsigned width, unsigned height) const {
+        const unsigned own = api::band_plan(width, height, 0).front().rows;
+        return std::min(own, std::max(1u, (height + 4 * world_.size - 1) / (4 * world_.size)));
+    }
+
     // The bands of every frame in order, numbered from 0.
     std::vector<api::BandSpec> band_plan() const {
-        return api::band_plan(scene_->width(), scene_->height(), command_.flags.band_rows);
+        const unsigned rows = command_.flags.band_rows;
+        return api::band_plan(scene_->width(), scene_->height(),
+                              rows != 0 || world_.size == 1 ? rows : band_rows_for(scene_->width(), scene_->height()));
     }
 
     // Rank 0 encodes every band in order, rendering those no other rank took.
@@ -273,7 +293,9 @@ int run(int argc, char **argv) {
     api::RenderReport report;
     const Outcome rendered = attempt(world, [&] { report = job.render(); });
     if (rendered.code != kExitOk) job.end(rendered);
-    return agree(world, attempt(world, [&] { job.report(report); }));
+    code = agree(world, attempt(world, [&] { job.close(); }));
+    if (code == kExitOk) job.report(report);
+    return code;
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "mpi/world.h"
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <string>
 
 #include "cylcast/error.h"
@@ -9,6 +11,7 @@ namespace cylcast::mpi {
 namespace {
 
 constexpr std::size_t kPieceBytes = std::size_t(1) << 30;
+constexpr auto kPoll = std::chrono::microseconds(200);
 
 }  // namespace
 
@@ -56,10 +59,17 @@ void send_number(std::int64_t number, int to, int tag) {
     bytes_sent() += sizeof number;
 }
 
+// Polled, with a sleep between looks: Open MPI's blocking receive spins, and a rank
+// waiting for its next deal would take a core from the ranks that render beside it.
 std::int64_t receive_number(int from, int tag) {
     std::int64_t number = 0;
-    check(MPI_Recv(&number, 1, MPI_INT64_T, from, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
-    return number;
+    MPI_Request request = MPI_REQUEST_NULL;
+    check(MPI_Irecv(&number, 1, MPI_INT64_T, from, tag, MPI_COMM_WORLD, &request), "MPI_Irecv");
+    for (int done = 0;;) {
+        check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), "MPI_Test");
+        if (done) return number;
+        std::this_thread::sleep_for(kPoll);
+    }
 }
 
 }  // namespace cylcast::mpi

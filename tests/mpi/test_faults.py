@@ -48,6 +48,15 @@ class Job:
                 continue  # gone, or not ours to read
         raise AssertionError(f"no process of rank {rank}")
 
+    def cpu_seconds(self, rank):
+        """The CPU time rank `rank` has used so far; 0 before it starts."""
+        try:
+            stat = (pathlib.Path("/proc") / str(self.rank_pid(rank)) / "stat").read_text()
+        except (AssertionError, OSError):
+            return 0
+        fields = stat.rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
+
     def finish(self):
         out, err = self.process.communicate(timeout=TIMEOUT)  # no hang
         return self.process.returncode, out, err
@@ -110,14 +119,14 @@ def test_an_output_folder_that_disappears_ends_the_job_with_one_line(scene, tmp_
     out.mkdir()
     if split == "frames":
         args = long_turntable(scene, out)
-    else:  # one image of about 2 s a rank, which rank 0 writes at its end
-        args = ["render", scene, "-o", str(out / "image.png"), "--width", "900", "--height", "900", "--spp", "4",
+    else:  # one image of several seconds a rank, which rank 0 writes at its end
+        args = ["render", scene, "-o", str(out / "image.png"), "--width", "3000", "--height", "3000", "--spp", "4",
                 "--backend", "cpu", "--threads", "1", "--split", "rows", "-q"]
     job = Job(mpirun(2, args))
     if split == "frames":
         wait_for(lambda: frames_in(out))
-    else:
-        time.sleep(1)
+    else:  # once rank 1 renders
+        wait_for(lambda: job.cpu_seconds(1) > 0.5)
     shutil.rmtree(out)
     code, _, err = job.finish()
     assert code != 0

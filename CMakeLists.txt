@@ -47,7 +47,8 @@ set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scen
                   src/import/fields.cpp src/import/swc.cpp src/import/csv.cpp src/import/formats.cpp
                   src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
                   src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp
-                  src/scene/scene_writer.cpp src/util/output_file.cpp)
+                  src/scene/scene_writer.cpp src/util/output_file.cpp
+                  src/scene/hdf5_table.cpp src/import/hdf5.cpp)
 # gemmi 0.5.7's cifdoc.hpp keeps a std::vector of a type not yet complete, which clang 14
 # with libstdc++ 12 refuses in C++20 (constexpr vector); the one file that includes gemmi
 # is C++17 (the later -std wins), for gcc and the clang fuzz build alike. gemmi hashes
@@ -61,6 +62,8 @@ set_source_files_properties(src/import/molecule.cpp PROPERTIES COMPILE_OPTIONS
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# libhdf5-dev (serial, 1.10) reads and writes the HDF5 cylinder table (import/hdf5.h).
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 option(CYLCAST_FUZZ "Build only the libFuzzer targets of the scene loader and the image readers (with clang; no Vulkan)" OFF)
 if(CYLCAST_FUZZ)
   set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
@@ -69,7 +72,8 @@ if(CYLCAST_FUZZ)
   target_include_directories(scene_fuzz SYSTEM PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
   target_compile_options(scene_fuzz PRIVATE ${sanitizers} -fno-omit-frame-pointer)
   target_link_options(scene_fuzz PRIVATE ${sanitizers})
-  target_link_libraries(scene_fuzz PRIVATE glm::glm nlohmann_json::nlohmann_json simdjson::simdjson ZLIB::ZLIB Threads::Threads)
+  target_link_libraries(scene_fuzz PRIVATE glm::glm nlohmann_json::nlohmann_json simdjson::simdjson ZLIB::ZLIB PkgConfig::HDF5
+                                           Threads::Threads)
   # The PNG and PFM readers of `diff` (image/image_file.cpp), stb's PNG decoder within.
   add_executable(image_fuzz tests/fuzz/image_fuzz.cpp src/image/image_file.cpp src/image/image.cpp
                             src/util/output_file.cpp src/util/read_file.cpp src/util/huge_pages.cpp)
@@ -156,7 +160,7 @@ target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR} PRIVAT
 # No Vulkan prototypes anywhere: every vk* name is volk's function pointer.
 target_compile_definitions(cylcast_core PUBLIC VK_NO_PROTOTYPES)
 target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Headers nlohmann_json::nlohmann_json
-                                          PkgConfig::STB Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson PkgConfig::DEFLATE ZLIB::ZLIB)
+                                          PkgConfig::STB PkgConfig::HDF5 Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson PkgConfig::DEFLATE ZLIB::ZLIB)
 # Position-independent and hidden, so that the shared libcylcast.so below can hold it
 # and export only the public API.
 set_target_properties(cylcast_core PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden

@@ -2,14 +2,19 @@
 // error of docs/bad-input.md's SWC and CSV sections, cylinder by cylinder.
 #include "import/csv.h"
 #include "import/formats.h"
+#include "import/hdf5.h"
 #include "import/import.h"
 #include "import/swc.h"
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -20,6 +25,9 @@
 #include <vector>
 
 #include "render/frame_setup.h"
+#include "scene/hdf5_table.h"
+#include "scene/scene_file.h"
+#include "scene/scene_writer.h"
 #include "util/error.h"
 
 namespace cylcast {
@@ -530,12 +538,13 @@ TEST(InputFormat, AnUnknownExtensionIsToldEveryExtensionOfTheTable) {
         message = error.what();
     }
     EXPECT_EQ(message, "molecule.XYZ: unknown kind of file '.xyz' (known: .json, .pdb, .ent, .cif, .mmcif, each of the "
-                       "molecules also .gz, .swc, .csv)");
+                       "molecules also .gz, .swc, .csv, .h5, .hdf5)");
     const std::string known = message.substr(message.find("(known: "));
     for (const Extension &e : kExtensions) {
         if (e.spelling.empty()) continue;
-        const bool listed = known.find(" " + std::string(e.spelling) + ",") != std::string::npos ||
-                            known.find(" " + std::string(e.spelling) + ")") != std::string::npos;
+        // Appended, not " " + ...: gcc 12 warns of an overlap there that is none.
+        const std::string spelled = std::string(" ").append(e.spelling);
+        const bool listed = known.find(spelled + ",") != std::string::npos || known.find(spelled + ")") != std::string::npos;
         EXPECT_TRUE(listed) << e.spelling;
     }
     EXPECT_EQ(molecule_extensions(), ".pdb, .ent, .cif or .mmcif");
@@ -552,7 +561,7 @@ TEST(InputFormat, TheImportersPageNamesEveryExtension) {
     for (const Extension &e : kExtensions) {
         if (e.spelling.empty()) continue;
         const auto row = std::find_if(rows.begin(), rows.end(), [&](const std::string &r) {
-            return r.find("`" + std::string(e.spelling) + "`") != std::string::npos;
+            return r.find(std::string("`").append(e.spelling).append("`")) != std::string::npos;
         });
         ASSERT_NE(row, rows.end()) << e.spelling;
         EXPECT_EQ(row->find("each also `.gz`") != std::string::npos, e.gzip) << *row;
@@ -576,6 +585,352 @@ TEST(InputFormat, TheMoleculeImporterTakesTheNamesInputFormatCallsMolecules) {
             EXPECT_EQ(error, "/nonexistent-cylcast/" + std::string(name) + ": " + refused);
         }
     }
+}
+
+// --- The HDF5 table (import/hdf5.h, scene/hdf5_table.h) --------------------------------
+
+std::filesystem::path scratch(const std::string &name) {
+    return std::filesystem::temp_directory_path() / ("cylcast_import_" + std::to_string(::getpid()) + "_" + name);
+}
+
+// A table written with HDF5's C API: each dataset of `shape` holding `values`
+// converted from double to `file_type`.
+struct RawDataset {
+    std::string name;
+    std::vector<hsize_t> shape;
+    std::vector<double> values;
+    hid_t file_type = H5T_IEEE_F64LE;
+};
+
+std::filesystem::path write_raw(const std::string &name, const std::vector<RawDataset> &sets) {
+    const std::filesystem::path path = scratch(name);
+    hdf5::silence_errors();
+    const hdf5::File file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    EXPECT_TRUE(file.valid());
+    for (const RawDataset &d : sets) {
+        const hdf5::Dataspace space(H5Screate_simple(int(d.shape.size()), d.shape.data(), nullptr));
+        const hdf5::Dataset set(H5Dcreate2(file.get(), d.name.c_str(), d.file_type, space.get(), H5P_DEFAULT,
+                                           H5P_DEFAULT, H5P_DEFAULT));
+        EXPECT_TRUE(set.valid()) << d.name;
+        if (!d.values.empty()) {
+            EXPECT_GE(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.values.data()), 0);
+        }
+    }
+    return path;
+}
+
+std::string hdf5_error(const std::filesystem::path &path) {
+    try {
+        load_hdf5(path);
+    } catch (const InputError &error) {
+        return error.what();
+    }
+    ADD_FAILURE() << "no InputError for " << path;
+    return "";
+}
+
+// Two cylinders: base, top and radius, in float64.
+std::vector<RawDataset> two_rows() {
+    return {{"base", {2, 3}, {0, 0, 0, 1, 1, 1}}, {"top", {2, 3}, {0, 0, 1, 1, 1, 2}}, {"radius", {2}, {0.5, 0.25}}};
+}
+
+TEST(Hdf5, Float64TablesAreReadWithTheDefaults) {
+    std::vector<RawDataset> sets = two_rows();
+    sets.push_back({"caps", {2}, {0, 3}, H5T_STD_I32LE});
+    const std::filesystem::path path = write_raw("f64.h5", sets);
+    const Scene scene = load_hdf5(path);
+    ASSERT_EQ(scene.cylinders.size(), 2u);
+    expect_cylinder(scene.cylinders[0], {0, 0, 0}, {0, 0, 1}, 0.5f, {0.8f, 0.8f, 0.8f}, false);
+    expect_cylinder(scene.cylinders[1], {1, 1, 1}, {1, 1, 2}, 0.25f, {0.8f, 0.8f, 0.8f}, true);
+    EXPECT_TRUE(scene.indices.empty());
+    expect_renderable(scene);
+    std::filesystem::remove(path);
+}
+
+TEST(Hdf5, ValuesBreakingTheRulesNameTheFileDatasetAndRow) {
+    const auto with = [](const std::string &name, std::vector<double> values) {
+        std::vector<RawDataset> sets = two_rows();
+        for (RawDataset &d : sets)
+            if (d.name == name) d.values = std::move(values);
+        return sets;
+    };
+    const struct {
+        std::vector<RawDataset> sets;
+        std::string message;
+    } cases[] = {
+        {with("radius", {0.5, -1}), "radius[1] must be > 0, got -1"},
+        {with("radius", {0.5, 1e-50}), "radius[1] must be > 0, got 1e-50"},
+        {with("base", {0, 0, 0, 1, 2e9, 1}), "base[1][1] must be between -1e9 and 1e9, got 2e+09"},
+        {with("top", {0, 0, 1, 1, NAN, 1}), "top[1][1] must be a finite number, got nan"},
+        {with("top", {0, 0, 0, 1, 1, 2}), "top[0] must differ from base[0], got [0, 0, 0]"},
+        {with("base", {0, 0, 0, 1e300, 1, 1}), "base[1][0] must be within float range, got 1e+300"},
+    };
+    for (const auto &c : cases) {
+        const std::filesystem::path path = write_raw("rules.h5", c.sets);
+        EXPECT_EQ(hdf5_error(path), path.string() + ": " + c.message);
+    }
+    std::vector<RawDataset> sets = two_rows();
+    sets.push_back({"color", {2, 3}, {0.5, 0.5, 0.5, 1, -0.5, 1}, H5T_IEEE_F32LE});
+    const std::filesystem::path path = write_raw("rules.h5", sets);
+    EXPECT_EQ(hdf5_error(path), path.string() + ": color[1][1] must be >= 0, got -0.5");
+    std::filesystem::remove(path);
+}
+
+TEST(Hdf5, ShapesTypesAndMissingDatasetsAreRefused) {
+    const auto replaced = [](RawDataset set) {
+        std::vector<RawDataset> sets = two_rows();
+        for (RawDataset &d : sets)
+            if (d.name == set.name) d = std::move(set);
+        if (set.name == "caps" || set.name == "color") sets.push_back(std::move(set));
+        return sets;
+    };
+    const struct {
+        std::vector<RawDataset> sets;
+        std::string message;
+    } cases[] = {
+        {{{"base", {2, 3}, {0, 0, 0, 1, 1, 1}}, {"radius", {2}, {1, 1}}},
+         "top is missing (a table holds base, top and radius, and optionally color and caps)"},
+        {replaced({"base", {2, 4}, std::vector<double>(8, 0)}), "base must be N x 3, got 2 x 4"},
+        {replaced({"base", {6}, std::vector<double>(6, 0)}), "base must be N x 3, got 6"},
+        {replaced({"radius", {2, 1}, {1, 1}}), "radius must be N, got 2 x 1"},
+        {replaced({"top", {3, 3}, std::vector<double>(9, 1)}),
+         "top must have a row for each of the 2 rows of base, got 3"},
+        {replaced({"radius", {2}, {1, 1}, H5T_STD_I32LE}), "radius must hold float32 or float64, got integers of 4 bytes"},
+        {replaced({"caps", {2}, {1, 1}, H5T_IEEE_F32LE}), "caps must hold integers or booleans, got floats of 4 bytes"},
+        {replaced({"color", {3, 3}, std::vector<double>(9, 1)}),
+         "color must have a row for each of the 2 rows of base, got 3"},
+    };
+    for (const auto &c : cases) {
+        const std::filesystem::path path = write_raw("shapes.h5", c.sets);
+        EXPECT_EQ(hdf5_error(path), path.string() + ": " + c.message);
+    }
+    std::filesystem::remove(scratch("shapes.h5"));
+}
+
+TEST(Hdf5, FilesThatAreNotHdf5AreRefusedBeforeHdf5OpensThem) {
+    const std::filesystem::path text = scratch("text.h5");
+    std::ofstream(text) << "x0,y0,z0\n";
+    EXPECT_EQ(hdf5_error(text), text.string() + ": is not an HDF5 file (no HDF5 signature)");
+    std::filesystem::remove(text);
+    EXPECT_EQ(hdf5_error("/nonexistent-cylcast/t.h5"), "/nonexistent-cylcast/t.h5: cannot open: No such file or directory");
+    EXPECT_EQ(hdf5_error("/dev/null"), "/dev/null: is not a regular file (an HDF5 table is read in place)");
+    // The signature alone, then garbage: HDF5's own refusal.
+    const std::filesystem::path broken = scratch("broken.h5");
+    std::ofstream(broken, std::ios::binary) << std::string("\x89HDF\r\n\x1a\n", 8) << std::string(100, '\x7f');
+    EXPECT_EQ(hdf5_error(broken), broken.string() + ": could not be opened as an HDF5 file");
+    std::filesystem::remove(broken);
+}
+
+Scene random_scene(std::size_t n, unsigned seed) {
+    std::mt19937 random(seed);
+    std::uniform_real_distribution<float> coordinate(-100, 100), unit(0, 1);
+    Scene scene;
+    for (std::size_t i = 0; i < n; ++i) {
+        CylinderDesc c;
+        c.base = {coordinate(random), coordinate(random), coordinate(random)};
+        c.top = c.base + vec3(unit(random) + 0.5f, 0, 0);
+        c.radius = unit(random) + 1e-3f;
+        c.color = {unit(random), unit(random), unit(random)};
+        c.caps = unit(random) < 0.5f;
+        scene.cylinders.push_back(c);
+    }
+    return scene;
+}
+
+bool same_bits(const CylinderDesc &a, const CylinderDesc &b) {
+    return std::memcmp(&a.base, &b.base, sizeof a.base) == 0 && std::memcmp(&a.top, &b.top, sizeof a.top) == 0 &&
+           std::memcmp(&a.radius, &b.radius, sizeof a.radius) == 0 &&
+           std::memcmp(&a.color, &b.color, sizeof a.color) == 0 && a.caps == b.caps &&
+           std::memcmp(&a.specular, &b.specular, sizeof a.specular) == 0;
+}
+
+// The shares of `count`, one after the other, are the whole file, each cylinder with
+// its index (none for a single share, the whole), to the bit.
+template <class Load>
+void expect_shares_make_the_whole(const Scene &whole, unsigned count, Load &&load) {
+    std::size_t next = 0;
+    for (unsigned index = 0; index < count; ++index) {
+        const Scene share = load(Share{index, count});
+        ASSERT_EQ(share.indices.size(), count == 1 ? 0 : share.cylinders.size());
+        for (std::size_t k = 0; k < share.cylinders.size(); ++k, ++next) {
+            ASSERT_LT(next, whole.cylinders.size());
+            if (count > 1) {
+                EXPECT_EQ(share.indices[k], next);
+            }
+            EXPECT_TRUE(same_bits(share.cylinders[k], whole.cylinders[next])) << "share " << index << " of " << count;
+        }
+    }
+    EXPECT_EQ(next, whole.cylinders.size()) << count << " shares";
+}
+
+TEST(Hdf5, TheConvertWriterReadsBackToTheBitAndSharesMakeTheWhole) {
+    const Scene scene = random_scene(200001, 5);  // more than a block of rows
+    const std::filesystem::path path = scratch("written.h5");
+    write_scene_file(path, scene, scene.cylinders, nullptr);
+    const Scene whole = load_hdf5(path);
+    ASSERT_EQ(whole.cylinders.size(), scene.cylinders.size());
+    for (std::size_t i = 0; i < whole.cylinders.size(); ++i) ASSERT_TRUE(same_bits(whole.cylinders[i], scene.cylinders[i])) << i;
+    for (unsigned count : {1u, 2u, 3u, 4u, 7u})
+        expect_shares_make_the_whole(whole, count, [&](Share share) { return load_hdf5(path, share); });
+    std::filesystem::remove(path);
+}
+
+TEST(Hdf5, SharesOfASmallTableIncludeEmptyOnes) {
+    const Scene scene = random_scene(5, 6);
+    const std::filesystem::path path = scratch("small.h5");
+    write_scene_file(path, scene, scene.cylinders, nullptr);
+    const Scene whole = load_hdf5(path);
+    for (unsigned count : {2u, 5u, 6u, 13u}) expect_shares_make_the_whole(whole, count, [&](Share s) { return load_hdf5(path, s); });
+    const Scene empty = load_hdf5(path, {0, 13});
+    EXPECT_TRUE(empty.cylinders.empty() && empty.indices.empty());
+    std::filesystem::remove(path);
+}
+
+TEST(Hdf5, AnEmptySceneAndSpecularWeights) {
+    Scene scene;
+    const std::filesystem::path path = scratch("empty.h5");
+    write_scene_file(path, scene, scene.cylinders, nullptr);
+    EXPECT_TRUE(load_hdf5(path).cylinders.empty());
+    scene = random_scene(3, 7);
+    scene.cylinders[2].specular = 0.5f;
+    EXPECT_THROW(write_scene_file(path, scene, scene.cylinders, nullptr), InputError);
+    EXPECT_TRUE(load_hdf5(path).cylinders.empty());  // the old file stays
+    EXPECT_NO_THROW(check_scene_output_path(scratch("t.hdf5")));
+    EXPECT_THROW(check_scene_output_path(scratch("t.txt")), InputError);
+    std::filesystem::remove(path);
+}
+
+// --- Shares of a scene file (scene_file.h: load_scene_share) ----------------------------
+
+std::filesystem::path write_text(const std::string &name, const std::string &text) {
+    return temporary(scratch(name).filename().c_str(), text);
+}
+
+std::string share_error(const std::filesystem::path &path, Share share) {
+    try {
+        load_scene_share(path, share);
+    } catch (const InputError &error) {
+        return error.what();
+    }
+    ADD_FAILURE() << "no InputError for " << path;
+    return "";
+}
+
+TEST(SceneShare, SharesMakeTheWholeWithBracketsInStringsAndOddWhitespace) {
+    // Strings hold brackets, braces, commas and escaped quotes, in the settings and beside
+    // the array; whitespace of every kind sits between and inside records.
+    const std::string text =
+        "\xEF\xBB\xBF{ \"lights\" : [ {\"direction\":[1,-1,-1], \"space\": \"camera\"} ],\r\n"
+        "  \"cylinders\"\t:\n[\n"
+        "  {\"base\":[0,0,0],\"top\":[0,0,1],\"radius\":1}\t,\n"
+        "{ \"top\" : [ 1 , 2 , 3 ] , \"base\":[0,0,0], \"radius\" : 0.5, \"caps\": false } ,"
+        "{\"base\":[0,0,0],\"top\":[1e0,0,0],\"radius\":2, \"color\": [0.1,0.2,0.3]}\r\n,\r\n"
+        "\t{\"base\":[5,5,5],\"top\":[5,5,6],\"radius\":1e-3,\"specular\":0.25}\n],"
+        "\n\"image\": {\"width\": 64, \"height\": 48} }\n";
+    const std::filesystem::path path = write_text("odd.json", text);
+    const Scene whole = load_scene(path, {.chunk_bytes = SIZE_MAX});
+    ASSERT_EQ(whole.cylinders.size(), 4u);
+    for (unsigned count : {1u, 2u, 3u, 4u, 5u, 9u, 1000u}) {
+        for (std::size_t chunk : {std::size_t(1), std::size_t(40), std::size_t(1) << 20}) {
+            expect_shares_make_the_whole(whole, count, [&](Share s) {
+                Scene share = load_scene_share(path, s, {.chunk_bytes = chunk});
+                EXPECT_EQ(share.image.width, 64);
+                EXPECT_EQ(share.lights.size(), 1u);
+                return share;
+            });
+        }
+    }
+    std::filesystem::remove(path);
+}
+
+TEST(SceneShare, TheSettingsKeysAroundTheArrayMayHoldItsName) {
+    // "cylinders" as a string elsewhere and a key in a nested object are not the array.
+    const std::string text = "{\"image\":{\"width\":8},\"lights\":[{\"direction\":[0,-1,0],\"space\":\"world\"}],"
+                             "\"camera\":{\"eye\":[0,0,9],\"target\":[0,0,0]},\"cylinders\":[\"x\"]}";
+    const std::filesystem::path path = write_text("names.json", text);
+    EXPECT_EQ(share_error(path, {1, 2}), path.string() + ": cylinders[0] must be an object, got \"x\"");
+    EXPECT_EQ(load_scene_share(path, {0, 2}).cylinders.size(), 0u);  // the share sees no record
+    std::filesystem::remove(path);
+}
+
+TEST(SceneShare, ErrorsInAKeptRecordNameTheFileAndTheIndex) {
+    std::string text = "{\"cylinders\": [\n";
+    for (int i = 0; i < 10; ++i)
+        text += std::string(i ? ",\n" : "") + "  {\"base\":[0,0,0],\"top\":[0,0,1],\"radius\":" + (i == 7 ? "-1" : "1") + "}";
+    text += "\n]}\n";
+    const std::filesystem::path path = write_text("bad.json", text);
+    const std::string whole = error_of([&](std::string_view, const char *) { load_scene(path); }, "", "");
+    EXPECT_EQ(whole, path.string() + ": cylinders[7].radius must be > 0, got -1");
+    EXPECT_EQ(share_error(path, {1, 2}), whole);
+    EXPECT_EQ(share_error(path, {2, 3}), whole);
+    EXPECT_EQ(load_scene_share(path, {0, 2}).cylinders.size(), 5u);  // the bad record is another share's
+    // A syntax error in a kept record: the whole-file parse's words and position.
+    std::string broken = text;
+    broken.replace(broken.find("-1"), 2, "1 1");
+    const std::filesystem::path syntax = write_text("syntax.json", broken);
+    const std::string expected = error_of([&](std::string_view, const char *) { load_scene(syntax); }, "", "");
+    EXPECT_EQ(share_error(syntax, {1, 2}), expected);
+    std::filesystem::remove(path);
+    std::filesystem::remove(syntax);
+}
+
+TEST(SceneShare, BrokenStructureIsToldWhicheverShareIsRead) {
+    const struct {
+        const char *text;
+        const char *message;
+    } cases[] = {
+        {"{\"cylinders\": [{\"base\":[0,0,0]}", "invalid JSON: the cylinders array opened at line 1, column 15 is not "
+                                                "closed by the end of the file"},
+        {"{\"cylinders\": [{}, ]}", "invalid JSON: trailing comma in the cylinders array before line 1, column 20"},
+        {"{\"cylinders\": [,{}]}", "invalid JSON: no record before the comma at line 1, column 16"},
+    };
+    for (const auto &c : cases) {
+        const std::filesystem::path path = write_text("structure.json", c.text);
+        for (unsigned index : {0u, 1u}) EXPECT_EQ(share_error(path, {index, 2}), path.string() + ": " + c.message);
+    }
+    // The settings are parsed whole, with their messages and positions (the array's
+    // contents become as many spaces).
+    const std::filesystem::path path = write_text("settings.json",
+                                                  "{\"cylinders\": [{\"base\":[0,0,0],\"top\":[0,0,1],\"radius\":1}],"
+                                                  " \"ambient\": -1}");
+    const std::string whole = error_of([&](std::string_view, const char *) { load_scene(path); }, "", "");
+    EXPECT_EQ(share_error(path, {1, 2}), whole);
+    std::filesystem::remove(path);
+    std::filesystem::remove(scratch("structure.json"));
+}
+
+TEST(SceneShare, ALargeWrittenSceneAndItsTable) {
+    Scene scene = random_scene(30000, 8);
+    scene.lights.push_back({});
+    const std::filesystem::path json = scratch("large.json"), table = scratch("large.h5");
+    write_scene_file(json, scene, scene.cylinders, nullptr);
+    write_scene_file(table, scene, scene.cylinders, nullptr);
+    const Scene whole = load_scene(json);
+    for (unsigned count : {2u, 3u, 8u}) {
+        expect_shares_make_the_whole(whole, count, [&](Share s) { return load_scene_share(json, s); });
+        expect_shares_make_the_whole(whole, count, [&](Share s) { return load_hdf5(table, s); });
+        InputOptions options;
+        options.share = {1, count};
+        EXPECT_EQ(load_input(json, options).indices.front(), load_input(table, options).indices.front());
+    }
+    std::filesystem::remove(json);
+    std::filesystem::remove(table);
+}
+
+TEST(SceneShare, OtherFormatsAreReadWholeAndCut) {
+    const std::filesystem::path csv =
+        write_text("cut.csv", "x0,y0,z0,x1,y1,z1,radius\n0,0,0,1,0,0,1\n0,0,0,2,0,0,1\n0,0,0,3,0,0,1\n");
+    InputOptions options;
+    options.share = {1, 2};
+    const Scene share = load_input(csv, options);
+    ASSERT_EQ(share.cylinders.size(), 2u);
+    EXPECT_EQ(share.indices, (LargeVector<std::uint32_t>{1, 2}));
+    EXPECT_EQ(share.cylinders[0].top.x, 2);
+    options.share = {2, 2};
+    EXPECT_THROW(load_input(csv, options), InputError);
+    options.share = {0, 0};
+    EXPECT_THROW(load_input(csv, options), InputError);
+    std::filesystem::remove(csv);
 }
 
 }  // namespace

@@ -11,7 +11,7 @@
 
 namespace cylcast {
 
-enum class InputFormat { scene, pdb, mmcif, swc, csv };
+enum class InputFormat { scene, pdb, mmcif, swc, csv, hdf5 };
 
 struct Extension {
     std::string_view spelling;  // lower case, with its dot; empty: a name without one
@@ -19,14 +19,16 @@ struct Extension {
     bool gzip;  // also read when followed by .gz
 };
 
-inline constexpr std::array<Extension, 8> kExtensions{{{".json", InputFormat::scene, false},
+inline constexpr std::array<Extension, 10> kExtensions{{{".json", InputFormat::scene, false},
                                                        {"", InputFormat::scene, false},
                                                        {".pdb", InputFormat::pdb, true},
                                                        {".ent", InputFormat::pdb, true},
                                                        {".cif", InputFormat::mmcif, true},
                                                        {".mmcif", InputFormat::mmcif, true},
                                                        {".swc", InputFormat::swc, false},
-                                                       {".csv", InputFormat::csv, false}}};
+                                                       {".csv", InputFormat::csv, false},
+                                                       {".h5", InputFormat::hdf5, false},
+                                                       {".hdf5", InputFormat::hdf5, false}}};
 
 struct NamedFormat {
     InputFormat format;

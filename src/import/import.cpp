@@ -2,18 +2,34 @@
 
 #include "import/csv.h"
 #include "import/formats.h"
+#include "import/hdf5.h"
 #include "import/swc.h"
 #include "util/error.h"
 
 namespace cylcast {
 namespace {
 
-Scene load_geometry(InputFormat format, const std::filesystem::path &path, const InputOptions &options) {
+Scene load_whole_geometry(InputFormat format, const std::filesystem::path &path, const InputOptions &options) {
     switch (format) {
     case InputFormat::swc: return load_swc(path);
     case InputFormat::csv: return load_csv(path);
     default: return load_molecule(path, options.molecule);
     }
+}
+
+// A format that cannot be read in part is read whole and cut to the share.
+Scene load_geometry(InputFormat format, const std::filesystem::path &path, const InputOptions &options) {
+    if (format == InputFormat::hdf5) return load_hdf5(path, options.share);
+    Scene scene = load_whole_geometry(format, path, options);
+    keep_share(scene, options.share);
+    return scene;
+}
+
+void check_share(const std::filesystem::path &path, Share share) {
+    if (share.count == 0 || share.index >= share.count)
+        throw InputError(path.string() + ": share " + std::to_string(share.index) + " of " +
+                         std::to_string(share.count) + " does not exist (a share's index is below its count, "
+                         "which is at least 1)");
 }
 
 }  // namespace
@@ -45,16 +61,20 @@ Scene import_defaults() {
 
 Scene load_input(const std::filesystem::path &path, const InputOptions &options) {
     const InputFormat format = input_format(path);
+    check_share(path, options.share);
     if (format == InputFormat::scene) {
         if (!options.scene_defaults.empty()) {
             throw InputError("--scene-defaults is for imported files; " + path.string() +
                              " is a scene file, which states its own settings");
         }
+        if (!options.share.whole()) return load_scene_share(path, options.share, options.parse);
         return load_scene(path, options.parse);
     }
     Scene scene = import_defaults();
     if (!options.scene_defaults.empty()) apply_defaults_file(scene, options.scene_defaults);
-    scene.cylinders = load_geometry(format, path, options).cylinders;
+    Scene geometry = load_geometry(format, path, options);
+    scene.cylinders = std::move(geometry.cylinders);
+    scene.indices = std::move(geometry.indices);
     return scene;
 }
 

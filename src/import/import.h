@@ -16,7 +16,7 @@ namespace cylcast {
 
 // By extension, in any case, as formats.h's table says: .json (and a name without one)
 // is a scene file; .pdb, .ent, .cif and .mmcif, each also with .gz, are molecules; .swc
-// neurons; .csv tables. InputError for any other extension, listing these.
+// neurons; .csv and .h5 or .hdf5 (HDF5) tables. InputError for any other extension, listing these.
 InputFormat input_format(const std::filesystem::path &path);
 
 // What an imported file is rendered with unless told otherwise: documented in
@@ -30,10 +30,13 @@ struct InputOptions {
     MoleculeOptions molecule;
     std::string scene_defaults;  // --scene-defaults FILE.json; only for imported files
     ParseOptions parse;          // for scene files
+    Share share;                 // only these cylinders, each with its index (scene.h)
 };
 
 // Any input as a Scene: a scene file as it stands; an imported file's cylinders
-// with import_defaults(), whose keys the --scene-defaults file replaces.
+// with import_defaults(), whose keys the --scene-defaults file replaces. With a share
+// of several, only its cylinders, and their indices: a scene file streamed
+// (load_scene_share), an HDF5 table read by hyperslab, any other file read whole and cut.
 Scene load_input(const std::filesystem::path &path, const InputOptions &options);
 
 }  // namespace cylcast

@@ -3,6 +3,7 @@
 // device layout both backends read.
 #pragma once
 
+#include <cstdint>
 #include <glm/vec3.hpp>
 #include <string>
 #include <vector>
@@ -93,6 +94,17 @@ struct SceneSettings {
     FogDesc fog;
     std::vector<LightDesc> lights;
     bool shadows = true;
+};
+
+// Share `index` of `count` of a file's n cylinders: those of scene-file index
+// [n * index / count, n * (index + 1) / count), each keeping its index
+// (LoadOptions::share). Products of 64 bits: n is at most kMaxCylinders.
+struct Share {
+    unsigned index = 0;
+    unsigned count = 1;
+    bool whole() const { return count == 1; }
+    std::uint64_t first(std::uint64_t n) const { return n * index / count; }
+    std::uint64_t end(std::uint64_t n) const { return n * (std::uint64_t(index) + 1) / count; }
 };
 
 struct Scene : SceneSettings {

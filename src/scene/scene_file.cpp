@@ -1,11 +1,14 @@
 #include "scene/scene_file.h"
 
+#include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -823,6 +826,324 @@ std::optional<Scene> parse_in_chunks(std::string_view text, const std::string &n
     return parse_in_chunks(text, name, options, begin, end);
 }
 
+// ---- A share of the cylinders, streamed ------------------------------------------
+// A rank of a split render keeps a share of the cylinders of a file larger than its
+// memory. The file is read twice in windows, by a scanner that follows strings,
+// escapes and nesting: first to count the records of the root's "cylinders" array and
+// keep the text around it (the settings), then to keep the share's records, parsed in
+// chunks by ChunkReader as the whole-file path does. The records of other shares are
+// skipped unparsed, so only the structure and the kept records are checked.
+
+constexpr std::size_t kWindowBytes = std::size_t(4) << 20;
+constexpr std::size_t kMaxSettingsBytes = std::size_t(64) << 20;
+// The array's contents become as many newlines and spaces in the settings, so that a
+// position after the array is the file's; past this many bytes, one space.
+constexpr std::uint64_t kMaxFillerBytes = std::uint64_t(16) << 20;
+
+// Where a record starts, as nlohmann counts: lines from 1, the column 1-based in bytes.
+struct Place {
+    std::uint64_t line = 1;
+    std::uint64_t column = 1;
+};
+
+// What a pass keeps of the file, handed on in runs of bytes.
+class RecordSink {
+public:
+    virtual ~RecordSink() = default;
+    virtual void settings(std::string_view text) = 0;
+    virtual void begin(std::size_t index, Place place) = 0;  // of a record, whose bytes follow
+    virtual void bytes(std::string_view text) = 0;
+    virtual void end() = 0;
+};
+
+class ArrayScanner {
+public:
+    ArrayScanner(const std::string &name, RecordSink &sink) : name_(name), sink_(sink) {}
+
+    void feed(std::string_view window) {
+        run_ = 0;
+        for (std::size_t i = 0; i < window.size(); ++i) {
+            const Kind kind = step(window[i], offset_ + i);
+            if (kind != kind_) switch_to(kind, window, i);
+        }
+        flush(window, window.size());
+        offset_ += window.size();
+    }
+
+    // At the end of the file: the number of records.
+    std::size_t finish() const {
+        if (phase_ == Phase::array)
+            throw InputError(name_ + ": invalid JSON: the cylinders array opened at line " +
+                             std::to_string(array_place_.line) + ", column " + std::to_string(array_place_.column) +
+                             " is not closed by the end of the file");
+        return count_;
+    }
+    bool found_array() const { return phase_ != Phase::before; }
+
+private:
+    enum class Phase { before, array, after };
+    enum class Kind { settings, record, gap };  // a byte of the text around the array, of a record, or between
+    enum class Key { none, name, colon };
+    static constexpr std::string_view kKey = "cylinders";
+
+    Place place(std::uint64_t at) const { return {line_, at - line_start_ + 1}; }
+
+    Kind step(char c, std::uint64_t at) {
+        if (c == '\n') {
+            ++line_;
+            line_start_ = at + 1;
+        }
+        if (phase_ == Phase::array) {
+            if (c == '\n') ++contents_newlines_, contents_tail_ = 0;
+            else ++contents_tail_;
+        }
+        if (in_string_) {
+            if (escape_) escape_ = false;
+            else if (c == '\\') escape_ = true;
+            else if (c == '"') end_string();
+            else if (key_.size() <= kKey.size()) key_ += c;
+            return kind_;
+        }
+        if (phase_ == Phase::array) return array_byte(c, at);
+        settings_byte(c, at);
+        return Kind::settings;
+    }
+
+    void end_string() {
+        in_string_ = false;
+        if (phase_ == Phase::before && depth_ == 1 && key_ == kKey) key_state_ = Key::name;
+    }
+
+    // Around the array: the root's key "cylinders", a colon, and the '[' that opens it.
+    void settings_byte(char c, std::uint64_t at) {
+        if (json_space(c)) return;
+        const Key was = key_state_;
+        key_state_ = Key::none;
+        switch (c) {
+        case '"': in_string_ = true, key_.clear(); break;
+        case ':': if (was == Key::name) key_state_ = Key::colon; break;
+        case '[':
+            if (was == Key::colon && phase_ == Phase::before) {
+                phase_ = Phase::array;
+                array_place_ = place(at);
+            } else {
+                ++depth_;
+            }
+            break;
+        case '{': ++depth_; break;
+        case ']': case '}': --depth_; break;
+        default: break;
+        }
+    }
+
+    Kind array_byte(char c, std::uint64_t at) {
+        if (inner_ > 0) {
+            if (c == '"') in_string_ = true;
+            else if (c == '[' || c == '{') ++inner_;
+            else if (c == ']' || c == '}') --inner_;
+            return Kind::record;
+        }
+        if (c == ',' || c == ']') {
+            if (!in_record_ && (c == ',' || after_comma_)) comma_without_record(at, c);
+            in_record_ = false;
+            after_comma_ = c == ',';
+            if (c == ',') return Kind::gap;
+            --contents_tail_;  // the ']' is not contents
+            phase_ = Phase::after;
+            return Kind::settings;
+        }
+        if (!in_record_ && json_space(c)) return Kind::gap;
+        if (!in_record_) record_place_ = place(at);
+        in_record_ = true;
+        if (c == '"') in_string_ = true;
+        else if (c == '[' || c == '{') ++inner_;
+        return Kind::record;
+    }
+
+    [[noreturn]] void comma_without_record(std::uint64_t at, char c) const {
+        const Place p = place(at);
+        throw InputError(name_ + ": invalid JSON: " +
+                         (c == ']' ? "trailing comma in the cylinders array before" : "no record before the comma at") +
+                         " line " + std::to_string(p.line) + ", column " + std::to_string(p.column));
+    }
+
+    // The bytes [run_, i) go to their kind; a record begins or ends, or the array closes.
+    void switch_to(Kind kind, std::string_view window, std::size_t i) {
+        flush(window, i);
+        if (kind_ == Kind::record) sink_.end();
+        if (kind == Kind::record) sink_.begin(count_++, record_place_);
+        if (kind == Kind::settings && kind_ != Kind::settings) sink_.settings(filler());
+        kind_ = kind;
+        run_ = i;
+    }
+
+    void flush(std::string_view window, std::size_t to) {
+        if (to <= run_) return;
+        const std::string_view text = window.substr(run_, to - run_);
+        if (kind_ == Kind::settings) sink_.settings(text);
+        else if (kind_ == Kind::record) sink_.bytes(text);
+    }
+
+    std::string filler() const {
+        if (contents_newlines_ + contents_tail_ > kMaxFillerBytes) return " ";
+        return std::string(contents_newlines_, '\n') + std::string(contents_tail_, ' ');
+    }
+
+    const std::string &name_;
+    RecordSink &sink_;
+    Phase phase_ = Phase::before;
+    Kind kind_ = Kind::settings;
+    Key key_state_ = Key::none;
+    std::string key_;
+    bool in_string_ = false, escape_ = false, in_record_ = false, after_comma_ = false;
+    std::int64_t depth_ = 0;  // around the array; the root object's contents are 1
+    std::int64_t inner_ = 0;  // within a record
+    std::size_t count_ = 0, run_ = 0;
+    std::uint64_t offset_ = 0, line_ = 1, line_start_ = 0;
+    std::uint64_t contents_newlines_ = 0, contents_tail_ = 0;
+    Place array_place_, record_place_;
+};
+
+// The first pass: the settings, with the array's contents left out.
+class SettingsPass : public RecordSink {
+public:
+    explicit SettingsPass(const std::string &name) : name_(name) {}
+    void settings(std::string_view text) override {
+        if (text_.size() + text.size() > kMaxSettingsBytes)
+            throw InputError(name_ + ": holds more than 64 MiB around its cylinders array, more than a share of a "
+                             "scene is read with");
+        text_.append(text);
+    }
+    void begin(std::size_t, Place) override {}
+    void bytes(std::string_view) override {}
+    void end() override {}
+    std::string take() { return std::move(text_); }
+
+private:
+    const std::string &name_;
+    std::string text_;
+};
+
+// Why the record at `index` fails, in the whole-file parse's words: it is parsed alone,
+// at its line and column (spaces and newlines before it), with the path cylinders[index].
+void explain_record(std::string_view record, Place place, std::size_t index, const std::string &name) {
+    std::string document = "[";
+    if (place.line + place.column <= kMaxFillerBytes) {
+        if (place.line > 1) document.append(place.line - 1, '\n').append(place.column - 1, ' ');
+        else document.append(place.column - 2, ' ');  // after the array's '[', so at column 2 or later
+    }
+    document.append(record).append("]");
+    const PaddedText text = padded({document});
+    const Source source(text.text(), name);
+    if (text.text().find('\0') != std::string_view::npos) source.check();
+    od::parser parser;
+    od::document doc;
+    od::array records;
+    if (const auto error = parser.iterate(text.json()).get(doc)) source.invalid(error, nullptr);
+    if (const auto error = doc.get_array().get(records)) source.invalid(error, nullptr);
+    const Path cylinders{nullptr, scene_keys::kScene[kCylinders], 0, false};
+    const Path at{&cylinders, {}, index, true};
+    for (auto element : records) {
+        od::value value;
+        if (const auto error = element.get(value)) source.invalid(error, nullptr);
+        Field field(source, &at, value);
+        read_cylinder(field);
+    }
+    const char *rest = nullptr;
+    if (doc.current_location().get(rest) == simdjson::SUCCESS) source.invalid(simdjson::TRAILING_CONTENT, rest);
+}
+
+// The second pass: the records of [first, end), parsed a chunk at a time.
+class SharePass : public RecordSink {
+public:
+    SharePass(const std::string &name, std::size_t first, std::size_t end, std::size_t chunk_bytes, CylinderDesc *out)
+        : name_(name), first_(first), end_(end), chunk_bytes_(chunk_bytes), out_(out) {}
+
+    void settings(std::string_view) override {}
+    void begin(std::size_t index, Place place) override {
+        index_ = index;
+        if (!kept()) return;
+        if (!starts_.empty()) text_ += ',';
+        starts_.push_back({text_.size(), place});
+    }
+    void bytes(std::string_view text) override {
+        if (kept()) text_.append(text);
+    }
+    void end() override {
+        if (!kept()) return;
+        if (text_.size() >= chunk_bytes_ || index_ + 1 == end_) parse();
+        if (index_ + 1 == end_) done_ = true;
+    }
+    // Every record of the share read: the rest of the file is not needed.
+    bool done() const { return done_ || first_ == end_; }
+
+private:
+    struct Start {
+        std::size_t offset;  // in text_
+        Place place;
+    };
+
+    bool kept() const { return index_ >= first_ && index_ < end_; }
+
+    void parse() {
+        const std::size_t first = index_ + 1 - starts_.size();
+        try {
+            reader_.read({text_, first, starts_.size()}, name_, out_ + (first - first_));
+        } catch (const ReadWhole &) {
+            explain(first);
+        }
+        text_.clear();
+        starts_.clear();
+    }
+
+    [[noreturn]] void explain(std::size_t first) const {
+        for (std::size_t k = 0; k < starts_.size(); ++k) {
+            const std::size_t from = starts_[k].offset;
+            const std::size_t to = k + 1 < starts_.size() ? starts_[k + 1].offset - 1 : text_.size();
+            explain_record(std::string_view(text_).substr(from, to - from), starts_[k].place, first + k, name_);
+        }
+        throw InputError(name_ + ": invalid JSON in cylinders[" + std::to_string(first) + "] to cylinders[" +
+                         std::to_string(first + starts_.size() - 1) + "]");
+    }
+
+    const std::string &name_;
+    std::size_t first_, end_, chunk_bytes_;
+    CylinderDesc *out_;
+    ChunkReader reader_;
+    std::string text_;
+    std::vector<Start> starts_;
+    std::size_t index_ = 0;
+    bool done_ = false;
+};
+
+struct Descriptor {
+    int fd;
+    ~Descriptor() {
+        if (fd >= 0) ::close(fd);
+    }
+};
+
+// The file through `scanner` in windows, until `enough` says so. A share is read twice,
+// so only a regular file will do.
+template <class Enough>
+void scan_file(const std::filesystem::path &path, ArrayScanner &scanner, Enough &&enough) {
+    const std::string name = path.string();
+    const Descriptor file{::open(name.c_str(), O_RDONLY | O_CLOEXEC)};
+    const int fd = file.fd;
+    if (fd < 0) throw InputError(name + ": cannot open: " + std::strerror(errno));
+    struct stat info {};
+    if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode))
+        throw InputError(name + ": is not a regular file, which a share of a scene must be (it is read twice)");
+    std::string window(kWindowBytes, '\0');
+    while (!enough()) {
+        const ssize_t got = ::read(fd, window.data(), window.size());
+        if (got < 0 && errno == EINTR) continue;
+        if (got < 0) throw InputError(name + ": cannot read: " + std::strerror(errno));
+        if (got == 0) return;
+        scanner.feed(std::string_view(window.data(), std::size_t(got)));
+    }
+}
+
 // The limit of simdjson's 32-bit offsets, applied while the file is read: a stream
 // that never ends (/dev/zero) is refused at it, not held in memory first.
 PaddedText read_file(const std::filesystem::path &path) {
@@ -858,6 +1179,42 @@ Scene load_scene(const std::filesystem::path &path, const ParseOptions &options)
     std::optional<Scene> scene = parse_in_chunks(text.text(), name, options);
     if (options.report) *options.report = {text.text().size(), scene.has_value()};
     return scene ? std::move(*scene) : parse_padded(text, name);
+}
+
+Scene load_scene_share(const std::filesystem::path &path, Share share, const ParseOptions &options) {
+    const std::string name = path.string();
+    SettingsPass settings(name);
+    ArrayScanner counting(name, settings);
+    scan_file(path, counting, [] { return false; });
+    const std::size_t n = counting.finish();
+    Scene scene = parse_padded(padded({settings.take()}), name);
+    if (!counting.found_array()) {  // no array the scanner could see: the settings held it all
+        keep_share(scene, share);
+        return scene;
+    }
+    if (n > kMaxCylinders)
+        throw InputError(name + ": cylinders must have at most " + std::to_string(kMaxCylinders) + " entries, got " +
+                         std::to_string(n));
+    const std::size_t first = share.first(n), end = share.end(n);
+    scene.cylinders.resize(end - first);
+    SharePass keep(name, first, end, options.chunk_bytes, scene.cylinders.data());
+    ArrayScanner reading(name, keep);
+    scan_file(path, reading, [&] { return keep.done(); });
+    if (!keep.done()) throw InputError(name + ": changed while it was read: its cylinders are fewer the second time");
+    if (!share.whole())
+        for (std::size_t i = first; i < end; ++i) scene.indices.push_back(std::uint32_t(i));
+    if (options.report) *options.report = {kWindowBytes + options.chunk_bytes, true};
+    return scene;
+}
+
+void keep_share(Scene &scene, Share share) {
+    if (share.whole()) return;
+    const std::size_t n = scene.cylinders.size(), first = share.first(n), end = share.end(n);
+    LargeVector<CylinderDesc> kept(scene.cylinders.begin() + std::ptrdiff_t(first),
+                                   scene.cylinders.begin() + std::ptrdiff_t(end));
+    scene.cylinders = std::move(kept);
+    scene.indices.clear();
+    for (std::size_t i = first; i < end; ++i) scene.indices.push_back(std::uint32_t(i));
 }
 
 Scene parse_settings(std::string_view json_text, const std::string &source) {

@@ -32,6 +32,18 @@ Scene parse_scene(std::string_view json_text, const std::string &source, const P
 // Reads the file, then parse_scene with the file's path as the source.
 Scene load_scene(const std::filesystem::path &path, const ParseOptions &options = {});
 
+// Share `share` of the file's cylinders, each with its index (Scene::indices), and
+// its settings, with no more of its text in memory than a window of 4 MiB, a chunk
+// and the settings: the file is streamed twice (a regular file only), first to count
+// the records of its cylinders array and keep the text around it, then to keep the
+// share's records, which alone are parsed. The settings and the kept records are
+// checked, with the whole-file parse's messages ("<path>: cylinders[7].radius must be
+// > 0, got -1"); the records of other shares only for the structure that delimits them.
+Scene load_scene_share(const std::filesystem::path &path, Share share, const ParseOptions &options = {});
+
+// Keeps share `share` of the scene's cylinders, with their indices (none if whole).
+void keep_share(Scene &scene, Share share);
+
 // A scene file without cylinders, as a scene built in code states its settings
 // (include/cylcast/cylcast.h): every key read and checked as parse_scene does.
 Scene parse_settings(std::string_view json_text, const std::string &source);

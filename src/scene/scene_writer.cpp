@@ -4,6 +4,7 @@
 #include <cstring>
 #include <type_traits>
 
+#include "scene/hdf5_table.h"
 #include "scene/scene_keys.h"
 #include "util/output_file.h"
 #include "util/error.h"
@@ -185,15 +186,21 @@ std::string scene_json(const SceneSettings &scene, const LargeVector<CylinderDes
     return out;
 }
 
+bool table_path(const std::filesystem::path &path) {
+    return path.extension() == ".h5" || path.extension() == ".hdf5";
+}
+
 void check_scene_output_path(const std::filesystem::path &path) {
-    if (path.extension() != ".json") {
-        throw InputError(path.string() + ": a scene file is written as .json, got '" + path.extension().string() + "'");
+    if (path.extension() != ".json" && !table_path(path)) {
+        throw InputError(path.string() + ": a scene file is written as .json, or its cylinders as a table in .h5 or "
+                         ".hdf5, got '" + path.extension().string() + "'");
     }
     TemporaryFile probe{OutputTarget(path)};  // as check_output_path does for images
 }
 
 void write_scene_file(const std::filesystem::path &path, const SceneSettings &scene,
                       const LargeVector<CylinderDesc> &cylinders, const std::atomic<bool> *cancel) {
+    if (table_path(path)) return hdf5::write_table(path, cylinders, cancel);
     write_file_replacing(path, scene_json(scene, cylinders), cancel);
 }
 

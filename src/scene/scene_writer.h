@@ -16,9 +16,12 @@ namespace cylcast {
 std::string scene_json(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders);
 inline std::string scene_json(const Scene &scene) { return scene_json(scene, scene.cylinders); }
 
-// InputError unless `path` ends in .json and a file can be made there.
+// Whether `path` names an HDF5 cylinder table (.h5, .hdf5) rather than a scene file.
+bool table_path(const std::filesystem::path &path);
+// InputError unless `path` ends in .json, .h5 or .hdf5 and a file can be made there.
 void check_scene_output_path(const std::filesystem::path &path);
-// scene_json written in place of `path`, as images are (util/output_file.h).
+// scene_json written in place of `path`, as images are (util/output_file.h); for a
+// table path, the cylinders alone as an HDF5 table (scene/hdf5_table.h).
 void write_scene_file(const std::filesystem::path &path, const SceneSettings &scene,
                       const LargeVector<CylinderDesc> &cylinders, const std::atomic<bool> *cancel);
 

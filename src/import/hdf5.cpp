@@ -1,0 +1,291 @@
+#include "import/hdf5.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "scene/cylinder_rules.h"
+#include "scene/hdf5_table.h"
+#include "util/error.h"
+
+namespace cylcast {
+namespace {
+
+using namespace hdf5;
+
+// Rows read at a time: 2^16 rows of base, top and color as doubles are 4.5 MiB.
+constexpr hsize_t kBlockRows = hsize_t(1) << 16;
+
+// HDF5's signature, at the start of the file or after a user block of 512 bytes times a
+// power of two.
+constexpr std::string_view kSignature = "\x89HDF\r\n\x1a\n";
+
+[[noreturn]] void fail(const std::string &file, const std::string &what) {
+    throw InputError(file + ": " + what);
+}
+
+// What protects libhdf5 from files that are not HDF5 at all: it opens only a regular
+// file that holds the signature where HDF5 looks for it.
+void check_signature(const std::filesystem::path &path) {
+    const std::string file = path.string();
+    struct stat info {};
+    if (::stat(file.c_str(), &info) != 0) fail(file, std::string("cannot open: ") + std::strerror(errno));
+    if (!S_ISREG(info.st_mode)) fail(file, "is not a regular file (an HDF5 table is read in place)");
+    std::ifstream in(path, std::ios::binary);
+    const auto size = std::uint64_t(info.st_size);
+    for (std::uint64_t offset = 0; offset + kSignature.size() <= size; offset = std::max<std::uint64_t>(512, 2 * offset)) {
+        std::array<char, kSignature.size()> bytes{};
+        if (!in.seekg(std::streamoff(offset)) || !in.read(bytes.data(), bytes.size())) break;
+        if (std::string_view(bytes.data(), bytes.size()) == kSignature) return;
+    }
+    fail(file, "is not an HDF5 file (no HDF5 signature)");
+}
+
+std::string type_name(hid_t type) {
+    const std::string bytes = " of " + std::to_string(H5Tget_size(type)) + " bytes";
+    switch (H5Tget_class(type)) {
+    case H5T_INTEGER: return "integers" + bytes;
+    case H5T_FLOAT: return "floats" + bytes;
+    case H5T_STRING: return "strings";
+    case H5T_ENUM: return "an enumeration";
+    case H5T_COMPOUND: return "compound values";
+    default: return "another type";
+    }
+}
+
+// The shortest text that reads back as the value, as float32 when the file holds floats.
+std::string shown(double value, bool single) {
+    if (std::isnan(value)) return "nan";
+    if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+    char text[32];
+    const auto end = single && std::abs(value) <= FLT_MAX ? std::to_chars(text, text + sizeof text, float(value)).ptr
+                                                          : std::to_chars(text, text + sizeof text, value).ptr;
+    return std::string(text, end);
+}
+
+// One dataset of the table: its shape and type checked, its rows read by block.
+class Column {
+public:
+    enum class Kind { numbers, flags };
+
+    // An absent optional dataset gives a Column that is not present().
+    Column(hid_t file, const char *name, std::size_t columns, Kind kind, bool required, const std::string &source)
+        : name_(name), columns_(columns), source_(source) {
+        H5L_info_t link{};
+        const htri_t exists = H5Lexists(file, name, H5P_DEFAULT);
+        if (exists < 0) fail("could not be looked up");
+        if (exists == 0) {
+            if (required) fail("is missing (a table holds base, top and radius, and optionally color and caps)");
+            return;
+        }
+        if (H5Lget_info(file, name, &link, H5P_DEFAULT) < 0 || link.type != H5L_TYPE_HARD)
+            fail("must be a dataset of the file itself, not a link");
+        set_ = Dataset(H5Dopen2(file, name, H5P_DEFAULT));
+        if (!set_.valid()) fail("is not a dataset");
+        check_shape();
+        check_type(kind);
+    }
+
+    bool present() const { return set_.valid(); }
+    hsize_t rows() const { return rows_; }
+    const std::string &name() const { return name_; }
+
+    [[noreturn]] void fail(const std::string &problem) const { fail("", problem); }
+    // `where` follows the name: "[3]" for "radius[3] must be > 0".
+    [[noreturn]] void fail(const std::string &where, const std::string &problem) const {
+        cylcast::fail(source_, name_ + where + " " + problem);
+    }
+
+    // Rows [start, start + count) as doubles, `columns_` a row.
+    void read(hsize_t start, hsize_t count, std::vector<double> &out) const {
+        out.resize(count * columns_);
+        read_into(start, count, H5T_NATIVE_DOUBLE, out.data());
+    }
+
+    // Rows [start, start + count) of flags, true where the value is not zero.
+    void read_flags(hsize_t start, hsize_t count, std::vector<bool> &out) const {
+        const Datatype file_type(H5Dget_type(set_.get()));
+        const Datatype memory_type(H5Tget_native_type(file_type.get(), H5T_DIR_ASCEND));
+        if (!memory_type.valid()) fail("could not be read");
+        const std::size_t size = H5Tget_size(memory_type.get());
+        std::vector<unsigned char> bytes(count * size);
+        read_into(start, count, memory_type.get(), bytes.data());
+        out.assign(count, false);
+        for (std::size_t i = 0; i < count; ++i)
+            out[i] = std::any_of(&bytes[i * size], &bytes[i * size] + size, [](unsigned char b) { return b != 0; });
+    }
+
+    // The checks of api/cylinder_arrays.cpp's Column, for the rows of a file.
+    float number(double x, hsize_t row, std::size_t column) const {
+        obey(rules::finite(x), row, column, x);
+        obey(rules::float_range(x), row, column, x);
+        return static_cast<float>(x);
+    }
+    float coordinate(double x, hsize_t row, std::size_t column) const {
+        const float f = number(x, row, column);
+        obey(rules::coordinate(f), row, column, x);
+        return f;
+    }
+    // Shows the value as given, not its rounding: 1e-50 is positive but rounds to zero.
+    float radius(double x, hsize_t row) const {
+        const float f = coordinate(x, row, 0);
+        obey(rules::positive(f), row, 0, x);
+        return f;
+    }
+    float color_component(double x, hsize_t row, std::size_t column) const {
+        const float f = number(x, row, column);
+        obey(rules::color_component(f), row, column, x);
+        return f;
+    }
+    std::string point(const glm::vec3 &p) const {
+        std::string text = "[";
+        text += shown(p.x, true) + ", " + shown(p.y, true) + ", " + shown(p.z, true);
+        return text += "]";
+    }
+
+    static std::string row_index(hsize_t row) {
+        std::string text = "[";  // appended, not "[" + ...: gcc 12 warns of an overlap there that is none
+        text += std::to_string(row);
+        return text += "]";
+    }
+
+private:
+    void check_shape() {
+        const Dataspace space(H5Dget_space(set_.get()));
+        if (!space.valid()) fail("could not be read");
+        const std::string shape = columns_ == 1 ? "N" : "N x " + std::to_string(columns_);
+        if (H5Sget_simple_extent_type(space.get()) != H5S_SIMPLE) fail("must be an array (" + shape + "), got a scalar");
+        const int rank = H5Sget_simple_extent_ndims(space.get());
+        std::array<hsize_t, H5S_MAX_RANK> dims{};
+        if (rank < 0 || H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) != rank) fail("could not be read");
+        const int expected = columns_ == 1 ? 1 : 2;
+        if (rank != expected || (rank == 2 && dims[1] != columns_)) {
+            std::string got;
+            for (int k = 0; k < rank; ++k) got += (k == 0 ? "" : " x ") + std::to_string(dims[k]);
+            fail("must be " + shape + ", got " + (rank == 0 ? "no dimensions" : got));
+        }
+        rows_ = dims[0];
+    }
+
+    void check_type(Kind kind) {
+        const Datatype type(H5Dget_type(set_.get()));
+        if (!type.valid()) fail("could not be read");
+        const H5T_class_t type_class = H5Tget_class(type.get());
+        const std::size_t size = H5Tget_size(type.get());
+        if (kind == Kind::numbers && !(type_class == H5T_FLOAT && (size == 4 || size == 8)))
+            fail("must hold float32 or float64, got " + type_name(type.get()));
+        // h5py writes booleans as an enumeration of 8-bit integers.
+        if (kind == Kind::flags && !((type_class == H5T_INTEGER || type_class == H5T_ENUM) && size <= 8))
+            fail("must hold integers or booleans, got " + type_name(type.get()));
+        single_ = size == 4;
+    }
+
+    void read_into(hsize_t start, hsize_t count, hid_t memory_type, void *out) const {
+        if (count == 0) return;
+        const Dataspace file_space(H5Dget_space(set_.get()));
+        const hsize_t offset[2] = {start, 0}, extent[2] = {count, columns_};
+        const int rank = columns_ == 1 ? 1 : 2;
+        const Dataspace memory_space(H5Screate_simple(rank, extent, nullptr));
+        if (!file_space.valid() || !memory_space.valid() ||
+            H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset, nullptr, extent, nullptr) < 0 ||
+            H5Dread(set_.get(), memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, out) < 0)
+            fail("could not be read (rows " + std::to_string(start) + " to " + std::to_string(start + count - 1) + ")");
+    }
+
+    void obey(const char *problem, hsize_t row, std::size_t column, double x) const {
+        if (problem == nullptr) return;
+        const std::string where = row_index(row) + (columns_ == 1 ? "" : row_index(column));
+        fail(where, problem + (", got " + shown(x, single_)));
+    }
+
+    std::string name_;
+    std::size_t columns_;
+    const std::string &source_;
+    Dataset set_;
+    hsize_t rows_ = 0;
+    bool single_ = true;
+};
+
+// The table's datasets, checked against each other.
+struct Table {
+    Column base, top, radius, color, caps;
+
+    Table(hid_t file, const std::string &source)
+        : base(file, kBase, 3, Column::Kind::numbers, true, source),
+          top(file, kTop, 3, Column::Kind::numbers, true, source),
+          radius(file, kRadius, 1, Column::Kind::numbers, true, source),
+          color(file, kColor, 3, Column::Kind::numbers, false, source),
+          caps(file, kCaps, 1, Column::Kind::flags, false, source) {
+        if (base.rows() > kMaxCylinders)
+            base.fail("has " + std::to_string(base.rows()) + " rows, more than the " + std::to_string(kMaxCylinders) +
+                      " cylinders a scene may hold");
+        for (const Column *c : {&top, &radius, &color, &caps})
+            if (c->present() && c->rows() != base.rows())
+                c->fail("must have a row for each of the " + std::to_string(base.rows()) + " rows of base, got " +
+                        std::to_string(c->rows()));
+    }
+};
+
+// One block of rows, checked, appended to the scene.
+struct Block {
+    std::vector<double> base, top, radius, color;
+    std::vector<bool> caps;
+
+    void read(const Table &t, hsize_t start, hsize_t count) {
+        t.base.read(start, count, base);
+        t.top.read(start, count, top);
+        t.radius.read(start, count, radius);
+        if (t.color.present()) t.color.read(start, count, color);
+        if (t.caps.present()) t.caps.read_flags(start, count, caps);
+    }
+
+    void append(const Table &t, hsize_t start, hsize_t count, LargeVector<CylinderDesc> &out) const {
+        for (hsize_t i = 0; i < count; ++i) {
+            const hsize_t row = start + i;
+            CylinderDesc c;
+            for (std::size_t k = 0; k < 3; ++k) {
+                c.base[int(k)] = t.base.coordinate(base[3 * i + k], row, k);
+                c.top[int(k)] = t.top.coordinate(top[3 * i + k], row, k);
+            }
+            c.radius = t.radius.radius(radius[i], row);
+            if (t.color.present())
+                for (std::size_t k = 0; k < 3; ++k) c.color[int(k)] = t.color.color_component(color[3 * i + k], row, k);
+            if (t.caps.present()) c.caps = caps[i];
+            if (const char *problem = rules::distinct_ends(c.base, c.top))
+                t.top.fail(Column::row_index(row), problem + Column::row_index(row) + ", got " + t.top.point(c.top));
+            out.push_back(c);
+        }
+    }
+};
+
+}  // namespace
+
+Scene load_hdf5(const std::filesystem::path &path, Share share) {
+    const std::string source = path.string();
+    check_signature(path);
+    silence_errors();
+    const File file(H5Fopen(source.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+    if (!file.valid()) fail(source, "could not be opened as an HDF5 file");
+    const Table table(file.get(), source);
+    const hsize_t first = share.first(table.base.rows()), end = share.end(table.base.rows());
+    Scene scene;
+    Block block;
+    for (hsize_t start = first; start < end; start += kBlockRows) {
+        const hsize_t count = std::min(kBlockRows, end - start);
+        block.read(table, start, count);
+        block.append(table, start, count, scene.cylinders);
+    }
+    if (!share.whole())
+        for (hsize_t row = first; row < end; ++row) scene.indices.push_back(std::uint32_t(row));
+    return scene;
+}
+
+}  // namespace cylcast

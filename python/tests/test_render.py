@@ -77,6 +77,37 @@ def test_load_refuses_with_the_cli_message(tmp_path):
         cylcast.load(tmp_path / "scene.txt")
 
 
+def test_an_h5py_table_loads_as_the_same_table_as_csv(tmp_path, cli):
+    h5py = pytest.importorskip("h5py")
+    base, top, radius, color = helix(dtype=np.float32)
+    caps = np.arange(len(radius)) % 3 != 0
+    table = tmp_path / "helix.h5"
+    with h5py.File(table, "w") as f:
+        f["base"], f["top"], f["radius"], f["color"], f["caps"] = base, top, radius, color, caps
+    rows = ["x0,y0,z0,x1,y1,z1,radius,r,g,b,caps"]
+    for b, t, r, c, k in zip(base.tolist(), top.tolist(), radius.tolist(), color.tolist(), caps.tolist()):
+        rows.append(",".join(repr(v) for v in [*b, *t, r, *c]) + f",{int(k)}")
+    csv = tmp_path / "helix.csv"
+    csv.write_text("\n".join(rows) + "\n")
+    scene = cylcast.load(table)
+    assert len(scene) == len(radius)
+    depth = cylcast.render(scene, aov="depth", backend="cpu")
+    assert same_bits(depth, cylcast.render(cylcast.load(csv), aov="depth", backend="cpu"))
+    cli("render", table, "-o", tmp_path / "helix.pfm", "--aov", "depth", "--backend", "cpu", "--quiet")
+    assert same_bits(depth, read_pfm(tmp_path / "helix.pfm"))
+
+
+def test_an_h5py_table_with_a_bad_radius_is_refused_naming_the_row(tmp_path):
+    h5py = pytest.importorskip("h5py")
+    table = tmp_path / "bad.h5"
+    with h5py.File(table, "w") as f:
+        f["base"] = np.zeros((2, 3))
+        f["top"] = np.ones((2, 3))
+        f["radius"] = np.array([1.0, -1.0])
+    with pytest.raises(ValueError, match=r"bad.h5: radius\[1\] must be > 0, got -1"):
+        cylcast.load(table)
+
+
 def test_check_compares_every_aov():
     result = cylcast.check(cylcast.Scene(*helix(), **SETTINGS))
     assert result["pass"] and result["tolerance"] == "exact"

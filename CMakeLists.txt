@@ -64,16 +64,19 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 # libhdf5-dev (serial, 1.10) reads and writes the HDF5 cylinder table (import/hdf5.h).
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
-option(CYLCAST_FUZZ "Build only the libFuzzer targets of the scene loader and the image readers (with clang; no Vulkan)" OFF)
+option(CYLCAST_FUZZ "Build only the libFuzzer targets of the scene loader, the HDF5 table and the image readers (with clang; no Vulkan)" OFF)
 if(CYLCAST_FUZZ)
   set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
-  add_executable(scene_fuzz tests/fuzz/scene_fuzz.cpp ${scene_sources})
-  target_include_directories(scene_fuzz PRIVATE src include)
-  target_include_directories(scene_fuzz SYSTEM PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
-  target_compile_options(scene_fuzz PRIVATE ${sanitizers} -fno-omit-frame-pointer)
-  target_link_options(scene_fuzz PRIVATE ${sanitizers})
-  target_link_libraries(scene_fuzz PRIVATE glm::glm nlohmann_json::nlohmann_json simdjson::simdjson ZLIB::ZLIB PkgConfig::HDF5
-                                           Threads::Threads)
+  # The loader's targets: bytes through the readers of scene_sources.
+  foreach(target scene_fuzz hdf5_fuzz)
+    add_executable(${target} tests/fuzz/${target}.cpp ${scene_sources})
+    target_include_directories(${target} PRIVATE src include)
+    target_include_directories(${target} SYSTEM PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
+    target_compile_options(${target} PRIVATE ${sanitizers} -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE ${sanitizers})
+    target_link_libraries(${target} PRIVATE glm::glm nlohmann_json::nlohmann_json simdjson::simdjson ZLIB::ZLIB
+                                            PkgConfig::HDF5 Threads::Threads)
+  endforeach()
   # The PNG and PFM readers of `diff` (image/image_file.cpp), stb's PNG decoder within.
   add_executable(image_fuzz tests/fuzz/image_fuzz.cpp src/image/image_file.cpp src/image/image.cpp
                             src/util/output_file.cpp src/util/read_file.cpp src/util/huge_pages.cpp)
@@ -188,6 +191,9 @@ target_link_libraries(cylcast_bench PRIVATE cylcast_core CLI11::CLI11)
 
 add_executable(cylcast_import_bench bench/import_bench.cpp)
 target_link_libraries(cylcast_import_bench PRIVATE cylcast_core)
+
+add_executable(cylcast_share_bench bench/share_bench.cpp)
+target_link_libraries(cylcast_share_bench PRIVATE cylcast_api)
 
 # The Embree 3 peer of bench/peers.py. Optional: cylcast itself does not need Embree,
 # so a machine without it still builds everything else.

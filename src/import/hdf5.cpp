@@ -33,8 +33,8 @@ constexpr std::string_view kSignature = "\x89HDF\r\n\x1a\n";
 }
 
 // What protects libhdf5 from files that are not HDF5 at all: it opens only a regular
-// file that holds the signature where HDF5 looks for it.
-void check_signature(const std::filesystem::path &path) {
+// file that holds the signature where HDF5 looks for it. Returns the file's size.
+std::uint64_t check_signature(const std::filesystem::path &path) {
     const std::string file = path.string();
     struct stat info {};
     if (::stat(file.c_str(), &info) != 0) fail(file, std::string("cannot open: ") + std::strerror(errno));
@@ -44,7 +44,7 @@ void check_signature(const std::filesystem::path &path) {
     for (std::uint64_t offset = 0; offset + kSignature.size() <= size; offset = std::max<std::uint64_t>(512, 2 * offset)) {
         std::array<char, kSignature.size()> bytes{};
         if (!in.seekg(std::streamoff(offset)) || !in.read(bytes.data(), bytes.size())) break;
-        if (std::string_view(bytes.data(), bytes.size()) == kSignature) return;
+        if (std::string_view(bytes.data(), bytes.size()) == kSignature) return size;
     }
     fail(file, "is not an HDF5 file (no HDF5 signature)");
 }
@@ -270,13 +270,15 @@ struct Block {
 
 Scene load_hdf5(const std::filesystem::path &path, Share share) {
     const std::string source = path.string();
-    check_signature(path);
+    const std::uint64_t size = check_signature(path);
     silence_errors();
     const File file(H5Fopen(source.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
     if (!file.valid()) fail(source, "could not be opened as an HDF5 file");
     const Table table(file.get(), source);
     const hsize_t first = share.first(table.base.rows()), end = share.end(table.base.rows());
     Scene scene;
+    // At most a row a byte of the file: a small file that claims many rows reserves little.
+    scene.cylinders.reserve(std::min<std::uint64_t>(end - first, size));
     Block block;
     for (hsize_t start = first; start < end; start += kBlockRows) {
         const hsize_t count = std::min(kBlockRows, end - start);

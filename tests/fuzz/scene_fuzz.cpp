@@ -10,14 +10,21 @@
 // timeout it is a finding. So is a file on which simdjson's fast path and nlohmann, the
 // loader's second opinion, disagree, and one that the loader reads differently, or
 // rejects with another message, when it cuts the cylinders array into chunks (at a
-// size taken from the input, so that every cut is tried). Built by scripts/fuzz.sh
-// (-DCYLCAST_FUZZ=ON).
+// size taken from the input, so that every cut is tried). The text is also written to
+// a file and read in shares (scene_file.h: load_scene_share) of 2 to 4: they never
+// crash, and where the whole text is read, so is every share, and the shares make the
+// whole, every cylinder with its index, to the bit, each with the whole's settings.
+// Built by scripts/fuzz.sh (-DCYLCAST_FUZZ=ON).
+#include <unistd.h>
+
 #include <cctype>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iterator>
 #include <optional>
 #include <string>
@@ -132,8 +139,42 @@ void written_back_the_same(const cylcast::Scene &scene) {
     if (!same(cylcast::parse_scene(cylcast::scene_json(scene), "written.json"), scene)) std::abort();
 }
 
+std::optional<cylcast::Scene> load_share(const std::filesystem::path &path, cylcast::Share share, std::size_t chunk) {
+    try {
+        return cylcast::load_scene_share(path, share, {.threads = 1, .chunk_bytes = chunk});
+    } catch (const cylcast::InputError &error) {
+        if (!std::string(error.what()).starts_with(path.string() + ": ")) std::abort();
+        return std::nullopt;
+    }
+}
+
+// The shares of the text as a file: each with the whole's settings, and together the
+// whole's cylinders, each with its index. Without a whole, only that none crashes.
+void fuzz_shares(std::string_view text, const std::optional<cylcast::Scene> &whole) {
+    static const std::filesystem::path path =
+        std::filesystem::temp_directory_path() / ("cylcast_scene_fuzz_" + std::to_string(::getpid()) + ".json");
+    std::ofstream(path, std::ios::binary | std::ios::trunc).write(text.data(), std::streamsize(text.size()));
+    const unsigned count = 2 + unsigned(text.size() % 3);
+    std::size_t next = 0;
+    for (unsigned index = 0; index < count; ++index) {
+        std::optional<cylcast::Scene> share = load_share(path, {index, count}, 1 + text.size() % 97);
+        if (!whole) continue;
+        if (!share || share->indices.size() != share->cylinders.size()) std::abort();
+        for (std::size_t k = 0; k < share->indices.size(); ++k)
+            if (share->indices[k] != next + k) std::abort();
+        if (next + share->cylinders.size() > whole->cylinders.size()) std::abort();
+        cylcast::Scene expected = *whole;
+        expected.cylinders.assign(whole->cylinders.begin() + std::ptrdiff_t(next),
+                                  whole->cylinders.begin() + std::ptrdiff_t(next + share->cylinders.size()));
+        if (!same(*share, expected)) std::abort();
+        next += share->cylinders.size();
+    }
+    if (whole && next != whole->cylinders.size()) std::abort();
+}
+
 void fuzz_json(std::string_view text) {
     const Outcome whole = parse(text, {.threads = 1, .chunk_bytes = SIZE_MAX});
+    fuzz_shares(text, whole.scene);
     const Outcome chunked = parse(text, {.threads = 1, .chunk_bytes = 1 + text.size() % 251});
     if (whole.message != chunked.message || whole.scene.has_value() != chunked.scene.has_value()) std::abort();
     if (!whole.scene) {

@@ -45,9 +45,14 @@ status=0
 
 # -max_len 65536: the corpus' tables are 2 to 17 KiB, their metadata within the first few.
 # libhdf5's own leaks on corrupt files are suppressed by tests/lsan.supp, which says why.
-LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0" "$build/hdf5_fuzz" "$build/hdf5_corpus" -max_total_time="$hdf5_seconds" \
-  -timeout=10 -rss_limit_mb=2048 -max_len=65536 -artifact_prefix="$build/findings/hdf5-" \
-  -print_final_stats=1 </dev/null || status=1
+# libhdf5 asks malloc for sizes read from a corrupt file (2^56 bytes and more) and turns
+# the null it gets into an error, as it does outside the sanitizers: so malloc may
+# return null, and only a size past AddressSanitizer's 1 TiB is refused before it is
+# tried; memory really touched is still held to -rss_limit_mb.
+LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0" ASAN_OPTIONS=allocator_may_return_null=1 \
+  "$build/hdf5_fuzz" "$build/hdf5_corpus" -max_total_time="$hdf5_seconds" -timeout=10 -rss_limit_mb=2048 \
+  -malloc_limit_mb=1048576 -max_len=65536 -artifact_prefix="$build/findings/hdf5-" -print_final_stats=1 </dev/null ||
+  status=1
 
 # -max_len 4096: a PNG's chunks and a PFM's header show in a few KiB, and DEFLATE
 # lets 4 KiB of a valid PNG hold 4 MB of rows; decoded as floats, the largest image

@@ -721,6 +721,16 @@ TEST(Hdf5, FilesThatAreNotHdf5AreRefusedBeforeHdf5OpensThem) {
     std::filesystem::remove(broken);
 }
 
+// What hdf5_fuzz found libhdf5 1.10.8 crashing on (a damaged root group): refused before
+// HDF5 looks a name up in it.
+TEST(Hdf5, DamagedRootGroupsThatCrashLibhdf5AreRefusedFirst) {
+    for (const char *name : {"stab_lookup_segv.h5", "stab_lookup_segv_2.h5"}) {
+        const std::filesystem::path path = std::filesystem::path(CYLCAST_SOURCE_DIR) / "tests/fuzz/hdf5_crashes" / name;
+        EXPECT_EQ(hdf5_error(path), path.string() + ": is a damaged HDF5 file: its root group is not where its "
+                                                    "superblock says (libhdf5 would crash on it)");
+    }
+}
+
 Scene random_scene(std::size_t n, unsigned seed) {
     std::mt19937 random(seed);
     std::uniform_real_distribution<float> coordinate(-100, 100), unit(0, 1);

@@ -32,9 +32,51 @@ constexpr std::string_view kSignature = "\x89HDF\r\n\x1a\n";
     throw InputError(file + ": " + what);
 }
 
+// The bytes [offset, offset + count) of the file, or none where it is shorter.
+std::string bytes_at(std::ifstream &in, std::uint64_t offset, std::size_t count) {
+    std::string bytes(count, '\0');
+    in.clear();
+    if (!in.seekg(std::streamoff(offset)) || !in.read(bytes.data(), std::streamsize(count))) return {};
+    return bytes;
+}
+
+std::uint64_t little_endian(std::string_view bytes, std::size_t at) {
+    std::uint64_t value = 0;
+    for (std::size_t k = 8; k-- > 0;) value = value << 8 | static_cast<unsigned char>(bytes[at + k]);
+    return value;
+}
+
+// Whether `address` (relative to the superblock's base) holds `magic` within the file.
+bool holds(std::ifstream &in, std::uint64_t size, std::uint64_t base, std::uint64_t address, std::string_view magic) {
+    return address <= size && base <= size - address && bytes_at(in, base + address, magic.size()) == magic;
+}
+
+// libhdf5 1.10.8 crashes (a null memcpy in H5F__accum_read, under H5Lexists) looking a
+// name up in a root group whose local heap is damaged: tests/fuzz/hdf5_crashes/ holds
+// what hdf5_fuzz found, which h5py crashes on too. For superblocks of versions 0 and 1
+// with 8-byte addresses, as h5py and cylcast write them, the root group's symbol table,
+// which the superblock caches, is checked first: its B-tree ("TREE") and its local heap
+// ("HEAP", with its data) where the superblock says, within the file.
+void check_root_group(std::ifstream &in, const std::string &file, std::uint64_t size, std::uint64_t base) {
+    const std::string super = bytes_at(in, base, 96 + 4);
+    const auto byte = [&](std::size_t at) { return static_cast<unsigned char>(super[at]); };
+    if (super.empty() || byte(8) > 1 || byte(13) != 8 || byte(14) != 8) return;  // version, sizes of addresses
+    const std::size_t entry = byte(8) == 0 ? 56 : 60;  // after the four addresses
+    if (byte(entry + 16) != 1) return;  // no symbol table cached
+    const std::uint64_t tree = little_endian(super, entry + 24), heap = little_endian(super, entry + 32);
+    const std::string header = holds(in, size, base, heap, "HEAP") ? bytes_at(in, base + heap, 32) : "";
+    const std::uint64_t data_size = header.empty() ? 0 : little_endian(header, 8);
+    const std::uint64_t data = header.empty() ? 0 : little_endian(header, 24);
+    if (!holds(in, size, base, tree, "TREE") || header.empty() || data > size || data_size > size - data ||
+        base > size - data - data_size)
+        fail(file, "is a damaged HDF5 file: its root group is not where its superblock says (libhdf5 would crash "
+                   "on it)");
+}
+
 // What protects libhdf5 from files that are not HDF5 at all: it opens only a regular
-// file that holds the signature where HDF5 looks for it. Returns the file's size.
-std::uint64_t check_signature(const std::filesystem::path &path) {
+// file that holds the signature where HDF5 looks for it, with a root group that is
+// whole (check_root_group). Returns the file's size.
+std::uint64_t check_file(const std::filesystem::path &path) {
     const std::string file = path.string();
     struct stat info {};
     if (::stat(file.c_str(), &info) != 0) fail(file, std::string("cannot open: ") + std::strerror(errno));
@@ -42,9 +84,9 @@ std::uint64_t check_signature(const std::filesystem::path &path) {
     std::ifstream in(path, std::ios::binary);
     const auto size = std::uint64_t(info.st_size);
     for (std::uint64_t offset = 0; offset + kSignature.size() <= size; offset = std::max<std::uint64_t>(512, 2 * offset)) {
-        std::array<char, kSignature.size()> bytes{};
-        if (!in.seekg(std::streamoff(offset)) || !in.read(bytes.data(), bytes.size())) break;
-        if (std::string_view(bytes.data(), bytes.size()) == kSignature) return size;
+        if (bytes_at(in, offset, kSignature.size()) != kSignature) continue;
+        check_root_group(in, file, size, offset);
+        return size;
     }
     fail(file, "is not an HDF5 file (no HDF5 signature)");
 }
@@ -270,7 +312,7 @@ struct Block {
 
 Scene load_hdf5(const std::filesystem::path &path, Share share) {
     const std::string source = path.string();
-    const std::uint64_t size = check_signature(path);
+    const std::uint64_t size = check_file(path);
     silence_errors();
     const File file(H5Fopen(source.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
     if (!file.valid()) fail(source, "could not be opened as an HDF5 file");

@@ -856,13 +856,25 @@ public:
     virtual void end() = 0;
 };
 
+// Bytes that change nothing for the scanner: inside a record's string, all but a
+// quote, a backslash and a newline; elsewhere inside a record, all but those and
+// brackets. Most of the file, skipped a table look-up a byte.
+constexpr std::array<bool, 256> plain_bytes(std::string_view special) {
+    std::array<bool, 256> plain{};
+    plain.fill(true);
+    for (char c : special) plain[static_cast<unsigned char>(c)] = false;
+    return plain;
+}
+constexpr std::array<bool, 256> kPlainInString = plain_bytes("\"\\\n");
+constexpr std::array<bool, 256> kPlainInRecord = plain_bytes("\"\\\n[]{}");
+
 class ArrayScanner {
 public:
     ArrayScanner(const std::string &name, RecordSink &sink) : name_(name), sink_(sink) {}
 
     void feed(std::string_view window) {
         run_ = 0;
-        for (std::size_t i = 0; i < window.size(); ++i) {
+        for (std::size_t i = skip_plain(window, 0); i < window.size(); i = skip_plain(window, i + 1)) {
             const Kind kind = step(window[i], offset_ + i);
             if (kind != kind_) switch_to(kind, window, i);
         }
@@ -887,6 +899,16 @@ private:
     static constexpr std::string_view kKey = "cylinders";
 
     Place place(std::uint64_t at) const { return {line_, at - line_start_ + 1}; }
+
+    // From `i`, the first byte step() must see.
+    std::size_t skip_plain(std::string_view window, std::size_t i) {
+        if (phase_ != Phase::array || !in_record_ || escape_ || (inner_ == 0 && !in_string_)) return i;
+        const std::array<bool, 256> &plain = in_string_ ? kPlainInString : kPlainInRecord;
+        const std::size_t from = i;
+        while (i < window.size() && plain[static_cast<unsigned char>(window[i])]) ++i;
+        contents_tail_ += i - from;
+        return i;
+    }
 
     Kind step(char c, std::uint64_t at) {
         if (c == '\n') {

@@ -884,6 +884,19 @@ TEST(SceneShare, ErrorsInAKeptRecordNameTheFileAndTheIndex) {
     std::filesystem::remove(syntax);
 }
 
+TEST(SceneShare, ANumberOnlyTheSecondOpinionReadsIsReadAsTheWholeFileReadsIt) {
+    // simdjson gives up on an exponent of many digits; the whole-file load reads it
+    // (json_diagnosis.h: read_number), and so does a share.
+    const std::filesystem::path path = write_text("exponent.json",
+                                                  "{\"cylinders\": [{\"base\":[0,0,0],\"top\":[0,0,1],\"radius\":1},"
+                                                  "{\"base\":[0,0,0],\"top\":[0,0,1],\"radius\":1e0000000000000000000001}]}");
+    const Scene whole = load_scene(path);
+    ASSERT_EQ(whole.cylinders.size(), 2u);
+    EXPECT_EQ(whole.cylinders[1].radius, 10);
+    expect_shares_make_the_whole(whole, 2, [&](Share s) { return load_scene_share(path, s); });
+    std::filesystem::remove(path);
+}
+
 TEST(SceneShare, BrokenStructureIsToldWhicheverShareIsRead) {
     const struct {
         const char *text;

@@ -86,8 +86,8 @@ public:
     static Scene from_arrays(const CylinderArrays &cylinders, std::string_view settings = "{}",
                              const std::string &source = "scene");
     // Any file `cylcast render` accepts: a scene file (.json), a molecule (.pdb, .cif,
-    // also .gz), a neuron (.swc) or a table (.csv); an imported file with the settings
-    // of docs/importers.md.
+    // also .gz), a neuron (.swc) or a table (.csv, or HDF5: .h5, .hdf5); an imported
+    // file with the settings of docs/importers.md.
     static Scene load(const std::filesystem::path &path, const LoadOptions &options = {});
 
     std::size_t cylinder_count() const;

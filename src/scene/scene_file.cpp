@@ -1046,9 +1046,11 @@ private:
     std::string text_;
 };
 
-// Why the record at `index` fails, in the whole-file parse's words: it is parsed alone,
-// at its line and column (spaces and newlines before it), with the path cylinders[index].
-void explain_record(std::string_view record, Place place, std::size_t index, const std::string &name) {
+// The record at `index` read as the whole-file parse reads it, where a chunk of them
+// gave doubt: alone, at its line and column (spaces and newlines before it), with the
+// path cylinders[index], so that its message, or the value it accepts, is the whole
+// parse's.
+CylinderDesc read_record(std::string_view record, Place place, std::size_t index, const std::string &name) {
     std::string document = "[";
     if (place.line + place.column <= kMaxFillerBytes) {
         if (place.line > 1) document.append(place.line - 1, '\n').append(place.column - 1, ' ');
@@ -1065,14 +1067,16 @@ void explain_record(std::string_view record, Place place, std::size_t index, con
     if (const auto error = doc.get_array().get(records)) source.invalid(error, nullptr);
     const Path cylinders{nullptr, scene_keys::kScene[kCylinders], 0, false};
     const Path at{&cylinders, {}, index, true};
-    for (auto element : records) {
+    CylinderDesc cylinder;
+    for (auto element : records) {  // one: the scanner cut the records at their commas
         od::value value;
         if (const auto error = element.get(value)) source.invalid(error, nullptr);
         Field field(source, &at, value);
-        read_cylinder(field);
+        cylinder = read_cylinder(field);
     }
     const char *rest = nullptr;
     if (doc.current_location().get(rest) == simdjson::SUCCESS) source.invalid(simdjson::TRAILING_CONTENT, rest);
+    return cylinder;
 }
 
 // The second pass: the records of [first, end), parsed a chunk at a time.
@@ -1112,20 +1116,19 @@ private:
         try {
             reader_.read({text_, first, starts_.size()}, name_, out_ + (first - first_));
         } catch (const ReadWhole &) {
-            explain(first);
+            read_one_by_one(first);
         }
         text_.clear();
         starts_.clear();
     }
 
-    [[noreturn]] void explain(std::size_t first) const {
+    void read_one_by_one(std::size_t first) const {
         for (std::size_t k = 0; k < starts_.size(); ++k) {
             const std::size_t from = starts_[k].offset;
             const std::size_t to = k + 1 < starts_.size() ? starts_[k + 1].offset - 1 : text_.size();
-            explain_record(std::string_view(text_).substr(from, to - from), starts_[k].place, first + k, name_);
+            out_[first + k - first_] =
+                read_record(std::string_view(text_).substr(from, to - from), starts_[k].place, first + k, name_);
         }
-        throw InputError(name_ + ": invalid JSON in cylinders[" + std::to_string(first) + "] to cylinders[" +
-                         std::to_string(first + starts_.size() - 1) + "]");
     }
 
     const std::string &name_;
@@ -1156,7 +1159,7 @@ void scan_file(const std::filesystem::path &path, ArrayScanner &scanner, Enough 
     struct stat info {};
     if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode))
         throw InputError(name + ": is not a regular file, which a share of a scene must be (it is read twice)");
-    std::string window(kWindowBytes, '\0');
+    std::string window(std::min<std::uint64_t>(kWindowBytes, std::uint64_t(info.st_size) + 1), '\0');
     while (!enough()) {
         const ssize_t got = ::read(fd, window.data(), window.size());
         if (got < 0 && errno == EINTR) continue;

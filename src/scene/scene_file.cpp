@@ -1032,8 +1032,8 @@ public:
     explicit SettingsPass(const std::string &name) : name_(name) {}
     void settings(std::string_view text) override {
         if (text_.size() + text.size() > kMaxSettingsBytes)
-            throw InputError(name_ + ": holds more than 64 MiB around its cylinders array, more than a share of a "
-                             "scene is read with");
+            throw InputError(name_ + ": holds more than 64 MiB outside its cylinders array, the most that a share "
+                             "of a scene keeps");
         text_.append(text);
     }
     void begin(std::size_t, Place) override {}

@@ -853,6 +853,32 @@ TEST(SceneShare, SharesMakeTheWholeWithBracketsInStringsAndOddWhitespace) {
     std::filesystem::remove(path);
 }
 
+TEST(SceneShare, StringsWithBracketsBracesAndEscapedQuotesDoNotCutRecords) {
+    // Valid records may spell their keys with escapes; a record another share keeps may
+    // hold any string, whose brackets, braces, commas and escaped quotes cut nothing.
+    const std::string good = "{\"ba\\u0073e\":[0,0,0],\"top\":[0,0,1],\"radius\":1}";
+    const std::string odd = "{\"base\":[0,0,0],\"top\":[0,0,1],\"radius\":1,\"x]},{\\\"[\\\\\":\"}{][,\\\\\"}";
+    std::string text = "{\"cylinders\": [" + good;
+    for (int i = 1; i < 9; ++i) text += "," + (i == 6 ? odd : good);
+    text += "]}";
+    const std::filesystem::path path = write_text("strings.json", text);
+    const std::string whole = error_of([&](std::string_view, const char *) { load_scene(path); }, "", "");
+    EXPECT_NE(whole.find(": cylinders[6].\"x]},{\\\"[\\\\\" is not a known key"), std::string::npos) << whole;
+    for (unsigned count : {2u, 3u, 9u}) {
+        for (unsigned index = 0; index < count; ++index) {
+            const Share share{index, count};
+            if (share.first(9) <= 6 && 6 < share.end(9)) {
+                EXPECT_EQ(share_error(path, share), whole);
+                continue;
+            }
+            const Scene part = load_scene_share(path, share);
+            ASSERT_EQ(part.cylinders.size(), share.end(9) - share.first(9));
+            for (std::size_t k = 0; k < part.indices.size(); ++k) EXPECT_EQ(part.indices[k], share.first(9) + k);
+        }
+    }
+    std::filesystem::remove(path);
+}
+
 TEST(SceneShare, TheSettingsKeysAroundTheArrayMayHoldItsName) {
     // "cylinders" as a string elsewhere and a key in a nested object are not the array.
     const std::string text = "{\"image\":{\"width\":8},\"lights\":[{\"direction\":[0,-1,0],\"space\":\"world\"}],"

@@ -125,7 +125,7 @@ public:
         : name_(name), columns_(columns), source_(source) {
         H5L_info_t link{};
         const htri_t exists = H5Lexists(file, name, H5P_DEFAULT);
-        if (exists < 0) fail("could not be looked up");
+        if (exists < 0) fail("could not be looked up (HDF5 refused the file's root group: the file is damaged)");
         if (exists == 0) {
             if (required) fail("is missing (a table holds base, top and radius, and optionally color and caps)");
             return;

@@ -707,6 +707,18 @@ TEST(Hdf5, ShapesTypesAndMissingDatasetsAreRefused) {
     std::filesystem::remove(scratch("shapes.h5"));
 }
 
+TEST(Hdf5, ALinkInPlaceOfADatasetIsRefused) {
+    std::vector<RawDataset> sets = two_rows();
+    sets[0].name = "elsewhere";
+    const std::filesystem::path path = write_raw("link.h5", sets);
+    {
+        const hdf5::File file(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+        ASSERT_GE(H5Lcreate_soft("/elsewhere", file.get(), "base", H5P_DEFAULT, H5P_DEFAULT), 0);
+    }
+    EXPECT_EQ(hdf5_error(path), path.string() + ": base must be a dataset of the file itself, not a link");
+    std::filesystem::remove(path);
+}
+
 TEST(Hdf5, FilesThatAreNotHdf5AreRefusedBeforeHdf5OpensThem) {
     const std::filesystem::path text = scratch("text.h5");
     std::ofstream(text) << "x0,y0,z0\n";

@@ -56,6 +56,10 @@ struct SplitRenderer::Block {
     std::vector<std::uint32_t> hits;     // the winner's t and normal, four words a pass
     std::vector<std::uint32_t> blocked;  // a bit a sample's ray: a walk somewhere met a cylinder
     std::vector<std::uint32_t> colors;   // the owner's colour of each sample, three words
+    // Each run's shadow and occlusion rays and their bits (kept, with the rest, from
+    // block to block: their memory is touched once).
+    std::vector<std::vector<PixelOut>> walks;
+    std::vector<std::vector<std::size_t>> walk_bits;
 
     unsigned px(std::size_t j, const kernel::FrameParams &f) const { return unsigned((first + j) % f.width); }
     unsigned py(std::size_t j, const kernel::FrameParams &f) const {
@@ -83,6 +87,8 @@ TaskState hit_task(const kernel::FrameParams &f, unsigned pass, std::uint32_t hi
 
 SplitRenderer::SplitRenderer(std::unique_ptr<Renderer> inner, api::Exchange &exchange, unsigned threads)
     : inner_(std::move(inner)), exchange_(exchange), threads_(std::max(1u, threads)) {}
+
+SplitRenderer::~SplitRenderer() = default;
 
 std::string SplitRenderer::description() const {
     return inner_->description() + ", scene split over " + std::to_string(exchange_.size()) + " ranks";
@@ -126,22 +132,29 @@ Frame SplitRenderer::render_rows(RowRange rows) {
     const std::size_t per_pixel = kernel::pass_count(f) + std::size_t(kernel::sample_count(f)) *
                                                               (f.light_count + f.occlusion_rays);
     const std::size_t block_pixels = std::max<std::size_t>(1, kBlockQueries / per_pixel);
+    if (!block_) block_ = std::make_unique<Block>();
     for (std::size_t first = 0; first < frame.pixels.size(); first += block_pixels) {
-        Block block{.rows = rows, .first = first, .count = std::min(block_pixels, frame.pixels.size() - first),
-                    .out = &frame};
+        Block &block = *block_;
+        block.rows = rows;
+        block.first = first;
+        block.count = std::min(block_pixels, frame.pixels.size() - first);
+        block.out = &frame;
         trace_block(block);
         if (control.progress) control.progress(block.count);
     }
     return frame;
 }
 
-// The pixels [0, count) in `threads` runs, each on a thread of its own.
+// The pixels [0, count) in at most `threads` runs, each on a thread of its own:
+// run(t, first, end) for t from 0.
+std::size_t run_count(unsigned threads, std::size_t count) { return std::clamp<std::size_t>(count / 256, 1, threads); }
+
 template <class Run>
 void in_runs(unsigned threads, std::size_t count, Run run) {
-    const std::size_t runs = std::clamp<std::size_t>(count / 256, 1, threads);
+    const std::size_t runs = run_count(threads, count);
     std::vector<std::jthread> pool;
-    for (std::size_t t = 1; t < runs; ++t) pool.emplace_back(run, t * count / runs, (t + 1) * count / runs);
-    run(std::size_t(0), count / runs);
+    for (std::size_t t = 1; t < runs; ++t) pool.emplace_back(run, t, t * count / runs, (t + 1) * count / runs);
+    run(std::size_t(0), std::size_t(0), count / runs);
 }
 
 // What the steps of a block read: the frame as an image, the host's copy of the
@@ -281,31 +294,37 @@ void SplitRenderer::trace_block(Block &b) {
     const std::size_t n = b.count * steps.passes;
     // 1. The nearest hit of every camera ray over all shares.
     b.nearest.resize(n);
-    in_runs(threads_, b.count, [&](std::size_t j0, std::size_t j1) { steps.camera_queries(j0, j1); });
+    in_runs(threads_, b.count, [&](std::size_t, std::size_t j0, std::size_t j1) { steps.camera_queries(j0, j1); });
     answer(b.nearest);
     b.keys.resize(n);
     std::transform(b.nearest.begin(), b.nearest.end(), b.keys.begin(), key_of);
     exchange_.all_min(b.keys);
     // 2. Its t and normal, from the rank that owns it.
     b.hits.assign(4 * n, 0);
-    in_runs(threads_, b.count, [&](std::size_t j0, std::size_t j1) { steps.owners_hits(j0, j1); });
+    in_runs(threads_, b.count, [&](std::size_t, std::size_t j0, std::size_t j1) { steps.owners_hits(j0, j1); });
     exchange_.all_or(b.hits);
     // 3. Each colour sample's shadow and occlusion rays, walked on every share.
     b.blocked.assign((b.count * steps.samples * steps.rays + 31) / 32, 0);
     if (steps.rays > 0) {
-        std::vector<PixelOut> walks;
-        std::vector<std::size_t> walk_bits;
-        steps.walks(0, b.count, walks, walk_bits);
-        answer(walks);
-        for (std::size_t w = 0; w < walks.size(); ++w)
-            if (walks[w].id != 0) set_bit(b.blocked, walk_bits[w]);
+        b.walks.resize(run_count(threads_, b.count));
+        b.walk_bits.resize(b.walks.size());
+        in_runs(threads_, b.count, [&](std::size_t t, std::size_t j0, std::size_t j1) {
+            b.walks[t].clear();
+            b.walk_bits[t].clear();
+            steps.walks(j0, j1, b.walks[t], b.walk_bits[t]);
+        });
+        for (std::size_t t = 0; t < b.walks.size(); ++t) {
+            answer(b.walks[t]);
+            for (std::size_t w = 0; w < b.walks[t].size(); ++w)
+                if (b.walks[t][w].id != 0) set_bit(b.blocked, b.walk_bits[t][w]);
+        }
         exchange_.all_or(b.blocked);
     }
     // 4. The owner's colours; 5. every rank's pixels.
     b.colors.assign(3 * b.count * steps.samples, 0);
-    in_runs(threads_, b.count, [&](std::size_t j0, std::size_t j1) { steps.shade(j0, j1); });
+    in_runs(threads_, b.count, [&](std::size_t, std::size_t j0, std::size_t j1) { steps.shade(j0, j1); });
     exchange_.all_or(b.colors);
-    in_runs(threads_, b.count, [&](std::size_t j0, std::size_t j1) { steps.assemble(j0, j1); });
+    in_runs(threads_, b.count, [&](std::size_t, std::size_t j0, std::size_t j1) { steps.assemble(j0, j1); });
 }
 
 void prepare_for_split(DeviceScene &scene) { scene.frame.mode = kernel::MODE_RAYS; }

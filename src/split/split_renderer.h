@@ -28,6 +28,7 @@ public:
     bool walks_wide_layout() const override { return inner_->walks_wide_layout(); }
     bool may_still_be_running() const override { return inner_->may_still_be_running(); }
     bool bit_exact_with_cpu() const override { return inner_->bit_exact_with_cpu(); }
+    ~SplitRenderer() override;
     void release_scene() override;
     // The owner shades from the scene's arrays on the host: they must stay.
     bool holds_own_copy() const override { return false; }
@@ -47,6 +48,7 @@ private:
     std::unique_ptr<Renderer> inner_;
     api::Exchange &exchange_;
     unsigned threads_;
+    std::unique_ptr<Block> block_;  // its arrays reused from block to block
     const DeviceScene *scene_ = nullptr;
     kernel::FrameParams image_{};  // the frame as an image (the scene set's is in MODE_RAYS)
 };

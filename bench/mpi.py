@@ -15,6 +15,7 @@ import argparse
 import importlib.util
 import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -36,13 +37,16 @@ def run(args, ranks, split, scene, out):
            os.path.join(out, "f_%02d.png"), "--frames", str(args.frames), "--width", str(args.width), "--height",
            str(args.height), "--backend", "cpu", "--threads", "1", "--split", split, "--quiet", "--stats"]
     start = time.monotonic()
+    cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
     done = subprocess.run(cmd, capture_output=True, text=True)
     seconds = time.monotonic() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu_seconds = after.ru_utime + after.ru_stime - cpu.ru_utime - cpu.ru_stime
     if done.returncode != 0:
         raise RuntimeError("%s failed (exit %d): %s" % (" ".join(cmd), done.returncode, done.stderr[-2000:]))
     peaks = {int(r): int(mb) for r, mb in PEAK.findall(done.stderr)}
     sent = {int(r): int(b) for r, b in SENT.findall(done.stderr)}
-    return seconds, [peaks[r] for r in range(ranks)], [sent[r] / args.frames for r in range(ranks)]
+    return seconds, cpu_seconds, [peaks[r] for r in range(ranks)], [sent[r] / args.frames for r in range(ranks)]
 
 
 def main(argv):
@@ -51,7 +55,9 @@ def main(argv):
     parser.add_argument("--frames", type=int, default=16)
     parser.add_argument("--width", type=int, default=1280)
     parser.add_argument("--height", type=int, default=720)
-    parser.add_argument("--repeat", type=int, default=1, help="runs of each; the fastest is shown")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="rounds of every run in turn; each row is its fastest, so that a spell of load from "
+                             "other programs falls on all runs rather than on one")
     parser.add_argument("--cylcast-mpi", default=os.path.join(ROOT, "build", "cylcast-mpi"))
     parser.add_argument("--mpirun", default="mpirun")
     parser.add_argument("--workdir", default=os.path.join(tempfile.gettempdir(), "cylcast_mpi_bench"))
@@ -62,23 +68,23 @@ def main(argv):
         memory.write_scene(args.cylinders, scene)
     print("%d-frame turntable of %d cylinders at %dx%d, cpu backend, one thread a rank"
           % (args.frames, args.cylinders, args.width, args.height))
-    print("| split | P | time (s) | vs P = 1 | peak MB by rank | bytes sent a frame by rank |")
-    print("|---|---|---|---|---|---|")
-    for split in ("frames", "rows"):
-        base = None
-        for ranks in (1, 2):
-            best = None
-            for _ in range(args.repeat):
-                out = tempfile.mkdtemp(dir=args.workdir)
-                result = run(args, ranks, split, scene, out)
-                shutil.rmtree(out)
-                best = result if best is None or result[0] < best[0] else best
-            seconds, peaks, sent = best
-            base = base or seconds
-            print("| %s | %d | %.2f | %.2fx | %s | %s |" % (split, ranks, seconds, seconds / base,
-                                                           ", ".join(str(p) for p in peaks),
-                                                           ", ".join("%.0f" % s for s in sent)), flush=True)
-    print("| scene: see below | | | | | |")
+    print("| split | P | time (s) | vs P = 1 | CPU (s), all ranks | peak MB by rank | bytes sent a frame by rank |")
+    print("|---|---|---|---|---|---|---|")
+    runs = [(split, ranks) for split in ("frames", "rows") for ranks in (1, 2)]
+    best = {}
+    for _ in range(args.repeat):
+        for split, ranks in runs:
+            out = tempfile.mkdtemp(dir=args.workdir)
+            result = run(args, ranks, split, scene, out)
+            shutil.rmtree(out)
+            if (split, ranks) not in best or result[0] < best[split, ranks][0]:
+                best[split, ranks] = result
+    for split, ranks in runs:
+        seconds, cpu, peaks, sent = best[split, ranks]
+        print("| %s | %d | %.2f | %.2fx | %.1f | %s | %s |" % (split, ranks, seconds, seconds / best[split, 1][0], cpu,
+                                                               ", ".join(str(p) for p in peaks),
+                                                               ", ".join("%.0f" % s for s in sent)))
+    print("| scene: see below | | | | | | |")
     return 0
 
 

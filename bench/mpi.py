@@ -27,7 +27,7 @@ spec = importlib.util.spec_from_file_location("memory", os.path.join(ROOT, "benc
 memory = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(memory)
 
-PEAK = re.compile(r"^rank (\d+): stats: .* peak (\d+) MB", re.MULTILINE)
+PEAK = re.compile(r"^(?:rank (\d+): )?stats: .* peak (\d+) MB", re.MULTILINE)  # one rank: as cylcast
 SENT = re.compile(r"^rank (\d+): sent (\d+) bytes", re.MULTILINE)
 
 
@@ -44,8 +44,8 @@ def run(args, ranks, split, scene, out):
     cpu_seconds = after.ru_utime + after.ru_stime - cpu.ru_utime - cpu.ru_stime
     if done.returncode != 0:
         raise RuntimeError("%s failed (exit %d): %s" % (" ".join(cmd), done.returncode, done.stderr[-2000:]))
-    peaks = {int(r): int(mb) for r, mb in PEAK.findall(done.stderr)}
-    sent = {int(r): int(b) for r, b in SENT.findall(done.stderr)}
+    peaks = {int(r or 0): int(mb) for r, mb in PEAK.findall(done.stderr)}
+    sent = {int(r): int(b) for r, b in SENT.findall(done.stderr)} or {0: 0}
     return seconds, cpu_seconds, [peaks[r] for r in range(ranks)], [sent[r] / args.frames for r in range(ranks)]
 
 

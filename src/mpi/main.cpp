@@ -34,7 +34,8 @@ struct Outcome {
 
 template <class Step>
 Outcome attempt(const World &world, Step &&step) {
-    const std::string rank = "cylcast-mpi: rank " + std::to_string(world.rank) + ": ";
+    // One rank speaks as `cylcast render` does, in cylcast-mpi's name.
+    const std::string rank = "cylcast-mpi: " + (world.size > 1 ? "rank " + std::to_string(world.rank) + ": " : "");
     try {
         step();
         return {};
@@ -161,9 +162,10 @@ public:
         if (lead && split_ == Split::frames) report.frames_written = unsigned(frames);
         if (lead) command_.print_done(report);
         if (!command_.flags.stats) return;
-        const std::string rank = "rank " + std::to_string(world_.rank) + ": ";
+        const std::string rank = world_.size > 1 ? "rank " + std::to_string(world_.rank) + ": " : "";
         if (lead && !report.backend_choice.empty()) std::fprintf(stderr, "stats: %s\n", report.backend_choice.c_str());
         print_stats(rank, load_ms_, report, report.write_ms);
+        if (world_.size == 1) return;  // as `cylcast render --stats`
         const auto [first, last] = frame_span();
         std::fprintf(stderr, "%ssent %llu bytes, %.0f bytes a frame\n", rank.c_str(), (unsigned long long)bytes_sent(),
                      double(bytes_sent()) / double(last - first + 1));

@@ -75,7 +75,7 @@ add_test(NAME Layers.IncludesPointDown COMMAND ${PYTHON3} ${CMAKE_SOURCE_DIR}/sc
 # oversubscribed ones share 2 cores).
 if(CYLCAST_MPI)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)  # the Python module's, where it is built
-  foreach(name exactness faults)
+  foreach(name exactness scene_split faults)
     add_test(NAME MPI.${name}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_${name}.py)
     set_tests_properties(MPI.${name} PROPERTIES TIMEOUT 600 ENVIRONMENT

@@ -220,6 +220,7 @@ TEST(SceneSplit, ByteCountsAreSaidAndEveryCylinderIsDealtOnce) {
             dealt[r].assign(share.indices.begin(), share.indices.end());
             EXPECT_GT(exchange.bytes_sent(), 0u);
             ASSERT_TRUE(share.whole.has_value());
+            EXPECT_EQ(share.whole->cylinders, whole.cylinders.size());
         });
     }
     for (std::thread &t : ranks) t.join();

@@ -253,7 +253,7 @@ DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &
     f.occlusion_rays = unsigned(scene.occlusion.samples);
     f.occlusion_reach = automatic_reach ? float(out.bounds.radius * kAutomaticOcclusionShare)
                                         : scene.occlusion.distance;
-    f.cylinder_count = unsigned(cylinders.size());
+    f.cylinder_count = unsigned(scene.whole ? scene.whole->cylinders : cylinders.size());
     f.samples = unsigned(scene.image.spp);
     f.shadows = scene.shadows ? 1u : 0u;
     set_view(out, scene.camera, scene.lights);

@@ -90,10 +90,12 @@ struct BoundingSphere {
 
 // What a share of a scene (split_scene) takes from the whole: its bounding sphere, for
 // the framing, the fog and the occlusion's reach, and the largest coordinate a ray
-// can start at, for the boxes' padding (frame_setup.cpp: build_hierarchy).
+// can start at, for the boxes' padding (frame_setup.cpp: build_hierarchy), and its
+// count.
 struct WholeScene {
     BoundingSphere bounds;
     float reach = 0;
+    std::uint64_t cylinders = 0;  // in every share together, as reports count them
 };
 
 // Everything but the cylinders: small, copied freely (a render copies it to frame it).

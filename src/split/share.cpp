@@ -30,6 +30,20 @@ double all_max(api::Exchange &exchange, double x) {
     return from_order_key(~key);
 }
 
+// The sum of every rank's count: integers, so the order of addition does not matter.
+std::uint64_t total(api::Exchange &exchange, std::uint64_t count) {
+    std::vector<std::byte> mine(sizeof count);
+    std::memcpy(mine.data(), &count, sizeof count);
+    const std::vector<std::byte> all = exchange.all_to_all(std::vector<std::vector<std::byte>>(exchange.size(), mine));
+    std::uint64_t sum = 0;
+    for (std::size_t at = 0; at + sizeof count <= all.size(); at += sizeof count) {
+        std::uint64_t theirs;
+        std::memcpy(&theirs, all.data() + at, sizeof theirs);
+        sum += theirs;
+    }
+    return sum;
+}
+
 // A cylinder as the ranks send it to each other.
 struct Record {
     CylinderDesc cylinder;
@@ -99,6 +113,7 @@ WholeScene whole_scene(const Scene &share, api::Exchange &exchange) {
                              ~order_key(box.hi.y), ~order_key(box.hi.z), ~order_key(reach)};
     exchange.all_min(keys);
     WholeScene whole;
+    whole.cylinders = total(exchange, share.cylinders.size());
     whole.reach = float(from_order_key(~keys[6]));
     BoundingBox all;
     all.lo = {from_order_key(keys[0]), from_order_key(keys[1]), from_order_key(keys[2])};

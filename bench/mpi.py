@@ -1,8 +1,10 @@
 #!/usr/bin/python3
 """cylcast-mpi's splits at P = 1 and 2 ranks, one thread a rank: the whole time, each
 rank's peak memory and the bytes each rank sends a frame (both from --stats), on a
-turntable of bench/memory.py's random scene. The target (issue 19): the frames split of
-a 16-frame turntable of 10^5 cylinders at P = 2 in at most 0.55x the time at P = 1.
+turntable of bench/memory.py's random scene. The targets (issue 19): the frames split of
+a 16-frame turntable of 10^5 cylinders at P = 2 in at most 0.55x the time at P = 1; the
+scene split of 10^6 cylinders at P = 4, from the scene file and from its HDF5 table
+(cylcast convert), each rank's peak at most 0.45x one process's (`cylcast render`'s).
 
     bench/mpi.py                          # 10^5 cylinders, 16 frames of 1280x720
     bench/mpi.py --cylinders 10000 --frames 4 --width 320 --height 180   # quick
@@ -31,11 +33,15 @@ PEAK = re.compile(r"^(?:rank (\d+): )?stats: .* peak (\d+) MB", re.MULTILINE)  #
 SENT = re.compile(r"^rank (\d+): sent (\d+) bytes", re.MULTILINE)
 
 
-def run(args, ranks, split, scene, out):
+def run(args, ranks, split, scene, out, frames=None, program=None):
+    frames = args.frames if frames is None else frames
     # --bind-to none: Open MPI pins each rank to one core otherwise.
-    cmd = [args.mpirun, "--bind-to", "none", "-np", str(ranks), args.cylcast_mpi, "render", scene, "-o",
-           os.path.join(out, "f_%02d.png"), "--frames", str(args.frames), "--width", str(args.width), "--height",
-           str(args.height), "--backend", "cpu", "--threads", "1", "--split", split, "--quiet", "--stats"]
+    launch = [program] if program else [args.mpirun, "--oversubscribe", "--bind-to", "none", "-np", str(ranks),
+                                        args.cylcast_mpi]
+    turntable = ["--frames", str(frames)] if frames > 0 else []
+    cmd = [*launch, "render", scene, "-o", os.path.join(out, "f_%02d.png" if turntable else "f.png"), *turntable,
+           "--width", str(args.width), "--height", str(args.height), "--backend", "cpu", "--threads", "1",
+           *(["--split", split] if not program else []), "--quiet", "--stats"]
     start = time.monotonic()
     cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
     done = subprocess.run(cmd, capture_output=True, text=True)
@@ -46,7 +52,8 @@ def run(args, ranks, split, scene, out):
         raise RuntimeError("%s failed (exit %d): %s" % (" ".join(cmd), done.returncode, done.stderr[-2000:]))
     peaks = {int(r or 0): int(mb) for r, mb in PEAK.findall(done.stderr)}
     sent = {int(r): int(b) for r, b in SENT.findall(done.stderr)} or {0: 0}
-    return seconds, cpu_seconds, [peaks[r] for r in range(ranks)], [sent[r] / args.frames for r in range(ranks)]
+    sent = [sent.get(r, 0) / max(1, frames) for r in range(ranks)]
+    return seconds, cpu_seconds, [peaks[r] for r in range(ranks)], sent
 
 
 def main(argv):
@@ -59,6 +66,9 @@ def main(argv):
                         help="rounds of every run in turn; each row is its fastest, so that a spell of load from "
                              "other programs falls on all runs rather than on one")
     parser.add_argument("--cylcast-mpi", default=os.path.join(ROOT, "build", "cylcast-mpi"))
+    parser.add_argument("--cylcast", default=os.path.join(ROOT, "build", "cylcast"))
+    parser.add_argument("--scene-cylinders", type=int, default=1000000,
+                        help="the scene split's memory runs (0: none)")
     parser.add_argument("--mpirun", default="mpirun")
     parser.add_argument("--workdir", default=os.path.join(tempfile.gettempdir(), "cylcast_mpi_bench"))
     args = parser.parse_args(argv)
@@ -84,8 +94,49 @@ def main(argv):
         print("| %s | %d | %.2f | %.2fx | %.1f | %s | %s |" % (split, ranks, seconds, seconds / best[split, 1][0], cpu,
                                                                ", ".join(str(p) for p in peaks),
                                                                ", ".join("%.0f" % s for s in sent)))
-    print("| scene: see below | | | | | | |")
+    scene_split(args, scene, best)
+    if args.scene_cylinders > 0:
+        scene_memory(args)
     return 0
+
+
+def scene_split(args, scene, best):
+    """The scene split of the same turntable at P = 1 and 2, beside the rows above."""
+    pixels = args.width * args.height
+    print("\n| scene split | P | time (s) | vs P = 1 | CPU (s), all ranks | peak MB by rank | "
+          "bytes sent a frame by rank | bytes a pixel and rank |")
+    print("|---|---|---|---|---|---|---|---|")
+    first = None
+    for ranks in (1, 2):
+        out = tempfile.mkdtemp(dir=args.workdir)
+        seconds, cpu, peaks, sent = run(args, ranks, "scene", scene, out)
+        shutil.rmtree(out)
+        first = first or seconds
+        print("| scene | %d | %.2f | %.2fx | %.1f | %s | %s | %s |" % (
+            ranks, seconds, seconds / first, cpu, ", ".join(str(p) for p in peaks),
+            ", ".join("%.0f" % s for s in sent), ", ".join("%.1f" % (s / pixels) for s in sent)))
+
+
+def scene_memory(args):
+    """Each rank's peak at P = 4 against one process's, from the scene file and the table."""
+    n = args.scene_cylinders
+    scene = os.path.join(args.workdir, "N%d.json" % n)
+    if not os.path.exists(scene):
+        memory.write_scene(n, scene)
+    table = os.path.join(args.workdir, "N%d.h5" % n)
+    if not os.path.exists(table):
+        subprocess.run([args.cylcast, "convert", scene, "-o", table], check=True, capture_output=True)
+    print("\n%d cylinders, one %dx%d image, cpu backend, one thread a rank" % (n, args.width, args.height))
+    print("| input | one process's peak MB | P = 4: peak MB by rank | largest / one process's | time (s) |")
+    print("|---|---|---|---|---|")
+    for path in (scene, table):
+        out = tempfile.mkdtemp(dir=args.workdir)
+        alone = run(args, 1, "scene", path, out, frames=0, program=args.cylcast)
+        split = run(args, 4, "scene", path, out, frames=0)
+        shutil.rmtree(out)
+        print("| %s | %d | %s | %.2fx | %.1f, %.1f |" % (
+            os.path.basename(path), alone[2][0], ", ".join(str(p) for p in split[2]), max(split[2]) / alone[2][0],
+            alone[0], split[0]))
 
 
 if __name__ == "__main__":

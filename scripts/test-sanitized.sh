@@ -20,10 +20,10 @@ cmake --build build-asan -j"$jobs"
 ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE large
 
 # ThreadSanitizer, on the tests that render on several threads at once (named
-# *Concurrent*, in vulkan_test and session_test): only those two binaries are built, to
+# *Concurrent*, in vulkan_test, session_test and split_test): only those binaries are built, to
 # keep CI's two cores within its time. Any report fails the run (exitcode), and
 # tests/tsan.supp may name only third-party libraries, each with its reason.
 export TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp:halt_on_error=1:exitcode=66:second_deadlock_stack=1"
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCYLCAST_SANITIZE_THREAD=ON
-cmake --build build-tsan -j"$jobs" --target vulkan_test session_test
+cmake --build build-tsan -j"$jobs" --target vulkan_test session_test split_test
 ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R Concurrent --no-tests=error

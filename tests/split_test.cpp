@@ -189,7 +189,7 @@ void expect_exact(api::Backend backend, const std::vector<unsigned> &ranks, cons
 
 }  // namespace
 
-TEST(SceneSplit, ColourOnTheCpuMatchesOneProcessForEveryDealAndRankCount) {
+TEST(SceneSplit, ConcurrentRanksOnTheCpuMatchOneProcessForEveryDealAndRankCount) {
     expect_exact(api::Backend::cpu, {1, 2, 3, 4}, {});
 }
 

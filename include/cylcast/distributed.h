@@ -66,5 +66,8 @@ CYLCAST_API std::vector<BandSpec> band_plan(unsigned width, unsigned height, uns
 // them, chosen by a spatial split, and the settings framed from the whole scene, so
 // that a render with RenderOptions::exchange is the image one process makes.
 CYLCAST_API Scene split_scene(const Scene &share, Exchange &exchange);
+// The same with the share handed over: where this was its last copy, its cylinders
+// are freed as soon as they are sent, which lowers the peak.
+CYLCAST_API Scene split_scene(Scene &&share, Exchange &exchange);
 
 }  // namespace cylcast::api

@@ -122,7 +122,10 @@ public:
         if (world_.size == 1 && split_ != Split::scene) return session_->render_to_files(take_scene(), request_, output());
         if (split_ == Split::frames) return render_frames();
         if (split_ == Split::rows) return world_.rank == 0 ? encode_rows() : render_rows();
-        return session_->render_to_files(api::split_scene(take_scene(), exchange_), request_, output());
+        // The share as read is freed before the render, and the share dealt out as soon
+        // as it is converted.
+        api::Scene mine = api::split_scene(take_scene(), exchange_);
+        return session_->render_to_files(std::move(mine), request_, output());
     }
 
     // Ends the job mid-render: a failure, told once (by rank 0, of the first failure

@@ -430,7 +430,9 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
             const bool last = order.last(k);
             std::optional<Image> file;
             std::optional<api::Image> image;
-            if (files) {
+            if (!speaks()) {  // rank 0 keeps the frame
+                seen = maker.bands_of(*renderer, frame, k, [](const Frame &) {});
+            } else if (files) {
                 file = maker.file_frame(*renderer, frame, k, seen);
             } else {
                 image = maker.api_frame(*renderer, frame, k, seen);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
-#include <numeric>
 #include <type_traits>
 #include <utility>
 
@@ -103,6 +102,31 @@ std::vector<std::uint64_t> splitters(const std::vector<std::uint64_t> &sorted, a
     return cuts;
 }
 
+// Each cylinder to the rank whose run holds its key, as records written straight into
+// the bytes for that rank; `consumed`, where given (the share's own cylinders, which
+// nothing reads after), is freed before the others' arrive.
+std::vector<Record> deal(const Scene &share, const std::vector<std::uint64_t> &keys,
+                         const std::vector<std::uint64_t> &cuts, api::Exchange &exchange,
+                         LargeVector<CylinderDesc> *consumed) {
+    std::vector<std::size_t> rank_of(keys.size());
+    std::vector<std::size_t> count(exchange.size(), 0);
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        rank_of[i] = std::size_t(std::upper_bound(cuts.begin(), cuts.end(), keys[i]) - cuts.begin());
+        ++count[rank_of[i]];
+    }
+    std::vector<std::vector<std::byte>> to(exchange.size());
+    for (std::size_t r = 0; r < to.size(); ++r) to[r].reserve(count[r] * sizeof(Record));
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        const Record record{share.cylinders[i], index_of(share, i)};
+        const auto *bytes = reinterpret_cast<const std::byte *>(&record);
+        to[rank_of[i]].insert(to[rank_of[i]].end(), bytes, bytes + sizeof record);
+    }
+    rank_of = {};
+    if (consumed != nullptr) release(*consumed);
+    std::vector<std::byte> received = exchange.all_to_all(std::exchange(to, {}));
+    return from_bytes<Record>(std::exchange(received, {}));
+}
+
 }  // namespace
 
 WholeScene whole_scene(const Scene &share, api::Exchange &exchange) {
@@ -124,25 +148,18 @@ WholeScene whole_scene(const Scene &share, api::Exchange &exchange) {
     return whole;
 }
 
-Scene split_by_space(const Scene &share, api::Exchange &exchange) {
+Scene split_by_space(const Scene &share, api::Exchange &exchange, LargeVector<CylinderDesc> *consumed) {
     const WholeScene whole = whole_scene(share, exchange);
     std::vector<std::uint64_t> keys(share.cylinders.size());
     for (std::size_t i = 0; i < keys.size(); ++i) keys[i] = space_key(share.cylinders[i], index_of(share, i), whole.bounds);
-    std::vector<std::size_t> order(keys.size());
-    std::iota(order.begin(), order.end(), std::size_t(0));
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return keys[a] < keys[b]; });
-    std::vector<std::uint64_t> sorted(keys.size());
-    for (std::size_t i = 0; i < order.size(); ++i) sorted[i] = keys[order[i]];
-    const std::vector<std::uint64_t> cuts = splitters(sorted, exchange);
-
-    std::vector<std::vector<Record>> out(exchange.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-        const std::size_t rank = std::size_t(std::upper_bound(cuts.begin(), cuts.end(), keys[i]) - cuts.begin());
-        out[rank].push_back({share.cylinders[i], index_of(share, i)});
+    std::vector<std::uint64_t> cuts;
+    {
+        std::vector<std::uint64_t> sorted = keys;
+        std::sort(sorted.begin(), sorted.end());
+        cuts = splitters(sorted, exchange);
     }
-    std::vector<std::vector<std::byte>> to(exchange.size());
-    for (std::size_t r = 0; r < out.size(); ++r) to[r] = as_bytes(std::exchange(out[r], {}));
-    std::vector<Record> mine = from_bytes<Record>(exchange.all_to_all(to));
+    std::vector<Record> mine = deal(share, keys, cuts, exchange, consumed);
+    keys = {};
     std::sort(mine.begin(), mine.end(), [](const Record &a, const Record &b) { return a.index < b.index; });
 
     Scene scene;

@@ -12,7 +12,9 @@ namespace cylcast {
 // out anew by a spatial split: the ranks sort their cylinders' keys (a Morton code of
 // the centre in the whole scene's box, then the index) by regular sampling, and each
 // gets a run of about 1/P of them, in scene-file order. The settings get `whole`.
-Scene split_by_space(const Scene &share, api::Exchange &exchange);
+// `consumed`, where given (the share's cylinders, which nothing reads after), is freed
+// as soon as they are sent.
+Scene split_by_space(const Scene &share, api::Exchange &exchange, LargeVector<CylinderDesc> *consumed = nullptr);
 
 // The whole scene's bounds and ray reach, from every rank's share.
 WholeScene whole_scene(const Scene &share, api::Exchange &exchange);

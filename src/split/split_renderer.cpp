@@ -15,8 +15,9 @@ using kernel::PixelOut;
 using kernel::TaskState;
 
 constexpr std::uint64_t kNoHit = std::numeric_limits<std::uint64_t>::max();
-// The queries a block of pixels makes at most: 48 MiB of them.
-constexpr std::size_t kBlockQueries = std::size_t(1) << 20;
+// The queries a block of pixels makes at most: 3 MiB of them, so that what a rank
+// holds beside its share stays small; the collectives' calls are long enough still.
+constexpr std::size_t kBlockQueries = std::size_t(1) << 16;
 
 std::uint32_t bits(float x) { return std::bit_cast<std::uint32_t>(x); }
 float real_of(std::uint32_t x) { return std::bit_cast<float>(x); }

@@ -136,7 +136,8 @@ add_custom_target(shaders DEPENDS ${shader_headers})
 
 # --- The renderer: everything below the public API -------------------------------
 # The folders are layers that only point down (scripts/check-layers.py says which):
-# file -> scene -> BVH -> backend -> frame -> image -> file, the session over them.
+# file -> scene -> BVH -> backend -> frame -> image -> file; the session and the scene
+# split over them go with the API (cmake/library.cmake).
 add_library(cylcast_core STATIC
   ${scene_sources}
   src/frame/frame.cpp
@@ -153,12 +154,7 @@ add_library(cylcast_core STATIC
   src/scene/warnings.cpp
   src/image/image_diff.cpp
   src/image/frame_compare.cpp
-  src/image/outline.cpp
-  src/split/share.cpp
-  src/split/split_renderer.cpp
-  src/session/backends.cpp
-  src/session/images.cpp
-  src/session/session.cpp)
+  src/image/outline.cpp)
 add_dependencies(cylcast_core shaders)
 target_include_directories(cylcast_core PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR} PRIVATE ${GEMMI_INCLUDE_DIR} ${PEGTL_INCLUDE_DIR})
@@ -203,7 +199,7 @@ add_executable(cylcast_bench bench/bench.cpp)
 target_link_libraries(cylcast_bench PRIVATE cylcast_core CLI11::CLI11)
 
 add_executable(cylcast_import_bench bench/import_bench.cpp)
-target_link_libraries(cylcast_import_bench PRIVATE cylcast_core)
+target_link_libraries(cylcast_import_bench PRIVATE cylcast_api)
 
 add_executable(cylcast_share_bench bench/share_bench.cpp)
 target_link_libraries(cylcast_share_bench PRIVATE cylcast_api)

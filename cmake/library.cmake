@@ -6,9 +6,13 @@
 # and may use other versions of them itself.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+# With the session and the scene split, the layers that call the API's own functions
+# (image names, its exceptions): cylcast_core below them calls nothing of the API's.
 add_library(cylcast_api_objects OBJECT src/api/scene.cpp src/api/cylinder_arrays.cpp src/api/session.cpp
                                        src/api/images.cpp src/api/tools.cpp src/api/version.cpp
-                                       src/api/distributed.cpp)
+                                       src/api/distributed.cpp
+                                       src/split/share.cpp src/split/split_renderer.cpp
+                                       src/session/backends.cpp src/session/images.cpp src/session/session.cpp)
 set_source_files_properties(src/api/version.cpp PROPERTIES COMPILE_DEFINITIONS CYLCAST_VERSION="${PROJECT_VERSION}")
 target_link_libraries(cylcast_api_objects PUBLIC cylcast_core)
 set_target_properties(cylcast_api_objects PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden

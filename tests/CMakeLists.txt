@@ -26,9 +26,8 @@ foreach(name api session)
 endforeach()
 
 # The scene split with ranks as threads: the public API and the split's own headers.
-# (The API's objects whole: the renderer's objects it pulls in call back into them.)
-add_executable(split_test split_test.cpp test_main.cpp $<TARGET_OBJECTS:cylcast_api_objects>)
-target_link_libraries(split_test PRIVATE cylcast_core GTest::gtest)
+add_executable(split_test split_test.cpp test_main.cpp)
+target_link_libraries(split_test PRIVATE cylcast_api GTest::gtest)
 gtest_discover_tests(split_test PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 
 # No Vulkan call in src/vulkan/ goes through volk's process-wide pointers.

@@ -58,7 +58,7 @@ struct ConvertCommand {
         cmd->add_option("--height", flags.input.height, "Override the image height");
         cmd->add_option("--spp", flags.input.spp, "Override the samples per pixel");
         cmd->add_flag("-q,--quiet", flags.quiet, "Print nothing on success");
-        cmd->add_option("-o,--output", output, "Scene file to write (.json)")->required();
+        cmd->add_option("-o,--output", output, "Scene file (.json) or cylinder table (.h5, .hdf5) to write")->required();
         cmd->final_callback([this] { run(); });
     }
 

@@ -163,7 +163,7 @@ std::vector<api::Image> render_split(const cylcast::Scene &whole, api::Backend b
 bool same_bits(const api::Image &a, const api::Image &b) {
     return a.width == b.width && a.height == b.height && a.channels == b.channels && a.ids == b.ids &&
            a.values.size() == b.values.size() &&
-           std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float)) == 0;
+           (a.values.empty() || std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float)) == 0);
 }
 
 void expect_same_frames(const std::vector<api::Image> &alone, const std::vector<api::Image> &split,

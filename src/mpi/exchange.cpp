@@ -29,8 +29,13 @@ void MpiExchange::all_or(std::span<std::uint32_t> values) {
     all_reduce(values, MPI_UINT32_T, MPI_BOR, world_.size);
 }
 
-// In rounds, each rank sending at most kPiece bytes to each other rank a round, so
-// that every count and displacement fits an int.
+// What a rank sends each other rank in one round of all_to_all: the round's send
+// buffer (at most this times the ranks) is all the memory it adds to the parts.
+constexpr std::size_t kRoundPiece = std::size_t(1) << 20;
+
+// In rounds, each rank sending at most kRoundPiece bytes to each other rank a round,
+// so that every count and displacement fits an int and the send buffer stays small;
+// the parts arrive straight in the result where its offsets fit an int.
 std::vector<std::byte> MpiExchange::all_to_all(const std::vector<std::vector<std::byte>> &to) {
     const std::size_t ranks = world_.size;
     if (to.size() != ranks) throw api::RenderError("all_to_all: " + std::to_string(to.size()) + " parts for " +
@@ -42,7 +47,8 @@ std::vector<std::byte> MpiExchange::all_to_all(const std::vector<std::vector<std
     std::vector<std::size_t> offset(ranks + 1, 0);  // where each rank's part lands in the result
     for (std::size_t r = 0; r < ranks; ++r) offset[r + 1] = offset[r] + from[r];
     std::vector<std::byte> result(offset[ranks]);
-    const std::size_t piece_cap = std::min<std::size_t>(kPiece, std::size_t(INT_MAX) / ranks);
+    const std::size_t piece_cap = std::min<std::size_t>(kRoundPiece, std::size_t(INT_MAX) / ranks);
+    const bool in_place = result.size() <= std::size_t(INT_MAX);
     const std::uint64_t longest = std::max(*std::max_element(sizes.begin(), sizes.end()),
                                            *std::max_element(from.begin(), from.end()));
     std::uint64_t rounds = (longest + piece_cap - 1) / piece_cap;
@@ -62,14 +68,16 @@ std::vector<std::byte> MpiExchange::all_to_all(const std::vector<std::vector<std
         }
         int total = 0;
         for (std::size_t r = 0; r < ranks; ++r) {
-            receive_at[r] = total;
+            receive_at[r] = in_place ? int(offset[r] + std::min<std::uint64_t>(start, from[r])) : total;
             receive_counts[r] = int(from[r] > start ? std::min<std::uint64_t>(piece_cap, from[r] - start) : 0);
             total += receive_counts[r];
         }
-        in.resize(std::size_t(total));
-        check(MPI_Alltoallv(out.data(), send_counts.data(), send_at.data(), MPI_BYTE, in.data(),
-                            receive_counts.data(), receive_at.data(), MPI_BYTE, MPI_COMM_WORLD),
+        if (!in_place) in.resize(std::size_t(total));
+        check(MPI_Alltoallv(out.data(), send_counts.data(), send_at.data(), MPI_BYTE,
+                            in_place ? result.data() : in.data(), receive_counts.data(), receive_at.data(), MPI_BYTE,
+                            MPI_COMM_WORLD),
               "MPI_Alltoallv");
+        if (in_place) continue;
         for (std::size_t r = 0; r < ranks; ++r)
             std::copy_n(in.begin() + receive_at[r], receive_counts[r], result.begin() + std::ptrdiff_t(offset[r] + start));
     }

@@ -37,6 +37,9 @@ inline constexpr std::size_t kPixelRecordBytes = sizeof(kernel::PixelOut);
 inline constexpr std::size_t kCheckBandBytes = std::size_t(256) << 20;
 // `render` keeps one AOV of each band, so smaller bands cost it nothing but memory.
 inline constexpr std::size_t kRenderBandBytes = std::size_t(16) << 20;
+// A scene split's bands: every rank holds each band's frame beside its share of the
+// scene, and the work of a band is in blocks of its own (split/split_renderer.h).
+inline constexpr std::size_t kSplitBandBytes = std::size_t(4) << 20;
 std::vector<RowRange> bands(unsigned width, unsigned height, unsigned rows = 0, std::size_t budget = kCheckBandBytes);
 
 }  // namespace cylcast

@@ -81,7 +81,7 @@ RenderShape shape_of(const api::RenderOptions &options, const api::RenderRequest
     const unsigned channels = aov == Aov::id ? (files ? 3u : 1u) : aov_channels(aov, data.scene.transparent);
     const bool bytes = files && png && aov != Aov::depth;  // a depth PNG is a ramp made of floats
     return {.band_rows = options.band_rows,
-            .band_budget = kRenderBandBytes,
+            .band_budget = options.exchange != nullptr ? kSplitBandBytes : kRenderBandBytes,
             .bands_held = request.outline ? 3u : 1u,
             .image_channels = channels,
             .image_sample_bytes = bytes ? 1u : 4u,
@@ -272,6 +272,7 @@ struct FrameMaker {
     const api::RenderRequest &request;
     const std::optional<OutlineStyle> &outline;
     unsigned band_rows;
+    std::size_t band_bytes;
     bool png;
 
     // Band `band` of frame k: from the request's band source (the rows split) if it has
@@ -289,7 +290,7 @@ struct FrameMaker {
         bool seen = false;
         std::optional<BandOutliner> outliner;
         if (outline) outliner.emplace(*outline, frame.height);
-        for (RowRange band : bands(frame.width, frame.height, band_rows, kRenderBandBytes)) {
+        for (RowRange band : bands(frame.width, frame.height, band_rows, band_bytes)) {
             Frame rows = band_of(renderer, frame, k, band);
             seen = seen || std::any_of(rows.pixels.begin(), rows.pixels.end(),
                                        [](const kernel::PixelOut &pixel) { return pixel.id != 0; });
@@ -410,7 +411,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     describe(report, device.frame);
     report.memory_estimate = estimate_with(shape, count, image_size, device);
 
-    const FrameMaker maker{request, outline, options_.band_rows, png};
+    const FrameMaker maker{request, outline, options_.band_rows, shape.band_budget, png};
     const kernel::FrameParams frame = device.frame;
     FrameOrder order(request, bool(output.band));
     api::Progress progress{0, std::uint64_t(frame.width) * frame.height * order.count(), 0, unsigned(views.size()),

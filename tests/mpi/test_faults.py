@@ -113,6 +113,20 @@ def test_interrupting_mpirun_stops_every_rank_leaving_whole_frames(scene, tmp_pa
     assert leftovers(tmp_path) == []
 
 
+def remove_while_written(folder):
+    """rmtree, again while a rank makes a file in the folder between its listing and
+    its rmdir (which then fails: the folder is not empty)."""
+    for _ in range(100):
+        try:
+            shutil.rmtree(folder)
+            return
+        except FileNotFoundError:
+            return
+        except OSError:
+            time.sleep(0.01)
+    raise AssertionError(f"{folder} could not be removed")
+
+
 @pytest.mark.parametrize("split", ["frames", "rows"])
 def test_an_output_folder_that_disappears_ends_the_job_with_one_line(scene, tmp_path, split):
     out = tmp_path / "out"
@@ -127,7 +141,7 @@ def test_an_output_folder_that_disappears_ends_the_job_with_one_line(scene, tmp_
         wait_for(lambda: frames_in(out))
     else:  # once rank 1 renders
         wait_for(lambda: job.cpu_seconds(1) > 0.5)
-    shutil.rmtree(out)
+    remove_while_written(out)
     code, _, err = job.finish()
     assert code != 0
     lines = our_lines(err)

@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <functional>
 #include <cstdio>
@@ -448,6 +449,50 @@ TEST(LoadMolecule, RealProteinFromPymolData) {
         ASSERT_NE(c.base, c.top);
         ASSERT_LE(std::abs(c.base.x), 1e9f);
     }
+}
+
+// Old PDB files put an ID code and a serial number in columns 73-80 (1hpv.pdb:
+// "1HPV 186", odd01.pdb: "1AKE1839"): read up to column 72, each is the molecule the
+// same file with those columns blank gives.
+TEST(LoadMolecule, OldIdCodesInColumns73To80AreReadAsPymolReadsThem) {
+    for (const char *name : {"/usr/share/pymol/data/tut/1hpv.pdb", "/usr/share/pymol/test/dat/odd01.pdb"}) {
+        const fs::path path = name;
+        if (!fs::exists(path)) GTEST_SKIP() << "pymol-data is not installed (scripts/setup-debian.sh)";
+        std::string blanked;
+        std::size_t old = 0;
+        std::ifstream in(path);
+        for (std::string line; std::getline(in, line);) {
+            const bool atom = line.rfind("ATOM", 0) == 0 || line.rfind("HETATM", 0) == 0;
+            const char element_end = line.size() > 77 ? line[77] : ' ';
+            if (atom && line.size() > 72 && !std::isalpha(static_cast<unsigned char>(element_end))) {
+                ++old;
+                line.resize(72);
+            }
+            blanked += line + "\n";
+        }
+        ASSERT_GT(old, 0u) << name;
+        MoleculeStats stats, expected;
+        const Scene scene = load_molecule(path, {}, &stats);
+        const Scene reference = from_pdb(blanked, {}, &expected);
+        EXPECT_GT(stats.atoms, 0u) << name;
+        EXPECT_EQ(stats.atoms, expected.atoms) << name;
+        EXPECT_EQ(stats.bonds, expected.bonds) << name;
+        ASSERT_EQ(scene.cylinders.size(), reference.cylinders.size()) << name;
+        for (std::size_t i = 0; i < scene.cylinders.size(); ++i) {
+            ASSERT_EQ(scene.cylinders[i].base, reference.cylinders[i].base) << name << " " << i;
+            ASSERT_EQ(scene.cylinders[i].color, reference.cylinders[i].color) << name << " " << i;
+        }
+    }
+}
+
+// A record of today's format keeps its element and charge columns.
+TEST(ParseMolecule, ElementAndChargeColumnsAreReadWhereTheyHoldThem) {
+    const std::string ca = "HETATM    1 CA   CA  A   1       0.000   0.000   0.000  1.00  0.00          CA2+\n";
+    MoleculeStats stats;
+    from_pdb(ca, {}, &stats);
+    EXPECT_EQ(stats.atoms, 1u);
+    // An ID code there instead: read as column 72 ends it, the element from the name.
+    EXPECT_NO_THROW(from_pdb("HETATM    1 CA   CA  A   1       0.000   0.000   0.000  1.00  0.00      1ABC 193\n"));
 }
 
 TEST(LoadMolecule, BadInputsNameTheFile) {

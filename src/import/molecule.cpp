@@ -93,6 +93,24 @@ struct PdbText {
     std::vector<std::pair<int, int>> conect;  // serial pairs, in file order
 };
 
+// Whether columns 73-80 of an atom record hold what old PDB files put there (an ID
+// code and a serial number, "1HPV 186") rather than an element (77-78: letters,
+// right-justified, or blank) and a charge (79-80: a digit and a sign, or blank). Such
+// a record is read up to column 72, as PyMOL and VMD read it: the element then comes
+// from the atom's name.
+bool old_columns(std::string_view line) {
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.size() <= 72) return false;
+    auto at = [&](std::size_t i) { return i < line.size() ? line[i] : ' '; };
+    auto letter_or_blank = [](char c) { return c == ' ' || (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); };
+    auto digit = [](char c) { return c >= '0' && c <= '9'; };
+    auto sign = [](char c) { return c == '+' || c == '-'; };
+    const char q0 = at(78), q1 = at(79);
+    const bool element = letter_or_blank(at(76)) && letter_or_blank(at(77));
+    const bool charge = (q0 == ' ' && q1 == ' ') || (digit(q0) && sign(q1)) || (sign(q0) && digit(q1));
+    return !(element && charge);
+}
+
 PdbText scan_pdb(std::string_view text, const std::string &source) {
     using gemmi::pdb_impl::is_record_type;
     using gemmi::pdb_impl::is_record_type3;
@@ -118,7 +136,10 @@ PdbText scan_pdb(std::string_view text, const std::string &source) {
         const bool keep = atom || (ascii_head && (is_record_type(head, "MODEL") || is_record_type(head, "ENDMDL") ||
                                                   is_record_type3(head, "TER") || is_record_type3(head, "END")));
         if (keep) check_ascii(line, source, "line " + std::to_string(line_number));
-        if (keep) {
+        if (atom && old_columns(line)) {
+            out.for_gemmi.append(line.substr(0, 72));
+            out.for_gemmi.push_back('\n');
+        } else if (keep) {
             out.for_gemmi.append(text.substr(start, next - start));
         } else {
             out.for_gemmi.push_back('\n');

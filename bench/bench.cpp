@@ -37,7 +37,7 @@ Scene random_scene(int count, int width, int height) {
         c.top = c.base + dir * (count == 1 ? 6.0f : 1.5f * scale) + glm::vec3(0.001f);
         c.radius = count == 1 ? 3.0f : (0.1f + 0.2f * (u(rng) + 1)) * scale;
         c.color = {0.5f + 0.4f * u(rng), 0.5f + 0.4f * u(rng), 0.5f + 0.4f * u(rng)};
-        c.caps = i % 4 != 0;
+        c.ends = i % 4 != 0 ? kCapped : kOpen;
         s.cylinders.push_back(c);
     }
     return s;

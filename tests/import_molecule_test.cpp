@@ -159,7 +159,7 @@ TEST(ParseMolecule, WaterIsTwoBondsOfFourHalves) {
     expect_half(3, h2, m2, white);
     for (int i = 0; i < 4; ++i) {
         EXPECT_EQ(c[i].radius, 0.15f);
-        EXPECT_TRUE(c[i].caps);
+        EXPECT_EQ(c[i].ends, kCapped);
     }
     EXPECT_TRUE(from_pdb(pdb(water), {.waters = false}).cylinders.empty());
     MoleculeOptions thick;

@@ -54,7 +54,7 @@ void expect_cylinder(const CylinderDesc &c, vec3 base, vec3 top, float radius, v
     EXPECT_EQ(c.top, top);
     EXPECT_EQ(c.radius, radius);
     EXPECT_EQ(c.color, color);
-    EXPECT_EQ(c.caps, caps);
+    EXPECT_EQ(c.ends, caps ? kCapped : kOpen);
 }
 
 // Every scene an importer returns must reduce to what the renderers assume.
@@ -450,8 +450,8 @@ TEST(Csv, MillionRowsAreRead) {
     }
     const Scene scene = parse_csv(text, "big.csv");
     ASSERT_EQ(scene.cylinders.size(), 1000000u);
-    EXPECT_EQ(scene.cylinders[999999].caps, true);
-    EXPECT_EQ(scene.cylinders[999998].caps, false);
+    EXPECT_EQ(scene.cylinders[999999].ends, kCapped);
+    EXPECT_EQ(scene.cylinders[999998].ends, kOpen);
 }
 
 // ---- Files --------------------------------------------------------------------
@@ -488,7 +488,7 @@ TEST(LoadImported, TheSampleScenesLoadWithEveryKindOfPart) {
     expect_renderable(neuron);
     const Scene pipes = load_csv(std::filesystem::path(CYLCAST_SOURCE_DIR) / "scenes/pipes.csv");
     EXPECT_GE(pipes.cylinders.size(), 10u);
-    EXPECT_TRUE(std::any_of(pipes.cylinders.begin(), pipes.cylinders.end(), [](const CylinderDesc &c) { return !c.caps; }));
+    EXPECT_TRUE(std::any_of(pipes.cylinders.begin(), pipes.cylinders.end(), [](const CylinderDesc &c) { return c.ends == kOpen; }));
     expect_renderable(pipes);
 }
 
@@ -753,7 +753,7 @@ Scene random_scene(std::size_t n, unsigned seed) {
         c.top = c.base + vec3(unit(random) + 0.5f, 0, 0);
         c.radius = unit(random) + 1e-3f;
         c.color = {unit(random), unit(random), unit(random)};
-        c.caps = unit(random) < 0.5f;
+        c.ends = unit(random) < 0.5f ? kCapped : kOpen;
         scene.cylinders.push_back(c);
     }
     return scene;
@@ -762,7 +762,7 @@ Scene random_scene(std::size_t n, unsigned seed) {
 bool same_bits(const CylinderDesc &a, const CylinderDesc &b) {
     return std::memcmp(&a.base, &b.base, sizeof a.base) == 0 && std::memcmp(&a.top, &b.top, sizeof a.top) == 0 &&
            std::memcmp(&a.radius, &b.radius, sizeof a.radius) == 0 &&
-           std::memcmp(&a.color, &b.color, sizeof a.color) == 0 && a.caps == b.caps &&
+           std::memcmp(&a.color, &b.color, sizeof a.color) == 0 && a.ends == b.ends &&
            std::memcmp(&a.specular, &b.specular, sizeof a.specular) == 0;
 }
 

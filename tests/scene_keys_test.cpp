@@ -82,8 +82,10 @@ const std::map<std::string_view, std::map<std::string_view, std::string>> kValid
       {"top", R"("top": [0, 0, 1], "base": [0, 0, 0], "radius": 1)"},
       {"radius", R"("radius": 1, "base": [0, 0, 0], "top": [0, 0, 1])"},
       {"color", R"("base": [0, 0, 0], "top": [0, 0, 1], "radius": 1, "color": [1, 0, 0])"},
+      {"radii", R"("base": [0, 0, 0], "top": [0, 0, 1], "radii": [1, 0.5])"},
       {"caps", R"("base": [0, 0, 0], "top": [0, 0, 1], "radius": 1, "caps": false)"},
-      {"specular", R"("base": [0, 0, 0], "top": [0, 0, 1], "radius": 1, "specular": 0.5)"}}},
+      {"specular", R"("base": [0, 0, 0], "top": [0, 0, 1], "radius": 1, "specular": 0.5)"},
+      {"object", R"("base": [0, 0, 0], "top": [0, 0, 1], "radius": 1, "object": 3)"}}},
 };
 
 std::string scene_with(std::string_view heading, const std::string &members) {

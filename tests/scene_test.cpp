@@ -87,7 +87,7 @@ void expect_same(const Scene &a, const Scene &b) {
         EXPECT_EQ(a.cylinders[i].top, b.cylinders[i].top);
         EXPECT_EQ(a.cylinders[i].radius, b.cylinders[i].radius);
         EXPECT_EQ(a.cylinders[i].color, b.cylinders[i].color);
-        EXPECT_EQ(a.cylinders[i].caps, b.cylinders[i].caps);
+        EXPECT_EQ(a.cylinders[i].ends, b.cylinders[i].ends);
     }
 }
 
@@ -199,12 +199,12 @@ TEST(ParseScene, ReadsEveryField) {
     expect_vec3(scene.cylinders[0].top, 0, 1, 0);
     EXPECT_EQ(scene.cylinders[0].radius, 0.5f);
     expect_vec3(scene.cylinders[0].color, 0.8f, 0.2f, 0.2f);
-    EXPECT_FALSE(scene.cylinders[0].caps);
+    EXPECT_EQ(scene.cylinders[0].ends, kOpen);
     expect_vec3(scene.cylinders[1].base, 1, 2, 3);
     expect_vec3(scene.cylinders[1].top, 4, 5, 6);
     EXPECT_EQ(scene.cylinders[1].radius, 2);
     expect_vec3(scene.cylinders[1].color, 0, 0.5f, 1);
-    EXPECT_TRUE(scene.cylinders[1].caps);
+    EXPECT_EQ(scene.cylinders[1].ends, kCapped);
 }
 
 TEST(ParseScene, AppliesDefaults) {
@@ -225,7 +225,7 @@ TEST(ParseScene, AppliesDefaults) {
     expect_vec3(scene.lights[0].color, 1, 1, 1);
     ASSERT_EQ(scene.cylinders.size(), 1u);
     expect_vec3(scene.cylinders[0].color, 0.8f, 0.8f, 0.8f);
-    EXPECT_TRUE(scene.cylinders[0].caps);
+    EXPECT_EQ(scene.cylinders[0].ends, kCapped);
 }
 
 TEST(ParseScene, NoLightsAndNoCylindersAreFine) {
@@ -334,9 +334,9 @@ const BadField kBadFields[] = {
     {"UnknownLight", "/lights/1/intensity", "2",
      "scene.json: lights[1].intensity is not a known key (known: direction, color, space, position, falloff)"},
     {"UnknownCylinder", "/cylinders/0/colour", "[1,1,1]",
-     "scene.json: cylinders[0].colour is not a known key (known: base, top, radius, color, caps, specular)"},
+     "scene.json: cylinders[0].colour is not a known key (known: base, top, radius, radii, color, caps, specular, object)"},
     {"UnknownOddKey", "/cylinders/0/a b\nc", "1",
-     "scene.json: cylinders[0].\"a b\\nc\" is not a known key (known: base, top, radius, color, caps, specular)"},
+     "scene.json: cylinders[0].\"a b\\nc\" is not a known key (known: base, top, radius, radii, color, caps, specular, object)"},
 
     // Wrong types.
     {"TopLevelCameraNotObject", "/camera", "[]", "scene.json: camera must be an object, got []"},
@@ -357,7 +357,7 @@ const BadField kBadFields[] = {
     {"RadiusString", "/cylinders/0/radius", "\"1\"", "scene.json: cylinders[0].radius must be a number, got \"1\""},
     {"FovBool", "/camera/fov", "true", "scene.json: camera.fov must be a number, got true"},
     {"AmbientString", "/ambient", "\"0.1\"", "scene.json: ambient must be a number, got \"0.1\""},
-    {"CapsNumber", "/cylinders/1/caps", "1", "scene.json: cylinders[1].caps must be true or false, got 1"},
+    {"CapsNumber", "/cylinders/1/caps", "1", "scene.json: cylinders[1].caps must be true, false, \"flat\", \"round\" or \"none\", got 1"},
     {"ShadowsString", "/shadows", "\"yes\"", "scene.json: shadows must be true or false, got \"yes\""},
     {"WidthFraction", "/image/width", "2.5", "scene.json: image.width must be an integer, got 2.5"},
     {"WidthPointZero", "/image/width", "2.0", "scene.json: image.width must be an integer, got 2.0"},
@@ -617,7 +617,7 @@ TEST(ParseScene, DeepNestingIsAnErrorNotACrash) {
     for (int i = 0; i < 50000; ++i) objects += "{\"a\":";
     objects += "1" + std::string(50000, '}');
     EXPECT_EQ(error_for(with_field("/cylinders/0", objects)),
-              "scene.json: cylinders[0].a is not a known key (known: base, top, radius, color, caps, specular)");
+              "scene.json: cylinders[0].a is not a known key (known: base, top, radius, radii, color, caps, specular, object)");
 }
 
 // A denormal float is > 0, so it is a valid size; it must still reduce to finite values.

@@ -21,7 +21,7 @@ inline CylinderDesc cylinder(glm::vec3 base, glm::vec3 top, float radius, bool c
     c.base = base;
     c.top = top;
     c.radius = radius;
-    c.caps = caps;
+    c.ends = caps ? kCapped : kOpen;
     c.color = color;
     return c;
 }

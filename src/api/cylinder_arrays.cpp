@@ -143,7 +143,7 @@ LargeVector<CylinderDesc> read_cylinders(const CylinderArrays &arrays, const std
         c.top = top.point(i);
         c.radius = radius.radius(i);
         if (!arrays.color.empty()) c.color = color.color(i);
-        if (!arrays.caps.empty()) c.caps = caps.flag(i);
+        if (!arrays.caps.empty()) c.ends = caps.flag(i) ? kCapped : kOpen;
         if (const char *problem = rules::distinct_ends(c.base, c.top))
             top.fail(Column::row_index(i), problem + Column::row_index(i) + ", got " + point_text(c.top));
     }

@@ -245,7 +245,8 @@ Scene parse_csv(std::string_view text, const std::string &source) {
                 break;
             case kR: case kG: case kB: problem = fields::unit(field, v[role]); break;
             case kCaps:
-                if (!read_caps(field, cylinder.caps)) problem = "must be 0 or 1 (or false or true)";
+                if (bool capped = true; read_caps(field, capped)) cylinder.ends = capped ? kCapped : kOpen;
+                else problem = "must be 0 or 1 (or false or true)";
                 break;
             default: problem = fields::coordinate(field, v[role]); break;
             }

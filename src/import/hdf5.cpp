@@ -302,7 +302,7 @@ struct Block {
             c.radius = t.radius.radius(radius[i], row);
             if (t.color.present())
                 for (std::size_t k = 0; k < 3; ++k) c.color[int(k)] = t.color.color_component(color[3 * i + k], row, k);
-            if (t.caps.present()) c.caps = caps[i];
+            if (t.caps.present()) c.ends = caps[i] ? kCapped : kOpen;
             if (const char *problem = rules::distinct_ends(c.base, c.top))
                 t.top.fail(Column::row_index(row), problem + Column::row_index(row) + ", got " + t.top.point(c.top));
             out.push_back(c);

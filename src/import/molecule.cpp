@@ -578,7 +578,6 @@ Scene stick_model(const std::vector<Kept> &kept, std::vector<Bond> bonds, const 
         if (fa == mid || fb == mid) continue;  // too short for a float to tell its ends apart
         CylinderDesc half;
         half.radius = options.bond_radius;
-        half.caps = true;
         half.base = fa, half.top = mid, half.color = element_color(int(kept[i].atom->element.elem));
         scene.cylinders.push_back(half);
         half.base = fb, half.top = mid, half.color = element_color(int(kept[j].atom->element.elem));

@@ -216,7 +216,9 @@ Scene parse_swc(std::string_view text, const std::string &source) {
         if (rules::distinct_ends(base, top) || rules::positive(s.radius)) return;
         if (scene.cylinders.size() == kMaxCylinders)  // cannot happen: one cylinder a sample at most
             fail(source, s.line, "more than " + std::to_string(kMaxCylinders) + " cylinders");
-        scene.cylinders.push_back({base, top, s.radius, swc_type_color(s.type), true});
+        CylinderDesc c;
+        c.base = base, c.top = top, c.radius = s.radius, c.color = swc_type_color(s.type);
+        scene.cylinders.push_back(c);
     };
     for (std::size_t i = 0; i < samples.size(); ++i) {
         const Sample &s = samples[i];

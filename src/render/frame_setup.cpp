@@ -71,7 +71,7 @@ kernel::Cylinder device_cylinder(const CylinderDesc &c, std::uint32_t index, std
     out.height = float(height);
     out.albedo = c.color;
     out.flags = index << kernel::CYLINDER_INDEX_SHIFT | material << kernel::CYLINDER_MATERIAL_SHIFT |
-                (c.caps ? kernel::CYLINDER_CAPPED : 0u);
+                (c.ends == kCapped ? kernel::CYLINDER_CAPPED : 0u);
     return out;
 }
 
@@ -133,7 +133,7 @@ float largest_coordinate(glm::vec3 v) {
 }
 
 float origin_reach(const CylinderDesc &c) {
-    return std::max(largest_coordinate(c.base) + c.radius, largest_coordinate(c.top) + c.radius);
+    return std::max(largest_coordinate(c.base), largest_coordinate(c.top)) + c.largest_radius();
 }
 
 // Where camera rays start: the eye, or anywhere on an orthographic camera's image

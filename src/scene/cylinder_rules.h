@@ -71,9 +71,17 @@ inline const char *unit(double x) {
     return x >= 0 && x <= 1 ? nullptr : "must be between 0 and 1";
 }
 
-// A cylinder needs an axis: "must differ from base", said of the top.
-inline const char *distinct_ends(const glm::vec3 &base, const glm::vec3 &top) {
-    return top == base ? "must differ from base" : nullptr;
+// A cylinder needs an axis, unless both its ends are round (a sphere): "must differ
+// from base", said of the top.
+inline const char *distinct_ends(const glm::vec3 &base, const glm::vec3 &top, Ends ends = kCapped) {
+    return top == base && !ends.round() ? "must differ from base" : nullptr;
+}
+
+// A cone's radii, each >= 0 (radius_range, non_negative) and not both 0, and a
+// sphere's one radius: said of the top radius.
+inline const char *radii(float base_radius, float top_radius, bool sphere) {
+    if (sphere && top_radius != base_radius) return "must equal the base radius for a sphere (base = top)";
+    return base_radius > 0 || top_radius > 0 ? nullptr : "must not both be 0";
 }
 
 }  // namespace cylcast::rules

@@ -25,7 +25,7 @@ std::string degrees_text(double degrees) {
 BoundingBox bounding_box(const LargeVector<CylinderDesc> &cylinders) {
     BoundingBox box;
     for (const CylinderDesc &c : cylinders) {
-        const double r = c.radius;
+        const double r = c.largest_radius();
         box.lo = glm::min(box.lo, glm::min(glm::dvec3(c.base), glm::dvec3(c.top)) - r);
         box.hi = glm::max(box.hi, glm::max(glm::dvec3(c.base), glm::dvec3(c.top)) + r);
     }
@@ -36,7 +36,7 @@ double farthest_from(const glm::dvec3 &centre, const LargeVector<CylinderDesc> &
     double radius = 0;
     for (const CylinderDesc &c : cylinders) {
         const double ends = std::max(glm::length(glm::dvec3(c.base) - centre), glm::length(glm::dvec3(c.top) - centre));
-        radius = std::max(radius, ends + double(c.radius));
+        radius = std::max(radius, ends + double(c.largest_radius()));
     }
     return radius;
 }

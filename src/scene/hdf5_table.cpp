@@ -71,11 +71,15 @@ Columns columns_of(const std::filesystem::path &path, const LargeVector<Cylinder
         if (cylinder.specular >= 0)
             throw InputError(path.string() + ": a cylinder table holds no specular weight, and cylinders[" +
                              std::to_string(i) + "] has one (write the scene as .json)");
+        if (!cylinder.plain() || cylinder.object != kOwnObject)
+            throw InputError(path.string() + ": a cylinder table holds cylinders of one radius with flat or open "
+                             "ends, and cylinders[" + std::to_string(i) + "] is a cone, has a round end or is part "
+                             "of a tube (write the scene as .json)");
         append(c.base, cylinder.base);
         append(c.top, cylinder.top);
         c.radius.push_back(cylinder.radius);
         append(c.color, cylinder.color);
-        c.caps.push_back(cylinder.caps ? 1 : 0);
+        c.caps.push_back(cylinder.ends == kCapped ? 1 : 0);
     }
     return c;
 }

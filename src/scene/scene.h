@@ -41,13 +41,47 @@ struct LightDesc {
     Falloff falloff = Falloff::none;
 };
 
+// How an end of a cylinder is closed: by a flat disc (its cap), by a ball of that
+// end's radius (round), or not at all (open: the tube is seen from inside too). A
+// shape whose ends are both round is the hull of its two balls, the cone between them
+// touching each (as Embree's round curves), so tubes of such pieces have no seam; of
+// zero length it is a sphere.
+enum class End : std::uint8_t { flat, round, open };
+
+struct Ends {
+    End base = End::flat;
+    End top = End::flat;
+    // Spelt out: molecule.cpp, which includes this, is C++17 (CMakeLists.txt).
+    bool operator==(const Ends &o) const { return base == o.base && top == o.top; }
+    bool operator!=(const Ends &o) const { return !(*this == o); }
+    bool round() const { return base == End::round && top == End::round; }
+    bool any_round() const { return base == End::round || top == End::round; }
+};
+// The scene file's "caps": true and false.
+inline constexpr Ends kCapped{End::flat, End::flat};
+inline constexpr Ends kOpen{End::open, End::open};
+
+// A piece of no larger surface: outlines draw lines where it meets any other piece.
+inline constexpr std::uint32_t kOwnObject = 0xffffffffu;
+
 struct CylinderDesc {
     glm::vec3 base{0, 0, 0};
     glm::vec3 top{0, 1, 0};
-    float radius = 0.5f;
+    float radius = 0.5f;      // at the base
+    float top_radius = -1;    // at the top; < 0: `radius` (a cylinder), else a truncated cone
     glm::vec3 color{0.8f, 0.8f, 0.8f};  // linear albedo
-    bool caps = true;                   // false: an open tube
     float specular = -1;                // its own specular weight; < 0: the scene's material's
+    // The surface it is a piece of (a tube, the two halves of a bond, a neuron's tree),
+    // numbered from 0 in the scene; kOwnObject: a surface of its own.
+    std::uint32_t object = kOwnObject;
+    Ends ends;
+
+    float radius_at_top() const { return top_radius < 0 ? radius : top_radius; }
+    // No point of it lies farther than this from the nearer of its ends.
+    float largest_radius() const { return top_radius > radius ? top_radius : radius; }
+    // Today's cylinder: one radius, both ends flat or both open. The kernel's plain path.
+    bool plain() const { return radius_at_top() == radius && (ends == kCapped || ends == kOpen); }
+    bool sphere() const { return base == top; }  // valid only with both ends round
 };
 
 struct ImageDesc {

@@ -295,10 +295,11 @@ public:
         return positive_coordinate();
     }
 
-private:
     void obey(const char *problem) const {
         if (problem != nullptr) fail(problem);
     }
+
+private:
 
     template <class T>
     T take(simdjson::simdjson_result<T> &&result) const {
@@ -504,26 +505,66 @@ void read_background(Field &field, Scene &scene) {
     scene.transparent = true;
 }
 
+// An end as "caps" states it: true (flat), false (none) or its name.
+End read_end(Field &field) {
+    if (field.is_boolean()) return field.boolean() ? End::flat : End::open;
+    if (!field.is_string()) field.fail("must be true, false, \"flat\", \"round\" or \"none\"");
+    return End(field.choice(scene_keys::kEnds));
+}
+
+// "caps": one end for both, or [base, top].
+Ends read_ends(Field &field) {
+    if (!field.is_array()) {
+        const End both = read_end(field);
+        return {both, both};
+    }
+    const auto ends = field.array_of<std::vector<End>>(2, 1, read_end);
+    if (ends.size() != 2) field.fail("must be an array of 2 ends (base, top)");
+    return {ends[0], ends[1]};
+}
+
+// "radii": [base, top], each >= 0.
+void read_radii(Field &field, CylinderDesc &cylinder, std::string_view &text) {
+    text = field.text();
+    const auto radii = field.array_of<std::vector<float>>(2, 1, [](Field &r) {
+        const float x = r.coordinate();
+        r.obey(rules::non_negative(x));
+        return x;
+    });
+    if (radii.size() != 2) field.fail("must be an array of 2 numbers (base, top)");
+    cylinder.radius = radii[0];
+    cylinder.top_radius = radii[1];
+}
+
 CylinderDesc read_cylinder(Field &field) {
     constexpr const auto &known = scene_keys::kCylinder;
     constexpr std::size_t kBase = index(known, "base"), kTop = index(known, "top"), kRadius = index(known, "radius"),
-                          kColor = index(known, "color"), kCaps = index(known, "caps"),
-                          kSpecular = index(known, "specular");
+                          kRadii = index(known, "radii"), kColor = index(known, "color"),
+                          kCaps = index(known, "caps"), kSpecular = index(known, "specular"),
+                          kObject = index(known, "object");
     CylinderDesc cylinder;
-    std::string_view top_text;
+    std::string_view top_text, radii_text;
     const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
         switch (key) {
         case kBase: cylinder.base = member.vec3(&Field::coordinate); break;
         case kTop: cylinder.top = member.vec3_keeping(top_text, &Field::coordinate); break;
         case kRadius: cylinder.radius = member.positive_coordinate(); break;
+        case kRadii: read_radii(member, cylinder, radii_text); break;
         case kColor: cylinder.color = member.vec3(&Field::color_component); break;
-        case kCaps: cylinder.caps = member.boolean(); break;
+        case kCaps: cylinder.ends = read_ends(member); break;
         case kSpecular: cylinder.specular = member.color_component(); break;
+        case kObject: cylinder.object = std::uint32_t(member.integer(0, int(kMaxCylinders) - 1)); break;
         }
     });
-    field.require(seen, known, {kBase, kTop, kRadius});
-    if (const char *problem = rules::distinct_ends(cylinder.base, cylinder.top))
+    const bool has_radius = (seen & (1u << kRadius)) != 0, has_radii = (seen & (1u << kRadii)) != 0;
+    if (has_radius && has_radii) field.fail_member(known[kRadii], radii_text, "must not be given with \"radius\"");
+    field.require(seen, known, {kBase, kTop, has_radii ? kRadii : kRadius});
+    if (const char *problem = rules::distinct_ends(cylinder.base, cylinder.top, cylinder.ends))
         field.fail_member(known[kTop], top_text, problem);
+    if (has_radii) {
+        if (const char *problem = rules::radii(cylinder.radius, cylinder.top_radius, cylinder.sphere()))
+            field.fail_member(known[kRadii], radii_text, problem);
+    }
     return cylinder;
 }
 

@@ -22,13 +22,14 @@ inline constexpr Keys<5> kLight{"direction", "color", "space", "position", "fall
 inline constexpr Keys<2> kOcclusion{"samples", "distance"};
 inline constexpr Keys<2> kMaterial{"specular", "shininess"};
 inline constexpr Keys<3> kFog{"start", "end", "color"};
-inline constexpr Keys<6> kCylinder{"base", "top", "radius", "color", "caps", "specular"};
+inline constexpr Keys<8> kCylinder{"base", "top", "radius", "radii", "color", "caps", "specular", "object"};
 
 // The strings a key may hold, each at the position of its value in scene.h's enum:
 // the loader reads the position as the value, the writer writes the value's string.
 inline constexpr Keys<2> kProjections{"perspective", "orthographic"};  // Projection
 inline constexpr Keys<2> kLightSpaces{"world", "camera"};              // LightSpace
 inline constexpr Keys<2> kFalloffs{"none", "inverse_square"};          // Falloff
+inline constexpr Keys<3> kEnds{"flat", "round", "none"};              // End
 inline constexpr std::string_view kTransparent = "transparent";        // the one string "background" may be
 
 // The position of `name` in `keys`, for a switch over the keys read. A name missing

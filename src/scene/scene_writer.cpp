@@ -119,10 +119,27 @@ void append_cylinder(std::string &out, const CylinderDesc &c) {
     out += '{';
     append_member(out, key(keys::kCylinder, "base"), c.base, true);
     append_member(out, key(keys::kCylinder, "top"), c.top);
-    append_member(out, key(keys::kCylinder, "radius"), c.radius);
+    if (c.radius_at_top() == c.radius) {
+        append_member(out, key(keys::kCylinder, "radius"), c.radius);
+    } else {
+        out += ", ";
+        append_key(out, key(keys::kCylinder, "radii"));
+        out += '[';
+        append_number(out, c.radius);
+        out += ", ";
+        append_number(out, c.radius_at_top());
+        out += ']';
+    }
     append_member(out, key(keys::kCylinder, "color"), c.color);
-    append_member(out, key(keys::kCylinder, "caps"), c.caps);
+    if (c.ends == kCapped || c.ends == kOpen) {
+        append_member(out, key(keys::kCylinder, "caps"), c.ends == kCapped);
+    } else {
+        out += ", ";
+        append_key(out, key(keys::kCylinder, "caps"));
+        out += '[' + quoted(keys::kEnds[std::size_t(c.ends.base)]) + ", " + quoted(keys::kEnds[std::size_t(c.ends.top)]) + ']';
+    }
     if (c.specular >= 0) append_member(out, key(keys::kCylinder, "specular"), c.specular);
+    if (c.object != kOwnObject) append_member(out, key(keys::kCylinder, "object"), int(c.object));
     out += '}';
 }
 

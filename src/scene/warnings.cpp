@@ -31,7 +31,7 @@ std::vector<std::string> likely_mistakes(const SceneSettings &scene, const Large
     if (scene.has_camera && scene.camera.projection == Projection::perspective) {
         const glm::dvec3 eye(scene.camera.eye);
         for (std::size_t i = 0; i < cylinders.size(); ++i) {
-            if (!cylinders[i].caps || !inside(cylinders[i], eye)) continue;
+            if (cylinders[i].ends != kCapped || !inside(cylinders[i], eye)) continue;
             out.push_back(source + ": the camera is inside cylinders[" + std::to_string(i) +
                           "], which has caps: the image will show its inside only");
             break;

@@ -52,7 +52,7 @@ std::optional<cylcast::Scene> load(cylcast::Share share) {
 bool same(const cylcast::CylinderDesc &a, const cylcast::CylinderDesc &b) {
     return std::memcmp(&a.base, &b.base, sizeof a.base) == 0 && std::memcmp(&a.top, &b.top, sizeof a.top) == 0 &&
            std::memcmp(&a.radius, &b.radius, sizeof a.radius) == 0 &&
-           std::memcmp(&a.color, &b.color, sizeof a.color) == 0 && a.caps == b.caps;
+           std::memcmp(&a.color, &b.color, sizeof a.color) == 0 && a.ends == b.ends;
 }
 
 // What every reader must keep (scene.h): the limits the renderers rely on.

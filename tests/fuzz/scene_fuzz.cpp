@@ -79,7 +79,7 @@ bool same_figure(const cylcast::Scene &a, const cylcast::Scene &b) {
 bool same(const cylcast::Scene &a, const cylcast::Scene &b) {
     const auto same_cylinder = [](const cylcast::CylinderDesc &x, const cylcast::CylinderDesc &y) {
         return same(x.base, y.base) && same(x.top, y.top) && same(x.radius, y.radius) && same(x.color, y.color) &&
-               x.caps == y.caps && same(x.specular, y.specular);
+               x.ends == y.ends && same(x.top_radius, y.top_radius) && x.object == y.object && same(x.specular, y.specular);
     };
     const auto same_light = [](const cylcast::LightDesc &x, const cylcast::LightDesc &y) {
         return same(x.direction, y.direction) && same(x.color, y.color) && x.space == y.space &&

@@ -42,6 +42,7 @@ const std::map<std::string_view, Placement> kPlacements{
     {"material", {"material", R"({"cylinders": [], "material": {)", "}}"}},
     {"fog", {"fog", R"({"cylinders": [], "fog": {)", "}}"}},
     {"cylinders", {"cylinders[0]", R"({"cylinders": [{)", "}]}"}},
+    {"tubes", {"tubes[0]", R"({"cylinders": [], "tubes": [{)", "}]}"}},
 };
 
 // For each object and key, a valid object's members that include the key (with what
@@ -58,7 +59,8 @@ const std::map<std::string_view, std::map<std::string_view, std::string>> kValid
       {"cylinders", R"("fog": false)"},  // placed before the "cylinders" every scene has
       {"ambient_occlusion", R"("ambient_occlusion": true)"},
       {"material", R"("material": {})"},
-      {"fog", R"("fog": true)"}}},
+      {"fog", R"("fog": true)"},
+      {"tubes", R"("tubes": [])"}}},
     {"camera",
      {{"eye", R"("eye": [0, 0, 5], "target": [0, 0, 0])"},
       {"target", R"("target": [0, 0, 0], "eye": [0, 0, 5])"},
@@ -86,6 +88,14 @@ const std::map<std::string_view, std::map<std::string_view, std::string>> kValid
       {"caps", R"("base": [0, 0, 0], "top": [0, 0, 1], "radius": 1, "caps": false)"},
       {"specular", R"("base": [0, 0, 0], "top": [0, 0, 1], "radius": 1, "specular": 0.5)"},
       {"object", R"("base": [0, 0, 0], "top": [0, 0, 1], "radius": 1, "object": 3)"}}},
+    {"tubes",
+     {{"points", R"("points": [[0, 0, 0], [0, 0, 1]], "radius": 1)"},
+      {"radius", R"("radius": 1, "points": [[0, 0, 0]])"},
+      {"radii", R"("points": [[0, 0, 0], [0, 0, 1]], "radii": [1, 0.5])"},
+      {"color", R"("points": [[0, 0, 0], [0, 0, 1]], "radius": 1, "color": [1, 0, 0])"},
+      {"colors", R"("points": [[0, 0, 0], [0, 0, 1]], "radius": 1, "colors": [[1, 0, 0], [0, 1, 0]])"},
+      {"caps", R"("points": [[0, 0, 0], [0, 0, 1]], "radius": 1, "caps": ["flat", "none"])"},
+      {"specular", R"("points": [[0, 0, 0], [0, 0, 1]], "radius": 1, "specular": 0.5)"}}},
 };
 
 std::string scene_with(std::string_view heading, const std::string &members) {
@@ -182,9 +192,12 @@ TEST(SceneKeys, TheWriterWritesOnlyKeysOfTheTable) {
             }
         }
     }
-    // The walk saw the writer's output: every object, and the keys that are written always.
-    EXPECT_EQ(written.size(), kObjects.size());
-    EXPECT_EQ(written["Top level"].size(), kObjects[0].keys.size());
+    // The walk saw the writer's output: every object, and the keys that are written
+    // always. Tubes are written as the cylinders they are made of.
+    EXPECT_EQ(written.size(), kObjects.size() - 1);
+    EXPECT_FALSE(written.contains("tubes"));
+    EXPECT_EQ(written["Top level"].size(), kObjects[0].keys.size() - 1);
+    EXPECT_FALSE(written["Top level"].contains("tubes"));
     EXPECT_EQ(written["camera"], (std::set<std::string>{"eye", "target", "up", "fov", "projection", "height"}));
 }
 
@@ -225,12 +238,12 @@ protected:
     std::filesystem::path path_;
 };
 
-TEST_F(DefaultsFile, ReplacesEveryTopLevelKeyButCylindersAndVersion) {
+TEST_F(DefaultsFile, ReplacesEveryTopLevelKeyButGeometryAndVersion) {
     std::map<std::string_view, std::string> firsts;
     for (const auto &[key, values] : kSettings) firsts[key] = values.first;
     const Scene start = parse_settings(settings(firsts), "first.json");
     for (std::string_view key : scene_keys::kScene) {
-        if (key == "cylinders" || key == "version") {
+        if (key == "cylinders" || key == "tubes" || key == "version") {
             EXPECT_FALSE(kSettings.contains(key)) << key;
             continue;
         }
@@ -248,6 +261,12 @@ TEST_F(DefaultsFile, ReplacesEveryTopLevelKeyButCylindersAndVersion) {
         ADD_FAILURE() << "a defaults file with cylinders was accepted";
     } catch (const InputError &error) {
         EXPECT_EQ(error.what(), path_.string() + ": cylinders must not be in a defaults file, which holds no geometry, got []");
+    }
+    try {
+        applied(start, R"({"tubes": []})");
+        ADD_FAILURE() << "a defaults file with tubes was accepted";
+    } catch (const InputError &error) {
+        EXPECT_EQ(error.what(), path_.string() + ": tubes must not be in a defaults file, which holds no geometry, got []");
     }
 }
 

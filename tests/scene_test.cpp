@@ -13,6 +13,8 @@
 #include <thread>
 
 #include "render/frame_setup.h"
+#include "scene/scene_writer.h"
+#include "scene/tubes.h"
 #include "util/error.h"
 #include "bytes_read.h"
 
@@ -88,6 +90,9 @@ void expect_same(const Scene &a, const Scene &b) {
         EXPECT_EQ(a.cylinders[i].radius, b.cylinders[i].radius);
         EXPECT_EQ(a.cylinders[i].color, b.cylinders[i].color);
         EXPECT_EQ(a.cylinders[i].ends, b.cylinders[i].ends);
+        EXPECT_EQ(a.cylinders[i].top_radius, b.cylinders[i].top_radius);
+        EXPECT_EQ(a.cylinders[i].specular, b.cylinders[i].specular);
+        EXPECT_EQ(a.cylinders[i].object, b.cylinders[i].object);
     }
 }
 
@@ -326,7 +331,7 @@ const BadField kBadFields[] = {
     // Unknown keys.
     {"UnknownTopLevel", "/extra", "1",
      "scene.json: extra is not a known key (known: version, camera, image, background, ambient, lights, "
-     "shadows, cylinders, ambient_occlusion, material, fog)"},
+     "shadows, cylinders, ambient_occlusion, material, fog, tubes)"},
     {"UnknownCamera", "/camera/position", "[0,0,0]",
      "scene.json: camera.position is not a known key (known: eye, target, up, fov, projection, height)"},
     {"UnknownImage", "/image/samples", "4",
@@ -925,6 +930,143 @@ TEST(ParseScene, CameraIsOptionalAndOrthographicAndCameraLightsAreRead) {
     EXPECT_THROW(parse_scene(R"({"camera": {"eye": [0,0,5], "target": [0,0,0], "projection": "orthographic",
                                             "height": 1, "fov": 30}, "cylinders": []})", "s.json"),
                  InputError);
+}
+
+// --- tubes -----------------------------------------------------------------------------
+
+const char *const kTubes = R"({
+  "cylinders": [{"base": [0, 0, 0], "top": [0, 1, 0], "radius": 0.5, "object": 2},
+                {"base": [5, 0, 0], "top": [5, 1, 0], "radius": 0.5}],
+  "tubes": [{"points": [[0, 0, 0], [1, 0, 0], [1, 0, 0], [1, 1, 0], [2, 1, 0], [2, 1, 0]],
+             "radii": [0.5, 0.4, 0.3, 0.2, 0.1, 0.05], "colors": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [0, 1, 1], [1, 0, 1]],
+             "caps": ["flat", "none"], "specular": 0.5},
+            {"points": [[3, 3, 3]], "radius": 2, "color": [0.1, 0.2, 0.3]},
+            {"points": [[0, 0, 9], [0, 0, 8], [0, 0, 7]], "radius": 0.25, "colors": [[1, 0, 0], [0, 0, 1]]}]
+})";
+
+TEST(Tubes, BecomePiecesAfterTheCylindersEachTubeOneObject) {
+    const Scene scene = parse_scene(kTubes, "scene.json");
+    ASSERT_EQ(scene.cylinders.size(), 2u + 3 + 1 + 2);
+    const auto piece = [&](std::size_t k) { return scene.cylinders[2 + k]; };
+    // The repeated points are skipped, with their radii and colours.
+    expect_vec3(piece(0).base, 0, 0, 0);
+    expect_vec3(piece(0).top, 1, 0, 0);
+    expect_vec3(piece(1).base, 1, 0, 0);
+    expect_vec3(piece(1).top, 1, 1, 0);
+    expect_vec3(piece(2).top, 2, 1, 0);
+    EXPECT_EQ(piece(0).radius, 0.5f);
+    EXPECT_EQ(piece(0).top_radius, 0.4f);
+    EXPECT_EQ(piece(1).radius, 0.4f);
+    EXPECT_EQ(piece(1).top_radius, 0.2f);
+    EXPECT_EQ(piece(2).top_radius, 0.1f);
+    expect_vec3(piece(1).color, 0, 1, 0);
+    expect_vec3(piece(2).color, 1, 1, 0);
+    EXPECT_EQ(piece(0).ends, (Ends{End::flat, End::round}));
+    EXPECT_EQ(piece(1).ends, (Ends{End::round, End::round}));
+    EXPECT_EQ(piece(2).ends, (Ends{End::round, End::open}));
+    EXPECT_EQ(piece(2).specular, 0.5f);
+    // A tube of one point is a sphere; colours one a segment.
+    EXPECT_EQ(piece(3).base, piece(3).top);
+    EXPECT_TRUE(piece(3).ends.round());
+    EXPECT_EQ(piece(3).radius, 2.0f);
+    EXPECT_EQ(piece(3).top_radius, -1.0f);
+    expect_vec3(piece(3).color, 0.1f, 0.2f, 0.3f);
+    expect_vec3(piece(5).color, 0, 0, 1);
+    EXPECT_TRUE(piece(5).ends.round());
+    // Objects after the cylinders' largest, tube by tube; loose cylinders stay their own.
+    EXPECT_EQ(scene.cylinders[1].object, kOwnObject);
+    for (std::size_t k : {0, 1, 2}) EXPECT_EQ(piece(k).object, 3u);
+    EXPECT_EQ(piece(3).object, 4u);
+    EXPECT_EQ(piece(4).object, 5u);
+    EXPECT_EQ(piece(5).object, 5u);
+}
+
+TEST(Tubes, WithoutObjectsAmongTheCylindersAreNumberedFromZero) {
+    const Scene scene = parse_scene(R"({"cylinders": [], "tubes": [{"points": [[0, 0, 0], [1, 0, 0]], "radius": 1},
+                                                                   {"points": [[0, 0, 0]], "radius": 1}]})", "s.json");
+    ASSERT_EQ(scene.cylinders.size(), 2u);
+    EXPECT_EQ(scene.cylinders[0].object, 0u);
+    EXPECT_EQ(scene.cylinders[1].object, 1u);
+    EXPECT_EQ(scene.cylinders[0].ends, kTubeCaps);
+}
+
+TEST(Tubes, ErrorsNameTheTubeThePointAndTheValue) {
+    const auto tube = [](const std::string &members) {
+        return error_for(R"({"cylinders": [], "tubes": [{"points": [[0, 0, 0]], "radius": 1}, {)" + members + "}]}");
+    };
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0], [0, 2e10, 0]], "radius": 1)"),
+              "scene.json: tubes[1].points[1][1] must be between -1e9 and 1e9, got 2e10");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0], [0, 1]], "radius": 1)"),
+              "scene.json: tubes[1].points[1] must be an array of 3 numbers, got [0,1]");
+    EXPECT_EQ(tube(R"("points": [], "radius": 1)"), "scene.json: tubes[1].points must have at least 1 point, got []");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0]])"), "scene.json: tubes[1].radius is missing");
+    EXPECT_EQ(tube(R"("radius": 1)"), "scene.json: tubes[1].points is missing");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0], [1, 0, 0]], "radii": [1, 0])"),
+              "scene.json: tubes[1].radii[1] must be > 0, got 0");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0], [1, 0, 0]], "radii": [1, 2, 3])"),
+              "scene.json: tubes[1].radii must have 2 entries, one a point, got [1,2,3]");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0], [1, 0, 0]], "radius": 1, "radii": [1, 2])"),
+              "scene.json: tubes[1].radii must not be given with \"radius\", got [1,2]");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0], [1, 0, 0], [2, 0, 0]], "radius": 1, "colors": [[1, 0, 0]])"),
+              "scene.json: tubes[1].colors must have 3 entries (one a point) or 2 (one a segment), got [[1,0,0]]");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0]], "radius": 1, "colors": [[1, 0, -1]])"),
+              "scene.json: tubes[1].colors[0][2] must be >= 0, got -1");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0]], "radius": 1, "color": [1, 0, 0], "colors": [[1, 0, 0]])"),
+              "scene.json: tubes[1].colors must not be given with \"color\", got [[1,0,0]]");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0]], "radius": 1, "caps": ["flat"])"),
+              "scene.json: tubes[1].caps must be an array of 2 ends (first, last), got [\"flat\"]");
+    EXPECT_EQ(tube(R"("points": [[0, 0, 0]], "radius": 1, "object": 1)"),
+              "scene.json: tubes[1].object is not a known key (known: points, radius, radii, color, colors, caps, specular)");
+    EXPECT_EQ(error_for(R"({"cylinders": [], "tubes": {}})"), "scene.json: tubes must be an array, got {}");
+}
+
+TEST(Tubes, ObjectsBeyondTheLimitAreRejected) {
+    EXPECT_EQ(error_for(R"({"cylinders": [{"base": [0,0,0], "top": [0,1,0], "radius": 1, "object": 16777214}],
+                           "tubes": [{"points": [[0,0,0]], "radius": 1}]})"),
+              "scene.json: the objects of the tubes, after the cylinders' (16777215), must be at most 16777214, got "
+              "16777215");
+}
+
+TEST(Tubes, ChunkedReadingGivesTheSameScene) {
+    const std::string tubes = R"("tubes": [{"points": [[0, 0, 0], [1, 0, 0], [1, 1, 0]], "radius": 0.5}], )";
+    for (int place = 0; place < 3; ++place) {
+        std::string text = large_scene(3000, place, true);
+        text.insert(1, tubes);
+        const Scene whole = parse_scene(text, "scene.json", kWhole);
+        ASSERT_EQ(whole.cylinders.size(), 3002u);
+        EXPECT_EQ(whole.cylinders[3000].object, 0u);
+        ParseOptions chunked{.threads = 2, .chunk_bytes = 500};
+        LoadReport report;
+        chunked.report = &report;
+        const auto path = write_temp("cylcast_tubes_chunked.json", text);
+        expect_same(load_scene(path, chunked), whole);
+        EXPECT_TRUE(report.chunked);
+        std::filesystem::remove(path);
+    }
+}
+
+TEST(Tubes, EveryShareKeepsItsPiecesWithTheirIndices) {
+    const auto path = write_temp("cylcast_tubes_share.json", kTubes);
+    const Scene whole = load_scene(path);
+    Scene joined;
+    for (unsigned index = 0; index < 3; ++index) {
+        const Scene share = load_scene_share(path, {index, 3});
+        ASSERT_EQ(share.indices.size(), share.cylinders.size());
+        for (std::size_t k = 0; k < share.cylinders.size(); ++k) {
+            EXPECT_EQ(share.indices[k], joined.cylinders.size());
+            joined.cylinders.push_back(share.cylinders[k]);
+        }
+    }
+    static_cast<SceneSettings &>(joined) = whole;
+    expect_same(joined, whole);
+    std::filesystem::remove(path);
+}
+
+TEST(Tubes, AreWrittenAsTheirPiecesAndReadBackTheSame) {
+    const Scene scene = parse_scene(kTubes, "scene.json");
+    const std::string written = scene_json(scene);
+    EXPECT_EQ(written.find("\"tubes\""), std::string::npos);
+    expect_same(parse_scene(written, "written.json"), scene);
 }
 
 }  // namespace

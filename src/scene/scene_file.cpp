@@ -29,6 +29,7 @@
 #include "scene/json_diagnosis.h"
 #include "scene/materials.h"
 #include "scene/scene_keys.h"
+#include "scene/tubes.h"
 #include "util/error.h"
 #include "util/huge_pages.h"
 #include "util/text.h"
@@ -184,18 +185,18 @@ public:
     // then never exceeds what the file could hold, whatever the count.
     template <class Vector, class Read>
     Vector array_of(std::size_t limit, std::size_t shortest, Read &&read) {
-        if (type() != od::json_type::array) fail("must be an array");
-        const std::size_t count = take(value_.count_elements());
-        if (count > limit) fail("must have at most " + std::to_string(limit) + " entries", std::to_string(count));
         Vector result;
-        result.reserve(std::min(count, text_.size() / shortest));
-        std::size_t index = 0;
-        for (auto element : take(value_.get_array())) {
-            const Path path{path_, {}, index++, true};
-            Field field(*source_, &path, take(std::move(element)));
-            result.push_back(read(field));
-        }
+        result.reserve(std::min(counted(limit), text_.size() / shortest));
+        for_each([&](Field &field) { result.push_back(read(field)); });
         return result;
+    }
+
+    // read(element) for each element of an array of at most `limit`, whose results
+    // go elsewhere.
+    template <class Read>
+    void each(std::size_t limit, Read &&read) {
+        counted(limit);
+        for_each(read);
     }
 
     // A literal beyond a double's range (1e400) is read as infinite, so out of float range.
@@ -300,6 +301,22 @@ public:
     }
 
 private:
+    std::size_t counted(std::size_t limit) {
+        if (type() != od::json_type::array) fail("must be an array");
+        const std::size_t count = take(value_.count_elements());
+        if (count > limit) fail("must have at most " + std::to_string(limit) + " entries", std::to_string(count));
+        return count;
+    }
+
+    template <class Read>
+    void for_each(Read &&read) {
+        std::size_t index = 0;
+        for (auto element : take(value_.get_array())) {
+            const Path path{path_, {}, index++, true};
+            Field field(*source_, &path, take(std::move(element)));
+            read(field);
+        }
+    }
 
     template <class T>
     T take(simdjson::simdjson_result<T> &&result) const {
@@ -512,14 +529,14 @@ End read_end(Field &field) {
     return End(field.choice(scene_keys::kEnds));
 }
 
-// "caps": one end for both, or [base, top].
-Ends read_ends(Field &field) {
+// "caps": one end for both, or a pair: a cylinder's [base, top], a tube's [first, last].
+Ends read_ends(Field &field, const char *pair = "(base, top)") {
     if (!field.is_array()) {
         const End both = read_end(field);
         return {both, both};
     }
     const auto ends = field.array_of<std::vector<End>>(2, 1, read_end);
-    if (ends.size() != 2) field.fail("must be an array of 2 ends (base, top)");
+    if (ends.size() != 2) field.fail(std::string("must be an array of 2 ends ") + pair);
     return {ends[0], ends[1]};
 }
 
@@ -568,10 +585,62 @@ CylinderDesc read_cylinder(Field &field) {
     return cylinder;
 }
 
-// The shortest valid entries, {"direction":[1,0,0]} and
-// {"base":[0,0,0],"top":[0,0,1],"radius":1}, in bytes.
+// The shortest valid entries, {"direction":[1,0,0]},
+// {"base":[0,0,0],"top":[0,0,1],"radius":1}, [0,0,0] and 1, in bytes.
 constexpr std::size_t kShortestLight = 23;
 constexpr std::size_t kShortestCylinder = 42;
+constexpr std::size_t kShortestVec3 = 7;
+constexpr std::size_t kShortestNumber = 1;
+
+// A tube's pieces, each of object `number` (its place among the file's tubes) until
+// append_tubes puts them after the cylinders.
+void read_tube(Field &field, std::uint32_t number, LargeVector<CylinderDesc> &pieces) {
+    constexpr const auto &known = scene_keys::kTube;
+    constexpr std::size_t kPoints = index(known, "points"), kRadius = index(known, "radius"),
+                          kRadii = index(known, "radii"), kColor = index(known, "color"),
+                          kColors = index(known, "colors"), kCaps = index(known, "caps"),
+                          kSpecular = index(known, "specular");
+    std::vector<glm::vec3> points, colors{CylinderDesc().color};
+    std::vector<float> radii;
+    Ends caps = kTubeCaps;
+    float specular = -1;
+    std::string_view radii_text, colors_text;
+    const auto vec3 = [](float (Field::*component)()) { return [component](Field &v) { return v.vec3(component); }; };
+    const unsigned seen = field.members(known, [&](std::size_t key, Field &member) {
+        switch (key) {
+        case kPoints:
+            points = member.array_of<std::vector<glm::vec3>>(kMaxCylinders, kShortestVec3, vec3(&Field::coordinate));
+            if (points.empty()) member.fail("must have at least 1 point");
+            break;
+        case kRadius: radii = {member.positive_coordinate()}; break;
+        case kRadii:
+            radii_text = member.text();
+            radii = member.array_of<std::vector<float>>(kMaxCylinders, kShortestNumber,
+                                                        [](Field &r) { return r.positive_coordinate(); });
+            break;
+        case kColor: colors = {member.vec3(&Field::color_component)}; break;
+        case kColors:
+            colors_text = member.text();
+            colors = member.array_of<std::vector<glm::vec3>>(kMaxCylinders, kShortestVec3, vec3(&Field::color_component));
+            break;
+        case kCaps: caps = read_ends(member, "(first, last)"); break;
+        case kSpecular: specular = member.color_component(); break;
+        }
+    });
+    const auto has = [seen](std::size_t key) { return (seen & (1u << key)) != 0; };
+    if (has(kRadius) && has(kRadii)) field.fail_member(known[kRadii], radii_text, "must not be given with \"radius\"");
+    if (has(kColor) && has(kColors)) field.fail_member(known[kColors], colors_text, "must not be given with \"color\"");
+    field.require(seen, known, {kPoints, has(kRadii) ? kRadii : kRadius});
+    const std::size_t n = points.size(), segments = std::max<std::size_t>(n - 1, 1);
+    if (has(kRadii) && radii.size() != n)
+        field.fail_member(known[kRadii], radii_text, "must have " + std::to_string(n) + " entries, one a point");
+    if (has(kColors) && colors.size() != n && colors.size() != segments)
+        field.fail_member(known[kColors], colors_text, "must have " + std::to_string(n) + " entries (one a point) or " +
+                                                           std::to_string(segments) + " (one a segment)");
+    // One value stands for every point.
+    const auto at = [](const auto &values) { return [&values](std::size_t i) { return values[values.size() == 1 ? 0 : i]; }; };
+    append_tube(n, at(points), at(radii), at(colors), caps, specular, number, pieces);
+}
 
 // A defaults file (--scene-defaults) is a scene file without cylinders: `seen` tells
 // which of its keys replace the defaults.
@@ -582,9 +651,29 @@ constexpr std::size_t kVersion = index(kSceneKeys, "version"), kCamera = index(k
                       kAmbient = index(kSceneKeys, "ambient"), kLights = index(kSceneKeys, "lights"),
                       kShadows = index(kSceneKeys, "shadows"), kCylinders = index(kSceneKeys, "cylinders"),
                       kOcclusion = index(kSceneKeys, "ambient_occlusion"), kMaterial = index(kSceneKeys, "material"),
-                      kFog = index(kSceneKeys, "fog");
+                      kFog = index(kSceneKeys, "fog"), kTubes = index(kSceneKeys, "tubes");
 
-Scene read_scene(Field &root, Role role, unsigned &seen) {
+// The pieces of the tubes, read with the settings, follow the cylinders: their indices
+// come after every cylinder's, and each tube's object after every object a cylinder
+// names, so no two surfaces share one.
+void append_tubes(Scene &scene, LargeVector<CylinderDesc> &&pieces, const std::string &name) {
+    if (pieces.empty()) return;
+    const std::uint64_t total = std::uint64_t(scene.cylinders.size()) + pieces.size();
+    if (total > kMaxCylinders)
+        throw InputError(name + ": cylinders and the pieces of tubes must be at most " + std::to_string(kMaxCylinders) +
+                         " together, got " + std::to_string(total));
+    std::uint64_t first = 0;
+    for (const CylinderDesc &c : scene.cylinders)
+        if (c.object != kOwnObject) first = std::max<std::uint64_t>(first, c.object + 1ull);
+    if (first + pieces.back().object >= kMaxCylinders)
+        throw InputError(name + ": the objects of the tubes, after the cylinders' (" + std::to_string(first) +
+                         "), must be at most " + std::to_string(kMaxCylinders - 1) + ", got " +
+                         std::to_string(first + pieces.back().object));
+    for (CylinderDesc &piece : pieces) piece.object += std::uint32_t(first);
+    scene.cylinders.insert(scene.cylinders.end(), pieces.begin(), pieces.end());
+}
+
+Scene read_scene(Field &root, Role role, unsigned &seen, LargeVector<CylinderDesc> &pieces) {
     constexpr const auto &known = kSceneKeys;
     Scene scene;
     seen = root.members(known, [&](std::size_t key, Field &member) {
@@ -603,6 +692,12 @@ Scene read_scene(Field &root, Role role, unsigned &seen) {
         case kOcclusion: scene.occlusion = read_occlusion(member); break;
         case kMaterial: scene.material = read_material(member); break;
         case kFog: scene.fog = read_fog(member); break;
+        case kTubes: {
+            if (role == Role::defaults) member.fail("must not be in a defaults file, which holds no geometry");
+            std::uint32_t number = 0;
+            member.each(kMaxCylinders, [&](Field &tube) { read_tube(tube, number++, pieces); });
+            break;
+        }
         }
     });
     if (role == Role::scene) root.require(seen, known, {kCylinders});
@@ -646,8 +741,11 @@ PaddedText padded(std::initializer_list<std::string_view> parts) {
     return text;
 }
 
+// `pieces`, where given, receives the tubes' pieces for the caller to append after
+// cylinders it reads itself; else they are appended here.
 Scene parse_padded(const PaddedText &padded_text, const std::string &name, bool partial = false,
-                   Role role = Role::scene, unsigned *keys_seen = nullptr) {
+                   Role role = Role::scene, unsigned *keys_seen = nullptr,
+                   LargeVector<CylinderDesc> *pieces = nullptr) {
     const std::string_view text = padded_text.text();
     // simdjson indexes a text with 32-bit offsets.
     if (text.size() > simdjson::SIMDJSON_MAXSIZE_BYTES)
@@ -668,11 +766,14 @@ Scene parse_padded(const PaddedText &padded_text, const std::string &name, bool 
     if (const auto error = document.get_value().get(value)) source.invalid(error, nullptr);
     Field root(source, nullptr, value);
     unsigned seen = 0;
-    Scene scene = read_scene(root, role, seen);
+    LargeVector<CylinderDesc> tube_pieces;
+    Scene scene = read_scene(root, role, seen, tube_pieces);
     if (keys_seen != nullptr) *keys_seen = seen;
     // Past the root's closing brace, only whitespace may follow.
     const char *rest = nullptr;
     if (document.current_location().get(rest) == simdjson::SUCCESS) source.invalid(simdjson::TRAILING_CONTENT, rest);
+    if (pieces != nullptr) *pieces = std::move(tube_pieces);
+    else append_tubes(scene, std::move(tube_pieces), name);
     return scene;
 }
 
@@ -844,10 +945,13 @@ std::optional<Scene> parse_in_chunks(std::string_view text, const std::string &n
         const std::vector<Chunk> chunks = cut_into_chunks(contents, options.chunk_bytes);
         const std::size_t count = chunks.empty() ? 0 : chunks.back().first + chunks.back().count;
         if (count > kMaxCylinders) return std::nullopt;  // the ordinary path says so
-        Scene scene = parse_padded(padded({text.substr(0, begin), text.substr(end)}), name, true);
+        LargeVector<CylinderDesc> pieces;
+        Scene scene =
+            parse_padded(padded({text.substr(0, begin), text.substr(end)}), name, true, Role::scene, nullptr, &pieces);
         scene.cylinders.resize(count);
         unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
         read_chunks(chunks, name, threads, scene.cylinders.data());
+        append_tubes(scene, std::move(pieces), name);
         return scene;
     } catch (const ReadWhole &) {
         return std::nullopt;
@@ -1253,7 +1357,14 @@ Scene load_scene_share(const std::filesystem::path &path, Share share, const Par
     ArrayScanner counting(name, settings);
     scan_file(path, counting, [] { return false; });
     const std::size_t n = counting.finish();
-    Scene scene = parse_padded(padded({settings.take()}), name);
+    LargeVector<CylinderDesc> pieces;
+    Scene scene = parse_padded(padded({settings.take()}), name, false, Role::scene, nullptr, &pieces);
+    // The tubes' objects follow every cylinder's, which only a whole read sees.
+    if (!pieces.empty()) {
+        scene = load_scene(path, options);
+        keep_share(scene, share);
+        return scene;
+    }
     if (!counting.found_array()) {  // no array the scanner could see: the settings held it all
         keep_share(scene, share);
         return scene;

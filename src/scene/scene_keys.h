@@ -14,8 +14,8 @@ namespace cylcast::scene_keys {
 template <std::size_t N>
 using Keys = std::array<std::string_view, N>;
 
-inline constexpr Keys<11> kScene{"version", "camera",    "image",             "background", "ambient", "lights",
-                                 "shadows", "cylinders", "ambient_occlusion", "material",   "fog"};
+inline constexpr Keys<12> kScene{"version", "camera",    "image",             "background", "ambient", "lights",
+                                 "shadows", "cylinders", "ambient_occlusion", "material",   "fog",     "tubes"};
 inline constexpr Keys<6> kCamera{"eye", "target", "up", "fov", "projection", "height"};
 inline constexpr Keys<3> kImage{"width", "height", "spp"};
 inline constexpr Keys<5> kLight{"direction", "color", "space", "position", "falloff"};
@@ -23,6 +23,7 @@ inline constexpr Keys<2> kOcclusion{"samples", "distance"};
 inline constexpr Keys<2> kMaterial{"specular", "shininess"};
 inline constexpr Keys<3> kFog{"start", "end", "color"};
 inline constexpr Keys<8> kCylinder{"base", "top", "radius", "radii", "color", "caps", "specular", "object"};
+inline constexpr Keys<7> kTube{"points", "radius", "radii", "color", "colors", "caps", "specular"};
 
 // The strings a key may hold, each at the position of its value in scene.h's enum:
 // the loader reads the position as the value, the writer writes the value's string.
@@ -53,13 +54,14 @@ struct Object {
     std::string_view heading;
     std::span<const std::string_view> keys;
 };
-inline constexpr std::array<Object, 8> kObjects{{{"Top level", kScene},
+inline constexpr std::array<Object, 9> kObjects{{{"Top level", kScene},
                                                  {"camera", kCamera},
                                                  {"image", kImage},
                                                  {"lights", kLight},
                                                  {"ambient_occlusion", kOcclusion},
                                                  {"material", kMaterial},
                                                  {"fog", kFog},
-                                                 {"cylinders", kCylinder}}};
+                                                 {"cylinders", kCylinder},
+                                                 {"tubes", kTube}}};
 
 }  // namespace cylcast::scene_keys

@@ -189,3 +189,123 @@ TEST(Api, ACancelFlagSetStopsTheRender) {
                              {.backend = api::Backend::cpu, .cancel = &cancel}),
                  api::Cancelled);
 }
+
+namespace {
+
+// Two tubes as a ragged array and as the scene file's "tubes", after one cylinder.
+struct TwoTubes {
+    std::vector<double> points{0, 0, 0, 1, 0, 0, 1, 1, 0, 1, 1, 0, -1, 1, 0, -1, -1, 1};
+    std::vector<std::int64_t> offsets{0, 4, 6};
+    std::vector<float> radius{0.3f, 0.2f, 0.2f, 0.25f, 0.1f, 0.15f};
+    std::vector<float> color{0.9f, 0.3f, 0.2f, 0.2f, 0.4f, 0.8f};  // one a tube
+
+    api::TubeArrays arrays() const {
+        return {api::ArrayView(points, 3), api::ArrayView(offsets), api::ArrayView(radius, 1), api::ArrayView(color, 3),
+                api::End::flat, api::End::round};
+    }
+};
+
+constexpr const char *kTubesFile = R"({"image": {"width": 48, "height": 32, "spp": 2}, "lights": [{"direction": [-1, -2, -1]}],
+  "cylinders": [{"base": [0, 0, 0], "top": [0, 2, 0], "radius": 0.5, "color": [0.9, 0.3, 0.2], "caps": true},
+                {"base": [-2, 0, 0], "top": [2, 0.5, 0], "radius": 0.25, "color": [0.2, 0.4, 0.8], "caps": false}],
+  "tubes": [{"points": [[0, 0, 0], [1, 0, 0], [1, 1, 0], [1, 1, 0]], "radii": [0.3, 0.2, 0.2, 0.25],
+             "color": [0.9, 0.3, 0.2], "caps": ["flat", "round"]},
+            {"points": [[-1, 1, 0], [-1, -1, 1]], "radii": [0.1, 0.15], "color": [0.2, 0.4, 0.8], "caps": ["flat", "round"]}]})";
+
+std::string tube_message(const TwoTubes &t) {
+    try {
+        api::Scene::from_arrays(TwoCylinders{}.arrays(), t.arrays(), "{}", "test");
+    } catch (const api::InputError &e) {
+        return e.what();
+    }
+    return "accepted";
+}
+
+}  // namespace
+
+TEST(Api, TubesFromARaggedArrayAreTheSceneFilesTubes) {
+    const api::Scene arrays = api::Scene::from_arrays(TwoCylinders{}.arrays(), TwoTubes{}.arrays(), kSettings);
+    const std::filesystem::path file = temp_path("tubes.json");
+    {
+        FILE *out = std::fopen(file.c_str(), "w");
+        std::fputs(kTubesFile, out);
+        std::fclose(out);
+    }
+    const api::Scene loaded = api::Scene::load(file);
+    std::filesystem::remove(file);
+    EXPECT_EQ(arrays.cylinder_count(), 2u + 2 + 1);
+    EXPECT_EQ(loaded.cylinder_count(), arrays.cylinder_count());
+    for (api::Aov aov : {api::Aov::color, api::Aov::depth}) {
+        EXPECT_TRUE(same_bits(api::render(arrays, aov, {.backend = api::Backend::cpu}).values,
+                              api::render(loaded, aov, {.backend = api::Backend::cpu}).values));
+    }
+    EXPECT_EQ(api::render(arrays, api::Aov::id, {.backend = api::Backend::cpu}).ids,
+              api::render(loaded, api::Aov::id, {.backend = api::Backend::cpu}).ids);
+    // Tubes alone, one radius and no colour.
+    TwoTubes t;
+    api::TubeArrays only = t.arrays();
+    const float one = 0.2f;
+    only.radius = api::ArrayView(&one, api::Element::float32, 6, 1, 0, 0);
+    only.color = {};
+    EXPECT_EQ(api::Scene::from_arrays({}, only).cylinder_count(), 3u);
+}
+
+TEST(Api, BadTubeArraysAreNamedWithRowAndValue) {
+    TwoTubes t;
+    t.points[7] = 2e10;
+    EXPECT_EQ(tube_message(t), "test: tubes.points[2][1] must be between -1e9 and 1e9, got 2e+10");
+    t = {};
+    t.radius[5] = 0;
+    EXPECT_EQ(tube_message(t), "test: tubes.radius[5] must be > 0, got 0");
+    t = {};
+    t.offsets = {0, 4, 4, 6};
+    EXPECT_EQ(tube_message(t), "test: tubes.color must have a row for each of the 6 points or each of the 3 tubes, got 2");
+    t.color.resize(9);
+    EXPECT_EQ(tube_message(t), "test: tubes.offsets[2] must be > tubes.offsets[1] (4) and <= 6, got 4");
+    t = {};
+    t.offsets = {1, 4, 6};
+    EXPECT_EQ(tube_message(t), "test: tubes.offsets[0] must be 0, got 1");
+    t.offsets = {0, 4, 5};
+    EXPECT_EQ(tube_message(t), "test: tubes.offsets[2] must be 6, the number of points, got 5");
+    t.offsets = {};
+    EXPECT_EQ(tube_message(t), "test: tubes.offsets must have T + 1 entries for T tubes, got none");
+    t = {};
+    t.radius.pop_back();
+    EXPECT_EQ(tube_message(t), "test: tubes.radius must have a row for each of the 6 points, got 5");
+}
+
+TEST(Api, ConesAndEndsFromArraysAreTheSceneFilesRadiiAndCaps) {
+    const TwoCylinders c;
+    api::CylinderArrays arrays = c.arrays();
+    const std::vector<double> top_radius{0.25, 0.25};
+    const std::vector<float> ends{1, 1, 0, 2};  // round, round; flat, none
+    arrays.caps = {};
+    arrays.top_radius = api::ArrayView(top_radius, 1);
+    arrays.ends = api::ArrayView(ends, 2);
+    const std::filesystem::path file = temp_path("cones.json");
+    {
+        FILE *out = std::fopen(file.c_str(), "w");
+        std::fputs(R"({"image": {"width": 48, "height": 32, "spp": 2}, "lights": [{"direction": [-1, -2, -1]}],
+  "cylinders": [{"base": [0, 0, 0], "top": [0, 2, 0], "radii": [0.5, 0.25], "color": [0.9, 0.3, 0.2], "caps": "round"},
+                {"base": [-2, 0, 0], "top": [2, 0.5, 0], "radius": 0.25, "color": [0.2, 0.4, 0.8], "caps": ["flat", "none"]}]})",
+                   out);
+        std::fclose(out);
+    }
+    const api::Scene loaded = api::Scene::load(file);
+    std::filesystem::remove(file);
+    const api::Scene scene = api::Scene::from_arrays(arrays, kSettings);
+    EXPECT_TRUE(same_bits(api::render(scene, api::Aov::color, {.backend = api::Backend::cpu}).values,
+                          api::render(loaded, api::Aov::color, {.backend = api::Backend::cpu}).values));
+    std::vector<float> bad_ends{1, 3, 0, 2};
+    arrays.ends = api::ArrayView(bad_ends, 2);
+    EXPECT_THROW_WITH(api::Scene::from_arrays(arrays), "scene: ends[0][1] must be 0 (flat), 1 (round) or 2 (none), got 3");
+    arrays.ends = api::ArrayView(ends, 2);
+    arrays.caps = c.arrays().caps;
+    EXPECT_THROW_WITH(api::Scene::from_arrays(arrays), "scene: ends must not be given with caps");
+    arrays.caps = {};
+    const std::vector<double> zero{0, 0.25};
+    arrays.radius = api::ArrayView(zero, 1);
+    const std::vector<double> zero_top{0, 0.25};
+    arrays.top_radius = api::ArrayView(zero_top, 1);
+    EXPECT_THROW_WITH(api::Scene::from_arrays(arrays), "scene: top_radius[0] must not both be 0, got 0");
+}

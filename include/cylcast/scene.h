@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -15,9 +16,10 @@
 
 namespace cylcast::api {
 
-// A read-only view of a rows x columns array of float, double or bool, strided in
-// bytes, as numpy lays arrays out: a transposed or sliced array is read where it is.
-enum class Element { float32, float64, boolean };
+// A read-only view of a rows x columns array of float, double, bool or 64-bit integers,
+// strided in bytes, as numpy lays arrays out: a transposed or sliced array is read
+// where it is.
+enum class Element { float32, float64, boolean, int64 };
 struct CYLCAST_API ArrayView {
     const void *data = nullptr;
     Element element = Element::float32;
@@ -35,18 +37,49 @@ struct CYLCAST_API ArrayView {
     ArrayView(std::span<const float> values, std::size_t columns);
     ArrayView(std::span<const double> values, std::size_t columns);
     explicit ArrayView(std::span<const bool> values);  // one column
+    explicit ArrayView(std::span<const std::int64_t> values);  // one column
     bool empty() const { return data == nullptr; }
 };
+
+// How an end of a cylinder or a tube is closed, as the scene file's "caps" says it:
+// a flat disc, a ball of that end's radius, or not at all. In an array, each end is
+// its number here, as a float or an integer.
+enum class End { flat, round, none };
 
 // The cylinders as columns: N x 3 bases and tops, N radii, and optionally N x 3 linear
 // colours and N caps flags (closed by default). They are checked as the scene file's
 // cylinders are, and an error names the array and the row: "radius[3] must be > 0, got -1".
+// With `top_radius`, cylinder k is a truncated cone from radius[k] at its base to
+// top_radius[k] at its top (each >= 0, not both 0), as the file's "radii"; with
+// `ends`, an N x 2 array of End numbers (base, top), in place of `caps`, its ends are
+// each flat, round or none. Both ends round and base = top: a sphere. With no base,
+// top and radius at all, there are no cylinders.
 struct CylinderArrays {
     ArrayView base;
     ArrayView top;
     ArrayView radius;
-    ArrayView color;  // empty: the scene file's default colour
-    ArrayView caps;   // empty: capped
+    ArrayView color;       // empty: the scene file's default colour
+    ArrayView caps;        // empty: capped
+    ArrayView top_radius;  // empty: `radius`, a cylinder
+    ArrayView ends;        // empty: as `caps` says
+};
+
+// Tubes as a ragged array (nibabel's streamlines, an ArraySequence, lay them out so):
+// tube t runs through the points of rows offsets[t] to offsets[t + 1] - 1 of the M x 3
+// `points`, so `offsets` has T + 1 entries (integers, or floats of whole numbers),
+// from 0, never decreasing, to M. Each tube is drawn as the scene file's "tubes" draws
+// it (docs/scene-format.md#tubes): cones between consecutive points, with round joints,
+// one object. `radius`: M values, one a point (a row stride of 0 gives one to all);
+// `color`: M x 3 (one a point) or T x 3 (one a tube), empty for the default grey.
+// `caps` closes every tube's first and last points. Messages name the array as
+// "tubes.radius[7]".
+struct TubeArrays {
+    ArrayView points;
+    ArrayView offsets;
+    ArrayView radius;
+    ArrayView color;
+    End first_cap = End::round;
+    End last_cap = End::round;
 };
 
 // How a file is read (`cylcast render`'s input flags).
@@ -85,6 +118,10 @@ public:
     // scene is framed.
     static Scene from_arrays(const CylinderArrays &cylinders, std::string_view settings = "{}",
                              const std::string &source = "scene");
+    // The tubes' pieces follow the cylinders: in the id AOV the first tube's first piece
+    // is N + 1. Tube t is object t (--aov object, --outline).
+    static Scene from_arrays(const CylinderArrays &cylinders, const TubeArrays &tubes,
+                             std::string_view settings = "{}", const std::string &source = "scene");
     // Any file `cylcast render` accepts: a scene file (.json), a molecule (.pdb, .cif,
     // also .gz), a neuron (.swc) or a table (.csv, or HDF5: .h5, .hdf5); an imported
     // file with the settings of docs/importers.md.

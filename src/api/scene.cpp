@@ -20,12 +20,21 @@ ArrayView::ArrayView(std::span<const double> values, std::size_t columns)
 ArrayView::ArrayView(std::span<const bool> values)
     : data(values.data()), element(Element::boolean), rows(values.size()), row_stride(sizeof(bool)) {}
 
+ArrayView::ArrayView(std::span<const std::int64_t> values)
+    : data(values.data()), element(Element::int64), rows(values.size()), row_stride(sizeof(std::int64_t)) {}
+
 Scene Scene::from_arrays(const CylinderArrays &cylinders, std::string_view settings, const std::string &source) {
+    return from_arrays(cylinders, TubeArrays{}, settings, source);
+}
+
+Scene Scene::from_arrays(const CylinderArrays &cylinders, const TubeArrays &tubes, std::string_view settings,
+                         const std::string &source) {
     return guarded([&] {
         auto data = std::make_shared<Data>();
         data->source = source;
         data->scene = parse_settings(settings, source);
         data->scene.cylinders = read_cylinders(cylinders, source);
+        if (!tubes.points.empty() || !tubes.offsets.empty()) append_tubes(tubes, source, data->scene.cylinders);
         return Scene(std::move(data));
     });
 }

@@ -29,8 +29,10 @@ api::ArrayView view_of(const py::array &a, const char *name) {
         element = api::Element::float64;
     } else if (a.dtype().is(py::dtype::of<bool>())) {
         element = api::Element::boolean;
+    } else if (a.dtype().is(py::dtype::of<std::int64_t>())) {
+        element = api::Element::int64;
     } else if (!a.dtype().is(py::dtype::of<float>())) {
-        throw py::value_error(std::string(name) + ": an array of float32, float64 or bool is read, got " +
+        throw py::value_error(std::string(name) + ": an array of float32, float64, int64 or bool is read, got " +
                               std::string(py::str(a.dtype())));
     }
     if (a.ndim() < 1 || a.ndim() > 2) throw py::value_error(std::string(name) + " must have 1 or 2 dimensions");
@@ -43,13 +45,26 @@ api::ArrayView optional_view(const std::optional<py::array> &a, const char *name
     return a ? view_of(*a, name) : api::ArrayView{};
 }
 
-api::Scene from_arrays(const py::array &base, const py::array &top, const py::array &radius,
-                       const std::optional<py::array> &color, const std::optional<py::array> &caps,
+using Arrays = std::vector<std::optional<py::array>>;
+
+// python/cylcast/__init__.py hands over the cylinders' arrays as base, top, radius,
+// color, caps, top_radius, ends, and the tubes' as points, offsets, radius, color;
+// any may be None.
+api::Scene from_arrays(const Arrays &cylinders, const Arrays &tubes, std::pair<int, int> tube_caps,
                        const std::string &settings, const std::string &source) {
-    const api::CylinderArrays arrays{view_of(base, "base"), view_of(top, "top"), view_of(radius, "radius"),
-                                     optional_view(color, "color"), optional_view(caps, "caps")};
+    if (cylinders.size() != 7 || tubes.size() != 4) throw py::value_error("from_arrays: 7 and 4 arrays are read");
+    const auto view = [](const Arrays &arrays, std::size_t k, const char *name) {
+        return optional_view(arrays[k], name);
+    };
+    const api::CylinderArrays arrays{view(cylinders, 0, "base"),  view(cylinders, 1, "top"),
+                                     view(cylinders, 2, "radius"), view(cylinders, 3, "color"),
+                                     view(cylinders, 4, "caps"),   view(cylinders, 5, "top_radius"),
+                                     view(cylinders, 6, "ends")};
+    const api::TubeArrays tube_arrays{view(tubes, 0, "tubes.points"), view(tubes, 1, "tubes.offsets"),
+                                      view(tubes, 2, "tubes.radius"), view(tubes, 3, "tubes.color"),
+                                      api::End(tube_caps.first), api::End(tube_caps.second)};
     const py::gil_scoped_release release;  // the caller holds the arrays
-    return api::Scene::from_arrays(arrays, settings, source);
+    return api::Scene::from_arrays(arrays, tube_arrays, settings, source);
 }
 
 bool is_cancelled(const std::exception_ptr &error) {

@@ -24,7 +24,7 @@ import numpy as np
 
 from . import _cylcast
 
-__all__ = ["Scene", "load", "render", "save", "check", "__version__"]
+__all__ = ["Scene", "Tubes", "load", "render", "save", "check", "__version__"]
 __version__ = _cylcast.version()
 
 _SOURCE = "cylcast.Scene"
@@ -76,6 +76,78 @@ def _caps(value, rows):
     return array
 
 
+# An end's number, api::End's: as the scene file's "caps" names them, or its booleans.
+_ENDS = {"flat": 0, "round": 1, "none": 2}
+
+
+def _end_codes(value, name, rows):
+    """N x 2 End numbers (base, top): from names, booleans (True: flat, False: none) or
+    numbers, a pair or one end standing for every row."""
+    array = np.asarray(value)
+    if array.dtype.kind in "US":
+        codes = np.full(array.shape, -1.0)
+        for end, code in _ENDS.items():
+            codes[array == end] = code
+        if (codes < 0).any():
+            where = tuple(np.argwhere(codes < 0)[0])
+            index = "".join(f"[{i}]" for i in where)
+            _fail(f'{name}{index} must be "flat", "round" or "none", got {array[where]!r}')
+        array = codes
+    elif array.dtype == np.bool_:
+        array = np.where(array, 0.0, 2.0)
+    if array.shape in ((), (2,)):
+        array = np.broadcast_to(array, (rows, 2))  # stride 0: nothing copied
+    elif array.ndim != 2 or array.shape[1] != 2:
+        _fail(f"{name} must be one end, a pair (base, top) or an N x 2 array of them, got shape {array.shape}")
+    return _numbers(array, name)
+
+
+def _offsets(value):
+    """T + 1 offsets into the points: int64 or float arrays in place, other integers converted."""
+    array = np.asarray(value)
+    if array.ndim != 1:
+        _fail(f"tubes.offsets must be a 1-dimensional array of T + 1 integers, got shape {array.shape}")
+    if array.dtype.kind in "iu" and array.dtype != np.int64:
+        return array.astype(np.int64)
+    return array if array.dtype == np.int64 else _numbers(array, "tubes.offsets")
+
+
+class Tubes:
+    """Tubes through points, as a ragged array: Tubes(points, offsets, radius, color=None, caps="round")
+
+    points: M x 3, every tube's points one after the other; offsets: T + 1 integers,
+    tube t running through points[offsets[t]:offsets[t + 1]] (nibabel's streamlines
+    are `Tubes(s.get_data(), np.append(s._offsets, len(s.get_data())), r)`; from lengths,
+    `np.concatenate([[0], np.cumsum(lengths)])`); radius: M values, one a point, or one
+    for all; color: M x 3 (one a point), T x 3 (one a tube) or one colour for all;
+    caps: "round", "flat" or "none", or a pair for every tube's (first, last) end.
+
+    Each tube is drawn as the scene file's "tubes" (docs/scene-format.md): cones
+    between consecutive points with round joints, one object for --outline and the
+    object AOV. Its pieces follow the Scene's cylinders: with N cylinders the first
+    tube's first piece has the id N + 1.
+    """
+
+    __slots__ = ("points", "offsets", "radius", "color", "caps")
+
+    def __init__(self, points, offsets, radius, color=None, caps="round"):
+        self.points = _rows_of(points, "tubes.points", 3)
+        rows = self.points.shape[0]
+        self.offsets = _offsets(offsets)
+        self.radius = _column(radius, "tubes.radius", rows)
+        self.color = None if color is None else _rows_of(color, "tubes.color", 3, rows)
+        ends = _end_codes(caps, "tubes.caps", 1)[0]
+        if not np.isin(ends, (0, 1, 2)).all():
+            _fail(f'tubes.caps must be "flat", "round" or "none", or a pair of them, got {caps!r}')
+        self.caps = (int(ends[0]), int(ends[1]))
+
+    def __len__(self):
+        return len(self.offsets) - 1
+
+    def __repr__(self):
+        return f"<cylcast.Tubes: {len(self)} tubes, {len(self.points)} points>"
+
+
 def _plain(value):
     """What json cannot write by itself: numpy's arrays and scalars."""
     if isinstance(value, np.ndarray):
@@ -117,13 +189,21 @@ def _settings_json(settings):
 class Scene:
     """A scene of capped cylinders, checked as `cylcast render` checks a scene file.
 
-    Scene(base, top, radius, color=None, caps=None, **settings)
+    Scene(base, top, radius, color=None, caps=None, top_radius=None, ends=None, tubes=None, **settings)
 
     base, top: N x 3 arrays of the axis' end points; radius: N values or one for all;
     color: N x 3 linear RGB in 0..1 (or one colour for all; default grey); caps: N
     booleans or one (default True; False: an open tube). Any dtype of numbers: float32
     and float64 arrays are read where they lie, whatever their strides, others are
     converted. A cylinder k of the arrays has the id k + 1 in the id AOV.
+
+    top_radius: N values or one, the radius at the top: truncated cones from radius at
+    the base (each >= 0, not both 0). ends: in place of caps, each end "flat", "round"
+    or "none": one for all, a pair (base, top) for all, or N x 2 (names or the numbers
+    0, 1, 2). Both ends round and base = top: a sphere.
+
+    tubes: a Tubes, polylines with round joints, after the cylinders; base, top and
+    radius may then be left out for a scene of tubes alone.
 
     settings: the scene file's other keys (docs/scene-format.md), such as
     camera=dict(eye=[0, 0, 10], target=[0, 0, 0], fov=40), lights=[dict(direction=[-1, -2, -1])],
@@ -135,12 +215,22 @@ class Scene:
 
     __slots__ = ("_native",)
 
-    def __init__(self, base, top, radius, color=None, caps=None, **settings):
-        base = _rows_of(base, "base", 3)
-        rows = base.shape[0]
-        arrays = (base, _rows_of(top, "top", 3), _column(radius, "radius", rows),
-                  None if color is None else _rows_of(color, "color", 3, rows), _caps(caps, rows))
-        self._native = _cylcast.Scene.from_arrays(*arrays, _settings_json(settings), _SOURCE)
+    def __init__(self, base=None, top=None, radius=None, color=None, caps=None, top_radius=None, ends=None,
+                 tubes=None, **settings):
+        if tubes is not None and not isinstance(tubes, Tubes):
+            _fail(f"tubes must be a cylcast.Tubes, got {type(tubes).__name__}")
+        cylinders = [None] * 7
+        if tubes is None or base is not None or top is not None or radius is not None:
+            base = _rows_of(base, "base", 3)
+            rows = base.shape[0]
+            cylinders = [base, _rows_of(top, "top", 3), _column(radius, "radius", rows),
+                         None if color is None else _rows_of(color, "color", 3, rows), _caps(caps, rows),
+                         None if top_radius is None else _column(top_radius, "top_radius", rows),
+                         None if ends is None else _end_codes(ends, "ends", rows)]
+        tube_arrays = [None] * 4 if tubes is None else [tubes.points, tubes.offsets, tubes.radius, tubes.color]
+        caps_of_tubes = (1, 1) if tubes is None else tubes.caps
+        self._native = _cylcast.Scene.from_arrays(cylinders, tube_arrays, caps_of_tubes, _settings_json(settings),
+                                                  _SOURCE)
 
     @classmethod
     def _of(cls, native):

@@ -137,3 +137,62 @@ def test_help_shows_the_docstrings():
     text = pydoc.render_doc(cylcast.render)
     assert "KeyboardInterrupt" in text and '"id":     uint32 H x W' in text
     assert "base, top: N x 3 arrays" in pydoc.render_doc(cylcast.Scene)
+
+
+# Two tubes as a ragged array and as the scene file's "tubes".
+POINTS = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [-1, 1, 0], [-1, -1, 1]], dtype=np.float64)
+OFFSETS = np.array([0, 3, 5])
+TUBES_FILE = {"tubes": [{"points": POINTS[:3].tolist(), "radii": [0.3, 0.2, 0.25], "caps": ["flat", "round"]},
+                        {"points": POINTS[3:].tolist(), "radii": [0.1, 0.15], "caps": ["flat", "round"]}]}
+
+
+def file_settings():
+    """SETTINGS as a scene file states them."""
+    settings = dict(SETTINGS)
+    settings["image"] = {key: settings.pop(key) for key in ("width", "height", "spp")}
+    return settings
+
+
+def test_tubes_from_a_ragged_array_are_the_scene_files_tubes(tmp_path):
+    import json
+    path = tmp_path / "tubes.json"
+    path.write_text(json.dumps({**TUBES_FILE, "cylinders": [], **file_settings()}))
+    tubes = cylcast.Tubes(POINTS, OFFSETS, [0.3, 0.2, 0.25, 0.1, 0.15], caps=("flat", "round"))
+    assert len(tubes) == 2
+    scene = cylcast.Scene(tubes=tubes, **SETTINGS)
+    assert len(scene) == 3
+    assert np.array_equal(depth(scene), depth(cylcast.load(path)))
+    # After cylinders, with int32 offsets and float32 points, one radius and a colour a tube.
+    both = cylcast.Scene(BASE, TOP, RADIUS, tubes=cylcast.Tubes(POINTS.astype(np.float32), OFFSETS.astype(np.int32),
+                                                               0.2, color=[[1, 0, 0], [0, 0, 1]]), **SETTINGS)
+    assert len(both) == 6
+    assert ids(both).max() == 6
+
+
+def test_bad_tubes_are_named_with_row_and_value():
+    with pytest.raises(ValueError, match=r"^cylcast.Scene: tubes.radius\[4\] must be > 0, got 0$"):
+        cylcast.Scene(tubes=cylcast.Tubes(POINTS, OFFSETS, [1, 1, 1, 1, 0]))
+    with pytest.raises(ValueError, match=r"^cylcast.Scene: tubes.offsets\[2\] must be 5, the number of points, got 4$"):
+        cylcast.Scene(tubes=cylcast.Tubes(POINTS, [0, 3, 4], 1))
+    with pytest.raises(ValueError, match=r"^cylcast.Scene: tubes.offsets\[1\] must be > tubes.offsets\[0\] \(0\)"):
+        cylcast.Scene(tubes=cylcast.Tubes(POINTS, [0, 0, 5], 1))
+    with pytest.raises(ValueError, match=r"tubes.points must be an N x 3 array, got shape \(5, 2\)"):
+        cylcast.Tubes(POINTS[:, :2], OFFSETS, 1)
+    with pytest.raises(ValueError, match=r'tubes.caps\[1\] must be "flat", "round" or "none", got'):
+        cylcast.Tubes(POINTS, OFFSETS, 1, caps=("flat", "square"))
+    with pytest.raises(ValueError, match=r"^cylcast.Scene: tubes must be a cylcast.Tubes, got dict$"):
+        cylcast.Scene(tubes={"points": POINTS})
+
+
+def test_cones_and_ends_are_the_scene_files_radii_and_caps(tmp_path):
+    import json
+    path = tmp_path / "cones.json"
+    cylinders = [{"base": b, "top": t, "radii": [r, 0.1], "caps": ["round", "none"]}
+                 for b, t, r in zip(BASE.tolist(), TOP.tolist(), RADIUS.tolist())]
+    path.write_text(json.dumps({"cylinders": cylinders, **file_settings()}))
+    scene = cylcast.Scene(BASE, TOP, RADIUS, top_radius=0.1, ends=("round", "none"), **SETTINGS)
+    assert np.array_equal(depth(scene), depth(cylcast.load(path)))
+    numbers = cylcast.Scene(BASE, TOP, RADIUS, top_radius=np.full(3, 0.1), ends=np.tile([1, 2], (3, 1)), **SETTINGS)
+    assert np.array_equal(depth(numbers), depth(scene))
+    with pytest.raises(ValueError, match=r"^cylcast.Scene: ends\[1\]\[0\] must be 0 \(flat\), 1 \(round\) or 2 \(none\), got 7$"):
+        cylcast.Scene(BASE, TOP, RADIUS, ends=[[0, 0], [7, 0], [0, 0]])

@@ -12,7 +12,8 @@ add_library(cylcast_api_objects OBJECT src/api/scene.cpp src/api/cylinder_arrays
                                        src/api/images.cpp src/api/tools.cpp src/api/version.cpp
                                        src/api/distributed.cpp
                                        src/split/share.cpp src/split/split_renderer.cpp
-                                       src/session/backends.cpp src/session/images.cpp src/session/session.cpp)
+                                       src/session/backends.cpp src/session/images.cpp src/session/session.cpp
+                                       src/session/objects.cpp)
 set_source_files_properties(src/api/version.cpp PROPERTIES COMPILE_DEFINITIONS CYLCAST_VERSION="${PROJECT_VERSION}")
 target_link_libraries(cylcast_api_objects PUBLIC cylcast_core)
 set_target_properties(cylcast_api_objects PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden

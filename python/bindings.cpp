@@ -23,6 +23,10 @@ namespace api = cylcast::api;
 
 namespace {
 
+bool holds_ids(api::Aov aov) {
+    return aov == api::Aov::id || aov == api::Aov::object;
+}
+
 api::ArrayView view_of(const py::array &a, const char *name) {
     api::Element element = api::Element::float32;
     if (a.dtype().is(py::dtype::of<double>())) {
@@ -136,7 +140,7 @@ py::array owning(std::vector<T> &&values, std::vector<py::ssize_t> shape) {
 
 py::array as_array(api::Image &&image) {
     const py::ssize_t h = image.height, w = image.width;
-    if (image.aov == api::Aov::id) return owning(std::move(image.ids), {h, w});
+    if (holds_ids(image.aov)) return owning(std::move(image.ids), {h, w});
     if (image.channels == 1) return owning(std::move(image.values), {h, w});
     return owning(std::move(image.values), {h, w, py::ssize_t(image.channels)});
 }
@@ -195,10 +199,10 @@ void save(const py::array &image, const std::string &aov, const std::string &pat
     out.aov = api::aov_from_name(aov);
     out.height = unsigned(image.shape(0));
     out.width = unsigned(image.shape(1));
-    out.channels = image.ndim() == 3 ? unsigned(image.shape(2)) : out.aov == api::Aov::id ? 0 : 1;
+    out.channels = image.ndim() == 3 ? unsigned(image.shape(2)) : holds_ids(out.aov) ? 0 : 1;
     const std::size_t count = std::size_t(image.size());
     // python/cylcast/__init__.py hands over C-order uint32 ids or float32 values.
-    if (out.aov == api::Aov::id) {
+    if (holds_ids(out.aov)) {
         const auto ids = image.cast<py::array_t<std::uint32_t, py::array::c_style>>();
         out.ids.assign(ids.data(), ids.data() + count);
     } else {

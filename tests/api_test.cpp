@@ -309,3 +309,17 @@ TEST(Api, ConesAndEndsFromArraysAreTheSceneFilesRadiiAndCaps) {
     arrays.top_radius = api::ArrayView(zero_top, 1);
     EXPECT_THROW_WITH(api::Scene::from_arrays(arrays), "scene: top_radius[0] must not both be 0, got 0");
 }
+
+// Each pixel's object is the id of its surface's first piece; a cylinder of its own keeps its id.
+TEST(Api, TheObjectAovIsTheFirstPiecesId) {
+    const api::Scene scene = api::Scene::from_arrays(TwoCylinders{}.arrays(), TwoTubes{}.arrays(), kSettings);
+    for (api::Backend backend : {api::Backend::cpu, api::Backend::vulkan}) {
+        const api::Image ids = api::render(scene, api::Aov::id, {.backend = backend});
+        const api::Image objects = api::render(scene, api::Aov::object, {.backend = backend});
+        EXPECT_EQ(objects.channels, 0u);
+        ASSERT_EQ(objects.ids.size(), ids.ids.size());
+        const std::uint32_t expected[] = {0, 1, 2, 3, 3, 5};  // by id: the tubes' pieces are 3, 4 and 5
+        for (std::size_t i = 0; i < ids.ids.size(); ++i) EXPECT_EQ(objects.ids[i], expected[ids.ids[i]]) << i;
+        EXPECT_NE(std::count(ids.ids.begin(), ids.ids.end(), 4u), 0);
+    }
+}

@@ -1182,10 +1182,10 @@ TEST_F(Cli, PreviewOfOtherAovsIsRefused) {
     fs::path scene = write("s.json", kSmallScene);
     const std::pair<std::string, std::string> cases[] = {
         {"-o " + path("c.png") + " --aov color --preview",
-         "--preview is for --aov id (false colours) and depth (a grey ramp); the color AOV is viewable as it is: "
+         "--preview is for --aov id and object (false colours) and depth (a grey ramp); the color AOV is viewable as it is: "
          "leave --preview out"},
         {"-o " + path("n.pfm") + " --aov normal --preview",
-         "--preview is for --aov id (false colours) and depth (a grey ramp); the normal AOV is viewable as it is: "
+         "--preview is for --aov id and object (false colours) and depth (a grey ramp); the normal AOV is viewable as it is: "
          "leave --preview out"},
         {"-o " + path("i.pfm") + " --aov id --preview", "--preview writes an 8-bit image to look at: give -o a .png name"},
         {"-o " + path("d.pfm") + " --aov depth --preview",

@@ -768,10 +768,10 @@ TEST(Preview, IdsBecomeDistinctBrightColours) {
 
 TEST(Preview, PreviewOfOtherAovsOrToFloatsIsRefused) {
     EXPECT_EQ(input_error([] { check_aov_encoding(Aov::color, true, true); }),
-              "--preview is for --aov id (false colours) and depth (a grey ramp); the color AOV is viewable as it "
+              "--preview is for --aov id and object (false colours) and depth (a grey ramp); the color AOV is viewable as it "
               "is: leave --preview out");
     EXPECT_EQ(input_error([] { check_aov_encoding(Aov::normal, false, true); }),
-              "--preview is for --aov id (false colours) and depth (a grey ramp); the normal AOV is viewable as it "
+              "--preview is for --aov id and object (false colours) and depth (a grey ramp); the normal AOV is viewable as it "
               "is: leave --preview out");
     EXPECT_EQ(input_error([] { check_aov_encoding(Aov::id, false, true); }),
               "--preview writes an 8-bit image to look at: give -o a .png name");

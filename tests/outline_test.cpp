@@ -4,10 +4,13 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "cpu/cpu_renderer.h"
 #include "image/outline.h"
+#include "render/frame_setup.h"
+#include "scene/scene_file.h"
 #include "test_scenes.h"
 
 namespace {
@@ -214,6 +217,94 @@ TEST(Outline, BandsGiveTheWholeImagesBytes) {
             EXPECT_TRUE(same_bytes(joined, whole)) << width << ", rows " << rows;
         }
     }
+}
+
+// Ids 1 and 2 pieces of one surface, 3 a surface of its own: objects[id].
+const std::vector<std::uint32_t> kObjects{0, 1, 1, 3};
+
+TEST(Outline, PiecesOfOneObjectMeetWithoutAnEdgeButNotAtADepthJump) {
+    EXPECT_FALSE(is_edge(pixel(1, 10), pixel(2, 10.2f), kObjects));
+    EXPECT_TRUE(is_edge(pixel(1, 10), pixel(2, 10.2f)));  // without the table, each id is its own
+    EXPECT_TRUE(is_edge(pixel(1, 10), pixel(2, 12), kObjects));
+    EXPECT_TRUE(is_edge(pixel(2, 10), pixel(3, 10), kObjects));
+    EXPECT_TRUE(is_edge(pixel(2, 10), pixel(0, 0), kObjects));
+    EXPECT_FALSE(is_edge(pixel(0, 0), pixel(0, 0), kObjects));
+    const Frame f = split_frame(6, pixel(2, 10));
+    EXPECT_TRUE(same_bytes(outline_frame(f, {.width = 2, .color = kInk, .objects = kObjects}), f));
+    EXPECT_FALSE(same_bytes(outline_frame(f, {.width = 2, .color = kInk}), f));
+}
+
+// A scene file's tubes rendered from +z, and each id's object as the object AOV
+// numbers them (session/objects.h): the id of the object's first piece.
+struct Rendered {
+    Frame frame;
+    std::vector<std::uint32_t> objects;
+};
+
+Rendered render_tubes(const std::string &tubes) {
+    const Scene scene = parse_scene(R"({"camera": {"eye": [0, 0, 14], "target": [0, 0, 0]}, "image": {"width": 72, "height": 56},
+                                        "lights": [{"direction": [-1, -1, -1]}], "cylinders": [], "tubes": )" + tubes + "}",
+                                    "tubes.json");
+    Rendered r{CpuRenderer(2).render(prepare_scene(scene)), {0}};
+    for (std::uint32_t i = 0; i < scene.cylinders.size(); ++i) {
+        std::uint32_t first = i;
+        while (first > 0 && scene.cylinders[first - 1].object == scene.cylinders[i].object) --first;
+        r.objects.push_back(first + 1);
+    }
+    return r;
+}
+
+// Pixels the outline changed with no background within two pixels: lines inside the
+// picture, not at its silhouettes.
+std::size_t inner_lines(const Frame &before, const Frame &after) {
+    std::size_t count = 0;
+    for (unsigned y = 2; y + 2 < before.height; ++y) {
+        for (unsigned x = 2; x + 2 < before.width; ++x) {
+            if (color_at(before, x, y) == color_at(after, x, y)) continue;
+            bool inside = true;
+            for (unsigned v = y - 2; v <= y + 2; ++v)
+                for (unsigned u = x - 2; u <= x + 2; ++u) inside = inside && before.pixels[v * before.width + u].id != 0;
+            count += inside;
+        }
+    }
+    return count;
+}
+
+std::string points(int count, const auto &at) {
+    std::string text;
+    for (int k = 0; k < count; ++k) {
+        const glm::vec3 p = at(k);
+        text += (k ? ", [" : "[") + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + "]";
+    }
+    return "[" + text + "]";
+}
+
+TEST(Outline, ATubesJointsDrawNoLine) {
+    const std::string straight = points(7, [](int k) { return glm::vec3(-4.5f + 1.5f * float(k), 0, 0); });
+    const Rendered r = render_tubes(R"([{"points": )" + straight + R"(, "radius": 0.8}])");
+    const OutlineStyle style{.width = 1, .color = kInk, .objects = r.objects};
+    EXPECT_EQ(inner_lines(r.frame, outline_frame(r.frame, style)), 0u);
+    EXPECT_GT(inner_lines(r.frame, outline_frame(r.frame, {.width = 1, .color = kInk})), 0u);  // a line a joint by id
+}
+
+TEST(Outline, TwoTubesCrossingDrawALine) {
+    const std::string across = points(5, [](int k) { return glm::vec3(-4 + 2 * float(k), 0, 0); });
+    const std::string up = points(5, [](int k) { return glm::vec3(0, -4 + 2 * float(k), 0.3f); });
+    const Rendered r = render_tubes(R"([{"points": )" + across + R"(, "radius": 0.8}, {"points": )" + up +
+                                    R"(, "radius": 0.8}])");
+    const Frame out = outline_frame(r.frame, {.width = 1, .color = kInk, .objects = r.objects});
+    EXPECT_GT(inner_lines(r.frame, out), 4u);
+}
+
+TEST(Outline, AHelixCrossingItselfDrawsALine) {
+    const std::string helix = points(61, [](int k) {
+        const float t = float(k) * 4 * 3.14159265f / 60;
+        return glm::vec3(3 * std::cos(t), -4 + 8 * float(k) / 60, 3 * std::sin(t));
+    });
+    const Rendered r = render_tubes(R"([{"points": )" + helix + R"(, "radius": 0.4}])");
+    const Frame out = outline_frame(r.frame, {.width = 1, .color = kInk, .objects = r.objects});
+    EXPECT_GT(inner_lines(r.frame, out), 4u);
+    for (std::uint32_t id = 1; id < r.objects.size(); ++id) EXPECT_EQ(r.objects[id], 1u);
 }
 
 }  // namespace

@@ -176,8 +176,8 @@ const char *name_of(Deal deal) {
     return deal == Deal::by_space ? "by space" : deal == Deal::every_pth ? "every P-th" : "one rank";
 }
 
-void expect_exact(api::Backend backend, const std::vector<unsigned> &ranks, const api::RenderRequest &request) {
-    const cylcast::Scene whole = figure_scene();
+void expect_exact(api::Backend backend, const std::vector<unsigned> &ranks, const api::RenderRequest &request,
+                  const cylcast::Scene &whole = figure_scene()) {
     const std::vector<api::Image> alone = render_alone(whole, backend, request);
     for (unsigned p : ranks) {
         for (Deal deal : {Deal::by_space, Deal::every_pth, Deal::one_rank}) {
@@ -201,6 +201,19 @@ TEST(SceneSplit, EveryAovMatchesOneProcess) {
     for (api::Aov aov : {api::Aov::id, api::Aov::depth, api::Aov::normal}) {
         expect_exact(api::Backend::cpu, {3}, {.aov = aov});
     }
+}
+
+// Two of every three cylinders pieces of 40 objects, each spread over the shares.
+cylcast::Scene objects_scene() {
+    cylcast::Scene s = figure_scene();
+    for (std::size_t i = 0; i < s.cylinders.size(); ++i)
+        if (i % 3 != 2) s.cylinders[i].object = std::uint32_t(i % 40);
+    return s;
+}
+
+TEST(SceneSplit, ObjectsAndTheirOutlinesMatchOneProcess) {
+    expect_exact(api::Backend::cpu, {1, 3}, {.aov = api::Aov::object}, objects_scene());
+    expect_exact(api::Backend::cpu, {2}, {.outline = api::Outline{.width = 2}}, objects_scene());
 }
 
 TEST(SceneSplit, OutlinedTurntableMatchesOneProcess) {

@@ -12,8 +12,8 @@
 
 namespace cylcast::api {
 
-enum class Aov { color, id, depth, normal };
-// "color", "id", "depth", "normal"; InputError for anything else.
+enum class Aov { color, id, depth, normal, object };
+// "color", "id", "depth", "normal", "object"; InputError for anything else.
 CYLCAST_API Aov aov_from_name(std::string_view name);
 CYLCAST_API const char *name_of(Aov aov);
 CYLCAST_API std::span<const Aov> all_aovs();  // in the order above
@@ -23,14 +23,17 @@ CYLCAST_API std::span<const Aov> all_aovs();  // in the order above
 //           the alpha (the pixel's coverage), the colour not premultiplied;
 //   id:     in `ids`, cylinder index + 1 (in the order given), 0 for the background;
 //   depth:  1 float a pixel, the distance from the eye (+infinity for the background);
-//   normal: 3 floats a pixel, the outward unit normal (0 for the background).
+//   normal: 3 floats a pixel, the outward unit normal (0 for the background);
+//   object: in `ids`, the surface: the id of its first piece (the least id among the
+//           pieces of one object, such as a tube's), a cylinder's own id where it is
+//           a piece of none, 0 for the background.
 struct Image {
     Aov aov = Aov::color;
     unsigned width = 0;
     unsigned height = 0;
-    unsigned channels = 3;            // 0 for id; 4 for a transparent background's colour
+    unsigned channels = 3;            // 0 for id and object; 4 for a transparent background's colour
     std::vector<float> values;        // color, depth, normal
-    std::vector<std::uint32_t> ids;   // id
+    std::vector<std::uint32_t> ids;   // id, object
 };
 
 // As `cylcast render -o PATH` writes the AOV: .png (sRGB colour, 8-bit ids, a grey

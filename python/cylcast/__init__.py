@@ -292,7 +292,10 @@ def render(scene, aov="color", backend="auto", threads=None, *, validate=False, 
                 the colour not premultiplied;
       "id":     uint32 H x W, the cylinder's index + 1, 0 for the background;
       "depth":  float32 H x W, the distance from the eye (+inf for the background);
-      "normal": float32 H x W x 3, the outward unit normal (0 for the background).
+      "normal": float32 H x W x 3, the outward unit normal (0 for the background);
+      "object": uint32 H x W, the surface: the id of its first piece (the least id
+                of a tube's pieces), a cylinder's own id where it is a piece of
+                none, 0 for the background.
 
     backend: "auto" (Vulkan on a GPU, else the CPU backend), "vulkan" or "cpu"; the
     two give the same floats. threads: the CPU backend's (default: all cores).
@@ -318,22 +321,23 @@ def _aov_of(image, aov):
 def save(image, path, aov=None, preview=False):
     """Write an array of render() as `cylcast render -o PATH --aov AOV` writes it:
     .png (8-bit sRGB colour, RGB-coded ids, a grey ramp of depths, mapped normals) or
-    .pfm (32-bit floats; not for ids). aov: "color", "id", "depth" or "normal"; by
+    .pfm (32-bit floats; not for ids). aov: "color", "id", "depth", "normal" or "object"; by
     default told from the array (uint32 H x W: id, float H x W: depth, H x W x 3:
-    color; give aov="normal" for normals). preview: false colours for ids, in a .png.
+    color; give aov="normal" for normals, aov="object" for objects). preview: false
+    colours for ids and objects, in a .png.
 
     The file appears whole or not at all (it is written beside PATH, then renamed).
     """
     image = np.asarray(image)
     aov = _aov_of(image, aov)
-    channels = {"color": 3, "normal": 3, "depth": 1, "id": 1}.get(aov)  # _cylcast names a wrong aov
+    channels = {"color": 3, "normal": 3, "depth": 1, "id": 1, "object": 1}.get(aov)  # _cylcast names a wrong aov
     rgba = aov == "color" and image.ndim == 3 and image.shape[2] == 4
     if channels == 1 and image.ndim != 2 or channels == 3 and not rgba and (image.ndim != 3 or image.shape[2] != 3):
         raise ValueError(f"a {aov} image must be H x W{' x 3' if channels == 3 else ''}"
                          f"{' (or x 4, with alpha)' if aov == 'color' else ''}, got shape {image.shape}")
-    if aov == "id":
+    if aov in ("id", "object"):
         if image.dtype.kind not in "iu" or image.size and (image.min() < 0 or image.max() > 0xFFFFFF):
-            raise ValueError(f"an id image must hold integers from 0 to 2**24 - 1, got dtype {image.dtype}")
+            raise ValueError(f"an {aov} image must hold integers from 0 to 2**24 - 1, got dtype {image.dtype}")
         image = np.ascontiguousarray(image, dtype=np.uint32)
     else:
         image = np.ascontiguousarray(image, dtype=np.float32)

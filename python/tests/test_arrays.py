@@ -119,7 +119,7 @@ def test_settings_are_checked_by_the_scene_file_rules():
 
 def test_render_and_save_refuse_bad_arguments(tmp_path):
     scene = cylcast.Scene(BASE, TOP, RADIUS, **SETTINGS)
-    for kwargs, message in [(dict(aov="colour"), 'aov must be "color", "id", "depth" or "normal", got "colour"'),
+    for kwargs, message in [(dict(aov="colour"), 'aov must be "color", "id", "depth", "normal" or "object", got "colour"'),
                             (dict(backend="gpu"), 'backend must be "auto", "vulkan" or "cpu", got "gpu"'),
                             (dict(threads=0), "threads must be an integer from 1 to 1024, got 0")]:
         with pytest.raises(ValueError, match=message):
@@ -196,3 +196,13 @@ def test_cones_and_ends_are_the_scene_files_radii_and_caps(tmp_path):
     assert np.array_equal(depth(numbers), depth(scene))
     with pytest.raises(ValueError, match=r"^cylcast.Scene: ends\[1\]\[0\] must be 0 \(flat\), 1 \(round\) or 2 \(none\), got 7$"):
         cylcast.Scene(BASE, TOP, RADIUS, ends=[[0, 0], [7, 0], [0, 0]])
+
+
+def test_the_object_aov_gives_a_tube_one_value(tmp_path):
+    scene = cylcast.Scene(BASE, TOP, RADIUS, tubes=cylcast.Tubes(POINTS, OFFSETS, 0.2), **SETTINGS)
+    objects = cylcast.render(scene, aov="object", backend="cpu")
+    assert objects.dtype == np.uint32 and objects.shape == (48, 64)
+    first_pieces = np.array([0, 1, 2, 3, 4, 4, 6], dtype=np.uint32)  # by id: the tubes' pieces are 4 to 6
+    assert np.array_equal(objects, first_pieces[ids(scene)])
+    cylcast.save(objects, tmp_path / "objects.png", aov="object")
+    assert (tmp_path / "objects.png").stat().st_size > 0

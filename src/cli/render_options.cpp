@@ -149,11 +149,12 @@ CLI::App *RenderCommand::add_to(CLI::App &app) {
         ->required();
     std::vector<std::string> aovs;
     for (api::Aov aov : api::all_aovs()) aovs.emplace_back(api::name_of(aov));
-    cmd->add_option("--aov", aov_name, "What to write: color, id, depth or normal (depth to a .png: a grey ramp to look at)")
+    cmd->add_option("--aov", aov_name, "What to write: color, id, depth, normal or object (each pixel's surface: a tube is one; "
+                    "depth to a .png: a grey ramp to look at)")
         ->check(CLI::IsMember(aovs));
     cmd->add_flag("--preview", preview,
-                  "With --aov id: false colours in a .png for people, not ids for programs (a depth .png is always a "
-                  "grey ramp)");
+                  "With --aov id or object: false colours in a .png for people, not ids for programs (a depth .png "
+                  "is always a grey ramp)");
     cmd->add_option("--backend", backend_name,
                     "auto (default: Vulkan on a GPU, else the CPU backend, which outruns a CPU's Vulkan), vulkan or cpu")
         ->check(CLI::IsMember({"auto", "vulkan", "cpu"}));

@@ -31,6 +31,7 @@ std::vector<AovComparison> FrameComparison::results() const {
     std::vector<AovComparison> out;
     for (const AovInfo &info : kAovs) {
         const Aov aov = info.aov;
+        if (aov == Aov::object) continue;  // made of the ids on the host: it agrees where they do
         const DiffStats &s = totals_[int(aov)];
         bool pass = tolerance_.exact ? s.different == 0
                                      : s.off_silhouette == 0 &&

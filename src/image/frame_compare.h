@@ -37,7 +37,7 @@ public:
     // a and b hold rows_for(band) of the two renders.
     void add(const Frame &a, const Frame &b, RowRange band);
 
-    std::vector<AovComparison> results() const;  // color, id, depth, normal
+    std::vector<AovComparison> results() const;  // color, id, depth, normal (object is the id's)
     bool pass() const;
 
 private:

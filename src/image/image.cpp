@@ -89,11 +89,12 @@ void check_aov_encoding(Aov aov, bool eight_bit, bool preview, bool alpha) {
         throw InputError("a transparent background needs an image with alpha, and PFM has none: give -o a .png name");
     }
     if (preview && (aov == Aov::color || aov == Aov::normal)) {
-        throw InputError(std::string("--preview is for --aov id (false colours) and depth (a grey ramp); the ") +
+        throw InputError(std::string("--preview is for --aov id and object (false colours) and depth (a grey ramp); the ") +
                          aov_name(aov) + " AOV is viewable as it is: leave --preview out");
     }
     if (preview && !eight_bit) throw InputError("--preview writes an 8-bit image to look at: give -o a .png name");
-    if (aov == Aov::id && !eight_bit) throw InputError("the id AOV is written as an 8-bit PNG, not a float image");
+    if (holds_ids(aov) && !eight_bit)
+        throw InputError(std::string("the ") + aov_name(aov) + " AOV is written as an 8-bit PNG, not a float image");
 }
 
 float depth_ramp_level(float depth, float near, float far) {
@@ -141,6 +142,7 @@ void append_bytes(LargeVector<std::uint8_t> &out, const kernel::PixelOut &p, Aov
             if (alpha_samples != 0) out.push_back(alpha_byte(p.coverage, alpha_samples));
             break;
         case Aov::id:
+        case Aov::object:
             if (preview) {
                 for (std::uint8_t v : id_preview_color(p.id)) out.push_back(v);
             } else {
@@ -165,7 +167,8 @@ void append_floats(LargeVector<float> &out, const kernel::PixelOut &p, Aov aov, 
         case Aov::normal:
             for (int c = 0; c < 3; ++c) out.push_back(p.normal[c]);
             break;
-        case Aov::id: break;  // refused by check_aov_encoding
+        case Aov::id:
+        case Aov::object: break;  // refused by check_aov_encoding
     }
 }
 
@@ -199,7 +202,7 @@ Image finish_image(Image image) {
 }
 
 void reserve_image(Image &image, std::size_t pixels, Aov aov, bool eight_bit, bool alpha) {
-    const std::size_t channels = aov == Aov::id ? 3 : aov_channels(aov, alpha);
+    const std::size_t channels = holds_ids(aov) ? 3 : aov_channels(aov, alpha);
     if (eight_bit && aov != Aov::depth) image.bytes.reserve(pixels * channels);
     else image.samples.reserve(pixels * channels);  // a depth ramp is made of the floats
 }

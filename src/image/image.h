@@ -16,22 +16,25 @@ namespace cylcast {
 
 // The AOVs, the one table of their names and of the floats a pixel each holds in a
 // render's image (0 for id, which holds integers): what every list of them reads.
-enum class Aov { color, id, depth, normal };
+// object: a pixel's surface, as an id (session/objects.h), written as ids are.
+enum class Aov { color, id, depth, normal, object };
 struct AovInfo {
     Aov aov;
     const char *name;
     unsigned channels;
 };
 inline constexpr AovInfo kAovs[] = {{Aov::color, "color", 3}, {Aov::id, "id", 0}, {Aov::depth, "depth", 1},
-                                    {Aov::normal, "normal", 3}};
+                                    {Aov::normal, "normal", 3}, {Aov::object, "object", 0}};
 inline constexpr std::size_t kAovCount = std::size(kAovs);
 static_assert(kAovs[0].aov == Aov::color && kAovs[1].aov == Aov::id && kAovs[2].aov == Aov::depth &&
-              kAovs[3].aov == Aov::normal, "kAovs is indexed by Aov");
+              kAovs[3].aov == Aov::normal && kAovs[4].aov == Aov::object, "kAovs is indexed by Aov");
+// The AOVs of integers a pixel, in the records' id: id and object.
+constexpr bool holds_ids(Aov aov) { return aov == Aov::id || aov == Aov::object; }
 std::optional<Aov> parse_aov(std::string_view name);
 const char *aov_name(Aov aov);
 // The channels of the AOV's image, behind a transparent background (`alpha`) too.
 unsigned aov_channels(Aov aov, bool alpha = false);
-// "\"color\", \"id\", \"depth\" or \"normal\"", for messages.
+// "\"color\", \"id\", \"depth\", \"normal\" or \"object\"", for messages.
 std::string aov_choices();
 
 // An encoding that needs the whole image, applied by finish_image (write_image does).

@@ -25,12 +25,18 @@ unsigned reach(double width) {
     return unsigned(std::floor(width / 2 + 0.5));
 }
 
+// The surface a pixel shows: its object, or where there are none its id. An id the
+// table does not hold (none does) stays itself.
+std::uint32_t surface(const kernel::PixelOut &p, std::span<const std::uint32_t> objects) {
+    return p.id < objects.size() ? objects[p.id] : p.id;
+}
+
 // Which pixels of `w` seed a line, row-major. Pixels of its first and last rows miss
 // their neighbours beyond it; outline_halo keeps those rows out of reach.
-std::vector<std::uint8_t> seeds(const Frame &w) {
+std::vector<std::uint8_t> seeds(const Frame &w, std::span<const std::uint32_t> objects) {
     std::vector<std::uint8_t> seed(w.pixels.size(), 0);
     auto look = [&](std::size_t a, std::size_t b) {
-        if (!is_edge(w.pixels[a], w.pixels[b])) return;
+        if (!is_edge(w.pixels[a], w.pixels[b], objects)) return;
         if (not_farther(w.pixels[a], w.pixels[b])) seed[a] = 1;
         if (not_farther(w.pixels[b], w.pixels[a])) seed[b] = 1;
     };
@@ -85,9 +91,10 @@ void blend(kernel::PixelOut &p, const glm::vec3 &color, double coverage) {
 
 }  // namespace
 
-bool is_edge(const kernel::PixelOut &a, const kernel::PixelOut &b) {
-    if (a.id != b.id) return true;  // background against a cylinder included
+bool is_edge(const kernel::PixelOut &a, const kernel::PixelOut &b, std::span<const std::uint32_t> objects) {
+    if (is_background(a) != is_background(b)) return true;
     if (is_background(a)) return false;
+    if (surface(a, objects) != surface(b, objects)) return true;
     const double near = std::min(a.depth, b.depth), far = std::max(a.depth, b.depth);
     return far - near > kOutlineDepthJump * near;
 }
@@ -98,7 +105,7 @@ unsigned outline_halo(double width) {
 
 Frame outline_rows(const Frame &window, RowRange rows, const OutlineStyle &style) {
     const unsigned none = reach(style.width) + 1, skip = rows.first - window.first_row;
-    const std::vector<std::uint16_t> along = row_distances(seeds(window), window.width, none);
+    const std::vector<std::uint16_t> along = row_distances(seeds(window, style.objects), window.width, none);
     Frame out{window.width, rows.count, rows.first, {}};
     const auto first = window.pixels.begin() + std::ptrdiff_t(std::size_t(skip) * window.width);
     out.pixels.assign(first, first + std::ptrdiff_t(std::size_t(rows.count) * window.width));

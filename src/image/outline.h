@@ -5,9 +5,10 @@
 // rendered.
 //
 // An edge lies between two pixels side by side (4-neighbours) where
-//   - one is background (id 0) and the other is not, or their ids differ, or
+//   - one is background (id 0) and the other is not, or their objects differ (the
+//     surfaces that pieces such as a tube's make: OutlineStyle::objects), or
 //   - both are cylinders and their depths differ by more than kOutlineDepthJump times
-//     the nearer depth.
+//     the nearer depth, as where a tube crosses itself.
 // The line is drawn on the nearer side: a pixel next to an edge seeds the line unless
 // the pixel across is nearer (background is farthest), so a silhouette's line lies on
 // the cylinder and background never seeds. A line WIDTH pixels across is centred on
@@ -16,6 +17,9 @@
 // outline colour. So a seed is fully covered from WIDTH 1 up, a fractional width
 // fades at its rim, and the total coverage across a straight edge is WIDTH.
 #pragma once
+
+#include <cstdint>
+#include <span>
 
 #include <glm/vec3.hpp>
 
@@ -35,10 +39,13 @@ inline constexpr double kOutlineDepthJump = 0.05;
 struct OutlineStyle {
     double width = 1;             // pixels across a line, in (0, kMaxOutlineWidth]
     glm::vec3 color{0.0f};        // linear RGB, each in [0, 1]
+    // Each id's object (objects[id], 0 for the background), as the object AOV gives
+    // it; empty: every cylinder its own. Held by the caller while the style is used.
+    std::span<const std::uint32_t> objects;
 };
 
-// Whether an edge lies between two neighbouring pixels.
-bool is_edge(const kernel::PixelOut &a, const kernel::PixelOut &b);
+// Whether an edge lies between two neighbouring pixels, of these objects.
+bool is_edge(const kernel::PixelOut &a, const kernel::PixelOut &b, std::span<const std::uint32_t> objects = {});
 
 // The rows beyond the rows outlined that their outline looks at, on each side: the
 // line's reach, and one more for the edges of the farthest seeds.

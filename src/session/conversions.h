@@ -17,7 +17,8 @@ constexpr To same_enum(From value) {
 
 static_assert(int(api::Aov::color) == int(Aov::color) && int(api::Aov::id) == int(Aov::id) &&
               int(api::Aov::depth) == int(Aov::depth) && int(api::Aov::normal) == int(Aov::normal) &&
-              kAovCount == 4, "api::Aov and Aov name the same AOVs in the same order");
+              int(api::Aov::object) == int(Aov::object) && kAovCount == 5,
+              "api::Aov and Aov name the same AOVs in the same order");
 static_assert(int(api::Backend::automatic) == int(Backend::automatic) &&
               int(api::Backend::vulkan) == int(Backend::vulkan) && int(api::Backend::cpu) == int(Backend::cpu),
               "api::Backend and Backend agree");

@@ -18,7 +18,7 @@ constexpr std::size_t kRecordsAtATime = std::size_t(1) << 16;
 
 void check_holds(const api::Image &image, unsigned channels) {
     const std::size_t pixels = std::size_t(image.width) * image.height;
-    const std::size_t held = image.aov == api::Aov::id ? image.ids.size() : image.values.size();
+    const std::size_t held = holds_ids(internal(image.aov)) ? image.ids.size() : image.values.size();
     if (image.channels == channels && held == pixels * std::max(1u, channels)) return;
     throw InputError(std::string("a ") + api::name_of(image.aov) + " image of " + std::to_string(image.width) + "x" +
                      std::to_string(image.height) + " pixels holds " + std::to_string(channels) +
@@ -37,7 +37,8 @@ kernel::PixelOut record_of(const api::Image &image, std::size_t i, bool alpha) {
             break;
         case api::Aov::normal: p.normal = {v[0], v[1], v[2]}; break;
         case api::Aov::depth: p.depth = v[0]; break;
-        case api::Aov::id: p.id = image.ids[i]; break;
+        case api::Aov::id:
+        case api::Aov::object: p.id = image.ids[i]; break;
     }
     return p;
 }
@@ -47,7 +48,7 @@ kernel::PixelOut record_of(const api::Image &image, std::size_t i, bool alpha) {
 api::Image blank_image(api::Aov aov, unsigned width, unsigned height, bool alpha) {
     api::Image image{aov, width, height, aov_channels(internal(aov), alpha), {}, {}};
     const std::size_t pixels = std::size_t(width) * height;
-    if (aov == api::Aov::id) {
+    if (holds_ids(internal(aov))) {
         image.ids.reserve(pixels);
     } else {
         image.values.reserve(pixels * image.channels);
@@ -56,7 +57,7 @@ api::Image blank_image(api::Aov aov, unsigned width, unsigned height, bool alpha
 }
 
 void append_band(api::Image &image, const Frame &band) {
-    if (image.aov == api::Aov::id) {
+    if (holds_ids(internal(image.aov))) {
         for (const kernel::PixelOut &p : band.pixels) image.ids.push_back(p.id);
         return;
     }

@@ -22,6 +22,7 @@
 #include "session/backends.h"
 #include "session/conversions.h"
 #include "session/images.h"
+#include "session/objects.h"
 #include "split/split_renderer.h"
 #include "util/error.h"
 #include "util/output_file.h"
@@ -78,7 +79,7 @@ RenderShape shape_of(const api::RenderOptions &options, const api::RenderRequest
                      const api::Scene::Data &data, bool files, bool png, bool consume) {
     const Aov aov = internal(request.aov);
     // Ids are written as 8-bit RGB, and handed over as one integer a pixel.
-    const unsigned channels = aov == Aov::id ? (files ? 3u : 1u) : aov_channels(aov, data.scene.transparent);
+    const unsigned channels = holds_ids(aov) ? (files ? 3u : 1u) : aov_channels(aov, data.scene.transparent);
     const bool bytes = files && png && aov != Aov::depth;  // a depth PNG is a ramp made of floats
     return {.band_rows = options.band_rows,
             .band_budget = options.exchange != nullptr ? kSplitBandBytes : kRenderBandBytes,
@@ -267,10 +268,12 @@ void render_dealt_bands(Renderer &renderer, DeviceScene &device, const std::vect
 }
 
 // One frame as the output wants it, band by band; `seen` is set if any pixel hit.
-// Outlines are drawn as the bands come in (BandOutliner).
+// Outlines are drawn as the bands come in (BandOutliner); the object AOV is made of
+// the ids as they come in.
 struct FrameMaker {
     const api::RenderRequest &request;
     const std::optional<OutlineStyle> &outline;
+    std::span<const std::uint32_t> objects;
     unsigned band_rows;
     std::size_t band_bytes;
     bool png;
@@ -295,6 +298,7 @@ struct FrameMaker {
             seen = seen || std::any_of(rows.pixels.begin(), rows.pixels.end(),
                                        [](const kernel::PixelOut &pixel) { return pixel.id != 0; });
             if (outliner) rows = outliner->add(rows);
+            if (request.aov == api::Aov::object) show_objects(rows, objects);
             if (rows.height > 0) append(rows);
         }
         return seen;
@@ -369,7 +373,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     if (files && speaks() && output.path != checked_output_) check_output(request, output.path);
     const bool png = files && file_format(turntable ? frame_file_path(output.path, 0) : output.path) == FileFormat::png;
     const Aov aov = internal(request.aov);
-    const std::optional<OutlineStyle> outline = outline_style(request);
+    std::optional<OutlineStyle> outline = outline_style(request);
     SceneSettings settings = data.scene;
     const RenderShape shape = shape_of(options_, request, data, files, png, consume);
     check_limits(data, settings, shape);
@@ -394,6 +398,10 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     // A renderer made on a thread of its own: Vulkan's set-up (0.1-0.3 s) beside the build.
     std::future<std::unique_ptr<Renderer>> made;
     if (!renderer) made = std::async(std::launch::async, [&] { return registry_.make(internal(options_.backend), choice); });
+    // Before the cylinders may be consumed.
+    const std::vector<std::uint32_t> objects =
+        aov == Aov::object || outline ? object_ids(data.scene, options_.exchange) : std::vector<std::uint32_t>{};
+    if (outline) outline->objects = objects;
     auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
     DeviceScene device = prepare_scene(settings, cylinders, data.scene.indices, consumed, options_.threads, false, reach);
     if (made.valid()) renderer = made.get();
@@ -411,7 +419,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     describe(report, device.frame);
     report.memory_estimate = estimate_with(shape, count, image_size, device);
 
-    const FrameMaker maker{request, outline, options_.band_rows, shape.band_budget, png};
+    const FrameMaker maker{request, outline, objects, options_.band_rows, shape.band_budget, png};
     const kernel::FrameParams frame = device.frame;
     FrameOrder order(request, bool(output.band));
     api::Progress progress{0, std::uint64_t(frame.width) * frame.height * order.count(), 0, unsigned(views.size()),

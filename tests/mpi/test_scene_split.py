@@ -5,6 +5,7 @@ backends, from a scene file and from an HDF5 table. The scene stresses the split
 duplicates that land on other ranks, cylinders that straddle the cuts, shadows and
 occlusion that cross ranks, and a scene of fewer cylinders than ranks."""
 import json
+import math
 import pathlib
 
 import pytest
@@ -33,7 +34,14 @@ def scenes(tmp_path_factory):
     few.write_text(json.dumps({**FIGURE, "cylinders": [
         {"base": [0, 0, 0], "top": [0, 1.5, 0], "radius": 0.5},
         {"base": [0, 0, 0], "top": [0, 1.5, 0], "radius": 0.5, "color": [0, 1, 0]}]}))
-    return {"json": many, "h5": table, "few": str(few), "defaults": str(defaults)}
+    # Tubes after the cylinders, read whole by each rank and cut into its share: a
+    # helix that crosses itself and a bent tube across it, their pieces over every rank.
+    helix = [[1.5 * math.cos(0.3 * k), -2 + 0.1 * k, 1.5 * math.sin(0.3 * k)] for k in range(40)]
+    tubes = folder / "tubes.json"
+    tubes.write_text(json.dumps({**json.loads(pathlib.Path(many).read_text()), "tubes": [
+        {"points": helix, "radius": 0.2, "colors": [[0.2, 0.4, 0.9]] * 40},
+        {"points": [[-3, 0, 1], [0, 0.5, 1.2], [3, 0, 1]], "radii": [0.3, 0.2, 0.3], "caps": "flat"}]}))
+    return {"json": many, "h5": table, "few": str(few), "defaults": str(defaults), "tubes": str(tubes)}
 
 
 def flags_for(scenes, source):
@@ -69,6 +77,17 @@ def test_every_aov_of_a_scene_split_is_one_process(scenes, tmp_path, aov):
     out = tmp_path / "split.png"
     done = run(mpirun(3, ["render", scenes["json"], "-o", str(out), "--split", "scene", "--backend", "cpu",
                           "--threads", "1", *extra]))
+    assert done.returncode == 0, done.stderr
+    assert out.read_bytes() == alone
+
+
+@pytest.mark.parametrize("ranks", [1, 3])
+@pytest.mark.parametrize("extra", [["--aov", "object"], ["--outline", "1.5"]])
+def test_the_objects_of_tubes_in_a_scene_split_are_one_processs(scenes, tmp_path, ranks, extra):
+    alone = render_alone(scenes["tubes"], tmp_path / "alone.png", "cpu", extra)
+    out = tmp_path / "split.png"
+    done = run(mpirun(ranks, ["render", scenes["tubes"], "-o", str(out), "--split", "scene", "--backend", "cpu",
+                              "--threads", "1", *extra]))
     assert done.returncode == 0, done.stderr
     assert out.read_bytes() == alone
 

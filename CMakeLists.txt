@@ -45,7 +45,7 @@ find_package(ZLIB REQUIRED)
 set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scene/framing.cpp src/scene/materials.cpp
                   src/util/read_file.cpp
                   src/import/fields.cpp src/import/swc.cpp src/import/csv.cpp src/import/formats.cpp
-                  src/render/frame_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
+                  src/render/frame_setup.cpp src/render/shape_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
                   src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp
                   src/scene/scene_writer.cpp src/util/output_file.cpp
                   src/scene/hdf5_table.cpp src/import/hdf5.cpp)

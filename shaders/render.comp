@@ -21,6 +21,7 @@ layout(constant_id = 0) const uint FIGURE_FEATURES = ALL_FEATURES;
 #define USES(feature) ((FIGURE_FEATURES & (feature)) != 0u)
 #include "kernel/ray.h"
 #include "kernel/cylinder.h"
+#include "kernel/shapes.h"
 #include "kernel/camera.h"
 #include "kernel/shading.h"
 #include "kernel/lighting.h"
@@ -38,6 +39,8 @@ layout(std430, binding = 4) buffer Slots { LaneSlot slots[]; };
 layout(std430, binding = 5) buffer Pixels { PixelOut pixels[]; };
 layout(std430, binding = 6) buffer Counters { LaneCounters counters; };
 layout(std430, binding = 7) readonly buffer Dispatch { DispatchParams dispatch; };
+// A scene's SegmentShapes, two texels each; one texel of nothing in a scene with none.
+layout(binding = 8) uniform usamplerBuffer shape_texels;
 
 #define SCENE_IN
 #define SCENE_ARG
@@ -76,7 +79,24 @@ BvhNode load_node(uint i) {
     return node;
 }
 
+SegmentShape load_shape(uint i) {
+    uvec4 a = texelFetch(shape_texels, int(2u * i));
+    uvec4 b = texelFetch(shape_texels, int(2u * i + 1u));
+    SegmentShape shape;
+    shape.slope = uintBitsToFloat(a.x);
+    shape.side_radius = uintBitsToFloat(a.y);
+    shape.side_lo = uintBitsToFloat(a.z);
+    shape.side_hi = uintBitsToFloat(a.w);
+    shape.base_ball = uintBitsToFloat(b.x);
+    shape.top_ball = uintBitsToFloat(b.y);
+    shape.ends = b.z;
+    shape.pad0 = 0u;
+    return shape;
+}
+
 #define CYLINDER(i) load_cylinder(i)
+#define SHAPE(i) load_shape(i)
+#define HAS_SHAPES USES(FEATURE_SHAPES)
 #define LIGHT(i) load_light(i)
 // The material table follows the lights in their buffer, four weights a texel.
 real load_material(uint m) {

@@ -134,7 +134,7 @@ INLINE void visit_leaf(SCENE_IN IN(Ray) ray, uint leaf, INOUT(TaskState) task) {
     uint first = leaf & NODE_FIRST_MASK;
     uint end = leaf == NO_NODE ? first : first + ((leaf >> NODE_COUNT_SHIFT) & 3u) + 1u;
     for (uint i = first; i < end && (nearest || task.cosine != real(0)); ++i) {
-        test_cylinder(ray, CYLINDER(i), i, task);
+        test_cylinder(SCENE_ARG ray, CYLINDER(i), i, task);
     }
     if (leaf == NO_NODE) {
         return;  // the descent stopped short of a leaf

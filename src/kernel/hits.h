@@ -12,6 +12,18 @@ INLINE CylinderShape shape_of(IN(Cylinder) c) {
     return s;
 }
 
+INLINE ShapeParts parts_of(IN(SegmentShape) s) {
+    ShapeParts p;
+    p.slope = s.slope;
+    p.side_radius = s.side_radius;
+    p.side_lo = s.side_lo;
+    p.side_hi = s.side_hi;
+    p.base_ball = s.base_ball;
+    p.top_ball = s.top_ball;
+    p.ends = s.ends;
+    return p;
+}
+
 INLINE uint cylinder_index(IN(Cylinder) c) {
     return c.flags >> CYLINDER_INDEX_SHIFT;
 }
@@ -28,11 +40,19 @@ INLINE real next_float_up(real t) {
 // the least (t, scene-file index) with its normal, so visiting cylinders in any order
 // gives the plain loop's hit; a shadow or occlusion ray is blocked (cosine 0) by any
 // cylinder but the one it leaves, which blocks_itself decided about, before its reach.
-INLINE void test_cylinder(IN(Ray) ray, IN(Cylinder) c, uint i, INOUT(TaskState) task) {
+// In a scene with other shapes (HAS_SHAPES), every cylinder is tested as one
+// (shapes.h: hit_shape), which gives a cylinder's bits.
+INLINE void test_cylinder(SCENE_IN IN(Ray) ray, IN(Cylinder) c, uint i, INOUT(TaskState) task) {
     bool nearest = task.phase == PHASE_NEAREST;
     real tmax = nearest ? (task.hit != 0u ? next_float_up(task.hit_t) : UNBOUNDED) : task.reach;
     Hit hit;
-    bool found = (nearest || i != task.hit - 1u) && intersect_cylinder(ray, shape_of(c), real(0), tmax, hit);
+    bool tested = nearest || i != task.hit - 1u;
+    bool found = false;
+    if (HAS_SHAPES) {
+        found = tested && hit_shape(ray, shape_of(c), parts_of(SHAPE(i)), tmax, nearest, hit);
+    } else {
+        found = tested && intersect_cylinder(ray, shape_of(c), real(0), tmax, hit);
+    }
     // A camera ray's hit below tmax has t <= hit_t: only an equal t needs the index.
     if (found && nearest && (hit.t != task.hit_t || cylinder_index(c) < task.hit_id)) {
         task.hit = i + 1u;
@@ -43,4 +63,14 @@ INLINE void test_cylinder(IN(Ray) ray, IN(Cylinder) c, uint i, INOUT(TaskState) 
     if (found && !nearest) {
         task.cosine = real(0);
     }
+}
+
+// Whether the hit cylinder blocks light leaving its hit point p (normal n) towards
+// `to_light` (cylinder.h: blocks_itself; shapes.h: shape_blocks_itself).
+INLINE bool hit_blocks_itself(SCENE_IN IN(TaskState) task, vec3 p, vec3 to_light) {
+    uint i = task.hit - 1u;
+    if (HAS_SHAPES) {
+        return shape_blocks_itself(shape_of(CYLINDER(i)), parts_of(SHAPE(i)), p, task.normal, to_light);
+    }
+    return blocks_itself(shape_of(CYLINDER(i)), p, task.normal, to_light);
 }

@@ -27,6 +27,7 @@ using glm::uintBitsToFloat;
 #define USES(feature) true
 #include "kernel/ray.h"
 #include "kernel/cylinder.h"
+#include "kernel/shapes.h"
 #include "kernel/camera.h"
 #include "kernel/shading.h"
 #include "kernel/lighting.h"
@@ -41,6 +42,7 @@ struct SceneData {
     const real *materials;  // the specular weight of each material (layout.h: CYLINDER_MATERIAL_SHIFT)
     const WideNode *wide = nullptr;  // the CPU's walk, where the scene has it (wide_walk.h)
     uint wide_root = NO_NODE;
+    const SegmentShape *shapes = nullptr;  // one a cylinder where the scene has other shapes, else none
 };
 
 // The binary walk's stack. The builder keeps every leaf within BVH_MAX_DEPTH and the
@@ -61,6 +63,9 @@ static_assert(BVH_STACK_SIZE >= BVH_MAX_DEPTH, "one entry a level of the deepest
 #define LIGHT(i) scene.lights[i]
 #define MATERIAL(m) scene.materials[m]
 #define NODE(i) scene.nodes[i]
+#define SHAPE(i) scene.shapes[i]
+// The CPU tests the scene's shapes only where it has some, as the shader compiles them in.
+#define HAS_SHAPES (scene.shapes != nullptr)
 #define STACK(i) stack.at(i)
 #define SUBGROUP_MAX(x) (x)
 
@@ -83,7 +88,10 @@ using glm::max;
 using glm::min;
 using glm::sqrt;
 
+using uint = std::uint32_t;
+
 #include "kernel/ray.h"
 #include "kernel/cylinder.h"
+#include "kernel/shapes.h"
 #include "kernel/shading.h"
 }  // namespace cylcast::reference

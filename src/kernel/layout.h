@@ -27,6 +27,21 @@ const uint MATERIAL_TABLE_SIZE = 128u;
 // follow the scene file's order, kept in the upper 24 bits (kMaxCylinders < 2^24).
 const uint CYLINDER_INDEX_SHIFT = 8u;
 
+// A shape beyond today's cylinder (kernel/shapes.h: ShapeParts, whose fields these are):
+// a cone, round ends, a sphere. Only a scene that has one holds these, one for each
+// Cylinder in the same order; that Cylinder is then the shape's bounding cylinder,
+// balls included, which the box and the bounding-sphere test need no more than.
+struct SegmentShape {
+    real slope;
+    real side_radius;
+    real side_lo;
+    real side_hi;
+    real base_ball;
+    real top_ball;
+    uint ends;
+    uint pad0;
+};
+
 // A node of the bounding volume hierarchy (src/accel/bvh_builder.h), 32 bytes.
 // A leaf (count > 0) holds cylinders [first, first + count) of the reordered array;
 // an inner node's two children are nodes first and first + 1, so they are fetched
@@ -111,7 +126,8 @@ const uint FEATURE_HIGHLIGHTS = 2u;    // a material with a specular weight abov
 const uint FEATURE_POINT_LIGHTS = 4u;  // a light that is not directional
 const uint FEATURE_FOG = 8u;           // FrameParams.fog_scale > 0
 const uint FEATURE_RAYS = 16u;         // FrameParams.mode is MODE_RAYS
-const uint ALL_FEATURES = 31u;
+const uint FEATURE_SHAPES = 32u;       // the scene has SegmentShapes
+const uint ALL_FEATURES = 63u;
 
 // What a "pixel" of a dispatch is (FrameParams.mode). MODE_IMAGE: a pixel of the
 // image, its samples, lights and occlusion rays (trace.h). MODE_RAYS: one ray query
@@ -239,6 +255,8 @@ struct PixelOut {
 #ifdef __cplusplus
 static_assert(sizeof(Cylinder) == 48 && offsetof(Cylinder, radius) == 12 && offsetof(Cylinder, axis) == 16 &&
               offsetof(Cylinder, height) == 28 && offsetof(Cylinder, albedo) == 32 && offsetof(Cylinder, flags) == 44);
+static_assert(sizeof(SegmentShape) == 32 && offsetof(SegmentShape, base_ball) == 16 &&
+              offsetof(SegmentShape, ends) == 24);
 static_assert(sizeof(Light) == 32 && offsetof(Light, color) == 16);
 static_assert(sizeof(CameraRays) == 96 && offsetof(CameraRays, corner) == 16 && offsetof(CameraRays, step_x) == 32 &&
               offsetof(CameraRays, step_y) == 48 && offsetof(CameraRays, origin_step_x) == 64 &&

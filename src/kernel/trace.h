@@ -111,8 +111,8 @@ INLINE real aim_light(SCENE_IN IN(Ray) camera, INOUT(TaskState) task) {
 // another cylinder before the light sets it to 0 too (visit_leaf).
 INLINE void start_light(SCENE_IN IN(FrameParams) frame, IN(Ray) camera, INOUT(TaskState) task) {
     real cosine = aim_light(SCENE_ARG camera, task);
-    bool self_blocked = frame.shadows != 0u && blocks_itself(shape_of(CYLINDER(task.hit - 1u)),
-                                                             point_at(camera, task.hit_t), task.normal, task.walk_dir);
+    bool self_blocked = frame.shadows != 0u &&
+                        hit_blocks_itself(SCENE_ARG task, point_at(camera, task.hit_t), task.walk_dir);
     task.cosine = self_blocked ? real(0) : cosine;
     if (task.cosine != real(0) && frame.shadows != 0u) {
         begin_walk(frame, task);
@@ -149,8 +149,7 @@ INLINE void aim_occlusion_ray(IN(FrameParams) frame, uint px, uint py, IN(Ray) c
 INLINE void start_occlusion_ray(SCENE_IN IN(FrameParams) frame, uint px, uint py, IN(Ray) camera,
                                 INOUT(TaskState) task) {
     aim_occlusion_ray(frame, px, py, camera, task);
-    bool self_blocked = blocks_itself(shape_of(CYLINDER(task.hit - 1u)), point_at(camera, task.hit_t),
-                                      task.normal, task.walk_dir);
+    bool self_blocked = hit_blocks_itself(SCENE_ARG task, point_at(camera, task.hit_t), task.walk_dir);
     task.cosine = self_blocked ? real(0) : real(1);
     if (!self_blocked) {
         begin_walk(frame, task);

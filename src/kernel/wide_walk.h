@@ -98,7 +98,7 @@ inline void leaf_range(uint leaf, OUT(uint) first, OUT(uint) end) {
 }
 
 // The nearest hit of a camera ray: walk_limit (bvh.h) skips what lies beyond it.
-inline void walk_nearest(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
+inline void walk_nearest(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
     Pending pending[kPendingSize];
     int depth = 0;
     Pending at{scene.wide_root, real(0)};
@@ -107,7 +107,7 @@ inline void walk_nearest(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
             if (at.node >= NODE_LEAF_BIT) {
                 uint first, end;
                 leaf_range(at.node, first, end);
-                for (uint i = first; i < end; ++i) test_cylinder(ray, scene.cylinders[i], i, task);
+                for (uint i = first; i < end; ++i) test_cylinder(scene, stack, ray, scene.cylinders[i], i, task);
             } else {
                 const WideNode &node = scene.wide[at.node];
                 real entry[4];
@@ -125,7 +125,7 @@ inline void walk_nearest(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
 
 // Whether anything blocks a shadow or occlusion ray before its reach: any order will
 // do, and the first blocker ends it.
-inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
+inline bool walk_blocked(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
     uint pending[kPendingSize];
     int depth = 0;
     uint at = scene.wide_root;
@@ -134,7 +134,7 @@ inline bool walk_blocked(const SceneData &scene, IN(Ray) ray, const Ray4 &r, INO
             uint first, end;
             leaf_range(at, first, end);
             for (uint i = first; i < end; ++i) {
-                test_cylinder(ray, scene.cylinders[i], i, task);
+                test_cylinder(scene, stack, ray, scene.cylinders[i], i, task);
                 if (task.cosine == real(0)) return true;
             }
         } else {
@@ -160,8 +160,8 @@ INLINE uint walk_pass(SCENE_IN IN(Ray) ray, uint cap, INOUT(TaskState) task) {
     if (task.node == NO_NODE) return 0u;  // no walk: the light is behind or blocked by the hit cylinder
     wide::Ray4 r = wide::ray4(ray_slabs(ray));
     if (task.phase == PHASE_NEAREST) {
-        wide::walk_nearest(scene, ray, r, task);
-    } else if (wide::walk_blocked(scene, ray, r, task)) {
+        wide::walk_nearest(scene, stack, ray, r, task);
+    } else if (wide::walk_blocked(scene, stack, ray, r, task)) {
         task.cosine = real(0);
     }
     end_walk(task);

@@ -3,6 +3,7 @@
 #include "accel/bvh_builder.h"
 #include "scene/framing.h"
 #include "scene/materials.h"
+#include "render/shape_setup.h"
 
 #include <algorithm>
 #include <atomic>
@@ -61,17 +62,25 @@ kernel::CameraRays camera_rays(const CameraDesc &cam, unsigned width, unsigned h
     return rays;
 }
 
-kernel::Cylinder device_cylinder(const CylinderDesc &c, std::uint32_t index, std::uint32_t material) {
-    glm::dvec3 span = glm::dvec3(c.top) - glm::dvec3(c.base);
-    double height = glm::length(span);
+// A shape that is not today's cylinder is its bounding cylinder here, with its pieces
+// in `shape` (render/shape_setup.h).
+kernel::Cylinder device_cylinder(const CylinderDesc &c, std::uint32_t index, std::uint32_t material,
+                                 kernel::SegmentShape &shape) {
     kernel::Cylinder out{};
-    out.base = c.base;
-    out.radius = c.radius;
-    out.axis = to_float(span / height);
-    out.height = float(height);
+    if (c.plain()) {
+        glm::dvec3 span = glm::dvec3(c.top) - glm::dvec3(c.base);
+        double height = glm::length(span);
+        out.base = c.base;
+        out.radius = c.radius;
+        out.axis = to_float(span / height);
+        out.height = float(height);
+    } else {
+        shape = device_shape(c, out);
+    }
     out.albedo = c.color;
     out.flags = index << kernel::CYLINDER_INDEX_SHIFT | material << kernel::CYLINDER_MATERIAL_SHIFT |
                 (c.ends == kCapped ? kernel::CYLINDER_CAPPED : 0u);
+    if (c.plain()) shape = cylinder_shape(out);
     return out;
 }
 
@@ -121,11 +130,12 @@ void set_fog(kernel::FrameParams &f, const FogDesc &fog, const BoundingSphere &b
 // at random and writing in sequence, against an in-place walk of the cycles that reads
 // and writes at random (twice as fast at 10^6). The old array goes before the BVH's
 // other arrays are made, so the copy does not raise the peak.
-void permute(LargeVector<kernel::Cylinder> &cylinders, const LargeVector<std::uint32_t> &order) {
-    LargeVector<kernel::Cylinder> ordered;
-    ordered.reserve(cylinders.size());
-    for (std::uint32_t from : order) ordered.push_back(cylinders[from]);
-    cylinders.swap(ordered);
+template <class T>
+void permute(LargeVector<T> &items, const LargeVector<std::uint32_t> &order) {
+    LargeVector<T> ordered;
+    ordered.reserve(items.size());
+    for (std::uint32_t from : order) ordered.push_back(items[from]);
+    items.swap(ordered);
 }
 
 float largest_coordinate(glm::vec3 v) {
@@ -154,11 +164,15 @@ void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc>
                      const LargeVector<std::uint32_t> &indices, LargeVector<CylinderDesc> *consumed, unsigned threads,
                      bool wide_layout, float reach, DeviceScene &out) {
     out.cylinders.reserve(cylinders.size());
+    const bool shaped = std::any_of(cylinders.begin(), cylinders.end(), [](const CylinderDesc &c) { return !c.plain(); });
+    if (shaped) out.shapes.reserve(cylinders.size());
     MaterialTable materials(scene.material.specular);
     for (std::size_t i = 0; i < cylinders.size(); ++i) {
         const CylinderDesc &c = cylinders[i];
         const std::uint32_t index = indices.empty() ? std::uint32_t(i) : indices[i];
-        out.cylinders.push_back(device_cylinder(c, index, materials.entry(c, index)));
+        kernel::SegmentShape shape{};
+        out.cylinders.push_back(device_cylinder(c, index, materials.entry(c, index), shape));
+        if (shaped) out.shapes.push_back(shape);
         reach = std::max(reach, origin_reach(c));
     }
     out.materials = materials.weights();
@@ -166,6 +180,7 @@ void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc>
     out.reach = reach;
     Bvh bvh = build_bvh(out.cylinders, threads, reach);
     permute(out.cylinders, bvh.order);
+    if (shaped) permute(out.shapes, bvh.order);
     out.nodes = std::move(bvh.nodes);
     if (wide_layout) add_wide_layout(out);
     out.bvh_depth = bvh.depth;
@@ -179,6 +194,7 @@ void keep_centre_rays_only(SceneSettings &scene) {
 
 void release_arrays(DeviceScene &scene) {
     release(scene.cylinders);
+    release(scene.shapes);
     release(scene.nodes);
     release(scene.wide.nodes);
 }
@@ -204,8 +220,9 @@ void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const Ligh
 
 std::uint32_t scene_features(const DeviceScene &scene) {
     const kernel::FrameParams &f = scene.frame;
-    if (f.mode == kernel::MODE_RAYS) return kernel::FEATURE_RAYS;  // the host shades (src/split/)
-    std::uint32_t features = 0;
+    const std::uint32_t shapes = scene.shapes.empty() ? 0u : kernel::FEATURE_SHAPES;
+    if (f.mode == kernel::MODE_RAYS) return kernel::FEATURE_RAYS | shapes;  // the host shades (src/split/)
+    std::uint32_t features = shapes;
     if (f.occlusion_rays > 0) features |= kernel::FEATURE_OCCLUSION;
     if (f.fog_scale != 0) features |= kernel::FEATURE_FOG;
     if (std::any_of(scene.materials.begin(), scene.materials.end(), [](float w) { return w != 0; }))

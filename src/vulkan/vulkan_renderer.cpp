@@ -15,8 +15,8 @@
 namespace cylcast {
 namespace {
 
-constexpr uint32_t kBindingCount = 8;
-// frame, cylinders, lights, nodes, lane slots, pixels, lane counters, dispatch. The
+constexpr uint32_t kBindingCount = 9;
+// frame, cylinders, lights, nodes, lane slots, pixels, lane counters, dispatch, shapes. The
 // frame's and the dispatch's parameters are storage buffers, not a uniform buffer and
 // push constants: lavapipe compiles a shader anew, for every dispatch, with the
 // values of the uniforms that its branches test put in as constants. lavapipe turns an
@@ -27,7 +27,7 @@ constexpr uint32_t kBindingCount = 8;
 constexpr VkDescriptorType kBindingTypes[kBindingCount] = {
     VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,       VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
     VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,       VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-    VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,       VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+    VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,       VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,       VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER};
 constexpr VkFormat kTexelFormat = VK_FORMAT_R32G32B32A32_UINT;  // exact bits, reinterpreted in the shader
 constexpr std::size_t kTexelSize = 16;
 
@@ -57,8 +57,10 @@ struct VulkanRenderer::Pipeline {
 struct VulkanRenderer::SceneBuffers {
     Buffer frame, cylinders, lights, nodes, slots, pixels, counters, dispatch;
     Buffer readback;  // where the pixels are device-local: their copy in cached host memory
+    Buffer shapes;    // one unread texel's worth in a scene without any
     // Declared after the buffers: destroyed before them.
-    DeviceHandle<VkBufferView, &VolkDeviceTable::vkDestroyBufferView> cylinder_texels, light_texels, node_texels;
+    DeviceHandle<VkBufferView, &VolkDeviceTable::vkDestroyBufferView> cylinder_texels, light_texels, node_texels,
+        shape_texels;
 };
 
 namespace {
@@ -501,6 +503,7 @@ std::vector<BufferRequest> VulkanRenderer::requests(const DeviceScene &scene) co
         {scene.cylinders.size() * sizeof(kernel::Cylinder), Memory::device, "cylinder"},
         {light_texels(scene).size() * sizeof(std::uint32_t), Memory::device, "light"},
         {scene.nodes.size() * sizeof(kernel::BvhNode), Memory::device, "BVH node"},
+        {scene.shapes.size() * sizeof(kernel::SegmentShape), Memory::device, "shape"},
         {std::size_t(lanes_) * sizeof(kernel::LaneSlot), Memory::device, "lane slot"},
         {kChunkPixels * sizeof(kernel::PixelOut), Memory::device, "pixel"},
         {sizeof(kernel::LaneCounters), Memory::mapped, "lane counters"},
@@ -518,6 +521,7 @@ void VulkanRenderer::adopt(const DeviceScene &scene) {
     const Device &dev = *device_;
     check_texels<kernel::Cylinder>(dev, scene.cylinders.size(), "cylinders");
     check_texels<kernel::BvhNode>(dev, scene.nodes.size(), "BVH nodes");
+    check_texels<kernel::SegmentShape>(dev, scene.shapes.size(), "shapes");
     check_texels<kernel::Light>(dev, scene.lights.size(), "lights");
     if (std::optional<std::string> why = heap_shortfall(dev.memory_properties(), requests(scene))) {
         throw RenderError("the scene does not fit in " + dev.name() + "'s memory: " + *why);
@@ -541,6 +545,7 @@ void VulkanRenderer::adopt(const DeviceScene &scene) {
         staged_ ? dev.create_buffer(kChunkPixels * sizeof(kernel::PixelOut), VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                     "pixel readback", Memory::readback)
                 : Buffer{},
+        scene_array(scene.shapes, texels, "shape"),
     });
     SceneBuffers &b = *buffers_;
     // Every slot's fields all ones: its pixel is NO_PIXEL, so no lane holds a task.
@@ -551,6 +556,7 @@ void VulkanRenderer::adopt(const DeviceScene &scene) {
     b.cylinder_texels = texel_view(dev, b.cylinders);
     b.light_texels = texel_view(dev, b.lights);
     b.node_texels = texel_view(dev, b.nodes);
+    b.shape_texels = texel_view(dev, b.shapes);
     bind_buffers();
     specialize_for(scene);
     timings_.upload = watch.milliseconds();
@@ -573,7 +579,7 @@ void VulkanRenderer::bind_buffers() {
     write_descriptors(*device_, pipeline_->descriptor_set,
                       {{&b.frame}, {&b.cylinders, b.cylinder_texels.get()}, {&b.lights, b.light_texels.get()},
                        {&b.nodes, b.node_texels.get()},
-                       {&b.slots}, {&b.pixels}, {&b.counters}, {&b.dispatch}});
+                       {&b.slots}, {&b.pixels}, {&b.counters}, {&b.dispatch}, {&b.shapes, b.shape_texels.get()}});
 }
 
 // A new camera and lights: their two small buffers made anew, the rest kept. The

@@ -1,0 +1,21 @@
+// A cone, round ends or a sphere (CylinderDesc::ends, top_radius) reduced to what the
+// kernel tests (kernel/shapes.h): the shape's bounding cylinder, which the boxes and the
+// bounding-sphere test take as they take a cylinder, and its pieces in that cylinder's
+// frame. Worked out in double precision and rounded once, as every device value is.
+#pragma once
+
+#include "kernel/kernel.h"
+#include "scene/scene.h"
+
+namespace cylcast {
+
+// Steeper sides than this are rounded off (shape_setup.cpp says why and how).
+inline constexpr double kMaxSideSlope = 1e3;
+
+// Fills `bounds`'s base, axis, height and radius with the bounding cylinder.
+kernel::SegmentShape device_shape(const CylinderDesc &c, kernel::Cylinder &bounds);
+
+// Today's cylinder as a shape, which the kernel then tests to the same bits.
+kernel::SegmentShape cylinder_shape(const kernel::Cylinder &c);
+
+}  // namespace cylcast

@@ -47,7 +47,7 @@ kernel::SegmentShape cylinder_shape(const kernel::Cylinder &c) {
     return s;
 }
 
-kernel::SegmentShape device_shape(const CylinderDesc &c, kernel::Cylinder &bounds) {
+ShapeFrame shape_frame(const CylinderDesc &c) {
     glm::dvec3 base(c.base);
     const glm::dvec3 span = glm::dvec3(c.top) - base;
     double h = glm::length(span);
@@ -65,23 +65,44 @@ kernel::SegmentShape device_shape(const CylinderDesc &c, kernel::Cylinder &bound
     double lo = side.none ? HUGE_VAL : side.lo, hi = side.none ? -HUGE_VAL : side.hi;
     if (ball0 > 0) lo = std::min(lo, -ball0), hi = std::max(hi, ball0);
     if (ball1 > 0) lo = std::min(lo, h - ball1), hi = std::max(hi, h + ball1);
-    bounds.base = glm::vec3(base + axis * lo);
-    bounds.axis = glm::vec3(axis);
-    bounds.height = float(hi - lo);
-    bounds.radius = float(std::max(r0, r1));
+    ShapeFrame f{};
+    f.bounds.base = base + axis * lo;
+    f.bounds.axis = axis;
+    f.bounds.height = hi - lo;
+    f.bounds.radius = std::max(r0, r1);
+    f.bounds.capped = c.ends.base != End::open && c.ends.top != End::open;
 
     // In that frame a base ball's centre is at alpha = its radius and a top ball's at
     // height - its radius (kernel/shapes.h): lo is -ball0 wherever there is one.
-    kernel::SegmentShape s{};
-    s.slope = float(side.slope);
-    s.side_radius = float(side.radius + side.slope * lo);
-    s.side_lo = float(side.lo - lo);
-    s.side_hi = float(side.hi - lo);
-    s.base_ball = float(ball0);
-    s.top_ball = float(ball1);
+    reference::ShapeParts &s = f.parts;
+    s.slope = side.slope;
+    s.side_radius = side.radius + side.slope * lo;
+    s.side_lo = side.lo - lo;
+    s.side_hi = side.hi - lo;
+    s.base_ball = ball0;
+    s.top_ball = ball1;
+    s.ends = 0;
     if (side.none) s.ends |= kernel::SHAPE_NO_SIDE;
     if (c.ends.base == End::open) s.ends |= kernel::SHAPE_BASE_OPEN;
     if (c.ends.top == End::open) s.ends |= kernel::SHAPE_TOP_OPEN;
+    return f;
+}
+
+kernel::SegmentShape device_shape(const CylinderDesc &c, kernel::Cylinder &bounds) {
+    const ShapeFrame f = shape_frame(c);
+    bounds.base = glm::vec3(f.bounds.base);
+    bounds.axis = glm::vec3(f.bounds.axis);
+    bounds.height = float(f.bounds.height);
+    bounds.radius = float(f.bounds.radius);
+    const reference::ShapeParts &p = f.parts;
+    kernel::SegmentShape s{};
+    s.slope = float(p.slope);
+    s.side_radius = float(p.side_radius);
+    s.side_lo = float(p.side_lo);
+    s.side_hi = float(p.side_hi);
+    s.base_ball = float(p.base_ball);
+    s.top_ball = float(p.top_ball);
+    s.ends = p.ends;
     return s;
 }
 

@@ -12,7 +12,15 @@ namespace cylcast {
 // Steeper sides than this are rounded off (shape_setup.cpp says why and how).
 inline constexpr double kMaxSideSlope = 1e3;
 
-// Fills `bounds`'s base, axis, height and radius with the bounding cylinder.
+// The shape in double precision: its bounding cylinder and its pieces, the reference
+// the kernel tests measure the float ones against.
+struct ShapeFrame {
+    reference::CylinderShape bounds;
+    reference::ShapeParts parts;
+};
+ShapeFrame shape_frame(const CylinderDesc &c);
+
+// The same rounded: fills `bounds`'s base, axis, height and radius.
 kernel::SegmentShape device_shape(const CylinderDesc &c, kernel::Cylinder &bounds);
 
 // Today's cylinder as a shape, which the kernel then tests to the same bits.

@@ -242,7 +242,7 @@ struct Rendered {
 };
 
 Rendered render_tubes(const std::string &tubes) {
-    const Scene scene = parse_scene(R"({"camera": {"eye": [0, 0, 14], "target": [0, 0, 0]}, "image": {"width": 72, "height": 56},
+    const Scene scene = parse_scene(R"({"camera": {"eye": [0, 0, 14], "target": [0, 0, 0]}, "image": {"width": 160, "height": 120},
                                         "lights": [{"direction": [-1, -1, -1]}], "cylinders": [], "tubes": )" + tubes + "}",
                                     "tubes.json");
     Rendered r{CpuRenderer(2).render(prepare_scene(scene)), {0}};
@@ -293,7 +293,7 @@ TEST(Outline, TwoTubesCrossingDrawALine) {
     const Rendered r = render_tubes(R"([{"points": )" + across + R"(, "radius": 0.8}, {"points": )" + up +
                                     R"(, "radius": 0.8}])");
     const Frame out = outline_frame(r.frame, {.width = 1, .color = kInk, .objects = r.objects});
-    EXPECT_GT(inner_lines(r.frame, out), 4u);
+    EXPECT_GT(inner_lines(r.frame, out), 10u);
 }
 
 TEST(Outline, AHelixCrossingItselfDrawsALine) {
@@ -301,9 +301,9 @@ TEST(Outline, AHelixCrossingItselfDrawsALine) {
         const float t = float(k) * 4 * 3.14159265f / 60;
         return glm::vec3(3 * std::cos(t), -4 + 8 * float(k) / 60, 3 * std::sin(t));
     });
-    const Rendered r = render_tubes(R"([{"points": )" + helix + R"(, "radius": 0.4}])");
+    const Rendered r = render_tubes(R"([{"points": )" + helix + R"(, "radius": 0.5}])");
     const Frame out = outline_frame(r.frame, {.width = 1, .color = kInk, .objects = r.objects});
-    EXPECT_GT(inner_lines(r.frame, out), 4u);
+    EXPECT_GT(inner_lines(r.frame, out), 10u);
     for (std::uint32_t id = 1; id < r.objects.size(); ++id) EXPECT_EQ(r.objects[id], 1u);
 }
 

@@ -827,6 +827,23 @@ TEST_F(Cli, ConvertThenRenderIsTheSameImage) {
     }
 }
 
+// A scene's tubes are written as their pieces, which render every AOV and outline as
+// the tubes do; the object AOV gives the whole helix one value.
+TEST_F(Cli, TubesConvertToPiecesThatRenderTheSameBytes) {
+    const std::string tubes = (kSource / "scenes" / "tubes.json").string() + " --width 96 --height 72";
+    Outcome c = run("convert " + tubes + " -o " + path("pieces.json"));
+    ASSERT_EQ(c.code, 0) << c.err;
+    EXPECT_EQ(slurp(path("pieces.json")).find("\"tubes\""), std::string::npos);
+    for (const char *flags : {"", " --aov object", " --aov id", " --outline 1.5"}) {
+        Outcome direct = run("render " + tubes + " -o " + path("direct.png") + flags);
+        Outcome via = run("render " + path("pieces.json") + " -o " + path("via.png") + flags);
+        ASSERT_EQ(direct.code, 0) << direct.err;
+        ASSERT_EQ(via.code, 0) << via.err;
+        EXPECT_EQ(slurp(path("direct.png")), slurp(path("via.png"))) << flags;
+    }
+    EXPECT_NE(slurp(path("direct.png")), "");
+}
+
 TEST_F(Cli, SceneDefaultsReplaceTheImportSettings) {
     const std::string swc = (kSource / "scenes" / "neuron.swc").string();
     write("defaults.json", R"({"image": {"width": 50, "height": 20, "spp": 1}, "background": [0, 0, 0]})");

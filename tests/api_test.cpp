@@ -272,6 +272,11 @@ TEST(Api, BadTubeArraysAreNamedWithRowAndValue) {
     t = {};
     t.radius.pop_back();
     EXPECT_EQ(tube_message(t), "test: tubes.radius must have a row for each of the 6 points, got 5");
+    const TwoTubes held;
+    api::TubeArrays capped = held.arrays();
+    capped.last_cap = api::End(7);
+    EXPECT_THROW_WITH(api::Scene::from_arrays({}, capped),
+                      "scene: tubes' caps must be End::flat, End::round or End::none, got 7");
 }
 
 TEST(Api, ConesAndEndsFromArraysAreTheSceneFilesRadiiAndCaps) {

@@ -220,6 +220,10 @@ void append_tubes(const TubeArrays &arrays, const std::string &source, LargeVect
     offsets.offset(0, 0, 0, "must be 0");
     offsets.offset(tubes, m, m, "must be " + std::to_string(m) + ", the number of points");
     const bool per_tube = !arrays.color.empty() && color.rows() == tubes && tubes != m;
+    for (const End cap : {arrays.first_cap, arrays.last_cap})
+        if (int(cap) < 0 || int(cap) > int(End::none))
+            throw InputError(source + ": tubes' caps must be End::flat, End::round or End::none, got " +
+                             std::to_string(int(cap)));
     const Ends caps{cylcast::End(arrays.first_cap), cylcast::End(arrays.last_cap)};
     const glm::vec3 grey = CylinderDesc().color;
     std::size_t first = 0;

@@ -116,9 +116,9 @@ class Tubes:
     """Tubes through points, as a ragged array: Tubes(points, offsets, radius, color=None, caps="round")
 
     points: M x 3, every tube's points one after the other; offsets: T + 1 integers,
-    tube t running through points[offsets[t]:offsets[t + 1]] (nibabel's streamlines
-    are `Tubes(s.get_data(), np.append(s._offsets, len(s.get_data())), r)`; from lengths,
-    `np.concatenate([[0], np.cumsum(lengths)])`); radius: M values, one a point, or one
+    tube t running through points[offsets[t]:offsets[t + 1]] (from the lengths of a
+    ragged array, such as nibabel's streamlines, `np.concatenate([[0],
+    np.cumsum(lengths)])`); radius: M values, one a point, or one
     for all; color: M x 3 (one a point), T x 3 (one a tube) or one colour for all;
     caps: "round", "flat" or "none", or a pair for every tube's (first, last) end.
 

@@ -3,6 +3,7 @@
 //
 //   build/cylcast_bench                 # N = 1, 100, 10^4, 10^6 at 1920x1080, 1 spp
 //   build/cylcast_bench --counts 1,256 --width 640 --height 360
+//   build/cylcast_bench --tubes 1000000 # streamlines drawn flat, with round joints, as cones
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -39,6 +40,46 @@ Scene random_scene(int count, int width, int height) {
         c.color = {0.5f + 0.4f * u(rng), 0.5f + 0.4f * u(rng), 0.5f + 0.4f * u(rng)};
         c.ends = i % 4 != 0 ? kCapped : kOpen;
         s.cylinders.push_back(c);
+    }
+    return s;
+}
+
+// How the streamlines of --tubes are drawn: today's flat-capped cylinders; one radius
+// with every end round, so each joint is a ball the two pieces share; and cones whose
+// radius changes from point to point, also with round joints.
+enum class TubeDrawing { flat, round, cone };
+const char *const kTubeDrawings[] = {"flat", "round", "cone"};
+
+// bench/peers.py's streamlines: lines of 100 steps of 0.25 that turn a little at
+// every step and bounce off the walls of a 32 x 18 x 18 box, coloured by direction,
+// with a radius that covers the picture about 1.5 times over.
+Scene streamline_scene(int count, int width, int height, TubeDrawing drawing) {
+    Scene s;
+    s.image = {width, height, 1};
+    s.camera.eye = {0, 0, 34};
+    s.camera.fov_degrees = 40;
+    s.lights = {{{-1, -2, -1.5f}, {1, 1, 1}}};
+    const glm::vec3 half(16, 9, 9);
+    const float step = 0.25f, radius = float(1.5 * 32 * 18 / (count * step * 3.14159265 / 2));
+    std::mt19937 rng(2026);
+    std::uniform_real_distribution<float> u(-1, 1);
+    auto unit_vector = [&] { return glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-6f)); };
+    auto radius_at = [&](int point) { return drawing == TubeDrawing::cone ? radius * (1 + 0.3f * std::sin(0.4f * float(point))) : radius; };
+    while (int(s.cylinders.size()) < count) {
+        glm::vec3 p(u(rng) * half.x, u(rng) * half.y, u(rng) * half.z), d = unit_vector();
+        const std::uint32_t object = std::uint32_t(s.cylinders.size() / 100);
+        for (int k = 0; k < 100 && int(s.cylinders.size()) < count; ++k) {
+            d = glm::normalize(d + 0.35f * unit_vector());
+            glm::vec3 q = p + step * d;
+            for (int a = 0; a < 3; ++a) {
+                if (std::abs(q[a]) > half[a]) d[a] = -d[a], q[a] = p[a] + step * d[a];
+            }
+            CylinderDesc c;
+            c.base = p, c.top = q, c.radius = radius_at(k), c.color = glm::vec3(0.15f) + 0.8f * glm::abs(d);
+            if (drawing != TubeDrawing::flat) c.top_radius = radius_at(k + 1), c.ends = {End::round, End::round}, c.object = object;
+            if (p != q) s.cylinders.push_back(c);
+            p = q;
+        }
     }
     return s;
 }
@@ -98,6 +139,34 @@ void print_occlusion_rows(int n, int rays, DeviceScene &scene, VulkanRenderer &v
     scene.frame.occlusion_rays = 0;
 }
 
+// The streamlines drawn each way on both backends: what round joints and cones cost
+// over flat cylinders, trace against trace.
+void print_tube_rows(int n, int width, int height, CpuRenderer &cpu) {
+    std::printf("\n--tubes: %d streamline segments at %dx%d, 1 spp, shadows; 'x' is the trace over flat's\n", n, width,
+                height);
+    std::printf("%-7s %-8s %9s %10s %10s   %s\n", "drawing", "backend", "build ms", "total ms", "trace ms", "");
+    double flat_vulkan = 0, flat_cpu = 0;
+    for (TubeDrawing drawing : {TubeDrawing::flat, TubeDrawing::round, TubeDrawing::cone}) {
+        Stopwatch watch;
+        DeviceScene scene = prepare_scene(streamline_scene(n, width, height, drawing));
+        const double build_ms = watch.milliseconds();
+        watch.restart();
+        VulkanRenderer vulkan{VulkanOptions{}};
+        Frame gpu = vulkan.render(scene);
+        const double vulkan_total = watch.milliseconds(), vulkan_trace = vulkan.timings().trace;
+        watch.restart();
+        Frame reference = cpu.render(scene);
+        const double cpu_ms = watch.milliseconds();
+        const bool same = std::memcmp(gpu.pixels.data(), reference.pixels.data(),
+                                      gpu.pixels.size() * sizeof(kernel::PixelOut)) == 0;
+        if (drawing == TubeDrawing::flat) flat_vulkan = vulkan_trace, flat_cpu = cpu_ms;
+        const char *name = kTubeDrawings[int(drawing)];
+        std::printf("%-7s %-8s %9.1f %10.1f %10.1f   %.2fx, %s\n", name, "vulkan", build_ms, vulkan_total, vulkan_trace,
+                    vulkan_trace / flat_vulkan, same ? "identical" : "DIFFERENT");
+        std::printf("%-7s %-8s %9.1f %10.1f %10.1f   %.2fx\n", name, "cpu", build_ms, cpu_ms, cpu_ms, cpu_ms / flat_cpu);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -113,6 +182,10 @@ int main(int argc, char **argv) {
     app.add_option("--width", width)->check(CLI::Range(1, 16384));
     app.add_option("--height", height)->check(CLI::Range(1, 16384));
     app.add_option("--threads", threads, "CPU backend threads (default: all)");
+    int tubes = 0;
+    app.add_option("--tubes", tubes, "Only the streamline table: this many segments drawn flat, with round joints "
+                   "and as cones, on both backends")
+        ->check(CLI::Range(1, int(kMaxCylinders)));
     CLI11_PARSE(app, argc, argv);
     std::setvbuf(stdout, nullptr, _IOLBF, 0);  // rows appear as they are measured, also into a file
 
@@ -128,6 +201,10 @@ int main(int argc, char **argv) {
             std::printf("+ao%d rows: the same scene with %d ambient occlusion rays a hit pixel (counted in Mrays/s), "
                         "reach %.1f%% of the bounding radius; 'x' is their trace time over the plain row's\n",
                         occlusion, occlusion, 100 * kAutomaticOcclusionShare);
+        }
+        if (tubes > 0) {
+            print_tube_rows(tubes, width, height, cpu);
+            return 0;
         }
         std::printf("\n");
         std::printf("%8s  %-11s %9s %10s %10s %9s   %s\n", "N", "backend", "build ms", "total ms", "trace ms", "Mrays/s",

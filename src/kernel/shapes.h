@@ -29,6 +29,7 @@ const uint SHAPE_BASE_OPEN = 1u;  // no disc closes the side at side_lo
 const uint SHAPE_TOP_OPEN = 2u;   // nor at side_hi
 const uint SHAPE_NO_SIDE = 4u;    // balls alone: a sphere, or a ball that holds the other
 const uint SHAPE_CYLINDER = 8u;   // today's cylinder (CylinderDesc::plain), which keeps its shadow rule
+const uint SHAPE_HULL = 16u;      // both ends round: the balls lie inside the side's cone
 
 // Where the ray is inside the solid cone: (t u + v)^2 <= rho(t)^2 with rho(t) =
 // e + g t, e the cone's radius at the origin's alpha and g = slope D.n, on the nappe
@@ -156,19 +157,46 @@ INLINE Span union_span(IN(Span) a, IN(Span) b) {
     return s;
 }
 
-INLINE Span shape_span(IN(Ray) ray, IN(CylinderShape) cyl, IN(ShapeParts) shape, IN(AxisFrame) f) {
+INLINE Span end_ball(IN(Ray) ray, IN(CylinderShape) cyl, IN(ShapeParts) shape, IN(AxisFrame) f, bool base) {
+    real r = base ? shape.base_ball : shape.top_ball;
+    real at = base ? r : cyl.height - r;
+    return ball_span(ray, f, cyl.axis, at, r, base ? PART_BASE_BALL : PART_TOP_BALL);
+}
+
+// The union of the pieces along the ray, or of as many as decide its bounds. Where
+// the balls lie inside the side's cone (SHAPE_HULL), a ray that misses the cone misses
+// the shape, and a ball can move a bound of the side's span only where that bound is
+// on the plane of the ball's end: only there is the ray inside the cone beyond the
+// side. A bound on the side itself is final, and so is the entry, when it lies on the
+// side beyond tmin, for a ray that needs no exit: the other ball is then not tested
+// either. Both backends run this one text, so what is skipped is skipped on both.
+INLINE Span shape_span(IN(Ray) ray, IN(CylinderShape) cyl, IN(ShapeParts) shape, IN(AxisFrame) f, real tmin,
+                       bool exit_needed) {
+    bool hull = (shape.ends & SHAPE_HULL) != 0u;
     Span s = empty_span();
+    Span lateral = empty_span();
+    Span slab = empty_span();
     if ((shape.ends & SHAPE_NO_SIDE) == 0u) {
-        Span lateral = cone_span(f, shape.side_radius, shape.slope);
-        if (lateral.hit) {
-            s = solid_span(lateral, slab_between(f, shape.side_lo, shape.side_hi));
-        }
+        lateral = cone_span(f, shape.side_radius, shape.slope);
     }
-    if (shape.base_ball > real(0)) {
-        s = union_span(s, ball_span(ray, f, cyl.axis, shape.base_ball, shape.base_ball, PART_BASE_BALL));
+    // Most rays miss the cone: they need not pay for the slab's divisions.
+    if (lateral.hit) {
+        slab = slab_between(f, shape.side_lo, shape.side_hi);
+        s = solid_span(lateral, slab);
     }
-    if (shape.top_ball > real(0)) {
-        s = union_span(s, ball_span(ray, f, cyl.axis, cyl.height - shape.top_ball, shape.top_ball, PART_TOP_BALL));
+    if (hull && !lateral.hit) {
+        return s;
+    }
+    bool entry_final = s.hit && s.lo_part == PART_SIDE && s.lo > tmin && !exit_needed;
+    // Across the axis beyond a plane (no slab), the side's bounds name no end.
+    bool anywhere = !hull || !slab.hit;
+    bool base = anywhere || s.lo_part == PART_BOTTOM || (!entry_final && s.hi_part == PART_BOTTOM);
+    bool top = anywhere || s.lo_part == PART_TOP || (!entry_final && s.hi_part == PART_TOP);
+    if (base && shape.base_ball > real(0)) {
+        s = union_span(s, end_ball(ray, cyl, shape, f, true));
+    }
+    if (top && shape.top_ball > real(0)) {
+        s = union_span(s, end_ball(ray, cyl, shape, f, false));
     }
     return s;
 }
@@ -244,8 +272,9 @@ INLINE bool hit_shape(IN(Ray) ray, IN(CylinderShape) cyl, IN(ShapeParts) shape, 
         return false;
     }
     AxisFrame f = axis_frame(ray, cyl);
-    Span s = shape_span(ray, cyl, shape, f);
     bool entered_only = !nearest && is_closed(shape) && (shape.ends & SHAPE_CYLINDER) == 0u;
+    // An open shape's crossing may be its exit: a ray that enters through the open end.
+    Span s = shape_span(ray, cyl, shape, f, real(0), !entered_only && !is_closed(shape));
     if (entered_only) {
         return s.hit && s.lo > real(0) && s.lo < tmax;
     }
@@ -272,6 +301,6 @@ INLINE bool shape_blocks_itself(IN(CylinderShape) cyl, IN(ShapeParts) shape, vec
     ray.origin = p;
     ray.dir = to_light;
     AxisFrame f = axis_frame(ray, cyl);
-    Span s = shape_span(ray, cyl, shape, f);
+    Span s = shape_span(ray, cyl, shape, f, real(0), true);
     return s.hit && on_surface(shape, s.hi_part);
 }

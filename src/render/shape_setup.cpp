@@ -83,6 +83,7 @@ ShapeFrame shape_frame(const CylinderDesc &c) {
     s.top_ball = ball1;
     s.ends = 0;
     if (side.none) s.ends |= kernel::SHAPE_NO_SIDE;
+    else if (c.ends.round()) s.ends |= kernel::SHAPE_HULL;
     if (c.ends.base == End::open) s.ends |= kernel::SHAPE_BASE_OPEN;
     if (c.ends.top == End::open) s.ends |= kernel::SHAPE_TOP_OPEN;
     return f;

@@ -47,12 +47,19 @@ namespace {
 bool finite(const glm::vec3 &v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // What the kernel takes for granted in every scene the loader accepts: finite rays, and
-// unit axes of positive height. A scene that breaks it is a finding too.
+// unit axes of positive height, and shapes of finite pieces. A scene that breaks it is a
+// finding too.
 bool usable(const cylcast::DeviceScene &device) {
     const cylcast::kernel::CameraRays &camera = device.frame.camera;
     if (!finite(camera.origin) || !finite(camera.origin_step_x) || !finite(camera.origin_step_y) || !finite(camera.corner) || !finite(camera.step_x) || !finite(camera.step_y)) return false;
     for (const cylcast::kernel::Cylinder &cylinder : device.cylinders)
         if (!finite(cylinder.axis) || !(cylinder.height > 0) || !std::isfinite(cylinder.height)) return false;
+    for (const cylcast::kernel::SegmentShape &s : device.shapes) {
+        const float values[] = {s.slope, s.side_radius, s.side_lo, s.side_hi, s.base_ball, s.top_ball};
+        for (float v : values)
+            if (!std::isfinite(v)) return false;
+        if (s.base_ball < 0 || s.top_ball < 0 || !(s.side_lo <= s.side_hi)) return false;
+    }
     for (const cylcast::kernel::Light &light : device.lights)
         if (!finite(light.to_light)) return false;
     return true;

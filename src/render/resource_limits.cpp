@@ -10,6 +10,9 @@
 #include "util/error.h"
 #include "util/huge_pages.h"
 
+static_assert(cylcast::kDeviceBytesPerCylinder == sizeof(cylcast::kernel::Cylinder) &&
+              cylcast::kShapeBytesPerCylinder == sizeof(cylcast::kernel::SegmentShape));
+
 namespace cylcast {
 namespace {
 
@@ -96,7 +99,7 @@ MemoryEstimate estimate_memory(std::uint64_t n, const ImageDesc &image, const Re
     const std::uint64_t pixels = std::uint64_t(image.width) * std::uint64_t(image.height);
     const std::uint64_t vulkan = shape.vulkan ? kVulkanBytes : 0;
     const std::uint64_t scene_bytes = pages(n * kSceneBytesPerCylinder);
-    const std::uint64_t device = pages(n * kDeviceBytesPerCylinder);
+    const std::uint64_t device = pages(n * (kDeviceBytesPerCylinder + (shape.shapes ? kShapeBytesPerCylinder : 0)));
     const std::uint64_t node_count = shape.bvh_nodes != 0 ? shape.bvh_nodes : 2 * n;
     const std::uint64_t nodes = pages(node_count * kBvhNodeBytes);
     const std::uint64_t wide = !shape.wide_layout ? 0

@@ -93,6 +93,8 @@ RenderShape shape_of(const api::RenderOptions &options, const api::RenderRequest
             .wide_layout = options.backend != api::Backend::vulkan,
             .text_bytes = data.report.text_bytes,
             .chunked = data.report.chunked,
+            .shapes = std::any_of(data.scene.cylinders.begin(), data.scene.cylinders.end(),
+                                  [](const CylinderDesc &c) { return !c.plain(); }),
             .threads = thread_count(options.threads)};
 }
 

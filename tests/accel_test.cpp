@@ -200,6 +200,47 @@ void expect_plain_loop_on_every_pixel(const Scene &s) {
     EXPECT_GT(hits, 0u);
 }
 
+// Shapes in a BVH: each walk finds the nearest hit that every shape tested in file
+// order finds (the least t, the lower index on a tie), so no box of a bounding
+// cylinder loses a ball or a cone a ray meets.
+TEST(Bvh, RandomShapesGiveThePlainLoopsHits) {
+    DeviceScene scene = prepare_scene(test::random_shapes_scene(2000, 100, 64, 48, 31));
+    ASSERT_EQ(scene.shapes.size(), scene.cylinders.size());
+    expect_well_formed(scene);
+    std::vector<std::size_t> at(scene.cylinders.size());
+    for (std::size_t i = 0; i < scene.cylinders.size(); ++i) at[k::cylinder_index(scene.cylinders[i])] = i;
+    const Frame frame = CpuRenderer(2).render(scene);
+    const k::SceneData binary = scene.data(true);
+    k::TraversalStack stack;
+    std::size_t wide_differing = 0, binary_differing = 0, hits = 0;
+    for (unsigned y = 0; y < frame.height; ++y) {
+        for (unsigned x = 0; x < frame.width; ++x) {
+            const k::Ray ray = k::sample_ray(scene.frame, x, y, 0);
+            float best_t = k::UNBOUNDED;
+            std::uint32_t best_id = 0;
+            for (std::size_t index = 0; index < at.size(); ++index) {
+                const std::size_t i = at[index];
+                k::Hit hit;
+                if (k::hit_shape(ray, k::shape_of(scene.cylinders[i]), k::parts_of(scene.shapes[i]), best_t, true, hit)) {
+                    best_t = hit.t;
+                    best_id = std::uint32_t(index) + 1;
+                }
+            }
+            k::PixelOut walked{};
+            k::trace_pixel(binary, stack, scene.frame, x, y, walked);
+            const k::PixelOut &wide = frame.pixels[y * frame.width + x];
+            const float depth = best_id != 0 ? best_t : k::uintBitsToFloat(k::NO_HIT_DEPTH_BITS);
+            wide_differing += wide.id != best_id || std::memcmp(&wide.depth, &depth, sizeof depth) != 0;
+            binary_differing += walked.id != best_id || std::memcmp(&walked.depth, &depth, sizeof depth) != 0;
+            binary_differing += std::memcmp(&walked, &wide, sizeof walked) != 0;
+            hits += best_id != 0;
+        }
+    }
+    EXPECT_EQ(wide_differing, 0u);
+    EXPECT_EQ(binary_differing, 0u);
+    EXPECT_GT(hits, 400u);
+}
+
 TEST(Bvh, RandomScenesWithTubes) {
     expect_plain_loop_on_every_pixel(test::random_scene(3000, 100, 64, 48, 21));
     expect_plain_loop_on_every_pixel(test::random_scene(200, 50, 64, 48, 22, 3));

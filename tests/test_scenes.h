@@ -50,4 +50,21 @@ inline Scene random_scene(int count, int front, int width, int height, unsigned 
     return s;
 }
 
+// random_scene's cylinders made every shape in turn: round ends, cones to a point or
+// not, spheres, one round and one flat or open end, and today's cylinders between.
+inline Scene random_shapes_scene(int count, int front, int width, int height, unsigned seed) {
+    Scene s = random_scene(count, front, width, height, seed);
+    std::mt19937 rng(seed + 1);
+    std::uniform_real_distribution<float> u(0, 1);
+    const Ends kinds[] = {{End::round, End::round}, kCapped, {End::round, End::flat}, {End::open, End::round},
+                          kOpen, {End::flat, End::open}};
+    for (std::size_t i = 0; i < s.cylinders.size(); ++i) {
+        CylinderDesc &c = s.cylinders[i];
+        c.ends = kinds[i % 6];
+        if (i % 3 == 1) c.top_radius = i % 9 == 1 ? 0.0f : c.radius * (0.2f + 2 * u(rng));
+        if (i % 11 == 0) c.top = c.base, c.ends = {End::round, End::round}, c.top_radius = -1;
+    }
+    return s;
+}
+
 }  // namespace cylcast::test

@@ -91,6 +91,13 @@ TEST(VulkanRenderer, RandomSceneWithShadowsAndTubes) {
     EXPECT_GT(std::count_if(f.pixels.begin(), f.pixels.end(), [](auto &p) { return p.id != 0; }), 300);
 }
 
+TEST(VulkanRenderer, RandomShapesWithShadowsAndOcclusion) {
+    Scene s = test::random_shapes_scene(500, 50, 80, 60, 13);
+    s.occlusion.samples = 3;
+    Frame f = expect_identical(s);
+    EXPECT_GT(std::count_if(f.pixels.begin(), f.pixels.end(), [](auto &p) { return p.id != 0; }), 300);
+}
+
 TEST(VulkanRenderer, Multisampling) {
     Scene s = test::random_scene(200, 20, 40, 30, 12);
     s.image.spp = 6;  // six colour samples, plus the centre ray for the AOVs

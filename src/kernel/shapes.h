@@ -119,7 +119,8 @@ INLINE Span ball_span(IN(Ray) ray, IN(AxisFrame) f, vec3 axis, real at, real r, 
     if (a < TINY) {
         return empty_span();  // no direction: only a query of nothing asks this
     }
-    real t_closest = -b / a;
+    real inverse_a = real(1) / a;
+    real t_closest = -b * inverse_a;
     real l = norm(v + ray.dir * t_closest);
     real disc = a * (r - l) * (r + l);
     if (disc < real(0)) {
@@ -132,7 +133,7 @@ INLINE Span ball_span(IN(Ray) ray, IN(AxisFrame) f, vec3 axis, real at, real r, 
         s.hi = t_closest;
         return s;
     }
-    real t0 = q / a;
+    real t0 = q * inverse_a;
     real t1 = abs(c) * TINY < abs(q) ? c / q : ((c < real(0)) == (q < real(0)) ? UNBOUNDED : -UNBOUNDED);
     s.lo = min(t0, t1);
     s.hi = max(t0, t1);
@@ -224,35 +225,30 @@ INLINE bool shape_crossing(IN(Span) s, IN(ShapeParts) shape, real tmin, real tma
     return s.hit && t > tmin && t < tmax && on_surface(shape, part);
 }
 
-INLINE vec3 ball_normal(IN(AxisFrame) f, vec3 axis, real at, real t) {
-    vec3 v = from_ball_centre(f, axis, at, t);
-    real len = norm(v);
-    return len > real(0) ? v / len : axis;
-}
-
 // A disc at an end with a ball lies inside the ball: rounding alone lets the ray meet
-// it first, near the rim, where the ball's normal is the surface's.
+// it first, near the rim, where the ball's normal is the surface's. The side's outward
+// normal is the gradient of across^2 - rho^2, across - rho slope n: no square root
+// beyond the one that makes it unit, and for a cylinder every operation is
+// outward_normal's. One vector for every part, made unit once: lavapipe runs every
+// part's code for every lane.
 INLINE vec3 shape_normal(IN(CylinderShape) cyl, IN(ShapeParts) shape, IN(AxisFrame) f, real t, int part) {
     bool base_ball = part == PART_BASE_BALL || (part == PART_BOTTOM && shape.base_ball > real(0));
     bool top_ball = part == PART_TOP_BALL || (part == PART_TOP && shape.top_ball > real(0));
-    if (base_ball) {
-        return ball_normal(f, cyl.axis, shape.base_ball, t);
-    }
-    if (top_ball) {
-        return ball_normal(f, cyl.axis, cyl.height - shape.top_ball, t);
-    }
-    if (part == PART_TOP) {
-        return cyl.axis;
-    }
-    if (part == PART_BOTTOM) {
-        return -cyl.axis;
-    }
-    // The side: across the axis, tilted against it by the slope.
+    bool ball = base_ball || top_ball;
+    real at = base_ball ? shape.base_ball : cyl.height - shape.top_ball;
     vec3 radial = f.xp + f.dp * t;
-    real len = norm(radial);
-    vec3 v = shape.slope != real(0) ? radial - cyl.axis * (shape.slope * len) : radial;
-    real v_len = shape.slope != real(0) ? norm(v) : len;
-    return v_len > real(0) ? v / v_len : cyl.axis;
+    real rho = shape.side_radius + shape.slope * (f.xn + f.dn * t);
+    vec3 side = shape.slope != real(0) ? radial - cyl.axis * (shape.slope * rho) : radial;
+    vec3 v = ball ? from_ball_centre(f, cyl.axis, at, t) : side;
+    real len = norm(v);
+    vec3 n = len > real(0) ? v / len : cyl.axis;
+    if (!ball && part == PART_TOP) {
+        n = cyl.axis;
+    }
+    if (!ball && part == PART_BOTTOM) {
+        n = -cyl.axis;
+    }
+    return n;
 }
 
 // A shape against a camera ray (`nearest`: the nearest surface point with

@@ -27,6 +27,7 @@ namespace fs = std::filesystem;
 using namespace std::string_literals;
 
 const fs::path kData = fs::path(CYLCAST_SOURCE_DIR) / "tests" / "data";
+constexpr cylcast::Ends kRoundEnds{End::round, End::round};
 
 struct TestAtom {
     std::string name;  // as PDB writes it, 4 characters: " CA ", "FE  "
@@ -157,10 +158,14 @@ TEST(ParseMolecule, WaterIsTwoBondsOfFourHalves) {
     expect_half(1, h1, m1, white);
     expect_half(2, o, m2, red);
     expect_half(3, h2, m2, white);
+    // Licorice: round at both ends, and one molecule is one object.
     for (int i = 0; i < 4; ++i) {
         EXPECT_EQ(c[i].radius, 0.15f);
-        EXPECT_EQ(c[i].ends, kCapped);
+        EXPECT_EQ(c[i].top_radius, -1.0f);
+        EXPECT_EQ(c[i].ends, kRoundEnds);
+        EXPECT_EQ(c[i].object, 0u);
     }
+    EXPECT_TRUE(stats.warnings.empty());
     EXPECT_TRUE(from_pdb(pdb(water), {.waters = false}).cylinders.empty());
     MoleculeOptions thick;
     thick.bond_radius = 0.4f;
@@ -206,10 +211,182 @@ TEST(ParseMolecule, EthanolHasItsEightBondsInPdbAndMmcif) {
     EXPECT_EQ(heavy.cylinders.size(), 4u);
 }
 
+// Each style draws ethanol's 8 bonds as 16 halves in the same places and colours.
+TEST(ParseMolecule, StylesDrawTheSameBondsTheirOwnWay) {
+    const Scene licorice = load_molecule(kData / "ethanol.pdb", {});
+    MoleculeStats stats;
+    const Scene sticks = load_molecule(kData / "ethanol.pdb", {.style = MoleculeStyle::sticks}, &stats);
+    const Scene balls = load_molecule(kData / "ethanol.pdb", {.style = MoleculeStyle::ball_and_stick});
+    ASSERT_EQ(licorice.cylinders.size(), 16u);
+    ASSERT_EQ(sticks.cylinders.size(), 16u);
+    ASSERT_EQ(balls.cylinders.size(), 16u + 9u);  // a ball at each of the 9 atoms, after the bonds
+    EXPECT_EQ(stats.bonds, 8u);
+    EXPECT_TRUE(stats.warnings.empty());
+    const float thin = 0.15f * kThinStickScale;
+    for (std::size_t i = 0; i < 16; ++i) {
+        const CylinderDesc &l = licorice.cylinders[i], &s = sticks.cylinders[i], &b = balls.cylinders[i];
+        for (const CylinderDesc *c : {&s, &b}) {
+            EXPECT_EQ(c->base, l.base) << i;
+            EXPECT_EQ(c->top, l.top) << i;
+            EXPECT_EQ(c->color, l.color) << i;
+            EXPECT_EQ(c->top_radius, -1.0f) << i;
+            EXPECT_EQ(c->specular, -1.0f) << i;
+        }
+        // Sticks: today's cylinders, flat-capped, each bond (its two halves) one object.
+        EXPECT_EQ(s.radius, 0.15f) << i;
+        EXPECT_EQ(s.ends, kCapped) << i;
+        EXPECT_EQ(s.object, i / 2) << i;
+        // Licorice: round ends, the molecule one object.
+        EXPECT_EQ(l.radius, 0.15f) << i;
+        EXPECT_EQ(l.ends, kRoundEnds) << i;
+        EXPECT_EQ(l.object, 0u) << i;
+        // Ball-and-stick: thinner round-ended sticks, each bond an object.
+        EXPECT_EQ(b.radius, thin) << i;
+        EXPECT_EQ(b.ends, kRoundEnds) << i;
+        EXPECT_EQ(b.object, i / 2) << i;
+    }
+    EXPECT_FLOAT_EQ(thin, 0.1f);
+    // The balls: atoms in file order, C C O H..., a quarter of gemmi's van der Waals radii.
+    const float vdw[9] = {1.70f, 1.70f, 1.52f, 1.20f, 1.20f, 1.20f, 1.20f, 1.20f, 1.20f};
+    const int element[9] = {6, 6, 8, 1, 1, 1, 1, 1, 1};
+    for (std::size_t k = 0; k < 9; ++k) {
+        const CylinderDesc &ball = balls.cylinders[16 + k];
+        EXPECT_EQ(ball.base, ball.top) << k;
+        EXPECT_EQ(ball.radius, kBallScale * vdw[k]) << k;
+        EXPECT_EQ(ball.top_radius, -1.0f) << k;
+        EXPECT_EQ(ball.ends, kRoundEnds) << k;
+        EXPECT_EQ(ball.object, kOwnObject) << k;
+        EXPECT_EQ(ball.color, element_color(element[k])) << k;
+    }
+    EXPECT_EQ(balls.cylinders[16].base, f(0, 0, 0));
+    EXPECT_EQ(balls.cylinders[24].base, f(2.976, 1.334, 0));
+    EXPECT_FLOAT_EQ(balls.cylinders[16].radius, 0.425f);
+}
+
+// Licorice: each set of bonded atoms is one object, numbered from 0 as first drawn.
+TEST(ParseMolecule, LicoriceMakesEachMoleculeOneObject) {
+    // Bonds in order: (0, 3), (1, 2), then (2, 3), which makes the first four atoms one
+    // molecule; then (4, 5), far from them.
+    const std::vector<TestAtom> atoms = {{" C1 ", "C", 0, 0, 0},   {" C4 ", "C", 4.5, 0, 0}, {" C3 ", "C", 3, 0, 0},
+                                         {" C2 ", "C", 1.5, 0, 0}, {" C5 ", "C", 10, 0, 0},  {" C6 ", "C", 11.5, 0, 0}};
+    MoleculeStats stats;
+    const Scene scene = from_pdb(pdb(atoms), {}, &stats);
+    ASSERT_EQ(stats.bonds, 4u);
+    const auto objects = [](const Scene &s) {
+        std::vector<std::uint32_t> out;
+        for (const CylinderDesc &c : s.cylinders) out.push_back(c.object);
+        return out;
+    };
+    EXPECT_EQ(scene.cylinders[2].base, f(4.5, 0, 0));
+    EXPECT_EQ(objects(scene), (std::vector<std::uint32_t>{0, 0, 0, 0, 0, 0, 1, 1}));
+    EXPECT_EQ(objects(from_pdb(pdb(atoms), {.style = MoleculeStyle::sticks})),
+              (std::vector<std::uint32_t>{0, 0, 1, 1, 2, 2, 3, 3}));
+}
+
+// A C-alpha atom named CA in a residue of chain `chain`, number `seq`.
+TestAtom alpha(double x, double y, int seq, char chain = 'A') {
+    TestAtom a{" CA ", "C", x, y, 0, ' ', "ALA", seq, chain, "ATOM"};
+    return a;
+}
+
+// Chains of C-alpha atoms alone: consecutive ones within 4.2 A joined, a chain one object.
+TEST(ParseMolecule, AlphaCarbonChainsBecomeATrace) {
+    std::vector<TestAtom> atoms = {alpha(0, 0, 1), alpha(3.8, 0, 2), alpha(3.8, 3.8, 3),
+                                   alpha(3.8, 8.1, 4),  // 4.3 A on: a chain break
+                                   alpha(3.8, 12.0, 5), alpha(20, 0, 1, 'B'), alpha(23.8, 0, 2, 'B')};
+    // A calcium ion named CA is no C-alpha atom.
+    atoms.push_back({"CA  ", "Ca", 23.8, 3.0, 0, ' ', "CA", 3, 'B'});
+    MoleculeStats stats;
+    const Scene scene = from_pdb(pdb(atoms), {}, &stats);
+    EXPECT_EQ(stats.bonds, 0u);
+    EXPECT_EQ(stats.trace, 4u);
+    EXPECT_EQ(stats.spheres, 0u);
+    EXPECT_TRUE(stats.warnings.empty());
+    ASSERT_EQ(scene.cylinders.size(), 4u);
+    const std::pair<glm::vec3, glm::vec3> links[4] = {{f(0, 0, 0), f(3.8, 0, 0)},
+                                                      {f(3.8, 0, 0), f(3.8, 3.8, 0)},
+                                                      {f(3.8, 8.1, 0), f(3.8, 12.0, 0)},
+                                                      {f(20, 0, 0), f(23.8, 0, 0)}};
+    const std::uint32_t objects[4] = {0, 0, 0, 1};
+    for (std::size_t i = 0; i < 4; ++i) {
+        const CylinderDesc &c = scene.cylinders[i];
+        EXPECT_EQ(c.base, links[i].first) << i;
+        EXPECT_EQ(c.top, links[i].second) << i;
+        EXPECT_EQ(c.radius, 0.15f) << i;
+        EXPECT_EQ(c.top_radius, -1.0f) << i;
+        EXPECT_EQ(c.ends, kRoundEnds) << i;
+        EXPECT_EQ(c.object, objects[i]) << i;
+        EXPECT_EQ(c.color, element_color(6)) << i;
+    }
+    // The same as mmCIF.
+    const Scene same = from_cif(cif(atoms));
+    ASSERT_EQ(same.cylinders.size(), 4u);
+    EXPECT_EQ(same.cylinders[2].top, f(3.8, 12.0, 0));
+    // Ball-and-stick: thinner links, then a ball at every atom.
+    const Scene balls = from_pdb(pdb(atoms), {.style = MoleculeStyle::ball_and_stick}, &stats);
+    ASSERT_EQ(balls.cylinders.size(), 4u + atoms.size());
+    EXPECT_EQ(balls.cylinders[0].radius, 0.15f * kThinStickScale);
+    EXPECT_EQ(balls.cylinders[4].base, balls.cylinders[4].top);
+    EXPECT_EQ(stats.spheres, atoms.size());
+}
+
+// A C-alpha atom with bonds (a whole residue) is no trace, and its chain's bonds are drawn.
+TEST(ParseMolecule, BondedAlphaCarbonsAreNoTrace) {
+    const std::vector<TestAtom> atoms = {{" N  ", "N", -1.46, 0, 0, ' ', "ALA", 1, 'A', "ATOM"}, alpha(0, 0, 1),
+                                         alpha(3.8, 0, 2), alpha(7.6, 0, 3)};
+    MoleculeStats stats;
+    const Scene scene = from_pdb(pdb(atoms), {}, &stats);
+    EXPECT_EQ(stats.bonds, 1u);  // N-CA of residue 1
+    EXPECT_EQ(stats.trace, 1u);  // residues 2 and 3
+    ASSERT_EQ(scene.cylinders.size(), 3u);
+    EXPECT_EQ(scene.cylinders[2].base, f(3.8, 0, 0));
+    EXPECT_EQ(scene.cylinders[2].top, f(7.6, 0, 0));
+    EXPECT_EQ(scene.cylinders[0].object, 0u);
+    EXPECT_EQ(scene.cylinders[2].object, 1u);
+}
+
+// A file of atoms and no bonds (a crystal's, a cloud of ions) is drawn as balls, and says so.
+TEST(ParseMolecule, AtomsWithoutBondsAreSpheresAndAWarning) {
+    std::vector<TestAtom> atoms;
+    for (int i = 0; i < 84; ++i) atoms.push_back({" AR ", "Ar", 3.0 * (i % 7), 3.0 * (i / 7), 0, ' ', "AR", i + 1});
+    for (MoleculeStyle style : {MoleculeStyle::licorice, MoleculeStyle::sticks, MoleculeStyle::ball_and_stick}) {
+        MoleculeStats stats;
+        const Scene scene = from_cif(cif(atoms), {.style = style}, &stats);
+        EXPECT_EQ(stats.warnings, std::vector<std::string>{"test.cif: 84 atoms and no bonds: drawn as spheres"})
+            << int(style);
+        ASSERT_EQ(scene.cylinders.size(), 84u);
+        EXPECT_EQ(stats.spheres, 84u);
+        for (std::size_t i = 0; i < 84; ++i) {
+            const CylinderDesc &c = scene.cylinders[i];
+            EXPECT_EQ(c.base, f(3.0 * (i % 7), 3.0 * (i / 7), 0)) << i;
+            EXPECT_EQ(c.top, c.base) << i;
+            EXPECT_EQ(c.radius, kBallScale * 1.88f) << i;  // argon
+            EXPECT_EQ(c.ends, kRoundEnds) << i;
+            EXPECT_EQ(c.object, kOwnObject) << i;
+        }
+    }
+}
+
+// The bonds drawn.
+std::size_t bonds_in(const Scene &scene, const MoleculeStats &stats) {
+    EXPECT_EQ(scene.cylinders.size(), stats.bonds ? 2 * stats.bonds : stats.spheres);
+    return stats.bonds;
+}
+std::size_t pdb_bonds(const std::string &text, const MoleculeOptions &options = {}) {
+    MoleculeStats stats;
+    const Scene scene = from_pdb(text, options, &stats);
+    return bonds_in(scene, stats);
+}
+std::size_t cif_bonds(const std::string &text) {
+    MoleculeStats stats;
+    const Scene scene = from_cif(text, {}, &stats);
+    return bonds_in(scene, stats);
+}
+
 // Two carbons on the x axis, d apart: bonded or not.
 bool carbons_bond(double d, bool mmcif) {
     const std::vector<TestAtom> atoms = {{" C1 ", "C", 0, 0, 0}, {" C2 ", "C", d, 0, 0}};
-    return (mmcif ? from_cif(cif(atoms)) : from_pdb(pdb(atoms))).cylinders.size() == 2;
+    return (mmcif ? cif_bonds(cif(atoms)) : pdb_bonds(pdb(atoms))) == 1;
 }
 
 TEST(ParseMolecule, DistanceRuleAtItsEdges) {
@@ -227,8 +404,8 @@ TEST(ParseMolecule, DistanceRuleAtItsEdges) {
     const double oh = double(0.66f) + double(0.31f) + 0.45;
     const std::vector<TestAtom> in = {{" O  ", "O", 0, 0, 0}, {" H  ", "H", 0, oh, 0}};
     const std::vector<TestAtom> out = {{" O  ", "O", 0, 0, 0}, {" H  ", "H", 0, std::nextafter(oh, 9.0), 0}};
-    EXPECT_EQ(from_cif(cif(in)).cylinders.size(), 2u);
-    EXPECT_EQ(from_cif(cif(out)).cylinders.size(), 0u);
+    EXPECT_EQ(cif_bonds(cif(in)), 1u);
+    EXPECT_EQ(cif_bonds(cif(out)), 0u);
 }
 
 TEST(ParseMolecule, InferredBondsAcrossManyCellsMatchAllPairs) {
@@ -310,8 +487,8 @@ TEST(ParseMolecule, ConectBondsAreKeptBeyondTheRuleAndOnce) {
     EXPECT_EQ(scene.cylinders[3].color, element_color(26));
     // A bond to an atom left out (a hydrogen under --no-hydrogens) goes with it.
     const std::vector<TestAtom> far_h = {{" C1 ", "C", 0, 0, 0}, {" H1 ", "H", 4, 0, 0}};
-    EXPECT_EQ(from_pdb(pdb(far_h, "CONECT    1    2\n")).cylinders.size(), 2u);
-    EXPECT_EQ(from_pdb(pdb(far_h, "CONECT    1    2\n"), {.hydrogens = false}).cylinders.size(), 0u);
+    EXPECT_EQ(pdb_bonds(pdb(far_h, "CONECT    1    2\n")), 1u);
+    EXPECT_EQ(pdb_bonds(pdb(far_h, "CONECT    1    2\n"), {.hydrogens = false}), 0u);
 }
 
 TEST(ParseMolecule, StructConnBondsButNotHydrogenBonds) {
@@ -360,14 +537,28 @@ TEST(ParseMolecule, ModelsAreChosenByNumberInFileOrder) {
     (void)both;
 }
 
-TEST(ParseMolecule, EmptyInputsGiveEmptyScenes) {
-    EXPECT_TRUE(from_pdb("").cylinders.empty());
-    EXPECT_TRUE(from_pdb("REMARK nothing here\nEND\n").cylinders.empty());
-    EXPECT_TRUE(from_pdb(pdb({{"NA  ", "Na", 0, 0, 0}})).cylinders.empty());  // an isolated ion draws nothing
-    EXPECT_TRUE(from_cif("data_empty\n_cell.length_a 10\n").cylinders.empty());
+// No atoms: no cylinders, and a warning. Atoms and no bonds: balls, and a warning.
+TEST(ParseMolecule, EmptyInputsGiveEmptyScenesAndSayWhy) {
+    for (const std::string &text : {""s, "REMARK nothing here\nEND\n"s}) {
+        MoleculeStats stats;
+        EXPECT_TRUE(from_pdb(text, {}, &stats).cylinders.empty());
+        EXPECT_EQ(stats.warnings, std::vector<std::string>{"test.pdb: no atoms to draw"});
+    }
+    MoleculeStats stats;
+    EXPECT_TRUE(from_cif("data_empty\n_cell.length_a 10\n", {}, &stats).cylinders.empty());
+    EXPECT_EQ(stats.warnings, std::vector<std::string>{"test.cif: no atoms to draw"});
+    // An isolated ion: a ball of a quarter of its van der Waals radius, in its colour.
+    const Scene ion = from_pdb(pdb({{"NA  ", "Na", 0, 0, 0}}), {}, &stats);
+    ASSERT_EQ(ion.cylinders.size(), 1u);
+    EXPECT_EQ(ion.cylinders[0].radius, kBallScale * 2.27f);  // sodium's van der Waals radius
+    EXPECT_EQ(ion.cylinders[0].color, element_color(11));
+    EXPECT_EQ(stats.warnings, std::vector<std::string>{"test.pdb: 1 atom and no bonds: drawn as spheres"});
     // Atoms that coincide do not bond (d < 0.4), even by CONECT: two halves of no length.
     const std::vector<TestAtom> same = {{" C1 ", "C", 1, 1, 1}, {" C2 ", "C", 1, 1, 1}};
-    EXPECT_TRUE(from_pdb(pdb(same, "CONECT    1    2\n")).cylinders.empty());
+    EXPECT_EQ(from_pdb(pdb(same, "CONECT    1    2\n"), {}, &stats).cylinders.size(), 2u);
+    EXPECT_EQ(stats.bonds, 0u);
+    EXPECT_EQ(stats.spheres, 2u);
+    EXPECT_EQ(stats.warnings, std::vector<std::string>{"test.pdb: 2 atoms and no bonds: drawn as spheres"});
 }
 
 TEST(ParseMolecule, UnknownElementsGetTheUnknownColourAndHalfAnAngstrom) {
@@ -377,7 +568,7 @@ TEST(ParseMolecule, UnknownElementsGetTheUnknownColourAndHalfAnAngstrom) {
     ASSERT_EQ(scene.cylinders.size(), 2u);
     EXPECT_EQ(scene.cylinders[1].color, srgb_to_linear(kUnknownColor));
     const std::vector<TestAtom> farther = {{" C1 ", "C", 0, 0, 0}, {" Q1 ", "Qq", 1.69, 0, 0}};
-    EXPECT_TRUE(from_pdb(pdb(farther)).cylinders.empty());
+    EXPECT_EQ(pdb_bonds(pdb(farther)), 0u);
 }
 
 TEST(LoadMolecule, ReadsGzippedFiles) {

@@ -50,11 +50,15 @@ struct CylinderArrays {
 };
 
 // How a file is read (`cylcast render`'s input flags).
+// --style (docs/molecules.md): licorice (round-ended half-bonds, smooth at every atom),
+// sticks (flat-capped half-bonds) or ball-and-stick (balls at the atoms, thinner sticks).
+enum class MoleculeStyle { licorice, sticks, ball_and_stick };
 struct MoleculeOptions {
     float bond_radius = 0.15f;  // --bond-radius, in the file's units (Angstrom)
     int model = 1;              // --model: 1-based, in file order
     bool hydrogens = true;      // false: --no-hydrogens
     bool waters = true;         // false: --no-waters
+    MoleculeStyle style = MoleculeStyle::licorice;  // --style
 };
 struct LoadOptions {
     MoleculeOptions molecule;
@@ -97,7 +101,8 @@ public:
     bool transparent() const;    // behind a transparent background
     const std::string &source() const;  // the name its messages give it
     // Lines about a valid scene that is most likely not what was meant (0-255 colours...),
-    // as the command line prints them as warnings.
+    // after those its file's reader gave ("x.cif: 84 atoms and no bonds: drawn as
+    // spheres"), as the command line prints them as warnings.
     std::vector<std::string> warnings() const;
 
     struct Data;  // the scene as the renderer reads it (src/api/scene_data.h)

@@ -16,6 +16,7 @@ Scene split(const Scene &share, Exchange &exchange, bool consume) {
         auto data = std::make_shared<Scene::Data>();
         data->source = share.data().source;
         data->report = share.data().report;
+        data->warnings = share.data().warnings;
         const LargeVector<CylinderDesc> &cylinders = share.data().scene.cylinders;
         auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
         data->scene = split_by_space(share.data().scene, exchange, consumed);

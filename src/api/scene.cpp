@@ -8,6 +8,17 @@
 #include "scene/warnings.h"
 
 namespace cylcast::api {
+namespace {
+
+cylcast::MoleculeStyle internal_style(MoleculeStyle style) {
+    switch (style) {
+    case api::MoleculeStyle::sticks: return cylcast::MoleculeStyle::sticks;
+    case api::MoleculeStyle::ball_and_stick: return cylcast::MoleculeStyle::ball_and_stick;
+    default: return cylcast::MoleculeStyle::licorice;
+    }
+}
+
+}  // namespace
 
 ArrayView::ArrayView(std::span<const float> values, std::size_t columns)
     : data(values.data()), element(Element::float32), rows(values.size() / columns), columns(columns),
@@ -36,7 +47,8 @@ Scene Scene::load(const std::filesystem::path &path, const LoadOptions &options)
         data->source = path.string();
         InputOptions in;
         in.molecule = {options.molecule.bond_radius, options.molecule.model, options.molecule.hydrogens,
-                       options.molecule.waters};
+                       options.molecule.waters, internal_style(options.molecule.style)};
+        in.warnings = &data->warnings;
         in.scene_defaults = options.scene_defaults;
         in.parse = {.threads = options.threads, .report = &data->report};
         in.share = {options.share.index, options.share.count};
@@ -72,7 +84,7 @@ const std::string &Scene::source() const {
 }
 
 std::vector<std::string> Scene::warnings() const {
-    return likely_mistakes(data_->scene, data_->source);
+    return data_->warnings_with(likely_mistakes(data_->scene, data_->source));
 }
 
 }  // namespace cylcast::api

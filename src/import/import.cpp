@@ -13,8 +13,13 @@ Scene load_whole_geometry(InputFormat format, const std::filesystem::path &path,
     switch (format) {
     case InputFormat::swc: return load_swc(path);
     case InputFormat::csv: return load_csv(path);
-    default: return load_molecule(path, options.molecule);
+    default: break;
     }
+    MoleculeStats stats;
+    Scene scene = load_molecule(path, options.molecule, &stats);
+    if (options.warnings)
+        options.warnings->insert(options.warnings->end(), stats.warnings.begin(), stats.warnings.end());
+    return scene;
 }
 
 // A format that cannot be read in part is read whole and cut to the share.

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "import/formats.h"
 #include "import/molecule.h"
@@ -31,6 +32,8 @@ struct InputOptions {
     std::string scene_defaults;  // --scene-defaults FILE.json; only for imported files
     ParseOptions parse;          // for scene files
     Share share;                 // only these cylinders, each with its index (scene.h)
+    // Where set, given the lines an imported file's reader warns of, each naming the file.
+    std::vector<std::string> *warnings = nullptr;
 };
 
 // Any input as a Scene: a scene file as it stands; an imported file's cylinders

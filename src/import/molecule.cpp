@@ -10,6 +10,7 @@
 #include <cstring>
 #include <new>
 #include <unordered_map>
+#include <utility>
 
 #include <gemmi/cif.hpp>
 #include <gemmi/mmcif.hpp>
@@ -561,30 +562,156 @@ std::vector<Bond> infer_bonds(const std::vector<BondAtom> &atoms, const std::str
 
 namespace {
 
-Scene stick_model(const std::vector<Kept> &kept, std::vector<Bond> bonds, const MoleculeOptions &options,
-                  const std::string &source, MoleculeStats &stats) {
+// The sets of atoms joined by bonds, each known by its lowest atom.
+class BondedSets {
+public:
+    explicit BondedSets(std::size_t atoms) : parent_(atoms) {
+        for (std::size_t i = 0; i < atoms; ++i) parent_[i] = std::uint32_t(i);
+    }
+    std::uint32_t root(std::uint32_t a) {
+        while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
+        return a;
+    }
+    void join(std::uint32_t a, std::uint32_t b) {
+        a = root(a), b = root(b);
+        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+    }
+
+private:
+    std::vector<std::uint32_t> parent_;
+};
+
+// The cylinders so far, and the objects numbered from 0 in the order they are first drawn.
+struct Drawing {
+    Scene scene;
+    std::uint32_t objects = 0;
+    std::uint32_t new_object() { return objects++; }
+};
+
+constexpr Ends kRound{End::round, End::round};
+
+glm::vec3 position(const Kept &k) {
+    return {float(k.atom->pos.x), float(k.atom->pos.y), float(k.atom->pos.z)};
+}
+
+glm::vec3 color(const Kept &k) { return element_color(int(k.atom->element.elem)); }
+
+// Ball-and-stick's are thinner, unless that rounds a tiny radius to 0.
+float stick_radius(const MoleculeOptions &options) {
+    if (options.style != MoleculeStyle::ball_and_stick) return options.bond_radius;
+    const float thin = options.bond_radius * kThinStickScale;
+    return thin > 0 ? thin : options.bond_radius;
+}
+
+void check_room(const Drawing &drawing, std::size_t more, const std::string &what, const std::string &source) {
+    if (drawing.scene.cylinders.size() + more > kMaxCylinders)
+        throw InputError(source + ": " + what + " make " + std::to_string(drawing.scene.cylinders.size() + more) +
+                         " cylinders, more than the " + std::to_string(kMaxCylinders) + " a scene may hold");
+}
+
+// Each bond two halves, from each atom to the midpoint. Sticks are the bond's object;
+// licorice's, round at both ends, are one object for each set of bonded atoms, so
+// that an outline sees one surface.
+void draw_bonds(Drawing &drawing, const std::vector<Kept> &kept, const std::vector<Bond> &bonds,
+                const MoleculeOptions &options, std::vector<bool> &bonded, MoleculeStats &stats) {
+    const bool licorice = options.style == MoleculeStyle::licorice;
+    BondedSets sets(licorice ? kept.size() : 0);
+    std::vector<std::uint32_t> object_of(licorice ? kept.size() : 0, kOwnObject);
+    for (const auto &[i, j] : bonds) {
+        bonded[i] = bonded[j] = true;
+        if (licorice) sets.join(i, j);
+    }
+    CylinderDesc half;
+    half.radius = stick_radius(options);
+    if (options.style != MoleculeStyle::sticks) half.ends = kRound;
+    drawing.scene.cylinders.reserve(2 * bonds.size());
+    for (const auto &[i, j] : bonds) {
+        const gemmi::Position &a = kept[i].atom->pos, &b = kept[j].atom->pos;
+        const glm::vec3 fa = position(kept[i]), fb = position(kept[j]);
+        const glm::vec3 mid(float((a.x + b.x) / 2), float((a.y + b.y) / 2), float((a.z + b.z) / 2));
+        if (fa == mid || fb == mid) continue;  // too short for a float to tell its ends apart
+        if (licorice) {
+            std::uint32_t &object = object_of[sets.root(i)];
+            if (object == kOwnObject) object = drawing.new_object();
+            half.object = object;
+        } else {
+            half.object = drawing.new_object();
+        }
+        half.base = fa, half.top = mid, half.color = color(kept[i]);
+        drawing.scene.cylinders.push_back(half);
+        half.base = fb, half.top = mid, half.color = color(kept[j]);
+        drawing.scene.cylinders.push_back(half);
+        ++stats.bonds;
+    }
+}
+
+bool alpha_carbon(const Kept &k) { return k.atom->name == "CA" && k.atom->element.elem == gemmi::El::C; }
+
+// Chains of C-alpha atoms alone, as PyMOL and VMD draw them: consecutive C-alpha atoms
+// of a chain, neither bonded, joined within kTraceReach; a chain one object.
+void draw_trace(Drawing &drawing, const std::vector<Kept> &kept, const std::vector<bool> &bonded,
+                const MoleculeOptions &options, const std::string &source, MoleculeStats &stats) {
+    const gemmi::Chain *chain = nullptr;
+    std::size_t previous = SIZE_MAX;
+    std::uint32_t object = kOwnObject;
+    CylinderDesc link;
+    link.radius = stick_radius(options);
+    link.ends = kRound;
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+        if (kept[i].chain != chain) chain = kept[i].chain, previous = SIZE_MAX, object = kOwnObject;
+        if (!alpha_carbon(kept[i])) continue;
+        const std::size_t p = std::exchange(previous, i);
+        if (p == SIZE_MAX || bonded[p] || bonded[i] || kept[p].atom->pos.dist(kept[i].atom->pos) > kTraceReach)
+            continue;
+        link.base = position(kept[p]), link.top = position(kept[i]);
+        if (link.base == link.top) continue;
+        check_room(drawing, 1, "the C-alpha trace's links", source);
+        if (object == kOwnObject) object = drawing.new_object();
+        link.object = object;
+        link.color = color(kept[p]);
+        drawing.scene.cylinders.push_back(link);
+        ++stats.trace;
+    }
+}
+
+// A ball at every atom, each a surface of its own.
+void draw_balls(Drawing &drawing, const std::vector<Kept> &kept, const std::string &source, MoleculeStats &stats) {
+    check_room(drawing, kept.size(), std::to_string(kept.size()) + " balls and " + std::to_string(stats.bonds) +
+                                         " bonds", source);
+    CylinderDesc ball;
+    ball.ends = kRound;
+    for (const Kept &k : kept) {
+        ball.base = ball.top = position(k);
+        ball.radius = kBallScale * k.atom->element.vdw_r();
+        ball.color = color(k);
+        drawing.scene.cylinders.push_back(ball);
+    }
+    stats.spheres = kept.size();
+}
+
+Scene draw(const std::vector<Kept> &kept, std::vector<Bond> bonds, const MoleculeOptions &options,
+           const std::string &source, MoleculeStats &stats) {
     std::sort(bonds.begin(), bonds.end());
     bonds.erase(std::unique(bonds.begin(), bonds.end()), bonds.end());
     if (bonds.size() > kMaxCylinders / 2)
         throw InputError(source + ": " + std::to_string(bonds.size()) + " bonds make " +
                          std::to_string(2 * bonds.size()) + " cylinders, more than the " +
                          std::to_string(kMaxCylinders) + " a scene may hold");
-    Scene scene;
-    scene.cylinders.reserve(2 * bonds.size());
-    for (const auto &[i, j] : bonds) {
-        const gemmi::Position &a = kept[i].atom->pos, &b = kept[j].atom->pos;
-        const glm::vec3 fa(float(a.x), float(a.y), float(a.z)), fb(float(b.x), float(b.y), float(b.z));
-        const glm::vec3 mid(float((a.x + b.x) / 2), float((a.y + b.y) / 2), float((a.z + b.z) / 2));
-        if (fa == mid || fb == mid) continue;  // too short for a float to tell its ends apart
-        CylinderDesc half;
-        half.radius = options.bond_radius;
-        half.base = fa, half.top = mid, half.color = element_color(int(kept[i].atom->element.elem));
-        scene.cylinders.push_back(half);
-        half.base = fb, half.top = mid, half.color = element_color(int(kept[j].atom->element.elem));
-        scene.cylinders.push_back(half);
+    Drawing drawing;
+    std::vector<bool> bonded(kept.size(), false);
+    draw_bonds(drawing, kept, bonds, options, bonded, stats);
+    draw_trace(drawing, kept, bonded, options, source, stats);
+    if (kept.empty()) {
+        stats.warnings.push_back(source + ": no atoms to draw");
+    } else if (drawing.scene.cylinders.empty()) {
+        // Never a blank image without a word: what has no bonds is shown as balls.
+        stats.warnings.push_back(source + ": " + std::to_string(kept.size()) +
+                                 (kept.size() == 1 ? " atom" : " atoms") + " and no bonds: drawn as spheres");
+        draw_balls(drawing, kept, source, stats);
+    } else if (options.style == MoleculeStyle::ball_and_stick) {
+        draw_balls(drawing, kept, source, stats);
     }
-    stats.bonds = scene.cylinders.size() / 2;
-    return scene;
+    return std::move(drawing.scene);
 }
 
 Scene build(const gemmi::Structure &st, const std::vector<std::pair<int, int>> *conect, gemmi::cif::Block *conn,
@@ -592,7 +719,7 @@ Scene build(const gemmi::Structure &st, const std::vector<std::pair<int, int>> *
     const std::size_t models = st.models.size();
     stats.models = models;
     if (std::size_t(options.model) > models) {
-        if (options.model == 1) return Scene{};  // no atoms at all
+        if (options.model == 1) return draw({}, {}, options, source, stats);  // no atoms at all
         throw InputError("--model " + std::to_string(options.model) + " is out of range: " + source + " has " +
                          std::to_string(models) + (models == 1 ? " model" : " models"));
     }
@@ -608,7 +735,7 @@ Scene build(const gemmi::Structure &st, const std::vector<std::pair<int, int>> *
         atoms.push_back({k.atom->pos.x, k.atom->pos.y, k.atom->pos.z, k.atom->element.covalent_r(), k.atom->altloc});
     std::vector<Bond> inferred = infer_bonds(atoms, source, kMaxCylinders / 2);
     bonds.insert(bonds.end(), inferred.begin(), inferred.end());
-    return stick_model(kept, std::move(bonds), options, source, stats);
+    return draw(kept, std::move(bonds), options, source, stats);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
-// Molecules as stick models: PDB and mmCIF files (gzipped or not), read with gemmi,
-// become a Scene whose cylinders are the bonds, each drawn as two half-cylinders in
-// the colours of its two atoms. docs/molecules.md states every rule.
+// Molecules as licorice, stick or ball-and-stick models: PDB and mmCIF files (gzipped
+// or not), read with gemmi, become a Scene whose cylinders are the bonds, each drawn as
+// two halves in the colours of its two atoms, a C-alpha trace for chains of C-alpha
+// atoms alone, and balls at the atoms. docs/molecules.md states every rule.
 #pragma once
 
 #include <cstddef>
@@ -15,11 +16,24 @@
 
 namespace cylcast {
 
+// --style: licorice, half-bonds with round ends, so that each atom is a smooth joint;
+// sticks, today's flat-capped half-bonds; ball-and-stick, a ball at every atom and thinner sticks.
+enum class MoleculeStyle { licorice, sticks, ball_and_stick };
+
+// Ball-and-stick: balls of a quarter of the van der Waals radius (gemmi's table, carbon
+// 1.7 A: 0.425 A), PyMOL's usual sphere_scale for it, and sticks of 2/3 the bond radius.
+inline constexpr float kBallScale = 0.25f;
+inline constexpr float kThinStickScale = 2.0f / 3.0f;
+// C-alpha atoms of a chain, consecutive in it and both without bonds, are joined up to
+// this far apart (Angstrom): 3.8 A along a chain, none across a chain break.
+inline constexpr double kTraceReach = 4.2;
+
 struct MoleculeOptions {
     float bond_radius = 0.15f;  // --bond-radius, in the file's units (Angstrom)
     int model = 1;              // --model: 1-based, in file order
     bool hydrogens = true;      // false: --no-hydrogens (H and D atoms left out)
     bool waters = true;         // false: --no-waters (HOH, DOD, WAT, H2O residues left out)
+    MoleculeStyle style = MoleculeStyle::licorice;  // --style
 };
 
 // The most a molecule file may hold, compressed or not, and the most a .gz may
@@ -51,11 +65,15 @@ struct MoleculeStats {
     std::size_t atoms = 0;           // of the chosen model, after the altloc, hydrogen and water rules
     std::size_t explicit_bonds = 0;  // CONECT or struct_conn bonds between those atoms, each pair once
     std::size_t bonds = 0;           // drawn (two cylinders each): explicit and inferred, each pair once
+    std::size_t trace = 0;           // C-alpha trace links drawn (a cylinder each)
+    std::size_t spheres = 0;         // atoms drawn as balls
+    std::vector<std::string> warnings;  // each naming the file: "x.cif: 84 atoms and no bonds: drawn as spheres"
 };
 
 // Reads the file by its extension: .pdb, .ent (PDB) or .cif, .mmcif (mmCIF), any of them
 // optionally followed by .gz; case does not matter. Only scene.cylinders is filled: the
-// caller sets the camera, lights and image. No atoms, or no bonds, give no cylinders.
+// caller sets the camera, lights and image. Atoms and no bonds give balls and a
+// warning; no atoms, no cylinders and a warning.
 Scene load_molecule(const std::filesystem::path &path, const MoleculeOptions &options,
                     MoleculeStats *stats = nullptr);
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "cylcast/scene.h"
 #include "scene/scene.h"
@@ -14,6 +15,13 @@ struct Scene::Data {
     cylcast::Scene scene;
     std::string source;
     LoadReport report;  // of a scene file read from disk; zeros otherwise
+    std::vector<std::string> warnings;  // its reader's, about what the file held (import.h)
+
+    // The reader's warnings, then `more` (the scene's likely mistakes).
+    std::vector<std::string> warnings_with(std::vector<std::string> more) const {
+        more.insert(more.begin(), warnings.begin(), warnings.end());
+        return more;
+    }
 };
 
 }  // namespace cylcast::api

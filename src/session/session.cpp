@@ -381,7 +381,8 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     for (const CameraDesc &camera : views) reach = std::max(reach, ray_origin_reach(camera, settings.image));
     settings.camera = views[0];
     settings.has_camera = true;
-    for (const std::string &line : likely_mistakes(settings, cylinders, data.source)) warn(api::Warning::scene, line);
+    for (const std::string &line : data.warnings_with(likely_mistakes(settings, cylinders, data.source)))
+        warn(api::Warning::scene, line);
     const std::vector<LightDesc> lights = settings.lights;
     const ImageDesc image_size = settings.image;
     const std::uint64_t count = cylinders.size();
@@ -502,7 +503,8 @@ api::CheckResult RenderSession::check(const api::Scene &scene, bool consume, api
     check_limits(data, settings, shape);
     const LargeVector<CylinderDesc> &cylinders = data.scene.cylinders;
     frame_scene(settings, cylinders, view_options(view));
-    for (const std::string &line : likely_mistakes(settings, cylinders, data.source)) warn(api::Warning::scene, line);
+    for (const std::string &line : data.warnings_with(likely_mistakes(settings, cylinders, data.source)))
+        warn(api::Warning::scene, line);
 
     api::CheckResult result;
     Stopwatch watch;
@@ -575,7 +577,7 @@ void RenderSession::write_scene(const api::Scene &scene, const api::View &view, 
                       .threads = thread_count(options_.threads)};
     check_limits(data, settings, shape);
     frame_scene(settings, data.scene.cylinders, view_options(view));
-    for (const std::string &line : likely_mistakes(settings, data.scene.cylinders, data.source))
+    for (const std::string &line : data.warnings_with(likely_mistakes(settings, data.scene.cylinders, data.source)))
         warn(api::Warning::scene, line);
     check_cancelled();
     write_scene_file(path, settings, data.scene.cylinders, options_.cancel);

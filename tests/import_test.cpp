@@ -57,11 +57,24 @@ void expect_cylinder(const CylinderDesc &c, vec3 base, vec3 top, float radius, v
     EXPECT_EQ(c.ends, caps ? kCapped : kOpen);
 }
 
+// An SWC piece: from base, radius r0, to top, radius r1, both ends round, in `object`.
+void expect_cone(const CylinderDesc &c, vec3 base, float r0, vec3 top, float r1, vec3 color, std::uint32_t object = 0) {
+    EXPECT_EQ(c.base, base);
+    EXPECT_EQ(c.top, top);
+    EXPECT_EQ(c.radius, r0);
+    EXPECT_EQ(c.radius_at_top(), r1);
+    EXPECT_EQ(c.top_radius, r1 == r0 ? -1.0f : r1);
+    EXPECT_EQ(c.color, color);
+    EXPECT_EQ(c.ends, (Ends{End::round, End::round}));
+    EXPECT_EQ(c.object, object);
+}
+
 // Every scene an importer returns must reduce to what the renderers assume.
 void expect_renderable(const Scene &scene) {
     const DeviceScene device = prepare_scene(scene, 1);
     ASSERT_EQ(device.cylinders.size(), scene.cylinders.size());
     for (const kernel::Cylinder &c : device.cylinders) {
+        if (scene.cylinders[c.flags >> kernel::CYLINDER_INDEX_SHIFT].sphere()) continue;  // no axis to check
         EXPECT_TRUE(std::isfinite(c.height) && c.height > 0);
         EXPECT_TRUE(std::isfinite(c.axis.x) && std::isfinite(c.axis.y) && std::isfinite(c.axis.z));
     }
@@ -96,10 +109,11 @@ TEST(Swc, ShuffledLinesCommentsTabsAndCrlfGiveCylindersInTheChildsFileOrder) {
                                   "5 0 1e1 +2 .5 1E-1 1\n",  // a last line without CR, numbers spelt oddly
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 4u);
-    expect_cylinder(scene.cylinders[0], {1, 0, 0}, {2, 0, 0}, 0.5f, kBasal);   // sample 3, parent 2
-    expect_cylinder(scene.cylinders[1], {0, 0, 0}, {1, 0, 0}, 0.75f, kAxon);   // sample 2, parent 1
-    expect_cylinder(scene.cylinders[2], {2, 0, 0}, {2, 1.5f, -3}, 0.25f, kApical);
-    expect_cylinder(scene.cylinders[3], {0, 0, 0}, {10, 2, 0.5f}, 0.1f, kOther);
+    // Cones from the parent's radius to the sample's, one tree, one object.
+    expect_cone(scene.cylinders[0], {1, 0, 0}, 0.75f, {2, 0, 0}, 0.5f, kBasal);  // sample 3, parent 2
+    expect_cone(scene.cylinders[1], {0, 0, 0}, 1, {1, 0, 0}, 0.75f, kAxon);      // sample 2, parent 1
+    expect_cone(scene.cylinders[2], {2, 0, 0}, 0.5f, {2, 1.5f, -3}, 0.25f, kApical);
+    expect_cone(scene.cylinders[3], {0, 0, 0}, 1, {10, 2, 0.5f}, 0.1f, kOther);
     // Only the cylinders were set.
     const Scene defaults;
     EXPECT_EQ(scene.camera.eye, defaults.camera.eye);
@@ -111,37 +125,58 @@ TEST(Swc, ShuffledLinesCommentsTabsAndCrlfGiveCylindersInTheChildsFileOrder) {
 TEST(Swc, ByteOrderMarkAndNoFinalNewlineAreAccepted) {
     const Scene scene = parse_swc("\xEF\xBB\xBF" "1 2 0 0 0 1 -1\n2 2 0 0 1 1 1", "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 1u);
-    expect_cylinder(scene.cylinders[0], {0, 0, 0}, {0, 0, 1}, 1, kAxon);
+    expect_cone(scene.cylinders[0], {0, 0, 0}, 1, {0, 0, 1}, 1, kAxon);
 }
 
-TEST(Swc, ASinglePointSomaIsACylinderAlongY) {
+// A ball of the soma's radius at its point; the neurites leave it at their own radii.
+TEST(Swc, ASinglePointSomaIsABall) {
     const Scene scene = parse_swc("1 1 1 5 2 2 -1\n"
                                   "2 3 1 10 2 0.5 1\n"
                                   "3 2 1 0 2 0.25 1\n",
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 3u);
-    expect_cylinder(scene.cylinders[0], {1, 3, 2}, {1, 7, 2}, 2, kSoma);
-    expect_cylinder(scene.cylinders[1], {1, 5, 2}, {1, 10, 2}, 0.5f, kBasal);
-    expect_cylinder(scene.cylinders[2], {1, 5, 2}, {1, 0, 2}, 0.25f, kAxon);
+    expect_cone(scene.cylinders[0], {1, 5, 2}, 2, {1, 5, 2}, 2, kSoma);
+    EXPECT_TRUE(scene.cylinders[0].sphere());
+    expect_cone(scene.cylinders[1], {1, 5, 2}, 0.5f, {1, 10, 2}, 0.5f, kBasal);
+    expect_cone(scene.cylinders[2], {1, 5, 2}, 0.25f, {1, 0, 2}, 0.25f, kAxon);
+    expect_renderable(scene);
+    // A ball needs no axis: at the limits, however large or small.
+    const Scene far = parse_swc("1 1 0 999999000 0 2000 -1\n2 1 0 1e8 0 1e-3 -1\n", "neuron.swc");
+    ASSERT_EQ(far.cylinders.size(), 2u);
+    expect_cone(far.cylinders[0], {0, 999999000, 0}, 2000, {0, 999999000, 0}, 2000, kSoma, 0);
+    expect_cone(far.cylinders[1], {0, 1e8f, 0}, 1e-3f, {0, 1e8f, 0}, 1e-3f, kSoma, 1);
 }
 
 TEST(Swc, ALoneSomaPointOfZeroRadiusGivesNothing) {
     EXPECT_TRUE(parse_swc("1 1 0 0 0 0 -1\n", "neuron.swc").cylinders.empty());
-    // Nor a soma too thin to differ from its centre as a float.
-    EXPECT_TRUE(parse_swc("1 1 0 1e8 0 1e-3 -1\n", "neuron.swc").cylinders.empty());
 }
 
-TEST(Swc, AThreePointSomaIsItsChain) {
-    // NeuroMorpho's form: the centre, then centre -+ r along y, both children of it.
-    const Scene scene = parse_swc("1 1 0 0 0 3 -1\n"
+TEST(Swc, AThreePointSomaIsABall) {
+    // NeuroMorpho's form: the centre, then centre -+ r along y, both children of it, in
+    // any order; neurites from the centre, or from a side point.
+    const Scene scene = parse_swc("3 1 0 3.02 0 3 1\n"  // within r / 100 of centre + r
+                                  "1 1 0 0 0 3 -1\n"
                                   "2 1 0 -3 0 3 1\n"
-                                  "3 1 0 3 0 3 1\n"
-                                  "4 3 5 0 0 1 1\n",
+                                  "4 3 5 0 0 1 1\n"
+                                  "5 2 0 -6 0 0.5 2\n",
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 3u);
-    expect_cylinder(scene.cylinders[0], {0, 0, 0}, {0, -3, 0}, 3, kSoma);
-    expect_cylinder(scene.cylinders[1], {0, 0, 0}, {0, 3, 0}, 3, kSoma);
-    expect_cylinder(scene.cylinders[2], {0, 0, 0}, {5, 0, 0}, 1, kBasal);
+    expect_cone(scene.cylinders[0], {0, 0, 0}, 3, {0, 0, 0}, 3, kSoma);
+    expect_cone(scene.cylinders[1], {0, 0, 0}, 1, {5, 0, 0}, 1, kBasal);
+    expect_cone(scene.cylinders[2], {0, -3, 0}, 0.5f, {0, -6, 0}, 0.5f, kAxon);
+    expect_renderable(scene);
+    // A side point off by more than r / 100, or off the y axis: a contour, drawn as a tube.
+    for (const char *side : {"2 1 0 -2.9 0 3 1\n", "2 1 0.1 -3 0 3 1\n"}) {
+        const Scene tube = parse_swc(std::string("1 1 0 0 0 3 -1\n") + side + "3 1 0 3 0 3 1\n", "neuron.swc");
+        ASSERT_EQ(tube.cylinders.size(), 2u) << side;
+        EXPECT_EQ(tube.cylinders[0].base, vec3(0, 0, 0)) << side;
+        EXPECT_FALSE(tube.cylinders[0].sphere()) << side;
+        expect_cone(tube.cylinders[1], {0, 0, 0}, 3, {0, 3, 0}, 3, kSoma);
+    }
+    // Nor is it three points when a side point has a soma sample below it.
+    const Scene longer = parse_swc("1 1 0 0 0 3 -1\n2 1 0 -3 0 3 1\n3 1 0 3 0 3 1\n4 1 0 6 0 2 3\n", "neuron.swc");
+    ASSERT_EQ(longer.cylinders.size(), 3u);
+    expect_cone(longer.cylinders[2], {0, 3, 0}, 3, {0, 6, 0}, 2, kSoma);
 }
 
 TEST(Swc, ASomaChainStaysAChain) {
@@ -150,24 +185,28 @@ TEST(Swc, ASomaChainStaysAChain) {
                                   "12 1 0 4 1 3 11\n"
                                   "13 4 0 9 1 1 12\n",
                                   "neuron.swc");
+    // A contour of several soma samples: a tube of cones with their radii.
     ASSERT_EQ(scene.cylinders.size(), 3u);
-    expect_cylinder(scene.cylinders[0], {0, 0, 0}, {0, 2, 0}, 5, kSoma);
-    expect_cylinder(scene.cylinders[1], {0, 2, 0}, {0, 4, 1}, 3, kSoma);
-    expect_cylinder(scene.cylinders[2], {0, 4, 1}, {0, 9, 1}, 1, kApical);
+    expect_cone(scene.cylinders[0], {0, 0, 0}, 4, {0, 2, 0}, 5, kSoma);
+    expect_cone(scene.cylinders[1], {0, 2, 0}, 5, {0, 4, 1}, 3, kSoma);
+    expect_cone(scene.cylinders[2], {0, 4, 1}, 1, {0, 9, 1}, 1, kApical);
 }
 
-TEST(Swc, ZeroLengthLinksAndZeroRadiiAreSkipped) {
+TEST(Swc, ZeroLengthLinksAndLinksOfNoRadiusAreSkipped) {
     const Scene scene = parse_swc("1 2 0 0 0 1 -1\n"
                                   "2 2 0 0 0 1 1\n"       // at its parent's point: skipped
                                   "3 2 0 0 1 1 2\n"       // from that point on, as usual
                                   "4 3 0 0 1.0 0.5 3\n"   // zero length again, spelt otherwise
-                                  "5 3 0 0 2 0 4\n"       // zero radius: skipped
-                                  "6 3 0 0 3 0.5 5\n"     // still linked to 5's point
+                                  "5 3 0 0 2 0 4\n"       // zero radius: a cone to a point
+                                  "6 3 0 0 3 0.5 5\n"     // and from it
+                                  "8 3 0 0 4 0 5\n"       // zero radius at both ends: skipped
                                   "7 3 0 0 1e-50 1 1\n",  // as floats at its parent's point
                                   "neuron.swc");
-    ASSERT_EQ(scene.cylinders.size(), 2u);
-    expect_cylinder(scene.cylinders[0], {0, 0, 0}, {0, 0, 1}, 1, kAxon);
-    expect_cylinder(scene.cylinders[1], {0, 0, 2}, {0, 0, 3}, 0.5f, kBasal);
+    ASSERT_EQ(scene.cylinders.size(), 3u);
+    expect_cone(scene.cylinders[0], {0, 0, 0}, 1, {0, 0, 1}, 1, kAxon);
+    expect_cone(scene.cylinders[1], {0, 0, 1}, 0.5f, {0, 0, 2}, 0, kBasal);
+    expect_cone(scene.cylinders[2], {0, 0, 2}, 0, {0, 0, 3}, 0.5f, kBasal);
+    expect_renderable(scene);
 }
 
 TEST(Swc, AnyNegativeParentIsARootAndSeveralTreesAreFine) {
@@ -175,14 +214,25 @@ TEST(Swc, AnyNegativeParentIsARootAndSeveralTreesAreFine) {
                                   "7 3 5 0 0 1 -2\n8 3 6 0 0 1 7\n",
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 2u);
-    expect_cylinder(scene.cylinders[1], {5, 0, 0}, {6, 0, 0}, 1, kBasal);
+    expect_cone(scene.cylinders[1], {5, 0, 0}, 1, {6, 0, 0}, 1, kBasal, 1);
+}
+
+// Each tree is one object, numbered from 0 in the order its first piece is drawn.
+TEST(Swc, TreesAreObjectsNumberedAsFirstDrawn) {
+    const Scene scene = parse_swc("8 3 6 0 0 1 7\n2 2 1 0 0 1 1\n1 1 0 0 0 2 -1\n7 3 5 0 0 1 -1\n9 3 7 0 0 1 8\n",
+                                  "neuron.swc");
+    ASSERT_EQ(scene.cylinders.size(), 4u);
+    std::vector<std::uint32_t> objects;
+    for (const CylinderDesc &c : scene.cylinders) objects.push_back(c.object);
+    EXPECT_EQ(objects, (std::vector<std::uint32_t>{0, 1, 1, 0}));
+    expect_cone(scene.cylinders[2], {0, 0, 0}, 2, {0, 0, 0}, 2, kSoma, 1);  // the soma, in its tree
 }
 
 TEST(Swc, IndexZeroAndSparseIndicesAreFine) {
     const Scene scene = parse_swc("0 2 0 0 0 1 -1\n9000000000 2 1 0 0 1 0\n5 2 2 0 0 1 9000000000\n",
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 2u);
-    expect_cylinder(scene.cylinders[1], {1, 0, 0}, {2, 0, 0}, 1, kAxon);
+    expect_cone(scene.cylinders[1], {1, 0, 0}, 1, {2, 0, 0}, 1, kAxon);
 }
 
 TEST(Swc, EmptyOrCommentOnlyFilesHaveNoCylinders) {
@@ -194,7 +244,7 @@ TEST(Swc, EmptyOrCommentOnlyFilesHaveNoCylinders) {
 TEST(Swc, ValuesAtTheLimitsAreAccepted) {
     const Scene scene = parse_swc("1 2 -1e9 1e9 0 1 -1\n2 2 1e9 -1e9 1000000010 1e9 1\n", "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 1u);
-    expect_cylinder(scene.cylinders[0], {-1e9f, 1e9f, 0}, {1e9f, -1e9f, 1e9f}, 1e9f, kAxon);
+    expect_cone(scene.cylinders[0], {-1e9f, 1e9f, 0}, 1, {1e9f, -1e9f, 1e9f}, 1e9f, kAxon);
     expect_renderable(scene);
 }
 
@@ -227,10 +277,6 @@ TEST(Swc, ErrorsNameTheFileLineFieldAndValue) {
         {std::string(ok) + "2 3 0 0 0 1 1.0\n", "neuron.swc: line 2: parent must be an integer (-1 for a root), got 1.0"},
         {std::string(ok) + "2 3 0 0\x01 0 1 1\n", "neuron.swc: line 2: y must be a number, got \"0\\x01\""},
         {"1 1 0 0 0 1 -1\r\r\n", "neuron.swc: line 1: parent must be an integer (-1 for a root), got \"-1\\r\""},
-        {"1 1 0 999999000 0 2000 -1\n",
-         "neuron.swc: line 1: radius takes the soma (y + radius) beyond -1e9..1e9, got 2000"},
-        {"1 1 0 -999999000 0 2000 -1\n",
-         "neuron.swc: line 1: radius takes the soma (y - radius) beyond -1e9..1e9, got 2000"},
     };
     for (const auto &[text, message] : cases) EXPECT_EQ(swc_error(text), message) << text;
 }

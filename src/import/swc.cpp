@@ -1,13 +1,12 @@
 #include "import/swc.h"
 
 #include <algorithm>
-#include <cstdio>
+#include <cmath>
 #include <cstring>
 #include <utility>
 #include <vector>
 
 #include "import/fields.h"
-#include "scene/cylinder_rules.h"
 #include "util/error.h"
 #include "util/read_file.h"
 
@@ -39,12 +38,6 @@ struct Sample {
 [[noreturn]] void fail_field(const std::string &source, std::uint64_t line, int column, const char *problem,
                              std::string_view value) {
     fail(source, line, std::string(kColumns[column]) + " " + problem + ", got " + fields::show(value));
-}
-
-std::string spell(float x) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.9g", double(x));
-    return text;
 }
 
 bool blank(char c) { return c == ' ' || c == '\t'; }
@@ -188,6 +181,70 @@ void refuse_cycles(const std::vector<Sample> &samples, const std::vector<std::ui
     }
 }
 
+// Each sample's tree, by the position of its root; walked up once each.
+std::vector<std::uint32_t> tree_roots(const std::vector<std::uint32_t> &parent) {
+    std::vector<std::uint32_t> root(parent.size(), kNoParent);
+    std::vector<std::uint32_t> walk;
+    for (std::uint32_t i = 0; i < parent.size(); ++i) {
+        walk.clear();
+        std::uint32_t j = i;
+        while (root[j] == kNoParent && parent[j] != kNoParent) {
+            walk.push_back(j);
+            j = parent[j];
+        }
+        const std::uint32_t r = root[j] == kNoParent ? j : root[j];
+        root[j] = r;
+        for (std::uint32_t k : walk) root[k] = r;
+    }
+    return root;
+}
+
+// The somas drawn as balls: a soma root with no soma sample below it (one point), and
+// NeuroMorpho's three points, a root and two soma samples below it, at the root's
+// radius r either side of it along y (within r / 100), with no soma samples below them;
+// those two are not drawn, the ball stands for them.
+struct Somas {
+    std::vector<bool> ball;    // the sample is a soma drawn as a ball of its radius
+    std::vector<bool> hidden;  // a side point of a three-point soma: no cone to it
+};
+
+bool beside(const Sample &side, const Sample &centre, float along_y) {
+    const float tolerance = centre.radius / 100;
+    return std::abs(side.point.x - centre.point.x) <= tolerance && std::abs(side.point.z - centre.point.z) <= tolerance &&
+           std::abs(side.point.y - (centre.point.y + along_y)) <= tolerance;
+}
+
+Somas find_somas(const std::vector<Sample> &samples, const std::vector<std::uint32_t> &parent) {
+    const std::size_t n = samples.size();
+    Somas somas{std::vector<bool>(n, false), std::vector<bool>(n, false)};
+    std::vector<bool> soma_below(n, false);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> under_roots;  // (soma root, soma sample below it)
+    for (std::uint32_t i = 0; i < n; ++i) {
+        if (samples[i].type != 1 || parent[i] == kNoParent) continue;
+        soma_below[parent[i]] = true;
+        if (parent[parent[i]] == kNoParent && samples[parent[i]].type == 1) under_roots.emplace_back(parent[i], i);
+    }
+    for (std::uint32_t i = 0; i < n; ++i) somas.ball[i] = samples[i].type == 1 && parent[i] == kNoParent && !soma_below[i];
+    std::sort(under_roots.begin(), under_roots.end());
+    for (std::size_t k = 0; k < under_roots.size();) {
+        std::size_t end = k;
+        while (end < under_roots.size() && under_roots[end].first == under_roots[k].first) ++end;
+        const Sample &centre = samples[under_roots[k].first];
+        if (end - k == 2) {
+            const std::uint32_t a = under_roots[k].second, b = under_roots[k + 1].second;
+            const float r = centre.radius;
+            const bool sides = (beside(samples[a], centre, -r) && beside(samples[b], centre, r)) ||
+                               (beside(samples[a], centre, r) && beside(samples[b], centre, -r));
+            if (sides && !soma_below[a] && !soma_below[b]) {
+                somas.ball[under_roots[k].first] = true;
+                somas.hidden[a] = somas.hidden[b] = true;
+            }
+        }
+        k = end;
+    }
+    return somas;
+}
+
 }  // namespace
 
 glm::vec3 swc_type_color(std::int64_t type) {
@@ -204,39 +261,34 @@ Scene parse_swc(std::string_view text, const std::string &source) {
     const std::vector<Sample> samples = read_samples(text, source);
     const std::vector<std::uint32_t> parent = link(samples, source);
     refuse_cycles(samples, parent, source);
-
-    // A soma root with no soma sample below it is the whole soma.
-    std::vector<bool> soma_below(samples.size(), false);
-    for (std::size_t i = 0; i < samples.size(); ++i)
-        if (samples[i].type == 1 && parent[i] != kNoParent) soma_below[parent[i]] = true;
+    const Somas somas = find_somas(samples, parent);
+    const std::vector<std::uint32_t> root = tree_roots(parent);
 
     Scene scene;
-    const auto add = [&](glm::vec3 base, glm::vec3 top, const Sample &s) {
-        // Invisible, so skipped: a zero-length link and a zero radius.
-        if (rules::distinct_ends(base, top) || rules::positive(s.radius)) return;
+    std::vector<std::uint32_t> object_of(samples.size(), kOwnObject);  // by the tree's root
+    std::uint32_t objects = 0;
+    const auto add = [&](std::uint32_t i, glm::vec3 base, float r0, glm::vec3 top, float r1) {
+        if (r0 == 0 && r1 == 0) return;  // invisible, so skipped; as a zero-length link, but for a soma
         if (scene.cylinders.size() == kMaxCylinders)  // cannot happen: one cylinder a sample at most
-            fail(source, s.line, "more than " + std::to_string(kMaxCylinders) + " cylinders");
+            fail(source, samples[i].line, "more than " + std::to_string(kMaxCylinders) + " cylinders");
+        std::uint32_t &object = object_of[root[i]];
+        if (object == kOwnObject) object = objects++;
         CylinderDesc c;
-        c.base = base, c.top = top, c.radius = s.radius, c.color = swc_type_color(s.type);
+        c.base = base, c.top = top, c.radius = r0, c.color = swc_type_color(samples[i].type);
+        if (r1 != r0) c.top_radius = r1;
+        c.ends = {End::round, End::round};
+        c.object = object;
         scene.cylinders.push_back(c);
     };
-    for (std::size_t i = 0; i < samples.size(); ++i) {
+    for (std::uint32_t i = 0; i < samples.size(); ++i) {
         const Sample &s = samples[i];
-        if (parent[i] != kNoParent) {
-            add(samples[parent[i]].point, s.point, s);
-        } else if (s.type == 1 && !soma_below[i]) {
-            // NeuroMorpho's convention: a sphere of radius r drawn as a cylinder from
-            // y - r to y + r, of radius r. Its ends must stay within the limits too.
-            float ends[2];
-            for (int side = 0; side < 2; ++side) {
-                const double y = double(s.point.y) + (side ? 1.0 : -1.0) * double(s.radius);
-                ends[side] = static_cast<float>(y);
-                if (rules::coordinate(y))
-                    fail(source, s.line,
-                         std::string("radius takes the soma (y ") + (side ? "+" : "-") +
-                             " radius) beyond -1e9..1e9, got " + spell(s.radius));
-            }
-            add({s.point.x, ends[0], s.point.z}, {s.point.x, ends[1], s.point.z}, s);
+        if (somas.ball[i]) {
+            add(i, s.point, s.radius, s.point, s.radius);
+        } else if (parent[i] != kNoParent && !somas.hidden[i] && s.point != samples[parent[i]].point) {
+            const Sample &p = samples[parent[i]];
+            // A neurite leaves the soma at its own radius: the soma's would make a trumpet.
+            const float r0 = p.type == 1 && s.type != 1 ? s.radius : p.radius;
+            add(i, p.point, r0, s.point, s.radius);
         }
     }
     return scene;

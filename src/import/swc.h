@@ -23,10 +23,11 @@ glm::vec3 swc_type_color(std::int64_t type);
 // gives at most one cylinder, so the scene never passes kMaxCylinders.
 inline constexpr unsigned kMaxSwcSamples = kMaxCylinders;
 
-// Fills only scene.cylinders: one for each sample with a parent, from the parent's
-// point to its own, of the sample's radius and its type's colour, in the file order of
-// the samples; a lone soma point becomes a cylinder along y. `source` names the input
-// in messages: "<source>: line <L>: <field> <what is wrong>, got <value>".
+// Fills only scene.cylinders, in the file order of the samples: for each sample with
+// a parent, a cone from the parent's point and radius to its own, both ends round, in
+// its type's colour; a one-point or a three-point (NeuroMorpho) soma, a ball of its
+// radius. Each tree is one object, numbered from 0 as first drawn. `source` names the
+// input in messages: "<source>: line <L>: <field> <what is wrong>, got <value>".
 // Throws InputError.
 Scene parse_swc(std::string_view text, const std::string &source);
 

@@ -424,22 +424,75 @@ TEST(Csv, ValuesAtTheLimitsAreAccepted) {
     expect_renderable(scene);
 }
 
+// radius0 and radius1 make a cone; caps may be round, and round ends at one point a ball.
+TEST(Csv, ConeRadiiAndRoundCaps) {
+    const Scene scene = parse_csv("caps,x0,y0,z0,x1,y1,z1,radius0,radius1\n"
+                                  "round,0,0,0,0,1,0,0.5,0.25\n"
+                                  "flat,0,0,0,1,0,0,0,1\n"
+                                  "NONE,0,0,0,1,0,0,1,1\n"
+                                  "Round,2,2,2,2,2,2,0.5,0.5\n"
+                                  "TRUE,0,0,0,1,0,0,2,1e-3\n",
+                                  "pipes.csv");
+    ASSERT_EQ(scene.cylinders.size(), 5u);
+    const Ends round{End::round, End::round};
+    const std::tuple<vec3, vec3, float, float, Ends> expected[] = {{{0, 0, 0}, {0, 1, 0}, 0.5f, 0.25f, round},
+                                                                   {{0, 0, 0}, {1, 0, 0}, 0, 1, kCapped},
+                                                                   {{0, 0, 0}, {1, 0, 0}, 1, 1, kOpen},
+                                                                   {{2, 2, 2}, {2, 2, 2}, 0.5f, 0.5f, round},
+                                                                   {{0, 0, 0}, {1, 0, 0}, 2, 1e-3f, kCapped}};
+    for (std::size_t i = 0; i < 5; ++i) {
+        const auto &[base, top, r0, r1, ends] = expected[i];
+        const CylinderDesc &c = scene.cylinders[i];
+        EXPECT_EQ(c.base, base) << i;
+        EXPECT_EQ(c.top, top) << i;
+        EXPECT_EQ(c.radius, r0) << i;
+        EXPECT_EQ(c.top_radius, r1) << i;  // as the scene file's "radii" give it
+        EXPECT_EQ(c.ends, ends) << i;
+        EXPECT_EQ(c.object, kOwnObject) << i;
+        EXPECT_EQ(c.color, kDefaultColor) << i;
+    }
+    EXPECT_TRUE(scene.cylinders[3].sphere());
+    expect_renderable(scene);
+    // With one radius, a round row at one point is a ball of it.
+    const Scene ball = parse_csv("x0,y0,z0,x1,y1,z1,radius,caps\n1,1,1,1,1,1,2,round\n", "pipes.csv");
+    ASSERT_EQ(ball.cylinders.size(), 1u);
+    EXPECT_EQ(ball.cylinders[0].radius, 2.0f);
+    EXPECT_EQ(ball.cylinders[0].top_radius, -1.0f);
+    EXPECT_EQ(ball.cylinders[0].ends, round);
+    // Written back and read again as a scene file: the same cylinders.
+    const Scene again = parse_scene(scene_json(scene), "again.json");
+    ASSERT_EQ(again.cylinders.size(), 5u);
+    for (std::size_t i = 0; i < 5; ++i) {
+        EXPECT_EQ(again.cylinders[i].radius, scene.cylinders[i].radius) << i;
+        EXPECT_EQ(again.cylinders[i].radius_at_top(), scene.cylinders[i].radius_at_top()) << i;
+        EXPECT_EQ(again.cylinders[i].ends, scene.cylinders[i].ends) << i;
+    }
+}
+
 TEST(Csv, HeaderErrorsNameTheColumns) {
     const std::pair<std::string, std::string> cases[] = {
         {"", "pipes.csv: line 1: the header row is missing (the file is empty)"},
         {"\r\n \n", "pipes.csv: line 1: the header row is missing (the file is empty)"},
         {"x0,y0,z0,x1,y1,z1,radius,colour, id\n",
-         "pipes.csv: header (line 1): unknown columns colour, id (known: x0, y0, z0, x1, y1, z1, radius, r, g, b, "
-         "caps; a column with an empty name is ignored)"},
+         "pipes.csv: header (line 1): unknown columns colour, id (known: x0, y0, z0, x1, y1, z1, radius, radius0, "
+         "radius1, r, g, b, caps; a column with an empty name is ignored)"},
         {"x0,y0,z0,x1,y1,z1,radius,\"my col\"\n",
-         "pipes.csv: header (line 1): unknown column \"my col\" (known: x0, y0, z0, x1, y1, z1, radius, r, g, b, "
-         "caps; a column with an empty name is ignored)"},
+         "pipes.csv: header (line 1): unknown column \"my col\" (known: x0, y0, z0, x1, y1, z1, radius, radius0, "
+         "radius1, r, g, b, caps; a column with an empty name is ignored)"},
         {"x0,y0,z0,x1,y1,z1,radius,X0\n", "pipes.csv: header (line 1): column x0 appears twice (fields 1 and 8)"},
         {"\nx0,y0,x1,y1,z1\n", "pipes.csv: header (line 2): required column missing: z0, radius"},
         {"x0,y0,z0,x1,y1,z1,radius,r,b\n",
          "pipes.csv: header (line 1): columns r, g and b come together or not at all: g missing"},
         {"x0,y0,z0,x1,y1,z1,radius,r\n",
          "pipes.csv: header (line 1): columns r, g and b come together or not at all: g, b missing"},
+        {"x0,y0,z0,x1,y1,z1,radius0\n",
+         "pipes.csv: header (line 1): columns radius0 and radius1 come together or not at all: radius1 missing"},
+        {"x0,y0,z0,x1,y1,z1,RADIUS1\n",
+         "pipes.csv: header (line 1): columns radius0 and radius1 come together or not at all: radius0 missing"},
+        {"x0,y0,z0,x1,y1,z1,radius1,radius,radius0\n",
+         "pipes.csv: header (line 1): columns radius0 and radius1 replace column radius: give one or the other"},
+        {"x0,y0,z0,x1,y1,z1,radius0,radius0\n",
+         "pipes.csv: header (line 1): column radius0 appears twice (fields 7 and 8)"},
         {"x0,\"y0\n", "pipes.csv: line 1: a quoted field opened here is not closed by the end of the file"},
         {"x0,\"y0\"z0\n", "pipes.csv: line 1: a quoted field must end at its closing quote, got z0 after it"},
     };
@@ -465,8 +518,10 @@ TEST(Csv, RowErrorsNameTheRowLineColumnAndValue) {
         {ok + "0,0,0,0,1,0,1,0,0,0,1,7,8\n",
          "pipes.csv: row 2 (line 3), field 12: is beyond the header's 11 columns (the row has 13), got 7"},
         {"0,,0,0,1,0,1,0,0,0,1\n", "pipes.csv: row 1 (line 2), column y0: must be a number, got \"\""},
-        {"0,0,0,0,1,0,1,0,0,0,1 0\n", "pipes.csv: row 1 (line 2), column caps: must be 0 or 1 (or false or true), got \"1 0\""},
-        {"0,0,0,0,1,0,1,0,0,0,yes\n", "pipes.csv: row 1 (line 2), column caps: must be 0 or 1 (or false or true), got yes"},
+        {"0,0,0,0,1,0,1,0,0,0,1 0\n",
+         "pipes.csv: row 1 (line 2), column caps: must be 0, 1, true, false, flat, round or none, got \"1 0\""},
+        {"0,0,0,0,1,0,1,0,0,0,yes\n",
+         "pipes.csv: row 1 (line 2), column caps: must be 0, 1, true, false, flat, round or none, got yes"},
         {"0,0,0,0,1,0,1,0,1.5,0,1\n", "pipes.csv: row 1 (line 2), column g: must be between 0 and 1, got 1.5"},
         {"0,0,0,0,1,0,1,0,0,-0.1,1\n", "pipes.csv: row 1 (line 2), column b: must be between 0 and 1, got -0.1"},
         {"0,0,0,0,1,0,1,nan,0,0,1\n", "pipes.csv: row 1 (line 2), column r: must be a finite number, got nan"},
@@ -474,12 +529,21 @@ TEST(Csv, RowErrorsNameTheRowLineColumnAndValue) {
         {"0,0,0,0,1,0,1,0,0,0,1\n\"1,5\",0,0,0,1,0,1,0,0,0,1\n",
          "pipes.csv: row 2 (line 3), column x0: must be a number, got \"1,5\""},
         {"0,0,0,-2e9,1,0,1,0,0,0,1\n", "pipes.csv: row 1 (line 2), column x1: must be between -1e9 and 1e9, got -2e9"},
-        {"1,2,3,1,2,3,1,0,0,0,1\n",
-         "pipes.csv: row 1 (line 2), columns x1, y1, z1: must differ from x0, y0, z0 (as floats), got 1, 2, 3"},
-        {"0,1e-50,0,0,0,0,1,0,0,0,1\n",
-         "pipes.csv: row 1 (line 2), columns x1, y1, z1: must differ from x0, y0, z0 (as floats), got 0, 0, 0"},
+        {"1,2,3,1,2,3,1,0,0,0,1\n", "pipes.csv: row 1 (line 2), columns x1, y1, z1: must differ from x0, y0, z0 "
+                                     "(as floats) unless caps is round, got 1, 2, 3"},
+        {"0,1e-50,0,0,0,0,1,0,0,0,none\n", "pipes.csv: row 1 (line 2), columns x1, y1, z1: must differ from x0, y0, "
+                                           "z0 (as floats) unless caps is round, got 0, 0, 0"},
     };
     for (const auto &[text, message] : cases) EXPECT_EQ(csv_error(header + text), message) << text;
+    const std::string cones = "x0,y0,z0,x1,y1,z1,radius0,radius1,caps\n";
+    const std::pair<std::string, std::string> cone_cases[] = {
+        {"0,0,0,0,1,0,0,0,1\n", "pipes.csv: row 1 (line 2), columns radius0, radius1: must not both be 0, got 0, 0"},
+        {"0,0,0,0,1,0,-1,1,1\n", "pipes.csv: row 1 (line 2), column radius0: must be >= 0, got -1"},
+        {"0,0,0,0,1,0,1,2e9,1\n", "pipes.csv: row 1 (line 2), column radius1: must be <= 1e9, got 2e9"},
+        {"0,0,0,0,0,0,1,2,round\n", "pipes.csv: row 1 (line 2), columns radius0, radius1: must equal the base "
+                                    "radius for a sphere (base = top), got 1, 2"},
+    };
+    for (const auto &[text, message] : cone_cases) EXPECT_EQ(csv_error(cones + text), message) << text;
     // A missing field of an unnamed column.
     EXPECT_EQ(csv_error("x0,y0,z0,x1,y1,z1,radius,\n0,0,0,1,0,0,1\n"),
               "pipes.csv: row 1 (line 2), field 8 (unnamed): is missing (the row has 7 fields, the header 8)");

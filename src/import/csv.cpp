@@ -23,8 +23,9 @@ namespace {
 
 constexpr std::size_t kMaxColumns = 1000;
 
-enum Role : int { kIgnored = -1, kX0, kY0, kZ0, kX1, kY1, kZ1, kRadius, kR, kG, kB, kCaps, kRoles };
-constexpr std::array<const char *, kRoles> kNames{"x0", "y0", "z0", "x1", "y1", "z1", "radius", "r", "g", "b", "caps"};
+enum Role : int { kIgnored = -1, kX0, kY0, kZ0, kX1, kY1, kZ1, kRadius, kRadius0, kRadius1, kR, kG, kB, kCaps, kRoles };
+constexpr std::array<const char *, kRoles> kNames{"x0",     "y0",      "z0", "x1", "y1", "z1", "radius",
+                                                  "radius0", "radius1", "r",  "g",  "b",  "caps"};
 
 bool blank(char c) { return c == ' ' || c == '\t'; }
 
@@ -136,6 +137,7 @@ struct Header {
     std::vector<std::string> names;   // as written, trimmed
     std::array<std::size_t, kRoles> column_of;  // a role's column, SIZE_MAX if none
     bool color = false;
+    bool cone = false;  // radius0 and radius1, not radius
 
     std::string label(std::size_t column) const {
         return names[column].empty() ? "field " + std::to_string(column + 1) + " (unnamed)" : "column " + names[column];
@@ -167,8 +169,8 @@ Header read_header(const std::vector<std::string> &fields, std::size_t count, st
     }
     if (unknowns)
         throw InputError(where + (unknowns == 1 ? "unknown column " : "unknown columns ") + unknown +
-                         " (known: x0, y0, z0, x1, y1, z1, radius, r, g, b, caps; a column with an empty name is "
-                         "ignored)");
+                         " (known: x0, y0, z0, x1, y1, z1, radius, radius0, radius1, r, g, b, caps; a column with an "
+                         "empty name is ignored)");
     for (std::size_t j = 0; j < count; ++j) {
         const Role role = header.roles[j];
         if (role == kIgnored) continue;
@@ -177,9 +179,17 @@ Header read_header(const std::vector<std::string> &fields, std::size_t count, st
                              std::to_string(column_of[role] + 1) + " and " + std::to_string(j + 1) + ")");
         column_of[role] = j;
     }
+    const int cone_radii = (column_of[kRadius0] != SIZE_MAX) + (column_of[kRadius1] != SIZE_MAX);
+    if (cone_radii == 1)
+        throw InputError(where + "columns radius0 and radius1 come together or not at all: " +
+                         (column_of[kRadius0] == SIZE_MAX ? "radius0" : "radius1") + " missing");
+    if (cone_radii == 2 && column_of[kRadius] != SIZE_MAX)
+        throw InputError(where + "columns radius0 and radius1 replace column radius: give one or the other");
+    header.cone = cone_radii == 2;
     std::string missing;
     for (int k = kX0; k <= kRadius; ++k)
-        if (column_of[k] == SIZE_MAX) missing += (missing.empty() ? "" : ", ") + std::string(kNames[k]);
+        if (column_of[k] == SIZE_MAX && !(k == kRadius && header.cone))
+            missing += (missing.empty() ? "" : ", ") + std::string(kNames[k]);
     if (!missing.empty()) throw InputError(where + "required column missing: " + missing);
     const int colors = (column_of[kR] != SIZE_MAX) + (column_of[kG] != SIZE_MAX) + (column_of[kB] != SIZE_MAX);
     if (colors != 0 && colors != 3) {
@@ -192,11 +202,25 @@ Header read_header(const std::vector<std::string> &fields, std::size_t count, st
     return header;
 }
 
-bool read_caps(std::string_view field, bool &out) {
+// 1, true and flat close both ends with a flat cap; 0, false and none leave them
+// open; round ends each with a ball. In any case.
+bool read_caps(std::string_view field, Ends &out) {
     const std::string value = lower(field);
-    if (value == "1" || value == "true") return out = true, true;
-    if (value == "0" || value == "false") return out = false, true;
+    if (value == "1" || value == "true" || value == "flat") return out = kCapped, true;
+    if (value == "0" || value == "false" || value == "none") return out = kOpen, true;
+    if (value == "round") return out = Ends{End::round, End::round}, true;
     return false;
+}
+
+// A cone's radii, each >= 0 (read already), as the scene file's "radii" are checked.
+void read_cone(CylinderDesc &cylinder, float r0, float r1, const Header &header, const std::vector<std::string> &fields,
+               const std::string &where) {
+    cylinder.radius = r0;
+    cylinder.top_radius = r1;
+    if (const char *problem = rules::radii(r0, r1, cylinder.sphere()))
+        throw InputError(where + ", columns radius0, radius1: " + problem + ", got " +
+                         fields::show(trim(fields[header.column_of[kRadius0]])) + ", " +
+                         fields::show(trim(fields[header.column_of[kRadius1]])));
 }
 
 }  // namespace
@@ -243,10 +267,10 @@ Scene parse_csv(std::string_view text, const std::string &source) {
                 if (!problem) problem = rules::positive(v[role]);
                 else if (std::string_view(problem) == rules::non_negative(-1)) problem = rules::positive(-1);
                 break;
+            case kRadius0: case kRadius1: problem = fields::radius(field, v[role]); break;
             case kR: case kG: case kB: problem = fields::unit(field, v[role]); break;
             case kCaps:
-                if (bool capped = true; read_caps(field, capped)) cylinder.ends = capped ? kCapped : kOpen;
-                else problem = "must be 0 or 1 (or false or true)";
+                if (!read_caps(field, cylinder.ends)) problem = "must be 0, 1, true, false, flat, round or none";
                 break;
             default: problem = fields::coordinate(field, v[role]); break;
             }
@@ -257,11 +281,12 @@ Scene parse_csv(std::string_view text, const std::string &source) {
         cylinder.top = {v[kX1], v[kY1], v[kZ1]};
         cylinder.radius = v[kRadius];
         if (header.color) cylinder.color = {v[kR], v[kG], v[kB]};
-        if (rules::distinct_ends(cylinder.base, cylinder.top))
-            throw InputError(where + ", columns x1, y1, z1: must differ from x0, y0, z0 (as floats), got " +
-                             fields::show(fields[header.column_of[kX1]]) + ", " +
+        if (rules::distinct_ends(cylinder.base, cylinder.top, cylinder.ends))
+            throw InputError(where + ", columns x1, y1, z1: must differ from x0, y0, z0 (as floats) unless caps is "
+                             "round, got " + fields::show(fields[header.column_of[kX1]]) + ", " +
                              fields::show(fields[header.column_of[kY1]]) + ", " +
                              fields::show(fields[header.column_of[kZ1]]));
+        if (header.cone) read_cone(cylinder, v[kRadius0], v[kRadius1], header, fields, where);
         scene.cylinders.push_back(cylinder);
     }
     return scene;

@@ -12,8 +12,9 @@
 namespace cylcast {
 
 // Fills only scene.cylinders, one a data row in file order. Columns, in any order,
-// named case-insensitively: x0 y0 z0 x1 y1 z1 radius (required), r g b (together or
-// not at all; default 0.8 grey), caps (0/1/true/false; default 1). A column with an
+// named case-insensitively: x0 y0 z0 x1 y1 z1 (required), radius or radius0 and
+// radius1 together (a cone), r g b (together or not at all; default 0.8 grey), caps
+// (0/1/true/false, or flat/round/none; default 1: flat). A column with an
 // empty name (pandas' index) is ignored; any other unknown name is an error. `source`
 // names the input in messages: "<source>: row <R> (line <L>), column <C>: <what is
 // wrong>, got <value>", or "<source>: header (line <L>): ..." for the header.

@@ -853,6 +853,33 @@ TEST_F(Cli, SceneDefaultsReplaceTheImportSettings) {
     EXPECT_FALSE(fs::exists(path("x.png")));
 }
 
+// --style picks the molecule's model; a file of atoms without bonds is drawn and says so.
+TEST_F(Cli, MoleculeStylesAndAtomsWithoutBonds) {
+    const std::string ethanol = (kSource / "scenes" / "ethanol.pdb").string();
+    const auto cylinders_in = [&](const std::string &json) {
+        const std::string text = slurp(json);
+        std::size_t n = 0;
+        for (std::size_t at = text.find("\"base\""); at != std::string::npos; at = text.find("\"base\"", at + 1)) ++n;
+        return n;
+    };
+    for (const auto &[style, count] : {std::pair{"licorice", 16u}, {"sticks", 16u}, {"ball-and-stick", 25u}}) {
+        Outcome r = run("convert " + ethanol + " --style " + style + " -o " + path("e.json"));
+        ASSERT_EQ(r.code, 0) << style << r.err;
+        EXPECT_EQ(r.err, "") << style;
+        EXPECT_EQ(cylinders_in(path("e.json")), count) << style;
+    }
+    Outcome bad = run("convert " + ethanol + " --style spacefill -o " + path("e.json"));
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--style"), std::string::npos) << bad.err;
+    write("ions.pdb", "HETATM    1 NA    NA A   1       0.000   0.000   0.000  1.00  0.00          NA\n"
+                      "HETATM    2 NA    NA A   2       5.000   0.000   0.000  1.00  0.00          NA\n"
+                      "HETATM    3 CL   CL  A   3      10.000   0.000   0.000  1.00  0.00          CL\nEND\n");
+    Outcome ions = run("convert " + path("ions.pdb") + " -o " + path("ions.json"));
+    ASSERT_EQ(ions.code, 0) << ions.err;
+    EXPECT_EQ(ions.err, "cylcast: warning: " + path("ions.pdb") + ": 3 atoms and no bonds: drawn as spheres\n");
+    EXPECT_EQ(cylinders_in(path("ions.json")), 3u);
+}
+
 TEST_F(Cli, UnknownKindsOfFileAreRefused) {
     write("molecule.xyz", "3\n");
     Outcome r = run("render " + path("molecule.xyz") + " -o " + path("x.png"));
@@ -1050,7 +1077,7 @@ TEST_F(Cli, LongRendersTellTheirEstimate) {
 TEST_F(Cli, ReadmePicturesMatchTheirCommands) {
     ASSERT_EQ(run("render " + (kSource / "scenes" / "demo.json").string() + " -o " + path("demo.png")).code, 0);
     EXPECT_EQ(slurp(path("demo.png")), slurp(kSource / "docs" / "demo.png")) << "docs/demo.png is stale";
-    ASSERT_EQ(run("render /usr/share/pymol/data/demo/1tii.pdb --view 76,-15 --width 960 --height 720 -o " +
+    ASSERT_EQ(run("render /usr/share/pymol/data/demo/1tii.pdb --style sticks --view 76,-15 --width 960 --height 720 -o " +
                   path("protein.png")).code, 0);
     EXPECT_EQ(slurp(path("protein.png")), slurp(kSource / "docs" / "protein.png")) << "docs/protein.png is stale";
 }

@@ -5,7 +5,6 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
-#include <map>
 
 namespace cylcast {
 namespace {
@@ -99,13 +98,15 @@ void RenderFlags::add_input_to(CLI::App &cmd) {
                  "Molecules: leave out hydrogen atoms");
     cmd.add_flag("--no-waters", [this](std::int64_t) { input.molecule.waters = false; },
                  "Molecules: leave out water molecules");
-    const std::map<std::string, api::MoleculeStyle> styles{{"licorice", api::MoleculeStyle::licorice},
-                                                           {"sticks", api::MoleculeStyle::sticks},
-                                                           {"ball-and-stick", api::MoleculeStyle::ball_and_stick}};
-    cmd.add_option("--style", input.molecule.style,
-                   "Molecules: licorice (round-ended bonds, smooth at every atom), sticks (flat-capped) or "
-                   "ball-and-stick")
-        ->transform(CLI::CheckedTransformer(styles))
+    cmd.add_option_function<std::string>(
+           "--style",
+           [this](const std::string &name) {
+               input.molecule.style = name == "sticks"           ? api::MoleculeStyle::sticks
+                                      : name == "ball-and-stick" ? api::MoleculeStyle::ball_and_stick
+                                                                 : api::MoleculeStyle::licorice;
+           },
+           "Molecules: licorice (round-ended bonds, smooth at every atom), sticks (flat-capped) or ball-and-stick")
+        ->check(CLI::IsMember({"licorice", "sticks", "ball-and-stick"}))
         ->default_str("licorice");
     cmd.add_option("--view", view, "AZIMUTH,ELEVATION in degrees: orbit the eye around the target")
         ->delimiter(',')

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -158,6 +159,27 @@ TEST(Api, SettingsAreReadAsTheSceneFileReadsThem) {
     const api::Scene framed = api::Scene::from_arrays(c.arrays(), kSettings);
     EXPECT_EQ(framed.width(), 48u);
     EXPECT_EQ(framed.cylinder_count(), 2u);
+}
+
+// A reader's warning is the scene's first; the style is the load's.
+TEST(Api, LoadedMoleculesTakeTheirStyleAndWarn) {
+    const std::filesystem::path ions = temp_path("ions.pdb");
+    std::ofstream(ions) << "HETATM    1 NA    NA A   1       0.000   0.000   0.000  1.00  0.00          NA\n"
+                           "HETATM    2 CL   CL  A   2       5.000   0.000   0.000  1.00  0.00          CL\nEND\n";
+    const api::Scene scene = api::Scene::load(ions);
+    EXPECT_EQ(scene.cylinder_count(), 2u);
+    EXPECT_EQ(scene.warnings(), std::vector<std::string>{ions.string() + ": 2 atoms and no bonds: drawn as spheres"});
+    std::filesystem::remove(ions);
+    const std::filesystem::path water = temp_path("water.pdb");
+    std::ofstream(water) << "HETATM    1  O   HOH A   1       0.000   0.000   0.000  1.00  0.00           O\n"
+                            "HETATM    2  H1  HOH A   1       0.957   0.000   0.000  1.00  0.00           H\n"
+                            "HETATM    3  H2  HOH A   1      -0.240   0.927   0.000  1.00  0.00           H\nEND\n";
+    api::LoadOptions options;
+    options.molecule.style = api::MoleculeStyle::ball_and_stick;
+    EXPECT_EQ(api::Scene::load(water, options).cylinder_count(), 4u + 3u);  // two bonds' halves, three balls
+    EXPECT_EQ(api::Scene::load(water).cylinder_count(), 4u);
+    EXPECT_TRUE(api::Scene::load(water).warnings().empty());
+    std::filesystem::remove(water);
 }
 
 TEST(Api, SaveWritesWhatTheRenderWrites) {

@@ -12,7 +12,8 @@
 
 // One pass over the lines reads and checks every field; sorts of (index, position)
 // and (parent, position) pairs then find duplicates and each parent, and one walk up from every sample, each
-// visited once, finds cycles: linear but for the sort, and never recursive.
+// visited once, finds cycles and each sample's tree (its object): linear but for the
+// sort, and never recursive.
 // 10^6 samples (a 49 MB file) parse in about 0.3 s on one core (tests/import_test.cpp,
 // SwcMillionSamplesLoadFast).
 
@@ -142,58 +143,47 @@ std::vector<std::uint32_t> link(const std::vector<Sample> &samples, const std::s
     return parent;
 }
 
-// Walks up from each sample in turn, marking what it passes, so that each sample is
-// walked once: a walk that meets its own marks has found a cycle.
-void refuse_cycles(const std::vector<Sample> &samples, const std::vector<std::uint32_t> &parent,
-                   const std::string &source) {
-    enum : std::uint8_t { kUnseen, kOnWalk, kRooted };
-    std::vector<std::uint8_t> state(samples.size(), kUnseen);
+// The cycle through j, named by its first line in the file, with a few of its lines.
+[[noreturn]] void fail_cycle(const std::vector<Sample> &samples, const std::vector<std::uint32_t> &parent,
+                             std::uint32_t j, const std::string &source) {
+    std::vector<std::uint64_t> lines;
+    std::uint32_t k = j;
+    do {
+        lines.push_back(samples[k].line);
+        k = parent[k];
+    } while (k != j);
+    std::uint32_t earliest = j;
+    for (k = parent[j]; k != j; k = parent[k])
+        if (samples[k].line < samples[earliest].line) earliest = k;
+    std::string listed;
+    k = earliest;
+    for (std::size_t shown = 0; shown < std::min<std::size_t>(lines.size(), 6); ++shown, k = parent[k])
+        listed += (shown ? " -> " : "") + std::to_string(samples[k].line);
+    listed += lines.size() > 6 ? " -> ..." : " -> " + std::to_string(samples[earliest].line);
+    fail(source, samples[earliest].line,
+         "parent closes a cycle of " + std::to_string(lines.size()) + " samples with no root (lines " + listed +
+             "), got " + std::to_string(samples[earliest].parent));
+}
+
+// Each sample's tree, by the position of its root. Walks up from each sample in turn,
+// marking what it passes, so that each sample is walked once: a walk that meets its
+// own marks has found a cycle; one that ends at a root, or at a sample whose root is
+// known, gives that root to every sample it passed.
+std::vector<std::uint32_t> tree_roots(const std::vector<Sample> &samples, const std::vector<std::uint32_t> &parent,
+                                      const std::string &source) {
+    constexpr std::uint32_t kUnseen = UINT32_MAX, kOnWalk = UINT32_MAX - 1;  // positions are below 2^24
+    std::vector<std::uint32_t> root(samples.size(), kUnseen);
     std::vector<std::uint32_t> walk;
     for (std::uint32_t i = 0; i < samples.size(); ++i) {
         walk.clear();
         std::uint32_t j = i;
-        while (j != kNoParent && state[j] == kUnseen) {
-            state[j] = kOnWalk;
+        while (j != kNoParent && root[j] == kUnseen) {
+            root[j] = kOnWalk;
             walk.push_back(j);
             j = parent[j];
         }
-        if (j != kNoParent && state[j] == kOnWalk) {
-            // j is on the cycle: name it by its first line in the file, and list a few.
-            std::vector<std::uint64_t> lines;
-            std::uint32_t k = j;
-            do {
-                lines.push_back(samples[k].line);
-                k = parent[k];
-            } while (k != j);
-            std::uint32_t earliest = j;
-            for (k = parent[j]; k != j; k = parent[k])
-                if (samples[k].line < samples[earliest].line) earliest = k;
-            std::string listed;
-            k = earliest;
-            for (std::size_t shown = 0; shown < std::min<std::size_t>(lines.size(), 6); ++shown, k = parent[k])
-                listed += (shown ? " -> " : "") + std::to_string(samples[k].line);
-            listed += lines.size() > 6 ? " -> ..." : " -> " + std::to_string(samples[earliest].line);
-            fail(source, samples[earliest].line,
-                 "parent closes a cycle of " + std::to_string(lines.size()) + " samples with no root (lines " + listed +
-                     "), got " + std::to_string(samples[earliest].parent));
-        }
-        for (std::uint32_t k : walk) state[k] = kRooted;
-    }
-}
-
-// Each sample's tree, by the position of its root; walked up once each.
-std::vector<std::uint32_t> tree_roots(const std::vector<std::uint32_t> &parent) {
-    std::vector<std::uint32_t> root(parent.size(), kNoParent);
-    std::vector<std::uint32_t> walk;
-    for (std::uint32_t i = 0; i < parent.size(); ++i) {
-        walk.clear();
-        std::uint32_t j = i;
-        while (root[j] == kNoParent && parent[j] != kNoParent) {
-            walk.push_back(j);
-            j = parent[j];
-        }
-        const std::uint32_t r = root[j] == kNoParent ? j : root[j];
-        root[j] = r;
+        if (j != kNoParent && root[j] == kOnWalk) fail_cycle(samples, parent, j, source);
+        const std::uint32_t r = j == kNoParent ? walk.back() : root[j];
         for (std::uint32_t k : walk) root[k] = r;
     }
     return root;
@@ -260,15 +250,14 @@ glm::vec3 swc_type_color(std::int64_t type) {
 Scene parse_swc(std::string_view text, const std::string &source) {
     const std::vector<Sample> samples = read_samples(text, source);
     const std::vector<std::uint32_t> parent = link(samples, source);
-    refuse_cycles(samples, parent, source);
+    const std::vector<std::uint32_t> root = tree_roots(samples, parent, source);
     const Somas somas = find_somas(samples, parent);
-    const std::vector<std::uint32_t> root = tree_roots(parent);
 
     Scene scene;
     std::vector<std::uint32_t> object_of(samples.size(), kOwnObject);  // by the tree's root
     std::uint32_t objects = 0;
     const auto add = [&](std::uint32_t i, glm::vec3 base, float r0, glm::vec3 top, float r1) {
-        if (r0 == 0 && r1 == 0) return;  // invisible, so skipped; as a zero-length link, but for a soma
+        if (r0 == 0 && r1 == 0) return;  // invisible, so skipped, as a zero-length link is
         if (scene.cylinders.size() == kMaxCylinders)  // cannot happen: one cylinder a sample at most
             fail(source, samples[i].line, "more than " + std::to_string(kMaxCylinders) + " cylinders");
         std::uint32_t &object = object_of[root[i]];

@@ -795,9 +795,19 @@ TEST_F(Cli, CheckAgreesOnEveryImportedScene) {
         if (extension != ".json" && extension != ".md") inputs.push_back(entry.path());
     }
     EXPECT_GE(inputs.size(), 5u);
-    for (const fs::path &input : inputs) {
+    std::vector<std::string> checked;
+    for (const fs::path &input : inputs) checked.push_back(input.string());
+    // The other molecule styles, and a C-alpha trace: balls, capsules, flat sticks.
+    const std::string ethanol = (kSource / "tests" / "data" / "ethanol.cif").string();
+    checked.push_back(ethanol + " --style ball-and-stick");
+    checked.push_back(ethanol + " --style sticks");
+    write("trace.pdb", "ATOM      1  CA  ALA A   1       0.000   0.000   0.000  1.00  0.00           C\n"
+                       "ATOM      2  CA  ALA A   2       3.800   0.000   0.000  1.00  0.00           C\n"
+                       "ATOM      3  CA  ALA A   3       3.800   3.800   0.000  1.00  0.00           C\nEND\n");
+    checked.push_back(path("trace.pdb"));
+    for (const std::string &input : checked) {
         for (const char *view : {"", " --view 35,20 --orthographic"}) {
-            Outcome r = run("check " + input.string() + " --width 96 --height 72 --spp 2 --tolerance exact" + view);
+            Outcome r = run("check " + input + " --width 96 --height 72 --spp 2 --tolerance exact" + view);
             EXPECT_EQ(r.code, 0) << input << view << "\n" << r.out << r.err;
             EXPECT_NE(r.out.find("agree"), std::string::npos) << r.out;
         }

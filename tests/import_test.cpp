@@ -74,7 +74,6 @@ void expect_renderable(const Scene &scene) {
     const DeviceScene device = prepare_scene(scene, 1);
     ASSERT_EQ(device.cylinders.size(), scene.cylinders.size());
     for (const kernel::Cylinder &c : device.cylinders) {
-        if (scene.cylinders[c.flags >> kernel::CYLINDER_INDEX_SHIFT].sphere()) continue;  // no axis to check
         EXPECT_TRUE(std::isfinite(c.height) && c.height > 0);
         EXPECT_TRUE(std::isfinite(c.axis.x) && std::isfinite(c.axis.y) && std::isfinite(c.axis.z));
     }

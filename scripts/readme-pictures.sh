@@ -48,8 +48,7 @@ run /usr/bin/python3 scripts/neuron_to_swc.py /usr/share/nrn/demo/pyramid.nrn -o
 mkdir -p docs
 # The protein: eye on the B pentamer's five-fold axis (computed from the five B chains'
 # centroids), the A subunit behind it; the pentamer reads as a five-petalled ring.
-# Flat-capped sticks until the kernel draws round ends (licorice, the default).
-run build/cylcast render /usr/share/pymol/data/demo/1tii.pdb --style sticks --view 76,-15 \
+run build/cylcast render /usr/share/pymol/data/demo/1tii.pdb --view 76,-15 \
   --width 960 --height 720 --backend cpu -o docs/protein.png
 # The neuron: face on, in the plane it was traced in (its depth is 150 um against 380 um
 # across), apical dendrite up. 16 samples a pixel: its dendrites are under a pixel wide.

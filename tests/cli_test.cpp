@@ -1087,7 +1087,7 @@ TEST_F(Cli, LongRendersTellTheirEstimate) {
 TEST_F(Cli, ReadmePicturesMatchTheirCommands) {
     ASSERT_EQ(run("render " + (kSource / "scenes" / "demo.json").string() + " -o " + path("demo.png")).code, 0);
     EXPECT_EQ(slurp(path("demo.png")), slurp(kSource / "docs" / "demo.png")) << "docs/demo.png is stale";
-    ASSERT_EQ(run("render /usr/share/pymol/data/demo/1tii.pdb --style sticks --view 76,-15 --width 960 --height 720 -o " +
+    ASSERT_EQ(run("render /usr/share/pymol/data/demo/1tii.pdb --view 76,-15 --width 960 --height 720 -o " +
                   path("protein.png")).code, 0);
     EXPECT_EQ(slurp(path("protein.png")), slurp(kSource / "docs" / "protein.png")) << "docs/protein.png is stale";
 }

@@ -445,7 +445,8 @@ TEST(Csv, ConeRadiiAndRoundCaps) {
         EXPECT_EQ(c.base, base) << i;
         EXPECT_EQ(c.top, top) << i;
         EXPECT_EQ(c.radius, r0) << i;
-        EXPECT_EQ(c.top_radius, r1) << i;  // as the scene file's "radii" give it
+        EXPECT_EQ(c.radius_at_top(), r1) << i;
+        EXPECT_EQ(c.top_radius, r1 == r0 ? -1.0f : r1) << i;  // equal radii: a cylinder's, as written back
         EXPECT_EQ(c.ends, ends) << i;
         EXPECT_EQ(c.object, kOwnObject) << i;
         EXPECT_EQ(c.color, kDefaultColor) << i;
@@ -458,12 +459,12 @@ TEST(Csv, ConeRadiiAndRoundCaps) {
     EXPECT_EQ(ball.cylinders[0].radius, 2.0f);
     EXPECT_EQ(ball.cylinders[0].top_radius, -1.0f);
     EXPECT_EQ(ball.cylinders[0].ends, round);
-    // Written back and read again as a scene file: the same cylinders.
+    // Written back and read again as a scene file: the same cylinders, to the bit.
     const Scene again = parse_scene(scene_json(scene), "again.json");
     ASSERT_EQ(again.cylinders.size(), 5u);
     for (std::size_t i = 0; i < 5; ++i) {
         EXPECT_EQ(again.cylinders[i].radius, scene.cylinders[i].radius) << i;
-        EXPECT_EQ(again.cylinders[i].radius_at_top(), scene.cylinders[i].radius_at_top()) << i;
+        EXPECT_EQ(again.cylinders[i].top_radius, scene.cylinders[i].top_radius) << i;
         EXPECT_EQ(again.cylinders[i].ends, scene.cylinders[i].ends) << i;
     }
 }

@@ -213,10 +213,11 @@ bool read_caps(std::string_view field, Ends &out) {
 }
 
 // A cone's radii, each >= 0 (read already), as the scene file's "radii" are checked.
+// Equal radii are a cylinder's one radius, as a scene file writes them back.
 void read_cone(CylinderDesc &cylinder, float r0, float r1, const Header &header, const std::vector<std::string> &fields,
                const std::string &where) {
     cylinder.radius = r0;
-    cylinder.top_radius = r1;
+    cylinder.top_radius = r1 == r0 ? -1 : r1;
     if (const char *problem = rules::radii(r0, r1, cylinder.sphere()))
         throw InputError(where + ", columns radius0, radius1: " + problem + ", got " +
                          fields::show(trim(fields[header.column_of[kRadius0]])) + ", " +

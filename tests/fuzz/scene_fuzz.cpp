@@ -2,8 +2,9 @@
 // file to what both backends read. The first byte picks the reader (kReaders, by its
 // value modulo their number; the corpus uses 0, 1, 2, ..., which stay what they are
 // when a reader is appended) and the rest is the file's text: JSON, SWC, CSV, PDB,
-// mmCIF, or one field for the importers' shared field readers (import/fields.cpp) and
-// element table (import/elements.cpp).
+// mmCIF (licorice; 6 and 7 are PDB as ball-and-stick and mmCIF as sticks), or one
+// field for the importers' shared field readers (import/fields.cpp) and element table
+// (import/elements.cpp).
 //
 // JSON: bytes -> parse_scene -> prepare_scene. An InputError is the right answer to bad
 // bytes; any other exception escapes, and like a crash, a sanitizer report, a leak or a
@@ -126,9 +127,12 @@ bool within_limits(const cylcast::Scene &scene) {
                std::abs(v.z) <= cylcast::kMaxCoordinate;
     };
     if (scene.cylinders.size() > cylcast::kMaxCylinders) return false;
+    const auto radius = [](float r) { return r >= 0 && r <= cylcast::kMaxCoordinate; };
     for (const cylcast::CylinderDesc &c : scene.cylinders) {
-        if (!inside(c.base) || !inside(c.top) || c.top == c.base) return false;
-        if (!(c.radius > 0) || !(c.radius <= cylcast::kMaxCoordinate)) return false;
+        const bool ball = c.ends.round() && c.radius_at_top() == c.radius;
+        if (!inside(c.base) || !inside(c.top) || (c.top == c.base && !ball)) return false;
+        if (!radius(c.radius) || !(c.top_radius < 0 || radius(c.top_radius)) || !(c.largest_radius() > 0))
+            return false;
         if (!finite(c.color) || c.color.x < 0 || c.color.y < 0 || c.color.z < 0) return false;
     }
     return true;
@@ -219,6 +223,12 @@ cylcast::Scene parse_pdb(std::string_view text, const std::string &source) {
 cylcast::Scene parse_mmcif(std::string_view text, const std::string &source) {
     return cylcast::parse_molecule(text, source, true, {});
 }
+cylcast::Scene parse_pdb_balls(std::string_view text, const std::string &source) {
+    return cylcast::parse_molecule(text, source, false, {.style = cylcast::MoleculeStyle::ball_and_stick});
+}
+cylcast::Scene parse_mmcif_sticks(std::string_view text, const std::string &source) {
+    return cylcast::parse_molecule(text, source, true, {.style = cylcast::MoleculeStyle::sticks});
+}
 
 struct Reader {
     void (*fuzz)(std::string_view text);
@@ -266,6 +276,8 @@ constexpr Reader kReaders[] = {
     {[](std::string_view text) { fuzz_import<parse_pdb>(text, "fuzz.pdb"); }},           // 3
     {[](std::string_view text) { fuzz_import<parse_mmcif>(text, "fuzz.cif"); }},         // 4
     {fuzz_fields},                                                                         // 5
+    {[](std::string_view text) { fuzz_import<parse_pdb_balls>(text, "fuzz.pdb"); }},     // 6: ball-and-stick
+    {[](std::string_view text) { fuzz_import<parse_mmcif_sticks>(text, "fuzz.cif"); }},  // 7: sticks
 };
 
 }  // namespace

@@ -795,9 +795,19 @@ TEST_F(Cli, CheckAgreesOnEveryImportedScene) {
         if (extension != ".json" && extension != ".md") inputs.push_back(entry.path());
     }
     EXPECT_GE(inputs.size(), 5u);
-    for (const fs::path &input : inputs) {
+    std::vector<std::string> checked;
+    for (const fs::path &input : inputs) checked.push_back(input.string());
+    // The other molecule styles, and a C-alpha trace: balls, capsules, flat sticks.
+    const std::string ethanol = (kSource / "tests" / "data" / "ethanol.cif").string();
+    checked.push_back(ethanol + " --style ball-and-stick");
+    checked.push_back(ethanol + " --style sticks");
+    write("trace.pdb", "ATOM      1  CA  ALA A   1       0.000   0.000   0.000  1.00  0.00           C\n"
+                       "ATOM      2  CA  ALA A   2       3.800   0.000   0.000  1.00  0.00           C\n"
+                       "ATOM      3  CA  ALA A   3       3.800   3.800   0.000  1.00  0.00           C\nEND\n");
+    checked.push_back(path("trace.pdb"));
+    for (const std::string &input : checked) {
         for (const char *view : {"", " --view 35,20 --orthographic"}) {
-            Outcome r = run("check " + input.string() + " --width 96 --height 72 --spp 2 --tolerance exact" + view);
+            Outcome r = run("check " + input + " --width 96 --height 72 --spp 2 --tolerance exact" + view);
             EXPECT_EQ(r.code, 0) << input << view << "\n" << r.out << r.err;
             EXPECT_NE(r.out.find("agree"), std::string::npos) << r.out;
         }
@@ -851,6 +861,33 @@ TEST_F(Cli, SceneDefaultsReplaceTheImportSettings) {
     EXPECT_EQ(json.code, 2);
     EXPECT_NE(json.err.find("--scene-defaults is for imported files"), std::string::npos) << json.err;
     EXPECT_FALSE(fs::exists(path("x.png")));
+}
+
+// --style picks the molecule's model; a file of atoms without bonds is drawn and says so.
+TEST_F(Cli, MoleculeStylesAndAtomsWithoutBonds) {
+    const std::string ethanol = (kSource / "scenes" / "ethanol.pdb").string();
+    const auto cylinders_in = [&](const std::string &json) {
+        const std::string text = slurp(json);
+        std::size_t n = 0;
+        for (std::size_t at = text.find("\"base\""); at != std::string::npos; at = text.find("\"base\"", at + 1)) ++n;
+        return n;
+    };
+    for (const auto &[style, count] : {std::pair{"licorice", 16u}, {"sticks", 16u}, {"ball-and-stick", 25u}}) {
+        Outcome r = run("convert " + ethanol + " --style " + style + " -o " + path("e.json"));
+        ASSERT_EQ(r.code, 0) << style << r.err;
+        EXPECT_EQ(r.err, "") << style;
+        EXPECT_EQ(cylinders_in(path("e.json")), count) << style;
+    }
+    Outcome bad = run("convert " + ethanol + " --style spacefill -o " + path("e.json"));
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--style"), std::string::npos) << bad.err;
+    write("ions.pdb", "HETATM    1 NA    NA A   1       0.000   0.000   0.000  1.00  0.00          NA\n"
+                      "HETATM    2 NA    NA A   2       5.000   0.000   0.000  1.00  0.00          NA\n"
+                      "HETATM    3 CL   CL  A   3      10.000   0.000   0.000  1.00  0.00          CL\nEND\n");
+    Outcome ions = run("convert " + path("ions.pdb") + " -o " + path("ions.json"));
+    ASSERT_EQ(ions.code, 0) << ions.err;
+    EXPECT_EQ(ions.err, "cylcast: warning: " + path("ions.pdb") + ": 3 atoms and no bonds: drawn as spheres\n");
+    EXPECT_EQ(cylinders_in(path("ions.json")), 3u);
 }
 
 TEST_F(Cli, UnknownKindsOfFileAreRefused) {

@@ -57,6 +57,18 @@ void expect_cylinder(const CylinderDesc &c, vec3 base, vec3 top, float radius, v
     EXPECT_EQ(c.ends, caps ? kCapped : kOpen);
 }
 
+// An SWC piece: from base, radius r0, to top, radius r1, both ends round, in `object`.
+void expect_cone(const CylinderDesc &c, vec3 base, float r0, vec3 top, float r1, vec3 color, std::uint32_t object = 0) {
+    EXPECT_EQ(c.base, base);
+    EXPECT_EQ(c.top, top);
+    EXPECT_EQ(c.radius, r0);
+    EXPECT_EQ(c.radius_at_top(), r1);
+    EXPECT_EQ(c.top_radius, r1 == r0 ? -1.0f : r1);
+    EXPECT_EQ(c.color, color);
+    EXPECT_EQ(c.ends, (Ends{End::round, End::round}));
+    EXPECT_EQ(c.object, object);
+}
+
 // Every scene an importer returns must reduce to what the renderers assume.
 void expect_renderable(const Scene &scene) {
     const DeviceScene device = prepare_scene(scene, 1);
@@ -96,10 +108,11 @@ TEST(Swc, ShuffledLinesCommentsTabsAndCrlfGiveCylindersInTheChildsFileOrder) {
                                   "5 0 1e1 +2 .5 1E-1 1\n",  // a last line without CR, numbers spelt oddly
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 4u);
-    expect_cylinder(scene.cylinders[0], {1, 0, 0}, {2, 0, 0}, 0.5f, kBasal);   // sample 3, parent 2
-    expect_cylinder(scene.cylinders[1], {0, 0, 0}, {1, 0, 0}, 0.75f, kAxon);   // sample 2, parent 1
-    expect_cylinder(scene.cylinders[2], {2, 0, 0}, {2, 1.5f, -3}, 0.25f, kApical);
-    expect_cylinder(scene.cylinders[3], {0, 0, 0}, {10, 2, 0.5f}, 0.1f, kOther);
+    // Cones from the parent's radius to the sample's, one tree, one object.
+    expect_cone(scene.cylinders[0], {1, 0, 0}, 0.75f, {2, 0, 0}, 0.5f, kBasal);  // sample 3, parent 2
+    expect_cone(scene.cylinders[1], {0, 0, 0}, 1, {1, 0, 0}, 0.75f, kAxon);      // sample 2, parent 1
+    expect_cone(scene.cylinders[2], {2, 0, 0}, 0.5f, {2, 1.5f, -3}, 0.25f, kApical);
+    expect_cone(scene.cylinders[3], {0, 0, 0}, 1, {10, 2, 0.5f}, 0.1f, kOther);
     // Only the cylinders were set.
     const Scene defaults;
     EXPECT_EQ(scene.camera.eye, defaults.camera.eye);
@@ -111,37 +124,58 @@ TEST(Swc, ShuffledLinesCommentsTabsAndCrlfGiveCylindersInTheChildsFileOrder) {
 TEST(Swc, ByteOrderMarkAndNoFinalNewlineAreAccepted) {
     const Scene scene = parse_swc("\xEF\xBB\xBF" "1 2 0 0 0 1 -1\n2 2 0 0 1 1 1", "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 1u);
-    expect_cylinder(scene.cylinders[0], {0, 0, 0}, {0, 0, 1}, 1, kAxon);
+    expect_cone(scene.cylinders[0], {0, 0, 0}, 1, {0, 0, 1}, 1, kAxon);
 }
 
-TEST(Swc, ASinglePointSomaIsACylinderAlongY) {
+// A ball of the soma's radius at its point; the neurites leave it at their own radii.
+TEST(Swc, ASinglePointSomaIsABall) {
     const Scene scene = parse_swc("1 1 1 5 2 2 -1\n"
                                   "2 3 1 10 2 0.5 1\n"
                                   "3 2 1 0 2 0.25 1\n",
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 3u);
-    expect_cylinder(scene.cylinders[0], {1, 3, 2}, {1, 7, 2}, 2, kSoma);
-    expect_cylinder(scene.cylinders[1], {1, 5, 2}, {1, 10, 2}, 0.5f, kBasal);
-    expect_cylinder(scene.cylinders[2], {1, 5, 2}, {1, 0, 2}, 0.25f, kAxon);
+    expect_cone(scene.cylinders[0], {1, 5, 2}, 2, {1, 5, 2}, 2, kSoma);
+    EXPECT_TRUE(scene.cylinders[0].sphere());
+    expect_cone(scene.cylinders[1], {1, 5, 2}, 0.5f, {1, 10, 2}, 0.5f, kBasal);
+    expect_cone(scene.cylinders[2], {1, 5, 2}, 0.25f, {1, 0, 2}, 0.25f, kAxon);
+    expect_renderable(scene);
+    // A ball needs no axis: at the limits, however large or small.
+    const Scene far = parse_swc("1 1 0 999999000 0 2000 -1\n2 1 0 1e8 0 1e-3 -1\n", "neuron.swc");
+    ASSERT_EQ(far.cylinders.size(), 2u);
+    expect_cone(far.cylinders[0], {0, 999999000, 0}, 2000, {0, 999999000, 0}, 2000, kSoma, 0);
+    expect_cone(far.cylinders[1], {0, 1e8f, 0}, 1e-3f, {0, 1e8f, 0}, 1e-3f, kSoma, 1);
 }
 
 TEST(Swc, ALoneSomaPointOfZeroRadiusGivesNothing) {
     EXPECT_TRUE(parse_swc("1 1 0 0 0 0 -1\n", "neuron.swc").cylinders.empty());
-    // Nor a soma too thin to differ from its centre as a float.
-    EXPECT_TRUE(parse_swc("1 1 0 1e8 0 1e-3 -1\n", "neuron.swc").cylinders.empty());
 }
 
-TEST(Swc, AThreePointSomaIsItsChain) {
-    // NeuroMorpho's form: the centre, then centre -+ r along y, both children of it.
-    const Scene scene = parse_swc("1 1 0 0 0 3 -1\n"
+TEST(Swc, AThreePointSomaIsABall) {
+    // NeuroMorpho's form: the centre, then centre -+ r along y, both children of it, in
+    // any order; neurites from the centre, or from a side point.
+    const Scene scene = parse_swc("3 1 0 3.02 0 3 1\n"  // within r / 100 of centre + r
+                                  "1 1 0 0 0 3 -1\n"
                                   "2 1 0 -3 0 3 1\n"
-                                  "3 1 0 3 0 3 1\n"
-                                  "4 3 5 0 0 1 1\n",
+                                  "4 3 5 0 0 1 1\n"
+                                  "5 2 0 -6 0 0.5 2\n",
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 3u);
-    expect_cylinder(scene.cylinders[0], {0, 0, 0}, {0, -3, 0}, 3, kSoma);
-    expect_cylinder(scene.cylinders[1], {0, 0, 0}, {0, 3, 0}, 3, kSoma);
-    expect_cylinder(scene.cylinders[2], {0, 0, 0}, {5, 0, 0}, 1, kBasal);
+    expect_cone(scene.cylinders[0], {0, 0, 0}, 3, {0, 0, 0}, 3, kSoma);
+    expect_cone(scene.cylinders[1], {0, 0, 0}, 1, {5, 0, 0}, 1, kBasal);
+    expect_cone(scene.cylinders[2], {0, -3, 0}, 0.5f, {0, -6, 0}, 0.5f, kAxon);
+    expect_renderable(scene);
+    // A side point off by more than r / 100, or off the y axis: a contour, drawn as a tube.
+    for (const char *side : {"2 1 0 -2.9 0 3 1\n", "2 1 0.1 -3 0 3 1\n"}) {
+        const Scene tube = parse_swc(std::string("1 1 0 0 0 3 -1\n") + side + "3 1 0 3 0 3 1\n", "neuron.swc");
+        ASSERT_EQ(tube.cylinders.size(), 2u) << side;
+        EXPECT_EQ(tube.cylinders[0].base, vec3(0, 0, 0)) << side;
+        EXPECT_FALSE(tube.cylinders[0].sphere()) << side;
+        expect_cone(tube.cylinders[1], {0, 0, 0}, 3, {0, 3, 0}, 3, kSoma);
+    }
+    // Nor is it three points when a side point has a soma sample below it.
+    const Scene longer = parse_swc("1 1 0 0 0 3 -1\n2 1 0 -3 0 3 1\n3 1 0 3 0 3 1\n4 1 0 6 0 2 3\n", "neuron.swc");
+    ASSERT_EQ(longer.cylinders.size(), 3u);
+    expect_cone(longer.cylinders[2], {0, 3, 0}, 3, {0, 6, 0}, 2, kSoma);
 }
 
 TEST(Swc, ASomaChainStaysAChain) {
@@ -150,24 +184,28 @@ TEST(Swc, ASomaChainStaysAChain) {
                                   "12 1 0 4 1 3 11\n"
                                   "13 4 0 9 1 1 12\n",
                                   "neuron.swc");
+    // A contour of several soma samples: a tube of cones with their radii.
     ASSERT_EQ(scene.cylinders.size(), 3u);
-    expect_cylinder(scene.cylinders[0], {0, 0, 0}, {0, 2, 0}, 5, kSoma);
-    expect_cylinder(scene.cylinders[1], {0, 2, 0}, {0, 4, 1}, 3, kSoma);
-    expect_cylinder(scene.cylinders[2], {0, 4, 1}, {0, 9, 1}, 1, kApical);
+    expect_cone(scene.cylinders[0], {0, 0, 0}, 4, {0, 2, 0}, 5, kSoma);
+    expect_cone(scene.cylinders[1], {0, 2, 0}, 5, {0, 4, 1}, 3, kSoma);
+    expect_cone(scene.cylinders[2], {0, 4, 1}, 1, {0, 9, 1}, 1, kApical);
 }
 
-TEST(Swc, ZeroLengthLinksAndZeroRadiiAreSkipped) {
+TEST(Swc, ZeroLengthLinksAndLinksOfNoRadiusAreSkipped) {
     const Scene scene = parse_swc("1 2 0 0 0 1 -1\n"
                                   "2 2 0 0 0 1 1\n"       // at its parent's point: skipped
                                   "3 2 0 0 1 1 2\n"       // from that point on, as usual
                                   "4 3 0 0 1.0 0.5 3\n"   // zero length again, spelt otherwise
-                                  "5 3 0 0 2 0 4\n"       // zero radius: skipped
-                                  "6 3 0 0 3 0.5 5\n"     // still linked to 5's point
+                                  "5 3 0 0 2 0 4\n"       // zero radius: a cone to a point
+                                  "6 3 0 0 3 0.5 5\n"     // and from it
+                                  "8 3 0 0 4 0 5\n"       // zero radius at both ends: skipped
                                   "7 3 0 0 1e-50 1 1\n",  // as floats at its parent's point
                                   "neuron.swc");
-    ASSERT_EQ(scene.cylinders.size(), 2u);
-    expect_cylinder(scene.cylinders[0], {0, 0, 0}, {0, 0, 1}, 1, kAxon);
-    expect_cylinder(scene.cylinders[1], {0, 0, 2}, {0, 0, 3}, 0.5f, kBasal);
+    ASSERT_EQ(scene.cylinders.size(), 3u);
+    expect_cone(scene.cylinders[0], {0, 0, 0}, 1, {0, 0, 1}, 1, kAxon);
+    expect_cone(scene.cylinders[1], {0, 0, 1}, 0.5f, {0, 0, 2}, 0, kBasal);
+    expect_cone(scene.cylinders[2], {0, 0, 2}, 0, {0, 0, 3}, 0.5f, kBasal);
+    expect_renderable(scene);
 }
 
 TEST(Swc, AnyNegativeParentIsARootAndSeveralTreesAreFine) {
@@ -175,14 +213,25 @@ TEST(Swc, AnyNegativeParentIsARootAndSeveralTreesAreFine) {
                                   "7 3 5 0 0 1 -2\n8 3 6 0 0 1 7\n",
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 2u);
-    expect_cylinder(scene.cylinders[1], {5, 0, 0}, {6, 0, 0}, 1, kBasal);
+    expect_cone(scene.cylinders[1], {5, 0, 0}, 1, {6, 0, 0}, 1, kBasal, 1);
+}
+
+// Each tree is one object, numbered from 0 in the order its first piece is drawn.
+TEST(Swc, TreesAreObjectsNumberedAsFirstDrawn) {
+    const Scene scene = parse_swc("8 3 6 0 0 1 7\n2 2 1 0 0 1 1\n1 1 0 0 0 2 -1\n7 3 5 0 0 1 -1\n9 3 7 0 0 1 8\n",
+                                  "neuron.swc");
+    ASSERT_EQ(scene.cylinders.size(), 4u);
+    std::vector<std::uint32_t> objects;
+    for (const CylinderDesc &c : scene.cylinders) objects.push_back(c.object);
+    EXPECT_EQ(objects, (std::vector<std::uint32_t>{0, 1, 1, 0}));
+    expect_cone(scene.cylinders[2], {0, 0, 0}, 2, {0, 0, 0}, 2, kSoma, 1);  // the soma, in its tree
 }
 
 TEST(Swc, IndexZeroAndSparseIndicesAreFine) {
     const Scene scene = parse_swc("0 2 0 0 0 1 -1\n9000000000 2 1 0 0 1 0\n5 2 2 0 0 1 9000000000\n",
                                   "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 2u);
-    expect_cylinder(scene.cylinders[1], {1, 0, 0}, {2, 0, 0}, 1, kAxon);
+    expect_cone(scene.cylinders[1], {1, 0, 0}, 1, {2, 0, 0}, 1, kAxon);
 }
 
 TEST(Swc, EmptyOrCommentOnlyFilesHaveNoCylinders) {
@@ -194,7 +243,7 @@ TEST(Swc, EmptyOrCommentOnlyFilesHaveNoCylinders) {
 TEST(Swc, ValuesAtTheLimitsAreAccepted) {
     const Scene scene = parse_swc("1 2 -1e9 1e9 0 1 -1\n2 2 1e9 -1e9 1000000010 1e9 1\n", "neuron.swc");
     ASSERT_EQ(scene.cylinders.size(), 1u);
-    expect_cylinder(scene.cylinders[0], {-1e9f, 1e9f, 0}, {1e9f, -1e9f, 1e9f}, 1e9f, kAxon);
+    expect_cone(scene.cylinders[0], {-1e9f, 1e9f, 0}, 1, {1e9f, -1e9f, 1e9f}, 1e9f, kAxon);
     expect_renderable(scene);
 }
 
@@ -227,10 +276,6 @@ TEST(Swc, ErrorsNameTheFileLineFieldAndValue) {
         {std::string(ok) + "2 3 0 0 0 1 1.0\n", "neuron.swc: line 2: parent must be an integer (-1 for a root), got 1.0"},
         {std::string(ok) + "2 3 0 0\x01 0 1 1\n", "neuron.swc: line 2: y must be a number, got \"0\\x01\""},
         {"1 1 0 0 0 1 -1\r\r\n", "neuron.swc: line 1: parent must be an integer (-1 for a root), got \"-1\\r\""},
-        {"1 1 0 999999000 0 2000 -1\n",
-         "neuron.swc: line 1: radius takes the soma (y + radius) beyond -1e9..1e9, got 2000"},
-        {"1 1 0 -999999000 0 2000 -1\n",
-         "neuron.swc: line 1: radius takes the soma (y - radius) beyond -1e9..1e9, got 2000"},
     };
     for (const auto &[text, message] : cases) EXPECT_EQ(swc_error(text), message) << text;
 }
@@ -378,22 +423,76 @@ TEST(Csv, ValuesAtTheLimitsAreAccepted) {
     expect_renderable(scene);
 }
 
+// radius0 and radius1 make a cone; caps may be round, and round ends at one point a ball.
+TEST(Csv, ConeRadiiAndRoundCaps) {
+    const Scene scene = parse_csv("caps,x0,y0,z0,x1,y1,z1,radius0,radius1\n"
+                                  "round,0,0,0,0,1,0,0.5,0.25\n"
+                                  "flat,0,0,0,1,0,0,0,1\n"
+                                  "NONE,0,0,0,1,0,0,1,1\n"
+                                  "Round,2,2,2,2,2,2,0.5,0.5\n"
+                                  "TRUE,0,0,0,1,0,0,2,1e-3\n",
+                                  "pipes.csv");
+    ASSERT_EQ(scene.cylinders.size(), 5u);
+    const Ends round{End::round, End::round};
+    const std::tuple<vec3, vec3, float, float, Ends> expected[] = {{{0, 0, 0}, {0, 1, 0}, 0.5f, 0.25f, round},
+                                                                   {{0, 0, 0}, {1, 0, 0}, 0, 1, kCapped},
+                                                                   {{0, 0, 0}, {1, 0, 0}, 1, 1, kOpen},
+                                                                   {{2, 2, 2}, {2, 2, 2}, 0.5f, 0.5f, round},
+                                                                   {{0, 0, 0}, {1, 0, 0}, 2, 1e-3f, kCapped}};
+    for (std::size_t i = 0; i < 5; ++i) {
+        const auto &[base, top, r0, r1, ends] = expected[i];
+        const CylinderDesc &c = scene.cylinders[i];
+        EXPECT_EQ(c.base, base) << i;
+        EXPECT_EQ(c.top, top) << i;
+        EXPECT_EQ(c.radius, r0) << i;
+        EXPECT_EQ(c.radius_at_top(), r1) << i;
+        EXPECT_EQ(c.top_radius, r1 == r0 ? -1.0f : r1) << i;  // equal radii: a cylinder's, as written back
+        EXPECT_EQ(c.ends, ends) << i;
+        EXPECT_EQ(c.object, kOwnObject) << i;
+        EXPECT_EQ(c.color, kDefaultColor) << i;
+    }
+    EXPECT_TRUE(scene.cylinders[3].sphere());
+    expect_renderable(scene);
+    // With one radius, a round row at one point is a ball of it.
+    const Scene ball = parse_csv("x0,y0,z0,x1,y1,z1,radius,caps\n1,1,1,1,1,1,2,round\n", "pipes.csv");
+    ASSERT_EQ(ball.cylinders.size(), 1u);
+    EXPECT_EQ(ball.cylinders[0].radius, 2.0f);
+    EXPECT_EQ(ball.cylinders[0].top_radius, -1.0f);
+    EXPECT_EQ(ball.cylinders[0].ends, round);
+    // Written back and read again as a scene file: the same cylinders, to the bit.
+    const Scene again = parse_scene(scene_json(scene), "again.json");
+    ASSERT_EQ(again.cylinders.size(), 5u);
+    for (std::size_t i = 0; i < 5; ++i) {
+        EXPECT_EQ(again.cylinders[i].radius, scene.cylinders[i].radius) << i;
+        EXPECT_EQ(again.cylinders[i].top_radius, scene.cylinders[i].top_radius) << i;
+        EXPECT_EQ(again.cylinders[i].ends, scene.cylinders[i].ends) << i;
+    }
+}
+
 TEST(Csv, HeaderErrorsNameTheColumns) {
     const std::pair<std::string, std::string> cases[] = {
         {"", "pipes.csv: line 1: the header row is missing (the file is empty)"},
         {"\r\n \n", "pipes.csv: line 1: the header row is missing (the file is empty)"},
         {"x0,y0,z0,x1,y1,z1,radius,colour, id\n",
-         "pipes.csv: header (line 1): unknown columns colour, id (known: x0, y0, z0, x1, y1, z1, radius, r, g, b, "
-         "caps; a column with an empty name is ignored)"},
+         "pipes.csv: header (line 1): unknown columns colour, id (known: x0, y0, z0, x1, y1, z1, radius, radius0, "
+         "radius1, r, g, b, caps; a column with an empty name is ignored)"},
         {"x0,y0,z0,x1,y1,z1,radius,\"my col\"\n",
-         "pipes.csv: header (line 1): unknown column \"my col\" (known: x0, y0, z0, x1, y1, z1, radius, r, g, b, "
-         "caps; a column with an empty name is ignored)"},
+         "pipes.csv: header (line 1): unknown column \"my col\" (known: x0, y0, z0, x1, y1, z1, radius, radius0, "
+         "radius1, r, g, b, caps; a column with an empty name is ignored)"},
         {"x0,y0,z0,x1,y1,z1,radius,X0\n", "pipes.csv: header (line 1): column x0 appears twice (fields 1 and 8)"},
         {"\nx0,y0,x1,y1,z1\n", "pipes.csv: header (line 2): required column missing: z0, radius"},
         {"x0,y0,z0,x1,y1,z1,radius,r,b\n",
          "pipes.csv: header (line 1): columns r, g and b come together or not at all: g missing"},
         {"x0,y0,z0,x1,y1,z1,radius,r\n",
          "pipes.csv: header (line 1): columns r, g and b come together or not at all: g, b missing"},
+        {"x0,y0,z0,x1,y1,z1,radius0\n",
+         "pipes.csv: header (line 1): columns radius0 and radius1 come together or not at all: radius1 missing"},
+        {"x0,y0,z0,x1,y1,z1,RADIUS1\n",
+         "pipes.csv: header (line 1): columns radius0 and radius1 come together or not at all: radius0 missing"},
+        {"x0,y0,z0,x1,y1,z1,radius1,radius,radius0\n",
+         "pipes.csv: header (line 1): columns radius0 and radius1 replace column radius: give one or the other"},
+        {"x0,y0,z0,x1,y1,z1,radius0,radius0\n",
+         "pipes.csv: header (line 1): column radius0 appears twice (fields 7 and 8)"},
         {"x0,\"y0\n", "pipes.csv: line 1: a quoted field opened here is not closed by the end of the file"},
         {"x0,\"y0\"z0\n", "pipes.csv: line 1: a quoted field must end at its closing quote, got z0 after it"},
     };
@@ -419,8 +518,10 @@ TEST(Csv, RowErrorsNameTheRowLineColumnAndValue) {
         {ok + "0,0,0,0,1,0,1,0,0,0,1,7,8\n",
          "pipes.csv: row 2 (line 3), field 12: is beyond the header's 11 columns (the row has 13), got 7"},
         {"0,,0,0,1,0,1,0,0,0,1\n", "pipes.csv: row 1 (line 2), column y0: must be a number, got \"\""},
-        {"0,0,0,0,1,0,1,0,0,0,1 0\n", "pipes.csv: row 1 (line 2), column caps: must be 0 or 1 (or false or true), got \"1 0\""},
-        {"0,0,0,0,1,0,1,0,0,0,yes\n", "pipes.csv: row 1 (line 2), column caps: must be 0 or 1 (or false or true), got yes"},
+        {"0,0,0,0,1,0,1,0,0,0,1 0\n",
+         "pipes.csv: row 1 (line 2), column caps: must be 0, 1, true, false, flat, round or none, got \"1 0\""},
+        {"0,0,0,0,1,0,1,0,0,0,yes\n",
+         "pipes.csv: row 1 (line 2), column caps: must be 0, 1, true, false, flat, round or none, got yes"},
         {"0,0,0,0,1,0,1,0,1.5,0,1\n", "pipes.csv: row 1 (line 2), column g: must be between 0 and 1, got 1.5"},
         {"0,0,0,0,1,0,1,0,0,-0.1,1\n", "pipes.csv: row 1 (line 2), column b: must be between 0 and 1, got -0.1"},
         {"0,0,0,0,1,0,1,nan,0,0,1\n", "pipes.csv: row 1 (line 2), column r: must be a finite number, got nan"},
@@ -428,12 +529,21 @@ TEST(Csv, RowErrorsNameTheRowLineColumnAndValue) {
         {"0,0,0,0,1,0,1,0,0,0,1\n\"1,5\",0,0,0,1,0,1,0,0,0,1\n",
          "pipes.csv: row 2 (line 3), column x0: must be a number, got \"1,5\""},
         {"0,0,0,-2e9,1,0,1,0,0,0,1\n", "pipes.csv: row 1 (line 2), column x1: must be between -1e9 and 1e9, got -2e9"},
-        {"1,2,3,1,2,3,1,0,0,0,1\n",
-         "pipes.csv: row 1 (line 2), columns x1, y1, z1: must differ from x0, y0, z0 (as floats), got 1, 2, 3"},
-        {"0,1e-50,0,0,0,0,1,0,0,0,1\n",
-         "pipes.csv: row 1 (line 2), columns x1, y1, z1: must differ from x0, y0, z0 (as floats), got 0, 0, 0"},
+        {"1,2,3,1,2,3,1,0,0,0,1\n", "pipes.csv: row 1 (line 2), columns x1, y1, z1: must differ from x0, y0, z0 "
+                                     "(as floats) unless caps is round, got 1, 2, 3"},
+        {"0,1e-50,0,0,0,0,1,0,0,0,none\n", "pipes.csv: row 1 (line 2), columns x1, y1, z1: must differ from x0, y0, "
+                                           "z0 (as floats) unless caps is round, got 0, 0, 0"},
     };
     for (const auto &[text, message] : cases) EXPECT_EQ(csv_error(header + text), message) << text;
+    const std::string cones = "x0,y0,z0,x1,y1,z1,radius0,radius1,caps\n";
+    const std::pair<std::string, std::string> cone_cases[] = {
+        {"0,0,0,0,1,0,0,0,1\n", "pipes.csv: row 1 (line 2), columns radius0, radius1: must not both be 0, got 0, 0"},
+        {"0,0,0,0,1,0,-1,1,1\n", "pipes.csv: row 1 (line 2), column radius0: must be >= 0, got -1"},
+        {"0,0,0,0,1,0,1,2e9,1\n", "pipes.csv: row 1 (line 2), column radius1: must be <= 1e9, got 2e9"},
+        {"0,0,0,0,0,0,1,2,round\n", "pipes.csv: row 1 (line 2), columns radius0, radius1: must equal the base "
+                                    "radius for a sphere (base = top), got 1, 2"},
+    };
+    for (const auto &[text, message] : cone_cases) EXPECT_EQ(csv_error(cones + text), message) << text;
     // A missing field of an unnamed column.
     EXPECT_EQ(csv_error("x0,y0,z0,x1,y1,z1,radius,\n0,0,0,1,0,0,1\n"),
               "pipes.csv: row 1 (line 2), field 8 (unnamed): is missing (the row has 7 fields, the header 8)");

@@ -98,6 +98,16 @@ void RenderFlags::add_input_to(CLI::App &cmd) {
                  "Molecules: leave out hydrogen atoms");
     cmd.add_flag("--no-waters", [this](std::int64_t) { input.molecule.waters = false; },
                  "Molecules: leave out water molecules");
+    cmd.add_option_function<std::string>(
+           "--style",
+           [this](const std::string &name) {
+               input.molecule.style = name == "sticks"           ? api::MoleculeStyle::sticks
+                                      : name == "ball-and-stick" ? api::MoleculeStyle::ball_and_stick
+                                                                 : api::MoleculeStyle::licorice;
+           },
+           "Molecules: licorice (round-ended bonds, smooth at every atom), sticks (flat-capped) or ball-and-stick")
+        ->check(CLI::IsMember({"licorice", "sticks", "ball-and-stick"}))
+        ->default_str("licorice");
     cmd.add_option("--view", view, "AZIMUTH,ELEVATION in degrees: orbit the eye around the target")
         ->delimiter(',')
         ->expected(2);

@@ -76,8 +76,8 @@ def dump_scene(scene):
     for i, k in enumerate(keys):
         comma = "," if i + 1 < len(keys) else ""
         v = scene[k]
-        if k == "cylinders":
-            lines.append('"cylinders":[')
+        if k in ("cylinders", "tubes"):
+            lines.append('"%s":[' % k)
             for j, c in enumerate(v):
                 lines.append(dump(c) + ("," if j + 1 < len(v) else ""))
             lines.append("]" + comma)
@@ -127,8 +127,15 @@ def norm(a):
 # --------------------------------------------------------------------------
 
 def cyl(base, top, radius, color, caps=True):
+    """caps: True, False, or an end ("flat", "round", "none") or a pair of them."""
     return {"base": list(base), "top": list(top), "radius": radius,
-            "color": list(color), "caps": bool(caps)}
+            "color": list(color), "caps": caps if isinstance(caps, (str, list)) else bool(caps)}
+
+
+def shape(base, top, radii, color, caps, **extra):
+    """A cone (radii [base, top]) or a shape with round or open ends."""
+    return dict({"base": list(base), "top": list(top), "radii": list(radii), "color": list(color),
+                 "caps": caps}, **extra)
 
 
 def centered(center, axis_dir, length_, radius, color, caps=True):
@@ -177,6 +184,13 @@ def check_color(c, what):
         assert 0.0 <= x <= 1.0, (what, c)
 
 
+ENDS = ("flat", "round", "none")
+
+
+def ends_of(caps):
+    return caps if isinstance(caps, list) else [caps]
+
+
 def validate(name, sc, allow_no_lights=False):
     assert sc["version"] == 1
     cam = sc["camera"]
@@ -206,10 +220,17 @@ def validate(name, sc, allow_no_lights=False):
         w = "%s cylinder %d" % (name, i)
         check_vec(c["base"], w + " base")
         check_vec(c["top"], w + " top")
-        assert c["base"] != c["top"], w + ": base == top"
-        assert c["radius"] > 0 and c["radius"] <= MAX_COORD, w + ": radius"
+        round_ends = c["caps"] == "round"
+        assert c["base"] != c["top"] or round_ends, w + ": base == top"
+        radii = c["radii"] if "radii" in c else [c["radius"], c["radius"]]
+        assert all(0 <= r <= MAX_COORD for r in radii) and max(radii) > 0, w + ": radius"
         check_color(c["color"], w + " color")
-        assert isinstance(c["caps"], bool), w + ": caps"
+        assert isinstance(c["caps"], bool) or all(e in ENDS for e in ends_of(c["caps"])), w + ": caps"
+    for i, t in enumerate(sc.get("tubes", [])):
+        w = "%s tube %d" % (name, i)
+        for p in t["points"]:
+            check_vec(p, w + " point")
+        assert len(t.get("radii", t["points"])) == len(t["points"]), w + ": radii"
 
 
 # --------------------------------------------------------------------------
@@ -250,7 +271,7 @@ def make_demo():
             p = node(k, phase)
             cyls.append(centered(p, tangent(k, phase), 0.24, 0.27, atom))
             if k + 1 < n:
-                cyls.append(cyl(p, node(k + 1, phase), 0.12, col))
+                cyls.append(cyl(p, node(k + 1, phase), 0.12, col, "round"))
     # base pairs: two half-rungs meeting at a small central "atom"
     for k in range(n):
         a = node(k, 0.0)
@@ -259,16 +280,28 @@ def make_demo():
         c1, c2 = pairs[rng.randrange(2)]
         if rng.random() < 0.5:
             c1, c2 = c2, c1
-        cyls.append(cyl(a, m, 0.085, c1))
-        cyls.append(cyl(m, b, 0.085, c2))
+        cyls.append(cyl(a, m, 0.085, c1, "round"))
+        cyls.append(cyl(m, b, 0.085, c2, "round"))
         cyls.append(centered(m, sub(b, a), 0.12, 0.13, atom))
 
     lights = [light([-0.55, -1.0, -0.45], [1.0, 0.86, 0.72]),
               light([0.9, -0.45, -0.25], [0.28, 0.38, 0.62])]
-    return scene(eye=[7.5, 5.6, 10.5], target=[0, 3.8, 0], up=[0, 1, 0], fov=40,
-                 width=800, height=600, spp=4,
-                 background=[0.12, 0.14, 0.18], ambient=0.12,
-                 lights=lights, shadows=True, cylinders=cyls)
+    sc = scene(eye=[7.5, 5.6, 10.5], target=[0, 3.8, 0], up=[0, 1, 0], fov=40,
+               width=800, height=600, spp=4,
+               background=[0.12, 0.14, 0.18], ambient=0.35,
+               lights=lights, shadows=True, cylinders=cyls)
+    return with_figure(sc, {"ambient_occlusion": {"samples": 8, "distance": 2},
+                            "material": {"specular": 0.35, "shininess": 48}})
+
+
+def with_figure(sc, figure):
+    """The scene with the figure's keys after "ambient", where the format lists them."""
+    out = {}
+    for k, v in sc.items():
+        out[k] = v
+        if k == "ambient":
+            out.update(figure)
+    return out
 
 
 def make_inside_cylinder():
@@ -575,6 +608,62 @@ def make_no_lights():
                  lights=[], shadows=True, cylinders=cyls)
 
 
+def make_shapes():
+    """Every shape beside the cylinder, and a coiled tube of round pieces."""
+    cyls = [
+        cyl([-4, -1, 0], [-4, 1.5, 0], 0.6, [0.9, 0.3, 0.2], "round"),                    # capsule
+        dict(cyl([-2, 0, 0], [-2, 0, 0], 0.9, [0.2, 0.6, 0.9], "round"), specular=0.6),  # sphere
+        shape([0, -1, 0], [0, 1.5, 0], [0.9, 0], [0.3, 0.8, 0.3], "flat"),                # cone to a point
+        shape([2, -1, 0], [2, 1.5, 0], [0.8, 0.3], [0.8, 0.8, 0.2], "round"),             # round cone
+        shape([4, -1, 0], [4, 1.5, 0], [0.3, 0.8], [0.8, 0.3, 0.8], ["round", "flat"]),
+        cyl([-3, -2, 2], [3, -2, 2], 0.4, [0.7, 0.7, 0.7], ["none", "round"]),
+        cyl([-6, -3.2, -3], [6, -3.2, -3], 0.5, [0.5, 0.5, 0.5]),
+    ]
+    # A coil of round pieces that share their joint balls, swelling and thinning: one object.
+    n = 48
+    points = [[1.6 * math.cos(i * 0.4), 2.4 + 0.04 * i, -2 + 1.6 * math.sin(i * 0.4)] for i in range(n + 1)]
+    radius = [0.18 + 0.1 * math.sin(i * 0.35) for i in range(n + 1)]
+    for i in range(n):
+        cyls.append(shape(points[i], points[i + 1], [radius[i], radius[i + 1]], [0.9, 0.55, 0.25], "round",
+                          object=0))
+    lights = [light([-1, -2, -1], [1, 1, 1]), light([1, -0.5, -1], [0.3, 0.3, 0.35])]
+    sc = scene(eye=[0, 3.5, 13], target=[0, 0.8, 0], up=[0, 1, 0], fov=45, width=400, height=300, spp=2,
+               background=[0, 0, 0], ambient=0.1, lights=lights, shadows=True, cylinders=cyls)
+    return with_figure(sc, {"ambient_occlusion": {"samples": 4}, "material": {"specular": 0.3, "shininess": 40}})
+
+
+def make_tubes():
+    """Polylines as tubes (the format's "tubes"), beside one cylinder."""
+    helix = [[2 * math.cos(i * 0.52), -2.5 + 0.09 * i, 2 * math.sin(i * 0.52)] for i in range(60)]
+    helix_colors = [[0.2 + 0.7 * i / 59, 0.4, 0.9 - 0.7 * i / 59] for i in range(60)]
+    neurite = [[-5 + 0.5 * i, -1.5 + 0.2 * math.sin(i), 1] for i in range(9)]
+    tubes = [
+        {"points": helix, "radius": 0.3, "colors": helix_colors},
+        {"points": neurite, "radii": [0.45 - 0.045 * i for i in range(9)], "color": [0.9, 0.5, 0.2],
+         "caps": ["flat", "round"]},
+    ]
+    rng = random.Random(2019)
+    for k in range(4):
+        p = [-4.0, 2.6 + 0.25 * k, -1 + 0.4 * k]
+        line, colors = [list(p)], []
+        for _ in range(10):
+            step = [0.8, rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1)]
+            p = add(p, step)
+            d = norm(step)
+            line.append(list(p))
+            colors.append([abs(d[0]), abs(d[1]), abs(d[2])])    # by direction, a colour a segment
+        tubes.append({"points": line, "radius": 0.1, "colors": colors})
+    tubes.append({"points": [[4, -1.5, 0], [4, -1.5, 0]], "radius": 0.7, "color": [0.3, 0.8, 0.4]})  # a sphere
+    tubes.append({"points": [[3.5, 1.5, 0.5], [4.5, 0.5, 0.5], [5, 1.5, 0]], "radius": 0.25,
+                  "color": [0.8, 0.8, 0.2], "caps": "none"})
+    lights = [light([-1, -2, -1], [1, 1, 1]), light([1, -0.5, -1], [0.3, 0.3, 0.35])]
+    sc = scene(eye=[0, 1.5, 14], target=[0, 0.3, 0], up=[0, 1, 0], fov=45, width=400, height=300, spp=2,
+               background=[0, 0, 0], ambient=0.1, lights=lights, shadows=True,
+               cylinders=[cyl([-6, -3.4, -2], [6, -3.4, -2], 0.4, [0.6, 0.6, 0.6])])
+    sc["tubes"] = tubes
+    return with_figure(sc, {"ambient_occlusion": {"samples": 4}, "material": {"specular": 0.3, "shininess": 40}})
+
+
 SCENES = [
     ("demo.json", make_demo,
      "README picture: DNA-like double helix of cylinders (bonds + short fat 'atoms'), "
@@ -608,6 +697,16 @@ SCENES = [
      "spp 4 on thin high-contrast edges, 2 lights, shadows false."),
     ("no_lights.json", make_no_lights,
      "lights: [] (ambient only), non-black background, a black [0,0,0] cylinder."),
+    ("shapes.json", make_shapes,
+     "The shapes beside the cylinder: a capsule, a sphere, a cone to a point, a round cone, "
+     "a cone with one round and one flat end, a tube open at one end and round at the other, "
+     "and a coil of 48 round pieces of changing radius that share their joint balls (one "
+     "`object`); 2 spp, occlusion, highlights."),
+    ("tubes.json", make_tubes,
+     "Tubes (`\"tubes\"`): a helix of 60 points with a colour a point, crossing itself; a "
+     "tapering neurite (a radius a point, a flat first end); four streamlines coloured by "
+     "direction (a colour a segment); a tube of two equal points (a sphere); an open bent "
+     "tube; beside one cylinder. 2 spp, occlusion, highlights."),
 ]
 
 

@@ -62,16 +62,37 @@ INLINE Span empty_span() {
     return s;
 }
 
+// The roots of a t^2 + 2 b t + c, whose discriminant b^2 - a c is `disc` >= 0, as the
+// span between them: from q = -(b + sign(b) sqrt(disc)), t = q / a and c / q, so
+// neither root subtracts nearly equal numbers; a double root at t_closest = -b / a
+// where q is 0 (b = 0 and disc = 0: a tangent ray that touches at its origin).
+INLINE Span root_span(real a, real b, real c, real disc, real t_closest, int part) {
+    real q = b >= real(0) ? -(b + sqrt(disc)) : sqrt(disc) - b;
+    Span s = unbounded_span(part);
+    if (q == real(0)) {
+        s.lo = t_closest;
+        s.hi = t_closest;
+        return s;
+    }
+    real t0 = q / a;
+    // c / q may exceed the float range for a tangent ray far from its closest point:
+    // such a root lies beyond UNBOUNDED, and is taken to be there.
+    // (abs(c) * TINY < abs(q) is |c / q| < UNBOUNDED, written so that nothing overflows.)
+    real t1 = abs(c) * TINY < abs(q) ? c / q : ((c < real(0)) == (q < real(0)) ? UNBOUNDED : -UNBOUNDED);
+    s.lo = min(t0, t1);
+    s.hi = max(t0, t1);
+    return s;
+}
+
 // Where the ray is inside the infinite cylinder: (t u + v)^2 <= r^2.
 // a = u.u, k = u.v and c = v.v - r^2 (eq. 5-7), but u and v are formed as vectors
 // first: eq. 6's D.D - (D.n)^2 cancels catastrophically when D is nearly parallel
 // to n. The discriminant k^2 - a c is rewritten as a (r - l)(r + l), with l the
 // distance from the axis at the ray's closest approach, so it does not lose all
 // its digits when the cylinder is far away (k^2 and a c are then huge and nearly
-// equal). The roots come from q = -(k + sign(k) sqrt(disc)), t = q / a and c / q,
-// so neither root subtracts nearly equal numbers. (c itself does, for a ray that
-// starts on the surface: that root is then near 0, where an absolute error of the
-// size of the coordinates is all that float can offer anyway.)
+// equal). The roots come from root_span. (c itself subtracts nearly equal numbers,
+// for a ray that starts on the surface: that root is then near 0, where an absolute
+// error of the size of the coordinates is all that float can offer anyway.)
 INLINE Span lateral_span(IN(AxisFrame) f, real radius) {
     real a = dot(f.dp, f.dp);
     real c = dot(f.xp, f.xp) - radius * radius;
@@ -87,22 +108,7 @@ INLINE Span lateral_span(IN(AxisFrame) f, real radius) {
     if (disc < real(0)) {
         return empty_span();
     }
-    real q = k >= real(0) ? -(k + sqrt(disc)) : sqrt(disc) - k;
-    Span s = unbounded_span(PART_SIDE);
-    if (q == real(0)) {
-        // k = 0 and disc = 0: a tangent ray that touches at its origin.
-        s.lo = t_closest;
-        s.hi = t_closest;
-        return s;
-    }
-    real t0 = q / a;
-    // c / q may exceed the float range for a tangent ray far from its closest point:
-    // such a root lies beyond UNBOUNDED, and is taken to be there.
-    // (abs(c) * TINY < abs(q) is |c / q| < UNBOUNDED, written so that nothing overflows.)
-    real t1 = abs(c) * TINY < abs(q) ? c / q : ((c < real(0)) == (q < real(0)) ? UNBOUNDED : -UNBOUNDED);
-    s.lo = min(t0, t1);
-    s.hi = max(t0, t1);
-    return s;
+    return root_span(a, k, c, disc, t_closest, PART_SIDE);
 }
 
 // Where the ray is between the cap planes: 0 <= alpha <= h, with alpha = t D.n + X.n

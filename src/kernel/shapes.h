@@ -35,8 +35,8 @@ const uint SHAPE_HULL = 16u;      // both ends round: the balls lie inside the s
 // e + g t, e the cone's radius at the origin's alpha and g = slope D.n, on the nappe
 // where rho >= 0. The coefficients are eq. 5-7's with rho in place of r, and the
 // discriminant is written as in lateral_span: b^2 - a c = a (rho* - l)(rho* + l) at
-// t* = -b / a, with l the distance from the axis there. With slope 0 every operation
-// is lateral_span's, so a cylinder gives its bits. Unlike a cylinder's, a is negative
+// t* = -b / a, with l the distance from the axis there, and the roots are root_span's.
+// With slope 0 every operation is lateral_span's, so a cylinder gives its bits. Unlike a cylinder's, a is negative
 // for a ray closer to the axis's direction than the cone's sides: the solid is then
 // outside the roots, one half-line on each nappe.
 INLINE Span cone_span(IN(AxisFrame) f, real radius, real slope) {
@@ -61,27 +61,15 @@ INLINE Span cone_span(IN(AxisFrame) f, real radius, real slope) {
     if (disc < real(0)) {
         return empty_span();
     }
-    real q = b >= real(0) ? -(b + sqrt(disc)) : sqrt(disc) - b;
-    Span s = unbounded_span(PART_SIDE);
-    if (q == real(0)) {
-        s.lo = t_closest;
-        s.hi = t_closest;
-        s.hit = slope == real(0) || rho >= real(0);
-        return s;
-    }
-    real t0 = q / a;
-    real t1 = abs(c) * TINY < abs(q) ? c / q : ((c < real(0)) == (q < real(0)) ? UNBOUNDED : -UNBOUNDED);
-    real lo = min(t0, t1);
-    real hi = max(t0, t1);
+    Span s = root_span(a, b, c, disc, t_closest, PART_SIDE);
     if (a > real(0)) {
         // Between the roots, all on one nappe: the one its middle is on.
-        s.lo = lo;
-        s.hi = hi;
-        s.hit = slope == real(0) || e + g * (lo * real(0.5) + hi * real(0.5)) >= real(0);
+        s.hit = slope == real(0) || e + g * (s.lo * real(0.5) + s.hi * real(0.5)) >= real(0);
         return s;
     }
     // Outside the roots: the half-line where rho grows without bound.
-    s.lo = g > real(0) ? hi : -UNBOUNDED;
+    real lo = s.lo;
+    s.lo = g > real(0) ? s.hi : -UNBOUNDED;
     s.hi = g > real(0) ? UNBOUNDED : lo;
     return s;
 }
@@ -110,7 +98,7 @@ INLINE vec3 from_ball_centre(IN(AxisFrame) f, vec3 axis, real at, real t) {
 
 // Where the ray is inside the ball of radius r centred at alpha = at, by the same
 // steps as lateral_span: the discriminant from the distance l of the closest approach,
-// the roots from q, neither subtracting nearly equal numbers.
+// the roots from root_span.
 INLINE Span ball_span(IN(Ray) ray, IN(AxisFrame) f, vec3 axis, real at, real r, int part) {
     vec3 v = from_ball_centre(f, axis, at, real(0));
     real a = dot(ray.dir, ray.dir);
@@ -119,25 +107,13 @@ INLINE Span ball_span(IN(Ray) ray, IN(AxisFrame) f, vec3 axis, real at, real r, 
     if (a < TINY) {
         return empty_span();  // no direction: only a query of nothing asks this
     }
-    real inverse_a = real(1) / a;
-    real t_closest = -b * inverse_a;
+    real t_closest = -b / a;
     real l = norm(v + ray.dir * t_closest);
     real disc = a * (r - l) * (r + l);
     if (disc < real(0)) {
         return empty_span();
     }
-    real q = b >= real(0) ? -(b + sqrt(disc)) : sqrt(disc) - b;
-    Span s = unbounded_span(part);
-    if (q == real(0)) {
-        s.lo = t_closest;
-        s.hi = t_closest;
-        return s;
-    }
-    real t0 = q * inverse_a;
-    real t1 = abs(c) * TINY < abs(q) ? c / q : ((c < real(0)) == (q < real(0)) ? UNBOUNDED : -UNBOUNDED);
-    s.lo = min(t0, t1);
-    s.hi = max(t0, t1);
-    return s;
+    return root_span(a, b, c, disc, t_closest, part);
 }
 
 // Two pieces of a convex shape, both met: the ray is inside the shape from the first

@@ -111,16 +111,17 @@ INLINE Span lateral_span(IN(AxisFrame) f, real radius) {
     return root_span(a, k, c, disc, t_closest, PART_SIDE);
 }
 
-// Where the ray is between the cap planes: 0 <= alpha <= h, with alpha = t D.n + X.n
-// (eq. 4); each plane is crossed at t = (plane - X.n) / D.n (eq. 8).
-INLINE Span slab_span(IN(AxisFrame) f, real height) {
-    if (abs(f.dn) * UNBOUNDED <= abs(f.xn) + height) {
+// Where the ray is between the planes alpha = lo and alpha = hi, the cap planes 0 and h
+// of a cylinder (alpha = t D.n + X.n, eq. 4); each plane is crossed at
+// t = (plane - X.n) / D.n (eq. 8).
+INLINE Span slab_span(IN(AxisFrame) f, real lo, real hi) {
+    if (abs(f.dn) * UNBOUNDED <= abs(f.xn) + max(abs(lo), abs(hi))) {
         // Perpendicular to the axis (D.n = 0), or so nearly that both planes are
         // crossed beyond UNBOUNDED: alpha is X.n for every t that matters.
-        return f.xn >= real(0) && f.xn <= height ? unbounded_span(PART_NONE) : empty_span();
+        return f.xn >= lo && f.xn <= hi ? unbounded_span(PART_NONE) : empty_span();
     }
-    real t_bottom = -f.xn / f.dn;
-    real t_top = (height - f.xn) / f.dn;
+    real t_bottom = (lo - f.xn) / f.dn;
+    real t_top = (hi - f.xn) / f.dn;
     Span s = unbounded_span(PART_NONE);
     bool upward = f.dn > real(0);
     s.lo = upward ? t_bottom : t_top;
@@ -225,7 +226,7 @@ INLINE bool intersect_cylinder(IN(Ray) ray, IN(CylinderShape) cyl, real tmin, re
     // Most rays miss the infinite cylinder: they need not pay for the slab's divisions.
     bool found = lateral.hit;
     if (found) {
-        Span slab = slab_span(f, cyl.height);
+        Span slab = slab_span(f, real(0), cyl.height);
         found = cyl.capped ? first_crossing(solid_span(lateral, slab), tmin, tmax, t, part)
                            : tube_crossing(lateral, slab, tmin, tmax, t, part);
     }
@@ -253,5 +254,5 @@ INLINE bool blocks_itself(IN(CylinderShape) cyl, vec3 p, vec3 n, vec3 to_light) 
     ray.dir = to_light;
     AxisFrame f = axis_frame(ray, cyl);
     Span lateral = lateral_span(f, cyl.radius);
-    return lateral.hit && on_tube(slab_span(f, cyl.height), lateral.hi);
+    return lateral.hit && on_tube(slab_span(f, real(0), cyl.height), lateral.hi);
 }

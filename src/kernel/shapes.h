@@ -74,23 +74,6 @@ INLINE Span cone_span(IN(AxisFrame) f, real radius, real slope) {
     return s;
 }
 
-// Where the ray is between the planes alpha = lo and alpha = hi: slab_span's, whose
-// operations it repeats for lo = 0 and hi = height.
-INLINE Span slab_between(IN(AxisFrame) f, real lo, real hi) {
-    if (abs(f.dn) * UNBOUNDED <= abs(f.xn) + max(abs(lo), abs(hi))) {
-        return f.xn >= lo && f.xn <= hi ? unbounded_span(PART_NONE) : empty_span();
-    }
-    real t_bottom = (lo - f.xn) / f.dn;
-    real t_top = (hi - f.xn) / f.dn;
-    Span s = unbounded_span(PART_NONE);
-    bool upward = f.dn > real(0);
-    s.lo = upward ? t_bottom : t_top;
-    s.hi = upward ? t_top : t_bottom;
-    s.lo_part = upward ? PART_BOTTOM : PART_TOP;
-    s.hi_part = upward ? PART_TOP : PART_BOTTOM;
-    return s;
-}
-
 // From the ball's centre, at alpha = at on the axis, to the ray's point at t.
 INLINE vec3 from_ball_centre(IN(AxisFrame) f, vec3 axis, real at, real t) {
     return f.xp + f.dp * t + axis * (f.xn + f.dn * t - at);
@@ -158,7 +141,7 @@ INLINE Span shape_span(IN(Ray) ray, IN(CylinderShape) cyl, IN(ShapeParts) shape,
     }
     // Most rays miss the cone: they need not pay for the slab's divisions.
     if (lateral.hit) {
-        slab = slab_between(f, shape.side_lo, shape.side_hi);
+        slab = slab_span(f, shape.side_lo, shape.side_hi);
         s = solid_span(lateral, slab);
     }
     if (hull && !lateral.hit) {

@@ -837,6 +837,23 @@ TEST_F(Cli, ConvertThenRenderIsTheSameImage) {
     }
 }
 
+// A scene's tubes are written as their pieces, which render every AOV and outline as
+// the tubes do; the object AOV gives the whole helix one value.
+TEST_F(Cli, TubesConvertToPiecesThatRenderTheSameBytes) {
+    const std::string tubes = (kSource / "scenes" / "tubes.json").string() + " --width 96 --height 72";
+    Outcome c = run("convert " + tubes + " -o " + path("pieces.json"));
+    ASSERT_EQ(c.code, 0) << c.err;
+    EXPECT_EQ(slurp(path("pieces.json")).find("\"tubes\""), std::string::npos);
+    for (const char *flags : {"", " --aov object", " --aov id", " --outline 1.5"}) {
+        Outcome direct = run("render " + tubes + " -o " + path("direct.png") + flags);
+        Outcome via = run("render " + path("pieces.json") + " -o " + path("via.png") + flags);
+        ASSERT_EQ(direct.code, 0) << direct.err;
+        ASSERT_EQ(via.code, 0) << via.err;
+        EXPECT_EQ(slurp(path("direct.png")), slurp(path("via.png"))) << flags;
+    }
+    EXPECT_NE(slurp(path("direct.png")), "");
+}
+
 TEST_F(Cli, SceneDefaultsReplaceTheImportSettings) {
     const std::string swc = (kSource / "scenes" / "neuron.swc").string();
     write("defaults.json", R"({"image": {"width": 50, "height": 20, "spp": 1}, "background": [0, 0, 0]})");
@@ -1219,10 +1236,10 @@ TEST_F(Cli, PreviewOfOtherAovsIsRefused) {
     fs::path scene = write("s.json", kSmallScene);
     const std::pair<std::string, std::string> cases[] = {
         {"-o " + path("c.png") + " --aov color --preview",
-         "--preview is for --aov id (false colours) and depth (a grey ramp); the color AOV is viewable as it is: "
+         "--preview is for --aov id and object (false colours) and depth (a grey ramp); the color AOV is viewable as it is: "
          "leave --preview out"},
         {"-o " + path("n.pfm") + " --aov normal --preview",
-         "--preview is for --aov id (false colours) and depth (a grey ramp); the normal AOV is viewable as it is: "
+         "--preview is for --aov id and object (false colours) and depth (a grey ramp); the normal AOV is viewable as it is: "
          "leave --preview out"},
         {"-o " + path("i.pfm") + " --aov id --preview", "--preview writes an 8-bit image to look at: give -o a .png name"},
         {"-o " + path("d.pfm") + " --aov depth --preview",

@@ -29,6 +29,7 @@ const uint SHAPE_BASE_OPEN = 1u;  // no disc closes the side at side_lo
 const uint SHAPE_TOP_OPEN = 2u;   // nor at side_hi
 const uint SHAPE_NO_SIDE = 4u;    // balls alone: a sphere, or a ball that holds the other
 const uint SHAPE_CYLINDER = 8u;   // today's cylinder (CylinderDesc::plain), which keeps its shadow rule
+const uint SHAPE_HULL = 16u;      // both ends round: the balls lie inside the side's cone
 
 // Where the ray is inside the solid cone: (t u + v)^2 <= rho(t)^2 with rho(t) =
 // e + g t, e the cone's radius at the origin's alpha and g = slope D.n, on the nappe
@@ -118,7 +119,8 @@ INLINE Span ball_span(IN(Ray) ray, IN(AxisFrame) f, vec3 axis, real at, real r, 
     if (a < TINY) {
         return empty_span();  // no direction: only a query of nothing asks this
     }
-    real t_closest = -b / a;
+    real inverse_a = real(1) / a;
+    real t_closest = -b * inverse_a;
     real l = norm(v + ray.dir * t_closest);
     real disc = a * (r - l) * (r + l);
     if (disc < real(0)) {
@@ -131,7 +133,7 @@ INLINE Span ball_span(IN(Ray) ray, IN(AxisFrame) f, vec3 axis, real at, real r, 
         s.hi = t_closest;
         return s;
     }
-    real t0 = q / a;
+    real t0 = q * inverse_a;
     real t1 = abs(c) * TINY < abs(q) ? c / q : ((c < real(0)) == (q < real(0)) ? UNBOUNDED : -UNBOUNDED);
     s.lo = min(t0, t1);
     s.hi = max(t0, t1);
@@ -156,19 +158,46 @@ INLINE Span union_span(IN(Span) a, IN(Span) b) {
     return s;
 }
 
-INLINE Span shape_span(IN(Ray) ray, IN(CylinderShape) cyl, IN(ShapeParts) shape, IN(AxisFrame) f) {
+INLINE Span end_ball(IN(Ray) ray, IN(CylinderShape) cyl, IN(ShapeParts) shape, IN(AxisFrame) f, bool base) {
+    real r = base ? shape.base_ball : shape.top_ball;
+    real at = base ? r : cyl.height - r;
+    return ball_span(ray, f, cyl.axis, at, r, base ? PART_BASE_BALL : PART_TOP_BALL);
+}
+
+// The union of the pieces along the ray, or of as many as decide its bounds. Where
+// the balls lie inside the side's cone (SHAPE_HULL), a ray that misses the cone misses
+// the shape, and a ball can move a bound of the side's span only where that bound is
+// on the plane of the ball's end: only there is the ray inside the cone beyond the
+// side. A bound on the side itself is final, and so is the entry, when it lies on the
+// side beyond tmin, for a ray that needs no exit: the other ball is then not tested
+// either. Both backends run this one text, so what is skipped is skipped on both.
+INLINE Span shape_span(IN(Ray) ray, IN(CylinderShape) cyl, IN(ShapeParts) shape, IN(AxisFrame) f, real tmin,
+                       bool exit_needed) {
+    bool hull = (shape.ends & SHAPE_HULL) != 0u;
     Span s = empty_span();
+    Span lateral = empty_span();
+    Span slab = empty_span();
     if ((shape.ends & SHAPE_NO_SIDE) == 0u) {
-        Span lateral = cone_span(f, shape.side_radius, shape.slope);
-        if (lateral.hit) {
-            s = solid_span(lateral, slab_between(f, shape.side_lo, shape.side_hi));
-        }
+        lateral = cone_span(f, shape.side_radius, shape.slope);
     }
-    if (shape.base_ball > real(0)) {
-        s = union_span(s, ball_span(ray, f, cyl.axis, shape.base_ball, shape.base_ball, PART_BASE_BALL));
+    // Most rays miss the cone: they need not pay for the slab's divisions.
+    if (lateral.hit) {
+        slab = slab_between(f, shape.side_lo, shape.side_hi);
+        s = solid_span(lateral, slab);
     }
-    if (shape.top_ball > real(0)) {
-        s = union_span(s, ball_span(ray, f, cyl.axis, cyl.height - shape.top_ball, shape.top_ball, PART_TOP_BALL));
+    if (hull && !lateral.hit) {
+        return s;
+    }
+    bool entry_final = s.hit && s.lo_part == PART_SIDE && s.lo > tmin && !exit_needed;
+    // Across the axis beyond a plane (no slab), the side's bounds name no end.
+    bool anywhere = !hull || !slab.hit;
+    bool base = anywhere || s.lo_part == PART_BOTTOM || (!entry_final && s.hi_part == PART_BOTTOM);
+    bool top = anywhere || s.lo_part == PART_TOP || (!entry_final && s.hi_part == PART_TOP);
+    if (base && shape.base_ball > real(0)) {
+        s = union_span(s, end_ball(ray, cyl, shape, f, true));
+    }
+    if (top && shape.top_ball > real(0)) {
+        s = union_span(s, end_ball(ray, cyl, shape, f, false));
     }
     return s;
 }
@@ -196,35 +225,30 @@ INLINE bool shape_crossing(IN(Span) s, IN(ShapeParts) shape, real tmin, real tma
     return s.hit && t > tmin && t < tmax && on_surface(shape, part);
 }
 
-INLINE vec3 ball_normal(IN(AxisFrame) f, vec3 axis, real at, real t) {
-    vec3 v = from_ball_centre(f, axis, at, t);
-    real len = norm(v);
-    return len > real(0) ? v / len : axis;
-}
-
 // A disc at an end with a ball lies inside the ball: rounding alone lets the ray meet
-// it first, near the rim, where the ball's normal is the surface's.
+// it first, near the rim, where the ball's normal is the surface's. The side's outward
+// normal is the gradient of across^2 - rho^2, across - rho slope n: no square root
+// beyond the one that makes it unit, and for a cylinder every operation is
+// outward_normal's. One vector for every part, made unit once: lavapipe runs every
+// part's code for every lane.
 INLINE vec3 shape_normal(IN(CylinderShape) cyl, IN(ShapeParts) shape, IN(AxisFrame) f, real t, int part) {
     bool base_ball = part == PART_BASE_BALL || (part == PART_BOTTOM && shape.base_ball > real(0));
     bool top_ball = part == PART_TOP_BALL || (part == PART_TOP && shape.top_ball > real(0));
-    if (base_ball) {
-        return ball_normal(f, cyl.axis, shape.base_ball, t);
-    }
-    if (top_ball) {
-        return ball_normal(f, cyl.axis, cyl.height - shape.top_ball, t);
-    }
-    if (part == PART_TOP) {
-        return cyl.axis;
-    }
-    if (part == PART_BOTTOM) {
-        return -cyl.axis;
-    }
-    // The side: across the axis, tilted against it by the slope.
+    bool ball = base_ball || top_ball;
+    real at = base_ball ? shape.base_ball : cyl.height - shape.top_ball;
     vec3 radial = f.xp + f.dp * t;
-    real len = norm(radial);
-    vec3 v = shape.slope != real(0) ? radial - cyl.axis * (shape.slope * len) : radial;
-    real v_len = shape.slope != real(0) ? norm(v) : len;
-    return v_len > real(0) ? v / v_len : cyl.axis;
+    real rho = shape.side_radius + shape.slope * (f.xn + f.dn * t);
+    vec3 side = shape.slope != real(0) ? radial - cyl.axis * (shape.slope * rho) : radial;
+    vec3 v = ball ? from_ball_centre(f, cyl.axis, at, t) : side;
+    real len = norm(v);
+    vec3 n = len > real(0) ? v / len : cyl.axis;
+    if (!ball && part == PART_TOP) {
+        n = cyl.axis;
+    }
+    if (!ball && part == PART_BOTTOM) {
+        n = -cyl.axis;
+    }
+    return n;
 }
 
 // A shape against a camera ray (`nearest`: the nearest surface point with
@@ -244,8 +268,9 @@ INLINE bool hit_shape(IN(Ray) ray, IN(CylinderShape) cyl, IN(ShapeParts) shape, 
         return false;
     }
     AxisFrame f = axis_frame(ray, cyl);
-    Span s = shape_span(ray, cyl, shape, f);
     bool entered_only = !nearest && is_closed(shape) && (shape.ends & SHAPE_CYLINDER) == 0u;
+    // An open shape's crossing may be its exit: a ray that enters through the open end.
+    Span s = shape_span(ray, cyl, shape, f, real(0), !entered_only && !is_closed(shape));
     if (entered_only) {
         return s.hit && s.lo > real(0) && s.lo < tmax;
     }
@@ -272,6 +297,6 @@ INLINE bool shape_blocks_itself(IN(CylinderShape) cyl, IN(ShapeParts) shape, vec
     ray.origin = p;
     ray.dir = to_light;
     AxisFrame f = axis_frame(ray, cyl);
-    Span s = shape_span(ray, cyl, shape, f);
+    Span s = shape_span(ray, cyl, shape, f, real(0), true);
     return s.hit && on_surface(shape, s.hi_part);
 }

@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -905,6 +906,27 @@ TEST_F(Cli, MoleculeStylesAndAtomsWithoutBonds) {
     ASSERT_EQ(ions.code, 0) << ions.err;
     EXPECT_EQ(ions.err, "cylcast: warning: " + path("ions.pdb") + ": 3 atoms and no bonds: drawn as spheres\n");
     EXPECT_EQ(cylinders_in(path("ions.json")), 3u);
+}
+
+// The object AOV of each style: licorice's molecule is one surface, sticks' bonds and
+// ball-and-stick's balls each their own; an SWC tree is one.
+TEST_F(Cli, ImportedObjectsAreTheStylesSurfaces) {
+    const auto objects_of = [&](const std::string &input) {
+        const std::string out = path("object.png");
+        const Outcome r = run("render " + input + " --aov object --width 160 --height 120 -o " + out);
+        EXPECT_EQ(r.code, 0) << input << r.err;
+        std::set<std::uint32_t> seen;
+        for (std::uint32_t id : cylcast::decode_ids(cylcast::read_image(out)))
+            if (id != 0) seen.insert(id);
+        return seen;
+    };
+    const std::string ethanol = (kSource / "scenes" / "ethanol.pdb").string();
+    EXPECT_EQ(objects_of(ethanol), std::set<std::uint32_t>{1});  // the first half's id + 1: one surface
+    const std::set<std::uint32_t> sticks = objects_of(ethanol + " --style sticks");
+    EXPECT_GT(sticks.size(), 4u);
+    for (std::uint32_t id : sticks) EXPECT_EQ(id % 2, 1u) << id;  // each bond the id of its first half
+    EXPECT_GT(objects_of(ethanol + " --style ball-and-stick").size(), 5u);
+    EXPECT_EQ(objects_of((kSource / "scenes" / "neuron.swc").string()), std::set<std::uint32_t>{1});
 }
 
 TEST_F(Cli, UnknownKindsOfFileAreRefused) {

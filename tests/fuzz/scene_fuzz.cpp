@@ -85,9 +85,10 @@ bool same_figure(const cylcast::Scene &a, const cylcast::Scene &b) {
 }
 
 bool same(const cylcast::Scene &a, const cylcast::Scene &b) {
+    // No top radius (-1) and one equal to the base's are the same cylinder, written as "radius".
     const auto same_cylinder = [](const cylcast::CylinderDesc &x, const cylcast::CylinderDesc &y) {
         return same(x.base, y.base) && same(x.top, y.top) && same(x.radius, y.radius) && same(x.color, y.color) &&
-               x.ends == y.ends && same(x.top_radius, y.top_radius) && x.object == y.object && same(x.specular, y.specular);
+               x.ends == y.ends && same(x.radius_at_top(), y.radius_at_top()) && x.object == y.object && same(x.specular, y.specular);
     };
     const auto same_light = [](const cylcast::LightDesc &x, const cylcast::LightDesc &y) {
         return same(x.direction, y.direction) && same(x.color, y.color) && x.space == y.space &&

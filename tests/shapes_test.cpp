@@ -98,6 +98,19 @@ TEST(Shapes, ConeWithFlatEndsAndItsApex) {
     EXPECT_FALSE(cast(s, {0, 3, 5}, {0, 0, -1}).found);
 }
 
+// A ray parallel to a side of the cone (a = 0 exactly: |D across| = slope D.n) crosses
+// it once, at a finite t.
+TEST(Shapes, RayParallelToAConesSideEntersIt) {
+    const Shapes s = both(shape({0, 0, 0}, {0, 1, 0}, 0, 1, kCapped));  // slope 1: the side at 45 degrees
+    const glm::vec3 dir = glm::normalize(glm::vec3(1, 1, 0));
+    const k::AxisFrame f = k::axis_frame({{-1, 0, 0}, dir}, s.cyl);
+    ASSERT_EQ(glm::dot(f.dp, f.dp) - (s.parts.slope * f.dn) * (s.parts.slope * f.dn), 0.0f);
+    const float n = 1 / std::sqrt(2.0f);
+    expect_hit(cast(s, {-1, 0, 0}, dir), std::sqrt(0.5f), {-n, -n, 0});
+    expect_hit(cast(s, {-0.5f, 0.5f, 0}, dir), std::sqrt(0.5f), {0, 1, 0});  // from the side, out through the top
+    EXPECT_FALSE(cast(s, {-3, 0, 0}, dir).found);  // meets the cone's plane only above the top
+}
+
 TEST(Shapes, RoundConeTouchesBothBalls) {
     // Balls of radius 1 at the origin and 0.5 at y = 3: the side touches each.
     const Shapes s = both(shape({0, 0, 0}, {0, 3, 0}, 1, 0.5f, kRound));

@@ -31,25 +31,47 @@ const uint SHAPE_NO_SIDE = 4u;    // balls alone: a sphere, or a ball that holds
 const uint SHAPE_CYLINDER = 8u;   // today's cylinder (CylinderDesc::plain), which keeps its shadow rule
 const uint SHAPE_HULL = 16u;      // both ends round: the balls lie inside the side's cone
 
+// A ray parallel to a side of the cone (a = 0): across^2 - rho^2 = 2 b t + c is
+// linear, so the ray crosses the cone once, at -c / 2b, into the half-line where that is
+// negative; on the nappe where rho = e + g t >= 0 (g is not 0 here: |D across| = |g|).
+// A crossing or an apex beyond UNBOUNDED is taken to be there.
+INLINE real linear_root(real c, real b) {
+    return abs(c) * TINY < abs(b) ? -c / b : ((c < real(0)) == (b < real(0)) ? -UNBOUNDED : UNBOUNDED);
+}
+
+INLINE Span along_cone_side(real e, real g, real b, real c) {
+    real t = linear_root(c, real(2) * b);
+    real apex = linear_root(e, g);
+    Span s = unbounded_span(PART_SIDE);
+    s.lo = b < real(0) ? t : -UNBOUNDED;
+    s.hi = b < real(0) ? UNBOUNDED : t;
+    s.lo = g > real(0) ? max(s.lo, apex) : s.lo;
+    s.hi = g > real(0) ? s.hi : min(s.hi, apex);
+    s.hit = s.lo <= s.hi;
+    return s;
+}
+
 // Where the ray is inside the solid cone: (t u + v)^2 <= rho(t)^2 with rho(t) =
 // e + g t, e the cone's radius at the origin's alpha and g = slope D.n, on the nappe
 // where rho >= 0. The coefficients are eq. 5-7's with rho in place of r, and the
 // discriminant is written as in lateral_span: b^2 - a c = a (rho* - l)(rho* + l) at
 // t* = -b / a, with l the distance from the axis there, and the roots are root_span's.
-// With slope 0 every operation is lateral_span's, so a cylinder gives its bits. Unlike a cylinder's, a is negative
-// for a ray closer to the axis's direction than the cone's sides: the solid is then
-// outside the roots, one half-line on each nappe.
+// With slope 0 every operation is lateral_span's, so a cylinder gives its bits. Unlike
+// a cylinder's, a is negative for a ray closer to the axis's direction than the cone's
+// sides: the solid is then outside the roots, one half-line on each nappe.
 INLINE Span cone_span(IN(AxisFrame) f, real radius, real slope) {
     real g = slope * f.dn;
     real e = radius + slope * f.xn;
     real a = dot(f.dp, f.dp) - g * g;
     real c = dot(f.xp, f.xp) - e * e;
     real b = dot(f.dp, f.xp) - e * g;
-    if (abs(a) < TINY) {
-        // Along the axis of a cylinder, or along a side of a cone: rho^2 - across^2 is
-        // then linear in t (2 b t + c <= 0), met beyond any validated coordinate if at all.
+    if (abs(a) < TINY && (slope == real(0) || abs(b) < TINY)) {
+        // Along the axis of a cylinder (or a cone's side itself): inside for every t, or never.
         bool inside = c <= real(0) && (slope == real(0) || e >= real(0));
         return inside ? unbounded_span(PART_SIDE) : empty_span();
+    }
+    if (abs(a) < TINY) {
+        return along_cone_side(e, g, b, c);
     }
     real t_closest = -b / a;
     real l = norm(f.xp + f.dp * t_closest);

@@ -225,6 +225,14 @@ void translate_errors(std::exception_ptr error) {
     }
 }
 
+// --style's names (docs/molecules.md).
+api::MoleculeStyle molecule_style(const std::string &name) {
+    if (name == "licorice") return api::MoleculeStyle::licorice;
+    if (name == "sticks") return api::MoleculeStyle::sticks;
+    if (name == "ball-and-stick") return api::MoleculeStyle::ball_and_stick;
+    throw py::value_error("style must be \"licorice\", \"sticks\" or \"ball-and-stick\", got \"" + name + "\"");
+}
+
 }  // namespace
 
 // The docstrings are python/cylcast/__init__.py's, whose functions call these.
@@ -233,9 +241,11 @@ PYBIND11_MODULE(_cylcast, m) {
     m.def("version", &api::version);
     py::class_<api::Scene>(m, "Scene")
         .def_static("from_arrays", &from_arrays)
-        .def_static("load", [](const std::string &path) {
+        .def_static("load", [](const std::string &path, const std::string &style) {
+            api::LoadOptions options;
+            options.molecule.style = molecule_style(style);
             const py::gil_scoped_release release;
-            return api::Scene::load(path);
+            return api::Scene::load(path, options);
         })
         .def_property_readonly("cylinder_count", &api::Scene::cylinder_count)
         .def_property_readonly("width", &api::Scene::width)

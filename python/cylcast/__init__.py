@@ -260,14 +260,16 @@ class Scene:
         return f"<cylcast.Scene: {len(self)} cylinders, {self.width}x{self.height}>"
 
 
-def load(path):
+def load(path, style="licorice"):
     """The scene of any file `cylcast render` reads: a scene file (.json), a molecule
     (.pdb, .ent, .cif, .mmcif, also .gz), a neuron (.swc) or a table of cylinders
-    (.csv); an imported file gets the settings of docs/importers.md.
+    (.csv); an imported file gets the settings of docs/importers.md. `style` draws a
+    molecule as `render --style` does: "licorice" (round-ended half-bonds), "sticks"
+    (flat-capped) or "ball-and-stick" (docs/molecules.md).
 
     Raises ValueError with the command line's message for a file it refuses.
     """
-    return Scene._of(_cylcast.Scene.load(os.fspath(path)))
+    return Scene._of(_cylcast.Scene.load(os.fspath(path), style))
 
 
 def _threads(threads):

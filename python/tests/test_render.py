@@ -1,6 +1,7 @@
 # A scene from numpy renders to the very bits the CLI writes for the same scene as a
 # scene file, on both backends; check() is `cylcast check`.
 import json
+import pathlib
 
 import numpy as np
 import pytest
@@ -66,6 +67,17 @@ def test_load_reads_what_render_reads(tmp_path, cli):
     assert len(scene) == 2 and (scene.width, scene.height) == (1280, 960)
     cli("render", table, "-o", tmp_path / "pipes.pfm", "--aov", "depth", "--backend", "cpu", "--quiet")
     assert same_bits(cylcast.render(scene, aov="depth", backend="cpu"), read_pfm(tmp_path / "pipes.pfm"))
+
+
+@pytest.mark.parametrize("style", ["licorice", "sticks", "ball-and-stick"])
+def test_load_draws_a_molecule_in_the_style_asked(tmp_path, cli, style):
+    molecule = pathlib.Path(__file__).resolve().parents[2] / "scenes" / "ethanol.pdb"
+    scene = cylcast.load(molecule, style=style)
+    cli("render", molecule, "-o", tmp_path / "m.pfm", "--aov", "depth", "--style", style, "--backend", "cpu",
+        "--quiet")
+    assert same_bits(cylcast.render(scene, aov="depth", backend="cpu"), read_pfm(tmp_path / "m.pfm"))
+    with pytest.raises(ValueError, match='style must be "licorice", "sticks" or "ball-and-stick", got "cpk"'):
+        cylcast.load(molecule, style="cpk")
 
 
 def test_load_refuses_with_the_cli_message(tmp_path):

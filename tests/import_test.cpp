@@ -46,8 +46,12 @@ std::string error_of(Parse parse, std::string_view text, const char *source) {
     return "";
 }
 
-std::string swc_error(std::string_view text) { return error_of(parse_swc, text, "neuron.swc"); }
-std::string csv_error(std::string_view text) { return error_of(parse_csv, text, "pipes.csv"); }
+std::string swc_error(std::string_view text) {
+    return error_of([](std::string_view t, const std::string &s) { return parse_swc(t, s); }, text, "neuron.swc");
+}
+std::string csv_error(std::string_view text) {
+    return error_of([](std::string_view t, const std::string &s) { return parse_csv(t, s); }, text, "pipes.csv");
+}
 
 void expect_cylinder(const CylinderDesc &c, vec3 base, vec3 top, float radius, vec3 color, bool caps = true) {
     EXPECT_EQ(c.base, base);
@@ -1105,4 +1109,21 @@ TEST(SceneShare, OtherFormatsAreReadWholeAndCut) {
 }
 
 }  // namespace
+// A file that draws nothing says what it found and why (never a blank image without a word).
+TEST(ImportWarnings, FilesThatDrawNothingSaySo) {
+    std::vector<std::string> warnings;
+    EXPECT_TRUE(parse_swc("# only a comment\n", "n.swc", &warnings).cylinders.empty());
+    EXPECT_TRUE(parse_swc("1 3 0 0 0 0 -1\n2 3 0 0 0 0 1\n3 3 0 0 0 0 2\n", "z.swc", &warnings).cylinders.empty());
+    EXPECT_TRUE(parse_csv("x0,y0,z0,x1,y1,z1,radius\n", "t.csv", &warnings).cylinders.empty());
+    EXPECT_EQ(warnings, (std::vector<std::string>{
+                            "n.swc: no samples to draw",
+                            "z.swc: 3 samples and nothing to draw between them (every link has zero length, or "
+                            "radius 0 at both ends)",
+                            "t.csv: a header and no rows to draw"}));
+    // A file that draws something says nothing.
+    EXPECT_EQ(parse_swc("1 3 0 0 0 1 -1\n2 3 0 1 0 1 1\n", "a.swc", &warnings).cylinders.size(), 1u);
+    EXPECT_EQ(parse_csv("x0,y0,z0,x1,y1,z1,radius\n0,0,0,0,1,0,1\n", "a.csv", &warnings).cylinders.size(), 1u);
+    EXPECT_EQ(warnings.size(), 3u);
+}
+
 }  // namespace cylcast

@@ -226,7 +226,7 @@ void read_cone(CylinderDesc &cylinder, float r0, float r1, const Header &header,
 
 }  // namespace
 
-Scene parse_csv(std::string_view text, const std::string &source) {
+Scene parse_csv(std::string_view text, const std::string &source, std::vector<std::string> *warnings) {
     Records records(text, source);
     std::vector<std::string> fields(kMaxColumns + 1);
     std::size_t count = 0;
@@ -290,12 +290,14 @@ Scene parse_csv(std::string_view text, const std::string &source) {
         if (header.cone) read_cone(cylinder, v[kRadius0], v[kRadius1], header, fields, where);
         scene.cylinders.push_back(cylinder);
     }
+    // Every data row is a cylinder or an error: no cylinder is no row.
+    if (scene.cylinders.empty() && warnings != nullptr) warnings->push_back(source + ": a header and no rows to draw");
     return scene;
 }
 
-Scene load_csv(const std::filesystem::path &path) {
+Scene load_csv(const std::filesystem::path &path, std::vector<std::string> *warnings) {
     const std::string text = read_whole_file(path, {std::size_t(1) << 32, "the 4 GiB a CSV file may be"});
-    return parse_csv(text, path.string());
+    return parse_csv(text, path.string(), warnings);
 }
 
 }  // namespace cylcast

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 #include <string_view>
 
 #include "scene/scene.h"
@@ -17,11 +18,12 @@ namespace cylcast {
 // (0/1/true/false, or flat/round/none; default 1: flat). A column with an
 // empty name (pandas' index) is ignored; any other unknown name is an error. `source`
 // names the input in messages: "<source>: row <R> (line <L>), column <C>: <what is
-// wrong>, got <value>", or "<source>: header (line <L>): ..." for the header.
+// wrong>, got <value>", or "<source>: header (line <L>): ..." for the header. A file of
+// no data rows says so in `warnings`, where given: "<source>: a header and no rows to draw".
 // Throws InputError.
-Scene parse_csv(std::string_view text, const std::string &source);
+Scene parse_csv(std::string_view text, const std::string &source, std::vector<std::string> *warnings = nullptr);
 
 // Reads the file (at most 4 GiB, util/read_file.h), then parse_csv with its path.
-Scene load_csv(const std::filesystem::path &path);
+Scene load_csv(const std::filesystem::path &path, std::vector<std::string> *warnings = nullptr);
 
 }  // namespace cylcast

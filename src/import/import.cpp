@@ -11,8 +11,8 @@ namespace {
 
 Scene load_whole_geometry(InputFormat format, const std::filesystem::path &path, const InputOptions &options) {
     switch (format) {
-    case InputFormat::swc: return load_swc(path);
-    case InputFormat::csv: return load_csv(path);
+    case InputFormat::swc: return load_swc(path, options.warnings);
+    case InputFormat::csv: return load_csv(path, options.warnings);
     default: break;
     }
     MoleculeStats stats;

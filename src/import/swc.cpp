@@ -247,7 +247,14 @@ glm::vec3 swc_type_color(std::int64_t type) {
     }
 }
 
-Scene parse_swc(std::string_view text, const std::string &source) {
+// Why a file of these samples draws nothing (issue 21: never a blank image without a word).
+std::string nothing_drawn(const std::string &source, std::size_t samples) {
+    if (samples == 0) return source + ": no samples to draw";
+    return source + ": " + std::to_string(samples) + (samples == 1 ? " sample" : " samples") +
+           " and nothing to draw between them (every link has zero length, or radius 0 at both ends)";
+}
+
+Scene parse_swc(std::string_view text, const std::string &source, std::vector<std::string> *warnings) {
     const std::vector<Sample> samples = read_samples(text, source);
     const std::vector<std::uint32_t> parent = link(samples, source);
     const std::vector<std::uint32_t> root = tree_roots(samples, parent, source);
@@ -280,12 +287,13 @@ Scene parse_swc(std::string_view text, const std::string &source) {
             add(i, p.point, r0, s.point, s.radius);
         }
     }
+    if (scene.cylinders.empty() && warnings != nullptr) warnings->push_back(nothing_drawn(source, samples.size()));
     return scene;
 }
 
-Scene load_swc(const std::filesystem::path &path) {
+Scene load_swc(const std::filesystem::path &path, std::vector<std::string> *warnings) {
     const std::string text = read_whole_file(path, {std::size_t(1) << 32, "the 4 GiB an SWC file may be"});
-    return parse_swc(text, path.string());
+    return parse_swc(text, path.string(), warnings);
 }
 
 }  // namespace cylcast

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 #include <string_view>
 
 #include <glm/vec3.hpp>
@@ -28,10 +29,12 @@ inline constexpr unsigned kMaxSwcSamples = kMaxCylinders;
 // its type's colour; a one-point or a three-point (NeuroMorpho) soma, a ball of its
 // radius. Each tree is one object, numbered from 0 as first drawn. `source` names the
 // input in messages: "<source>: line <L>: <field> <what is wrong>, got <value>".
+// A file that draws nothing says so in `warnings`, where given: "<source>: no samples to
+// draw", or "<source>: 3 samples and nothing to draw between them (...)".
 // Throws InputError.
-Scene parse_swc(std::string_view text, const std::string &source);
+Scene parse_swc(std::string_view text, const std::string &source, std::vector<std::string> *warnings = nullptr);
 
 // Reads the file (at most 4 GiB, util/read_file.h), then parse_swc with its path.
-Scene load_swc(const std::filesystem::path &path);
+Scene load_swc(const std::filesystem::path &path, std::vector<std::string> *warnings = nullptr);
 
 }  // namespace cylcast

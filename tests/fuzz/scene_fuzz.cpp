@@ -225,6 +225,17 @@ void fuzz_import(std::string_view text, const char *source) {
     written_back_the_same(framed);
 }
 
+// A file that draws nothing warns, naming the file: the warning is made and checked too.
+template <cylcast::Scene (*parse)(std::string_view, const std::string &, std::vector<std::string> *)>
+cylcast::Scene parse_warning(std::string_view text, const std::string &source) {
+    std::vector<std::string> warnings;
+    cylcast::Scene scene = parse(text, source, &warnings);
+    if (scene.cylinders.empty() == warnings.empty()) std::abort();
+    for (const std::string &warning : warnings)
+        if (!warning.starts_with(source + ": ")) std::abort();
+    return scene;
+}
+
 cylcast::Scene parse_pdb(std::string_view text, const std::string &source) {
     return cylcast::parse_molecule(text, source, false, {});
 }
@@ -279,8 +290,8 @@ void fuzz_fields(std::string_view text) {
 // One line a reader; append new ones at the end so the corpus keeps its meaning.
 constexpr Reader kReaders[] = {
     {fuzz_json},                                                               // 0
-    {[](std::string_view text) { fuzz_import<cylcast::parse_swc>(text, "fuzz.swc"); }},  // 1
-    {[](std::string_view text) { fuzz_import<cylcast::parse_csv>(text, "fuzz.csv"); }},  // 2
+    {[](std::string_view text) { fuzz_import<parse_warning<cylcast::parse_swc>>(text, "fuzz.swc"); }},  // 1
+    {[](std::string_view text) { fuzz_import<parse_warning<cylcast::parse_csv>>(text, "fuzz.csv"); }},  // 2
     {[](std::string_view text) { fuzz_import<parse_pdb>(text, "fuzz.pdb"); }},           // 3
     {[](std::string_view text) { fuzz_import<parse_mmcif>(text, "fuzz.cif"); }},         // 4
     {fuzz_fields},                                                                         // 5

@@ -48,7 +48,8 @@ set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scen
                   src/render/frame_setup.cpp src/render/shape_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
                   src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp
                   src/scene/scene_writer.cpp src/util/output_file.cpp
-                  src/scene/hdf5_table.cpp src/import/hdf5.cpp)
+                  src/scene/hdf5_table.cpp src/import/hdf5.cpp
+                  src/import/byte_source.cpp src/import/streamlines.cpp src/import/tck.cpp src/import/trk.cpp)
 # gemmi 0.5.7's cifdoc.hpp keeps a std::vector of a type not yet complete, which clang 14
 # with libstdc++ 12 refuses in C++20 (constexpr vector); the one file that includes gemmi
 # is C++17 (the later -std wins), for gcc and the clang fuzz build alike. gemmi hashes

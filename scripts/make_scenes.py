@@ -728,6 +728,10 @@ def main():
               "editing by hand). Scene format version 1.", ""]
     for name, _fn, desc in SCENES:
         readme.append("- `%s` — %s" % (name, desc))
+    readme += ["", "Beside them, files to import (docs/importers.md), not made here: `ethanol.pdb`, "
+               "`neuron.swc`, `pipes.csv`, and `bundles.tck`, 1000 synthetic streamlines of 40 points "
+               "in 24 bundles, written by `bench/make_tractogram.py --streamlines 1000 --points 40 "
+               "--seed 3 -o scenes/bundles.tck`."]
     with open(os.path.join(out_dir, "README.md"), "w", newline="\n") as f:
         f.write("\n".join(readme) + "\n")
 

@@ -12,12 +12,13 @@ set -eu
 # gdb is for tests/cli_test.cpp, which stops cylcast at a chosen system call to interrupt it there.
 # pybind11-dev, python3-dev and python3-numpy build the Python module; python3-pytest runs its tests.
 # libhdf5-dev reads and writes the HDF5 cylinder table (import/hdf5.h); python3-h5py writes one in the Python tests.
+# python3-nibabel writes and reads the tractograms the Python tests check the .tck and .trk readers against.
 packages="build-essential cmake pkg-config gdb
   mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev vulkan-validationlayers glslang-tools spirv-tools
   libglm-dev libstb-dev libdeflate-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev
   clang-14 libclang-rt-14-dev libembree-dev
   gemmi-dev tao-pegtl-dev zlib1g-dev pymol-data
-  pybind11-dev python3-dev python3-numpy python3-pytest libopenmpi-dev openmpi-bin libhdf5-dev python3-h5py"
+  pybind11-dev python3-dev python3-numpy python3-pytest libopenmpi-dev openmpi-bin libhdf5-dev python3-h5py python3-nibabel"
 # With --bench, also the peers that only bench/peers.py runs.
 if [ "${1:-}" = "--bench" ]; then packages="$packages povray tachyon time"; fi
 

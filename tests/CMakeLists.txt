@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # One test binary per subsystem of src/; test_main.cpp sets up lavapipe and validation,
 # cli_test runs the cylcast binary on the scenes of the source tree.
-foreach(name kernel shapes scene scene_keys cylinder_rules accel image render cpu vulkan vk_context cli util import import_molecule framing lighting outline)
+foreach(name kernel shapes scene scene_keys cylinder_rules accel image render cpu vulkan vk_context cli util import import_molecule import_tractogram framing lighting outline)
   add_executable(${name}_test ${name}_test.cpp test_main.cpp)
   target_link_libraries(${name}_test PRIVATE cylcast_core GTest::gtest)
   target_compile_definitions(${name}_test PRIVATE CYLCAST_BINARY="$<TARGET_FILE:cylcast>"
@@ -56,7 +56,7 @@ endif()
 # The Python module's tests (python/tests), with the interpreter it was built for,
 # the module of this build tree and the cylcast binary to compare with.
 if(TARGET _cylcast)
-  foreach(name arrays render interrupt)
+  foreach(name arrays render interrupt tractograms)
     add_test(NAME Python.${name}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests/test_${name}.py)
     set_tests_properties(Python.${name} PROPERTIES TIMEOUT 600 ENVIRONMENT

@@ -815,6 +815,25 @@ TEST_F(Cli, CheckAgreesOnEveryImportedScene) {
     }
 }
 
+// A tractogram renders, its options reach the reader, and a broken one or a bad option
+// writes nothing and says what is wrong.
+TEST_F(Cli, TractogramsRenderAndBrokenOnesWriteNothing) {
+    const std::string tck = (kSource / "scenes" / "bundles.tck").string();
+    Outcome r = run("render " + tck + " --width 64 --height 48 --spp 1 --every 3 --max-streamlines 100 "
+                    "--streamline-radius 0.8 --color 0.2,0.4,0.6 --backend cpu -o " + path("t.png"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find(", 1300 cylinders,"), std::string::npos) << r.out;  // 100 of 13: points 0, 3, ..., 39
+    write("broken.tck", "mrtrix tracks\ndatatype: Float32LE\nfile: . 999\nEND\n");
+    Outcome broken = run("render " + path("broken.tck") + " -o " + path("b.png"));
+    EXPECT_EQ(broken.code, 2);
+    EXPECT_EQ(broken.err, "cylcast: " + path("broken.tck") + ": file: the points' offset 999 lies beyond the file's 50 bytes\n");
+    EXPECT_FALSE(fs::exists(path("b.png")));
+    Outcome every = run("render " + tck + " --every 0 -o " + path("e.png"));
+    EXPECT_EQ(every.code, 2);
+    EXPECT_NE(every.err.find("--every"), std::string::npos) << every.err;
+    EXPECT_FALSE(fs::exists(path("e.png")));
+}
+
 // convert writes the scene an input renders as: rendering that file gives the very
 // bytes of rendering the input, framed, viewed and projected alike.
 TEST_F(Cli, ConvertThenRenderIsTheSameImage) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <atomic>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -93,8 +94,17 @@ struct MoleculeOptions {
     bool waters = true;         // false: --no-waters
     MoleculeStyle style = MoleculeStyle::licorice;  // --style
 };
+// Tractograms, .tck and .trk (docs/importers.md#tractograms): each streamline a tube,
+// coloured by direction (|dx|, |dy|, |dz| of each segment, as sRGB) unless `color` is given.
+struct StreamlineOptions {
+    float radius = 0;                          // --streamline-radius, in mm; 0: 1/1000 of the bounding box's diagonal
+    unsigned every = 1;                        // --every K: every K-th point, and each streamline's last
+    std::uint64_t max_streamlines = 0;         // --max-streamlines N: an even sample of N; 0: all
+    std::optional<std::array<float, 3>> color;  // --color R,G,B, linear, each in [0, 1]
+};
 struct LoadOptions {
     MoleculeOptions molecule;
+    StreamlineOptions streamlines;
     std::string scene_defaults;    // --scene-defaults: a scene file without cylinders for an imported file
     std::optional<int> width;      // --width, --height, --spp: replace the file's, checked as its are
     std::optional<int> height;

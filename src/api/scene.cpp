@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <utility>
 
 #include "api/cylinder_arrays.h"
@@ -16,6 +17,27 @@ cylcast::MoleculeStyle internal_style(MoleculeStyle style) {
     case api::MoleculeStyle::ball_and_stick: return cylcast::MoleculeStyle::ball_and_stick;
     default: return cylcast::MoleculeStyle::licorice;
     }
+}
+
+std::string shown(double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", x);
+    return text;
+}
+
+// Checked here, for every client: the command line's flags name the same fields.
+cylcast::StreamlineOptions internal_streamlines(const StreamlineOptions &o) {
+    if (!(o.radius >= 0 && o.radius <= kMaxCoordinate))
+        throw cylcast::InputError("streamlines.radius must be >= 0 (0: automatic) and at most 1e9, got " + shown(o.radius));
+    if (o.every < 1) throw cylcast::InputError("streamlines.every must be >= 1, got 0");
+    cylcast::StreamlineOptions in{o.radius, o.every, o.max_streamlines, std::nullopt};
+    if (!o.color) return in;
+    for (int c = 0; c < 3; ++c)
+        if (!((*o.color)[c] >= 0 && (*o.color)[c] <= 1))
+            throw cylcast::InputError("streamlines.color[" + std::to_string(c) + "] must be in [0, 1], got " +
+                             shown((*o.color)[c]));
+    in.color = glm::vec3((*o.color)[0], (*o.color)[1], (*o.color)[2]);
+    return in;
 }
 
 }  // namespace
@@ -57,6 +79,7 @@ Scene Scene::load(const std::filesystem::path &path, const LoadOptions &options)
         InputOptions in;
         in.molecule = {options.molecule.bond_radius, options.molecule.model, options.molecule.hydrogens,
                        options.molecule.waters, internal_style(options.molecule.style)};
+        in.streamlines = internal_streamlines(options.streamlines);
         in.warnings = &data->warnings;
         in.scene_defaults = options.scene_defaults;
         in.parse = {.threads = options.threads, .report = &data->report};

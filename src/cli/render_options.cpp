@@ -70,8 +70,8 @@ void BarHook::operator()(const api::Progress &p) {
 // ---- RenderFlags ----------------------------------------------------------------
 
 void RenderFlags::add_to(CLI::App &cmd) {
-    cmd.add_option("scene", scene, "Scene file (.json), molecule (.pdb, .ent, .cif, .mmcif, also .gz), neuron (.swc) "
-                   "or table of cylinders (.csv)")->required();
+    cmd.add_option("scene", scene, "Scene file (.json), molecule (.pdb, .ent, .cif, .mmcif, also .gz), neuron (.swc), "
+                   "table of cylinders (.csv, .h5) or tractogram (.tck, .trk)")->required();
     add_input_to(cmd);
     cmd.add_option("--width", input.width, "Override the image width");
     cmd.add_option("--height", input.height, "Override the image height");
@@ -108,6 +108,22 @@ void RenderFlags::add_input_to(CLI::App &cmd) {
            "Molecules: licorice (round-ended bonds, smooth at every atom), sticks (flat-capped) or ball-and-stick")
         ->check(CLI::IsMember({"licorice", "sticks", "ball-and-stick"}))
         ->default_str("licorice");
+    cmd.add_option("--streamline-radius", input.streamlines.radius,
+                   "Tractograms (.tck, .trk): the tubes' radius in mm (default: 1/1000 of the bounding box's diagonal)")
+        ->check(CLI::Range(0.0, 1e9));
+    cmd.add_option("--every", input.streamlines.every, "Tractograms: draw every K-th point of a streamline, and its last")
+        ->check(CLI::Range(1u, 1000000u));
+    cmd.add_option("--max-streamlines", input.streamlines.max_streamlines,
+                   "Tractograms: draw an even sample of at most N streamlines (0: all)");
+    cmd.add_option_function<std::vector<double>>(
+           "--color",
+           [this](const std::vector<double> &rgb) {
+               input.streamlines.color = std::array<float, 3>{float(rgb[0]), float(rgb[1]), float(rgb[2])};
+           },
+           "Tractograms: R,G,B, linear, each in [0, 1], for every streamline (default: by direction)")
+        ->delimiter(',')
+        ->expected(3)
+        ->check(CLI::Range(0.0, 1.0));
     cmd.add_option("--view", view, "AZIMUTH,ELEVATION in degrees: orbit the eye around the target")
         ->delimiter(',')
         ->expected(2);

@@ -11,7 +11,7 @@
 
 namespace cylcast {
 
-enum class InputFormat { scene, pdb, mmcif, swc, csv, hdf5 };
+enum class InputFormat { scene, pdb, mmcif, swc, csv, hdf5, tck, trk };
 
 struct Extension {
     std::string_view spelling;  // lower case, with its dot; empty: a name without one
@@ -19,7 +19,7 @@ struct Extension {
     bool gzip;  // also read when followed by .gz
 };
 
-inline constexpr std::array<Extension, 10> kExtensions{{{".json", InputFormat::scene, false},
+inline constexpr std::array<Extension, 12> kExtensions{{{".json", InputFormat::scene, false},
                                                        {"", InputFormat::scene, false},
                                                        {".pdb", InputFormat::pdb, true},
                                                        {".ent", InputFormat::pdb, true},
@@ -28,7 +28,9 @@ inline constexpr std::array<Extension, 10> kExtensions{{{".json", InputFormat::s
                                                        {".swc", InputFormat::swc, false},
                                                        {".csv", InputFormat::csv, false},
                                                        {".h5", InputFormat::hdf5, false},
-                                                       {".hdf5", InputFormat::hdf5, false}}};
+                                                       {".hdf5", InputFormat::hdf5, false},
+                                                       {".tck", InputFormat::tck, false},
+                                                       {".trk", InputFormat::trk, false}}};
 
 struct NamedFormat {
     InputFormat format;

@@ -4,6 +4,8 @@
 #include "import/formats.h"
 #include "import/hdf5.h"
 #include "import/swc.h"
+#include "import/tck.h"
+#include "import/trk.h"
 #include "util/error.h"
 
 namespace cylcast {
@@ -13,6 +15,10 @@ Scene load_whole_geometry(InputFormat format, const std::filesystem::path &path,
     switch (format) {
     case InputFormat::swc: return load_swc(path, options.warnings);
     case InputFormat::csv: return load_csv(path, options.warnings);
+    case InputFormat::tck:
+        return streamline_scene(load_tck(path), options.streamlines, path.string(), options.warnings);
+    case InputFormat::trk:
+        return streamline_scene(load_trk(path, options.warnings), options.streamlines, path.string(), options.warnings);
     default: break;
     }
     MoleculeStats stats;

@@ -10,6 +10,7 @@
 
 #include "import/formats.h"
 #include "import/molecule.h"
+#include "import/streamlines.h"
 #include "scene/scene.h"
 #include "scene/scene_file.h"
 
@@ -17,7 +18,7 @@ namespace cylcast {
 
 // By extension, in any case, as formats.h's table says: .json (and a name without one)
 // is a scene file; .pdb, .ent, .cif and .mmcif, each also with .gz, are molecules; .swc
-// neurons; .csv and .h5 or .hdf5 (HDF5) tables. InputError for any other extension, listing these.
+// neurons; .csv and .h5 or .hdf5 (HDF5) tables; .tck and .trk tractograms. InputError for any other extension, listing these.
 InputFormat input_format(const std::filesystem::path &path);
 
 // What an imported file is rendered with unless told otherwise: documented in
@@ -29,6 +30,7 @@ Scene import_defaults();
 
 struct InputOptions {
     MoleculeOptions molecule;
+    StreamlineOptions streamlines;  // for .tck and .trk
     std::string scene_defaults;  // --scene-defaults FILE.json; only for imported files
     ParseOptions parse;          // for scene files
     Share share;                 // only these cylinders, each with its index (scene.h)

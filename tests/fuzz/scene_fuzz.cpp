@@ -2,9 +2,9 @@
 // file to what both backends read. The first byte picks the reader (kReaders, by its
 // value modulo their number; the corpus uses 0, 1, 2, ..., which stay what they are
 // when a reader is appended) and the rest is the file's text: JSON, SWC, CSV, PDB,
-// mmCIF (licorice; 6 and 7 are PDB as ball-and-stick and mmCIF as sticks), or one
+// mmCIF (licorice; 6 and 7 are PDB as ball-and-stick and mmCIF as sticks), one
 // field for the importers' shared field readers (import/fields.cpp) and element table
-// (import/elements.cpp).
+// (import/elements.cpp), or the bytes of a tractogram (8 .tck, 9 .trk).
 //
 // JSON: bytes -> parse_scene -> prepare_scene. An InputError is the right answer to bad
 // bytes; any other exception escapes, and like a crash, a sanitizer report, a leak or a
@@ -39,6 +39,8 @@
 #include "import/formats.h"
 #include "import/molecule.h"
 #include "import/swc.h"
+#include "import/tck.h"
+#include "import/trk.h"
 #include "scene/scene_file.h"
 #include "scene/scene_writer.h"
 #include "util/error.h"
@@ -249,6 +251,19 @@ cylcast::Scene parse_mmcif_sticks(std::string_view text, const std::string &sour
     return cylcast::parse_molecule(text, source, true, {.style = cylcast::MoleculeStyle::sticks});
 }
 
+// Tractograms as the command line draws them: --every and --max-streamlines from the
+// bytes' length, so both are tried at many values.
+cylcast::StreamlineOptions streamline_options(std::string_view text) {
+    return {0, unsigned(text.size() % 4) + 1, text.size() % 3, std::nullopt};
+}
+cylcast::Scene parse_tck_tubes(std::string_view text, const std::string &source, std::vector<std::string> *warnings) {
+    return cylcast::streamline_scene(cylcast::parse_tck(text, source), streamline_options(text), source, warnings);
+}
+// The header's own warnings (what it does not record) are not about drawing nothing.
+cylcast::Scene parse_trk_tubes(std::string_view text, const std::string &source, std::vector<std::string> *warnings) {
+    return cylcast::streamline_scene(cylcast::parse_trk(text, source), streamline_options(text), source, warnings);
+}
+
 struct Reader {
     void (*fuzz)(std::string_view text);
 };
@@ -297,6 +312,8 @@ constexpr Reader kReaders[] = {
     {fuzz_fields},                                                                         // 5
     {[](std::string_view text) { fuzz_import<parse_pdb_balls>(text, "fuzz.pdb"); }},     // 6: ball-and-stick
     {[](std::string_view text) { fuzz_import<parse_mmcif_sticks>(text, "fuzz.cif"); }},  // 7: sticks
+    {[](std::string_view text) { fuzz_import<parse_warning<parse_tck_tubes>>(text, "fuzz.tck"); }},  // 8
+    {[](std::string_view text) { fuzz_import<parse_warning<parse_trk_tubes>>(text, "fuzz.trk"); }},  // 9
 };
 
 }  // namespace

@@ -5,11 +5,14 @@
 //   2. the whole import (PDB text -> gemmi -> bonds -> cylinders) of the same atoms
 //      written as a PDB file in memory, and the same again as mmCIF.
 // Prints one line per figure; the best of 3 runs each.
+// With --tractogram FILE..., instead: each .tck or .trk read (from a warm file: the
+// first of the runs warms it), then drawn as tubes, each timed alone (bench/tractogram.py).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -17,6 +20,8 @@
 #include "import/csv.h"
 #include "import/molecule.h"
 #include "import/swc.h"
+#include "import/tck.h"
+#include "import/trk.h"
 
 namespace {
 
@@ -71,7 +76,29 @@ void bench_swc_and_csv(std::size_t count) {
     std::printf("parse_csv: %zu MB, %zu rows, %zu cylinders: %.3f s\n", csv.size() >> 20, count, cylinders, csv_s);
 }
 
+// Reading alone, and drawing alone, of a tractogram file.
+int bench_tractograms(int count, char **paths) {
+    for (int i = 0; i < count; ++i) {
+        const std::string path = paths[i];
+        const bool tck = path.ends_with(".tck");
+        if (!tck && !path.ends_with(".trk")) {
+            std::fprintf(stderr, "cylcast_import_bench: %s: a tractogram is a .tck or a .trk\n", path.c_str());
+            return 2;
+        }
+        cylcast::Streamlines lines;
+        const double read = best_of_3([&] { lines = tck ? cylcast::load_tck(path) : cylcast::load_trk(path); });
+        std::size_t pieces = 0;
+        const double draw = best_of_3(
+            [&] { pieces = cylcast::streamline_scene(lines, {}, path, nullptr).cylinders.size(); });
+        const double megabytes = double(std::filesystem::file_size(path)) / 1e6;
+        std::printf("%s: %zu streamlines, %zu points, %zu tube pieces: read %.3f s (%.0f MB/s), draw %.3f s\n",
+                    path.c_str(), lines.count(), lines.points.size(), pieces, read, megabytes / read, draw);
+    }
+    return 0;
+}
+
 int main(int argc, char **argv) {
+    if (argc > 1 && std::string(argv[1]) == "--tractogram") return bench_tractograms(argc - 2, argv + 2);
     const long count = argc > 1 ? std::atol(argv[1]) : 1000000;
     if (count <= 0 || count > 20000000) {
         std::fprintf(stderr, "usage: cylcast_import_bench [atoms, 1..20000000]\n");

@@ -239,11 +239,18 @@ api::MoleculeStyle molecule_style(const std::string &name) {
 PYBIND11_MODULE(_cylcast, m) {
     py::register_exception_translator(translate_errors);
     m.def("version", &api::version);
+    py::class_<api::StreamlineOptions>(m, "StreamlineOptions")
+        .def(py::init<>())
+        .def_readwrite("radius", &api::StreamlineOptions::radius)
+        .def_readwrite("every", &api::StreamlineOptions::every)
+        .def_readwrite("max_streamlines", &api::StreamlineOptions::max_streamlines)
+        .def_readwrite("color", &api::StreamlineOptions::color);
     py::class_<api::Scene>(m, "Scene")
         .def_static("from_arrays", &from_arrays)
-        .def_static("load", [](const std::string &path, const std::string &style) {
+        .def_static("load", [](const std::string &path, const std::string &style, const api::StreamlineOptions &tracts) {
             api::LoadOptions options;
             options.molecule.style = molecule_style(style);
+            options.streamlines = tracts;
             const py::gil_scoped_release release;
             return api::Scene::load(path, options);
         })

@@ -359,5 +359,58 @@ TEST(Streamlines, AnEmptyTractogramLoadsAsAnEmptySceneWithAWarning) {
     EXPECT_EQ(warnings, (std::vector<std::string>{path + ": 0 streamlines and 0 points: nothing to draw"}));
 }
 
+// Shares of a file, read in two passes, are the whole file's pieces to the bit, each
+// with its index: for .tck and .trk, with and without --every and --max-streamlines,
+// and shares that fall inside one streamline or hold none.
+TEST(Streamlines, SharesReadInTwoPassesMakeTheWholeToTheBit) {
+    std::vector<std::vector<Triplet>> lines;
+    std::vector<Triplet> triplets;
+    for (int s = 0; s < 9; ++s) {
+        lines.emplace_back();
+        for (int k = 0; k < (s * 7) % 12; ++k) {  // 0 to 11 points, a repeated one
+            const Triplet p{s + 0.1 * k, std::sin(0.3 * k + s), k == 3 ? 0.25 * 2 : 0.25 * k};
+            lines.back().push_back(p);
+            triplets.push_back(p);
+        }
+        triplets.push_back(kEndLine);
+    }
+    triplets.push_back(kEndFile);
+    const std::string dir = ::testing::TempDir();
+    const auto write = [&](const std::string &name, const std::string &bytes) {
+        FILE *f = std::fopen((dir + "/" + name).c_str(), "wb");
+        std::fwrite(bytes.data(), 1, bytes.size(), f);
+        std::fclose(f);
+        return dir + "/" + name;
+    };
+    const std::string tck_path = write("shares.tck", tck(triplets));
+    const std::string trk_path = write("shares.trk", trk(TrkSpec{}, lines));
+    for (const std::string &path : {tck_path, trk_path}) {
+        const bool is_tck = path == tck_path;
+        const Streamlines all = is_tck ? load_tck(path) : load_trk(path);
+        for (const auto &[every, most] : {std::pair{1u, 0ull}, {3u, 0ull}, {1u, 5ull}, {2u, 4ull}}) {
+            StreamlineOptions options;
+            options.every = every;
+            options.max_streamlines = most;
+            const Scene whole = streamline_scene(all, options, path, nullptr);
+            for (unsigned count : {1u, 2u, 3u, 7u, 200u}) {
+                std::size_t next = 0;
+                for (unsigned index = 0; index < count; ++index) {
+                    const Scene share = streamline_share(is_tck ? tck_scan(path) : trk_scan(path), options,
+                                                         {index, count}, path);
+                    ASSERT_EQ(share.indices.size(), share.cylinders.size());
+                    for (std::size_t k = 0; k < share.cylinders.size(); ++k, ++next) {
+                        ASSERT_EQ(share.indices[k], next) << path << " every " << every << " share " << index;
+                        const CylinderDesc &a = share.cylinders[k], &b = whole.cylinders[next];
+                        EXPECT_TRUE(a.base == b.base && a.top == b.top && a.color == b.color && a.ends == b.ends &&
+                                    a.object == b.object && std::memcmp(&a.radius, &b.radius, 4) == 0)
+                            << path << " piece " << next;
+                    }
+                }
+                EXPECT_EQ(next, whole.cylinders.size()) << path << " in " << count;
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace cylcast

@@ -113,8 +113,8 @@ struct LoadOptions {
     unsigned threads = 0;          // parse a large scene file on this many threads (0: one a core)
     // Read only share `index` of `count` of the cylinders: those of scene-file index
     // [n * index / count, n * (index + 1) / count), each keeping its index. A scene
-    // file is streamed and an HDF5 table read by hyperslab, so no process holds the
-    // whole file; other formats are read whole and cut. For split_scene.
+    // file and a tractogram are streamed and an HDF5 table read by hyperslab, so no
+    // process holds the whole file; other formats are read whole and cut. For split_scene.
     struct Share {
         unsigned index = 0;
         unsigned count = 1;

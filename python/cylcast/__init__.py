@@ -147,6 +147,46 @@ class Tubes:
     def __repr__(self):
         return f"<cylcast.Tubes: {len(self)} tubes, {len(self.points)} points>"
 
+    @classmethod
+    def from_streamlines(cls, streamlines, radius=None, color="direction", caps="round"):
+        """Tubes of tractography streamlines: nibabel's (`nib.streamlines.load(f).streamlines`,
+        an ArraySequence, read in place when its points are one block) or any sequence of
+        K x 3 arrays (joined into one, the copy the layout needs). radius: one value, one a
+        point, or None for 1/1000 of the points' bounding-box diagonal, as `render` draws a
+        .tck; color: "direction" for each segment's |dx|, |dy|, |dz| read as sRGB, as
+        tractography viewers colour them, or any colour Tubes takes.
+        """
+        points, offsets = _ragged(streamlines)
+        if radius is None:
+            extent = points.max(axis=0) - points.min(axis=0) if len(points) else np.zeros(3)
+            radius = 1e-3 * float(np.linalg.norm(extent)) or 1.0
+        if isinstance(color, str) and color == "direction":
+            color = _direction_colors(points, offsets)
+        return cls(points, offsets, radius, color, caps)
+
+
+def _ragged(streamlines):
+    """(points, offsets) of a sequence of K x 3 arrays, without a copy for an ArraySequence
+    whose streamlines lie one after the other in its buffer."""
+    data, starts, lengths = (getattr(streamlines, a, None) for a in ("_data", "_offsets", "_lengths"))
+    if data is not None and starts is not None and lengths is not None and len(lengths) > 0:
+        offsets = np.concatenate([[0], np.cumsum(lengths, dtype=np.int64)])
+        if np.array_equal(np.asarray(starts, np.int64), offsets[:-1]):
+            return _rows_of(data[: offsets[-1]], "streamlines", 3), offsets
+    lines = [_rows_of(s, "streamlines", 3) for s in streamlines]
+    offsets = np.concatenate([[0], np.cumsum([len(s) for s in lines], dtype=np.int64)])
+    points = np.concatenate(lines) if lines else np.zeros((0, 3))
+    return points, offsets
+
+
+def _direction_colors(points, offsets):
+    """Each point's segment to the next, as a unit vector's |dx|, |dy|, |dz| read as sRGB
+    (IEC 61966-2-1): what the .tck and .trk importers colour streamlines with."""
+    d = np.abs(np.diff(points.astype(np.float64), axis=0, append=points[-1:] if len(points) else points))
+    length = np.linalg.norm(d, axis=1, keepdims=True)
+    d = np.divide(d, length, out=np.zeros_like(d), where=length > 0)
+    return np.where(d <= 0.04045, d / 12.92, ((d + 0.055) / 1.055) ** 2.4)
+
 
 def _plain(value):
     """What json cannot write by itself: numpy's arrays and scalars."""
@@ -260,16 +300,39 @@ class Scene:
         return f"<cylcast.Scene: {len(self)} cylinders, {self.width}x{self.height}>"
 
 
-def load(path, style="licorice"):
+def load(path, style="licorice", *, streamline_radius=0, every=1, max_streamlines=0, color=None):
     """The scene of any file `cylcast render` reads: a scene file (.json), a molecule
-    (.pdb, .ent, .cif, .mmcif, also .gz), a neuron (.swc) or a table of cylinders
-    (.csv); an imported file gets the settings of docs/importers.md. `style` draws a
-    molecule as `render --style` does: "licorice" (round-ended half-bonds), "sticks"
-    (flat-capped) or "ball-and-stick" (docs/molecules.md).
+    (.pdb, .ent, .cif, .mmcif, also .gz), a neuron (.swc), a table of cylinders
+    (.csv, .h5) or a tractogram (.tck, .trk); an imported file gets the settings of
+    docs/importers.md. `style` draws a molecule as `render --style` does: "licorice"
+    (round-ended half-bonds), "sticks" (flat-capped) or "ball-and-stick"
+    (docs/molecules.md). A tractogram's streamlines are tubes as `render` draws them:
+    `streamline_radius` in mm (0: 1/1000 of the bounding box's diagonal), every
+    `every`-th point, an even sample of `max_streamlines` (0: all), and one linear
+    `color` (R, G, B in [0, 1]) or, with None, the colours of their directions.
 
     Raises ValueError with the command line's message for a file it refuses.
     """
-    return Scene._of(_cylcast.Scene.load(os.fspath(path), style))
+    tracts = _cylcast.StreamlineOptions()
+    tracts.radius = _plain_number(streamline_radius, "streamline_radius")
+    tracts.every = _whole(every, "every", 1)
+    tracts.max_streamlines = _whole(max_streamlines, "max_streamlines", 0)
+    if color is not None:
+        tracts.color = tuple(float(c) for c in _rows_of(color, "color", 3, 1)[0])
+    return Scene._of(_cylcast.Scene.load(os.fspath(path), style, tracts))
+
+
+def _plain_number(value, name):
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        _fail(f"{name} must be a number, got {value!r}")
+
+
+def _whole(value, name, least):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+        _fail(f"{name} must be a whole number >= {least}, got {value!r}")
+    return int(value)
 
 
 def _threads(threads):

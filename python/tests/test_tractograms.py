@@ -88,3 +88,39 @@ def test_tck_options_thin_and_sample(cli, tmp_path):
     assert [c["top"][0] for c in cylinders[:3]] == [4, 8, 9]    # points 0, 4, 8 and the last
     assert {c["radius"] for c in cylinders} == {0.25}
     assert all(c["color"] == [0.5, 0.25, 0] for c in cylinders)
+
+
+def test_load_takes_the_tractogram_options(tmp_path):
+    import cylcast
+
+    lines = [np.stack([np.arange(10.0), np.zeros(10), np.full(10, float(s))], axis=1).astype(np.float32)
+             for s in range(8)]
+    path = tmp_path / "t.tck"
+    TckFile(Tractogram(lines, affine_to_rasmm=np.eye(4))).save(str(path))
+    assert len(cylcast.load(path)) == 8 * 9
+    assert len(cylcast.load(path, every=4, max_streamlines=3, streamline_radius=0.5, color=(1, 0, 0))) == 3 * 3
+    with pytest.raises(ValueError, match="every must be a whole number >= 1, got 0"):
+        cylcast.load(path, every=0)
+    with pytest.raises(ValueError, match=r"streamlines.color\[1\] must be in \[0, 1\], got 2"):
+        cylcast.load(path, color=(0, 2, 0))
+
+
+def test_tubes_from_nibabel_streamlines_read_them_in_place(tmp_path):
+    import cylcast
+
+    lines = random_lines()
+    path = tmp_path / "t.tck"
+    TckFile(Tractogram(lines, affine_to_rasmm=np.eye(4))).save(str(path))
+    streamlines = nib.streamlines.load(str(path)).streamlines
+    tubes = cylcast.Tubes.from_streamlines(streamlines)
+    assert np.shares_memory(tubes.points, streamlines._data)
+    assert list(tubes.offsets) == [0, 6, 7, 22, 24]
+    from_list = cylcast.Tubes.from_streamlines([np.asarray(s) for s in streamlines])
+    np.testing.assert_array_equal(from_list.points, tubes.points)
+    np.testing.assert_array_equal(from_list.color, tubes.color)
+    assert tubes.color[22].tolist() == [0, 0, 1]  # the straight streamline, along z
+    # As many pieces as the importer draws of the same file, at the importer's radius.
+    scene = cylcast.Scene(tubes=tubes)
+    assert len(scene) == len(cylcast.load(path))
+    extent = np.ptp(np.concatenate(lines), axis=0)
+    assert tubes.radius[0] == pytest.approx(1e-3 * np.linalg.norm(extent))

@@ -31,6 +31,10 @@ Scene load_whole_geometry(InputFormat format, const std::filesystem::path &path,
 // A format that cannot be read in part is read whole and cut to the share.
 Scene load_geometry(InputFormat format, const std::filesystem::path &path, const InputOptions &options) {
     if (format == InputFormat::hdf5) return load_hdf5(path, options.share);
+    if (format == InputFormat::tck && !options.share.whole())
+        return streamline_share(tck_scan(path), options.streamlines, options.share, path.string());
+    if (format == InputFormat::trk && !options.share.whole())
+        return streamline_share(trk_scan(path), options.streamlines, options.share, path.string());
     Scene scene = load_whole_geometry(format, path, options);
     keep_share(scene, options.share);
     return scene;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,5 +52,31 @@ bool point_in_range(const glm::dvec3 &point);
 // (naming `source`) when there is nothing to draw.
 Scene streamline_scene(const Streamlines &lines, const StreamlineOptions &options, const std::string &source,
                        std::vector<std::string> *warnings);
+
+// What a reader gives as it reads: every point, then the end of its streamline.
+class PointSink {
+public:
+    virtual ~PointSink() = default;
+    virtual void point(const glm::vec3 &p) = 0;
+    virtual void end_line() = 0;
+};
+// The whole file, held: room for `points` is made at once, so they are never copied.
+class HoldingSink final : public PointSink {
+public:
+    explicit HoldingSink(std::size_t points) { lines.points.reserve(points); }
+    void point(const glm::vec3 &p) override { lines.points.push_back(p); }
+    void end_line() override { lines.ends.push_back(lines.points.size()); }
+    Streamlines lines;
+};
+
+// A reader that can be run more than once, giving the file's points to a sink each time.
+using PointScan = std::function<void(PointSink &)>;
+
+// Share `share` (scene.h) of the pieces streamline_scene would make of the whole file,
+// each keeping its index, to the bit: read in two passes of `scan`, the first counting
+// each streamline's pieces and the points' bounds, the second keeping only the
+// streamlines the share draws a piece of. So a rank of a split holds its share alone.
+Scene streamline_share(const PointScan &scan, const StreamlineOptions &options, Share share,
+                       const std::string &source);
 
 }  // namespace cylcast

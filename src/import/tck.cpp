@@ -149,11 +149,11 @@ double coordinate(const char *p, bool swap) {
     return double(std::bit_cast<Float>(w));
 }
 
-// Decodes the points a piece at a time into `lines`, streamline after streamline.
+// Decodes the points a piece at a time, giving them to a sink streamline by streamline.
 class PointReader {
 public:
-    PointReader(const TckHeader &header, const std::string &source, Streamlines &lines)
-        : header_(header), source_(source), lines_(lines),
+    PointReader(const TckHeader &header, const std::string &source, PointSink &sink)
+        : header_(header), source_(source), sink_(sink),
           swap_(header.type.big_endian != (std::endian::native == std::endian::big)) {}
 
     // False once the end-of-file triplet is read.
@@ -168,9 +168,13 @@ public:
         return true;
     }
 
+    // A last streamline without its NaN triplet is a streamline too.
     void finish() {
-        if (points_in_line_ > 0) lines_.ends.push_back(lines_.points.size());
+        if (points_in_line_ > 0) end_line();
     }
+
+    std::uint64_t points() const { return points_; }
+    std::uint64_t lines() const { return lines_; }
 
 private:
     template <class Float, class Word>
@@ -180,23 +184,28 @@ private:
     }
 
     std::string place(std::uint64_t at) const {
-        return source_ + ": streamline " + std::to_string(lines_.count() + 1) + ", point " +
+        return source_ + ": streamline " + std::to_string(lines_ + 1) + ", point " +
                std::to_string(points_in_line_ + 1) + " (byte " + std::to_string(at) + ")";
     }
 
     void count_one(std::uint64_t at) {
-        if (lines_.points.size() + lines_.count() < kMaxTractogramPoints) return;
+        if (points_ + lines_ < kMaxTractogramPoints) return;
         fail(place(at), "the file holds more than " + std::to_string(kMaxTractogramPoints) +
                             " points and streamlines, the most a tractogram may");
+    }
+
+    void end_line() {
+        sink_.end_line();
+        ++lines_;
+        points_in_line_ = 0;
     }
 
     bool take_one(const glm::dvec3 &p, std::uint64_t at) {
         const int nans = std::isnan(p.x) + std::isnan(p.y) + std::isnan(p.z);
         const int infs = std::isinf(p.x) + std::isinf(p.y) + std::isinf(p.z);
-        if (nans == 3) {  // a streamline ends
+        if (nans == 3) {
             count_one(at);
-            lines_.ends.push_back(lines_.points.size());
-            points_in_line_ = 0;
+            end_line();
             return true;
         }
         if (infs == 3) return false;
@@ -206,7 +215,8 @@ private:
         }
         if (!point_in_range(p)) fail_point(p, place(at));
         count_one(at);
-        lines_.points.push_back(glm::vec3(p));
+        sink_.point(glm::vec3(p));
+        ++points_;
         ++points_in_line_;
         return true;
     }
@@ -219,46 +229,48 @@ private:
 
     const TckHeader &header_;
     const std::string &source_;
-    Streamlines &lines_;
+    PointSink &sink_;
     bool swap_;
-    std::uint64_t points_in_line_ = 0;
+    std::uint64_t points_ = 0, lines_ = 0, points_in_line_ = 0;
 };
 
-Streamlines read_points(const ByteSource &bytes, const TckHeader &header, const std::string &source) {
+void read_points(const ByteSource &bytes, const TckHeader &header, const std::string &source, PointSink &sink) {
     if (header.offset > bytes.size()) {
         fail(source, "file: the points' offset " + std::to_string(header.offset) + " lies beyond the file's " +
                          std::to_string(bytes.size()) + " bytes");
     }
-    const std::size_t triplet = 3 * header.type.bytes;
-    const std::uint64_t data = bytes.size() - header.offset;
-    Streamlines lines;
-    lines.points.reserve(std::size_t(std::min<std::uint64_t>(data / triplet, kMaxTractogramPoints)));
-    PointReader reader(header, source, lines);
+    PointReader reader(header, source, sink);
     std::vector<char> piece(kChunk);
     for (std::uint64_t at = header.offset; at < bytes.size(); at += kChunk) {
         const std::size_t n = std::size_t(std::min<std::uint64_t>(kChunk, bytes.size() - at));
         bytes.read(at, n, piece.data());
-        if (!reader.take(piece.data(), n, at)) {
-            reader.finish();
-            return lines;
+        if (reader.take(piece.data(), n, at)) continue;
+        reader.finish();
+        if (header.count && *header.count != reader.lines()) {
+            fail(source, "count: the header says " + std::to_string(*header.count) + " streamlines, the file holds " +
+                             std::to_string(reader.lines()));
         }
+        return;
     }
+    const std::size_t triplet = 3 * header.type.bytes;
+    const std::uint64_t data = bytes.size() - header.offset;
     if (data % triplet != 0) {
         fail(source, "truncated: the points end in the middle of a triplet (" + std::to_string(data) +
                          " bytes of points are not a whole number of " + std::to_string(triplet) + "-byte triplets)");
     }
-    fail(source, "truncated: the points end after " + std::to_string(lines.points.size()) +
+    fail(source, "truncated: the points end after " + std::to_string(reader.points()) +
                      " points without the end-of-file triplet (three infinities)");
 }
 
+void scan(const ByteSource &bytes, const std::string &source, PointSink &sink) {
+    read_points(bytes, parse_header(header_text(bytes, source), source), source, sink);
+}
+
 Streamlines parse(const ByteSource &bytes, const std::string &source) {
-    const TckHeader header = parse_header(header_text(bytes, source), source);
-    Streamlines lines = read_points(bytes, header, source);
-    if (header.count && *header.count != lines.count()) {
-        fail(source, "count: the header says " + std::to_string(*header.count) + " streamlines, the file holds " +
-                         std::to_string(lines.count()));
-    }
-    return lines;
+    // At most one point a 12 bytes of the file: reserved once, so the points are never copied.
+    HoldingSink sink(std::size_t(std::min<std::uint64_t>(bytes.size() / 12, kMaxTractogramPoints)));
+    scan(bytes, source, sink);
+    return std::move(sink.lines);
 }
 
 }  // namespace
@@ -269,6 +281,10 @@ Streamlines parse_tck(std::string_view bytes, const std::string &source) {
 
 Streamlines load_tck(const std::filesystem::path &path) {
     return parse(*file_source(path), path.string());
+}
+
+PointScan tck_scan(const std::filesystem::path &path) {
+    return [path](PointSink &sink) { scan(*file_source(path), path.string(), sink); };
 }
 
 }  // namespace cylcast

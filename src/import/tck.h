@@ -23,4 +23,7 @@ Streamlines parse_tck(std::string_view bytes, const std::string &source);
 // Reads the file a piece at a time: no copy of the whole file is held.
 Streamlines load_tck(const std::filesystem::path &path);
 
+// The file's points for streamline_share, read again each time it is called.
+PointScan tck_scan(const std::filesystem::path &path);
+
 }  // namespace cylcast

@@ -187,9 +187,11 @@ TrkHeader parse_header(const ByteSource &bytes, const std::string &source, std::
     cylcast::fail_point(world, place + ", in world mm");
 }
 
-void read_streamline(SequentialReader &in, const TrkHeader &header, const std::string &source, Streamlines &lines) {
+// Streamline `index` (from 0) to the sink; `points` counts those read so far.
+void read_streamline(SequentialReader &in, const TrkHeader &header, const std::string &source, std::uint64_t index,
+                     std::uint64_t &points, PointSink &sink) {
     const std::uint64_t at = in.position();
-    const std::string where = source + ": streamline " + std::to_string(lines.count() + 1);
+    const std::string where = source + ": streamline " + std::to_string(index + 1);
     if (in.left() < 4) fail(where, "truncated: its point count is cut off at byte " + std::to_string(at));
     const std::int32_t n = header.words.i32(in.take(4));
     if (n < 0) fail(where, "its point count (byte " + std::to_string(at) + ") must be >= 0, got " + std::to_string(n));
@@ -199,7 +201,7 @@ void read_streamline(SequentialReader &in, const TrkHeader &header, const std::s
         fail(where, "truncated: " + std::to_string(n) + " points need " + std::to_string(bytes) +
                         " bytes from byte " + std::to_string(at + 4) + ", the file has " + std::to_string(in.left()));
     }
-    if (lines.points.size() + std::uint64_t(n) + lines.count() >= kMaxTractogramPoints) {
+    if (points + std::uint64_t(n) + index >= kMaxTractogramPoints) {
         fail(where, "the file holds more than " + std::to_string(kMaxTractogramPoints) +
                         " points and streamlines, the most a tractogram may");
     }
@@ -208,24 +210,30 @@ void read_streamline(SequentialReader &in, const TrkHeader &header, const std::s
         const glm::dvec3 voxmm{header.words.f32(p), header.words.f32(p + 4), header.words.f32(p + 8)};
         const glm::dvec3 world = header.map(voxmm);
         if (!point_in_range(voxmm) || !point_in_range(world)) fail_point(voxmm, world, where, k, in.position() - stride);
-        lines.points.push_back(glm::vec3(world));
+        sink.point(glm::vec3(world));
     }
+    points += std::uint64_t(n);
     if (header.properties > 0) in.take(4 * std::size_t(header.properties));
-    lines.ends.push_back(lines.points.size());
+    sink.end_line();
+}
+
+void scan(const ByteSource &bytes, const std::string &source, std::vector<std::string> *warnings, PointSink &sink) {
+    const TrkHeader header = parse_header(bytes, source, warnings);
+    SequentialReader in(bytes, kTrkHeaderBytes);
+    std::uint64_t lines = 0, points = 0;
+    while (in.left() > 0) read_streamline(in, header, source, lines++, points, sink);
+    if (header.count != 0 && header.count != lines) {
+        fail(source, "n_count: the header says " + std::to_string(header.count) + " streamlines, the file holds " +
+                         std::to_string(lines));
+    }
 }
 
 Streamlines parse(const ByteSource &bytes, const std::string &source, std::vector<std::string> *warnings) {
-    const TrkHeader header = parse_header(bytes, source, warnings);
-    Streamlines lines;
-    const std::uint64_t data = bytes.size() - kTrkHeaderBytes;
-    lines.points.reserve(std::size_t(std::min<std::uint64_t>(data / 12, kMaxTractogramPoints)));
-    SequentialReader in(bytes, kTrkHeaderBytes);
-    while (in.left() > 0) read_streamline(in, header, source, lines);
-    if (header.count != 0 && header.count != lines.count()) {
-        fail(source, "n_count: the header says " + std::to_string(header.count) + " streamlines, the file holds " +
-                         std::to_string(lines.count()));
-    }
-    return lines;
+    // At most one point a 12 bytes after the header: reserved once, so never copied.
+    const std::uint64_t data = bytes.size() > kTrkHeaderBytes ? bytes.size() - kTrkHeaderBytes : 0;
+    HoldingSink sink(std::size_t(std::min<std::uint64_t>(data / 12, kMaxTractogramPoints)));
+    scan(bytes, source, warnings, sink);
+    return std::move(sink.lines);
 }
 
 }  // namespace
@@ -236,6 +244,10 @@ Streamlines parse_trk(std::string_view bytes, const std::string &source, std::ve
 
 Streamlines load_trk(const std::filesystem::path &path, std::vector<std::string> *warnings) {
     return parse(*file_source(path), path.string(), warnings);
+}
+
+PointScan trk_scan(const std::filesystem::path &path) {
+    return [path](PointSink &sink) { scan(*file_source(path), path.string(), nullptr, sink); };
 }
 
 }  // namespace cylcast

@@ -24,4 +24,7 @@ inline constexpr std::size_t kTrkHeaderBytes = 1000;
 Streamlines parse_trk(std::string_view bytes, const std::string &source, std::vector<std::string> *warnings = nullptr);
 Streamlines load_trk(const std::filesystem::path &path, std::vector<std::string> *warnings = nullptr);
 
+// The file's points for streamline_share, read again each time it is called.
+PointScan trk_scan(const std::filesystem::path &path);
+
 }  // namespace cylcast

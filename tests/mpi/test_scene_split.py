@@ -92,6 +92,20 @@ def test_the_objects_of_tubes_in_a_scene_split_are_one_processs(scenes, tmp_path
     assert out.read_bytes() == alone
 
 
+@pytest.mark.parametrize("ranks", [2, 3])
+@pytest.mark.parametrize("extra", [["--aov", "id"], ["--aov", "object"], ["--every", "3", "--max-streamlines", "77"]])
+def test_a_tractogram_read_in_shares_is_one_process(tmp_path, ranks, extra):
+    # Each rank reads the .tck twice, holding only the streamlines of its share.
+    tck = str(pathlib.Path(__file__).resolve().parents[2] / "scenes" / "bundles.tck")
+    extra = ["--width", "48", "--height", "36", "--spp", "1", *extra]
+    alone = render_alone(tck, tmp_path / "alone.png", "cpu", extra)
+    out = tmp_path / "split.png"
+    done = run(mpirun(ranks, ["render", tck, "-o", str(out), "--split", "scene", "--backend", "cpu",
+                              "--threads", "1", *extra]))
+    assert done.returncode == 0, done.stderr
+    assert out.read_bytes() == alone
+
+
 def test_a_turntable_of_a_scene_split_is_one_process(scenes, tmp_path):
     extra = ["--frames", "3", "--orbit", "90", *flags_for(scenes, "h5")]
     alone = tmp_path / "alone"

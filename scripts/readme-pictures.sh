@@ -3,7 +3,9 @@
 #   docs/protein.png  E. coli heat-labile enterotoxin IIb (PDB 1TII, from pymol-data),
 #                     looking down the five-fold axis of its B pentamer;
 #   docs/neuron.png   a reconstructed pyramidal cell (NEURON's demo pyramid.nrn, traced
-#                     by Pat McAllister), converted to SWC by scripts/neuron_to_swc.py.
+#                     by Pat McAllister), converted to SWC by scripts/neuron_to_swc.py;
+#   docs/tractogram.png  scenes/bundles.tck, 1000 synthetic streamlines in 24 bundles
+#                     (bench/make_tractogram.py), coloured by direction.
 # Installs the packages it needs when they are missing, builds cylcast when
 # build/cylcast is missing, and prints every command it runs.
 # Usage: scripts/readme-pictures.sh   (from anywhere; it works in the repository root)
@@ -55,7 +57,12 @@ run build/cylcast render /usr/share/pymol/data/demo/1tii.pdb --view 76,-15 \
 run build/cylcast render build/pyramid.swc --view 0,0 \
   --width 960 --height 720 --spp 16 --backend cpu -o docs/neuron.png
 
+# The tractogram: from above and behind the left ear, thicker than the default radius
+# so that 1000 streamlines read at 960 pixels.
+run build/cylcast render scenes/bundles.tck --view 20,-55 --streamline-radius 0.35 \
+  --width 960 --height 720 --backend cpu -o docs/tractogram.png
+
 # README pictures should stay small (under about 400 KB each).
-for f in docs/protein.png docs/neuron.png; do
+for f in docs/protein.png docs/neuron.png docs/tractogram.png; do
   echo "$f: $(wc -c <"$f") bytes"
 done

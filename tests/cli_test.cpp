@@ -1148,6 +1148,9 @@ TEST_F(Cli, ReadmePicturesMatchTheirCommands) {
     ASSERT_EQ(run("render /usr/share/pymol/data/demo/1tii.pdb --view 76,-15 --width 960 --height 720 -o " +
                   path("protein.png")).code, 0);
     EXPECT_EQ(slurp(path("protein.png")), slurp(kSource / "docs" / "protein.png")) << "docs/protein.png is stale";
+    ASSERT_EQ(run("render " + (kSource / "scenes" / "bundles.tck").string() + " --view 20,-55 --streamline-radius 0.35 "
+                  "--width 960 --height 720 --backend cpu -o " + path("tractogram.png")).code, 0);
+    EXPECT_EQ(slurp(path("tractogram.png")), slurp(kSource / "docs" / "tractogram.png")) << "docs/tractogram.png is stale";
 }
 
 // ---- images: what diff says, folders as -o, previews ---------------------------

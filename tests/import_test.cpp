@@ -652,7 +652,7 @@ TEST(InputFormat, AnUnknownExtensionIsToldEveryExtensionOfTheTable) {
         message = error.what();
     }
     EXPECT_EQ(message, "molecule.XYZ: unknown kind of file '.xyz' (known: .json, .pdb, .ent, .cif, .mmcif, each of the "
-                       "molecules also .gz, .swc, .csv, .h5, .hdf5)");
+                       "molecules also .gz, .swc, .csv, .h5, .hdf5, .tck, .trk)");
     const std::string known = message.substr(message.find("(known: "));
     for (const Extension &e : kExtensions) {
         if (e.spelling.empty()) continue;

@@ -196,6 +196,14 @@ elseif(CYLCAST_PYTHON)
   add_subdirectory(python)
 endif()
 
+# The test programs, the benchmarks and bench/'s Embree peer are for working on cylcast
+# (the README's test command turns them on); a user's build makes the command, the
+# library and the Python module only, and needs none of googletest, Embree, gdb or clang.
+option(CYLCAST_TESTS "Build the tests (googletest), the benchmarks and the Embree peer of bench/peers.py" OFF)
+if(NOT CYLCAST_TESTS)
+  return()
+endif()
+
 add_executable(cylcast_bench bench/bench.cpp)
 target_link_libraries(cylcast_bench PRIVATE cylcast_core CLI11::CLI11)
 
@@ -217,6 +225,4 @@ endif()
 
 # --- Tests -----------------------------------------------------------------------
 include(CTest)
-if(BUILD_TESTING)
-  add_subdirectory(tests)
-endif()
+add_subdirectory(tests)

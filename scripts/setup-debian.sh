@@ -1,29 +1,51 @@
 #!/bin/sh
-# Installs the Debian 12 packages cylcast needs to build, render and test, Embree 3
-# for the benchmark's Embree program (built with the rest, so it keeps compiling),
-# and with --bench the peers that bench/peers.py runs (POV-Ray, Tachyon, and GNU time
-# for each child's peak memory).
+# Installs the Debian 12 packages cylcast needs to build and render (the README's
+# first command): the command, the library and the Python module.
+#   --test   also what the README's test command needs: googletest, gdb, clang-14 for
+#            the fuzzers and the sanitizers' runtime, the validation layer, Open MPI for
+#            cylcast-mpi and its tests, the data files tests read, Embree 3 for the
+#            benchmark's Embree program (built with the tests, so it keeps compiling);
+#   --mpi    also Open MPI, for a build with -DCYLCAST_MPI=ON;
+#   --bench  what --test installs and the peers that bench/peers.py runs (POV-Ray,
+#            Tachyon, and GNU time for each child's peak memory).
 # Quick when everything is already there: apt is only called for missing packages.
 set -eu
 
+# gemmi-dev (with tao-pegtl-dev) and zlib1g-dev read molecules; libhdf5-dev reads and
+# writes the HDF5 cylinder table (import/hdf5.h). glslang-tools compiles the shader and
+# spirv-tools' spirv-opt takes the dead code out of its plain build (CMakeLists.txt);
+# mesa-vulkan-drivers is lavapipe, Vulkan on a machine with no GPU.
+# pybind11-dev, python3-dev and python3-numpy build the Python module.
+user="build-essential cmake pkg-config
+  mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev glslang-tools spirv-tools
+  libglm-dev libstb-dev libdeflate-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev
+  gemmi-dev tao-pegtl-dev zlib1g-dev libhdf5-dev
+  pybind11-dev python3-dev python3-numpy"
+# Open MPI's development package brings gfortran with it: not for every user.
+mpi="libopenmpi-dev openmpi-bin"
 # clang-14 and libclang-rt-14-dev (libFuzzer and the sanitizers) are for scripts/fuzz.sh;
-# gemmi-dev (with tao-pegtl-dev) and zlib1g-dev read molecules; pymol-data holds the real PDB files tests read.
-# spirv-tools' spirv-opt takes the dead code out of the plain shader (CMakeLists.txt).
-# gdb is for tests/cli_test.cpp, which stops cylcast at a chosen system call to interrupt it there.
-# pybind11-dev, python3-dev and python3-numpy build the Python module; python3-pytest runs its tests.
-# libhdf5-dev reads and writes the HDF5 cylinder table (import/hdf5.h); python3-h5py writes one in the Python tests.
-# python3-nibabel writes and reads the tractograms the Python tests check the .tck and .trk readers against.
-packages="build-essential cmake pkg-config gdb
-  mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev vulkan-validationlayers glslang-tools spirv-tools
-  libglm-dev libstb-dev libdeflate-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev googletest libgtest-dev
-  clang-14 libclang-rt-14-dev libembree-dev
-  gemmi-dev tao-pegtl-dev zlib1g-dev pymol-data
-  pybind11-dev python3-dev python3-numpy python3-pytest libopenmpi-dev openmpi-bin libhdf5-dev python3-h5py python3-nibabel"
-# With --bench, also the peers that only bench/peers.py runs.
-if [ "${1:-}" = "--bench" ]; then packages="$packages povray tachyon time"; fi
+# gdb is for tests/cli_test.cpp, which stops cylcast at a chosen system call to interrupt
+# it there; vulkan-validationlayers checks every Vulkan call of the tests.
+# pymol-data holds the real PDB files tests read; python3-pytest runs the Python tests,
+# python3-h5py writes an HDF5 table in them, and python3-nibabel writes and reads the
+# tractograms they check the .tck and .trk readers against.
+test="gdb googletest libgtest-dev clang-14 libclang-rt-14-dev vulkan-validationlayers libembree-dev
+  pymol-data python3-pytest python3-h5py python3-nibabel $mpi"
+bench="$test povray tachyon time"
+
+packages="$user"
+for option in "$@"; do
+  case "$option" in
+    --test) packages="$packages $test" ;;
+    --mpi) packages="$packages $mpi" ;;
+    --bench) packages="$packages $bench" ;;
+    *) echo "setup-debian: unknown option $option (--test, --mpi or --bench)" >&2; exit 2 ;;
+  esac
+done
 
 missing=""
 for p in $packages; do
+  case " $missing " in *" $p "*) continue ;; esac
   status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
   [ "$status" = "install ok installed" ] || missing="$missing $p"
 done

@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -152,28 +153,53 @@ api::Backend backend_of(const std::string &name) {
     throw py::value_error("backend must be \"auto\", \"vulkan\" or \"cpu\", got \"" + name + "\"");
 }
 
+// What the session warned of, kept to hand to Python's warnings module once the GIL
+// is held again: (0 scene, 1 backend; api::Warning::Kind), text.
+using Warnings = std::vector<std::pair<int, std::string>>;
+
 api::RenderOptions options_of(const std::string &backend, unsigned threads, bool validate,
-                              std::optional<unsigned> device) {
+                              std::optional<unsigned> device, Warnings &warnings) {
     api::RenderOptions options;
     options.backend = backend_of(backend);
     options.threads = threads;
     options.validate = validate;
     options.device = device;
+    options.warning = [&warnings](const api::Warning &w) { warnings.emplace_back(int(w.kind), w.text); };
     return options;
 }
 
-py::array render(const api::Scene &scene, const std::string &aov, const std::string &backend, unsigned threads,
-                 bool validate, std::optional<unsigned> device) {
-    api::RenderOptions options = options_of(backend, threads, validate, device);
-    const api::Aov which = api::aov_from_name(aov);
-    std::atomic<bool> cancel{false};
-    options.cancel = &cancel;
-    return as_array(interruptible(cancel, [&] { return api::render(scene, which, options); }));
+api::View view_of(std::optional<std::array<double, 2>> orbit, bool orthographic) {
+    return {.orbit = orbit, .orthographic = orthographic};
 }
 
-py::dict check(const api::Scene &scene, const std::string &tolerance, unsigned threads, bool validate,
-               std::optional<unsigned> device) {
-    api::RenderOptions options = options_of("vulkan", threads, validate, device);
+// outline: its width and linear colour, or None.
+using OutlineArg = std::optional<std::pair<double, std::array<float, 3>>>;
+
+std::pair<py::array, Warnings> render(const api::Scene &scene, const std::string &aov, const std::string &backend,
+                                      unsigned threads, bool validate, std::optional<unsigned> device,
+                                      std::optional<std::array<double, 2>> orbit, bool orthographic,
+                                      const OutlineArg &outline) {
+    Warnings warnings;
+    api::RenderOptions options = options_of(backend, threads, validate, device, warnings);
+    api::RenderRequest request{.aov = api::aov_from_name(aov), .view = view_of(orbit, orthographic)};
+    if (outline) request.outline = api::Outline{outline->first, outline->second};
+    std::atomic<bool> cancel{false};
+    options.cancel = &cancel;
+    api::Image image = interruptible(cancel, [&] {
+        api::Session session(options);
+        api::Image out;
+        session.render(scene, request, [&](unsigned, api::Image &&frame) { out = std::move(frame); });
+        session.close();
+        return out;
+    });
+    return {as_array(std::move(image)), std::move(warnings)};
+}
+
+std::pair<py::dict, Warnings> check(const api::Scene &scene, const std::string &tolerance, unsigned threads,
+                                    bool validate, std::optional<unsigned> device,
+                                    std::optional<std::array<double, 2>> orbit, bool orthographic) {
+    Warnings warnings;
+    api::RenderOptions options = options_of("vulkan", threads, validate, device, warnings);
     api::Tolerance tol = api::Tolerance::automatic;
     if (tolerance == "exact") tol = api::Tolerance::exact;
     else if (tolerance == "gpu") tol = api::Tolerance::gpu;
@@ -181,7 +207,12 @@ py::dict check(const api::Scene &scene, const std::string &tolerance, unsigned t
         throw py::value_error("tolerance must be \"auto\", \"exact\" or \"gpu\", got \"" + tolerance + "\"");
     std::atomic<bool> cancel{false};
     options.cancel = &cancel;
-    const api::CheckResult result = interruptible(cancel, [&] { return api::check(scene, tol, options); });
+    const api::CheckResult result = interruptible(cancel, [&] {
+        api::Session session(options);
+        api::CheckResult out = session.check(scene, tol, view_of(orbit, orthographic));
+        session.close();
+        return out;
+    });
     py::dict aovs;
     for (const api::AovComparison &c : result.aovs) {
         aovs[api::name_of(c.aov)] = py::dict(py::arg("compared") = c.compared, py::arg("identical") = c.identical,
@@ -189,8 +220,9 @@ py::dict check(const api::Scene &scene, const std::string &tolerance, unsigned t
                                              py::arg("max_difference") = c.max_difference,
                                              py::arg("off_silhouette") = c.off_silhouette, py::arg("pass") = c.pass);
     }
-    return py::dict(py::arg("pass") = result.pass, py::arg("tolerance") = result.exact ? "exact" : "gpu",
-                    py::arg("cpu") = result.cpu, py::arg("vulkan") = result.vulkan, py::arg("aovs") = aovs);
+    py::dict out(py::arg("pass") = result.pass, py::arg("tolerance") = result.exact ? "exact" : "gpu",
+                 py::arg("cpu") = result.cpu, py::arg("vulkan") = result.vulkan, py::arg("aovs") = aovs);
+    return {out, std::move(warnings)};
 }
 
 // An image from numpy, as render() returns them: H x W (depth, id) or H x W x 3.

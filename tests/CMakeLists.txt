@@ -56,7 +56,7 @@ endif()
 # The Python module's tests (python/tests), with the interpreter it was built for,
 # the module of this build tree and the cylcast binary to compare with.
 if(TARGET _cylcast)
-  foreach(name arrays render interrupt tractograms)
+  foreach(name arrays render interrupt tractograms notebook)
     add_test(NAME Python.${name}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests/test_${name}.py)
     set_tests_properties(Python.${name} PROPERTIES TIMEOUT 600 ENVIRONMENT

@@ -13,22 +13,72 @@ checks and messages, the same images bit for bit, on the CPU or with Vulkan.
     cylcast.save(image, "helix.png")     # sRGB, as `cylcast render -o helix.png` writes it
 
 Bad input raises ValueError with the command line's message, a failed render
-RuntimeError; Ctrl-C stops a render and raises KeyboardInterrupt.
+RuntimeError, a missing file FileNotFoundError; Ctrl-C stops a render and raises
+KeyboardInterrupt. What the command line warns of goes to the warnings module, as a
+SceneWarning or a BackendWarning.
 """
 
+import errno
 import json
 import math
 import os
+import warnings
 
 import numpy as np
 
 from . import _cylcast
 
-__all__ = ["Scene", "Tubes", "load", "render", "save", "check", "__version__"]
+__all__ = ["Scene", "Tubes", "load", "render", "save", "check", "srgb_to_linear", "linear_to_srgb",
+           "SceneWarning", "BackendWarning", "__version__"]
 __version__ = _cylcast.version()
 
 _SOURCE = "cylcast.Scene"
 _READ_IN_PLACE = (np.dtype(np.float32), np.dtype(np.float64))
+
+
+class SceneWarning(UserWarning):
+    """A valid scene that is most likely not what was meant (colours above 1, no
+    cylinder in view...): the command line's "cylcast: warning:" lines about a scene."""
+
+
+class BackendWarning(RuntimeWarning):
+    """backend="auto" found no Vulkan device and rendered on the CPU."""
+
+
+_WARNING_CLASSES = (SceneWarning, BackendWarning)  # by api::Warning::Kind
+
+
+def _warn(lines):
+    for kind, text in lines:
+        warnings.warn(text, _WARNING_CLASSES[kind], stacklevel=3)
+
+
+# IEC 61966-2-1 (sRGB): the linear segment below these, the 2.4 power above.
+_SRGB_KNEE = 0.04045
+_LINEAR_KNEE = 0.0031308
+
+
+def srgb_to_linear(values):
+    """sRGB values in [0, 1], such as a colormap's (matplotlib's viridis...), as the
+    linear values cylcast's colours are: c / 12.92 up to 0.04045, ((c + 0.055) /
+    1.055) ** 2.4 above (IEC 61966-2-1). Returns float64; raises ValueError for a value
+    outside [0, 1]. Scene(..., color_space="srgb") applies it to the colour arrays."""
+    c = np.asarray(values, dtype=np.float64)
+    outside = ~((c >= 0) & (c <= 1))  # NaN included
+    if outside.any():
+        raise ValueError(f"sRGB values are from 0 to 1, got {c[outside].flat[0]}")
+    power = ((np.maximum(c, _SRGB_KNEE) + 0.055) / 1.055) ** 2.4
+    return np.where(c <= _SRGB_KNEE, c / 12.92, power)
+
+
+def linear_to_srgb(values):
+    """Linear values, such as render()'s colours, as sRGB in [0, 1] for a viewer that
+    shows sRGB (matplotlib's imshow): clipped to [0, 1], then 12.92 l up to
+    0.0031308, 1.055 l ** (1 / 2.4) - 0.055 above (IEC 61966-2-1), the formula save()
+    encodes 8-bit PNGs with. Returns float64."""
+    l = np.clip(np.asarray(values, dtype=np.float64), 0, 1)
+    power = 1.055 * np.maximum(l, _LINEAR_KNEE) ** (1 / 2.4) - 0.055
+    return np.where(l <= _LINEAR_KNEE, 12.92 * l, power)
 
 
 def _fail(problem):
@@ -186,13 +236,46 @@ def _settings_json(settings):
     return json.dumps(settings, default=_plain, allow_nan=False)
 
 
+def _view(view, orthographic):
+    """--view AZIMUTH,ELEVATION and --orthographic: (azimuth, elevation) or None, and a bool."""
+    if not isinstance(orthographic, (bool, np.bool_)):
+        _fail(f"orthographic must be True or False, got {orthographic!r}")
+    if view is None:
+        return None, bool(orthographic)
+    angles = np.asarray(view)
+    if angles.shape != (2,) or angles.dtype.kind not in "iuf":
+        _fail(f"view must be (azimuth, elevation) in degrees, got {view!r}")
+    return (float(angles[0]), float(angles[1])), bool(orthographic)
+
+
+_COLOR_SPACES = ("linear", "srgb")
+
+
+def _color_space(value):
+    if not isinstance(value, str) or value not in _COLOR_SPACES:
+        _fail(f'color_space must be "linear" or "srgb", got {value!r}')
+    return value
+
+
+def _linear_colors(color, name, color_space):
+    """The colour array as the renderer reads it: linear, converted from sRGB on request."""
+    if color is None or color_space == "linear":
+        return color
+    try:
+        return srgb_to_linear(color)
+    except ValueError as e:
+        _fail(f"{name}: {e}")
+
+
 class Scene:
     """A scene of capped cylinders, checked as `cylcast render` checks a scene file.
 
-    Scene(base, top, radius, color=None, caps=None, top_radius=None, ends=None, tubes=None, **settings)
+    Scene(base, top, radius, color=None, caps=None, top_radius=None, ends=None, tubes=None, *,
+          view=None, orthographic=False, color_space="linear", **settings)
 
     base, top: N x 3 arrays of the axis' end points; radius: N values or one for all;
-    color: N x 3 linear RGB in 0..1 (or one colour for all; default grey); caps: N
+    color: N x 3 RGB in 0..1 (or one colour for all; default grey), linear unless
+    color_space="srgb" says they are sRGB, as colormaps give them; caps: N
     booleans or one (default True; False: an open tube). Any dtype of numbers: float32
     and float64 arrays are read where they lie, whatever their strides, others are
     converted. A cylinder k of the arrays has the id k + 1 in the id AOV.
@@ -205,6 +288,13 @@ class Scene:
     tubes: a Tubes, polylines with round joints, after the cylinders; base, top and
     radius may then be left out for a scene of tubes alone.
 
+    view: (azimuth, elevation) in degrees, the eye orbited around the target as
+    `--view AZ,EL` does; orthographic: a parallel projection, as `--orthographic`.
+    Both apply to the framing of a scene without a camera, or to its camera.
+    color_space: "linear" (the scene file's) or "srgb": the colour arrays (color and
+    the tubes' color) are sRGB, converted by srgb_to_linear; the settings' colours
+    (background, lights) stay linear, as in a scene file.
+
     settings: the scene file's other keys (docs/scene-format.md), such as
     camera=dict(eye=[0, 0, 10], target=[0, 0, 0], fov=40), lights=[dict(direction=[-1, -2, -1])],
     background=[1, 1, 1], ambient=0.2, shadows=False, image=dict(width=800, height=600, spp=4),
@@ -213,29 +303,35 @@ class Scene:
     Raises ValueError naming the array, the row and the value, or the setting.
     """
 
-    __slots__ = ("_native",)
+    __slots__ = ("_native", "_view")
 
     def __init__(self, base=None, top=None, radius=None, color=None, caps=None, top_radius=None, ends=None,
-                 tubes=None, **settings):
+                 tubes=None, *, view=None, orthographic=False, color_space="linear", **settings):
         if tubes is not None and not isinstance(tubes, Tubes):
             _fail(f"tubes must be a cylcast.Tubes, got {type(tubes).__name__}")
+        self._view = _view(view, orthographic)
+        color_space = _color_space(color_space)
         cylinders = [None] * 7
         if tubes is None or base is not None or top is not None or radius is not None:
             base = _rows_of(base, "base", 3)
             rows = base.shape[0]
             cylinders = [base, _rows_of(top, "top", 3), _column(radius, "radius", rows),
-                         None if color is None else _rows_of(color, "color", 3, rows), _caps(caps, rows),
+                         _linear_colors(None if color is None else _rows_of(color, "color", 3, rows), "color",
+                                        color_space),
+                         _caps(caps, rows),
                          None if top_radius is None else _column(top_radius, "top_radius", rows),
                          None if ends is None else _end_codes(ends, "ends", rows)]
-        tube_arrays = [None] * 4 if tubes is None else [tubes.points, tubes.offsets, tubes.radius, tubes.color]
+        tube_arrays = [None] * 4 if tubes is None else [
+            tubes.points, tubes.offsets, tubes.radius, _linear_colors(tubes.color, "tubes.color", color_space)]
         caps_of_tubes = (1, 1) if tubes is None else tubes.caps
         self._native = _cylcast.Scene.from_arrays(cylinders, tube_arrays, caps_of_tubes, _settings_json(settings),
                                                   _SOURCE)
 
     @classmethod
-    def _of(cls, native):
+    def _of(cls, native, view):
         scene = cls.__new__(cls)
         scene._native = native
+        scene._view = view
         return scene
 
     def __len__(self):
@@ -252,6 +348,16 @@ class Scene:
         return self._native.height
 
     @property
+    def view(self):
+        """(azimuth, elevation) the eye is orbited by, or None."""
+        return self._view[0]
+
+    @property
+    def orthographic(self):
+        """Whether the projection is parallel."""
+        return self._view[1]
+
+    @property
     def warnings(self):
         """What the command line would warn about this valid scene (0-255 colours...)."""
         return self._native.warnings
@@ -260,16 +366,22 @@ class Scene:
         return f"<cylcast.Scene: {len(self)} cylinders, {self.width}x{self.height}>"
 
 
-def load(path, style="licorice"):
+def load(path, style="licorice", *, view=None, orthographic=False):
     """The scene of any file `cylcast render` reads: a scene file (.json), a molecule
     (.pdb, .ent, .cif, .mmcif, also .gz), a neuron (.swc) or a table of cylinders
     (.csv); an imported file gets the settings of docs/importers.md. `style` draws a
     molecule as `render --style` does: "licorice" (round-ended half-bonds), "sticks"
-    (flat-capped) or "ball-and-stick" (docs/molecules.md).
+    (flat-capped) or "ball-and-stick" (docs/molecules.md). view, orthographic: as
+    Scene's.
 
-    Raises ValueError with the command line's message for a file it refuses.
+    Raises FileNotFoundError for a file that is not there, ValueError with the command
+    line's message for a file it refuses.
     """
-    return Scene._of(_cylcast.Scene.load(os.fspath(path), style))
+    path = os.fspath(path)
+    view = _view(view, orthographic)
+    if not os.path.exists(path):
+        raise FileNotFoundError(errno.ENOENT, os.strerror(errno.ENOENT), path)
+    return Scene._of(_cylcast.Scene.load(path, style), view)
 
 
 def _threads(threads):
@@ -286,7 +398,22 @@ def _device(device):
     return device
 
 
-def render(scene, aov="color", backend="auto", threads=None, *, validate=False, device=None):
+def _outline(width, color):
+    """--outline WIDTH and --outline-color R,G,B: (width, colour), or None for no outline."""
+    if width is None or width is False:
+        return None
+    if width is True:
+        width = 1
+    if isinstance(width, (bool, np.bool_)) or not isinstance(width, (int, float, np.integer, np.floating)):
+        raise ValueError(f"outline must be a width in pixels, got {width!r}")
+    rgb = np.asarray(color, dtype=np.float64)
+    if rgb.shape != (3,):
+        raise ValueError(f"outline_color must be three numbers (linear RGB), got {color!r}")
+    return float(width), tuple(float(c) for c in rgb)
+
+
+def render(scene, aov="color", backend="auto", threads=None, *, validate=False, device=None, outline=None,
+           outline_color=(0, 0, 0)):
     """Render a Scene and return one AOV as a numpy array, row 0 at the top:
 
       "color":  float32 H x W x 3, linear RGB; H x W x 4 behind a transparent
@@ -302,12 +429,20 @@ def render(scene, aov="color", backend="auto", threads=None, *, validate=False, 
     backend: "auto" (Vulkan on a GPU, else the CPU backend), "vulkan" or "cpu"; the
     two give the same floats. threads: the CPU backend's (default: all cores).
     validate: the Khronos validation layer, any message of which fails the render.
-    device: a Vulkan device index, as `cylcast devices` lists them.
+    device: a Vulkan device index, as `cylcast devices` lists them. outline: lines
+    this many pixels across (True: 1; at most 64) where the id or the depth jumps,
+    drawn over the color AOV in outline_color (linear RGB), as `--outline` and
+    `--outline-color`. The scene's view and orthographic apply.
 
     The GIL is released while it renders. Ctrl-C stops the render and raises
     KeyboardInterrupt; bad input raises ValueError, a failed render RuntimeError.
+    What the command line would warn of is a SceneWarning (a likely mistake in the
+    scene) or a BackendWarning (no Vulkan device: rendered on the CPU).
     """
-    return _cylcast.render(scene._native, aov, backend, _threads(threads), validate, _device(device))
+    image, lines = _cylcast.render(scene._native, aov, backend, _threads(threads), validate, _device(device),
+                                   *scene._view, _outline(outline, outline_color))
+    _warn(lines)
+    return image
 
 
 def _aov_of(image, aov):
@@ -328,6 +463,10 @@ def save(image, path, aov=None, preview=False):
     color; give aov="normal" for normals, aov="object" for objects). preview: false
     colours for ids and objects, in a .png.
 
+    A color image of floats is linear (render()'s); one of uint8 is 8-bit sRGB, such
+    as a PNG reader gives, and a .png gets its very bytes. Other integer colours
+    (uint16...) raise TypeError: the PNG written is 8-bit.
+
     The file appears whole or not at all (it is written beside PATH, then renamed).
     """
     image = np.asarray(image)
@@ -341,9 +480,22 @@ def save(image, path, aov=None, preview=False):
         if image.dtype.kind not in "iu" or image.size and (image.min() < 0 or image.max() > 0xFFFFFF):
             raise ValueError(f"an {aov} image must hold integers from 0 to 2**24 - 1, got dtype {image.dtype}")
         image = np.ascontiguousarray(image, dtype=np.uint32)
+    elif aov == "color" and image.dtype.kind != "f":
+        image = _linear_of_bytes(image)
     else:
         image = np.ascontiguousarray(image, dtype=np.float32)
     _cylcast.save(image, aov, os.fspath(path), preview)
+
+
+def _linear_of_bytes(image):
+    """An 8-bit sRGB colour image as the linear floats that encode back to its bytes (the
+    alpha, a fourth channel, is linear already)."""
+    if image.dtype != np.uint8:
+        raise TypeError(f"a color image holds floats (linear RGB, as render() returns it) or uint8 "
+                        f"(8-bit sRGB), got dtype {image.dtype}; the PNG written is 8-bit")
+    values = image / 255.0
+    values[..., :3] = srgb_to_linear(values[..., :3])
+    return np.ascontiguousarray(values, dtype=np.float32)
 
 
 def check(scene, tolerance="auto", threads=None, *, validate=False, device=None):
@@ -359,4 +511,7 @@ def check(scene, tolerance="auto", threads=None, *, validate=False, device=None)
     "auto" (exact on lavapipe, gpu on any other device). Raises RuntimeError where
     there is no Vulkan device.
     """
-    return _cylcast.check(scene._native, tolerance, _threads(threads), validate, _device(device))
+    result, lines = _cylcast.check(scene._native, tolerance, _threads(threads), validate, _device(device),
+                                   *scene._view)
+    _warn(lines)
+    return result

@@ -85,6 +85,7 @@ def test_load_refuses_with_the_cli_message(tmp_path):
     bad.write_text('{"cylinders": [{"base": [0, 0, 0], "top": [0, 1, 0], "radius": -1}]}')
     with pytest.raises(ValueError, match=r"bad.json: cylinders\[0\].radius must be > 0, got -1"):
         cylcast.load(bad)
+    (tmp_path / "scene.txt").write_text("0 0 0 0 1 0 0.5\n")
     with pytest.raises(ValueError, match=r"scene.txt: unknown kind of file '.txt'"):
         cylcast.load(tmp_path / "scene.txt")
 

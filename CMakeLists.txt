@@ -46,18 +46,19 @@ set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scen
                   src/util/read_file.cpp
                   src/import/fields.cpp src/import/swc.cpp src/import/csv.cpp src/import/formats.cpp
                   src/render/frame_setup.cpp src/render/shape_setup.cpp src/accel/bvh_builder.cpp src/accel/wide_bvh.cpp
-                  src/util/huge_pages.cpp src/import/molecule.cpp src/import/elements.cpp
+                  src/util/huge_pages.cpp src/import/molecule.cpp src/import/crystal.cpp src/import/elements.cpp
                   src/scene/scene_writer.cpp src/util/output_file.cpp
                   src/scene/hdf5_table.cpp src/import/hdf5.cpp)
 # gemmi 0.5.7's cifdoc.hpp keeps a std::vector of a type not yet complete, which clang 14
-# with libstdc++ 12 refuses in C++20 (constexpr vector); the one file that includes gemmi
-# is C++17 (the later -std wins), for gcc and the clang fuzz build alike. gemmi hashes
+# with libstdc++ 12 refuses in C++20 (constexpr vector); the files that include gemmi
+# (molecule.cpp, crystal.cpp) are C++17 (the later -std wins), for gcc and the clang fuzz
+# build alike. gemmi hashes
 # residue numbers, negative ones too (-1 is common), by a left shift: undefined before
 # C++20, two's complement in C++20 and in gcc and clang alike, so the sanitizers are
 # told not to stop there.
 # gemmi's number readers (atox.hpp) let a long run of digits overflow an int, which
-# the fuzzer finds: -fwrapv makes that wrap, defined, in the one file that includes them.
-set_source_files_properties(src/import/molecule.cpp PROPERTIES COMPILE_OPTIONS
+# the fuzzer finds: -fwrapv makes that wrap, defined, in the files that include them.
+set_source_files_properties(src/import/molecule.cpp src/import/crystal.cpp PROPERTIES COMPILE_OPTIONS
                             "-std=c++17;-fwrapv;-fno-sanitize=shift-base,signed-integer-overflow")
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # One test binary per subsystem of src/; test_main.cpp sets up lavapipe and validation,
 # cli_test runs the cylcast binary on the scenes of the source tree.
-foreach(name kernel shapes scene scene_keys cylinder_rules accel image render cpu vulkan vk_context cli util import import_molecule framing lighting outline)
+foreach(name kernel shapes scene scene_keys cylinder_rules accel image render cpu vulkan vk_context cli util import import_molecule import_crystal framing lighting outline)
   add_executable(${name}_test ${name}_test.cpp test_main.cpp)
   target_link_libraries(${name}_test PRIVATE cylcast_core GTest::gtest)
   target_compile_definitions(${name}_test PRIVATE CYLCAST_BINARY="$<TARGET_FILE:cylcast>"

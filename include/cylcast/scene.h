@@ -1,6 +1,7 @@
 // Scenes: cylinders from arrays, or any file `cylcast render` reads, validated.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -91,7 +92,9 @@ struct MoleculeOptions {
     int model = 1;              // --model: 1-based, in file order
     bool hydrogens = true;      // false: --no-hydrogens
     bool waters = true;         // false: --no-waters
-    MoleculeStyle style = MoleculeStyle::licorice;  // --style
+    // --style; unset: licorice for a molecule, ball-and-stick for a crystal
+    std::optional<MoleculeStyle> style;
+    std::array<int, 3> cells{1, 1, 1};  // --cells A,B,C: a crystal's unit cell repeated, each 1 to 100
 };
 struct LoadOptions {
     MoleculeOptions molecule;

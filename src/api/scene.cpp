@@ -56,7 +56,8 @@ Scene Scene::load(const std::filesystem::path &path, const LoadOptions &options)
         data->source = path.string();
         InputOptions in;
         in.molecule = {options.molecule.bond_radius, options.molecule.model, options.molecule.hydrogens,
-                       options.molecule.waters, internal_style(options.molecule.style)};
+                       options.molecule.waters, std::nullopt, options.molecule.cells};
+        if (options.molecule.style) in.molecule.style = internal_style(*options.molecule.style);
         in.warnings = &data->warnings;
         in.scene_defaults = options.scene_defaults;
         in.parse = {.threads = options.threads, .report = &data->report};

@@ -107,7 +107,13 @@ void RenderFlags::add_input_to(CLI::App &cmd) {
            },
            "Molecules: licorice (round-ended bonds, smooth at every atom), sticks (flat-capped) or ball-and-stick")
         ->check(CLI::IsMember({"licorice", "sticks", "ball-and-stick"}))
-        ->default_str("licorice");
+        ->default_str("licorice; ball-and-stick for a crystal");
+    cmd.add_option_function<std::vector<int>>(
+           "--cells", [this](const std::vector<int> &n) { std::copy(n.begin(), n.end(), input.molecule.cells.begin()); },
+           "Crystals: A,B,C, the unit cell repeated A times along a, B along b, C along c (each 1 to 100)")
+        ->delimiter(',')
+        ->expected(3)
+        ->default_str("1,1,1");
     cmd.add_option("--view", view, "AZIMUTH,ELEVATION in degrees: orbit the eye around the target")
         ->delimiter(',')
         ->expected(2);

@@ -17,6 +17,7 @@
 #include <gemmi/model.hpp>
 #include <gemmi/pdb.hpp>
 
+#include "import/crystal.h"
 #include "import/elements.h"
 #include "import/formats.h"
 #include "util/error.h"
@@ -85,6 +86,18 @@ void check_options(const MoleculeOptions &options) {
     if (!(r > 0)) throw InputError("--bond-radius must be > 0, got " + show(r));
     if (r > kMaxCoordinate) throw InputError("--bond-radius must be at most 1e9, got " + show(r));
     if (options.model < 1) throw InputError("--model must be >= 1, got " + std::to_string(options.model));
+    const std::array<int, 3> &n = options.cells;
+    if (std::any_of(n.begin(), n.end(), [](int k) { return k < 1 || k > kMaxCells; }))
+        throw InputError("--cells must be A,B,C, three whole numbers from 1 to " + std::to_string(kMaxCells) +
+                         ", got " + std::to_string(n[0]) + "," + std::to_string(n[1]) + "," +
+                         std::to_string(n[2]));
+}
+
+// --cells is a crystal's alone: a molecule given it is told so, not drawn once.
+void check_not_repeated(const MoleculeOptions &options, const std::string &source) {
+    if (options.cells != std::array<int, 3>{1, 1, 1})
+        throw InputError("--cells repeats a crystal's unit cell; " + source +
+                         " is a molecule, not a crystal (coreCIF, with _atom_site_fract_x)");
 }
 
 // --- PDB ------------------------------------------------------------------------
@@ -560,26 +573,28 @@ std::vector<Bond> infer_bonds(const std::vector<BondAtom> &atoms, const std::str
     return bonds;
 }
 
+// Ball-and-stick's are thinner, unless that rounds a tiny radius to 0.
+float stick_radius(const MoleculeOptions &options) {
+    if (options.style != MoleculeStyle::ball_and_stick) return options.bond_radius;
+    const float thin = options.bond_radius * kThinStickScale;
+    return thin > 0 ? thin : options.bond_radius;
+}
+
+BondedSets::BondedSets(std::size_t atoms) : parent_(atoms) {
+    for (std::size_t i = 0; i < atoms; ++i) parent_[i] = std::uint32_t(i);
+}
+
+std::uint32_t BondedSets::root(std::uint32_t a) {
+    while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
+    return a;
+}
+
+void BondedSets::join(std::uint32_t a, std::uint32_t b) {
+    a = root(a), b = root(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+}
+
 namespace {
-
-// The sets of atoms joined by bonds, each known by its lowest atom.
-class BondedSets {
-public:
-    explicit BondedSets(std::size_t atoms) : parent_(atoms) {
-        for (std::size_t i = 0; i < atoms; ++i) parent_[i] = std::uint32_t(i);
-    }
-    std::uint32_t root(std::uint32_t a) {
-        while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
-        return a;
-    }
-    void join(std::uint32_t a, std::uint32_t b) {
-        a = root(a), b = root(b);
-        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-    }
-
-private:
-    std::vector<std::uint32_t> parent_;
-};
 
 // The cylinders so far, and the objects numbered from 0 in the order they are first drawn.
 struct Drawing {
@@ -595,13 +610,6 @@ glm::vec3 position(const Kept &k) {
 }
 
 glm::vec3 color(const Kept &k) { return element_color(int(k.atom->element.elem)); }
-
-// Ball-and-stick's are thinner, unless that rounds a tiny radius to 0.
-float stick_radius(const MoleculeOptions &options) {
-    if (options.style != MoleculeStyle::ball_and_stick) return options.bond_radius;
-    const float thin = options.bond_radius * kThinStickScale;
-    return thin > 0 ? thin : options.bond_radius;
-}
 
 void check_room(const Drawing &drawing, std::size_t more, const std::string &what, const std::string &source) {
     if (drawing.scene.cylinders.size() + more > kMaxCylinders)
@@ -753,20 +761,25 @@ Scene parse_molecule(std::string_view text, const std::string &source, bool mmci
         const std::size_t line = 1 + std::count(text.begin(), text.begin() + at, '\n');
         throw InputError(source + ": line " + std::to_string(line) + ": NUL byte: not a text file");
     }
+    MoleculeOptions resolved = options;
+    resolved.style = options.style.value_or(MoleculeStyle::licorice);
     try {
         if (!mmcif) {
+            check_not_repeated(options, source);
             const PdbText pdb = scan_pdb(text, source);
             const gemmi::Structure st =
                 gemmi::read_pdb_from_memory(pdb.for_gemmi.data(), pdb.for_gemmi.size(), source);
-            return build(st, &pdb.conect, nullptr, options, source, stats);
+            return build(st, &pdb.conect, nullptr, resolved, source, stats);
         }
         gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), source.c_str());
+        if (is_crystal(doc)) return parse_crystal(doc, text, source, options, stats);
+        check_not_repeated(options, source);
         gemmi::cif::Block atom_site = items_of(doc, "_atom_site.");
         gemmi::cif::Block conn = items_of(doc, "_struct_conn.");
         check_ascii(atom_site, source);
         check_atom_site(atom_site, source);
         const gemmi::Structure st = gemmi::make_structure_from_block(atom_site);
-        return build(st, nullptr, &conn, options, source, stats);
+        return build(st, nullptr, &conn, resolved, source, stats);
     } catch (const InputError &) {
         throw;
     } catch (const std::bad_alloc &) {

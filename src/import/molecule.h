@@ -5,8 +5,10 @@
 #pragma once
 
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -33,8 +35,13 @@ struct MoleculeOptions {
     int model = 1;              // --model: 1-based, in file order
     bool hydrogens = true;      // false: --no-hydrogens (H and D atoms left out)
     bool waters = true;         // false: --no-waters (HOH, DOD, WAT, H2O residues left out)
-    MoleculeStyle style = MoleculeStyle::licorice;  // --style
+    // --style; unset: licorice for a molecule, ball-and-stick for a crystal (crystal.h)
+    std::optional<MoleculeStyle> style;
+    std::array<int, 3> cells{1, 1, 1};  // --cells A,B,C: a crystal's cell repeated, each 1..kMaxCells
 };
+
+// --cells: at most this many repeats along each axis of a crystal's cell.
+inline constexpr int kMaxCells = 100;
 
 // The most a molecule file may hold, compressed or not, and the most a .gz may
 // decompress to: 2 GiB, some 26 million ATOM records.
@@ -59,6 +66,21 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> infer_bonds(const std::vect
                                                                  const std::string &source,
                                                                  std::size_t max_bonds);
 
+// The sets of atoms joined by bonds, each known by its lowest atom: licorice draws a
+// set as one object, so that an outline sees one surface.
+class BondedSets {
+public:
+    explicit BondedSets(std::size_t atoms);
+    std::uint32_t root(std::uint32_t a);
+    void join(std::uint32_t a, std::uint32_t b);
+
+private:
+    std::vector<std::uint32_t> parent_;
+};
+
+// The radius of a bond's stick in the options' style (set).
+float stick_radius(const MoleculeOptions &options);
+
 // What an import found, for tests, benchmarks and a caller's summary line.
 struct MoleculeStats {
     std::size_t models = 0;          // in the file
@@ -68,10 +90,18 @@ struct MoleculeStats {
     std::size_t trace = 0;           // C-alpha trace links drawn (a cylinder each)
     std::size_t spheres = 0;         // atoms drawn as balls
     std::vector<std::string> warnings;  // each naming the file: "x.cif: 84 atoms and no bonds: drawn as spheres"
+    // A crystal's (crystal.h); `atoms` are then those of the cells drawn, and `bonds`
+    // count those that cross the cells' faces, drawn as the half inside, too.
+    std::size_t sites = 0;       // atom sites the file lists (after the hydrogen rule)
+    std::size_t symmetry_operations = 0;  // the identity included
+    std::size_t merged = 0;      // a site's images on a special position, merged with another of them
+    std::size_t cell_atoms = 0;  // in one unit cell: sites x operations - merged
+    std::size_t cell_edges = 0;  // drawn, each a cylinder
 };
 
-// Reads the file by its extension: .pdb, .ent (PDB) or .cif, .mmcif (mmCIF), any of them
-// optionally followed by .gz; case does not matter. Only scene.cylinders is filled: the
+// Reads the file by its extension: .pdb, .ent (PDB) or .cif, .mmcif (mmCIF, or a crystal
+// as coreCIF when its content says so: crystal.h), any of them optionally followed by
+// .gz; case does not matter. Only scene.cylinders is filled: the
 // caller sets the camera, lights and image. Atoms and no bonds give balls and a
 // warning; no atoms, no cylinders and a warning.
 Scene load_molecule(const std::filesystem::path &path, const MoleculeOptions &options,

@@ -241,9 +241,9 @@ PYBIND11_MODULE(_cylcast, m) {
     m.def("version", &api::version);
     py::class_<api::Scene>(m, "Scene")
         .def_static("from_arrays", &from_arrays)
-        .def_static("load", [](const std::string &path, const std::string &style) {
+        .def_static("load", [](const std::string &path, const std::optional<std::string> &style) {
             api::LoadOptions options;
-            options.molecule.style = molecule_style(style);
+            if (style) options.molecule.style = molecule_style(*style);
             const py::gil_scoped_release release;
             return api::Scene::load(path, options);
         })

@@ -908,6 +908,32 @@ TEST_F(Cli, MoleculeStylesAndAtomsWithoutBonds) {
     EXPECT_EQ(cylinders_in(path("ions.json")), 3u);
 }
 
+// A crystal (coreCIF) is drawn ball-and-stick unless --style says otherwise; --cells
+// repeats its cell, and is checked.
+TEST_F(Cli, CrystalsAndTheirCells) {
+    const std::string cif = (kSource / "tests" / "data" / "monoclinic.cif").string();
+    const auto cylinders_of = [&](const std::string &flags) {
+        const Outcome r = run("convert " + cif + " " + flags + " -o " + path("c.json"));
+        EXPECT_EQ(r.code, 0) << flags << r.err;
+        EXPECT_EQ(r.err, "") << flags;
+        const std::string text = slurp(path("c.json"));
+        std::size_t n = 0;
+        for (std::size_t at = text.find("\"base\""); at != std::string::npos; at = text.find("\"base\"", at + 1)) ++n;
+        return n;
+    };
+    const std::size_t balls = cylinders_of(""), sticks = cylinders_of("--style sticks");
+    EXPECT_EQ(balls, sticks + 16);  // a ball at each of the 16 atoms drawn (tests/data/monoclinic.cif)
+    EXPECT_EQ(cylinders_of("--style ball-and-stick"), balls);
+    EXPECT_GT(cylinders_of("--cells 2,2,2"), 4 * balls);
+    const Outcome zero = run("convert " + cif + " --cells 0,1,1 -o " + path("x.json"));
+    EXPECT_EQ(zero.code, 2);
+    EXPECT_EQ(zero.err, "cylcast: --cells must be A,B,C, three whole numbers from 1 to 100, got 0,1,1\n");
+    const Outcome two = run("convert " + cif + " --cells 1,1 -o " + path("x.json"));
+    EXPECT_EQ(two.code, 2);
+    EXPECT_NE(two.err.find("--cells"), std::string::npos) << two.err;
+    EXPECT_FALSE(fs::exists(path("x.json")));
+}
+
 // The object AOV of each style: licorice's molecule is one surface, sticks' bonds and
 // ball-and-stick's balls each their own; an SWC tree is one.
 TEST_F(Cli, ImportedObjectsAreTheStylesSurfaces) {

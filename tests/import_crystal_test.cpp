@@ -233,7 +233,7 @@ TEST(Crystal, EveryAvogadroCrystalLoadsOrNamesTheLine) {
         if (entry.path().extension() == ".cif") files.push_back(entry.path());
     std::sort(files.begin(), files.end());
     ASSERT_GE(files.size(), 500u);
-    const std::regex names_line("^.*: (line [0-9]+: |[0-9]+:[0-9]+: ).*");
+    const std::regex names_line("line [0-9]+(, column [0-9]+)?: .+");
     std::size_t loaded = 0, refused = 0;
     for (const fs::path &path : files) {
         try {
@@ -245,7 +245,9 @@ TEST(Crystal, EveryAvogadroCrystalLoadsOrNamesTheLine) {
             EXPECT_GT(scene.cylinders.size(), 12u) << path;
             ++loaded;
         } catch (const InputError &error) {
-            EXPECT_TRUE(std::regex_match(error.what(), names_line)) << error.what();
+            const std::string message = error.what(), prefix = path.string() + ": ";
+            ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
+            EXPECT_TRUE(std::regex_match(message.substr(prefix.size()), names_line)) << message;
             ++refused;
         }
     }

@@ -676,6 +676,24 @@ TEST(LoadMolecule, OldIdCodesInColumns73To80AreReadAsPymolReadsThem) {
     }
 }
 
+// Every PDB file of Debian's pymol-data (old ones with ID codes in columns 73-80
+// among them) loads, to cylinders.
+TEST(LoadMolecule, EveryPdbFileOfPymolDataLoads) {
+    const fs::path root = "/usr/share/pymol";
+    if (!fs::exists(root)) GTEST_SKIP() << "pymol-data is not installed (scripts/setup-debian.sh)";
+    std::vector<fs::path> files;
+    for (const auto &entry : fs::recursive_directory_iterator(root))
+        if (entry.path().extension() == ".pdb") files.push_back(entry.path());
+    EXPECT_GE(files.size(), 16u);  // pymol-data 2.5.0 has 16
+    for (const fs::path &path : files) {
+        MoleculeStats stats;
+        Scene scene;
+        EXPECT_NO_THROW(scene = load_molecule(path, {}, &stats)) << path;
+        EXPECT_GT(stats.atoms, 0u) << path;
+        EXPECT_FALSE(scene.cylinders.empty()) << path;
+    }
+}
+
 // A record of today's format keeps its element and charge columns.
 TEST(ParseMolecule, ElementAndChargeColumnsAreReadWhereTheyHoldThem) {
     const std::string ca = "HETATM    1 CA   CA  A   1       0.000   0.000   0.000  1.00  0.00          CA2+\n";
@@ -700,14 +718,13 @@ TEST(LoadMolecule, BadInputsNameTheFile) {
     EXPECT_EQ(error_of([&] { from_pdb("", bad); }), "--bond-radius must be at most 1e9, got 2e+09");
     bad.bond_radius = NAN;
     EXPECT_EQ(error_of([&] { from_pdb("", bad); }), "--bond-radius must be a finite number, got nan");
-    // A short ATOM line: gemmi's words, with the line.
+    // A short ATOM line: gemmi's words, with the line as every reader names it.
     EXPECT_EQ(error_of([] { from_pdb("REMARK\nATOM      1  C1 \n"); }),
-              "test.pdb: Problem in line 2: The line is too short to be correct: ATOM      1  C1");
+              "test.pdb: line 2: The line is too short to be correct: ATOM      1  C1");
     EXPECT_EQ(error_of([] { from_pdb("ATOM  \0\n"s); }), "test.pdb: line 1: NUL byte: not a text file");
     // mmCIF syntax errors: gemmi's (PEGTL's) words, with line and column.
-    const std::string message = error_of([] { from_cif("data_x\nloop_\n_atom_site.id\n'unclosed\n"); });
-    EXPECT_EQ(message.rfind("test.cif: ", 0), 0u) << message;
-    EXPECT_NE(message.find("4:10"), std::string::npos) << message;
+    EXPECT_EQ(error_of([] { from_cif("data_x\nloop_\n_atom_site.id\n'unclosed\n"); }),
+              "test.cif: line 4, column 10: unterminated 'string'");
     // Coordinates beyond 1e9, or not numbers.
     const std::vector<TestAtom> far = {{" C1 ", "C", 2e9, 0, 0}};
     EXPECT_EQ(error_of([&] { from_cif(cif(far)); }),
@@ -716,9 +733,11 @@ TEST(LoadMolecule, BadInputsNameTheFile) {
     nan_text.replace(nan_text.find(" 0 0 0 "), 7, " ? 0 0 ");
     EXPECT_NE(error_of([&] { from_cif(nan_text); }).find("x must be a number between -1e9 and 1e9, got nan"),
               std::string::npos);
-    EXPECT_NE(error_of([] { from_pdb("HETATM    1  C1  LIG A   1      1e300   0.000   0.000  1.00  0.00           C\n"); })
-                  .find("got 1e+300"),
-              std::string::npos);
+    // A PDB file's coordinates are checked on their line.
+    EXPECT_EQ(error_of([] {
+                  from_pdb("REMARK\nHETATM    1  C1  LIG A   1       0.000  1e300    0.000  1.00  0.00           C\n");
+              }),
+              "test.pdb: line 2: y must be a number between -1e9 and 1e9, got 1e+300");
 }
 
 TEST(LoadMolecule, TruncatedAndGarbageInputsAreErrorsOrMolecules) {

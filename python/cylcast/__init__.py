@@ -260,12 +260,14 @@ class Scene:
         return f"<cylcast.Scene: {len(self)} cylinders, {self.width}x{self.height}>"
 
 
-def load(path, style="licorice"):
+def load(path, style=None):
     """The scene of any file `cylcast render` reads: a scene file (.json), a molecule
-    (.pdb, .ent, .cif, .mmcif, also .gz), a neuron (.swc) or a table of cylinders
-    (.csv); an imported file gets the settings of docs/importers.md. `style` draws a
-    molecule as `render --style` does: "licorice" (round-ended half-bonds), "sticks"
-    (flat-capped) or "ball-and-stick" (docs/molecules.md).
+    (.pdb, .ent, .cif, .mmcif, also .gz), a crystal (a coreCIF .cif), a neuron (.swc)
+    or a table of cylinders (.csv); an imported file gets the settings of
+    docs/importers.md. `style` draws a molecule as `render --style` does: "licorice"
+    (round-ended half-bonds), "sticks" (flat-capped) or "ball-and-stick"
+    (docs/molecules.md); None, as the command without --style: licorice for a
+    molecule, ball-and-stick for a crystal.
 
     Raises ValueError with the command line's message for a file it refuses.
     """

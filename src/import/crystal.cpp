@@ -305,7 +305,6 @@ bool within(const gemmi::Fractional &f, const Reach &reach, const std::array<int
 }
 
 void place(Placed &placed, const gemmi::UnitCell &cell, const Site &site, const gemmi::Fractional &f) {
-    if (placed.atoms.size() >= kMaxCrystalAtoms) return;
     const gemmi::Position p = cell.orthogonalize(f);
     placed.atoms.push_back({p.x, p.y, p.z, covalent_radius(site), altloc_of(site)});
     placed.site.push_back(&site);
@@ -324,6 +323,9 @@ Placed place_atoms(const gemmi::UnitCell &cell, const std::vector<Site> &sites, 
                     const gemmi::Fractional f = site.fract + gemmi::Fractional(i, j, k);
                     bool inside = false;
                     if (!within(f, reach, options.cells, inside)) continue;
+                    if (placed.atoms.size() + outside.size() >= kMaxCrystalAtoms)
+                        throw InputError(source + ": the cells drawn and the atoms near them are more than " +
+                                         std::to_string(kMaxCrystalAtoms) + " atoms");
                     if (inside) {
                         place(placed, cell, site, f);
                     } else {
@@ -332,9 +334,6 @@ Placed place_atoms(const gemmi::UnitCell &cell, const std::vector<Site> &sites, 
                 }
     placed.inside = placed.atoms.size();
     for (const auto &[site, f] : outside) place(placed, cell, *site, f);
-    if (placed.atoms.size() >= kMaxCrystalAtoms)
-        throw InputError(source + ": the cells drawn and their neighbours' atoms near them are more than " +
-                         std::to_string(kMaxCrystalAtoms) + " atoms");
     return placed;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -68,6 +69,21 @@ std::string show(double value) {
     return text;
 }
 
+// The line (and column) gemmi names, in the words of every other reader's messages:
+// its PDB reader's "Problem in line 2: ", its CIF parser's "4:10: ".
+std::string line_words(std::string message) {
+    constexpr std::string_view kProblem = "Problem in line ";
+    if (message.rfind(kProblem, 0) == 0) return "line " + message.substr(kProblem.size());
+    std::size_t line_end = 0, column_end = 0;
+    while (line_end < message.size() && std::isdigit(static_cast<unsigned char>(message[line_end]))) ++line_end;
+    if (line_end == 0 || line_end >= message.size() || message[line_end] != ':') return message;
+    column_end = line_end + 1;
+    while (column_end < message.size() && std::isdigit(static_cast<unsigned char>(message[column_end]))) ++column_end;
+    if (column_end == line_end + 1 || message.compare(column_end, 2, ": ") != 0) return message;
+    return "line " + message.substr(0, line_end) + ", column " +
+           message.substr(line_end + 1, column_end - line_end - 1) + message.substr(column_end);
+}
+
 // gemmi's message on one line, without a second copy of the source's name.
 std::string gemmi_message(const std::string &source, const char *what) {
     std::string message = what;
@@ -77,7 +93,7 @@ std::string gemmi_message(const std::string &source, const char *what) {
     while (!message.empty() && message.back() == ' ') message.pop_back();
     while (!message.empty() && message.front() == ' ') message.erase(0, 1);
     if (message.size() > 300) message = message.substr(0, 300) + "...";
-    return source + ": " + message;
+    return source + ": " + line_words(message);
 }
 
 void check_options(const MoleculeOptions &options) {
@@ -125,6 +141,20 @@ bool old_columns(std::string_view line) {
     return !(element && charge);
 }
 
+// Columns 31-54, read as gemmi reads them, checked here where the line is known.
+void check_coordinates(std::string_view line, const std::string &source, std::size_t line_number) {
+    char columns[55];
+    std::memset(columns, ' ', sizeof columns);
+    std::memcpy(columns, line.data(), std::min<std::size_t>(line.size(), 54));
+    columns[54] = '\0';
+    for (int axis = 0; axis < 3; ++axis) {
+        const double v = gemmi::pdb_impl::read_double(columns + 30 + 8 * axis, 8);
+        if (!(std::abs(v) <= kMaxCoordinate))
+            throw InputError(source + ": line " + std::to_string(line_number) + ": " + "xyz"[axis] +
+                             " must be a number between -1e9 and 1e9, got " + show(v));
+    }
+}
+
 PdbText scan_pdb(std::string_view text, const std::string &source) {
     using gemmi::pdb_impl::is_record_type;
     using gemmi::pdb_impl::is_record_type3;
@@ -150,6 +180,7 @@ PdbText scan_pdb(std::string_view text, const std::string &source) {
         const bool keep = atom || (ascii_head && (is_record_type(head, "MODEL") || is_record_type(head, "ENDMDL") ||
                                                   is_record_type3(head, "TER") || is_record_type3(head, "END")));
         if (keep) check_ascii(line, source, "line " + std::to_string(line_number));
+        if (atom) check_coordinates(line, source, line_number);
         if (atom && old_columns(line)) {
             out.for_gemmi.append(line.substr(0, 72));
             out.for_gemmi.push_back('\n');

@@ -147,8 +147,11 @@ TEST(Crystal, SymmetryComesFromTheListTheHallSymbolOrTheName) {
     crystal(cubic(site, "_symmetry_space_group_name_Hall '-P 1'\n"), {}, &stats);
     EXPECT_EQ(stats.symmetry_operations, 2u);
     EXPECT_EQ(stats.cell_atoms, 2u);
-    crystal(cubic(site, "_symmetry_space_group_name_H-M 'F m -3 m'\n"), {}, &stats);
+    // F m -3 m's 192 images of the origin are the 4 points of its face-centred lattice.
+    crystal(cubic("Cu1 Cu 0 0 0\n", "_symmetry_space_group_name_H-M 'F m -3 m'\n"), {}, &stats);
     EXPECT_EQ(stats.symmetry_operations, 192u);
+    EXPECT_EQ(stats.cell_atoms, 4u);
+    EXPECT_EQ(stats.merged, 188u);
     EXPECT_TRUE(stats.warnings.empty());
     crystal(cubic(site, "_space_group_symop_operation_xyz 'x,y,z'\n_symmetry_space_group_name_H-M 'P -1'\n"), {},
             &stats);
@@ -215,11 +218,19 @@ TEST(Crystal, CellsAreChecked) {
     EXPECT_EQ(error_of([&] { load_molecule(kData / "ethanol.pdb", options); }),
               "--cells repeats a crystal's unit cell; " + (kData / "ethanol.pdb").string() +
                   " is a molecule, not a crystal (coreCIF, with _atom_site_fract_x)");
-    // A cell far too small for its atoms' bonds is refused, not looked through.
+    // A cell denser than any crystal, or far too thin for its atoms' bonds, is refused,
+    // not looked through.
     std::string tiny = cubic("C1 C 0.1 0.2 0.3\n");
     for (const char *axis : {"a 3", "b 3", "c 3"}) tiny.replace(tiny.find(std::string("_cell_length_") + axis), 16,
-                                                                std::string("_cell_length_") + axis[0] + " 0.005");
+                                                                std::string("_cell_length_") + axis[0] + " 0.5");
     EXPECT_EQ(error_of([&] { crystal(tiny); }),
+              "test.cif: 1 atom in a unit cell of 0.125 cubic Angstrom, more than 1 a cubic Angstrom, denser than any "
+              "crystal: are the cell and the sites right?");
+    std::string thin = cubic("C1 C 0.1 0.2 0.3\n");
+    thin.replace(thin.find("_cell_length_a 3"), 16, "_cell_length_a 1e4");
+    thin.replace(thin.find("_cell_length_b 3"), 16, "_cell_length_b 1e4");
+    thin.replace(thin.find("_cell_length_c 3"), 16, "_cell_length_c 1e-7");
+    EXPECT_EQ(error_of([&] { crystal(thin); }),
               "test.cif: the cell is too small for its atoms: finding the bonds across its faces would look at more "
               "than 2^26 of their images");
 }

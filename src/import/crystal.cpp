@@ -29,6 +29,9 @@ using Site = gemmi::SmallStructure::Site;
 // Past this many images looked at (sites x cells and their neighbours), the cell is too
 // small for its atoms: about a second.
 constexpr double kMaxImagesLooked = double(1 << 26);
+// Atoms a cubic Angstrom, at most: 5 times diamond's 0.18, so that no cell hides
+// millions of atoms within a bond of one another.
+constexpr double kMaxDensity = 1.0;
 // The cell's edges, linear dark grey.
 constexpr glm::vec3 kCellEdgeColor{0.05f, 0.05f, 0.05f};
 constexpr Ends kRound{End::round, End::round};
@@ -249,6 +252,11 @@ std::vector<Site> unit_cell_sites(const gemmi::SmallStructure &st, MoleculeStats
         for (int axis = 0; axis < 3; ++axis)  // -1e-17 wraps to 1.0: that is 0
             if (site.fract.at(axis) >= 1) site.fract.at(axis) = 0;
     }
+    if (double(all.size()) > kMaxDensity * st.cell.volume)
+        throw InputError(source + ": " + std::to_string(all.size()) + (all.size() == 1 ? " atom" : " atoms") +
+                         " in a unit cell of " +
+                         show(st.cell.volume) + " cubic Angstrom, more than " + show(kMaxDensity) +
+                         " a cubic Angstrom, denser than any crystal: are the cell and the sites right?");
     stats.cell_atoms = all.size();
     stats.merged = st.sites.size() * std::size_t(ops) - all.size();
     return all;

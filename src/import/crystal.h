@@ -25,9 +25,9 @@ inline constexpr float kCellEdgeScale = 0.25f;
 inline constexpr std::size_t kMaxSymmetryOperations = 192;
 // A cell's length, at most (Angstrom): 100 cells of it stay within the coordinates' 1e9.
 inline constexpr double kMaxCellLength = 1e5;
-// The atoms of the cells drawn and their images near the cells' faces, at most: more
-// than the cylinders of a scene would draw (about 100 bytes each while read).
-inline constexpr std::size_t kMaxCrystalAtoms = std::size_t(1) << 22;
+// The atoms of the cells drawn and their images near the cells' faces, at most: about
+// as many as a scene's cylinders draw as balls and bonds (some 150 bytes each while read).
+inline constexpr std::size_t kMaxCrystalAtoms = std::size_t(1) << 21;
 
 // Whether the document is a crystal: atom sites in fractional coordinates
 // (_atom_site_fract_x) and no mmCIF atoms (_atom_site.).

@@ -80,6 +80,17 @@ def test_load_draws_a_molecule_in_the_style_asked(tmp_path, cli, style):
         cylcast.load(molecule, style="cpk")
 
 
+def test_load_without_a_style_draws_as_the_cli_without_one(tmp_path, cli):
+    # A crystal is ball-and-stick, a molecule licorice: a ball at each of the crystal's 16 atoms drawn.
+    root = pathlib.Path(__file__).resolve().parents[2]
+    crystal, molecule = root / "tests" / "data" / "monoclinic.cif", root / "scenes" / "ethanol.pdb"
+    assert len(cylcast.load(crystal)) == len(cylcast.load(crystal, style="sticks")) + 16
+    assert len(cylcast.load(crystal)) == len(cylcast.load(crystal, style="ball-and-stick"))
+    assert len(cylcast.load(molecule)) == len(cylcast.load(molecule, style="licorice"))
+    cli("render", crystal, "-o", tmp_path / "c.pfm", "--aov", "depth", "--backend", "cpu", "--quiet")
+    assert same_bits(cylcast.render(cylcast.load(crystal), aov="depth", backend="cpu"), read_pfm(tmp_path / "c.pfm"))
+
+
 def test_load_refuses_with_the_cli_message(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{"cylinders": [{"base": [0, 0, 0], "top": [0, 1, 0], "radius": -1}]}')

@@ -167,6 +167,12 @@ TEST(Crystal, TheStyleGivenWinsAndHydrogensCanBeLeftOut) {
     crystal(text, {.hydrogens = false}, &stats);
     EXPECT_EQ(stats.atoms, 2u);
     EXPECT_EQ(stats.spheres, 2u);
+    // Nothing left but the cell: its edges, and a warning.
+    const Scene empty = crystal(cubic("H1 H 0.1 0.1 0.1\n", "_symmetry_space_group_name_H-M 'P 1'\n"),
+                                {.hydrogens = false}, &stats);
+    EXPECT_EQ(stats.atoms, 0u);
+    EXPECT_EQ(empty.cylinders.size(), 12u);
+    EXPECT_EQ(stats.warnings, std::vector<std::string>{"test.cif: no atoms to draw: the cell's edges alone"});
 }
 
 TEST(Crystal, ContentNotTheNameMakesACrystal) {
@@ -189,12 +195,12 @@ TEST(Crystal, BadInputsNameTheLine) {
     std::string flat = cubic("C1 C 0.1 0.2 0.3\n");
     flat.replace(flat.find("_cell_length_b 3"), 16, "_cell_length_b 0");
     EXPECT_EQ(error_of([&] { crystal(flat); }),
-              "test.cif: line 2: _cell_length_b must be a length in Angstrom, above 0 and at most 1e5, got 0");
+              "test.cif: line 3: _cell_length_b must be a length in Angstrom, above 0 and at most 1e5, got 0");
     std::string skew = cubic("C1 C 0.1 0.2 0.3\n");
     for (const char *angle : {"alpha 90", "beta 90", "gamma 90"})
         skew.replace(skew.find(angle), std::strlen(angle), std::string(angle, std::strlen(angle) - 2) + "150");
     EXPECT_EQ(error_of([&] { crystal(skew); }),
-              "test.cif: line 2: the cell's angles 150, 150, 150 make no cell (its volume is not above 0)");
+              "test.cif: line 5: the cell's angles 150, 150, 150 make no cell (its volume is not above 0)");
     EXPECT_EQ(error_of([] {
                   crystal("data_x\nloop_\n_atom_site_label\n_atom_site_fract_x\n_atom_site_fract_y\n"
                           "_atom_site_fract_z\nC1 0 0 0\n");

@@ -86,6 +86,14 @@ int line_with(std::string_view text, int from, const std::string &value) {
     return from;
 }
 
+// A file's value as a message shows it: printable ASCII, at most 40 characters.
+std::string shown(const std::string &value) {
+    std::string text = value.substr(0, 40);
+    for (char &c : text)
+        if (c < 0x20 || c > 0x7E) c = '?';
+    return value.size() > 40 ? text + "..." : text;
+}
+
 std::string at_line(const std::string &source, int line) {
     return source + ": line " + std::to_string(line) + ": ";
 }
@@ -93,23 +101,25 @@ std::string at_line(const std::string &source, int line) {
 // --- Cell and symmetry -----------------------------------------------------------
 
 void check_cell(const gemmi::UnitCell &cell, Block &block, const std::string &source) {
-    const int line = line_of(block, "_cell_length_a");
     if (!cell.is_crystal()) {
         throw InputError(at_line(source, line_of(block, "_atom_site_fract_x")) +
                          "atom sites in fractional coordinates need a cell: _cell_length_a, _b, _c and "
                          "_cell_angle_alpha, _beta, _gamma, numbers");
     }
     const double lengths[3] = {cell.a, cell.b, cell.c}, angles[3] = {cell.alpha, cell.beta, cell.gamma};
+    const char *angle_names[3] = {"alpha", "beta", "gamma"};
     for (int k = 0; k < 3; ++k) {
+        const std::string length = std::string("_cell_length_") + "abc"[k], angle = std::string("_cell_angle_") + angle_names[k];
         if (!(lengths[k] > 0 && lengths[k] <= kMaxCellLength))
-            throw InputError(at_line(source, line) + "_cell_length_" + "abc"[k] +
+            throw InputError(at_line(source, line_of(block, length)) + length +
                              " must be a length in Angstrom, above 0 and at most 1e5, got " + show(lengths[k]));
         if (!(angles[k] > 0 && angles[k] < 180))
-            throw InputError(at_line(source, line) + "_cell_angle_" + std::string(k == 0 ? "alpha" : k == 1 ? "beta" : "gamma") +
+            throw InputError(at_line(source, line_of(block, angle)) + angle +
                              " must be an angle in degrees, above 0 and below 180, got " + show(angles[k]));
     }
     if (!(cell.volume > 0))
-        throw InputError(at_line(source, line) + "the cell's angles " + show(cell.alpha) + ", " + show(cell.beta) +
+        throw InputError(at_line(source, line_of(block, "_cell_angle_alpha")) + "the cell's angles " +
+                         show(cell.alpha) + ", " + show(cell.beta) +
                          ", " + show(cell.gamma) + " make no cell (its volume is not above 0)");
 }
 
@@ -134,7 +144,7 @@ std::vector<gemmi::Op> listed_operations(Block &block, std::string_view text, co
             try {
                 ops.push_back(gemmi::parse_triplet(triplet));
             } catch (const std::exception &error) {
-                throw InputError(at_line(source, line_with(text, first, raw)) + "symmetry operation '" + triplet +
+                throw InputError(at_line(source, line_with(text, first, raw)) + "symmetry operation '" + shown(triplet) +
                                  "' (" + tag + "): " + error.what());
             }
         }
@@ -159,7 +169,7 @@ std::vector<gemmi::Op> hall_operations(Block &block, const std::string &source) 
         try {
             return all_of(gemmi::symops_from_hall(hall.c_str()));
         } catch (const std::exception &error) {
-            throw InputError(at_line(source, line_of(block, tag)) + "Hall symbol '" + hall + "' (" + tag +
+            throw InputError(at_line(source, line_of(block, tag)) + "Hall symbol '" + shown(hall) + "' (" + tag +
                              "): " + error.what());
         }
     }
@@ -223,8 +233,9 @@ void check_sites(const gemmi::SmallStructure &st, Block &block, std::string_view
         const Site &site = st.sites.at(r++);
         for (int axis = 0; axis < 3; ++axis) {
             if (std::isfinite(site.fract.at(axis))) continue;
-            throw InputError(at_line(source, line_with(text, loop + 1, row[0])) + "atom site '" + row[0] +
-                             "': _atom_site_fract_" + "xyz"[axis] + " must be a number, got '" + row[1 + axis] + "'");
+            throw InputError(at_line(source, line_with(text, loop + 1, row[0])) + "atom site '" +
+                             shown(row[0]) + "': _atom_site_fract_" + "xyz"[axis] + " must be a number, got '" +
+                             shown(row[1 + axis]) + "'");
         }
     }
 }
@@ -485,7 +496,7 @@ Scene parse_crystal(gemmi::cif::Document &doc, std::string_view text, const std:
     const Symmetry symmetry = symmetry_of(block, st, text, source);
     if (!symmetry.known)
         stats.warnings.push_back(source + ": no symmetry operations and no space group gemmi knows" +
-                                 (st.spacegroup_hm.empty() ? "" : " ('" + st.spacegroup_hm + "')") +
+                                 (st.spacegroup_hm.empty() ? "" : " ('" + shown(st.spacegroup_hm) + "')") +
                                  ": the atom sites are drawn as listed (P 1)");
     set_images(st.cell, symmetry.operations);
     for (Site &site : st.sites) settle_element(site);

@@ -279,9 +279,10 @@ PYBIND11_MODULE(_cylcast, m) {
         .def_readwrite("color", &api::StreamlineOptions::color);
     py::class_<api::Scene>(m, "Scene")
         .def_static("from_arrays", &from_arrays)
-        .def_static("load", [](const std::string &path, const std::string &style, const api::StreamlineOptions &tracts) {
+        .def_static("load", [](const std::string &path, const std::optional<std::string> &style,
+                               const api::StreamlineOptions &tracts) {
             api::LoadOptions options;
-            options.molecule.style = molecule_style(style);
+            if (style) options.molecule.style = molecule_style(*style);
             options.streamlines = tracts;
             const py::gil_scoped_release release;
             return api::Scene::load(path, options);

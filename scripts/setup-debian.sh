@@ -26,11 +26,12 @@ mpi="libopenmpi-dev openmpi-bin"
 # clang-14 and libclang-rt-14-dev (libFuzzer and the sanitizers) are for scripts/fuzz.sh;
 # gdb is for tests/cli_test.cpp, which stops cylcast at a chosen system call to interrupt
 # it there; vulkan-validationlayers checks every Vulkan call of the tests.
-# pymol-data holds the real PDB files tests read; python3-pytest runs the Python tests,
+# pymol-data holds the real PDB files tests read, and libavogadro-data the real crystals
+# (COD's coreCIF files in /usr/share/avogadro2/crystals); python3-pytest runs the Python tests,
 # python3-h5py writes an HDF5 table in them, and python3-nibabel writes and reads the
 # tractograms they check the .tck and .trk readers against.
 test="gdb googletest libgtest-dev clang-14 libclang-rt-14-dev vulkan-validationlayers libembree-dev
-  pymol-data python3-pytest python3-h5py python3-nibabel $mpi"
+  pymol-data libavogadro-data python3-pytest python3-h5py python3-nibabel $mpi"
 bench="$test povray tachyon time"
 
 packages="$user"

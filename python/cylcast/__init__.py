@@ -406,18 +406,19 @@ class Scene:
         return f"<cylcast.Scene: {len(self)} cylinders, {self.width}x{self.height}>"
 
 
-def load(path, style="licorice", *, view=None, orthographic=False, streamline_radius=0, every=1, max_streamlines=0,
+def load(path, style=None, *, view=None, orthographic=False, streamline_radius=0, every=1, max_streamlines=0,
          color=None):
     """The scene of any file `cylcast render` reads: a scene file (.json), a molecule
-    (.pdb, .ent, .cif, .mmcif, also .gz), a neuron (.swc), a table of cylinders
-    (.csv, .h5) or a tractogram (.tck, .trk); an imported file gets the settings of
-    docs/importers.md. `style` draws a molecule as `render --style` does: "licorice"
-    (round-ended half-bonds), "sticks" (flat-capped) or "ball-and-stick"
-    (docs/molecules.md). view, orthographic: as Scene's. A tractogram's streamlines are
-    tubes as `render` draws them: `streamline_radius` in mm (0: 1/1000 of the bounding
-    box's diagonal), every `every`-th point, an even sample of `max_streamlines` (0: all),
-    and one linear `color` (R, G, B in [0, 1]) or, with None, the colours of their
-    directions.
+    (.pdb, .ent, .cif, .mmcif, also .gz), a crystal (a coreCIF .cif), a neuron (.swc),
+    a table of cylinders (.csv, .h5) or a tractogram (.tck, .trk); an imported file gets
+    the settings of docs/importers.md. `style` draws a molecule as `render --style`
+    does: "licorice" (round-ended half-bonds), "sticks" (flat-capped) or
+    "ball-and-stick" (docs/molecules.md); None, as the command without --style:
+    licorice for a molecule, ball-and-stick for a crystal. view, orthographic: as
+    Scene's. A tractogram's streamlines are tubes as `render` draws them:
+    `streamline_radius` in mm (0: 1/1000 of the bounding box's diagonal), every
+    `every`-th point, an even sample of `max_streamlines` (0: all), and one linear
+    `color` (R, G, B in [0, 1]) or, with None, the colours of their directions.
 
     Raises FileNotFoundError for a file that is not there, ValueError with the command
     line's message for a file it refuses.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include <gemmi/model.hpp>
 #include <gemmi/pdb.hpp>
 
+#include "import/crystal.h"
 #include "import/elements.h"
 #include "import/formats.h"
 #include "util/error.h"
@@ -67,6 +69,21 @@ std::string show(double value) {
     return text;
 }
 
+// The line (and column) gemmi names, in the words of every other reader's messages:
+// its PDB reader's "Problem in line 2: ", its CIF parser's "4:10: ".
+std::string line_words(std::string message) {
+    constexpr std::string_view kProblem = "Problem in line ";
+    if (message.rfind(kProblem, 0) == 0) return "line " + message.substr(kProblem.size());
+    std::size_t line_end = 0, column_end = 0;
+    while (line_end < message.size() && std::isdigit(static_cast<unsigned char>(message[line_end]))) ++line_end;
+    if (line_end == 0 || line_end >= message.size() || message[line_end] != ':') return message;
+    column_end = line_end + 1;
+    while (column_end < message.size() && std::isdigit(static_cast<unsigned char>(message[column_end]))) ++column_end;
+    if (column_end == line_end + 1 || message.compare(column_end, 2, ": ") != 0) return message;
+    return "line " + message.substr(0, line_end) + ", column " +
+           message.substr(line_end + 1, column_end - line_end - 1) + message.substr(column_end);
+}
+
 // gemmi's message on one line, without a second copy of the source's name.
 std::string gemmi_message(const std::string &source, const char *what) {
     std::string message = what;
@@ -76,7 +93,7 @@ std::string gemmi_message(const std::string &source, const char *what) {
     while (!message.empty() && message.back() == ' ') message.pop_back();
     while (!message.empty() && message.front() == ' ') message.erase(0, 1);
     if (message.size() > 300) message = message.substr(0, 300) + "...";
-    return source + ": " + message;
+    return source + ": " + line_words(message);
 }
 
 void check_options(const MoleculeOptions &options) {
@@ -85,6 +102,18 @@ void check_options(const MoleculeOptions &options) {
     if (!(r > 0)) throw InputError("--bond-radius must be > 0, got " + show(r));
     if (r > kMaxCoordinate) throw InputError("--bond-radius must be at most 1e9, got " + show(r));
     if (options.model < 1) throw InputError("--model must be >= 1, got " + std::to_string(options.model));
+    const std::array<int, 3> &n = options.cells;
+    if (std::any_of(n.begin(), n.end(), [](int k) { return k < 1 || k > kMaxCells; }))
+        throw InputError("--cells must be A,B,C, three whole numbers from 1 to " + std::to_string(kMaxCells) +
+                         ", got " + std::to_string(n[0]) + "," + std::to_string(n[1]) + "," +
+                         std::to_string(n[2]));
+}
+
+// --cells is a crystal's alone: a molecule given it is told so, not drawn once.
+void check_not_repeated(const MoleculeOptions &options, const std::string &source) {
+    if (options.cells != std::array<int, 3>{1, 1, 1})
+        throw InputError("--cells repeats a crystal's unit cell; " + source +
+                         " is a molecule, not a crystal (coreCIF, with _atom_site_fract_x)");
 }
 
 // --- PDB ------------------------------------------------------------------------
@@ -112,6 +141,20 @@ bool old_columns(std::string_view line) {
     return !(element && charge);
 }
 
+// Columns 31-54, read as gemmi reads them, checked here where the line is known.
+void check_coordinates(std::string_view line, const std::string &source, std::size_t line_number) {
+    char columns[55];
+    std::memset(columns, ' ', sizeof columns);
+    std::memcpy(columns, line.data(), std::min<std::size_t>(line.size(), 54));
+    columns[54] = '\0';
+    for (int axis = 0; axis < 3; ++axis) {
+        const double v = gemmi::pdb_impl::read_double(columns + 30 + 8 * axis, 8);
+        if (!(std::abs(v) <= kMaxCoordinate))
+            throw InputError(source + ": line " + std::to_string(line_number) + ": " + "xyz"[axis] +
+                             " must be a number between -1e9 and 1e9, got " + show(v));
+    }
+}
+
 PdbText scan_pdb(std::string_view text, const std::string &source) {
     using gemmi::pdb_impl::is_record_type;
     using gemmi::pdb_impl::is_record_type3;
@@ -137,6 +180,7 @@ PdbText scan_pdb(std::string_view text, const std::string &source) {
         const bool keep = atom || (ascii_head && (is_record_type(head, "MODEL") || is_record_type(head, "ENDMDL") ||
                                                   is_record_type3(head, "TER") || is_record_type3(head, "END")));
         if (keep) check_ascii(line, source, "line " + std::to_string(line_number));
+        if (atom) check_coordinates(line, source, line_number);
         if (atom && old_columns(line)) {
             out.for_gemmi.append(line.substr(0, 72));
             out.for_gemmi.push_back('\n');
@@ -560,26 +604,28 @@ std::vector<Bond> infer_bonds(const std::vector<BondAtom> &atoms, const std::str
     return bonds;
 }
 
+// Ball-and-stick's are thinner, unless that rounds a tiny radius to 0.
+float stick_radius(const MoleculeOptions &options) {
+    if (options.style != MoleculeStyle::ball_and_stick) return options.bond_radius;
+    const float thin = options.bond_radius * kThinStickScale;
+    return thin > 0 ? thin : options.bond_radius;
+}
+
+BondedSets::BondedSets(std::size_t atoms) : parent_(atoms) {
+    for (std::size_t i = 0; i < atoms; ++i) parent_[i] = std::uint32_t(i);
+}
+
+std::uint32_t BondedSets::root(std::uint32_t a) {
+    while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
+    return a;
+}
+
+void BondedSets::join(std::uint32_t a, std::uint32_t b) {
+    a = root(a), b = root(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+}
+
 namespace {
-
-// The sets of atoms joined by bonds, each known by its lowest atom.
-class BondedSets {
-public:
-    explicit BondedSets(std::size_t atoms) : parent_(atoms) {
-        for (std::size_t i = 0; i < atoms; ++i) parent_[i] = std::uint32_t(i);
-    }
-    std::uint32_t root(std::uint32_t a) {
-        while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
-        return a;
-    }
-    void join(std::uint32_t a, std::uint32_t b) {
-        a = root(a), b = root(b);
-        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-    }
-
-private:
-    std::vector<std::uint32_t> parent_;
-};
 
 // The cylinders so far, and the objects numbered from 0 in the order they are first drawn.
 struct Drawing {
@@ -595,13 +641,6 @@ glm::vec3 position(const Kept &k) {
 }
 
 glm::vec3 color(const Kept &k) { return element_color(int(k.atom->element.elem)); }
-
-// Ball-and-stick's are thinner, unless that rounds a tiny radius to 0.
-float stick_radius(const MoleculeOptions &options) {
-    if (options.style != MoleculeStyle::ball_and_stick) return options.bond_radius;
-    const float thin = options.bond_radius * kThinStickScale;
-    return thin > 0 ? thin : options.bond_radius;
-}
 
 void check_room(const Drawing &drawing, std::size_t more, const std::string &what, const std::string &source) {
     if (drawing.scene.cylinders.size() + more > kMaxCylinders)
@@ -753,20 +792,25 @@ Scene parse_molecule(std::string_view text, const std::string &source, bool mmci
         const std::size_t line = 1 + std::count(text.begin(), text.begin() + at, '\n');
         throw InputError(source + ": line " + std::to_string(line) + ": NUL byte: not a text file");
     }
+    MoleculeOptions resolved = options;
+    resolved.style = options.style.value_or(MoleculeStyle::licorice);
     try {
         if (!mmcif) {
+            check_not_repeated(options, source);
             const PdbText pdb = scan_pdb(text, source);
             const gemmi::Structure st =
                 gemmi::read_pdb_from_memory(pdb.for_gemmi.data(), pdb.for_gemmi.size(), source);
-            return build(st, &pdb.conect, nullptr, options, source, stats);
+            return build(st, &pdb.conect, nullptr, resolved, source, stats);
         }
         gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), source.c_str());
+        if (is_crystal(doc)) return parse_crystal(doc, text, source, options, stats);
+        check_not_repeated(options, source);
         gemmi::cif::Block atom_site = items_of(doc, "_atom_site.");
         gemmi::cif::Block conn = items_of(doc, "_struct_conn.");
         check_ascii(atom_site, source);
         check_atom_site(atom_site, source);
         const gemmi::Structure st = gemmi::make_structure_from_block(atom_site);
-        return build(st, nullptr, &conn, options, source, stats);
+        return build(st, nullptr, &conn, resolved, source, stats);
     } catch (const InputError &) {
         throw;
     } catch (const std::bad_alloc &) {

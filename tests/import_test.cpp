@@ -857,6 +857,26 @@ TEST(Hdf5, DamagedRootGroupsThatCrashLibhdf5AreRefusedFirst) {
     }
 }
 
+// And an enumeration (h5py's booleans, the caps) of another size than its base type,
+// on which libhdf5 overruns a buffer: refused before the dataset is opened, while every
+// table of the fuzzer's corpus, booleans included, still reads past that check.
+TEST(Hdf5, EnumerationsOfTheWrongSizeAreRefusedFirst) {
+    const std::filesystem::path source = CYLCAST_SOURCE_DIR;
+    const std::filesystem::path path = source / "tests/fuzz/hdf5_crashes/enum_size_overrun.h5";
+    EXPECT_EQ(hdf5_error(path), path.string() + ": is a damaged HDF5 file: an enumeration's size is not its base "
+                                                "type's (libhdf5 would overrun a buffer on it)");
+    int read = 0;
+    for (const auto &entry : std::filesystem::directory_iterator(source / "tests/fuzz/hdf5_corpus")) {
+        try {
+            load_hdf5(entry.path());
+            ++read;
+        } catch (const InputError &error) {
+            EXPECT_EQ(std::string(error.what()).find("an enumeration's size"), std::string::npos) << error.what();
+        }
+    }
+    EXPECT_GE(read, 4);  // the good tables, booleans among them, are read
+}
+
 Scene random_scene(std::size_t n, unsigned seed) {
     std::mt19937 random(seed);
     std::uniform_real_distribution<float> coordinate(-100, 100), unit(0, 1);

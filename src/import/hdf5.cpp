@@ -59,6 +59,76 @@ bool holds(std::ifstream &in, std::uint64_t size, std::uint64_t base, std::uint6
 // with 8-byte addresses, as h5py and cylcast write them, the root group's symbol table,
 // which the superblock caches, is checked first: its B-tree ("TREE") and its local heap
 // ("HEAP", with its data) where the superblock says, within the file.
+// libhdf5 1.10.8 also overruns a buffer (in H5T_copy, under H5Dopen2) on an enumeration
+// datatype whose size is not its base type's: hdf5_fuzz found one in the caps dataset, an
+// h5py boolean. So each object the root group names is read as far as its datatype
+// messages (version 1 object headers, as h5py and cylcast write them), and a file is
+// refused where one is an enumeration of another size than its base or over another
+// class than integers. Whatever does not read as that layout is left to libhdf5.
+struct Reader {
+    std::ifstream &in;
+    std::uint64_t size, base;
+    int budget = 4096;  // reads, so that no damaged file loops
+
+    std::string at(std::uint64_t address, std::size_t count) {
+        if (--budget < 0 || address > size || base > size - address) return {};
+        return bytes_at(in, base + address, count);
+    }
+};
+
+std::uint32_t little_endian32(std::string_view bytes, std::size_t at) {
+    return std::uint32_t(little_endian(std::string(bytes.substr(at, 4)) + std::string(4, '\0'), 0));
+}
+
+bool damaged_enum(std::string_view type) {
+    if (type.size() < 16 || (type[0] & 0x0f) != 8) return false;  // not an enumeration
+    const std::string_view parent = type.substr(8);
+    return (parent[0] & 0x0f) != 0 || little_endian32(parent, 4) != little_endian32(type, 4);
+}
+
+// Object header messages from `address`, `length` bytes of them; continuations followed.
+bool damaged_messages(Reader &r, std::uint64_t address, std::uint64_t length, int depth) {
+    const std::string block = r.at(address, std::size_t(std::min<std::uint64_t>(length, 1 << 16)));
+    for (std::size_t at = 0; depth < 8 && at + 8 <= block.size();) {
+        const unsigned type = unsigned(static_cast<unsigned char>(block[at])) | unsigned(static_cast<unsigned char>(block[at + 1])) << 8;
+        const std::size_t body = at + 8, bytes = little_endian32(block, at + 2) & 0xffffu;
+        if (body + bytes > block.size()) return false;
+        const std::string_view content(block.data() + body, bytes);
+        if (type == 3 && damaged_enum(content)) return true;
+        if (type == 0x10 && bytes >= 16 &&
+            damaged_messages(r, little_endian(block, body), little_endian(block, body + 8), depth + 1))
+            return true;
+        at = body + bytes;
+    }
+    return false;
+}
+
+bool damaged_object(Reader &r, std::uint64_t address) {
+    const std::string header = r.at(address, 16);
+    if (header.size() < 16 || header[0] != 1) return false;  // not a version 1 object header
+    return damaged_messages(r, address + 16, little_endian32(header, 8), 0);
+}
+
+// The objects of a group's B-tree (version 1, of symbol table nodes), `level` deep.
+bool damaged_group(Reader &r, std::uint64_t tree, int level) {
+    const std::string node = r.at(tree, 24);
+    if (node.size() < 24 || node.compare(0, 4, "TREE") != 0 || node[4] != 0 || node[5] != level || level > 8) return false;
+    const unsigned entries = unsigned(static_cast<unsigned char>(node[6])) | unsigned(static_cast<unsigned char>(node[7])) << 8;
+    const std::string keys = r.at(tree + 24, std::size_t(entries) * 16 + 8);
+    for (unsigned e = 0; keys.size() == std::size_t(entries) * 16 + 8 && e < entries; ++e) {
+        const std::uint64_t child = little_endian(keys, 8 + 16 * e);
+        if (level > 0 ? damaged_group(r, child, level - 1) : false) return true;
+        if (level > 0) continue;
+        const std::string table = r.at(child, 8);
+        if (table.size() < 8 || table.compare(0, 4, "SNOD") != 0) continue;
+        const unsigned symbols = unsigned(static_cast<unsigned char>(table[6])) | unsigned(static_cast<unsigned char>(table[7])) << 8;
+        const std::string entries_of = r.at(child + 8, std::size_t(symbols) * 40);
+        for (unsigned k = 0; entries_of.size() == std::size_t(symbols) * 40 && k < symbols; ++k)
+            if (damaged_object(r, little_endian(entries_of, 40 * k + 8))) return true;
+    }
+    return false;
+}
+
 void check_root_group(std::ifstream &in, const std::string &file, std::uint64_t size, std::uint64_t base) {
     const std::string super = bytes_at(in, base, 96 + 4);
     const auto byte = [&](std::size_t at) { return static_cast<unsigned char>(super[at]); };
@@ -73,6 +143,11 @@ void check_root_group(std::ifstream &in, const std::string &file, std::uint64_t 
         base > size - data - data_size)
         fail(file, "is a damaged HDF5 file: its root group is not where its superblock says (libhdf5 would crash "
                    "on it)");
+    Reader reader{in, size, base};
+    const std::string root = reader.at(tree, 6);
+    if (root.size() == 6 && damaged_group(reader, tree, static_cast<unsigned char>(root[5])))
+        fail(file, "is a damaged HDF5 file: an enumeration's size is not its base type's (libhdf5 would overrun "
+                   "a buffer on it)");
 }
 
 // What protects libhdf5 from files that are not HDF5 at all: it opens only a regular

@@ -937,6 +937,17 @@ TEST_F(Cli, UnknownKindsOfFileAreRefused) {
     EXPECT_FALSE(fs::exists(path("x.png")));
 }
 
+// --margin out of [0, 0.5) is refused by name and value, before anything is written.
+TEST_F(Cli, MarginOutOfRangeIsRefused) {
+    const std::string csv = (kSource / "scenes" / "pipes.csv").string();
+    Outcome r = run("render " + csv + " -o " + path("m.png") + " --margin 0.5 --width 8 --height 8");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("--margin must be at least 0 and less than 0.5 (a share of the image on each side), got 0.5"),
+              std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(path("m.png")));
+    EXPECT_EQ(run("render " + csv + " -o " + path("m.png") + " --margin 0 --width 8 --height 8").code, 0);
+}
+
 // A turntable: N distinct frames named by the pattern, frame 0 the image `render`
 // gives, each frame k the plain render of --view k * orbit / N.
 TEST_F(Cli, TurntableFramesAreTheViewsAroundTheTarget) {

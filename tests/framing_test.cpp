@@ -8,6 +8,7 @@
 #include <random>
 
 #include "cpu/cpu_renderer.h"
+#include "import/import.h"
 #include "scene/framing.h"
 #include "test_scenes.h"
 #include "util/error.h"
@@ -35,18 +36,28 @@ Projected project(const CameraDesc &c, const ImageDesc &image, glm::dvec3 p) {
     return {glm::dot(d, right) / (half * aspect), glm::dot(d, up) / half, depth};
 }
 
-// Points on both rims of every cylinder, and its ends: what a cylinder's outline
-// is made of.
+// Points on both rims of every cylinder, its ends, and the balls of its round ends:
+// what a cylinder's outline is made of.
 std::vector<glm::dvec3> outline_points(const CylinderDesc &c) {
-    const glm::dvec3 base(c.base), top(c.top), axis = glm::normalize(top - base);
+    const glm::dvec3 base(c.base), top(c.top);
+    const glm::dvec3 axis = c.sphere() ? glm::dvec3(0, 0, 1) : glm::normalize(top - base);  // a sphere: any axis
     const glm::dvec3 helper = std::abs(axis.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
     const glm::dvec3 u = glm::normalize(glm::cross(axis, helper)), v = glm::cross(axis, u);
     std::vector<glm::dvec3> points{base, top};
     for (int k = 0; k < 16; ++k) {
         const double a = 2 * std::numbers::pi * k / 16;
-        const glm::dvec3 rim = double(c.radius) * (std::cos(a) * u + std::sin(a) * v);
-        points.push_back(base + rim);
-        points.push_back(top + rim);
+        const glm::dvec3 rim = std::cos(a) * u + std::sin(a) * v;
+        points.push_back(base + double(c.radius) * rim);
+        points.push_back(top + double(c.radius_at_top()) * rim);
+        // A round end's ball: its points off the rim, on both sides.
+        for (double side : {-1.0, 1.0}) {
+            if (c.ends.base == End::round) points.push_back(base + double(c.radius) * (side * axis * 0.7 + rim * 0.7));
+            if (c.ends.top == End::round) points.push_back(top + double(c.radius_at_top()) * (side * axis * 0.7 + rim * 0.7));
+        }
+    }
+    for (double side : {-1.0, 1.0}) {
+        if (c.ends.base == End::round) points.push_back(base + side * double(c.radius) * axis);
+        if (c.ends.top == End::round) points.push_back(top + side * double(c.radius_at_top()) * axis);
     }
     return points;
 }
@@ -78,22 +89,126 @@ TEST(Framing, PutsEveryCylinderInsideTheImage) {
     }
 }
 
-// Rendered, a framed scene fills much of the image and leaves a margin around it.
-TEST(Framing, RenderedSceneHasAMarginAndFillsTheView) {
-    Scene s = unframed(test::random_scene(400, 0, 120, 90, 3));
-    const Frame f = CpuRenderer(2).render(prepare_scene(s));  // framed by prepare_scene
-    unsigned lo_x = f.width, hi_x = 0, lo_y = f.height, hi_y = 0;
-    for (unsigned y = 0; y < f.height; ++y)
-        for (unsigned x = 0; x < f.width; ++x)
-            if (f.pixels[std::size_t(y) * f.width + x].id != 0) {
-                lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
-                lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+// The share of the image's width and of its height the cylinders' outlines span,
+// and whether they all lie inside it.
+struct Extent {
+    double width, height;
+    bool inside;
+    double limiting() const { return std::max(width, height); }
+};
+
+Extent extent(const CameraDesc &camera, const ImageDesc &image, const LargeVector<CylinderDesc> &cylinders) {
+    double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
+    bool inside = true;
+    for (const CylinderDesc &c : cylinders) {
+        for (const glm::dvec3 &p : outline_points(c)) {
+            const Projected at = project(camera, image, p);
+            lo_x = std::min(lo_x, at.x), hi_x = std::max(hi_x, at.x);
+            lo_y = std::min(lo_y, at.y), hi_y = std::max(hi_y, at.y);
+            inside = inside && at.depth > 0 && std::abs(at.x) < 1 && std::abs(at.y) < 1;
+        }
+    }
+    return {(hi_x - lo_x) / 2, (hi_y - lo_y) / 2, inside};
+}
+
+// Long fibres along z, seen end-on from +z: a small blob for a bounding sphere.
+Scene fibres() {
+    Scene s = empty_scene(160, 120);
+    s.has_camera = false;
+    std::mt19937 rng(60);
+    std::uniform_real_distribution<float> across(-5, 5), lean(-1, 1);
+    for (int k = 0; k < 60; ++k) {
+        const glm::vec3 base(across(rng), across(rng), -50);
+        s.cylinders.push_back(cylinder(base, base + glm::vec3(lean(rng), lean(rng), 100), 0.2f));
+    }
+    return s;
+}
+
+std::vector<std::pair<std::string, Scene>> framed_scenes() {
+    std::vector<std::pair<std::string, Scene>> out{{"fibres", fibres()},
+                                                   {"random", unframed(test::random_scene(300, 20, 120, 90, 3))}};
+    const std::filesystem::path scenes = std::filesystem::path(CYLCAST_SOURCE_DIR) / "scenes";
+    for (const char *name : {"pipes.csv", "neuron.swc", "ethanol.pdb"}) out.push_back({name, load_input(scenes / name, {})});
+    return out;
+}
+
+// Framed from any view, either projection, landscape or portrait, the cylinders fill
+// at least 85% of the limiting side with the default margin, and lie inside the image.
+TEST(Framing, FillsTheLimitingSideOfTheImage) {
+    const std::vector<glm::dvec2> views{{0, 0}, {90, 0}, {30, 40}, {-120, -30}, {200, 75}};
+    for (auto &[name, scene] : framed_scenes()) {
+        ASSERT_FALSE(scene.has_camera) << name;
+        for (const ImageDesc image : {ImageDesc{160, 120, 1}, ImageDesc{90, 200, 1}}) {
+            scene.image = image;
+            for (const bool orthographic : {false, true}) {
+                for (const glm::dvec2 &view : views) {
+                    const CameraDesc camera = view_camera(scene, scene.cylinders, {.orthographic = orthographic}, view);
+                    const Extent e = extent(camera, image, scene.cylinders);
+                    const std::string what = name + " " + std::to_string(image.width) + "x" +
+                                             std::to_string(image.height) + (orthographic ? " orthographic" : "") +
+                                             " view " + std::to_string(view.x) + "," + std::to_string(view.y);
+                    EXPECT_TRUE(e.inside) << what;
+                    EXPECT_GE(e.limiting(), 0.85) << what << ": " << e.width << " by " << e.height;
+                    EXPECT_LE(e.limiting(), 0.9 + 1e-6) << what;  // the default margin, 5% a side
+                }
             }
-    EXPECT_GT(lo_y, 0u);
-    EXPECT_LT(hi_y, f.height - 1);
-    EXPECT_GT(lo_x, 0u);
-    EXPECT_LT(hi_x, f.width - 1);
-    EXPECT_GT(hi_y - lo_y, f.height / 2);  // the scene is not a speck in the middle
+        }
+    }
+}
+
+// --margin: the subject fills 1 - 2 * margin of the limiting side, or less for the
+// rims the ends' spheres overhang; out of [0, 0.5) it is refused by name.
+TEST(Framing, MarginSetsTheFill) {
+    Scene s = fibres();
+    for (const double margin : {0.0, 0.2, 0.4}) {
+        for (const bool orthographic : {false, true}) {
+            const CameraDesc camera = view_camera(s, s.cylinders, {.orthographic = orthographic, .margin = margin}, {0, 0});
+            const Extent e = extent(camera, s.image, s.cylinders);
+            EXPECT_NEAR(e.limiting(), 1 - 2 * margin, 0.03) << margin << (orthographic ? " orthographic" : "");
+            EXPECT_LE(e.limiting(), 1 - 2 * margin + 1e-6) << margin;
+        }
+    }
+    for (const double margin : {-0.1, 0.5, double(NAN)}) {
+        try {
+            check_margin(margin);
+            ADD_FAILURE() << margin;
+        } catch (const InputError &e) {
+            EXPECT_EQ(std::string(e.what()), "--margin must be at least 0 and less than 0.5 (a share of the image on "
+                                             "each side), got " + std::string(margin == 0.5 ? "0.5" : margin < 0 ? "-0.1" : "nan"));
+        }
+    }
+}
+
+// A scene's own camera is kept: the margin and the fit are only for framed scenes.
+TEST(Framing, SceneCameraIsKept) {
+    Scene s = test::random_scene(50, 5, 64, 48, 4);
+    ASSERT_TRUE(s.has_camera);
+    const CameraDesc camera = view_camera(s, s.cylinders, {.margin = 0.3}, {0, 0});
+    EXPECT_EQ(camera.eye, s.camera.eye);
+    EXPECT_EQ(camera.target, s.camera.target);
+    EXPECT_EQ(camera.fov_degrees, s.camera.fov_degrees);
+}
+
+// Rendered, a framed scene fills at least 85% of the limiting side, no hit pixel on
+// the image's border.
+TEST(Framing, RenderedSceneHasAMarginAndFillsTheView) {
+    for (auto &[name, scene] : framed_scenes()) {
+        scene.image = {120, 90, 1};
+        const Frame f = CpuRenderer(2).render(prepare_scene(scene));  // framed by prepare_scene
+        unsigned lo_x = f.width, hi_x = 0, lo_y = f.height, hi_y = 0;
+        for (unsigned y = 0; y < f.height; ++y)
+            for (unsigned x = 0; x < f.width; ++x)
+                if (f.pixels[std::size_t(y) * f.width + x].id != 0) {
+                    lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
+                    lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+                }
+        EXPECT_GT(lo_y, 0u) << name;
+        EXPECT_LT(hi_y, f.height - 1) << name;
+        EXPECT_GT(lo_x, 0u) << name;
+        EXPECT_LT(hi_x, f.width - 1) << name;
+        const double fill = std::max(double(hi_x - lo_x + 1) / f.width, double(hi_y - lo_y + 1) / f.height);
+        EXPECT_GE(fill, 0.85) << name;
+    }
 }
 
 // Looked at end-on and orthographically, a capped cylinder of radius r covers pi r^2

@@ -70,6 +70,9 @@ struct RenderOptions {
 struct View {
     std::optional<std::array<double, 2>> orbit;  // azimuth, elevation in degrees, each within +-1e6
     bool orthographic = false;
+    // A framed scene's margin (--margin): the share of the image's width and of its
+    // height left empty on each side, 0 <= margin < 0.5. A scene's own camera ignores it.
+    double margin = 0.05;
 };
 
 // Lines WIDTH pixels across where the id or the depth jumps, drawn over the colour

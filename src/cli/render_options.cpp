@@ -112,12 +112,16 @@ void RenderFlags::add_input_to(CLI::App &cmd) {
         ->delimiter(',')
         ->expected(2);
     cmd.add_flag("--orthographic", orthographic, "Parallel projection (a framed scene, or the camera's view)");
+    cmd.add_option("--margin", margin,
+                   "A framed scene's margin: the share of the image left empty on each side of the subject, "
+                   "0 to below 0.5 (a scene's own camera ignores it)")
+        ->default_val(api::View{}.margin);
     cmd.add_flag("--transparent", input.transparent,
                  "A transparent background: an RGBA PNG whose alpha is each pixel's coverage");
 }
 
 api::View RenderFlags::view_of() const {
-    api::View v{.orthographic = orthographic};
+    api::View v{.orthographic = orthographic, .margin = margin};
     if (!view.empty()) v.orbit = std::array<double, 2>{view[0], view[1]};
     return v;
 }

@@ -51,6 +51,7 @@ struct RenderFlags {
     api::LoadOptions input;
     std::vector<double> view;  // --view azimuth,elevation
     bool orthographic = false;
+    double margin = 0.05;      // --margin, as api::View's
     unsigned threads = 0;
     std::optional<unsigned> device;
     bool validate = false;

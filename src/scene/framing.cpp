@@ -14,7 +14,7 @@ namespace {
 
 double radians(double degrees) { return degrees * std::numbers::pi / 180; }
 
-std::string degrees_text(double degrees) {
+std::string number_text(double degrees) {
     char text[32];
     std::snprintf(text, sizeof text, "%g", degrees);
     return text;
@@ -48,7 +48,16 @@ BoundingSphere bounding_sphere(const LargeVector<CylinderDesc> &cylinders) {
     return {centre, farthest_from(centre, cylinders)};
 }
 
-CameraDesc framing_camera(const BoundingSphere &sphere, const ImageDesc &image, Projection projection) {
+void check_margin(double margin) {
+    if (!(margin >= 0 && margin < 0.5)) {
+        throw InputError("--margin must be at least 0 and less than 0.5 (a share of the image on each side), got " +
+                         number_text(margin));
+    }
+}
+
+CameraDesc framing_camera(const BoundingSphere &sphere, const ImageDesc &image, Projection projection,
+                          double margin) {
+    const double fill = 1 - 2 * margin;
     const double aspect = double(image.width) / double(image.height);
     const double shorter = std::min(1.0, aspect);  // the shorter side over the height
     CameraDesc camera;
@@ -57,16 +66,109 @@ CameraDesc framing_camera(const BoundingSphere &sphere, const ImageDesc &image, 
     camera.projection = projection;
     double distance = 2 * sphere.radius;
     if (projection == Projection::orthographic) {
-        camera.height = float(2 * sphere.radius / (kFramingFill * shorter));
+        camera.height = float(2 * sphere.radius / (fill * shorter));
     } else {
         // The sphere's outline, seen from `distance`, is a cone of half-angle
-        // asin(radius / distance): its tangent is kFramingFill of the view's.
+        // asin(radius / distance): its tangent is `fill` of the view's.
         camera.fov_degrees = kFramingFovDegrees;
         const double half_view = std::tan(radians(kFramingFovDegrees) / 2) * shorter;
-        const double half_sphere = std::atan(kFramingFill * half_view);
+        const double half_sphere = std::atan(fill * half_view);
         distance = sphere.radius / std::sin(half_sphere);
     }
     camera.eye = glm::vec3(sphere.centre + glm::dvec3(0, 0, distance));
+    return camera;
+}
+
+namespace {
+
+// The view's axes: right, up and forward (from the eye to the target).
+struct Axes {
+    glm::dvec3 right, up, forward;
+};
+
+Axes axes_of(const glm::dvec3 &back) {
+    const glm::dvec3 forward = -glm::normalize(back);
+    const glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(0, 1, 0)));
+    return {right, glm::cross(right, forward), forward};
+}
+
+// How far the cylinders reach along the view's axes, end by end: a round end is its
+// ball, a flat or open one its rim, a disc of the end's radius across the axis, and
+// the cylinder is the hull of its two ends. For an orthographic view, the extremes
+// across; for a pinhole whose half-view tangents are tx, ty, the support of each side
+// of the view's pyramid: with n = (1, 0, -tx) the right side's outward normal, an end
+// reaching h = r |n| (a ball) or r sqrt(|n|^2 - (n . axis)^2) (a rim) along n from its
+// centre p lies inside it, as seen from an eye e, when n . p + h <= n . e; alike for
+// the other three sides.
+struct Reach {
+    double tx, ty;
+    double right = -INFINITY, left = -INFINITY, top = -INFINITY, bottom = -INFINITY;
+    double near = INFINITY, far = -INFINITY;
+
+    // An end at p (view coordinates) of radius r, across the unit axis a.
+    void add(const glm::dvec3 &p, const glm::dvec3 &a, double r, bool ball) {
+        auto along = [&](const glm::dvec3 &n) {
+            const double squared = glm::dot(n, n) - (ball ? 0.0 : glm::dot(n, a) * glm::dot(n, a));
+            return glm::dot(n, p) + r * std::sqrt(std::max(0.0, squared));
+        };
+        right = std::max(right, along({1, 0, -tx}));
+        left = std::max(left, along({-1, 0, -tx}));
+        top = std::max(top, along({0, 1, -ty}));
+        bottom = std::max(bottom, along({0, -1, -ty}));
+        near = std::min(near, -along({0, 0, -1}));
+        far = std::max(far, along({0, 0, 1}));
+    }
+};
+
+// The pinhole's eye, in view coordinates: as near as all four sides allow, and on the
+// limiting pair's bisector; the other pair's slack is shared equally.
+glm::dvec3 pinhole_eye(const Reach &reach) {
+    const double from_sides = -(reach.right + reach.left) / (2 * reach.tx);
+    const double from_ends = -(reach.top + reach.bottom) / (2 * reach.ty);
+    return {(reach.right - reach.left) / 2, (reach.top - reach.bottom) / 2, std::min(from_sides, from_ends)};
+}
+
+}  // namespace
+
+CameraDesc fitted_camera(const LargeVector<CylinderDesc> &cylinders, const ImageDesc &image, Projection projection,
+                         const glm::dvec3 &back, double margin) {
+    if (cylinders.empty()) return framing_camera({}, image, projection, margin);
+    const Axes axes = axes_of(back);
+    const double fill = 1 - 2 * margin;
+    const double aspect = double(image.width) / double(image.height);
+    const bool pinhole = projection == Projection::perspective;
+    // An orthographic view is the limit of tangents near 0, taken as exactly 0: the
+    // supports are then the extremes across.
+    const double half = pinhole ? fill * std::tan(radians(kFramingFovDegrees) / 2) : 0;
+    Reach reach{half * aspect, half};
+    auto in_view = [&](const glm::dvec3 &v) {
+        return glm::dvec3(glm::dot(v, axes.right), glm::dot(v, axes.up), glm::dot(v, axes.forward));
+    };
+    for (const CylinderDesc &c : cylinders) {
+        const glm::dvec3 base(c.base), span = glm::dvec3(c.top) - base;
+        const double length = glm::length(span);
+        // A sphere has no axis, and both its ends are balls.
+        const glm::dvec3 axis = length > 0 ? in_view(span / length) : glm::dvec3(0, 0, 1);
+        reach.add(in_view(base), axis, c.radius, c.ends.base == End::round || length == 0);
+        reach.add(in_view(glm::dvec3(c.top)), axis, c.radius_at_top(), c.ends.top == End::round || length == 0);
+    }
+    CameraDesc camera;
+    camera.up = {0, 1, 0};
+    camera.projection = projection;
+    glm::dvec3 eye;
+    if (pinhole) {
+        camera.fov_degrees = kFramingFovDegrees;
+        eye = pinhole_eye(reach);
+    } else {
+        const double width = reach.right + reach.left, height = reach.top + reach.bottom;
+        camera.height = float(std::max(height, width / aspect) / fill);
+        // The eye half the extent's depth in front of its nearest point.
+        eye = {(reach.right - reach.left) / 2, (reach.top - reach.bottom) / 2, 1.5 * reach.near - 0.5 * reach.far};
+    }
+    const double middle = (reach.near + reach.far) / 2;
+    const glm::dvec3 world_eye = eye.x * axes.right + eye.y * axes.up + eye.z * axes.forward;
+    camera.eye = glm::vec3(world_eye);
+    camera.target = glm::vec3(world_eye + (middle - eye.z) * axes.forward);
     return camera;
 }
 
@@ -82,8 +184,8 @@ CameraDesc orbit(const CameraDesc &camera, double azimuth, double elevation, con
     // Up stays up, so the eye may not reach the up axis.
     if (!(std::abs(raised) < radians(89.999))) {
         throw InputError(std::string(flag) + " elevation must keep the eye off the up axis, within 89.999 degrees of " +
-                         "the target's horizon; it would be at " + degrees_text(raised * 180 / std::numbers::pi) +
-                         " degrees, got " + degrees_text(elevation));
+                         "the target's horizon; it would be at " + number_text(raised * 180 / std::numbers::pi) +
+                         " degrees, got " + number_text(elevation));
     }
     // Turn `across` about the axis (Rodrigues; `across` is perpendicular to it).
     const glm::dvec3 unit = glm::normalize(across);
@@ -104,18 +206,29 @@ CameraDesc orthographic_view(const CameraDesc &camera) {
     return out;
 }
 
-CameraDesc base_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, bool orthographic) {
-    const Projection projection = orthographic ? Projection::orthographic : Projection::perspective;
-    if (!scene.has_camera) {
-        const BoundingSphere sphere = scene.whole ? scene.whole->bounds : bounding_sphere(cylinders);
-        return framing_camera(sphere, scene.image, projection);
+CameraDesc view_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders,
+                       const ViewOptions &options, glm::dvec2 view) {
+    const Projection projection = options.orthographic ? Projection::orthographic : Projection::perspective;
+    if (scene.has_camera) {
+        return orbit(options.orthographic ? orthographic_view(scene.camera) : scene.camera, view.x, view.y);
     }
-    return orthographic ? orthographic_view(scene.camera) : scene.camera;
+    if (cylinders.empty() || scene.whole) {
+        const BoundingSphere sphere = scene.whole ? scene.whole->bounds : bounding_sphere(cylinders);
+        return orbit(framing_camera(sphere, scene.image, projection, options.margin), view.x, view.y);
+    }
+    // The direction the orbit gives the framing camera, which also refuses an
+    // elevation that reaches the up axis as it does for a scene's own camera.
+    const CameraDesc unit{.eye = {0, 0, 1}, .target = {0, 0, 0}, .up = {0, 1, 0}};
+    const glm::dvec3 back = glm::dvec3(orbit(unit, view.x, view.y).eye);
+    return fitted_camera(cylinders, scene.image, projection, back, options.margin);
+}
+
+CameraDesc base_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, bool orthographic) {
+    return view_camera(scene, cylinders, {.orthographic = orthographic}, {0, 0});
 }
 
 void frame_scene(SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, const ViewOptions &options) {
-    scene.camera = base_camera(scene, cylinders, options.orthographic);
-    if (options.view) scene.camera = orbit(scene.camera, options.view->x, options.view->y);
+    scene.camera = view_camera(scene, cylinders, options, options.view.value_or(glm::dvec2(0)));
     scene.has_camera = true;
 }
 

@@ -27,12 +27,26 @@ double farthest_from(const glm::dvec3 &centre, const LargeVector<CylinderDesc> &
 // The field of view of a framed perspective camera: narrow enough that long shapes
 // keep their proportions, as molecular viewers do.
 inline constexpr float kFramingFovDegrees = 30;
-// The sphere's outline fills this share of the image's shorter side.
-inline constexpr double kFramingFill = 0.9;
+// The share of the image's width and of its height left empty on each side of a
+// framed scene (--margin): the subject fills 1 - 2 * margin of the limiting side.
+inline constexpr double kDefaultMargin = 0.05;
+// An InputError naming --margin unless 0 <= margin < 0.5.
+void check_margin(double margin);
 
 // A camera on the +z side of the sphere's centre looking at it along -z, y up, the
-// sphere within kFramingFill of the view. Orthographic: the eye at two radii.
-CameraDesc framing_camera(const BoundingSphere &sphere, const ImageDesc &image, Projection projection);
+// sphere's outline within the margin. Orthographic: the eye at two radii. What a
+// scene split frames with, its shares knowing only their spheres.
+CameraDesc framing_camera(const BoundingSphere &sphere, const ImageDesc &image, Projection projection,
+                          double margin = kDefaultMargin);
+
+// A camera looking along -`back` with y up that fits the cylinders' projected extent
+// within the margin: every end (a round end's ball, another's rim), and so the hull of
+// each cylinder's two ends, which holds it, lies within the image less the margin,
+// touching it on the limiting side. Perspective keeps kFramingFovDegrees and moves the eye; orthographic sets the
+// view's height. The target is on the view's axis at the depth of the extent's middle.
+// No cylinders: framing_camera's camera of the unit sphere.
+CameraDesc fitted_camera(const LargeVector<CylinderDesc> &cylinders, const ImageDesc &image, Projection projection,
+                         const glm::dvec3 &back, double margin = kDefaultMargin);
 
 // The camera moved around its target: first raised by `elevation` degrees towards
 // its up vector, then turned by `azimuth` degrees about the up axis through the
@@ -48,13 +62,21 @@ CameraDesc orthographic_view(const CameraDesc &camera);
 struct ViewOptions {
     bool orthographic = false;            // --orthographic
     std::optional<glm::dvec2> view;       // --view azimuth,elevation in degrees
+    double margin = kDefaultMargin;       // --margin
 };
 
-// The camera the scene is rendered with: framed where the scene has none, made
-// orthographic on request, then orbited by `view`. Sets has_camera.
+// The camera the scene is rendered with: a scene's own camera made orthographic on
+// request and orbited by `view`; else, for a scene that states none, a camera fitted
+// to the cylinders from the direction the orbit of the framing camera (+z) gives.
+// Sets has_camera.
 void frame_scene(SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, const ViewOptions &options);
 inline void frame_scene(Scene &scene, const ViewOptions &options) { frame_scene(scene, scene.cylinders, options); }
-// As frame_scene without the orbit: the camera turntables and views orbit.
+// The camera of frame_scene for the orbit `view` (azimuth, elevation): what each frame
+// of a turntable is, so that frame k is the render of its --view. A framed scene is
+// fitted anew in every view.
+CameraDesc view_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders,
+                       const ViewOptions &options, glm::dvec2 view);
+// The camera of frame_scene with no view.
 CameraDesc base_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, bool orthographic);
 inline CameraDesc base_camera(const Scene &scene, bool orthographic) {
     return base_camera(scene, scene.cylinders, orthographic);

@@ -47,7 +47,8 @@ unsigned thread_count(unsigned threads) {
 
 // --view, checked like a scene's numbers.
 ViewOptions view_options(const api::View &view) {
-    ViewOptions options{.orthographic = view.orthographic};
+    ViewOptions options{.orthographic = view.orthographic, .margin = view.margin};
+    check_margin(view.margin);
     if (!view.orbit) return options;
     for (double degrees : *view.orbit) {
         if (!(std::abs(degrees) <= 1e6)) {
@@ -116,11 +117,12 @@ std::vector<CameraDesc> cameras(const SceneSettings &settings, const LargeVector
                                 const api::RenderRequest &request) {
     const ViewOptions view = view_options(request.view);
     const glm::dvec2 start = view.view.value_or(glm::dvec2(0));
-    const CameraDesc base = base_camera(settings, cylinders, view.orthographic);
     const unsigned count = std::max(1u, request.frames);
     std::vector<CameraDesc> out;
-    for (unsigned k = 0; k < count; ++k)
-        out.push_back(orbit(base, start.x + double(k) * request.orbit_degrees / double(count), start.y));
+    for (unsigned k = 0; k < count; ++k) {
+        const glm::dvec2 turned(start.x + double(k) * request.orbit_degrees / double(count), start.y);
+        out.push_back(view_camera(settings, cylinders, view, turned));
+    }
     return out;
 }
 

@@ -143,6 +143,7 @@ add_library(cylcast_core STATIC
   src/frame/frame.cpp
   src/render/backends.cpp
   src/render/resource_limits.cpp
+  src/render/work_profile.cpp
   src/cpu/cpu_renderer.cpp
   src/vulkan/volk.cpp
   src/vulkan/vk_check.cpp

@@ -43,3 +43,19 @@ TEST(DurationText, HugeEstimatesAreWholeHours) {
 }
 
 }  // namespace
+
+namespace {
+
+// The time left is the work left at the rate of the work so far: a quarter done in
+// 10 s leaves 30 s, whatever share of the pixels that quarter was.
+TEST(TimeLeft, IsTheWorkLeftAtTheRateOfTheWorkSoFar) {
+    cylcast::api::Progress progress{.done = 900, .total = 1000};
+    progress.work = 0.25;
+    EXPECT_DOUBLE_EQ(cylcast::api::seconds_left(progress, 10), 30);
+    progress.work = 1;
+    EXPECT_DOUBLE_EQ(cylcast::api::seconds_left(progress, 10), 0);
+    progress.work = 0;
+    EXPECT_LT(cylcast::api::seconds_left(progress, 10), 0);  // nothing to tell by
+}
+
+}  // namespace

@@ -1,12 +1,18 @@
-// What is decided before a render starts (src/render): the resource limits.
+// What is decided before a render starts (src/render): the resource limits, and the
+// work profile that the time left is weighed by.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
+#include <cstdio>
 #include <string>
 
+#include "cylcast/session.h"
+#include "import/import.h"
 #include "kernel/kernel.h"
 #include "render/resource_limits.h"
+#include "render/work_profile.h"
 #include "test_scenes.h"
 #include "util/error.h"
 
@@ -134,3 +140,70 @@ TEST(ResourceLimits, AvailableMemoryFromMeminfo) {
 }
 
 }  // namespace
+
+// ---- the work profile (render/work_profile.h): a time left that holds --------------
+
+// Each row's true work: every pixel's loop passes.
+std::vector<double> true_rows(const DeviceScene &scene) {
+    std::vector<double> rows(scene.height(), 0.0);
+    for (unsigned y = 0; y < scene.height(); ++y)
+        for (unsigned x = 0; x < scene.width(); ++x) rows[y] += double(pixel_work(scene, x, y));
+    return rows;
+}
+
+// The worst relative error of the time left, from 10% done on the bar until the last
+// row, for a render whose rows take their true work in time, rows in order: the
+// progress a renderer reports, recorded, fed to the estimator.
+double worst_time_left_error(const DeviceScene &scene, const WorkProfile &profile) {
+    const std::vector<double> rows = true_rows(scene);
+    double total = 0;
+    for (double r : rows) total += r;
+    const std::uint64_t pixels = std::uint64_t(scene.width()) * scene.height();
+    double worst = 0, spent = 0;
+    for (unsigned y = 0; y + 1 < scene.height(); ++y) {
+        spent += rows[y];
+        api::Progress progress{.done = std::uint64_t(y + 1) * scene.width(), .total = pixels};
+        progress.work = profile.share_done(progress.done, progress.total);
+        const double left = total - spent;
+        if (progress.work < 0.1 || !(left > 0)) continue;
+        worst = std::max(worst, std::abs(api::seconds_left(progress, spent) - left) / left);
+    }
+    return worst;
+}
+
+// Shipped scenes and imports, tall enough that the profile interpolates between
+// sampled rows, and each row sampled at the fewest columns: from 10% done on, the time
+// left is within 30% of the truth. The estimate by rows (a flat profile) is far off
+// for some of them, or the test would tell nothing.
+TEST(WorkProfile, TimeLeftHoldsOnShippedScenesAndImports) {
+    const fs::path scenes = fs::path(CYLCAST_SOURCE_DIR) / "scenes";
+    std::vector<fs::path> inputs;
+    for (const fs::directory_entry &entry : fs::directory_iterator(scenes))
+        if (entry.path().extension() != ".md") inputs.push_back(entry.path());
+    std::sort(inputs.begin(), inputs.end());
+    double worst_by_rows = 0;
+    for (const fs::path &input : inputs) {
+        Scene s = load_input(input, {});
+        s.image = {120, 300, 1};
+        const DeviceScene device = prepare_scene(s, 2, false);
+        const double error = worst_time_left_error(device, WorkProfile::sampled(device, 2));
+        EXPECT_LE(error, 0.3) << input.filename();
+        const double by_rows = worst_time_left_error(device, WorkProfile(std::vector<double>(300, 1.0), 120));
+        worst_by_rows = std::max(worst_by_rows, by_rows);
+        std::printf("%-24s worst error of the time left from 10%%: %5.1f%% (by rows: %6.1f%%)\n",
+                    input.filename().c_str(), 100 * error, 100 * by_rows);
+    }
+    EXPECT_GT(worst_by_rows, 0.5);
+}
+
+// The share done, frame by frame and within a row: a profile of rows costing 1 and 3.
+TEST(WorkProfile, ShareDoneWeighsRowsAndFrames) {
+    const WorkProfile profile({1, 3}, 4);
+    EXPECT_DOUBLE_EQ(profile.share_done(0, 8), 0);
+    EXPECT_DOUBLE_EQ(profile.share_done(4, 8), 0.25);
+    EXPECT_DOUBLE_EQ(profile.share_done(6, 8), 0.625);  // half the costly row
+    EXPECT_DOUBLE_EQ(profile.share_done(8, 8), 1);
+    EXPECT_DOUBLE_EQ(profile.share_done(12, 16), 0.625);  // the second of two frames, its first row done
+    EXPECT_DOUBLE_EQ(profile.share_done(3, 10), 0.3);   // not whole frames of it: pixels
+    EXPECT_DOUBLE_EQ(WorkProfile({0, 0}, 4).share_done(2, 8), 0.25);  // no work to weigh by
+}

@@ -8,6 +8,7 @@
 // run on the thread that called the session.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstddef>
@@ -33,12 +34,23 @@ enum class Backend { automatic, vulkan, cpu };
 // How far a render is: pixels rendered of all it will render (a turntable's frames
 // together; check's two renders together), and the frame it is on.
 struct Progress {
-    std::uint64_t done = 0;
+    std::uint64_t done = 0;   // pixels
     std::uint64_t total = 0;
     unsigned frame = 0;   // from 0
     unsigned frames = 1;
     bool turntable = false;
+    // The share of the work done, from 0 to 1, which the time left is in proportion to:
+    // rows differ in cost, so a render weighs them by a sample traced before it
+    // (src/render/work_profile.h). `check`, and a scene split, count pixels.
+    double work = 0;
 };
+
+// The seconds left of a run `elapsed` seconds in, at the rate of its work so far:
+// what the command line's bar says. Negative while no work is done.
+inline double seconds_left(const Progress &progress, double elapsed) {
+    if (!(progress.work > 0)) return -1;
+    return elapsed * (1 - std::min(1.0, progress.work)) / progress.work;
+}
 
 // A line about a run that still goes on: a likely mistake in the scene (`scene`,
 // what Scene::warnings says, with the camera as rendered), no cylinder in view, or

@@ -54,8 +54,7 @@ int interrupted_exit_code() {
     return 128 + (interrupting_signal != 0 ? int(interrupting_signal) : SIGINT);
 }
 
-ProgressBar::ProgressBar(std::uint64_t total, bool wanted)
-    : total_(total), wanted_(wanted), shown_(wanted && isatty(STDERR_FILENO)) {}
+ProgressBar::ProgressBar(bool wanted) : wanted_(wanted), shown_(wanted && isatty(STDERR_FILENO)) {}
 
 ProgressBar::~ProgressBar() {
     if (drawn_) std::fprintf(stderr, "\r%70s\r", "");
@@ -84,12 +83,12 @@ void ProgressBar::set_label(std::string label) {
 
 // Seconds left at the rate so far; negative while too little is done to tell.
 double ProgressBar::seconds_left(double now_ms) const {
-    if (done_ == 0 || now_ms < 500) return -1;
-    return now_ms / 1000 * double(total_ - done_) / double(done_);
+    if (now_ms < 500) return -1;
+    return api::seconds_left(progress_, now_ms / 1000);
 }
 
-void ProgressBar::add(std::uint64_t done) {
-    done_ = std::min(total_, done_ + done);
+void ProgressBar::update(const api::Progress &progress) {
+    progress_ = progress;
     double now = elapsed_ms();
     announce_if_long(now);
     if (!shown_ || now - last_draw_ms_ < 100) return;
@@ -111,7 +110,7 @@ void ProgressBar::announce_if_long(double now_ms) {
 
 void ProgressBar::draw() {
     constexpr int kWidth = 30;
-    double fraction = total_ == 0 ? 1.0 : double(done_) / double(total_);
+    const double fraction = std::clamp(progress_.work, 0.0, 1.0);
     int filled = int(fraction * kWidth);
     char bar[kWidth + 1];
     for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';

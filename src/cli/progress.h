@@ -8,6 +8,8 @@
 
 #include <chrono>
 
+#include "cylcast/session.h"
+
 namespace cylcast {
 
 // The first SIGINT or SIGTERM sets the flag that the renderers poll between pieces of
@@ -20,18 +22,20 @@ int interrupted_exit_code();
 
 // "rendering [#######.............]  35%  2.1 s, 4 s left", redrawn at most ten times
 // a second, only when stderr is a terminal and the bar is wanted; erased when done.
-// A render that will take more than a minute by the rate of its first second is told
-// so in one line, on a terminal or not, unless the bar is not wanted (--quiet).
+// The share and the time left are of the work (api::Progress::work: rows weighed by
+// their cost), not of the pixels. A render that will take more than a minute by the
+// rate of its first second is told so in one line, on a terminal or not, unless the
+// bar is not wanted (--quiet).
 // "12 s", "3 min 05 s", "2 h 10 min".
 std::string duration_text(double seconds);
 
 class ProgressBar {
 public:
-    ProgressBar(std::uint64_t total, bool wanted);
+    explicit ProgressBar(bool wanted);
     ~ProgressBar();
     ProgressBar(const ProgressBar &) = delete;
     ProgressBar &operator=(const ProgressBar &) = delete;
-    void add(std::uint64_t done);
+    void update(const api::Progress &progress);
     void set_label(std::string label);  // "frame 3/36" in place of "rendering"
 
 private:
@@ -39,8 +43,7 @@ private:
     double seconds_left(double now_ms) const;
     void announce_if_long(double now_ms);
 
-    std::uint64_t total_;
-    std::uint64_t done_ = 0;
+    api::Progress progress_;
     bool wanted_;
     bool shown_;
     bool announced_ = false;

@@ -57,14 +57,13 @@ void print_stats(const std::string &prefix, double load_ms, const api::RenderRep
 }
 
 void BarHook::operator()(const api::Progress &p) {
-    if (!bar_) bar_ = std::make_unique<ProgressBar>(p.total, wanted_);
+    if (!bar_) bar_ = std::make_unique<ProgressBar>(wanted_);
     if (p.turntable && (!labelled_ || p.frame != frame_)) {
         frame_ = p.frame;
         labelled_ = true;
         bar_->set_label("frame " + std::to_string(p.frame + 1) + "/" + std::to_string(p.frames));
     }
-    bar_->add(p.done - reported_);
-    reported_ = p.done;
+    bar_->update(p);
 }
 
 // ---- RenderFlags ----------------------------------------------------------------

@@ -40,7 +40,6 @@ public:
 private:
     bool wanted_;
     std::unique_ptr<ProgressBar> bar_;
-    std::uint64_t reported_ = 0;
     unsigned frame_ = 0;
     bool labelled_ = false;
 };

@@ -16,6 +16,7 @@
 #include "image/outline.h"
 #include "render/frame_setup.h"
 #include "render/resource_limits.h"
+#include "render/work_profile.h"
 #include "scene/framing.h"
 #include "scene/scene_writer.h"
 #include "scene/warnings.h"
@@ -126,15 +127,23 @@ std::vector<CameraDesc> cameras(const SceneSettings &settings, const LargeVector
     return out;
 }
 
+double share_done(const api::Progress &progress, const WorkProfile *profile) {
+    if (profile != nullptr) return profile->share_done(progress.done, progress.total);
+    return progress.total == 0 ? 1.0 : double(progress.done) / double(progress.total);
+}
+
 // Hooks a renderer up to the session's progress and cancel token while it renders.
+// The work done is weighed by `profile` where there is one, else counted in pixels.
 class Attachment {
 public:
-    Attachment(Renderer &renderer, const api::RenderOptions &options, api::Progress &progress)
+    Attachment(Renderer &renderer, const api::RenderOptions &options, api::Progress &progress,
+               const WorkProfile *profile = nullptr)
         : renderer_(renderer) {
         renderer.control.cancel = options.cancel;
         if (!options.progress) return;
-        renderer.control.progress = [&options, &progress](std::uint64_t pixels) {
+        renderer.control.progress = [&options, &progress, profile](std::uint64_t pixels) {
             progress.done = std::min(progress.total, progress.done + pixels);
+            progress.work = share_done(progress, profile);
             options.progress(progress);
         };
     }
@@ -409,6 +418,11 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     if (outline) outline->objects = objects;
     auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
     DeviceScene device = prepare_scene(settings, cylinders, data.scene.indices, consumed, options_.threads, false, reach);
+    // Rows weighed for the time left; a scene split's rank holds a share of the
+    // cylinders, and bands handed in are not rendered here, so they count pixels.
+    std::optional<WorkProfile> profile;
+    if (options_.progress && options_.exchange == nullptr && !request.band_source)
+        profile = WorkProfile::sampled(device, thread_count(options_.threads));
     if (made.valid()) renderer = made.get();
     if (!choice.warning.empty()) warn(api::Warning::backend, std::exchange(choice.warning, ""));
     if (renderer->walks_wide_layout()) add_wide_layout(device);
@@ -433,7 +447,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     try {
         renderer->set_scene(device);
         if (renderer->holds_own_copy()) release_arrays(device);  // the device's copy is the one rendered
-        const Attachment attached(*renderer, options_, progress);
+        const Attachment attached(*renderer, options_, progress, profile ? &*profile : nullptr);
         if (options_.progress) options_.progress(progress);  // the work begins
         unsigned shown = 0;  // the view the device holds
         while (const std::optional<unsigned> next = order.next()) {

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +21,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -946,6 +948,105 @@ TEST_F(Cli, MarginOutOfRangeIsRefused) {
               std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(path("m.png")));
     EXPECT_EQ(run("render " + csv + " -o " + path("m.png") + " --margin 0 --width 8 --height 8").code, 0);
+}
+
+// `-` reads standard input: a scene file, or the --format given, to the same bytes as
+// the file, for render, check and convert. Nothing piped in (the tests' /dev/null), a
+// closed standard input and a --format that cannot be are each said so.
+TEST_F(Cli, StandardInputIsRead) {
+    const std::string json = (kSource / "scenes" / "demo.json").string(), csv = (kSource / "scenes" / "pipes.csv").string();
+    const std::string size = " --width 32 --height 24 --spp 1";
+    auto piped = [&](const std::string &args, const std::string &file) {
+        return run_shell("(" + kBinary + " " + args + " < " + file + ")");
+    };
+    ASSERT_EQ(run("render " + json + " -o " + path("file.png") + size).code, 0);
+    Outcome r = piped("render - -o " + path("in.png") + size, json);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(slurp(path("in.png")), slurp(path("file.png")));
+    ASSERT_EQ(run("render " + csv + " -o " + path("csv.png") + size).code, 0);
+    r = piped("render - --format csv -o " + path("csv_in.png") + size, csv);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(slurp(path("csv_in.png")), slurp(path("csv.png")));
+    EXPECT_EQ(piped("check -" + size, json).code, 0);
+    EXPECT_EQ(piped("convert - --format csv -o " + path("s.json"), csv).code, 0);
+
+    const std::pair<std::string, std::string> refusals[] = {
+        {kBinary + " render - -o " + path("x.png"),
+         "cylcast: -: standard input is empty: pipe the input in (cylcast render - -o out.png < scene.json)\n"},
+        {"(" + kBinary + " render - -o " + path("x.png") + " <&-)",
+         "cylcast: -: standard input is closed: give a file, or pipe one in (cylcast render - -o out.png < "
+         "scene.json)\n"},
+        {"(" + kBinary + " render - --format pdb -o " + path("x.png") + " < " + json + ")",
+         "cylcast: --format must be json, csv or swc, the formats standard input is read in (a molecule or an HDF5 "
+         "table is read from its file), got pdb\n"},
+        {kBinary + " render " + csv + " --format csv -o " + path("x.png"),
+         "cylcast: --format is for standard input (-): " + csv + " is read as its extension says\n"},
+    };
+    for (const auto &[command, message] : refusals) {
+        r = run_shell(command);
+        EXPECT_EQ(r.code, 2) << command;
+        EXPECT_EQ(r.err, message) << command;
+    }
+    EXPECT_FALSE(fs::exists(path("x.png")));
+}
+
+// `check` takes every option the README's synopsis lists for it, and refuses those it
+// says are render's alone.
+TEST_F(Cli, CheckTakesTheOptionsTheReadmeLists) {
+    const std::string readme = slurp(kSource / "README.md");
+    const std::size_t from = readme.find("cylcast check INPUT"), to = readme.find("cylcast convert", from);
+    ASSERT_NE(from, std::string::npos);
+    const std::string synopsis = readme.substr(from, to - from);
+    const std::size_t refused_from = synopsis.find("(it compares");
+    ASSERT_NE(refused_from, std::string::npos) << synopsis;
+    auto options_in = [](const std::string &text) {
+        std::vector<std::string> out;
+        for (std::size_t at = text.find("-"); at != std::string::npos; at = text.find("-", at + 1)) {
+            if (at > 0 && std::isalnum(static_cast<unsigned char>(text[at - 1]))) continue;  // a hyphen in a word
+            std::size_t end = at;
+            while (end < text.size() && (std::isalnum(static_cast<unsigned char>(text[end])) || text[end] == '-')) ++end;
+            if (end - at > 1) out.push_back(text.substr(at, end - at));
+            at = end;
+        }
+        return out;
+    };
+    fs::copy_file(kSource / "scenes" / "demo.json", path("demo.json"));
+    std::ofstream(path("defaults.json")) << "{\"ambient\": 0.3}";
+    const std::map<std::string, std::string> values{
+        {"--tolerance", "exact"}, {"--width", "8"}, {"--height", "6"}, {"--spp", "1"}, {"--view", "10,5"},
+        {"--margin", "0.1"}, {"--scene-defaults", path("defaults.json")}, {"--threads", "2"}, {"--device", "0"},
+        {"--band-rows", "3"}, {"--timeout", "60"}, {"--style", "sticks"}, {"--bond-radius", "0.2"}, {"--model", "1"},
+        {"-o", path("x.png")}, {"--aov", "depth"}, {"--backend", "cpu"}, {"--frames", "2"}, {"--frame-range", "0:1"},
+        {"--orbit", "90"}, {"--outline", "1"}};
+    auto value = [&](const std::string &option) {
+        const auto at = values.find(option);
+        return at == values.end() ? std::string() : " " + at->second;
+    };
+    const std::string molecule = (kSource / "scenes" / "ethanol.pdb").string();
+    const std::vector<std::string> accepted = options_in(synopsis.substr(0, refused_from));
+    EXPECT_GE(accepted.size(), 16u) << synopsis;
+    for (const std::string &option : accepted) {
+        if (option == "--format") {
+            const Outcome r = run_shell("(" + kBinary + " check - --format json --width 8 --height 6 < " +
+                                        path("demo.json") + ")");
+            EXPECT_EQ(r.code, 0) << option << ": " << r.err;
+            continue;
+        }
+        const std::string input = option == "--scene-defaults" || option == "--style" || option == "--bond-radius" ||
+                                          option == "--model" || option == "--no-hydrogens" || option == "--no-waters"
+                                      ? molecule
+                                      : path("demo.json");
+        std::string small;  // a small image, but for the option tried
+        for (const char *size : {"--width", "--height", "--spp"})
+            if (option != size) small += std::string(" ") + size + value(size);
+        const Outcome r = run("check " + input + " " + option + value(option) + small);
+        EXPECT_EQ(r.code, 0) << option << ": " << r.err;
+    }
+    for (const std::string &option : options_in(synopsis.substr(refused_from))) {
+        const Outcome r = run("check " + path("demo.json") + " " + option + value(option));
+        EXPECT_EQ(r.code, 2) << option;
+        EXPECT_NE(r.err.find("not expected"), std::string::npos) << option << ": " << r.err;
+    }
 }
 
 // A turntable: N distinct frames named by the pattern, frame 0 the image `render`

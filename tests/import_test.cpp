@@ -28,6 +28,7 @@
 #include "scene/hdf5_table.h"
 #include "scene/scene_file.h"
 #include "scene/scene_writer.h"
+#include "scene/warnings.h"
 #include "util/error.h"
 
 namespace cylcast {
@@ -280,6 +281,13 @@ TEST(Swc, ErrorsNameTheFileLineFieldAndValue) {
         {std::string(ok) + "2 3 0 0 0 1 1.0\n", "neuron.swc: line 2: parent must be an integer (-1 for a root), got 1.0"},
         {std::string(ok) + "2 3 0 0\x01 0 1 1\n", "neuron.swc: line 2: y must be a number, got \"0\\x01\""},
         {"1 1 0 0 0 1 -1\r\r\n", "neuron.swc: line 1: parent must be an integer (-1 for a root), got \"-1\\r\""},
+        // Commas between the fields (a decimal comma is above).
+        {"# from a spreadsheet\n1,1,0,0,0,1,-1\n",
+         "neuron.swc: line 2: fields are separated by spaces or tabs, not commas (index type x y z radius parent), "
+         "got \"1,1,0,0,0,1,-1\""},
+        {std::string(ok) + "2, 3, 0, 1, 0, 1, 1\n",
+         "neuron.swc: line 2: fields are separated by spaces or tabs, not commas (index type x y z radius parent), "
+         "got \"2, 3, 0, 1, 0, 1, 1\""},
     };
     for (const auto &[text, message] : cases) EXPECT_EQ(swc_error(text), message) << text;
 }
@@ -484,6 +492,10 @@ TEST(Csv, HeaderErrorsNameTheColumns) {
          "pipes.csv: header (line 1): unknown column \"my col\" (known: x0, y0, z0, x1, y1, z1, radius, radius0, "
          "radius1, r, g, b, caps; a column with an empty name is ignored)"},
         {"x0,y0,z0,x1,y1,z1,radius,X0\n", "pipes.csv: header (line 1): column x0 appears twice (fields 1 and 8)"},
+        // A spreadsheet's export where the decimal mark is a comma.
+        {"x0;y0;z0;x1;y1;z1;radius\n0;0;0;0;1;0;0,5\n",
+         "pipes.csv: header (line 1): columns are separated by commas, not semicolons (export the table with commas "
+         "between fields and points in numbers), got x0;y0;z0;x1;y1;z1;radius"},
         {"\nx0,y0,x1,y1,z1\n", "pipes.csv: header (line 2): required column missing: z0, radius"},
         {"x0,y0,z0,x1,y1,z1,radius,r,b\n",
          "pipes.csv: header (line 1): columns r, g and b come together or not at all: g missing"},
@@ -526,8 +538,8 @@ TEST(Csv, RowErrorsNameTheRowLineColumnAndValue) {
          "pipes.csv: row 1 (line 2), column caps: must be 0, 1, true, false, flat, round or none, got \"1 0\""},
         {"0,0,0,0,1,0,1,0,0,0,yes\n",
          "pipes.csv: row 1 (line 2), column caps: must be 0, 1, true, false, flat, round or none, got yes"},
-        {"0,0,0,0,1,0,1,0,1.5,0,1\n", "pipes.csv: row 1 (line 2), column g: must be between 0 and 1, got 1.5"},
-        {"0,0,0,0,1,0,1,0,0,-0.1,1\n", "pipes.csv: row 1 (line 2), column b: must be between 0 and 1, got -0.1"},
+        {"0,0,0,0,1,0,1,0,2e6,0,1\n", "pipes.csv: row 1 (line 2), column g: must be <= 1e6, got 2e6"},
+        {"0,0,0,0,1,0,1,0,0,-0.1,1\n", "pipes.csv: row 1 (line 2), column b: must be >= 0, got -0.1"},
         {"0,0,0,0,1,0,1,nan,0,0,1\n", "pipes.csv: row 1 (line 2), column r: must be a finite number, got nan"},
         {"0,0,inf,0,1,0,1,0,0,0,1\n", "pipes.csv: row 1 (line 2), column z0: must be a finite number, got inf"},
         {"0,0,0,0,1,0,1,0,0,0,1\n\"1,5\",0,0,0,1,0,1,0,0,0,1\n",
@@ -1126,4 +1138,25 @@ TEST(ImportWarnings, FilesThatDrawNothingSaySo) {
     EXPECT_EQ(warnings.size(), 3u);
 }
 
+}  // namespace cylcast
+
+namespace cylcast {
+namespace {
+
+// A colour of 0-255 in a table is read as a scene file reads it: accepted, and warned
+// of where every cylinder has a component above 1 (scene/warnings.h).
+TEST(Csv, ColoursOf255AreWarnedOfAsInJson) {
+    const Scene table = parse_csv("x0,y0,z0,x1,y1,z1,radius,r,g,b\n0,0,0,0,1,0,1,255,128,0\n0,0,0,1,0,0,1,0,0,255\n",
+                                  "pipes.csv");
+    EXPECT_EQ(table.cylinders[0].color, glm::vec3(255, 128, 0));
+    const Scene file = parse_scene(R"({"cylinders": [{"base": [0,0,0], "top": [0,1,0], "radius": 1, "color": [255,128,0]},
+                                                    {"base": [0,0,0], "top": [1,0,0], "radius": 1, "color": [0,0,255]}]})",
+                                   "pipes.csv");
+    EXPECT_EQ(likely_mistakes(table, table.cylinders, "pipes.csv"), likely_mistakes(file, file.cylinders, "pipes.csv"));
+    EXPECT_EQ(likely_mistakes(table, table.cylinders, "pipes.csv"),
+              std::vector<std::string>{"pipes.csv: every cylinder's color has a component above 1: colours are linear, "
+                                       "from 0 to 1 (0-255 values? divide them by 255)"});
+}
+
+}  // namespace
 }  // namespace cylcast

@@ -339,7 +339,19 @@ const BadField kBadFields[] = {
     {"UnknownLight", "/lights/1/intensity", "2",
      "scene.json: lights[1].intensity is not a known key (known: direction, color, space, position, falloff)"},
     {"UnknownCylinder", "/cylinders/0/colour", "[1,1,1]",
-     "scene.json: cylinders[0].colour is not a known key (known: base, top, radius, radii, color, caps, specular, object)"},
+     "scene.json: cylinders[0].colour is not a known key: did you mean color? (known: base, top, radius, radii, color, "
+     "caps, specular, object)"},
+    {"MistypedRadius", "/cylinders/0/raduis", "1",
+     "scene.json: cylinders[0].raduis is not a known key: did you mean radius? (known: base, top, radius, radii, color, "
+     "caps, specular, object)"},
+    {"MistypedCameraKey", "/camera/Traget", "[0,0,0]",
+     "scene.json: camera.Traget is not a known key: did you mean target? (known: eye, target, up, fov, projection, height)"},
+    {"MistypedShortKey", "/camera/fob", "30",
+     "scene.json: camera.fob is not a known key: did you mean fov? (known: eye, target, up, fov, projection, height)"},
+    {"OneEditOffAShortKey", "/camera/ip", "[0,1,0]",
+     "scene.json: camera.ip is not a known key: did you mean up? (known: eye, target, up, fov, projection, height)"},
+    {"TwoEditsOffAShortKey", "/camera/xyz", "[0,1,0]",  // "eye" is two edits off, one too many for 3 letters
+     "scene.json: camera.xyz is not a known key (known: eye, target, up, fov, projection, height)"},
     {"UnknownOddKey", "/cylinders/0/a b\nc", "1",
      "scene.json: cylinders[0].\"a b\\nc\" is not a known key (known: base, top, radius, radii, color, caps, specular, object)"},
 
@@ -390,7 +402,8 @@ const BadField kBadFields[] = {
     {"TopTooFar", "/cylinders/0/top/0", "-2e9",
      "scene.json: cylinders[0].top[0] must be between -1e9 and 1e9, got -2e9"},
     {"RadiusTooBig", "/cylinders/0/radius", "1.5e9",
-     "scene.json: cylinders[0].radius must be between -1e9 and 1e9, got 1.5e9"},
+     "scene.json: cylinders[0].radius must be <= 1e9, got 1.5e9"},
+    {"RadiusTooBigAndNegative", "/cylinders/0/radius", "-1.5e9", "scene.json: cylinders[0].radius must be > 0, got -1.5e9"},
 
     // Value rules.
     {"RadiusNegative", "/cylinders/1/radius", "-1", "scene.json: cylinders[1].radius must be > 0, got -1"},

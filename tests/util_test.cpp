@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "util/error.h"
+#include "util/text.h"
 #include "util/read_file.h"
 
 namespace {
@@ -100,6 +101,21 @@ TEST_F(ReadWholeFile, StreamIsReadUpToTheLimitAndNoFurther) {
 TEST_F(ReadWholeFile, UnreadableFilesSayWhy) {
     EXPECT_EQ(error(dir_ / "none", 10), (dir_ / "none").string() + ": cannot open: No such file or directory");
     EXPECT_EQ(error(dir_, 10), dir_.string() + ": cannot read: Is a directory");
+}
+
+}  // namespace
+
+namespace {
+
+// Edits as a typist makes them: a letter added, dropped, changed, or two swapped; case
+// does not count.
+TEST(EditDistance, CountsTypistsEdits) {
+    EXPECT_EQ(cylcast::edit_distance("raduis", "radius"), 1u);  // a swap
+    EXPECT_EQ(cylcast::edit_distance("colour", "color"), 1u);
+    EXPECT_EQ(cylcast::edit_distance("Target", "target"), 0u);
+    EXPECT_EQ(cylcast::edit_distance("", "abc"), 3u);
+    EXPECT_EQ(cylcast::edit_distance("xyz", "eye"), 2u);
+    EXPECT_EQ(cylcast::edit_distance("ca", "abc"), 3u);  // no letter is swapped twice
 }
 
 }  // namespace

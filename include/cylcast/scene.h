@@ -101,6 +101,9 @@ struct LoadOptions {
     std::optional<int> spp;
     bool transparent = false;      // --transparent: alpha is each pixel's coverage
     unsigned threads = 0;          // parse a large scene file on this many threads (0: one a core)
+    // The path "-" reads standard input, in this format: "json" (a scene file, the
+    // default), "csv" or "swc" (--format). Empty for a file, whose extension says.
+    std::string format;
     // Read only share `index` of `count` of the cylinders: those of scene-file index
     // [n * index / count, n * (index + 1) / count), each keeping its index. A scene
     // file is streamed and an HDF5 table read by hyperslab, so no process holds the

@@ -61,6 +61,7 @@ Scene Scene::load(const std::filesystem::path &path, const LoadOptions &options)
         in.scene_defaults = options.scene_defaults;
         in.parse = {.threads = options.threads, .report = &data->report};
         in.share = {options.share.index, options.share.count};
+        in.format = standard_input_format(path, options.format);
         data->scene = load_input(path, in);
         apply_overrides(data->scene, {options.width, options.height, options.spp});
         if (options.transparent) data->scene.transparent = true;

@@ -88,6 +88,8 @@ void RenderFlags::add_to(CLI::App &cmd) {
 }
 
 void RenderFlags::add_input_to(CLI::App &cmd) {
+    cmd.add_option("--format", input.format,
+                   "The format of standard input (INPUT -): json (a scene file, the default), csv or swc");
     cmd.add_option("--scene-defaults", input.scene_defaults,
                    "Scene file without cylinders whose keys replace the settings an imported file gets");
     cmd.add_option("--bond-radius", input.molecule.bond_radius, "Molecules: the radius of a bond, in angstroms")

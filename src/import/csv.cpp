@@ -151,7 +151,7 @@ Header read_header(const std::vector<std::string> &fields, std::size_t count, st
         throw InputError(where + "has more than " + std::to_string(kMaxColumns) + " columns, got " +
                          std::to_string(count));
     Header header;
-    std::string unknown;
+    std::string unknown, semicolons;
     std::size_t unknowns = 0;
     std::array<std::size_t, kRoles> &column_of = header.column_of;
     column_of.fill(SIZE_MAX);
@@ -164,9 +164,14 @@ Header read_header(const std::vector<std::string> &fields, std::size_t count, st
             if (key == kNames[k]) role = Role(k);
         if (role == kIgnored && !name.empty()) {
             unknown += (unknowns++ ? ", " : "") + fields::show(name);
+            if (semicolons.empty() && name.find(';') != std::string::npos) semicolons = name;
         }
         header.roles.push_back(role);
     }
+    // As spreadsheets write CSV where the decimal mark is a comma.
+    if (!semicolons.empty())
+        throw InputError(where + "columns are separated by commas, not semicolons (export the table with commas "
+                                 "between fields and points in numbers), got " + fields::show(semicolons));
     if (unknowns)
         throw InputError(where + (unknowns == 1 ? "unknown column " : "unknown columns ") + unknown +
                          " (known: x0, y0, z0, x1, y1, z1, radius, radius0, radius1, r, g, b, caps; a column with an "
@@ -269,7 +274,7 @@ Scene parse_csv(std::string_view text, const std::string &source, std::vector<st
                 else if (std::string_view(problem) == rules::non_negative(-1)) problem = rules::positive(-1);
                 break;
             case kRadius0: case kRadius1: problem = fields::radius(field, v[role]); break;
-            case kR: case kG: case kB: problem = fields::unit(field, v[role]); break;
+            case kR: case kG: case kB: problem = fields::color_component(field, v[role]); break;
             case kCaps:
                 if (!read_caps(field, cylinder.ends)) problem = "must be 0, 1, true, false, flat, round or none";
                 break;

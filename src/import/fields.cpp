@@ -118,8 +118,8 @@ const char *radius(std::string_view field, float &out) {
     return read(field, out, {rules::non_negative, rules::radius_range});
 }
 
-const char *unit(std::string_view field, float &out) {
-    return read(field, out, {rules::unit});
+const char *color_component(std::string_view field, float &out) {
+    return read(field, out, {rules::color_component});
 }
 
 const char *integer(std::string_view field, std::int64_t &out) {

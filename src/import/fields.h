@@ -25,8 +25,9 @@ const char *coordinate(std::string_view field, float &out);
 // A radius: >= 0 and <= 1e9, checked as a float. Zero (also a float zero, as 1e-50
 // is) is left to the caller.
 const char *radius(std::string_view field, float &out);
-// A colour component: in [0, 1].
-const char *unit(std::string_view field, float &out);
+// A colour component, as a scene file's: in [0, 1e6]; above 1 is warned of where every
+// cylinder has such a component (scene/warnings.h), as 0-255 values are likely meant.
+const char *color_component(std::string_view field, float &out);
 // A base-10 integer that fits 64 bits ("must be an integer").
 const char *integer(std::string_view field, std::int64_t &out);
 

@@ -64,8 +64,20 @@ Scene import_defaults() {
     return scene;
 }
 
+std::optional<InputFormat> standard_input_format(const std::filesystem::path &path, const std::string &name) {
+    if (name.empty()) return std::nullopt;
+    if (path != "-") {
+        throw InputError("--format is for standard input (-): " + path.string() + " is read as its extension says");
+    }
+    if (name == "json") return InputFormat::scene;
+    if (name == "csv") return InputFormat::csv;
+    if (name == "swc") return InputFormat::swc;
+    throw InputError("--format must be json, csv or swc, the formats standard input is read in (a molecule or an "
+                     "HDF5 table is read from its file), got " + name);
+}
+
 Scene load_input(const std::filesystem::path &path, const InputOptions &options) {
-    const InputFormat format = input_format(path);
+    const InputFormat format = options.format ? *options.format : input_format(path);
     check_share(path, options.share);
     if (format == InputFormat::scene) {
         if (!options.scene_defaults.empty()) {

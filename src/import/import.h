@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,13 @@ struct InputOptions {
     Share share;                 // only these cylinders, each with its index (scene.h)
     // Where set, given the lines an imported file's reader warns of, each naming the file.
     std::vector<std::string> *warnings = nullptr;
+    std::optional<InputFormat> format;  // in place of the one the name gives (standard input's)
 };
+
+// --format NAME, the format of standard input ("-"), which has no name to tell it by:
+// json (the default, as a name without an extension), csv or swc. An InputError for
+// another name, or for a name given with a path other than "-".
+std::optional<InputFormat> standard_input_format(const std::filesystem::path &path, const std::string &name);
 
 // Any input as a Scene: a scene file as it stands; an imported file's cylinders
 // with import_defaults(), whose keys the --scene-defaults file replaces. With a share

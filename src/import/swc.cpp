@@ -91,6 +91,11 @@ std::vector<Sample> read_samples(std::string_view text, const std::string &sourc
         pos = end + 1;
         if (line.ends_with('\r')) line.remove_suffix(1);
         if (const std::size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+        // Seven fields between six commas or more, as a CSV export of a neuron writes
+        // them; one comma is a decimal comma, which the field's own message shows.
+        if (std::count(line.begin(), line.end(), ',') >= 6)
+            fail(source, number, "fields are separated by spaces or tabs, not commas (index type x y z radius "
+                                 "parent), got " + fields::show(line));
         const int count = split(line, f);
         if (count == 0) continue;
         if (samples.size() == kMaxSwcSamples)

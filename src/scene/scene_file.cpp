@@ -123,6 +123,20 @@ private:
 using scene_keys::Keys;
 using scene_keys::index;
 
+// The known key a misspelt one most likely meant: the nearest by edit distance
+// (transpositions counted as one edit, case ignored), within one edit for a key of up
+// to 4 letters and two for a longer one; the first in the table on a tie.
+std::optional<std::string_view> nearest_key(std::string_view key, std::span<const std::string_view> known) {
+    const std::size_t most = key.size() <= 4 ? 1 : 2;
+    std::optional<std::string_view> best;
+    std::size_t best_distance = most + 1;
+    for (std::string_view candidate : known) {
+        const std::size_t d = edit_distance(key, candidate);
+        if (d < best_distance) best = candidate, best_distance = d;
+    }
+    return best;
+}
+
 std::string list(std::span<const std::string_view> keys) {
     std::string text;
     for (std::string_view key : keys) text += (text.empty() ? "" : ", ") + std::string(key);
@@ -226,9 +240,12 @@ public:
         return x;
     }
 
+    // A length (a radius, a height, a distance): > 0 first, so that a negative one is
+    // not told a bound of -1e9.
     float positive_coordinate() {
-        const float x = coordinate();
+        const float x = number();
         obey(rules::positive(x));
+        obey(rules::radius_range(x));
         return x;
     }
 
@@ -344,7 +361,9 @@ private:
         for (std::size_t k = 0; k < N; ++k)
             if (key == known[k]) return k;
         const Path path{path_, key, 0, false};
-        source_->reject(&path, "is not a known key (known: " + list(known) + ")");
+        const std::optional<std::string_view> meant = nearest_key(key, known);
+        source_->reject(&path, "is not a known key" + (meant ? ": did you mean " + std::string(*meant) + "?" : "") +
+                                   " (known: " + list(known) + ")");
     }
 
     const Source *source_;

@@ -83,10 +83,22 @@ std::size_t read_all(int fd, std::string &text, std::size_t spare, const std::fi
     }
 }
 
+// "-" is standard input, a copy of it, so that reading it leaves it open. A closed one
+// (as a job started with no standard input has) is said to be, not "bad file descriptor".
+int open_input(const std::filesystem::path &path) {
+    if (path != kStandardInput) return ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    const int fd = ::fcntl(STDIN_FILENO, F_DUPFD_CLOEXEC, 0);
+    if (fd < 0 && errno == EBADF) {
+        throw InputError("-: standard input is closed: give a file, or pipe one in (cylcast render - -o out.png "
+                         "< scene.json)");
+    }
+    return fd;
+}
+
 }  // namespace
 
 std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, std::size_t padding) {
-    Descriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+    Descriptor fd(open_input(path));
     if (fd.get() < 0) throw failure(path, "open");
     struct stat info {};
     // /proc reports its regular files as empty: their size, like a pipe's, is known
@@ -104,6 +116,9 @@ std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, 
                          " bytes, more than this process has the memory to hold");
     }
     text.resize(read_all(fd.get(), text, padding, path, limit));
+    if (text.empty() && path == kStandardInput) {
+        throw InputError("-: standard input is empty: pipe the input in (cylcast render - -o out.png < scene.json)");
+    }
     // Within the capacity that grow() left: no byte moves.
     text.append(padding, '\0');
     return text;

@@ -20,6 +20,8 @@ struct ReadLimit {
 // InputError naming the path: "<path>: cannot open: <reason>", "<path>: cannot read:
 // <reason>", "<path>: is N bytes, more than <limit>", or, for a file whose size is
 // not known, "<path>: holds more than <limit> ..." and "<path>: memory ran out ...".
+// "-" reads standard input to its end (a closed or empty one is an InputError).
 std::string read_whole_file(const std::filesystem::path &path, ReadLimit limit, std::size_t padding = 0);
+inline const std::filesystem::path kStandardInput = "-";
 
 }  // namespace cylcast

@@ -141,10 +141,11 @@ TEST(SceneKeys, TheLoaderAcceptsEveryKey) {
 TEST(SceneKeys, AnUnknownKeyIsToldTheTablesKeysInOrder) {
     for (const scene_keys::Object &object : kObjects) {
         const std::string members = kValid.at(object.heading).at(object.keys[0]);
-        const std::string text = scene_with(object.heading, "\"colour\": 1, " + members);
+        // Far from every key, so that no "did you mean" comes between (scene_test has those).
+        const std::string text = scene_with(object.heading, "\"wavelength\": 1, " + members);
         const std::string &path = kPlacements.at(object.heading).path;
         const std::string expected = "scene.json: " + (path.empty() ? "" : path + ".") +
-                                     "colour is not a known key (known: " + joined(object.keys) + ")";
+                                     "wavelength is not a known key (known: " + joined(object.keys) + ")";
         try {
             parse_scene(text, "scene.json");
             ADD_FAILURE() << "accepted: " << text;

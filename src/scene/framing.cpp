@@ -131,8 +131,7 @@ glm::dvec3 pinhole_eye(const Reach &reach) {
 }  // namespace
 
 CameraDesc fitted_camera(const LargeVector<CylinderDesc> &cylinders, const ImageDesc &image, Projection projection,
-                         const glm::dvec3 &back, double margin) {
-    if (cylinders.empty()) return framing_camera({}, image, projection, margin);
+                         const glm::dvec3 &back, double margin, const Greatest &greatest) {
     const Axes axes = axes_of(back);
     const double fill = 1 - 2 * margin;
     const double aspect = double(image.width) / double(image.height);
@@ -152,6 +151,13 @@ CameraDesc fitted_camera(const LargeVector<CylinderDesc> &cylinders, const Image
         reach.add(in_view(base), axis, c.radius, c.ends.base == End::round || length == 0);
         reach.add(in_view(glm::dvec3(c.top)), axis, c.radius_at_top(), c.ends.top == End::round || length == 0);
     }
+    if (greatest) {
+        double values[6] = {reach.right, reach.left, reach.top, reach.bottom, -reach.near, reach.far};
+        greatest(values);
+        reach.right = values[0], reach.left = values[1], reach.top = values[2], reach.bottom = values[3];
+        reach.near = -values[4], reach.far = values[5];
+    }
+    if (!(reach.far >= reach.near)) return framing_camera({}, image, projection, margin);  // no cylinder anywhere
     CameraDesc camera;
     camera.up = {0, 1, 0};
     camera.projection = projection;
@@ -212,7 +218,7 @@ CameraDesc view_camera(const SceneSettings &scene, const LargeVector<CylinderDes
     if (scene.has_camera) {
         return orbit(options.orthographic ? orthographic_view(scene.camera) : scene.camera, view.x, view.y);
     }
-    if (cylinders.empty() || scene.whole) {
+    if (!options.greatest && (cylinders.empty() || scene.whole)) {
         const BoundingSphere sphere = scene.whole ? scene.whole->bounds : bounding_sphere(cylinders);
         return orbit(framing_camera(sphere, scene.image, projection, options.margin), view.x, view.y);
     }
@@ -220,7 +226,7 @@ CameraDesc view_camera(const SceneSettings &scene, const LargeVector<CylinderDes
     // elevation that reaches the up axis as it does for a scene's own camera.
     const CameraDesc unit{.eye = {0, 0, 1}, .target = {0, 0, 0}, .up = {0, 1, 0}};
     const glm::dvec3 back = glm::dvec3(orbit(unit, view.x, view.y).eye);
-    return fitted_camera(cylinders, scene.image, projection, back, options.margin);
+    return fitted_camera(cylinders, scene.image, projection, back, options.margin, options.greatest);
 }
 
 CameraDesc base_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, bool orthographic) {

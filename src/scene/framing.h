@@ -6,7 +6,9 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <cmath>
+#include <functional>
 #include <optional>
+#include <span>
 
 #include "scene/scene.h"
 
@@ -39,14 +41,18 @@ void check_margin(double margin);
 CameraDesc framing_camera(const BoundingSphere &sphere, const ImageDesc &image, Projection projection,
                           double margin = kDefaultMargin);
 
+// Where the cylinders at hand are a share of the scene (a scene split): makes each
+// value the greatest over every share, so that each rank fits the whole scene.
+using Greatest = std::function<void(std::span<double>)>;
+
 // A camera looking along -`back` with y up that fits the cylinders' projected extent
 // within the margin: every end (a round end's ball, another's rim), and so the hull of
 // each cylinder's two ends, which holds it, lies within the image less the margin,
 // touching it on the limiting side. Perspective keeps kFramingFovDegrees and moves the eye; orthographic sets the
 // view's height. The target is on the view's axis at the depth of the extent's middle.
-// No cylinders: framing_camera's camera of the unit sphere.
+// No cylinders (in every share, with `greatest`): framing_camera's camera of the unit sphere.
 CameraDesc fitted_camera(const LargeVector<CylinderDesc> &cylinders, const ImageDesc &image, Projection projection,
-                         const glm::dvec3 &back, double margin = kDefaultMargin);
+                         const glm::dvec3 &back, double margin = kDefaultMargin, const Greatest &greatest = {});
 
 // The camera moved around its target: first raised by `elevation` degrees towards
 // its up vector, then turned by `azimuth` degrees about the up axis through the
@@ -63,6 +69,7 @@ struct ViewOptions {
     bool orthographic = false;            // --orthographic
     std::optional<glm::dvec2> view;       // --view azimuth,elevation in degrees
     double margin = kDefaultMargin;       // --margin
+    Greatest greatest;                    // a share's: see Greatest
 };
 
 // The camera the scene is rendered with: a scene's own camera made orthographic on

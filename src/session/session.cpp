@@ -24,6 +24,7 @@
 #include "session/conversions.h"
 #include "session/images.h"
 #include "session/objects.h"
+#include "split/share.h"
 #include "split/split_renderer.h"
 #include "util/error.h"
 #include "util/output_file.h"
@@ -115,8 +116,9 @@ std::uint64_t estimate_with(RenderShape shape, std::uint64_t cylinders, const Im
 
 // The camera of every frame: frame k turned by k * orbit / N about the up axis.
 std::vector<CameraDesc> cameras(const SceneSettings &settings, const LargeVector<CylinderDesc> &cylinders,
-                                const api::RenderRequest &request) {
-    const ViewOptions view = view_options(request.view);
+                                const api::RenderRequest &request, api::Exchange *exchange) {
+    ViewOptions view = view_options(request.view);
+    if (exchange != nullptr && settings.whole) view.greatest = [exchange](std::span<double> v) { all_max(*exchange, v); };
     const glm::dvec2 start = view.view.value_or(glm::dvec2(0));
     const unsigned count = std::max(1u, request.frames);
     std::vector<CameraDesc> out;
@@ -393,7 +395,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     if (files) check_aov_encoding(aov, png, request.preview, settings.transparent);
     if (aov != Aov::color) keep_centre_rays_only(settings);
     const LargeVector<CylinderDesc> &cylinders = data.scene.cylinders;
-    const std::vector<CameraDesc> views = cameras(settings, cylinders, request);
+    const std::vector<CameraDesc> views = cameras(settings, cylinders, request, options_.exchange);
     float reach = 0;  // the boxes hold every frame's rays
     for (const CameraDesc &camera : views) reach = std::max(reach, ray_origin_reach(camera, settings.image));
     settings.camera = views[0];

@@ -129,6 +129,13 @@ std::vector<Record> deal(const Scene &share, const std::vector<std::uint64_t> &k
 
 }  // namespace
 
+void all_max(api::Exchange &exchange, std::span<double> values) {
+    std::vector<std::uint64_t> keys(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) keys[i] = ~order_key(values[i]);
+    exchange.all_min(keys);
+    for (std::size_t i = 0; i < values.size(); ++i) values[i] = from_order_key(~keys[i]);
+}
+
 WholeScene whole_scene(const Scene &share, api::Exchange &exchange) {
     const BoundingBox box = bounding_box(share.cylinders);
     float reach = 0;

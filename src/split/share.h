@@ -3,6 +3,8 @@
 // and pads exactly as one process holding every cylinder would.
 #pragma once
 
+#include <span>
+
 #include "cylcast/distributed.h"
 #include "scene/scene.h"
 
@@ -15,6 +17,10 @@ namespace cylcast {
 // `consumed`, where given (the share's cylinders, which nothing reads after), is freed
 // as soon as they are sent.
 Scene split_by_space(const Scene &share, api::Exchange &exchange, LargeVector<CylinderDesc> *consumed = nullptr);
+
+// Each value the greatest over every rank's (none NaN): for the framing's fit
+// (scene/framing.h: Greatest).
+void all_max(api::Exchange &exchange, std::span<double> values);
 
 // The whole scene's bounds and ray reach, from every rank's share.
 WholeScene whole_scene(const Scene &share, api::Exchange &exchange);

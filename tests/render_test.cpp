@@ -171,8 +171,8 @@ double worst_time_left_error(const DeviceScene &scene, const WorkProfile &profil
     return worst;
 }
 
-// Shipped scenes and imports, tall enough that the profile interpolates between
-// sampled rows, and each row sampled at the fewest columns: from 10% done on, the time
+// Shipped scenes and imports, small enough that the truth is quick to count, tall
+// enough that the profile interpolates between its 128 rows of 32 pixels: from 10% done on, the time
 // left is within 30% of the truth. The estimate by rows (a flat profile) is far off
 // for some of them, or the test would tell nothing.
 TEST(WorkProfile, TimeLeftHoldsOnShippedScenesAndImports) {
@@ -184,11 +184,11 @@ TEST(WorkProfile, TimeLeftHoldsOnShippedScenesAndImports) {
     double worst_by_rows = 0;
     for (const fs::path &input : inputs) {
         Scene s = load_input(input, {});
-        s.image = {120, 300, 1};
+        s.image = {240, 400, 1};
         const DeviceScene device = prepare_scene(s, 2, false);
         const double error = worst_time_left_error(device, WorkProfile::sampled(device, 2));
         EXPECT_LE(error, 0.3) << input.filename();
-        const double by_rows = worst_time_left_error(device, WorkProfile(std::vector<double>(300, 1.0), 120));
+        const double by_rows = worst_time_left_error(device, WorkProfile(std::vector<double>(400, 1.0), 240));
         worst_by_rows = std::max(worst_by_rows, by_rows);
         std::printf("%-24s worst error of the time left from 10%%: %5.1f%% (by rows: %6.1f%%)\n",
                     input.filename().c_str(), 100 * error, 100 * by_rows);

@@ -7,18 +7,27 @@
 namespace cylcast {
 namespace {
 
-// The rows sampled, evenly spread and each at the middle of its stretch of rows.
-std::vector<unsigned> sampled_rows(unsigned height) {
-    const unsigned count = std::min(height, WorkProfile::kSampledRows);
+// The pixels sampled: 1/kSampledShare of the image, kMostSampled at most; a small
+// image, whose render is short whatever share it spends, up to 1/kSmallShare of it
+// and kFewestSampled, as fewer tell its rows apart poorly.
+std::uint64_t sampled_pixels(unsigned width, unsigned height) {
+    const std::uint64_t pixels = std::uint64_t(width) * height;
+    const std::uint64_t small = std::min<std::uint64_t>(pixels / WorkProfile::kSmallShare, WorkProfile::kFewestSampled);
+    return std::min<std::uint64_t>(std::max(pixels / WorkProfile::kSampledShare, small), WorkProfile::kMostSampled);
+}
+
+// The rows sampled, evenly spread and each at the middle of its stretch of rows: as
+// many as have kMinColumns each, kSampledRows at most.
+std::vector<unsigned> sampled_rows(unsigned height, std::uint64_t pixels) {
+    const unsigned count = unsigned(std::min<std::uint64_t>({height, WorkProfile::kSampledRows,
+                                                             pixels / WorkProfile::kMinColumns}));
     std::vector<unsigned> rows(count);
     for (unsigned i = 0; i < count; ++i) rows[i] = unsigned((std::uint64_t(2 * i + 1) * height) / (2 * count));
     return rows;
 }
 
-unsigned sampled_columns(unsigned width, unsigned height, unsigned rows) {
-    const std::uint64_t wanted = std::min<std::uint64_t>(std::uint64_t(width) * height / WorkProfile::kSampledShare,
-                                                         WorkProfile::kMostSampled);
-    return unsigned(std::clamp<std::uint64_t>(wanted / rows, WorkProfile::kMinColumns, width));
+unsigned sampled_columns(unsigned width, std::uint64_t pixels, unsigned rows) {
+    return unsigned(std::clamp<std::uint64_t>(pixels / rows, 1, width));
 }
 
 // A row's work, in proportion: the mean of its sampled pixels.
@@ -69,9 +78,11 @@ WorkProfile::WorkProfile(const std::vector<double> &row_work, unsigned width)
 
 WorkProfile WorkProfile::sampled(const DeviceScene &scene, unsigned threads) {
     const unsigned width = scene.width(), height = scene.height();
-    if (width == 0 || height == 0) return WorkProfile({}, width);
-    const std::vector<unsigned> rows = sampled_rows(height);
-    const unsigned columns = sampled_columns(width, height, unsigned(rows.size()));
+    const std::uint64_t pixels = sampled_pixels(width, height);
+    // An image too small for a row of kMinColumns: its pixels are counted.
+    if (pixels < kMinColumns) return WorkProfile({}, width);
+    const std::vector<unsigned> rows = sampled_rows(height, pixels);
+    const unsigned columns = sampled_columns(width, pixels, unsigned(rows.size()));
     std::vector<double> work(rows.size());
     std::atomic<std::size_t> next{0};
     auto worker = [&] {

@@ -25,8 +25,10 @@ class WorkProfile {
 public:
     // From the rows' costs: row r of `width` pixels costs `row_work[r]`.
     WorkProfile(const std::vector<double> &row_work, unsigned width);
-    // Sampled from `scene`'s frame on `threads` threads: at most kSampledRows rows and
-    // about 1/kSampledShare of the pixels, kMinColumns a row at least.
+    // Sampled from `scene`'s frame on `threads` threads: about 1/kSampledShare of the
+    // pixels, kMostSampled at most (a small image: up to kFewestSampled, 1/kSmallShare
+    // of it at most), in rows of kMinColumns or more, kSampledRows at most. An image
+    // too small for one such row is not sampled: its share done is its pixels'.
     static WorkProfile sampled(const DeviceScene &scene, unsigned threads);
 
     // The share of the work done once the first `pixels` of `total` are done (frames
@@ -35,6 +37,7 @@ public:
     double share_done(std::uint64_t pixels, std::uint64_t total) const;
 
     static constexpr unsigned kSampledRows = 128, kMinColumns = 8, kSampledShare = 256, kMostSampled = 16384;
+    static constexpr unsigned kSmallShare = 16, kFewestSampled = 4096;
     static constexpr unsigned kPassWork = 4;  // one step a leaf of the pass (kernel/bvh.h: LEAVES_PER_PASS)
 
 private:

@@ -274,7 +274,7 @@ void fuzz_fields(std::string_view text) {
     float x = 0;
     if (f::coordinate(text, x) == nullptr && !(std::abs(x) <= cylcast::kMaxCoordinate)) std::abort();
     if (f::radius(text, x) == nullptr && !(x >= 0 && x <= cylcast::kMaxCoordinate)) std::abort();
-    if (f::unit(text, x) == nullptr && !(x >= 0 && x <= 1)) std::abort();
+    if (f::color_component(text, x) == nullptr && !(x >= 0 && x <= cylcast::kMaxColor)) std::abort();
     std::int64_t n = 0;
     if (f::integer(text, n) == nullptr && text.find_first_of(".eE") != std::string_view::npos) std::abort();
     const std::string shown = f::show(text);

@@ -57,14 +57,13 @@ void print_stats(const std::string &prefix, double load_ms, const api::RenderRep
 }
 
 void BarHook::operator()(const api::Progress &p) {
-    if (!bar_) bar_ = std::make_unique<ProgressBar>(p.total, wanted_);
+    if (!bar_) bar_ = std::make_unique<ProgressBar>(wanted_);
     if (p.turntable && (!labelled_ || p.frame != frame_)) {
         frame_ = p.frame;
         labelled_ = true;
         bar_->set_label("frame " + std::to_string(p.frame + 1) + "/" + std::to_string(p.frames));
     }
-    bar_->add(p.done - reported_);
-    reported_ = p.done;
+    bar_->update(p);
 }
 
 // ---- RenderFlags ----------------------------------------------------------------
@@ -89,6 +88,8 @@ void RenderFlags::add_to(CLI::App &cmd) {
 }
 
 void RenderFlags::add_input_to(CLI::App &cmd) {
+    cmd.add_option("--format", input.format,
+                   "The format of standard input (INPUT -): json (a scene file, the default), csv or swc");
     cmd.add_option("--scene-defaults", input.scene_defaults,
                    "Scene file without cylinders whose keys replace the settings an imported file gets");
     cmd.add_option("--bond-radius", input.molecule.bond_radius, "Molecules: the radius of a bond, in angstroms")
@@ -134,12 +135,16 @@ void RenderFlags::add_input_to(CLI::App &cmd) {
         ->delimiter(',')
         ->expected(2);
     cmd.add_flag("--orthographic", orthographic, "Parallel projection (a framed scene, or the camera's view)");
+    cmd.add_option("--margin", margin,
+                   "A framed scene's margin: the share of the image left empty on each side of the subject, "
+                   "0 to below 0.5 (a scene's own camera ignores it)")
+        ->default_val(api::View{}.margin);
     cmd.add_flag("--transparent", input.transparent,
                  "A transparent background: an RGBA PNG whose alpha is each pixel's coverage");
 }
 
 api::View RenderFlags::view_of() const {
-    api::View v{.orthographic = orthographic};
+    api::View v{.orthographic = orthographic, .margin = margin};
     if (!view.empty()) v.orbit = std::array<double, 2>{view[0], view[1]};
     return v;
 }

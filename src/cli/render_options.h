@@ -40,7 +40,6 @@ public:
 private:
     bool wanted_;
     std::unique_ptr<ProgressBar> bar_;
-    std::uint64_t reported_ = 0;
     unsigned frame_ = 0;
     bool labelled_ = false;
 };
@@ -51,6 +50,7 @@ struct RenderFlags {
     api::LoadOptions input;
     std::vector<double> view;  // --view azimuth,elevation
     bool orthographic = false;
+    double margin = 0.05;      // --margin, as api::View's
     unsigned threads = 0;
     std::optional<unsigned> device;
     bool validate = false;

@@ -16,6 +16,7 @@
 #include "image/outline.h"
 #include "render/frame_setup.h"
 #include "render/resource_limits.h"
+#include "render/work_profile.h"
 #include "scene/framing.h"
 #include "scene/scene_writer.h"
 #include "scene/warnings.h"
@@ -23,6 +24,7 @@
 #include "session/conversions.h"
 #include "session/images.h"
 #include "session/objects.h"
+#include "split/share.h"
 #include "split/split_renderer.h"
 #include "util/error.h"
 #include "util/output_file.h"
@@ -47,7 +49,8 @@ unsigned thread_count(unsigned threads) {
 
 // --view, checked like a scene's numbers.
 ViewOptions view_options(const api::View &view) {
-    ViewOptions options{.orthographic = view.orthographic};
+    ViewOptions options{.orthographic = view.orthographic, .margin = view.margin};
+    check_margin(view.margin);
     if (!view.orbit) return options;
     for (double degrees : *view.orbit) {
         if (!(std::abs(degrees) <= 1e6)) {
@@ -113,26 +116,36 @@ std::uint64_t estimate_with(RenderShape shape, std::uint64_t cylinders, const Im
 
 // The camera of every frame: frame k turned by k * orbit / N about the up axis.
 std::vector<CameraDesc> cameras(const SceneSettings &settings, const LargeVector<CylinderDesc> &cylinders,
-                                const api::RenderRequest &request) {
-    const ViewOptions view = view_options(request.view);
+                                const api::RenderRequest &request, api::Exchange *exchange) {
+    ViewOptions view = view_options(request.view);
+    if (exchange != nullptr && settings.whole) view.greatest = [exchange](std::span<double> v) { all_max(*exchange, v); };
     const glm::dvec2 start = view.view.value_or(glm::dvec2(0));
-    const CameraDesc base = base_camera(settings, cylinders, view.orthographic);
     const unsigned count = std::max(1u, request.frames);
     std::vector<CameraDesc> out;
-    for (unsigned k = 0; k < count; ++k)
-        out.push_back(orbit(base, start.x + double(k) * request.orbit_degrees / double(count), start.y));
+    for (unsigned k = 0; k < count; ++k) {
+        const glm::dvec2 turned(start.x + double(k) * request.orbit_degrees / double(count), start.y);
+        out.push_back(view_camera(settings, cylinders, view, turned));
+    }
     return out;
 }
 
+double share_done(const api::Progress &progress, const WorkProfile *profile) {
+    if (profile != nullptr) return profile->share_done(progress.done, progress.total);
+    return progress.total == 0 ? 1.0 : double(progress.done) / double(progress.total);
+}
+
 // Hooks a renderer up to the session's progress and cancel token while it renders.
+// The work done is weighed by `profile` where there is one, else counted in pixels.
 class Attachment {
 public:
-    Attachment(Renderer &renderer, const api::RenderOptions &options, api::Progress &progress)
+    Attachment(Renderer &renderer, const api::RenderOptions &options, api::Progress &progress,
+               const WorkProfile *profile = nullptr)
         : renderer_(renderer) {
         renderer.control.cancel = options.cancel;
         if (!options.progress) return;
-        renderer.control.progress = [&options, &progress](std::uint64_t pixels) {
+        renderer.control.progress = [&options, &progress, profile](std::uint64_t pixels) {
             progress.done = std::min(progress.total, progress.done + pixels);
+            progress.work = share_done(progress, profile);
             options.progress(progress);
         };
     }
@@ -382,7 +395,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     if (files) check_aov_encoding(aov, png, request.preview, settings.transparent);
     if (aov != Aov::color) keep_centre_rays_only(settings);
     const LargeVector<CylinderDesc> &cylinders = data.scene.cylinders;
-    const std::vector<CameraDesc> views = cameras(settings, cylinders, request);
+    const std::vector<CameraDesc> views = cameras(settings, cylinders, request, options_.exchange);
     float reach = 0;  // the boxes hold every frame's rays
     for (const CameraDesc &camera : views) reach = std::max(reach, ray_origin_reach(camera, settings.image));
     settings.camera = views[0];
@@ -407,6 +420,11 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     if (outline) outline->objects = objects;
     auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
     DeviceScene device = prepare_scene(settings, cylinders, data.scene.indices, consumed, options_.threads, false, reach);
+    // Rows weighed for the time left; a scene split's rank holds a share of the
+    // cylinders, and bands handed in are not rendered here, so they count pixels.
+    std::optional<WorkProfile> profile;
+    if (options_.progress && options_.exchange == nullptr && !request.band_source)
+        profile = WorkProfile::sampled(device, thread_count(options_.threads));
     if (made.valid()) renderer = made.get();
     if (!choice.warning.empty()) warn(api::Warning::backend, std::exchange(choice.warning, ""));
     if (renderer->walks_wide_layout()) add_wide_layout(device);
@@ -431,7 +449,7 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
     try {
         renderer->set_scene(device);
         if (renderer->holds_own_copy()) release_arrays(device);  // the device's copy is the one rendered
-        const Attachment attached(*renderer, options_, progress);
+        const Attachment attached(*renderer, options_, progress, profile ? &*profile : nullptr);
         if (options_.progress) options_.progress(progress);  // the work begins
         unsigned shown = 0;  // the view the device holds
         while (const std::optional<unsigned> next = order.next()) {

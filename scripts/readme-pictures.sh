@@ -57,10 +57,10 @@ run build/cylcast render /usr/share/pymol/data/demo/1tii.pdb --view 76,-15 \
 run build/cylcast render build/pyramid.swc --view 0,0 \
   --width 960 --height 720 --spp 16 --backend cpu -o docs/neuron.png
 
-# The tractogram: from above and behind the left ear, thicker than the default radius
-# so that 1000 streamlines read at 960 pixels.
-run build/cylcast render scenes/bundles.tck --view 20,-55 --streamline-radius 0.35 \
-  --width 960 --height 720 --backend cpu -o docs/tractogram.png
+# The tractogram: from above and behind, an even sample of 400 streamlines, thicker
+# than the default radius so that each reads at 720 pixels.
+run build/cylcast render scenes/bundles.tck --view 20,-55 --streamline-radius 0.4 \
+  --max-streamlines 400 --width 720 --height 540 --backend cpu -o docs/tractogram.png
 
 # README pictures should stay small (under about 400 KB each).
 for f in docs/protein.png docs/neuron.png docs/tractogram.png; do

@@ -1286,8 +1286,8 @@ TEST_F(Cli, ReadmePicturesMatchTheirCommands) {
     ASSERT_EQ(run("render /usr/share/pymol/data/demo/1tii.pdb --view 76,-15 --width 960 --height 720 -o " +
                   path("protein.png")).code, 0);
     EXPECT_EQ(slurp(path("protein.png")), slurp(kSource / "docs" / "protein.png")) << "docs/protein.png is stale";
-    ASSERT_EQ(run("render " + (kSource / "scenes" / "bundles.tck").string() + " --view 20,-55 --streamline-radius 0.35 "
-                  "--width 960 --height 720 --backend cpu -o " + path("tractogram.png")).code, 0);
+    ASSERT_EQ(run("render " + (kSource / "scenes" / "bundles.tck").string() + " --view 20,-55 --streamline-radius 0.4 "
+                  "--max-streamlines 400 --width 720 --height 540 --backend cpu -o " + path("tractogram.png")).code, 0);
     EXPECT_EQ(slurp(path("tractogram.png")), slurp(kSource / "docs" / "tractogram.png")) << "docs/tractogram.png is stale";
 }
 

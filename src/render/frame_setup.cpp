@@ -132,19 +132,10 @@ void set_fog(kernel::FrameParams &f, const FogDesc &fog, const BoundingSphere &b
 // other arrays are made, so the copy does not raise the peak.
 template <class T>
 void permute(LargeVector<T> &items, const LargeVector<std::uint32_t> &order) {
-    // In place, cycle by cycle: a copy would be the largest array twice at the peak.
-    std::vector<bool> placed(items.size(), false);
-    for (std::size_t start = 0; start < items.size(); ++start) {
-        if (placed[start]) continue;
-        const T first = items[start];
-        std::size_t at = start;
-        for (std::size_t from = order[at]; from != start; at = from, from = order[at]) {
-            items[at] = items[from];
-            placed[at] = true;
-        }
-        items[at] = first;
-        placed[at] = true;
-    }
+    LargeVector<T> ordered;
+    ordered.reserve(items.size());
+    for (std::uint32_t from : order) ordered.push_back(items[from]);
+    items.swap(ordered);
 }
 
 float largest_coordinate(glm::vec3 v) {

@@ -372,7 +372,6 @@ void draw_bonds(Drawing &drawing, const Placed &placed, const std::vector<std::p
                 const MoleculeOptions &options, MoleculeStats &stats) {
     const bool licorice = options.style == MoleculeStyle::licorice;
     BondedSets sets(licorice ? placed.inside : 0);
-    std::vector<std::uint32_t> object_of(licorice ? placed.inside : 0, kOwnObject);
     for (const auto &[i, j] : bonds)
         if (licorice && j < placed.inside) sets.join(i, j);
     CylinderDesc half;
@@ -384,13 +383,7 @@ void draw_bonds(Drawing &drawing, const Placed &placed, const std::vector<std::p
         const glm::vec3 fa = position(a), fb = position(b);
         const glm::vec3 mid(float((a.x + b.x) / 2), float((a.y + b.y) / 2), float((a.z + b.z) / 2));
         if (fa == mid || fb == mid) continue;  // too short for a float to tell its ends apart
-        if (licorice) {
-            std::uint32_t &object = object_of[sets.root(i)];
-            if (object == kOwnObject) object = drawing.new_object();
-            half.object = object;
-        } else {
-            half.object = drawing.new_object();
-        }
+        half.object = sets.object(i, licorice, drawing.objects);
         half.base = fa, half.top = mid, half.color = element_color(int(placed.site[i]->element.elem));
         drawing.scene.cylinders.push_back(half);
         if (j < placed.inside) {

@@ -611,7 +611,7 @@ float stick_radius(const MoleculeOptions &options) {
     return thin > 0 ? thin : options.bond_radius;
 }
 
-BondedSets::BondedSets(std::size_t atoms) : parent_(atoms) {
+BondedSets::BondedSets(std::size_t atoms) : parent_(atoms), object_(atoms, kOwnObject) {
     for (std::size_t i = 0; i < atoms; ++i) parent_[i] = std::uint32_t(i);
 }
 
@@ -623,6 +623,13 @@ std::uint32_t BondedSets::root(std::uint32_t a) {
 void BondedSets::join(std::uint32_t a, std::uint32_t b) {
     a = root(a), b = root(b);
     if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+}
+
+std::uint32_t BondedSets::object(std::uint32_t a, bool licorice, std::uint32_t &objects) {
+    if (!licorice) return objects++;
+    std::uint32_t &object = object_[root(a)];
+    if (object == kOwnObject) object = objects++;
+    return object;
 }
 
 namespace {
@@ -655,7 +662,6 @@ void draw_bonds(Drawing &drawing, const std::vector<Kept> &kept, const std::vect
                 const MoleculeOptions &options, std::vector<bool> &bonded, MoleculeStats &stats) {
     const bool licorice = options.style == MoleculeStyle::licorice;
     BondedSets sets(licorice ? kept.size() : 0);
-    std::vector<std::uint32_t> object_of(licorice ? kept.size() : 0, kOwnObject);
     for (const auto &[i, j] : bonds) {
         bonded[i] = bonded[j] = true;
         if (licorice) sets.join(i, j);
@@ -669,13 +675,7 @@ void draw_bonds(Drawing &drawing, const std::vector<Kept> &kept, const std::vect
         const glm::vec3 fa = position(kept[i]), fb = position(kept[j]);
         const glm::vec3 mid(float((a.x + b.x) / 2), float((a.y + b.y) / 2), float((a.z + b.z) / 2));
         if (fa == mid || fb == mid) continue;  // too short for a float to tell its ends apart
-        if (licorice) {
-            std::uint32_t &object = object_of[sets.root(i)];
-            if (object == kOwnObject) object = drawing.new_object();
-            half.object = object;
-        } else {
-            half.object = drawing.new_object();
-        }
+        half.object = sets.object(i, licorice, drawing.objects);
         half.base = fa, half.top = mid, half.color = color(kept[i]);
         drawing.scene.cylinders.push_back(half);
         half.base = fb, half.top = mid, half.color = color(kept[j]);

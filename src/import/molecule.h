@@ -73,9 +73,13 @@ public:
     explicit BondedSets(std::size_t atoms);
     std::uint32_t root(std::uint32_t a);
     void join(std::uint32_t a, std::uint32_t b);
+    // The object of a half-bond at atom `a`: with `licorice`, its set's, numbered from
+    // `objects` when first asked for; else one of its own (`objects` counts on).
+    std::uint32_t object(std::uint32_t a, bool licorice, std::uint32_t &objects);
 
 private:
     std::vector<std::uint32_t> parent_;
+    std::vector<std::uint32_t> object_;  // of each set's root; kOwnObject until asked for
 };
 
 // The radius of a bond's stick in the options' style (set).

@@ -869,14 +869,20 @@ TEST(Hdf5, DamagedRootGroupsThatCrashLibhdf5AreRefusedFirst) {
     }
 }
 
-// And an enumeration (h5py's booleans, the caps) of another size than its base type,
-// on which libhdf5 overruns a buffer: refused before the dataset is opened, while every
-// table of the fuzzer's corpus, booleans included, still reads past that check.
-TEST(Hdf5, EnumerationsOfTheWrongSizeAreRefusedFirst) {
+// And datasets whose messages libhdf5 trusts: an enumeration (h5py's booleans, the
+// caps) of another size than its base type, and a compact layout too small for its
+// data, refused before the dataset is opened, while every table of the fuzzer's
+// corpus, booleans included, still reads past those checks.
+TEST(Hdf5, DatasetsThatLibhdf5MisreadsAreRefusedFirst) {
     const std::filesystem::path source = CYLCAST_SOURCE_DIR;
     const std::filesystem::path path = source / "tests/fuzz/hdf5_crashes/enum_size_overrun.h5";
     EXPECT_EQ(hdf5_error(path), path.string() + ": is a damaged HDF5 file: an enumeration's size is not its base "
                                                 "type's (libhdf5 would overrun a buffer on it)");
+    // A compact layout of fewer bytes than the dataset's shape and type need: libhdf5
+    // reads from a null buffer.
+    const std::filesystem::path compact = source / "tests/fuzz/hdf5_crashes/compact_too_small.h5";
+    EXPECT_EQ(hdf5_error(compact), compact.string() + ": is a damaged HDF5 file: a compact dataset holds fewer bytes "
+                                                      "than its shape and type need (libhdf5 would read past them)");
     int read = 0;
     for (const auto &entry : std::filesystem::directory_iterator(source / "tests/fuzz/hdf5_corpus")) {
         try {
@@ -887,6 +893,22 @@ TEST(Hdf5, EnumerationsOfTheWrongSizeAreRefusedFirst) {
         }
     }
     EXPECT_GE(read, 4);  // the good tables, booleans among them, are read
+}
+
+// A caps enumeration whose values its names do not map (hdf5_fuzz's): its flags are the
+// stored values, the same whatever rows a share reads.
+TEST(Hdf5, FlagsOfAnUnmappedEnumerationAreTheSameInEveryShare) {
+    const std::filesystem::path path =
+        std::filesystem::path(CYLCAST_SOURCE_DIR) / "tests/fuzz/hdf5_corpus/unmapped_enum_caps.h5";
+    const Scene whole = load_hdf5(path, {});
+    ASSERT_EQ(whole.cylinders.size(), 141u);
+    std::size_t next = 0;
+    for (unsigned index = 0; index < 3; ++index) {
+        const Scene share = load_hdf5(path, {index, 3});
+        for (std::size_t k = 0; k < share.cylinders.size(); ++k, ++next)
+            EXPECT_EQ(share.cylinders[k].ends, whole.cylinders[next].ends) << "row " << next;
+    }
+    EXPECT_EQ(next, whole.cylinders.size());
 }
 
 Scene random_scene(std::size_t n, unsigned seed) {

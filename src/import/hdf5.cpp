@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,12 +60,13 @@ bool holds(std::ifstream &in, std::uint64_t size, std::uint64_t base, std::uint6
 // with 8-byte addresses, as h5py and cylcast write them, the root group's symbol table,
 // which the superblock caches, is checked first: its B-tree ("TREE") and its local heap
 // ("HEAP", with its data) where the superblock says, within the file.
-// libhdf5 1.10.8 also overruns a buffer (in H5T_copy, under H5Dopen2) on an enumeration
-// datatype whose size is not its base type's: hdf5_fuzz found one in the caps dataset, an
-// h5py boolean. So each object the root group names is read as far as its datatype
-// messages (version 1 object headers, as h5py and cylcast write them), and a file is
-// refused where one is an enumeration of another size than its base or over another
-// class than integers. Whatever does not read as that layout is left to libhdf5.
+// libhdf5 1.10.8 also trusts a dataset's messages where hdf5_fuzz found it failing: it
+// overruns a buffer (in H5T_copy, under H5Dopen2) on an enumeration datatype whose size
+// is not its base type's (h5py's booleans, the caps), and reads from a null buffer (in
+// H5D__select_read, under H5Dread) where a compact layout holds fewer bytes than the
+// dataspace and datatype need. So each object the root group names is read as far as
+// those messages (version 1 object headers, as h5py and cylcast write them), and such a
+// file is refused. Whatever does not read as that layout is left to libhdf5.
 struct Reader {
     std::ifstream &in;
     std::uint64_t size, base;
@@ -80,53 +82,80 @@ std::uint32_t little_endian32(std::string_view bytes, std::size_t at) {
     return std::uint32_t(little_endian(std::string(bytes.substr(at, 4)) + std::string(4, '\0'), 0));
 }
 
-bool damaged_enum(std::string_view type) {
-    if (type.size() < 16 || (type[0] & 0x0f) != 8) return false;  // not an enumeration
-    const std::string_view parent = type.substr(8);
-    return (parent[0] & 0x0f) != 0 || little_endian32(parent, 4) != little_endian32(type, 4);
-}
+// What a dataset's header says of its data, over all of its blocks.
+struct DataFacts {
+    bool bad_enum = false;
+    std::uint64_t element = 0;             // the datatype's size
+    std::optional<double> elements;        // the dataspace's, as a product of its dimensions
+    std::optional<std::uint64_t> compact;  // a compact layout's bytes
+
+    void read(unsigned type, std::string_view m) {
+        if (type == 3 && m.size() >= 8) {
+            element = little_endian32(m, 4);
+            if ((m[0] & 0x0f) == 8 && m.size() >= 16)  // an enumeration over a base type
+                bad_enum = (m[8] & 0x0f) != 0 || little_endian32(m, 12) != element;
+        }
+        const unsigned version = m.empty() ? 0 : static_cast<unsigned char>(m[0]);
+        if (type == 1 && m.size() >= 2 && (version == 1 || version == 2)) {
+            const std::size_t rank = static_cast<unsigned char>(m[1]), first = version == 1 ? 8 : 4;
+            if (m.size() < first + 8 * rank) return;
+            double product = 1;
+            for (std::size_t d = 0; d < rank; ++d) product *= double(little_endian(std::string(m.substr(first + 8 * d, 8)), 0));
+            elements = product;
+        }
+        if (type == 8 && m.size() >= 4 && version == 3 && m[1] == 0)
+            compact = std::uint64_t(static_cast<unsigned char>(m[2])) | std::uint64_t(static_cast<unsigned char>(m[3])) << 8;
+    }
+    const char *damage() const {
+        if (bad_enum) return "an enumeration's size is not its base type's (libhdf5 would overrun a buffer on it)";
+        if (compact && elements && double(*compact) < *elements * double(element))
+            return "a compact dataset holds fewer bytes than its shape and type need (libhdf5 would read past them)";
+        return nullptr;
+    }
+};
 
 // Object header messages from `address`, `length` bytes of them; continuations followed.
-bool damaged_messages(Reader &r, std::uint64_t address, std::uint64_t length, int depth) {
+void read_messages(Reader &r, std::uint64_t address, std::uint64_t length, int depth, DataFacts &facts) {
     const std::string block = r.at(address, std::size_t(std::min<std::uint64_t>(length, 1 << 16)));
     for (std::size_t at = 0; depth < 8 && at + 8 <= block.size();) {
         const unsigned type = unsigned(static_cast<unsigned char>(block[at])) | unsigned(static_cast<unsigned char>(block[at + 1])) << 8;
         const std::size_t body = at + 8, bytes = little_endian32(block, at + 2) & 0xffffu;
-        if (body + bytes > block.size()) return false;
-        const std::string_view content(block.data() + body, bytes);
-        if (type == 3 && damaged_enum(content)) return true;
-        if (type == 0x10 && bytes >= 16 &&
-            damaged_messages(r, little_endian(block, body), little_endian(block, body + 8), depth + 1))
-            return true;
+        if (body + bytes > block.size()) return;
+        facts.read(type, std::string_view(block.data() + body, bytes));
+        if (type == 0x10 && bytes >= 16)
+            read_messages(r, little_endian(block, body), little_endian(block, body + 8), depth + 1, facts);
         at = body + bytes;
     }
-    return false;
 }
 
-bool damaged_object(Reader &r, std::uint64_t address) {
+const char *damaged_object(Reader &r, std::uint64_t address) {
     const std::string header = r.at(address, 16);
-    if (header.size() < 16 || header[0] != 1) return false;  // not a version 1 object header
-    return damaged_messages(r, address + 16, little_endian32(header, 8), 0);
+    if (header.size() < 16 || header[0] != 1) return nullptr;  // not a version 1 object header
+    DataFacts facts;
+    read_messages(r, address + 16, little_endian32(header, 8), 0, facts);
+    return facts.damage();
 }
 
 // The objects of a group's B-tree (version 1, of symbol table nodes), `level` deep.
-bool damaged_group(Reader &r, std::uint64_t tree, int level) {
+const char *damaged_group(Reader &r, std::uint64_t tree, int level) {
     const std::string node = r.at(tree, 24);
-    if (node.size() < 24 || node.compare(0, 4, "TREE") != 0 || node[4] != 0 || node[5] != level || level > 8) return false;
+    if (node.size() < 24 || node.compare(0, 4, "TREE") != 0 || node[4] != 0 || node[5] != level || level > 8) return nullptr;
     const unsigned entries = unsigned(static_cast<unsigned char>(node[6])) | unsigned(static_cast<unsigned char>(node[7])) << 8;
     const std::string keys = r.at(tree + 24, std::size_t(entries) * 16 + 8);
     for (unsigned e = 0; keys.size() == std::size_t(entries) * 16 + 8 && e < entries; ++e) {
         const std::uint64_t child = little_endian(keys, 8 + 16 * e);
-        if (level > 0 ? damaged_group(r, child, level - 1) : false) return true;
-        if (level > 0) continue;
+        if (level > 0) {
+            if (const char *damage = damaged_group(r, child, level - 1)) return damage;
+            continue;
+        }
         const std::string table = r.at(child, 8);
         if (table.size() < 8 || table.compare(0, 4, "SNOD") != 0) continue;
         const unsigned symbols = unsigned(static_cast<unsigned char>(table[6])) | unsigned(static_cast<unsigned char>(table[7])) << 8;
         const std::string entries_of = r.at(child + 8, std::size_t(symbols) * 40);
         for (unsigned k = 0; entries_of.size() == std::size_t(symbols) * 40 && k < symbols; ++k)
-            if (damaged_object(r, little_endian(entries_of, 40 * k + 8))) return true;
+            if (const char *damage = damaged_object(r, little_endian(entries_of, 40 * k + 8))) return damage;
     }
-    return false;
+    return nullptr;
 }
 
 void check_root_group(std::ifstream &in, const std::string &file, std::uint64_t size, std::uint64_t base) {
@@ -145,9 +174,9 @@ void check_root_group(std::ifstream &in, const std::string &file, std::uint64_t 
                    "on it)");
     Reader reader{in, size, base};
     const std::string root = reader.at(tree, 6);
-    if (root.size() == 6 && damaged_group(reader, tree, static_cast<unsigned char>(root[5])))
-        fail(file, "is a damaged HDF5 file: an enumeration's size is not its base type's (libhdf5 would overrun "
-                   "a buffer on it)");
+    if (root.size() < 6) return;
+    if (const char *damage = damaged_group(reader, tree, static_cast<unsigned char>(root[5])))
+        fail(file, std::string("is a damaged HDF5 file: ") + damage);
 }
 
 // What protects libhdf5 from files that are not HDF5 at all: it opens only a regular
@@ -229,14 +258,17 @@ public:
         read_into(start, count, H5T_NATIVE_DOUBLE, out.data());
     }
 
-    // Rows [start, start + count) of flags, true where the value is not zero.
+    // Rows [start, start + count) of flags, true where the value stored is not zero.
+    // Read in the file's own type, unconverted: libhdf5 converts an enumeration's values
+    // by their names, and leaves what it cannot map as whatever its conversion buffer
+    // held, which differs with the rows read (a share of a damaged file then read
+    // other flags than the whole, as hdf5_fuzz found).
     void read_flags(hsize_t start, hsize_t count, std::vector<bool> &out) const {
         const Datatype file_type(H5Dget_type(set_.get()));
-        const Datatype memory_type(H5Tget_native_type(file_type.get(), H5T_DIR_ASCEND));
-        if (!memory_type.valid()) fail("could not be read");
-        const std::size_t size = H5Tget_size(memory_type.get());
+        if (!file_type.valid()) fail("could not be read");
+        const std::size_t size = H5Tget_size(file_type.get());
         std::vector<unsigned char> bytes(count * size);
-        read_into(start, count, memory_type.get(), bytes.data());
+        read_into(start, count, file_type.get(), bytes.data());
         out.assign(count, false);
         for (std::size_t i = 0; i < count; ++i)
             out[i] = std::any_of(&bytes[i * size], &bytes[i * size] + size, [](unsigned char b) { return b != 0; });

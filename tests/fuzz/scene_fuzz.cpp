@@ -4,7 +4,8 @@
 // when a reader is appended) and the rest is the file's text: JSON, SWC, CSV, PDB,
 // mmCIF (licorice; 6 and 7 are PDB as ball-and-stick and mmCIF as sticks), one
 // field for the importers' shared field readers (import/fields.cpp) and element table
-// (import/elements.cpp), or the bytes of a tractogram (8 .tck, 9 .trk).
+// (import/elements.cpp), or the bytes of a tractogram (8 .tck, 9 .trk), also read as a
+// file in shares (fuzz_tractogram).
 //
 // JSON: bytes -> parse_scene -> prepare_scene. An InputError is the right answer to bad
 // bytes; any other exception escapes, and like a crash, a sanitizer report, a leak or a
@@ -264,6 +265,47 @@ cylcast::Scene parse_trk_tubes(std::string_view text, const std::string &source,
     return cylcast::streamline_scene(cylcast::parse_trk(text, source), streamline_options(text), source, warnings);
 }
 
+// A tractogram as fuzz_import reads it, then its bytes as a file (import/byte_source.h's
+// file reader), read in shares (streamline_share, two passes each): a share fails where
+// the whole does, and the shares make the whole's pieces, each with its index, to the bit.
+template <bool kTck>
+void fuzz_tractogram(std::string_view text) {
+    constexpr auto parse = kTck ? parse_tck_tubes : parse_trk_tubes;
+    const char *source = kTck ? "fuzz.tck" : "fuzz.trk";
+    fuzz_import<parse_warning<parse>>(text, source);
+    static const std::filesystem::path path = std::filesystem::temp_directory_path() /
+        ("cylcast_tractogram_fuzz_" + std::to_string(::getpid()) + (kTck ? ".tck" : ".trk"));
+    std::ofstream(path, std::ios::binary | std::ios::trunc).write(text.data(), std::streamsize(text.size()));
+    std::optional<cylcast::Scene> whole;
+    try {
+        whole = parse(text, source, nullptr);
+    } catch (const cylcast::InputError &) {
+    }
+    const unsigned count = 2 + unsigned(text.size() % 3);
+    std::size_t next = 0;
+    for (unsigned index = 0; index < count; ++index) {
+        std::optional<cylcast::Scene> share;
+        try {
+            share = cylcast::streamline_share(kTck ? cylcast::tck_scan(path) : cylcast::trk_scan(path),
+                                              streamline_options(text), {index, count}, path.string());
+        } catch (const cylcast::InputError &error) {
+            if (!std::string(error.what()).starts_with(path.string() + ": ")) std::abort();
+        }
+        if (whole.has_value() != share.has_value()) std::abort();
+        if (!whole) continue;
+        if (share->indices.size() != share->cylinders.size()) std::abort();
+        for (std::size_t k = 0; k < share->indices.size(); ++k)
+            if (share->indices[k] != next + k) std::abort();
+        if (next + share->cylinders.size() > whole->cylinders.size()) std::abort();
+        cylcast::Scene expected = *whole;
+        expected.cylinders.assign(whole->cylinders.begin() + std::ptrdiff_t(next),
+                                  whole->cylinders.begin() + std::ptrdiff_t(next + share->cylinders.size()));
+        if (!same(*share, expected)) std::abort();
+        next += share->cylinders.size();
+    }
+    if (whole && next != whole->cylinders.size()) std::abort();
+}
+
 struct Reader {
     void (*fuzz)(std::string_view text);
 };
@@ -312,8 +354,8 @@ constexpr Reader kReaders[] = {
     {fuzz_fields},                                                                         // 5
     {[](std::string_view text) { fuzz_import<parse_pdb_balls>(text, "fuzz.pdb"); }},     // 6: ball-and-stick
     {[](std::string_view text) { fuzz_import<parse_mmcif_sticks>(text, "fuzz.cif"); }},  // 7: sticks
-    {[](std::string_view text) { fuzz_import<parse_warning<parse_tck_tubes>>(text, "fuzz.tck"); }},  // 8
-    {[](std::string_view text) { fuzz_import<parse_warning<parse_trk_tubes>>(text, "fuzz.trk"); }},  // 9
+    {fuzz_tractogram<true>},                                                               // 8: .tck
+    {fuzz_tractogram<false>},                                                              // 9: .trk
 };
 
 }  // namespace

@@ -163,16 +163,15 @@ std::optional<cylcast::Scene> load_share(const std::filesystem::path &path, cylc
     }
 }
 
-// The shares of the text as a file: each with the whole's settings, and together the
-// whole's cylinders, each with its index. Without a whole, only that none crashes.
-void fuzz_shares(std::string_view text, const std::optional<cylcast::Scene> &whole) {
-    static const std::filesystem::path path =
-        std::filesystem::temp_directory_path() / ("cylcast_scene_fuzz_" + std::to_string(::getpid()) + ".json");
-    std::ofstream(path, std::ios::binary | std::ios::trunc).write(text.data(), std::streamsize(text.size()));
-    const unsigned count = 2 + unsigned(text.size() % 3);
+// Shares 0 to count - 1 of a whole, `read(index)` each: together the whole's cylinders,
+// each with its index, to the bit, and each with the whole's settings. Without a whole,
+// only that none crashes, or, `fail_together`, that each fails too.
+template <class Read>
+void shares_make_the_whole(const std::optional<cylcast::Scene> &whole, unsigned count, Read &&read, bool fail_together) {
     std::size_t next = 0;
     for (unsigned index = 0; index < count; ++index) {
-        std::optional<cylcast::Scene> share = load_share(path, {index, count}, 1 + text.size() % 97);
+        const std::optional<cylcast::Scene> share = read(index);
+        if (fail_together && whole.has_value() != share.has_value()) std::abort();
         if (!whole) continue;
         if (!share || share->indices.size() != share->cylinders.size()) std::abort();
         for (std::size_t k = 0; k < share->indices.size(); ++k)
@@ -185,6 +184,24 @@ void fuzz_shares(std::string_view text, const std::optional<cylcast::Scene> &who
         next += share->cylinders.size();
     }
     if (whole && next != whole->cylinders.size()) std::abort();
+}
+
+// The text as a file, for the readers of files in shares.
+std::filesystem::path as_file(std::string_view text, const char *extension) {
+    const std::filesystem::path path = std::filesystem::temp_directory_path() /
+        ("cylcast_scene_fuzz_" + std::to_string(::getpid()) + extension);
+    std::ofstream(path, std::ios::binary | std::ios::trunc).write(text.data(), std::streamsize(text.size()));
+    return path;
+}
+
+// The shares of the text as a file (load_scene_share), read in chunks of a size taken
+// from the text.
+void fuzz_shares(std::string_view text, const std::optional<cylcast::Scene> &whole) {
+    const std::filesystem::path path = as_file(text, ".json");
+    const unsigned count = 2 + unsigned(text.size() % 3);
+    shares_make_the_whole(whole, count, [&](unsigned index) {
+        return load_share(path, {index, count}, 1 + text.size() % 97);
+    }, false);
 }
 
 void fuzz_json(std::string_view text) {
@@ -273,37 +290,22 @@ void fuzz_tractogram(std::string_view text) {
     constexpr auto parse = kTck ? parse_tck_tubes : parse_trk_tubes;
     const char *source = kTck ? "fuzz.tck" : "fuzz.trk";
     fuzz_import<parse_warning<parse>>(text, source);
-    static const std::filesystem::path path = std::filesystem::temp_directory_path() /
-        ("cylcast_tractogram_fuzz_" + std::to_string(::getpid()) + (kTck ? ".tck" : ".trk"));
-    std::ofstream(path, std::ios::binary | std::ios::trunc).write(text.data(), std::streamsize(text.size()));
+    const std::filesystem::path path = as_file(text, kTck ? ".tck" : ".trk");
     std::optional<cylcast::Scene> whole;
     try {
         whole = parse(text, source, nullptr);
     } catch (const cylcast::InputError &) {
     }
     const unsigned count = 2 + unsigned(text.size() % 3);
-    std::size_t next = 0;
-    for (unsigned index = 0; index < count; ++index) {
-        std::optional<cylcast::Scene> share;
+    shares_make_the_whole(whole, count, [&](unsigned index) -> std::optional<cylcast::Scene> {
         try {
-            share = cylcast::streamline_share(kTck ? cylcast::tck_scan(path) : cylcast::trk_scan(path),
-                                              streamline_options(text), {index, count}, path.string());
+            return cylcast::streamline_share(kTck ? cylcast::tck_scan(path) : cylcast::trk_scan(path),
+                                             streamline_options(text), {index, count}, path.string());
         } catch (const cylcast::InputError &error) {
             if (!std::string(error.what()).starts_with(path.string() + ": ")) std::abort();
+            return std::nullopt;
         }
-        if (whole.has_value() != share.has_value()) std::abort();
-        if (!whole) continue;
-        if (share->indices.size() != share->cylinders.size()) std::abort();
-        for (std::size_t k = 0; k < share->indices.size(); ++k)
-            if (share->indices[k] != next + k) std::abort();
-        if (next + share->cylinders.size() > whole->cylinders.size()) std::abort();
-        cylcast::Scene expected = *whole;
-        expected.cylinders.assign(whole->cylinders.begin() + std::ptrdiff_t(next),
-                                  whole->cylinders.begin() + std::ptrdiff_t(next + share->cylinders.size()));
-        if (!same(*share, expected)) std::abort();
-        next += share->cylinders.size();
-    }
-    if (whole && next != whole->cylinders.size()) std::abort();
+    }, true);
 }
 
 struct Reader {

@@ -1094,12 +1094,14 @@ TEST_F(Cli, CheckTakesTheOptionsTheReadmeLists) {
     }
 }
 
-// A turntable: N distinct frames named by the pattern, frame 0 the image `render`
-// gives, each frame k the plain render of --view k * orbit / N.
+// A turntable: N distinct frames named by the pattern. Of a scene with its own camera,
+// frame 0 is the image `render` gives and frame k the plain render of --view k * orbit / N.
+// Of a framed scene, one fit holds for every frame: each frame is the one --frame-range
+// renders alone, and the subject, as it turns, never touches the image's border.
 TEST_F(Cli, TurntableFramesAreTheViewsAroundTheTarget) {
-    const std::string csv = (kSource / "scenes" / "pipes.csv").string();
+    const std::string demo = (kSource / "scenes" / "demo.json").string();
     const std::string size = " --width 48 --height 36 --spp 1";
-    Outcome r = run("render " + csv + " -o " + path("turn_%03d.png") + " --frames 4 --orbit 180 --view 10,15" + size);
+    Outcome r = run("render " + demo + " -o " + path("turn_%03d.png") + " --frames 4 --orbit 180 --view 10,15" + size);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("4 frames"), std::string::npos) << r.out;
     std::vector<std::string> frames;
@@ -1109,8 +1111,26 @@ TEST_F(Cli, TurntableFramesAreTheViewsAroundTheTarget) {
         for (int b = a + 1; b < 4; ++b) EXPECT_NE(frames[a], frames[b]) << a << " " << b;
     for (int k = 0; k < 4; ++k) {
         const std::string view = " --view " + std::to_string(10 + 45 * k) + ",15";
-        ASSERT_EQ(run("render " + csv + " -o " + path("single.png") + view + size).code, 0);
+        ASSERT_EQ(run("render " + demo + " -o " + path("single.png") + view + size).code, 0);
         EXPECT_EQ(slurp(path("single.png")), frames[k]) << "frame " << k;
+    }
+    const std::string csv = (kSource / "scenes" / "pipes.csv").string();
+    const std::string turn = " --frames 6 --view 0,25 --aov id" + size;
+    ASSERT_EQ(run("render " + csv + " -o " + path("framed_%d.png") + turn).code, 0);
+    for (int k = 0; k < 6; ++k) {
+        const std::string frame = path("framed_" + std::to_string(k) + ".png");
+        ASSERT_EQ(run("render " + csv + " -o " + path("alone_%d.png") + turn + " --frame-range " + std::to_string(k) + ":" +
+                      std::to_string(k)).code, 0);
+        EXPECT_EQ(slurp(path("alone_" + std::to_string(k) + ".png")), slurp(frame)) << "frame " << k;
+        const std::vector<std::uint32_t> ids = cylcast::decode_ids(cylcast::read_image(frame));
+        std::size_t hits = 0;
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+            const std::size_t x = i % 48, y = i / 48;
+            if (ids[i] == 0) continue;
+            ++hits;
+            EXPECT_TRUE(x > 0 && x < 47 && y > 0 && y < 35) << "frame " << k << " touches the border at " << x << "," << y;
+        }
+        EXPECT_GT(hits, 20u) << "frame " << k;  // the pipes are there
     }
     ASSERT_EQ(run("render " + csv + " -o " + path("one_%d.png") + " --frames 1" + size).code, 0);
     EXPECT_TRUE(fs::exists(path("one_0.png")));

@@ -107,7 +107,8 @@ TEST(Session, ReusesItsRendererAcrossScenes) {
     }
 }
 
-// A turntable hands over its frames in order, each the render of that frame's view.
+// A turntable hands over its frames in order, each the one a frame range renders alone
+// (a framed scene's frames share one fit: scene/framing.h, turntable_camera).
 TEST(Session, TurntableFramesAreTheirViews) {
     const api::Scene scene = four_scenes()[0];
     api::Session session(on(api::Backend::cpu));
@@ -122,7 +123,11 @@ TEST(Session, TurntableFramesAreTheirViews) {
     EXPECT_EQ(report.frames_written, 3u);
     ASSERT_EQ(order, (std::vector<unsigned>{0, 1, 2}));
     for (unsigned k = 0; k < 3; ++k) {
-        const api::Image alone = session.render(scene, api::Aov::color, {.orbit = std::array<double, 2>{30.0 * k, 0}});
+        api::Image alone;
+        session.render(scene,
+                       {.aov = api::Aov::color, .frames = 3, .orbit_degrees = 90,
+                        .frame_range = std::array<unsigned, 2>{k, k}},
+                       [&](unsigned, api::Image &&image) { alone = std::move(image); });
         EXPECT_TRUE(same_bits(frames[k], alone)) << k;
     }
     EXPECT_FALSE(same_bits(frames[0], frames[1]));

@@ -229,6 +229,85 @@ CameraDesc view_camera(const SceneSettings &scene, const LargeVector<CylinderDes
     return fitted_camera(cylinders, scene.image, projection, back, options.margin, options.greatest);
 }
 
+namespace {
+
+// The vertical axis at (x, z) `axis` and the heights [lo, hi] that a turntable sweeps,
+// over every share with `greatest`.
+struct Sweep {
+    glm::dvec2 axis{0};
+    double lo = 0, hi = 0;
+    std::vector<double> width = std::vector<double>(kTurntableBands, -INFINITY);  // of each band
+
+    int band(double y) const {
+        const double at = hi > lo ? (y - lo) / (hi - lo) * kTurntableBands : 0;
+        return std::clamp(int(at), 0, kTurntableBands - 1);
+    }
+    void add(const glm::vec3 &p, double r) {
+        const double across = std::hypot(double(p.x) - axis.x, double(p.z) - axis.y);
+        double &w = width[std::size_t(band(p.y))];
+        w = std::max(w, across + r);
+    }
+};
+
+Sweep sweep_of(const LargeVector<CylinderDesc> &cylinders, const Greatest &greatest) {
+    glm::dvec3 lo(INFINITY), hi(-INFINITY);
+    for (const CylinderDesc &c : cylinders) {
+        lo = glm::min(lo, glm::min(glm::dvec3(c.base), glm::dvec3(c.top)));
+        hi = glm::max(hi, glm::max(glm::dvec3(c.base), glm::dvec3(c.top)));
+    }
+    double box[6] = {-lo.x, hi.x, -lo.y, hi.y, -lo.z, hi.z};
+    if (greatest) greatest(box);
+    Sweep sweep;
+    sweep.axis = {(box[1] - box[0]) / 2, (box[5] - box[4]) / 2};
+    sweep.lo = -box[2], sweep.hi = box[3];
+    // A rim or a ball of an end: within its radius of the end, so a ball that wide holds it.
+    for (const CylinderDesc &c : cylinders) {
+        sweep.add(c.base, c.radius);
+        sweep.add(c.top, c.radius_at_top());
+    }
+    if (greatest) greatest(sweep.width);
+    return sweep;
+}
+
+// The band's balls as one capsule on the axis: from the band's lowest height to its
+// highest, as wide as its widest, holding each ball whose centre lies in the band.
+LargeVector<CylinderDesc> swept_capsules(const Sweep &sweep) {
+    LargeVector<CylinderDesc> capsules;
+    const double step = (sweep.hi - sweep.lo) / kTurntableBands;
+    for (int b = 0; b < kTurntableBands; ++b) {
+        if (!(sweep.width[std::size_t(b)] > 0)) continue;
+        CylinderDesc c;
+        c.base = glm::vec3(glm::dvec3(sweep.axis.x, sweep.lo + b * step, sweep.axis.y));
+        c.top = glm::vec3(glm::dvec3(sweep.axis.x, b + 1 == kTurntableBands ? sweep.hi : sweep.lo + (b + 1) * step,
+                                     sweep.axis.y));
+        c.radius = float(sweep.width[std::size_t(b)]) * (1 + 0x1p-20f);  // no rounding inwards
+        c.ends = {End::round, End::round};
+        capsules.push_back(c);
+    }
+    return capsules;
+}
+
+}  // namespace
+
+CameraDesc turntable_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders,
+                            const ViewOptions &options, glm::dvec2 view) {
+    if (scene.has_camera || (!options.greatest && (cylinders.empty() || scene.whole)))
+        return view_camera(scene, cylinders, options, view);
+    const Sweep sweep = sweep_of(cylinders, options.greatest);
+    const LargeVector<CylinderDesc> capsules = swept_capsules(sweep);
+    if (capsules.empty()) return view_camera(scene, cylinders, options, view);
+    const Projection projection = options.orthographic ? Projection::orthographic : Projection::perspective;
+    const CameraDesc unit{.eye = {0, 0, 1}, .target = {0, 0, 0}, .up = {0, 1, 0}};
+    const glm::dvec3 back = glm::dvec3(orbit(unit, view.x, view.y).eye);
+    CameraDesc camera = fitted_camera(capsules, scene.image, projection, back, options.margin);
+    // The same view, aimed at the point of its ray on the axis, which the frames turn about.
+    const glm::dvec3 eye(camera.eye), ray = glm::normalize(glm::dvec3(camera.target) - eye);
+    const glm::dvec2 across(ray.x, ray.z), to_axis(sweep.axis.x - eye.x, sweep.axis.y - eye.z);
+    const double t = glm::dot(to_axis, across) / glm::dot(across, across);  // the eye is off the up axis
+    camera.target = glm::vec3(eye + t * ray);
+    return camera;
+}
+
 CameraDesc base_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, bool orthographic) {
     return view_camera(scene, cylinders, {.orthographic = orthographic}, {0, 0});
 }

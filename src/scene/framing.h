@@ -78,11 +78,20 @@ struct ViewOptions {
 // Sets has_camera.
 void frame_scene(SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, const ViewOptions &options);
 inline void frame_scene(Scene &scene, const ViewOptions &options) { frame_scene(scene, scene.cylinders, options); }
-// The camera of frame_scene for the orbit `view` (azimuth, elevation): what each frame
-// of a turntable is, so that frame k is the render of its --view. A framed scene is
-// fitted anew in every view.
+// The camera of frame_scene for the orbit `view` (azimuth, elevation): a scene's own
+// camera orbited, or a framed scene fitted anew from that view.
 CameraDesc view_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders,
                        const ViewOptions &options, glm::dvec2 view);
+// The first frame of a turntable of a framed scene, which every frame k orbits by
+// k * orbit / N about the up axis: fitted, from the view's direction, not to the
+// cylinders but to what they sweep as they turn about the vertical axis through their
+// box's centre (each end a ball on that axis as wide as its distance from it, in
+// kTurntableBands bands of height), and aimed at that axis, so that the subject keeps
+// its size and place in every frame and never leaves the image. A scene's own camera,
+// or no cylinders: view_camera.
+inline constexpr int kTurntableBands = 256;
+CameraDesc turntable_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders,
+                            const ViewOptions &options, glm::dvec2 view);
 // The camera of frame_scene with no view.
 CameraDesc base_camera(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders, bool orthographic);
 inline CameraDesc base_camera(const Scene &scene, bool orthographic) {

@@ -122,10 +122,15 @@ std::vector<CameraDesc> cameras(const SceneSettings &settings, const LargeVector
     const glm::dvec2 start = view.view.value_or(glm::dvec2(0));
     const unsigned count = std::max(1u, request.frames);
     std::vector<CameraDesc> out;
-    for (unsigned k = 0; k < count; ++k) {
-        const glm::dvec2 turned(start.x + double(k) * request.orbit_degrees / double(count), start.y);
-        out.push_back(view_camera(settings, cylinders, view, turned));
+    const auto turned = [&](unsigned k) { return double(k) * request.orbit_degrees / double(count); };
+    if (count == 1 || settings.has_camera) {  // a scene's own camera: frame k is the render of its --view
+        for (unsigned k = 0; k < count; ++k)
+            out.push_back(view_camera(settings, cylinders, view, {start.x + turned(k), start.y}));
+        return out;
     }
+    // A framed scene: one fit for the whole turntable, frame k the first turned.
+    const CameraDesc first = turntable_camera(settings, cylinders, view, start);
+    for (unsigned k = 0; k < count; ++k) out.push_back(orbit(first, turned(k), 0));
     return out;
 }
 

@@ -236,7 +236,9 @@ namespace {
 struct Sweep {
     glm::dvec2 axis{0};
     double lo = 0, hi = 0;
-    std::vector<double> width = std::vector<double>(kTurntableBands, -INFINITY);  // of each band
+    // Of band b: [b], the farthest any end reaches from the axis; [kTurntableBands + b],
+    // the largest radius of an end there, how far above and below the band it reaches.
+    std::vector<double> reach = std::vector<double>(2 * kTurntableBands, -INFINITY);
 
     int band(double y) const {
         const double at = hi > lo ? (y - lo) / (hi - lo) * kTurntableBands : 0;
@@ -244,8 +246,9 @@ struct Sweep {
     }
     void add(const glm::vec3 &p, double r) {
         const double across = std::hypot(double(p.x) - axis.x, double(p.z) - axis.y);
-        double &w = width[std::size_t(band(p.y))];
-        w = std::max(w, across + r);
+        const std::size_t b = std::size_t(band(p.y));
+        reach[b] = std::max(reach[b], across + r);
+        reach[kTurntableBands + b] = std::max(reach[kTurntableBands + b], r);
     }
 };
 
@@ -265,26 +268,28 @@ Sweep sweep_of(const LargeVector<CylinderDesc> &cylinders, const Greatest &great
         sweep.add(c.base, c.radius);
         sweep.add(c.top, c.radius_at_top());
     }
-    if (greatest) greatest(sweep.width);
+    if (greatest) greatest(sweep.reach);
     return sweep;
 }
 
-// The band's balls as one capsule on the axis: from the band's lowest height to its
-// highest, as wide as its widest, holding each ball whose centre lies in the band.
-LargeVector<CylinderDesc> swept_capsules(const Sweep &sweep) {
-    LargeVector<CylinderDesc> capsules;
+// Each band as one capped cylinder on the axis, as wide as the farthest end in it
+// reaches and reaching above and below it by its largest end's radius: it holds every
+// end in the band, a ball or a rim, however the cylinders turn about the axis.
+LargeVector<CylinderDesc> swept_bands(const Sweep &sweep) {
+    LargeVector<CylinderDesc> bands;
     const double step = (sweep.hi - sweep.lo) / kTurntableBands;
     for (int b = 0; b < kTurntableBands; ++b) {
-        if (!(sweep.width[std::size_t(b)] > 0)) continue;
+        const double width = sweep.reach[std::size_t(b)], over = sweep.reach[std::size_t(kTurntableBands + b)];
+        if (!(width > 0)) continue;
+        const double lo = sweep.lo + b * step - over, hi = (b + 1 == kTurntableBands ? sweep.hi : sweep.lo + (b + 1) * step) + over;
         CylinderDesc c;
-        c.base = glm::vec3(glm::dvec3(sweep.axis.x, sweep.lo + b * step, sweep.axis.y));
-        c.top = glm::vec3(glm::dvec3(sweep.axis.x, b + 1 == kTurntableBands ? sweep.hi : sweep.lo + (b + 1) * step,
-                                     sweep.axis.y));
-        c.radius = float(sweep.width[std::size_t(b)]) * (1 + 0x1p-20f);  // no rounding inwards
-        c.ends = {End::round, End::round};
-        capsules.push_back(c);
+        c.base = glm::vec3(glm::dvec3(sweep.axis.x, lo, sweep.axis.y));
+        c.top = glm::vec3(glm::dvec3(sweep.axis.x, hi, sweep.axis.y));
+        c.radius = float(width) * (1 + 0x1p-20f);  // no rounding inwards
+        c.ends = kCapped;
+        if (c.base != c.top) bands.push_back(c);
     }
-    return capsules;
+    return bands;
 }
 
 }  // namespace
@@ -294,12 +299,12 @@ CameraDesc turntable_camera(const SceneSettings &scene, const LargeVector<Cylind
     if (scene.has_camera || (!options.greatest && (cylinders.empty() || scene.whole)))
         return view_camera(scene, cylinders, options, view);
     const Sweep sweep = sweep_of(cylinders, options.greatest);
-    const LargeVector<CylinderDesc> capsules = swept_capsules(sweep);
-    if (capsules.empty()) return view_camera(scene, cylinders, options, view);
+    const LargeVector<CylinderDesc> bands = swept_bands(sweep);
+    if (bands.empty()) return view_camera(scene, cylinders, options, view);
     const Projection projection = options.orthographic ? Projection::orthographic : Projection::perspective;
     const CameraDesc unit{.eye = {0, 0, 1}, .target = {0, 0, 0}, .up = {0, 1, 0}};
     const glm::dvec3 back = glm::dvec3(orbit(unit, view.x, view.y).eye);
-    CameraDesc camera = fitted_camera(capsules, scene.image, projection, back, options.margin);
+    CameraDesc camera = fitted_camera(bands, scene.image, projection, back, options.margin);
     // The same view, aimed at the point of its ray on the axis, which the frames turn about.
     const glm::dvec3 eye(camera.eye), ray = glm::normalize(glm::dvec3(camera.target) - eye);
     const glm::dvec2 across(ray.x, ray.z), to_axis(sweep.axis.x - eye.x, sweep.axis.y - eye.z);

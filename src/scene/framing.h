@@ -85,8 +85,8 @@ CameraDesc view_camera(const SceneSettings &scene, const LargeVector<CylinderDes
 // The first frame of a turntable of a framed scene, which every frame k orbits by
 // k * orbit / N about the up axis: fitted, from the view's direction, not to the
 // cylinders but to what they sweep as they turn about the vertical axis through their
-// box's centre (each end a ball on that axis as wide as its distance from it, in
-// kTurntableBands bands of height), and aimed at that axis, so that the subject keeps
+// box's centre (in kTurntableBands bands of height, a capped cylinder on that axis as
+// wide as the farthest end in the band reaches), and aimed at that axis, so that the subject keeps
 // its size and place in every frame and never leaves the image. A scene's own camera,
 // or no cylinders: view_camera.
 inline constexpr int kTurntableBands = 256;

@@ -1,5 +1,7 @@
 #include "import/elements.h"
 
+#include "util/srgb.h"
+
 #include <array>
 #include <cmath>
 
@@ -32,8 +34,7 @@ constexpr Srgb8 unpack(std::uint32_t hex) {
 }
 
 float linear(std::uint8_t value) {
-    const double c = value / 255.0;
-    return float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    return srgb_to_linear(value / 255.0);
 }
 
 }  // namespace

@@ -8,21 +8,18 @@
 
 #include "scene/tubes.h"
 #include "util/error.h"
+#include "util/srgb.h"
 
 namespace cylcast {
 namespace {
 
-// IEC 61966-2-1's decoding: the viewers show |dx|, |dy|, |dz| as display values.
-float srgb_decode(double encoded) {
-    return float(encoded <= 0.04045 ? encoded / 12.92 : std::pow((encoded + 0.055) / 1.055, 2.4));
-}
-
+// The viewers show |dx|, |dy|, |dz| as display values: read as sRGB.
 glm::vec3 direction_color(glm::vec3 from, glm::vec3 to) {
     const glm::dvec3 d = glm::dvec3(to) - glm::dvec3(from);
     const double length = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-    if (length == 0) return glm::vec3(srgb_decode(0));  // never drawn: no piece starts at a repeated point
-    return {srgb_decode(std::abs(d.x) / length), srgb_decode(std::abs(d.y) / length),
-            srgb_decode(std::abs(d.z) / length)};
+    if (length == 0) return glm::vec3(srgb_to_linear(0));  // never drawn: no piece starts at a repeated point
+    return {srgb_to_linear(std::abs(d.x) / length), srgb_to_linear(std::abs(d.y) / length),
+            srgb_to_linear(std::abs(d.z) / length)};
 }
 
 // The points' bounds, as they come.
@@ -82,7 +79,7 @@ void append_streamline(const Streamlines &lines, std::uint64_t s, const Streamli
         if (options.color) return *options.color;
         std::size_t next = i + 1;
         while (next + 1 < kept.size() && point(next) == point(i)) ++next;
-        return next < kept.size() ? direction_color(point(i), point(next)) : glm::vec3(srgb_decode(0));
+        return next < kept.size() ? direction_color(point(i), point(next)) : glm::vec3(srgb_to_linear(0));
     };
     append_tube(kept.size(), point, [radius](std::size_t) { return radius; }, color, kTubeCaps, -1, object, out);
 }

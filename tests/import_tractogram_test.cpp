@@ -11,6 +11,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -57,13 +58,26 @@ std::string tck(const std::vector<Triplet> &triplets, const std::string &datatyp
 // Two streamlines, of three points and of one, as MRtrix writes them.
 const std::vector<Triplet> kTwoLines{{1, 2, 3}, {4, 5, 6}, {7, 8.5, -9}, kEndLine, {10, 11, 12}, kEndLine, kEndFile};
 
-std::string tck_error(const std::string &bytes) {
+// The message a reader refuses the bytes with.
+template <class Parse>
+std::string error_of(Parse &&parse) {
     try {
-        parse_tck(bytes, "t.tck");
+        parse();
     } catch (const InputError &e) {
         return e.what();
     }
     return "no error";
+}
+
+std::string tck_error(const std::string &bytes) {
+    return error_of([&] { parse_tck(bytes, "t.tck"); });
+}
+
+// The bytes as a file in the test's temporary folder; its path.
+std::string written(const std::string &name, const std::string &bytes) {
+    const std::string path = ::testing::TempDir() + "/" + name;
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    return path;
 }
 
 TEST(Tck, EveryDatatypeGivesTheSamePoints) {
@@ -132,21 +146,13 @@ TEST(Tck, PointsMustBeCoordinatesOrDelimiters) {
 
 TEST(Tck, ALoadedFileIsTheParsedBytes) {
     const std::string bytes = tck(kTwoLines, "Float64BE");
-    const std::string path = ::testing::TempDir() + "/two.tck";
-    FILE *f = std::fopen(path.c_str(), "wb");
-    ASSERT_NE(f, nullptr);
-    std::fwrite(bytes.data(), 1, bytes.size(), f);
-    std::fclose(f);
+    const std::string path = written("two.tck", bytes);
     const Streamlines loaded = load_tck(path), parsed = parse_tck(bytes, path);
     EXPECT_EQ(loaded.ends, parsed.ends);
     EXPECT_EQ(std::vector<glm::vec3>(loaded.points.begin(), loaded.points.end()),
               std::vector<glm::vec3>(parsed.points.begin(), parsed.points.end()));
-    try {
-        load_tck("/dev/null");
-        FAIL() << "no error";
-    } catch (const InputError &e) {
-        EXPECT_STREQ(e.what(), "/dev/null: is not a regular file (a tractogram is read at offsets)");
-    }
+    EXPECT_EQ(error_of([] { load_tck("/dev/null"); }),
+              "/dev/null: is not a regular file (a tractogram is read at offsets)");
 }
 
 // ---- .trk ------------------------------------------------------------------------
@@ -190,12 +196,7 @@ std::string trk(const TrkSpec &spec, const std::vector<std::vector<Triplet>> &li
 }
 
 std::string trk_error(const std::string &bytes) {
-    try {
-        parse_trk(bytes, "t.trk");
-    } catch (const InputError &e) {
-        return e.what();
-    }
-    return "no error";
+    return error_of([&] { parse_trk(bytes, "t.trk"); });
 }
 
 TEST(Trk, PointsGoFromVoxelMmToVoxelCentresThenByVoxToRasInEitherByteOrder) {
@@ -345,12 +346,7 @@ TEST(Streamlines, NothingToDrawSaysSo) {
 }
 
 TEST(Streamlines, AnEmptyTractogramLoadsAsAnEmptySceneWithAWarning) {
-    const std::string path = ::testing::TempDir() + "/empty.tck";
-    const std::string bytes = tck({kEndFile}, "Float32LE", "count: 0\n");
-    FILE *f = std::fopen(path.c_str(), "wb");
-    ASSERT_NE(f, nullptr);
-    std::fwrite(bytes.data(), 1, bytes.size(), f);
-    std::fclose(f);
+    const std::string path = written("empty.tck", tck({kEndFile}, "Float32LE", "count: 0\n"));
     std::vector<std::string> warnings;
     InputOptions options;
     options.warnings = &warnings;
@@ -375,15 +371,8 @@ TEST(Streamlines, SharesReadInTwoPassesMakeTheWholeToTheBit) {
         triplets.push_back(kEndLine);
     }
     triplets.push_back(kEndFile);
-    const std::string dir = ::testing::TempDir();
-    const auto write = [&](const std::string &name, const std::string &bytes) {
-        FILE *f = std::fopen((dir + "/" + name).c_str(), "wb");
-        std::fwrite(bytes.data(), 1, bytes.size(), f);
-        std::fclose(f);
-        return dir + "/" + name;
-    };
-    const std::string tck_path = write("shares.tck", tck(triplets));
-    const std::string trk_path = write("shares.trk", trk(TrkSpec{}, lines));
+    const std::string tck_path = written("shares.tck", tck(triplets));
+    const std::string trk_path = written("shares.trk", trk(TrkSpec{}, lines));
     for (const std::string &path : {tck_path, trk_path}) {
         const bool is_tck = path == tck_path;
         const Streamlines all = is_tck ? load_tck(path) : load_trk(path);

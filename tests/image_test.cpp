@@ -677,8 +677,22 @@ TEST(Image, SrgbEncodingIsTheFormulasByte) {
         ASSERT_EQ(int(srgb_encode(c)), formula(c)) << c;
         ASSERT_EQ(int(srgb_encode(std::nextafter(c, 2.0f))), formula(std::nextafter(c, 2.0f))) << c;
     }
+    // Each step's first float, found by bisection, and the float just below it.
+    for (int k = 1; k <= 255; ++k) {
+        std::uint32_t lo = 0, hi = std::bit_cast<std::uint32_t>(1.0f);
+        while (lo < hi) {
+            const std::uint32_t mid = lo + (hi - lo) / 2;
+            if (formula(std::bit_cast<float>(mid)) >= k) hi = mid; else lo = mid + 1;
+        }
+        ASSERT_EQ(int(srgb_encode(std::bit_cast<float>(lo))), k);
+        ASSERT_EQ(int(srgb_encode(std::bit_cast<float>(lo - 1))), k - 1);
+    }
     EXPECT_EQ(srgb_encode(-1.0f), 0);
+    EXPECT_EQ(srgb_encode(-0.0f), 0);
+    EXPECT_EQ(srgb_encode(std::numeric_limits<float>::denorm_min()), 0);
+    EXPECT_EQ(srgb_encode(std::nextafter(1.0f, 0.0f)), 255);
     EXPECT_EQ(srgb_encode(7.0f), 255);
+    EXPECT_EQ(srgb_encode(std::numeric_limits<float>::infinity()), 255);
 }
 
 // ---- previews: images for people to look at ----------------------------------

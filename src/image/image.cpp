@@ -77,11 +77,37 @@ const std::array<float, 255> &srgb_thresholds() {
     return thresholds;
 }
 
+// Floats in [0, 1) by their upper 16 bits (exponent and 7 bits of mantissa), which
+// order them as the floats do: bucket[key] counts the thresholds at or below the least
+// float of the bucket, so the byte is that count and the few thresholds (at most two)
+// inside the bucket at or below the float: the binary search's byte in a step or two.
+constexpr std::uint32_t kBucketShift = 16;
+constexpr std::uint32_t kBuckets = std::bit_cast<std::uint32_t>(1.0f) >> kBucketShift;
+
+const std::array<std::uint8_t, kBuckets> &srgb_buckets() {
+    static const std::array<std::uint8_t, kBuckets> buckets = [] {
+        const std::array<float, 255> &t = srgb_thresholds();
+        std::array<std::uint8_t, kBuckets> b{};
+        for (std::uint32_t key = 0; key < kBuckets; ++key) {
+            const float least = std::bit_cast<float>(key << kBucketShift);
+            b[key] = std::uint8_t(std::upper_bound(t.begin(), t.end(), least) - t.begin());
+        }
+        return b;
+    }();
+    return buckets;
+}
+
 }  // namespace
 
 std::uint8_t srgb_encode(float linear) {
     const std::array<float, 255> &t = srgb_thresholds();
-    return std::uint8_t(std::upper_bound(t.begin(), t.end(), linear) - t.begin());
+    const std::uint32_t key = std::bit_cast<std::uint32_t>(linear) >> kBucketShift;
+    if (key >= kBuckets) {  // 1 and above, negative, or NaN
+        return std::uint8_t(std::upper_bound(t.begin(), t.end(), linear) - t.begin());
+    }
+    std::uint32_t level = srgb_buckets()[key];
+    while (level < 255 && t[level] <= linear) ++level;
+    return std::uint8_t(level);
 }
 
 void check_aov_encoding(Aov aov, bool eight_bit, bool preview, bool alpha) {

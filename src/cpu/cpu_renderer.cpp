@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <span>
 #include <thread>
 
 #include "util/error.h"
@@ -9,14 +10,33 @@
 namespace cylcast {
 namespace {
 
+// The trace compiled for three levels of x86-64 and chosen when the program is loaded,
+// by what the processor has (GCC's target clones, an ifunc): the same IEEE operations
+// in each, none contracted (-ffp-contract=off), so every version gives the same bits;
+// AVX2 and AVX-512's encodings took 5% off the trace of 10^6 random cylinders
+// (bench/peers.py). The kernel is inlined whole into each version (INLINE).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define CYLCAST_TRACE_VERSIONS [[gnu::target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")]]
+#else
+#define CYLCAST_TRACE_VERSIONS
+#endif
+
 // A row, given up early when the render is cancelled: one pixel of a pathological
 // scene can take a second, a row of them minutes.
+CYLCAST_TRACE_VERSIONS
 void trace_row(const DeviceScene &scene, unsigned py, const RenderControl &control, kernel::PixelOut *row) {
     kernel::SceneData data = scene.data();
     kernel::TraversalStack stack;
     for (unsigned px = 0; px < scene.width() && !control.cancelled(); ++px) {
         kernel::trace_pixel(data, stack, scene.frame, px, py, row[px]);
     }
+}
+
+CYLCAST_TRACE_VERSIONS
+void trace_queries(const DeviceScene &scene, std::span<kernel::PixelOut> queries) {
+    kernel::SceneData data = scene.data();
+    kernel::TraversalStack stack;
+    for (kernel::PixelOut &query : queries) kernel::trace_query(data, stack, scene.frame, query);
 }
 
 }  // namespace
@@ -71,12 +91,9 @@ void CpuRenderer::answer(std::span<kernel::PixelOut> queries) {
     const DeviceScene &scene = *scene_;
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
-        kernel::SceneData data = scene.data();
-        kernel::TraversalStack stack;
         for (std::size_t first = next.fetch_add(kBlock); first < queries.size() && !control.cancelled();
              first = next.fetch_add(kBlock)) {
-            const std::size_t end = std::min(queries.size(), first + kBlock);
-            for (std::size_t i = first; i < end; ++i) kernel::trace_query(data, stack, scene.frame, queries[i]);
+            trace_queries(scene, queries.subspan(first, std::min(kBlock, queries.size() - first)));
         }
     };
     {

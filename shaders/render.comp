@@ -39,7 +39,8 @@ layout(std430, binding = 4) buffer Slots { LaneSlot slots[]; };
 layout(std430, binding = 5) buffer Pixels { PixelOut pixels[]; };
 layout(std430, binding = 6) buffer Counters { LaneCounters counters; };
 layout(std430, binding = 7) readonly buffer Dispatch { DispatchParams dispatch; };
-// A scene's SegmentShapes, two texels each; one texel of nothing in a scene with none.
+// A scene's SegmentShapes, two texels each; one texel of nothing in a scene with none
+// (one of cylinders and capsules: layout.h, CYLINDER_CAPSULE).
 layout(binding = 8) uniform usamplerBuffer shape_texels;
 
 #define SCENE_IN
@@ -97,6 +98,7 @@ SegmentShape load_shape(uint i) {
 #define CYLINDER(i) load_cylinder(i)
 #define SHAPE(i) load_shape(i)
 #define HAS_SHAPES USES(FEATURE_SHAPES)
+#define HAS_SHAPE_RECORDS USES(FEATURE_SHAPE_RECORDS)
 #define LIGHT(i) load_light(i)
 // The material table follows the lights in their buffer, four weights a texel.
 real load_material(uint m) {

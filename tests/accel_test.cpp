@@ -203,9 +203,7 @@ void expect_plain_loop_on_every_pixel(const Scene &s) {
 // Shapes in a BVH: each walk finds the nearest hit that every shape tested in file
 // order finds (the least t, the lower index on a tie), so no box of a bounding
 // cylinder loses a ball or a cone a ray meets.
-TEST(Bvh, RandomShapesGiveThePlainLoopsHits) {
-    DeviceScene scene = prepare_scene(test::random_shapes_scene(2000, 100, 64, 48, 31));
-    ASSERT_EQ(scene.shapes.size(), scene.cylinders.size());
+void expect_shapes_plain_loop(const DeviceScene &scene) {
     expect_well_formed(scene);
     std::vector<std::size_t> at(scene.cylinders.size());
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i) at[k::cylinder_index(scene.cylinders[i])] = i;
@@ -220,8 +218,9 @@ TEST(Bvh, RandomShapesGiveThePlainLoopsHits) {
             std::uint32_t best_id = 0;
             for (std::size_t index = 0; index < at.size(); ++index) {
                 const std::size_t i = at[index];
+                const k::Cylinder &c = scene.cylinders[i];
                 k::Hit hit;
-                if (k::hit_shape(ray, k::shape_of(scene.cylinders[i]), k::parts_of(scene.shapes[i]), best_t, true, hit)) {
+                if (k::hit_shape(ray, k::shape_of(c), k::parts_at(binary, stack, c, i), best_t, true, hit)) {
                     best_t = hit.t;
                     best_id = std::uint32_t(index) + 1;
                 }
@@ -239,6 +238,26 @@ TEST(Bvh, RandomShapesGiveThePlainLoopsHits) {
     EXPECT_EQ(wide_differing, 0u);
     EXPECT_EQ(binary_differing, 0u);
     EXPECT_GT(hits, 400u);
+}
+
+TEST(Bvh, RandomShapesGiveThePlainLoopsHits) {
+    DeviceScene scene = prepare_scene(test::random_shapes_scene(2000, 100, 64, 48, 31));
+    ASSERT_EQ(scene.shapes.size(), scene.cylinders.size());
+    expect_shapes_plain_loop(scene);
+}
+
+// A scene of capsules, a tractogram's tubes, keeps no SegmentShape: each capsule's
+// pieces follow from its cylinder (kernel/hits.h: capsule_parts), in the walks and the
+// plain loop alike.
+TEST(Bvh, CapsulesAloneKeepNoShapesAndGiveThePlainLoopsHits) {
+    Scene capsules = test::random_scene(2000, 100, 64, 48, 32);
+    for (CylinderDesc &c : capsules.cylinders) c.ends = {End::round, End::round};
+    DeviceScene scene = prepare_scene(capsules);
+    EXPECT_TRUE(scene.shapes.empty());
+    EXPECT_TRUE(scene.shaped);
+    for (const k::Cylinder &c : scene.cylinders) ASSERT_NE(c.flags & k::CYLINDER_CAPSULE, 0u);
+    EXPECT_EQ(scene_features(scene) & (k::FEATURE_SHAPES | k::FEATURE_SHAPE_RECORDS), k::FEATURE_SHAPES);
+    expect_shapes_plain_loop(scene);
 }
 
 TEST(Bvh, RandomScenesWithTubes) {

@@ -41,7 +41,8 @@ struct Shapes {
 Shapes both(const CylinderDesc &c) {
     Shapes s{};
     k::Cylinder bounds{};
-    s.parts = k::parts_of(device_shape(c, bounds));
+    const k::SegmentShape record = device_shape(c, bounds);
+    s.parts = is_capsule(c) ? k::capsule_parts(bounds) : k::parts_of(record);  // as the kernel takes them (hits.h)
     bounds.flags = c.ends.base != End::open && c.ends.top != End::open ? k::CYLINDER_CAPPED : 0u;
     s.cyl = k::shape_of(bounds);
     const ShapeFrame f = shape_frame(c);
@@ -67,6 +68,34 @@ void expect_hit(Result r, float t, glm::vec3 normal, float tolerance = 2e-6f) {
     EXPECT_NEAR(r.hit.t, t, tolerance * std::max(1.0f, t));
     EXPECT_NEAR(glm::length(r.hit.normal - normal), 0.0f, 1e-5f) << r.hit.normal.x << " " << r.hit.normal.y << " "
                                                                  << r.hit.normal.z;
+}
+
+// A capsule's pieces as the kernel derives them from its bounding cylinder are the
+// shape's: the same balls and side, the side's end rounded in float, not in double.
+TEST(Shapes, CapsulePartsFollowFromTheBoundingCylinder) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (int n = 0; n < 2000; ++n) {
+        const float scale = std::pow(10.0f, 3 * u(rng));
+        const glm::vec3 base = glm::vec3(u(rng), u(rng), u(rng)) * 1000.0f * std::abs(u(rng));
+        const CylinderDesc c = shape(base, base + glm::vec3(u(rng), u(rng), u(rng)) * scale, scale * (1.01f + u(rng)),
+                                     -1, kRound);
+        if (c.sphere()) continue;
+        ASSERT_TRUE(is_capsule(c));
+        k::Cylinder bounds{};
+        const k::ShapeParts record = k::parts_of(device_shape(c, bounds));
+        const k::ShapeParts derived = k::capsule_parts(bounds);
+        EXPECT_EQ(derived.slope, record.slope);
+        EXPECT_EQ(derived.side_radius, record.side_radius);
+        EXPECT_EQ(derived.side_lo, record.side_lo);
+        EXPECT_NEAR(derived.side_hi, record.side_hi, 4e-7f * bounds.height) << n;
+        EXPECT_EQ(derived.base_ball, record.base_ball);
+        EXPECT_EQ(derived.top_ball, record.top_ball);
+        EXPECT_EQ(derived.ends, record.ends);
+    }
+    EXPECT_FALSE(is_capsule(shape({0, 0, 0}, {0, 0, 1}, 1, 2, kRound)));
+    EXPECT_FALSE(is_capsule(shape({0, 0, 0}, {0, 0, 0}, 1, -1, kRound)));
+    EXPECT_FALSE(is_capsule(shape({0, 0, 0}, {0, 0, 1}, 1, -1, {End::round, End::flat})));
 }
 
 TEST(Shapes, SphereFromOutsideAndInside) {

@@ -98,6 +98,15 @@ TEST(VulkanRenderer, RandomShapesWithShadowsAndOcclusion) {
     EXPECT_GT(std::count_if(f.pixels.begin(), f.pixels.end(), [](auto &p) { return p.id != 0; }), 300);
 }
 
+// Capsules alone, whose pieces the shader derives as the CPU does (no shape texels).
+TEST(VulkanRenderer, CapsulesWithShadowsAndOcclusion) {
+    Scene s = test::random_scene(500, 50, 80, 60, 14);
+    for (CylinderDesc &c : s.cylinders) c.ends = {End::round, End::round};
+    s.occlusion.samples = 3;
+    Frame f = expect_identical(s);
+    EXPECT_GT(std::count_if(f.pixels.begin(), f.pixels.end(), [](auto &p) { return p.id != 0; }), 300);
+}
+
 TEST(VulkanRenderer, Multisampling) {
     Scene s = test::random_scene(200, 20, 40, 30, 12);
     s.image.spp = 6;  // six colour samples, plus the centre ray for the AOVs

@@ -24,6 +24,30 @@ INLINE ShapeParts parts_of(IN(SegmentShape) s) {
     return p;
 }
 
+// A capsule's pieces (layout.h: CYLINDER_CAPSULE) in its bounding cylinder's frame:
+// the side of its radius between the balls' centres, a radius in from either end, as
+// the float operations of both backends place them.
+INLINE ShapeParts capsule_parts(IN(Cylinder) c) {
+    ShapeParts p;
+    p.slope = real(0);
+    p.side_radius = c.radius;
+    p.side_lo = c.radius;
+    p.side_hi = c.height - c.radius;
+    p.base_ball = c.radius;
+    p.top_ball = c.radius;
+    p.ends = SHAPE_HULL;
+    return p;
+}
+
+// The pieces of cylinder i of a scene with shapes: a capsule's from the cylinder,
+// the others' from their SegmentShape.
+INLINE ShapeParts parts_at(SCENE_IN IN(Cylinder) c, uint i) {
+    if (!HAS_SHAPE_RECORDS || (c.flags & CYLINDER_CAPSULE) != 0u) {
+        return capsule_parts(c);
+    }
+    return parts_of(SHAPE(i));
+}
+
 INLINE uint cylinder_index(IN(Cylinder) c) {
     return c.flags >> CYLINDER_INDEX_SHIFT;
 }
@@ -49,7 +73,7 @@ INLINE void test_cylinder(SCENE_IN IN(Ray) ray, IN(Cylinder) c, uint i, INOUT(Ta
     bool tested = nearest || i != task.hit - 1u;
     bool found = false;
     if (HAS_SHAPES) {
-        found = tested && hit_shape(ray, shape_of(c), parts_of(SHAPE(i)), tmax, nearest, hit);
+        found = tested && hit_shape(ray, shape_of(c), parts_at(SCENE_ARG c, i), tmax, nearest, hit);
     } else {
         found = tested && intersect_cylinder(ray, shape_of(c), real(0), tmax, hit);
     }
@@ -69,8 +93,9 @@ INLINE void test_cylinder(SCENE_IN IN(Ray) ray, IN(Cylinder) c, uint i, INOUT(Ta
 // `to_light` (cylinder.h: blocks_itself; shapes.h: shape_blocks_itself).
 INLINE bool hit_blocks_itself(SCENE_IN IN(TaskState) task, vec3 p, vec3 to_light) {
     uint i = task.hit - 1u;
+    Cylinder c = CYLINDER(i);
     if (HAS_SHAPES) {
-        return shape_blocks_itself(shape_of(CYLINDER(i)), parts_of(SHAPE(i)), p, task.normal, to_light);
+        return shape_blocks_itself(shape_of(c), parts_at(SCENE_ARG c, i), p, task.normal, to_light);
     }
-    return blocks_itself(shape_of(CYLINDER(i)), p, task.normal, to_light);
+    return blocks_itself(shape_of(c), p, task.normal, to_light);
 }

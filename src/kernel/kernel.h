@@ -42,7 +42,8 @@ struct SceneData {
     const real *materials;  // the specular weight of each material (layout.h: CYLINDER_MATERIAL_SHIFT)
     const WideNode *wide = nullptr;  // the CPU's walk, where the scene has it (wide_walk.h)
     uint wide_root = NO_NODE;
-    const SegmentShape *shapes = nullptr;  // one a cylinder where the scene has other shapes, else none
+    const SegmentShape *shapes = nullptr;  // one a cylinder where the scene has shapes beside capsules, else none
+    bool shaped = false;                   // the scene has shapes, capsules at least
 };
 
 // The binary walk's stack. The builder keeps every leaf within BVH_MAX_DEPTH and the
@@ -65,7 +66,8 @@ static_assert(BVH_STACK_SIZE >= BVH_MAX_DEPTH, "one entry a level of the deepest
 #define NODE(i) scene.nodes[i]
 #define SHAPE(i) scene.shapes[i]
 // The CPU tests the scene's shapes only where it has some, as the shader compiles them in.
-#define HAS_SHAPES (scene.shapes != nullptr)
+#define HAS_SHAPES (scene.shaped)
+#define HAS_SHAPE_RECORDS (scene.shapes != nullptr)
 #define STACK(i) stack.at(i)
 #define SUBGROUP_MAX(x) (x)
 

@@ -18,6 +18,11 @@ struct Cylinder {
     uint flags;   // CYLINDER_CAPPED, its material (cylinder_material) and its index in the scene file (cylinder_index)
 };
 const uint CYLINDER_CAPPED = 1u;
+// In a scene with other shapes (FEATURE_SHAPES), where every end is the shape's, the
+// same bit marks a capsule: both ends balls of the cylinder's radius, whose pieces
+// follow from the bounding cylinder alone (hits.h: capsule_parts), so that its
+// SegmentShape is never read, and a scene of capsules (a tractogram's tubes) has none.
+const uint CYLINDER_CAPSULE = 1u;
 // Bits 1-7: the cylinder's entry in the material table (MATERIAL(m), kernel.h and
 // render.comp), which holds each specular weight the scene uses; entry 0 is the scene's.
 const uint CYLINDER_MATERIAL_SHIFT = 1u;
@@ -28,9 +33,10 @@ const uint MATERIAL_TABLE_SIZE = 128u;
 const uint CYLINDER_INDEX_SHIFT = 8u;
 
 // A shape beyond today's cylinder (kernel/shapes.h: ShapeParts, whose fields these are):
-// a cone, round ends, a sphere. Only a scene that has one holds these, one for each
-// Cylinder in the same order; that Cylinder is then the shape's bounding cylinder,
-// balls included, which the box and the bounding-sphere test need no more than.
+// a cone, round ends, a sphere. Only a scene that has one beside its capsules
+// (CYLINDER_CAPSULE) holds these, one for each Cylinder in the same order; that
+// Cylinder is then the shape's bounding cylinder, balls included, which the box and
+// the bounding-sphere test need no more than.
 struct SegmentShape {
     real slope;
     real side_radius;
@@ -126,8 +132,9 @@ const uint FEATURE_HIGHLIGHTS = 2u;    // a material with a specular weight abov
 const uint FEATURE_POINT_LIGHTS = 4u;  // a light that is not directional
 const uint FEATURE_FOG = 8u;           // FrameParams.fog_scale > 0
 const uint FEATURE_RAYS = 16u;         // FrameParams.mode is MODE_RAYS
-const uint FEATURE_SHAPES = 32u;       // the scene has SegmentShapes
-const uint ALL_FEATURES = 63u;
+const uint FEATURE_SHAPES = 32u;       // the scene has shapes: capsules, or cylinders with SegmentShapes
+const uint FEATURE_SHAPE_RECORDS = 64u;  // and SegmentShapes: a shape or a cylinder beside its capsules
+const uint ALL_FEATURES = 127u;
 
 // What a "pixel" of a dispatch is (FrameParams.mode). MODE_IMAGE: a pixel of the
 // image, its samples, lights and occlusion rays (trace.h). MODE_RAYS: one ray query

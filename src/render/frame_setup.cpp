@@ -165,14 +165,18 @@ void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc>
                      bool wide_layout, float reach, DeviceScene &out) {
     out.cylinders.reserve(cylinders.size());
     const bool shaped = std::any_of(cylinders.begin(), cylinders.end(), [](const CylinderDesc &c) { return !c.plain(); });
-    if (shaped) out.shapes.reserve(cylinders.size());
+    const bool records = needs_shape_records(cylinders);
+    out.shaped = shaped;
+    if (records) out.shapes.reserve(cylinders.size());
     MaterialTable materials(scene.material.specular);
     for (std::size_t i = 0; i < cylinders.size(); ++i) {
         const CylinderDesc &c = cylinders[i];
         const std::uint32_t index = indices.empty() ? std::uint32_t(i) : indices[i];
         kernel::SegmentShape shape{};
-        out.cylinders.push_back(device_cylinder(c, index, materials.entry(c, index), shape));
-        if (shaped) out.shapes.push_back(shape);
+        kernel::Cylinder &device = out.cylinders.emplace_back(device_cylinder(c, index, materials.entry(c, index), shape));
+        // Among shapes, whose ends are their own, the capped bit says capsule.
+        if (shaped) device.flags = (device.flags & ~kernel::CYLINDER_CAPSULE) | (is_capsule(c) ? kernel::CYLINDER_CAPSULE : 0u);
+        if (records) out.shapes.push_back(shape);
         reach = std::max(reach, origin_reach(c));
     }
     out.materials = materials.weights();
@@ -180,7 +184,7 @@ void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc>
     out.reach = reach;
     Bvh bvh = build_bvh(out.cylinders, threads, reach);
     permute(out.cylinders, bvh.order);
-    if (shaped) permute(out.shapes, bvh.order);
+    if (records) permute(out.shapes, bvh.order);
     out.nodes = std::move(bvh.nodes);
     if (wide_layout) add_wide_layout(out);
     out.bvh_depth = bvh.depth;
@@ -220,7 +224,8 @@ void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const Ligh
 
 std::uint32_t scene_features(const DeviceScene &scene) {
     const kernel::FrameParams &f = scene.frame;
-    const std::uint32_t shapes = scene.shapes.empty() ? 0u : kernel::FEATURE_SHAPES;
+    const std::uint32_t shapes = (scene.shaped ? kernel::FEATURE_SHAPES : 0u) |
+                                 (scene.shapes.empty() ? 0u : kernel::FEATURE_SHAPE_RECORDS);
     if (f.mode == kernel::MODE_RAYS) return kernel::FEATURE_RAYS | shapes;  // the host shades (src/split/)
     std::uint32_t features = shapes;
     if (f.occlusion_rays > 0) features |= kernel::FEATURE_OCCLUSION;

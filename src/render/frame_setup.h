@@ -16,7 +16,8 @@ namespace cylcast {
 struct DeviceScene {
     kernel::FrameParams frame{};
     LargeVector<kernel::Cylinder> cylinders;  // in the order of the BVH's leaves
-    LargeVector<kernel::SegmentShape> shapes;  // one a cylinder in the same order, where any is not plain; else none
+    LargeVector<kernel::SegmentShape> shapes;  // one a cylinder in the same order where any shape is not a capsule; else none
+    bool shaped = false;                        // any cylinder is not plain (kernel.h: SceneData::shaped)
     std::vector<kernel::Light> lights;
     std::vector<float> materials;  // each material's specular weight; 0 is the scene's
     BoundingSphere bounds;         // of the cylinders, for the fog that follows the view (else empty)
@@ -34,7 +35,8 @@ struct DeviceScene {
         static const kernel::WideNode no_nodes{};  // a wide layout with only a leaf or no root has no node
         const kernel::WideNode *wide_nodes = wide.nodes.empty() ? &no_nodes : wide.nodes.data();
         return {cylinders.data(), lights.data(), nodes.data(), materials.data(),
-                binary_only || !wide.built ? nullptr : wide_nodes, wide.root, shapes.empty() ? nullptr : shapes.data()};
+                binary_only || !wide.built ? nullptr : wide_nodes, wide.root, shapes.empty() ? nullptr : shapes.data(),
+                shaped};
     }
 };
 

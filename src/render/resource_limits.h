@@ -32,7 +32,7 @@ inline constexpr std::uint64_t kParserBytes = 2 * kMiB;    // a thread's parser 
 inline constexpr std::uint64_t kIndexBytesPerTextByte = 1; // simdjson's index of a file read in one piece
 inline constexpr std::uint64_t kSceneBytesPerCylinder = sizeof(CylinderDesc);
 inline constexpr std::uint64_t kDeviceBytesPerCylinder = 48;   // kernel::Cylinder
-inline constexpr std::uint64_t kShapeBytesPerCylinder = 32;    // kernel::SegmentShape, where a scene has shapes
+inline constexpr std::uint64_t kShapeBytesPerCylinder = 32;    // kernel::SegmentShape, where a scene has shapes but capsules
 inline constexpr std::uint64_t kBuildRefBytesPerCylinder = 32; // the builder's box a cylinder
 inline constexpr std::uint64_t kBvhNodeBytes = 32;             // at most 2 nodes a cylinder
 inline constexpr std::uint64_t kWideBytesPerBinaryNode = 24;   // the wide layout: 23 MB for 35 MB of binary nodes
@@ -59,7 +59,7 @@ struct RenderShape {
     bool compares = false;               // check: the two renders' bands are compared
     std::uint64_t text_bytes = 0;        // of the scene file, as read (LoadReport)
     bool chunked = true;                 // the file's cylinders were read in chunks
-    bool shapes = false;                 // a cone, a round end or a sphere: a SegmentShape a cylinder
+    bool shapes = false;                 // SegmentShapes, one a cylinder (render/shape_setup.h: needs_shape_records)
     unsigned threads = 1;
     // The BVH as built, once it is: before, at most 2 nodes a cylinder, and the wide
     // layout kWideBytesPerBinaryNode a binary node.

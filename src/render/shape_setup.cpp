@@ -38,6 +38,16 @@ Side frustum_side(double h, double r0, double r1) {
 
 }  // namespace
 
+bool is_capsule(const CylinderDesc &c) {
+    return c.ends.round() && c.radius_at_top() == c.radius && !c.sphere();
+}
+
+bool needs_shape_records(std::span<const CylinderDesc> cylinders) {
+    const auto plain = [](const CylinderDesc &c) { return c.plain(); };
+    return !std::all_of(cylinders.begin(), cylinders.end(), plain) &&
+           !std::all_of(cylinders.begin(), cylinders.end(), is_capsule);
+}
+
 kernel::SegmentShape cylinder_shape(const kernel::Cylinder &c) {
     kernel::SegmentShape s{};
     s.side_radius = c.radius;

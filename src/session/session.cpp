@@ -16,6 +16,7 @@
 #include "image/outline.h"
 #include "render/frame_setup.h"
 #include "render/resource_limits.h"
+#include "render/shape_setup.h"
 #include "render/work_profile.h"
 #include "scene/framing.h"
 #include "scene/scene_writer.h"
@@ -97,8 +98,7 @@ RenderShape shape_of(const api::RenderOptions &options, const api::RenderRequest
             .wide_layout = options.backend != api::Backend::vulkan,
             .text_bytes = data.report.text_bytes,
             .chunked = data.report.chunked,
-            .shapes = std::any_of(data.scene.cylinders.begin(), data.scene.cylinders.end(),
-                                  [](const CylinderDesc &c) { return !c.plain(); }),
+            .shapes = needs_shape_records(data.scene.cylinders),
             .threads = thread_count(options.threads)};
 }
 

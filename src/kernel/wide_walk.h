@@ -19,6 +19,15 @@ static_assert(sizeof(WideNode) == 128, "two cache lines");
 
 namespace wide {
 
+// The walks are inlined whole into each version of the CPU trace (cpu_renderer.cpp),
+// but under AddressSanitizer, whose instrumentation of them inlined there made the
+// sanitized build's CPU renders 3x slower (2.93 s against 1.05 s for one scene).
+#if defined(__SANITIZE_ADDRESS__)
+#define WALK_INLINE inline
+#else
+#define WALK_INLINE INLINE
+#endif
+
 namespace stdx = std::experimental;
 using real4 = stdx::simd<real, stdx::simd_abi::deduce_t<real, 4>>;
 
@@ -43,7 +52,7 @@ inline Ray4 ray4(IN(RaySlabs) r) {
 
 // box_entry (bvh.h) for the four children at once: the same operations, lane by lane.
 // Returns bit k for each child the ray meets at some 0 <= t <= tmax; entry[k] its entry.
-INLINE uint meet_children(const WideNode &node, const Ray4 &r, real tmax, real entry[4]) {
+WALK_INLINE uint meet_children(const WideNode &node, const Ray4 &r, real tmax, real entry[4]) {
     real4 near_t[3], far_t[3];
     for (int axis = 0; axis < 3; ++axis) {
         real4 a = (load4(node.lo[axis]) - r.origin[axis]) * r.inverse[axis];
@@ -75,7 +84,7 @@ const int kPendingSize = 3 * int(BVH_MAX_DEPTH) + 1;
 
 // Nearest first for a camera ray: the met children sorted by entry, the nearest
 // visited next and the others stacked, the farthest lowest.
-INLINE int stack_met_children(const WideNode &node, uint bits, const real entry[4], Pending *pending, int depth,
+WALK_INLINE int stack_met_children(const WideNode &node, uint bits, const real entry[4], Pending *pending, int depth,
                               Pending &next) {
     Pending met[4];
     int count = 0;
@@ -98,7 +107,7 @@ inline void leaf_range(uint leaf, OUT(uint) first, OUT(uint) end) {
 }
 
 // The nearest hit of a camera ray: walk_limit (bvh.h) skips what lies beyond it.
-INLINE void walk_nearest(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
+WALK_INLINE void walk_nearest(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
     Pending pending[kPendingSize];
     int depth = 0;
     Pending at{scene.wide_root, real(0)};
@@ -125,7 +134,7 @@ INLINE void walk_nearest(const SceneData &scene, TraversalStack &stack, IN(Ray) 
 
 // Whether anything blocks a shadow or occlusion ray before its reach: any order will
 // do, and the first blocker ends it.
-INLINE bool walk_blocked(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
+WALK_INLINE bool walk_blocked(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
     uint pending[kPendingSize];
     int depth = 0;
     uint at = scene.wide_root;

@@ -14,7 +14,8 @@ namespace {
 // by what the processor has (GCC's target clones, an ifunc): the same IEEE operations
 // in each, none contracted (-ffp-contract=off), so every version gives the same bits;
 // AVX2 and AVX-512's encodings took 5% off the trace of 10^6 random cylinders
-// (bench/peers.py). The kernel is inlined whole into each version (INLINE).
+// (cylcast render --stats). The kernel is inlined whole into each version (INLINE;
+// kernel/wide_walk.h says where its walks are not).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define CYLCAST_TRACE_VERSIONS [[gnu::target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")]]
 #else

@@ -107,7 +107,8 @@ inline void leaf_range(uint leaf, OUT(uint) first, OUT(uint) end) {
 }
 
 // The nearest hit of a camera ray: walk_limit (bvh.h) skips what lies beyond it.
-WALK_INLINE void walk_nearest(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
+WALK_INLINE void walk_nearest(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r,
+                              INOUT(TaskState) task) {
     Pending pending[kPendingSize];
     int depth = 0;
     Pending at{scene.wide_root, real(0)};
@@ -134,7 +135,8 @@ WALK_INLINE void walk_nearest(const SceneData &scene, TraversalStack &stack, IN(
 
 // Whether anything blocks a shadow or occlusion ray before its reach: any order will
 // do, and the first blocker ends it.
-WALK_INLINE bool walk_blocked(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r, INOUT(TaskState) task) {
+WALK_INLINE bool walk_blocked(const SceneData &scene, TraversalStack &stack, IN(Ray) ray, const Ray4 &r,
+                              INOUT(TaskState) task) {
     uint pending[kPendingSize];
     int depth = 0;
     uint at = scene.wide_root;

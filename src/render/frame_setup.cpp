@@ -173,9 +173,13 @@ void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc>
         const CylinderDesc &c = cylinders[i];
         const std::uint32_t index = indices.empty() ? std::uint32_t(i) : indices[i];
         kernel::SegmentShape shape{};
-        kernel::Cylinder &device = out.cylinders.emplace_back(device_cylinder(c, index, materials.entry(c, index), shape));
+        kernel::Cylinder &device =
+            out.cylinders.emplace_back(device_cylinder(c, index, materials.entry(c, index), shape));
         // Among shapes, whose ends are their own, the capped bit says capsule.
-        if (shaped) device.flags = (device.flags & ~kernel::CYLINDER_CAPSULE) | (is_capsule(c) ? kernel::CYLINDER_CAPSULE : 0u);
+        if (shaped) {
+            device.flags &= ~kernel::CYLINDER_CAPSULE;
+            if (is_capsule(c)) device.flags |= kernel::CYLINDER_CAPSULE;
+        }
         if (records) out.shapes.push_back(shape);
         reach = std::max(reach, origin_reach(c));
     }

@@ -3,6 +3,7 @@
 // every pixel, degenerate scenes included.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <glm/geometric.hpp>
@@ -10,6 +11,7 @@
 #include <random>
 
 #include "accel/bvh_builder.h"
+#include "accel/wide_bvh.h"
 #include "cpu/cpu_renderer.h"
 #include "test_scenes.h"
 
@@ -389,13 +391,63 @@ TEST(Bvh, TraversalStackIsChecked) {
     EXPECT_THROW(stack.at(k::BVH_STACK_SIZE), std::logic_error);
 }
 
+template <class Array>
+bool same_bytes(const Array &a, const Array &b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+}
+
+// Three threads hand subtrees over, in ranges whose unused ends the builder closes
+// afterwards: the tree, and the order it puts the cylinders in, are one thread's.
 TEST(Bvh, BuildIsTheSameOnAnyThreadCount) {
+    LargeVector<k::Cylinder> one = prepare_scene(test::random_scene(100000, 100, 4, 4, 24)).cylinders;
+    std::shuffle(one.begin(), one.end(), std::mt19937(7));  // as a scene file holds them
+    LargeVector<k::Cylinder> many = one;
+    Bvh by_one = build_bvh(one, nullptr, 1);
+    Bvh by_many = build_bvh(many, nullptr, 3);
+    EXPECT_TRUE(same_bytes(one, many));
+    EXPECT_TRUE(same_bytes(by_one.nodes, by_many.nodes));
+    EXPECT_EQ(by_one.depth, by_many.depth);
+    EXPECT_EQ(by_one.leaves, by_many.leaves);
+}
+
+// What the wide layout's reading from front to back relies on: the padding at slot 1,
+// each pair of children on an even slot after its parent, each inner node's
+// descendants one run of slots, and every slot a node of the tree.
+TEST(Bvh, NodesLieDepthFirstWithEachSubtreeInOneRun) {
     LargeVector<k::Cylinder> cylinders = prepare_scene(test::random_scene(100000, 100, 4, 4, 24)).cylinders;
-    Bvh one = build_bvh(cylinders, 1);
-    Bvh many = build_bvh(cylinders, 3);
-    EXPECT_EQ(one.order, many.order);
-    EXPECT_EQ(one.depth, many.depth);
-    EXPECT_EQ(one.leaves, many.leaves);
+    const Bvh bvh = build_bvh(cylinders, nullptr, 3);
+    ASSERT_GT(bvh.nodes.size(), 2u);
+    EXPECT_EQ(bvh.nodes[1].first, 0u);
+    EXPECT_EQ(bvh.nodes[1].count, 0u);
+    std::uint32_t next = kFirstPair;  // where the next pair must lie, walking depth first
+    std::size_t leaves = 0;
+    auto walk = [&](auto &&self, std::uint32_t slot) -> void {
+        const k::BvhNode &node = bvh.nodes[slot];
+        if (node.count > 0) {
+            ++leaves;
+            return;
+        }
+        ASSERT_EQ(node.first, next) << slot;
+        ASSERT_EQ(node.first % 2, 0u);
+        next += 2;
+        self(self, node.first);
+        self(self, node.first + 1);
+    };
+    walk(walk, 0);
+    EXPECT_EQ(next, bvh.nodes.size());
+    EXPECT_EQ(leaves, bvh.leaves);
+}
+
+// Giving the binary nodes back while widening changes nothing of the wide layout.
+TEST(Bvh, WideningThatConsumesTheBinaryNodesGivesTheSameLayout) {
+    DeviceScene scene = prepare_scene(test::random_scene(300000, 100, 4, 4, 24), 0, false);  // 10 MB of nodes
+    const WideBvh kept = widen(scene.nodes);
+    NodeArray binary = scene.nodes;
+    const WideBvh consumed = widen_consuming(binary);
+    EXPECT_TRUE(binary.empty());
+    EXPECT_EQ(kept.root, consumed.root);
+    EXPECT_TRUE(same_bytes(kept.nodes, consumed.nodes));
+    EXPECT_GT(kept.nodes.size(), scene.nodes.size() / 8);
 }
 
 }  // namespace

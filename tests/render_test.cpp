@@ -70,8 +70,10 @@ TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
     EXPECT_EQ(e.load, kProcessBytes + pages(18500000) + pages(n * sizeof(CylinderDesc)) + kParserBytes);
     const std::uint64_t device = pages(n * sizeof(kernel::Cylinder)), nodes = pages(2 * n * sizeof(kernel::BvhNode));
     const std::uint64_t wide = pages(2 * n * 24);
-    EXPECT_EQ(e.build, kProcessBytes + device + std::max(pages(n * 32) + nodes, 2 * nodes + pages(n * 4)) + wide);
-    EXPECT_EQ(e.render, kProcessBytes + kRenderBytes + device + nodes + wide + pages(1000000 * record) + 2 * pages(1000000 * 3));
+    // The scene given back as it is converted, then the nodes beside the cylinders and
+    // the wide layout made from them; the CPU alone renders without the binary nodes.
+    EXPECT_EQ(e.build, kProcessBytes + std::max(pages(n * sizeof(CylinderDesc)), device + nodes + wide));
+    EXPECT_EQ(e.render, kProcessBytes + kRenderBytes + device + wide + pages(1000000 * record) + 2 * pages(1000000 * 3));
     EXPECT_EQ(e.encode, kProcessBytes + kWriterBytes + pages(1000000 * 3) + 2 * pages(1000000 * 3));
     RenderShape pfm = cpu;  // a PFM: floats, and the file as large
     pfm.image_sample_bytes = 4;
@@ -87,11 +89,15 @@ TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
     vulkan.wide_layout = false;
     // Vulkan's pixel buffer: a chunk of 2^18 pixel records, 12 MiB.
     const std::uint64_t chunk = pages((std::uint64_t(1) << 18) * record);
-    EXPECT_EQ(estimate_memory(n, image, vulkan).render, e.render - wide + kVulkanBytes + chunk);
+    EXPECT_EQ(estimate_memory(n, image, vulkan).render, e.render - wide + nodes + kVulkanBytes + chunk);
     RenderShape built = vulkan;  // the BVH as built: 110000 nodes
     built.bvh_nodes = 110000;
     EXPECT_EQ(estimate_memory(n, image, built).render,
-              e.render - wide + kVulkanBytes + chunk - nodes + pages(110000 * sizeof(kernel::BvhNode)));
+              e.render - wide + kVulkanBytes + chunk + pages(110000 * sizeof(kernel::BvhNode)));
+    RenderShape held = cpu;  // the caller's scene kept: beside its device form throughout
+    held.scene_held = true;
+    EXPECT_EQ(estimate_memory(n, image, held).build,
+              kProcessBytes + pages(n * sizeof(CylinderDesc)) + device + nodes + wide);
     RenderShape whole = cpu;  // a file read in one piece: simdjson's index of all of it
     whole.chunked = false;
     EXPECT_EQ(estimate_memory(n, image, whole).load, e.load - kParserBytes + pages(18500000));
@@ -107,7 +113,7 @@ TEST(ResourceLimits, TooLittleMemorySaysWhatWouldFit) {
     const RenderShape shape{.image_channels = 3, .vulkan = false, .wide_layout = true};
     const std::uint64_t kAvailable = 80000000;
     std::string refused = input_error_of(s, shape, kAvailable);
-    EXPECT_EQ(refused.find("s.json: the render needs 85.0 MiB"), 0u) << refused;
+    EXPECT_EQ(refused.find("s.json: the render needs 77.0 MiB"), 0u) << refused;
     EXPECT_NE(refused.find(" more but 76.3 MiB of memory is available; at most "), std::string::npos) << refused;
     // The suggestions do fit, and one cylinder or row more would not.
     auto number_after = [&](const std::string &what) {

@@ -4,12 +4,15 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <experimental/simd>
 #include <limits>
 #include <stdexcept>
 #include <functional>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <thread>
 
 namespace cylcast {
@@ -49,19 +52,34 @@ struct Box4 {
     glm::vec3 high() const { return {hi[0], hi[1], hi[2]}; }
 };
 
-// A cylinder during the build: its box, and its index as the fourth lane of hi (exact
-// as a float: fewer than 2^24 cylinders). Centroids are kept doubled, lo + hi.
-struct alignas(16) Ref {
-    float lo[4];
-    float hi[4];
-
-    Box4 box() const { return {V4(lo, stdx::vector_aligned), V4(hi, stdx::vector_aligned)}; }
-    V4 centroid2() const { return V4(lo, stdx::vector_aligned) + V4(hi, stdx::vector_aligned); }
-    std::uint32_t index() const { return std::uint32_t(hi[3]); }
+// The build sorts the cylinders themselves, with no array of boxes beside them: at 10^7
+// cylinders that array (32 bytes each) and the copy that put the cylinders in its order
+// afterwards were the run's peak. A cylinder's box is made afresh wherever the build
+// needs it, in float and unpadded: close enough to choose planes by. The nodes' exact
+// boxes come from cylinder_bounds once the tree is made (refit).
+// Centroids are kept doubled, lo + hi.
+struct Rough {
+    V4 base;  // lanes: base, radius
+    V4 axis;  // lanes: axis, height
+    explicit Rough(const kernel::Cylinder &c) {
+        static_assert(offsetof(kernel::Cylinder, radius) == 12 && offsetof(kernel::Cylinder, height) == 28);
+        float f[8];
+        std::memcpy(f, &c, sizeof f);
+        base.copy_from(f, stdx::element_aligned);
+        axis.copy_from(f + 4, stdx::element_aligned);
+    }
+    V4 top() const { return base + axis * V4(axis[3]); }
+    // The fourth lane is not a coordinate and is never read.
+    Box4 box() const {
+        const V4 t = top();
+        const V4 spread = V4(base[3]) * stdx::sqrt(stdx::max(V4(0.0f), V4(1.0f) - axis * axis));
+        return {stdx::min(base, t) - spread, stdx::max(base, t) + spread};
+    }
+    V4 centroid2() const { return base + top(); }
 };
 
-// Cylinders [begin, end) of the references, with the union of their boxes and the
-// bounds of their doubled centroids.
+// Cylinders [begin, end), with the union of their boxes and the bounds of their
+// doubled centroids.
 struct Range {
     std::size_t begin = 0;
     std::size_t end = 0;
@@ -114,35 +132,55 @@ struct Split {
     float cost = INFINITY;
 };
 
-// Nodes are numbered without a counter the threads would share: each thread's subtree
-// numbers its nodes from a counter of its own (`next`), in a range set aside for it
-// when it was handed over, 2n - 2 slots for the descendants of a node over n cylinders
-// (a binary tree has at most 2n - 1 nodes). What a range does not use lies at its end,
-// untouched; the depth-first layout (lay_out_depth_first) leaves it behind.
+// Slots [start, start + length) of the node array that no node took.
+struct Gap {
+    std::uint32_t start = 0;
+    std::uint32_t length = 0;
+};
+
+// Nodes are numbered depth first, each pair of children when its parent is split,
+// without a counter the threads would share: each thread's subtree numbers its nodes
+// from a counter of its own (`next`), in a range set aside for it when it was handed
+// over, 2n - 2 slots for the descendants of a node over n cylinders (a binary tree has
+// at most 2n - 1 nodes). What a range does not use lies at its end, untouched, and is
+// noted as a gap, which compact() closes.
 class Builder {
 public:
-    Builder(LargeVector<Ref> &refs, kernel::BvhNode *nodes, unsigned threads)
-        : refs_(refs), nodes_(nodes), spare_threads_(int(threads) - 1) {}
+    Builder(kernel::Cylinder *cylinders, kernel::SegmentShape *shapes, kernel::BvhNode *nodes, unsigned threads)
+        : cylinders_(cylinders), shapes_(shapes), nodes_(nodes), spare_threads_(int(threads) - 1) {}
 
     // Builds the subtree of `range` at `slot`, numbering its descendants from `next`;
     // returns how many nodes it has.
     std::uint32_t build(std::uint32_t slot, std::uint32_t &next, const Range &range, unsigned depth);
 
+    Range bounded(std::size_t begin, std::size_t end) const;
+
+    // The gaps the handed-over ranges left, in no order.
+    std::vector<Gap> gaps;
+
 private:
     bool split(const Range &range, unsigned depth, Range &left, Range &right);
     void bin(const Range &range, Binning &binning) const;
     void partition(const Range &range, const Binning &binning, const Split &plane, Range &left, Range &right);
+    void split_at_median(const Range &range, Range &left, Range &right);
+    void swap(std::size_t i, std::size_t j) {
+        std::swap(cylinders_[i], cylinders_[j]);
+        if (shapes_ != nullptr) std::swap(shapes_[i], shapes_[j]);
+    }
 
-    LargeVector<Ref> &refs_;
+    kernel::Cylinder *cylinders_;
+    kernel::SegmentShape *shapes_;  // one a cylinder, kept in step; null where the scene has none
     kernel::BvhNode *nodes_;
     std::atomic<int> spare_threads_;
+    std::mutex gaps_mutex_;
 };
 
-Range bounded(const LargeVector<Ref> &refs, std::size_t begin, std::size_t end) {
+Range Builder::bounded(std::size_t begin, std::size_t end) const {
     Range r{begin, end, {}, {}};
     for (std::size_t i = begin; i < end; ++i) {
-        r.bounds.grow(refs[i].box());
-        r.centroids.grow(refs[i].centroid2());
+        const Rough c(cylinders_[i]);
+        r.bounds.grow(c.box());
+        r.centroids.grow(c.centroid2());
     }
     return r;
 }
@@ -156,8 +194,7 @@ void Builder::bin(const Range &range, Binning &binning) const {
         for (int b = 0; b < binning.used; ++b) binning.bins[axis][b] = Bin{};
     }
     for (std::size_t i = range.begin; i < range.end; ++i) {
-        const Ref &ref = refs_[i];
-        const Box4 box = ref.box();
+        const Box4 box = Rough(cylinders_[i]).box();
         const V4 at = (box.lo + box.hi - binning.lo) * binning.scale;
         for (int axis = 0; axis < 3; ++axis) {
             Bin &b = binning.bins[axis][std::clamp(int(at[axis]), 0, binning.used - 1)];
@@ -200,18 +237,16 @@ Split best_split(const Binning &binning, float parent_area) {
 
 // The two sides of the plane, with their boxes from the bins and their centroids'
 // bounds gathered on the way. Which side a cylinder goes to is a coin toss to the
-// branch predictor, so the loop has no branch on it: each reference swaps with the
+// branch predictor, so the loop has no branch on it: each cylinder swaps with the
 // first of the right side's, and then the left side or the right one grows by it
 // (Lomuto), its centroid bounds chosen by index.
 void Builder::partition(const Range &range, const Binning &binning, const Split &plane, Range &left, Range &right) {
     Box4 centroids[2];  // the right side's, the left side's
     std::size_t boundary = range.begin;
     for (std::size_t i = range.begin; i < range.end; ++i) {
-        const Ref ref = refs_[i];
-        const V4 c = ref.centroid2();
+        const V4 c = Rough(cylinders_[i]).centroid2();
         const int goes_left = binning.bin_of(plane.axis, c[plane.axis]) <= plane.bin ? 1 : 0;
-        refs_[i] = refs_[boundary];
-        refs_[boundary] = ref;
+        swap(i, boundary);
         boundary += std::size_t(goes_left);
         centroids[goes_left].grow(c);
     }
@@ -238,15 +273,39 @@ bool Builder::split(const Range &range, unsigned depth, Range &left, Range &righ
         partition(range, binning, plane, left, right);
         return true;
     }
-    const V4 extent = range.centroids.hi - range.centroids.lo;
-    int axis = extent[0] >= extent[1] && extent[0] >= extent[2] ? 0 : (extent[1] >= extent[2] ? 1 : 2);
-    std::size_t mid = range.begin + n / 2;
-    std::nth_element(refs_.begin() + std::ptrdiff_t(range.begin), refs_.begin() + std::ptrdiff_t(mid),
-                     refs_.begin() + std::ptrdiff_t(range.end),
-                     [axis](const Ref &a, const Ref &b) { return a.lo[axis] + a.hi[axis] < b.lo[axis] + b.hi[axis]; });
-    left = bounded(refs_, range.begin, mid);
-    right = bounded(refs_, mid, range.end);
+    split_at_median(range, left, right);
     return true;
+}
+
+// The first half of the range by centroid along the widest axis, and the second. The
+// median comes from a copy of the centroids; the cylinders are then parted three ways
+// about it (Dijkstra's flag), so those equal to it straddle the middle.
+void Builder::split_at_median(const Range &range, Range &left, Range &right) {
+    const V4 extent = range.centroids.hi - range.centroids.lo;
+    const int axis = extent[0] >= extent[1] && extent[0] >= extent[2] ? 0 : (extent[1] >= extent[2] ? 1 : 2);
+    auto key = [&](std::size_t i) {
+        const V4 centroid2 = Rough(cylinders_[i]).centroid2();
+        return float(centroid2[axis]);
+    };
+    std::vector<float> keys(range.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) keys[i] = key(range.begin + i);
+    const auto middle = keys.begin() + std::ptrdiff_t(keys.size() / 2);
+    std::nth_element(keys.begin(), middle, keys.end());
+    const float median = *middle;
+    std::size_t less = range.begin, i = range.begin, greater = range.end;
+    while (i < greater) {
+        const float k = key(i);
+        if (k < median) {
+            swap(less++, i++);
+        } else if (k > median) {
+            swap(i, --greater);
+        } else {
+            ++i;
+        }
+    }
+    const std::size_t mid = range.begin + range.size() / 2;
+    left = bounded(range.begin, mid);
+    right = bounded(mid, range.end);
 }
 
 std::uint32_t Builder::build(std::uint32_t slot, std::uint32_t &next, const Range &range, unsigned depth) {
@@ -269,44 +328,96 @@ std::uint32_t Builder::build(std::uint32_t slot, std::uint32_t &next, const Rang
         return 1 + build(children, next, left, depth + 1) + build(children + 1, next, right, depth + 1);
     }
     std::uint32_t left_next = next;  // the left subtree's range, handed to another thread
-    next += 2 * std::uint32_t(left.size()) - 2;
+    const std::uint32_t range_end = next + 2 * std::uint32_t(left.size()) - 2;
+    next = range_end;
     auto left_half = std::async(std::launch::async, [&] { return build(children, left_next, left, depth + 1); });
     std::uint32_t count = 1 + build(children + 1, next, right, depth + 1);
     count += left_half.get();
     ++spare_threads_;
+    if (left_next < range_end) {
+        std::lock_guard lock(gaps_mutex_);
+        gaps.push_back({left_next, range_end - left_next});
+    }
     return count;
 }
 
-// The built nodes copied in depth-first order, sibling pairs kept together: the
-// threads of the build took node numbers from one counter, interleaving subtrees, and
-// a walk that stays in one subtree should find its nodes near each other in memory,
-// and each pair of siblings on one cache line.
-// Counts the depth and the leaves on the way (counting while building would make
-// the threads contend for the counters).
-void lay_out_depth_first(const kernel::BvhNode *built, std::uint32_t count, Bvh &bvh) {
-    bvh.nodes.reserve(count + 1);
-    bvh.nodes.push_back(built[0]);
-    if (built[0].count == 0) bvh.nodes.push_back(kernel::BvhNode{});  // padding (kFirstPair)
+// The gaps closed, in place: each node moves down by the gaps before it, and so does
+// each inner node's first child. Children come after their parents, and a pair of
+// children never has a gap between them, so every node moves to where a node already
+// moved from, and pairs keep to even slots (every gap is an even count of them).
+constexpr std::uint32_t kForgetStep = 1u << 16;
+
+std::uint32_t compact(NodeArray &nodes, std::uint32_t end, std::vector<Gap> gaps) {
+    std::sort(gaps.begin(), gaps.end(), [](const Gap &a, const Gap &b) { return a.start < b.start; });
+    std::vector<std::uint32_t> before(gaps.size() + 1, 0);  // before[k]: the slots of gaps[0, k)
+    for (std::size_t k = 0; k < gaps.size(); ++k) before[k + 1] = before[k] + gaps[k].length;
+    auto shift = [&](std::uint32_t slot) {
+        auto k = std::upper_bound(gaps.begin(), gaps.end(), slot, [](std::uint32_t s, const Gap &g) { return s < g.start; });
+        return before[std::size_t(k - gaps.begin())];
+    };
+    std::uint32_t removed = 0;
+    std::size_t next_gap = 0;
+    for (std::uint32_t slot = 0; slot < end;) {
+        if (next_gap < gaps.size() && slot == gaps[next_gap].start) {
+            slot += gaps[next_gap].length;
+            removed += gaps[next_gap++].length;
+            continue;
+        }
+        kernel::BvhNode node = nodes[slot];
+        if (node.count == 0) node.first -= shift(node.first);
+        nodes[slot++ - removed] = node;
+        // Between the nodes moved and those still to move lies what was moved from:
+        // given back as it goes, so the array never holds its nodes twice.
+        if (removed != 0 && slot % kForgetStep == 0) forget_pages(&nodes[slot - removed], removed * sizeof node);
+    }
+    return end - removed;
+}
+
+// Every node's exact box: a leaf's the union of its cylinders' (cylinder_bounds), an
+// inner node's the union of its children's, made from the last node to the first.
+// Leaves first, on every thread.
+template <class ParallelFor>
+void refit(NodeArray &nodes, const LargeVector<kernel::Cylinder> &cylinders, double reach, ParallelFor &&parallel_for) {
+    parallel_for(nodes.size(), [&](std::size_t i) {
+        kernel::BvhNode &node = nodes[i];
+        if (node.count == 0) return;
+        Box box = cylinder_bounds(cylinders[node.first], reach);
+        for (std::uint32_t k = 1; k < node.count; ++k) {
+            const Box b = cylinder_bounds(cylinders[node.first + k], reach);
+            box.lo = glm::min(box.lo, b.lo);
+            box.hi = glm::max(box.hi, b.hi);
+        }
+        node.lo = box.lo;
+        node.hi = box.hi;
+    });
+    for (std::size_t i = nodes.size(); i-- > 0;) {
+        kernel::BvhNode &node = nodes[i];
+        if (node.count != 0 || (i == 1 && nodes[0].count == 0)) continue;  // a leaf, or the padding
+        const kernel::BvhNode &a = nodes[node.first], &b = nodes[node.first + 1];
+        node.lo = glm::min(a.lo, b.lo);
+        node.hi = glm::max(a.hi, b.hi);
+    }
+}
+
+// The depth of the deepest leaf and the count of leaves, from the root down (counting
+// while building would make the threads contend for the counters).
+void count_levels(Bvh &bvh) {
     struct Pending {
-        std::uint32_t built, placed;
+        std::uint32_t node;
         unsigned depth;
     };
-    std::vector<Pending> stack{{0, 0, 0}};
+    std::vector<Pending> stack{{0, 0}};
     while (!stack.empty()) {
-        Pending p = stack.back();
+        const Pending p = stack.back();
         stack.pop_back();
-        const kernel::BvhNode &node = built[p.built];
+        const kernel::BvhNode &node = bvh.nodes[p.node];
         if (node.count > 0) {
             ++bvh.leaves;
             bvh.depth = std::max(bvh.depth, p.depth);
             continue;
         }
-        auto children = std::uint32_t(bvh.nodes.size());
-        bvh.nodes[p.placed].first = children;
-        bvh.nodes.push_back(built[node.first]);
-        bvh.nodes.push_back(built[node.first + 1]);
-        stack.push_back({node.first + 1, children + 1, p.depth + 1});
-        stack.push_back({node.first, children, p.depth + 1});
+        stack.push_back({node.first + 1, p.depth + 1});
+        stack.push_back({node.first, p.depth + 1});
     }
 }
 
@@ -353,30 +464,27 @@ Box cylinder_bounds(const kernel::Cylinder &c, double reach) {
     return box;
 }
 
-Bvh build_bvh(const LargeVector<kernel::Cylinder> &cylinders, unsigned threads, double reach) {
+Bvh build_bvh(LargeVector<kernel::Cylinder> &cylinders, LargeVector<kernel::SegmentShape> *shapes, unsigned threads,
+              double reach) {
     Bvh bvh;
     if (cylinders.empty()) return bvh;
+    if (shapes != nullptr && shapes->size() != cylinders.size()) throw std::logic_error("shapes do not match cylinders");
     if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-    LargeVector<Ref> refs(cylinders.size());
-    parallel_for(cylinders.size(), threads, [&](std::size_t i) {
-        const Box b = cylinder_bounds(cylinders[i], reach);
-        refs[i] = {{b.lo.x, b.lo.y, b.lo.z, 0}, {b.hi.x, b.hi.y, b.hi.z, float(i)}};
-    });
-
-    // At most 2n - 1 nodes; left uninitialised, so pages never used are never touched.
-    LargeAllocator<kernel::BvhNode> allocator;
-    const std::size_t capacity = 2 * cylinders.size();
-    std::unique_ptr<kernel::BvhNode[], std::function<void(kernel::BvhNode *)>> nodes(
-        allocator.allocate(capacity), [&](kernel::BvhNode *p) { allocator.deallocate(p, capacity); });
-    Builder builder(refs, nodes.get(), threads);
-    std::uint32_t next = 1;
-    const std::uint32_t count = builder.build(0, next, bounded(refs, 0, refs.size()), 0);
-
-    // The references go before the nodes are copied: they are the larger array.
-    bvh.order.resize(refs.size());
-    for (std::size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].index();
-    release(refs);
-    lay_out_depth_first(nodes.get(), count, bvh);
+    // At most 2n - 1 nodes and the padding; left uninitialised, so pages never used are
+    // never touched.
+    bvh.nodes.resize(2 * cylinders.size());
+    Builder builder(cylinders.data(), shapes != nullptr ? shapes->data() : nullptr, bvh.nodes.data(), threads);
+    std::uint32_t next = kFirstPair;
+    builder.build(0, next, builder.bounded(0, cylinders.size()), 0);
+    if (bvh.nodes[0].count != 0) {
+        next = 1;  // the root is the only leaf
+    } else {
+        bvh.nodes[1] = kernel::BvhNode{};
+    }
+    bvh.nodes.resize(compact(bvh.nodes, next, builder.gaps));
+    forget_tail(bvh.nodes);
+    refit(bvh.nodes, cylinders, reach, [&](std::size_t n, auto body) { parallel_for(n, threads, body); });
+    count_levels(bvh);
     // split() falls back to the median before the limit: the walks' stacks rely on it.
     if (bvh.depth > kernel::BVH_MAX_DEPTH) throw std::logic_error("the BVH is deeper than BVH_MAX_DEPTH");
     return bvh;

@@ -25,17 +25,17 @@ struct Box {
 // ray origin, the eye's or a hit's.
 Box cylinder_bounds(const kernel::Cylinder &cylinder, double reach = 0);
 
-// Sibling pairs share a cache line: the array is at least 64-byte aligned.
-using NodeArray = LargeVector<kernel::BvhNode>;
+// Sibling pairs share a cache line: the array is at least 64-byte aligned. The builder
+// sizes it for the most nodes a tree can have and touches only those it makes.
+using NodeArray = std::vector<kernel::BvhNode, UninitialisedAllocator<kernel::BvhNode>>;
 
 // Where the children of the root start: node 1 is padding, so that every pair of
 // siblings starts at an even index, on a cache line of its own.
 inline constexpr std::uint32_t kFirstPair = 2;
 
 struct Bvh {
-    NodeArray nodes;                     // the root first; empty when there are no cylinders
-    LargeVector<std::uint32_t> order;    // order[i]: the input index of the i-th cylinder the leaves name
-    unsigned depth = 0;                  // of the deepest leaf, the root being 0
+    NodeArray nodes;     // depth first, the root first; empty when there are no cylinders
+    unsigned depth = 0;  // of the deepest leaf, the root being 0
     unsigned leaves = 0;
 };
 
@@ -45,7 +45,9 @@ static_assert(kMaxLeafSize >= 1 && kMaxLeafSize - 1 <= (~0u >> kernel::NODE_COUN
               "a node reference keeps a leaf's count - 1 in two bits (kernel/layout.h)");
 static_assert(kMaxLeafSize + 1 <= kernel::LEAF_PASSES, "the loop budget counts a leaf's passes (kernel/trace.h)");
 
-// `threads` 0: one per hardware thread.
-Bvh build_bvh(const LargeVector<kernel::Cylinder> &cylinders, unsigned threads = 0, double reach = 0);
+// Puts the cylinders in the order the leaves name them, and `shapes`, where given (one a
+// cylinder), in the same order. `threads` 0: one per hardware thread.
+Bvh build_bvh(LargeVector<kernel::Cylinder> &cylinders, LargeVector<kernel::SegmentShape> *shapes = nullptr,
+              unsigned threads = 0, double reach = 0);
 
 }  // namespace cylcast

@@ -10,42 +10,71 @@ float half_area(const kernel::BvhNode &n) {
     return e.x * e.y + e.y * e.z + e.z * e.x;
 }
 
-// Lays out the wide node standing for binary inner node `inner`, and those below it;
-// returns its index.
-std::uint32_t widen_node(const NodeArray &binary, std::uint32_t inner, LargeVector<kernel::WideNode> &out) {
-    std::uint32_t children[4] = {binary[inner].first, binary[inner].first + 1};
-    int count = 2;
-    while (count < 4) {
-        int open = -1;
+// Lays out the wide nodes. Each inner node's descendants lie in one run of the binary
+// array, after it (bvh_builder.h); the children of a wide node are laid out in the
+// order of their runs, so the binary array is read from front to back, and where it is
+// `consumed` the part already read is given back as the wide nodes grow.
+class Widener {
+public:
+    Widener(const NodeArray &binary, NodeArray *consumed, LargeVector<kernel::WideNode> &out)
+        : binary_(binary), consumed_(consumed), out_(out) {}
+
+    // The wide node standing for binary inner node `inner`, and those below it: its index.
+    std::uint32_t lay_out(const kernel::BvhNode &inner) {
+        forget_before(inner.first);
+        std::uint32_t children[4] = {inner.first, inner.first + 1};
+        int count = 2;
+        while (count < 4) {
+            int open = -1;
+            for (int k = 0; k < count; ++k) {
+                if (binary_[children[k]].count == 0 &&
+                    (open < 0 || half_area(binary_[children[k]]) > half_area(binary_[children[open]])))
+                    open = k;
+            }
+            if (open < 0) break;
+            std::uint32_t first = binary_[children[open]].first;
+            children[open] = first;
+            children[count++] = first + 1;
+        }
+        const auto index = std::uint32_t(out_.size());
+        out_.emplace_back();
+        kernel::WideNode node{};
+        kernel::BvhNode child[4];
+        int runs[4], inner_children = 0;
         for (int k = 0; k < count; ++k) {
-            if (binary[children[k]].count == 0 && (open < 0 || half_area(binary[children[k]]) > half_area(binary[children[open]])))
-                open = k;
+            child[k] = binary_[children[k]];
+            for (int axis = 0; axis < 3; ++axis) {
+                node.lo[axis][k] = child[k].lo[axis];
+                node.hi[axis][k] = child[k].hi[axis];
+            }
+            node.child[k] = kernel::node_ref(child[k]);
+            if (child[k].count == 0) runs[inner_children++] = k;
+            node.used |= 1u << k;
         }
-        if (open < 0) break;
-        std::uint32_t first = binary[children[open]].first;
-        children[open] = first;
-        children[count++] = first + 1;
-    }
-    const auto index = std::uint32_t(out.size());
-    out.emplace_back();
-    kernel::WideNode node{};
-    for (int k = 0; k < count; ++k) {
-        const kernel::BvhNode &child = binary[children[k]];
-        for (int axis = 0; axis < 3; ++axis) {
-            node.lo[axis][k] = child.lo[axis];
-            node.hi[axis][k] = child.hi[axis];
+        for (int k = count; k < 4; ++k) node.child[k] = kernel::NO_NODE;
+        for (int r = 1; r < inner_children; ++r) {  // at most four: sorted by insertion
+            for (int q = r; q > 0 && child[runs[q]].first < child[runs[q - 1]].first; --q) std::swap(runs[q], runs[q - 1]);
         }
-        node.child[k] = child.count != 0 ? kernel::node_ref(child) : widen_node(binary, children[k], out);
-        node.used |= 1u << k;
+        for (int r = 0; r < inner_children; ++r) node.child[runs[r]] = lay_out(child[runs[r]]);
+        out_[index] = node;
+        return index;
     }
-    for (int k = count; k < 4; ++k) node.child[k] = kernel::NO_NODE;
-    out[index] = node;
-    return index;
-}
 
-}  // namespace
+private:
+    void forget_before(std::uint32_t node) {
+        if (consumed_ == nullptr || node < forgotten_ + kForgetStep) return;
+        forget_front(*consumed_, node);
+        forgotten_ = node;
+    }
 
-WideBvh widen(const NodeArray &binary) {
+    static constexpr std::uint32_t kForgetStep = 1u << 16;
+    const NodeArray &binary_;
+    NodeArray *consumed_;
+    LargeVector<kernel::WideNode> &out_;
+    std::uint32_t forgotten_ = 0;
+};
+
+WideBvh widen(const NodeArray &binary, NodeArray *consumed) {
     WideBvh wide;
     wide.built = true;
     if (binary.empty()) return wide;
@@ -55,7 +84,19 @@ WideBvh widen(const NodeArray &binary) {
     }
     // About one wide node for every three inner binary nodes, half the nodes inner.
     wide.nodes.reserve(binary.size() / 4 + 1);
-    wide.root = widen_node(binary, 0, wide.nodes);
+    wide.root = Widener(binary, consumed, wide.nodes).lay_out(binary[0]);
+    return wide;
+}
+
+}  // namespace
+
+WideBvh widen(const NodeArray &binary) {
+    return widen(binary, nullptr);
+}
+
+WideBvh widen_consuming(NodeArray &binary) {
+    WideBvh wide = widen(binary, &binary);
+    release(binary);
     return wide;
 }
 

@@ -16,5 +16,8 @@ struct WideBvh {
 };
 
 WideBvh widen(const NodeArray &binary);
+// The same, giving the binary nodes back as they are read, for a walk that needs no
+// other layout: at 10^7 cylinders the two side by side were the run's peak.
+WideBvh widen_consuming(NodeArray &binary);
 
 }  // namespace cylcast

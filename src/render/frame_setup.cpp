@@ -126,18 +126,6 @@ void set_fog(kernel::FrameParams &f, const FogDesc &fog, const BoundingSphere &b
 
 }  // namespace
 
-// The cylinders in `order` (out[i] = in[order[i]]), gathered into a new array: reading
-// at random and writing in sequence, against an in-place walk of the cycles that reads
-// and writes at random (twice as fast at 10^6). The old array goes before the BVH's
-// other arrays are made, so the copy does not raise the peak.
-template <class T>
-void permute(LargeVector<T> &items, const LargeVector<std::uint32_t> &order) {
-    LargeVector<T> ordered;
-    ordered.reserve(items.size());
-    for (std::uint32_t from : order) ordered.push_back(items[from]);
-    items.swap(ordered);
-}
-
 float largest_coordinate(glm::vec3 v) {
     return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
 }
@@ -156,6 +144,8 @@ float origin_reach(const kernel::CameraRays &rays, unsigned width, unsigned heig
     }
     return reach;
 }
+
+constexpr std::size_t kForgetStep = std::size_t(1) << 16;
 
 // The cylinders in the order the BVH's leaves name them, each keeping its index.
 // Rays start at the eye or at a hit, anywhere on a cylinder (within its radius of the
@@ -182,13 +172,14 @@ void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc>
         }
         if (records) out.shapes.push_back(shape);
         reach = std::max(reach, origin_reach(c));
+        // What is converted is given back as it goes, so the scene and its device form
+        // never stand whole side by side.
+        if (consumed != nullptr && i % kForgetStep == kForgetStep - 1) forget_front(*consumed, i + 1);
     }
     out.materials = materials.weights();
     if (consumed != nullptr) release(*consumed);
     out.reach = reach;
-    Bvh bvh = build_bvh(out.cylinders, threads, reach);
-    permute(out.cylinders, bvh.order);
-    if (records) permute(out.shapes, bvh.order);
+    Bvh bvh = build_bvh(out.cylinders, records ? &out.shapes : nullptr, threads, reach);
     out.nodes = std::move(bvh.nodes);
     if (wide_layout) add_wide_layout(out);
     out.bvh_depth = bvh.depth;
@@ -207,8 +198,8 @@ void release_arrays(DeviceScene &scene) {
     release(scene.wide.nodes);
 }
 
-void add_wide_layout(DeviceScene &scene) {
-    if (!scene.wide.built) scene.wide = widen(scene.nodes);
+void add_wide_layout(DeviceScene &scene, bool keep_binary) {
+    if (!scene.wide.built) scene.wide = keep_binary ? widen(scene.nodes) : widen_consuming(scene.nodes);
 }
 
 float ray_origin_reach(const CameraDesc &camera, const ImageDesc &image) {

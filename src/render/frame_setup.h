@@ -66,7 +66,9 @@ float ray_origin_reach(const CameraDesc &camera, const ImageDesc &image);
 // Another view of the same cylinders: the camera and the lights (lights in the
 // camera's space turn with it). The boxes must already hold its rays' origins.
 void set_view(DeviceScene &scene, const CameraDesc &camera, std::span<const LightDesc> lights);
-void add_wide_layout(DeviceScene &scene);
+// `keep_binary` false: the binary nodes are given back as the wide ones are made, for a
+// scene only the CPU's walk will read (data() never reads them beside a wide layout).
+void add_wide_layout(DeviceScene &scene, bool keep_binary = true);
 // The figure's features the scene uses (layout.h: FEATURE_*), for the shader's
 // specialization: a superset of what its values ask for.
 std::uint32_t scene_features(const DeviceScene &scene);

@@ -126,13 +126,14 @@ MemoryEstimate estimate_memory(std::uint64_t n, const ImageDesc &image, const Re
     const std::uint64_t text = pages(shape.text_bytes);
     e.load = kProcessBytes + text + scene_bytes +
              (shape.chunked ? shape.threads * kParserBytes : pages(shape.text_bytes * kIndexBytesPerTextByte));
-    // The scene beside its device form, then the builder's references and node
-    // scratch, then the scratch beside the laid-out nodes and the order.
-    const std::uint64_t builder = std::max({scene_bytes, pages(n * kBuildRefBytesPerCylinder) + nodes,
-                                            2 * nodes + pages(n * sizeof(std::uint32_t))});
-    e.build = kProcessBytes + vulkan + device + builder + wide;
+    // The scene given back as it is converted (where it is not kept), then the nodes
+    // beside the cylinders, which the builder sorts in place, then the wide layout,
+    // made as the binary nodes go where only the CPU walks them.
     const std::uint64_t kept = shape.scene_held ? scene_bytes : 0;
-    e.render = kProcessBytes + kRenderBytes + vulkan + chunk + kept + device + nodes + wide + band + held;
+    const std::uint64_t conversion = shape.scene_held ? device : std::max(scene_bytes, device);
+    const std::uint64_t binary = shape.wide_layout && !shape.vulkan ? 0 : nodes;
+    e.build = kProcessBytes + vulkan + kept + std::max(conversion, device + nodes + wide);
+    e.render = kProcessBytes + kRenderBytes + vulkan + chunk + kept + device + binary + wide + band + held;
     // The driver's libraries and heap outlive the renderer's scene.
     e.encode = shape.image_channels == 0 || !shape.encodes ? 0
                                                            : kProcessBytes + kWriterBytes + vulkan + kept + held + encoded;

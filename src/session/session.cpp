@@ -109,7 +109,7 @@ void check_limits(const api::Scene::Data &data, const SceneSettings &settings, c
 // The run's estimated peak now that the BVH is built.
 std::uint64_t estimate_with(RenderShape shape, std::uint64_t cylinders, const ImageDesc &image,
                             const DeviceScene &scene) {
-    shape.bvh_nodes = scene.nodes.size();
+    shape.bvh_nodes = scene.frame.node_count;  // the binary nodes may be gone (add_wide_layout)
     shape.wide_nodes = scene.wide.nodes.size();
     return estimate_memory(cylinders, image, shape).peak();
 }
@@ -432,7 +432,9 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
         profile = WorkProfile::sampled(device, thread_count(options_.threads));
     if (made.valid()) renderer = made.get();
     if (!choice.warning.empty()) warn(api::Warning::backend, std::exchange(choice.warning, ""));
-    if (renderer->walks_wide_layout()) add_wide_layout(device);
+    // This device scene is the renderer's alone, and a renderer of the wide layout
+    // reads no other.
+    if (renderer->walks_wide_layout()) add_wide_layout(device, false);
     if (options_.exchange != nullptr) {
         prepare_for_split(device);
         renderer = std::make_unique<SplitRenderer>(std::move(renderer), *options_.exchange, thread_count(options_.threads));

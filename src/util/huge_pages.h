@@ -55,6 +55,39 @@ struct LargeAllocator {
 template <typename T>
 using LargeVector = std::vector<T, LargeAllocator<T>>;
 
+// The same, but a vector grown by resize() leaves its new elements default-initialised:
+// for a trivial type, untouched, so pages a builder never writes are never made.
+template <typename T>
+struct UninitialisedAllocator : LargeAllocator<T> {
+    UninitialisedAllocator() = default;
+    template <typename U>
+    UninitialisedAllocator(const UninitialisedAllocator<U> &) {}
+    template <typename U>
+    void construct(U *p) noexcept {
+        ::new (static_cast<void *>(p)) U;
+    }
+    template <typename U, typename... Args>
+    void construct(U *p, Args &&...args) {
+        ::new (static_cast<void *>(p)) U(static_cast<Args &&>(args)...);
+    }
+};
+
+// Gives the whole huge pages inside [data, data + bytes) back to the system, leaving
+// the mapping: they read as zeros if touched again. For the part of an array that
+// nothing will read again, while the rest is still in use.
+void forget_pages(void *data, std::size_t bytes);
+
+template <typename Vector>
+void forget_front(Vector &v, std::size_t count) {
+    forget_pages(v.data(), count * sizeof(typename Vector::value_type));
+}
+
+// What lies past a vector's size, up to its capacity.
+template <typename Vector>
+void forget_tail(Vector &v) {
+    forget_pages(v.data() + v.size(), (v.capacity() - v.size()) * sizeof(typename Vector::value_type));
+}
+
 // Gives a vector's memory back. `v = {}` would not: it assigns an empty list, and a
 // vector keeps its capacity.
 template <typename Vector>

@@ -433,8 +433,8 @@ void VulkanRenderer::copy_through(const Buffer &staging, const void *data, std::
 
 // A large array of the scene: on lavapipe the array itself, imported where it lies
 // (imported_ is then set: the scene must outlive the buffer); else filled_buffer.
-template <typename T>
-Buffer VulkanRenderer::scene_array(const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what) {
+template <typename T, typename Allocator>
+Buffer VulkanRenderer::scene_array(const std::vector<T, Allocator> &array, VkBufferUsageFlags usage, const char *what) {
     if (!staged_ && !array.empty()) {
         Buffer buffer = device_->import_buffer(const_cast<T *>(array.data()), array.size() * sizeof(T),
                                                LargeAllocator<T>::rounded(array.capacity()), usage, what);

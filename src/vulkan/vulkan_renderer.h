@@ -76,8 +76,8 @@ private:
     void copy_through(const Buffer &staging, const void *data, std::size_t bytes, const Buffer &buffer);
     void refuse_if_stuck() const;
     Buffer light_buffer(const DeviceScene &scene, VkBufferUsageFlags usage);
-    template <typename T>
-    Buffer scene_array(const LargeVector<T> &array, VkBufferUsageFlags usage, const char *what);
+    template <typename T, typename Allocator>
+    Buffer scene_array(const std::vector<T, Allocator> &array, VkBufferUsageFlags usage, const char *what);
     const kernel::PixelOut *read_back(std::uint32_t pixels);
     void write_queries(std::span<const kernel::PixelOut> queries);
     void warm_up();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <malloc.h>
 
 #include "render_comp_spv.h"        // generated at build time from shaders/render.comp
 #include "render_plain_comp_spv.h"  // the same without the figure's features
@@ -93,8 +94,8 @@ DeviceHandle<VkPipelineLayout, &VolkDeviceTable::vkDestroyPipelineLayout> make_p
 
 // The shader for the figure's features (render.comp: FIGURE_FEATURES): the plain
 // build where the scene uses none, else the full one specialized.
-DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> make_compute_pipeline(const Device &device, VkPipelineLayout layout,
-                                                                  std::uint32_t features) {
+DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> compile_compute_pipeline(const Device &device,
+                                                                     VkPipelineLayout layout, std::uint32_t features) {
     const bool plain = features == 0;
     VkShaderModuleCreateInfo module_info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     module_info.codeSize = plain ? sizeof(render_plain_comp_spv) : sizeof(render_comp_spv);
@@ -115,6 +116,19 @@ DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> make_compute_pipel
     VkPipeline pipeline;
     vk_check(device.fn().vkCreateComputePipelines(device.get(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline), "vkCreateComputePipelines");
     return {device, pipeline};
+}
+
+// lavapipe's compile of the full shader (LLVM) frees about 90 MiB of heap as it ends,
+// which glibc keeps for reuse: handed back, it no longer stands beside the scene's
+// arrays and the render's buffers (10^7 tractogram segments: peak 904 to 867 MiB).
+DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> make_compute_pipeline(const Device &device,
+                                                                  VkPipelineLayout layout, std::uint32_t features) {
+    DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> pipeline =
+        compile_compute_pipeline(device, layout, features);
+#ifdef __GLIBC__
+    malloc_trim(0);
+#endif
+    return pipeline;
 }
 
 DeviceHandle<VkDescriptorPool, &VolkDeviceTable::vkDestroyDescriptorPool> make_descriptor_pool(const Device &device) {

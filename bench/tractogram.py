@@ -55,7 +55,8 @@ def main():
     parser.add_argument("--segments", type=int, nargs="+", default=[10**6, 10**7])
     parser.add_argument("--backends", nargs="+", default=["cpu", "vulkan"])
     args = parser.parse_args()
-    print("| segments | file MB | read (MB/s) | draw | backend | load | build | render | write | peak | bytes/segment |")
+    # --stats gives the peak resident set in MiB (its "MB"); a segment's bytes are counted from it.
+    print("| segments | file MB | read (MB/s) | draw | backend | load | build | render | write | peak MiB | bytes/segment |")
     print("|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|")
     for segments in args.segments:
         path = tractogram(segments)
@@ -64,7 +65,7 @@ def main():
         for backend in args.backends:
             load, build, draw_s, write, peak = render(path, backend)
             print(f"| {segments:.0e} | {megabytes:.0f} | {read:.3f} s ({rate}) | {draw:.2f} s | {backend} | {load:.2f} s "
-                  f"| {build:.2f} s | {draw_s:.2f} s | {write:.2f} s | {peak} MB | {peak * 1e6 / segments:.0f} |",
+                  f"| {build:.2f} s | {draw_s:.2f} s | {write:.2f} s | {peak} | {peak * 2**20 / segments:.0f} |",
                   flush=True)
 
 

@@ -24,7 +24,7 @@ inline constexpr std::uint64_t kMaxTotalSamples = std::uint64_t(1) << 34;
 // What a run holds, by the parts it allocates, measured with Mesa 22.3's lavapipe and
 // GCC 12 on x86-64 (bench/memory.py sets the estimate against measured peaks).
 inline constexpr std::uint64_t kMiB = std::uint64_t(1) << 20;
-inline constexpr std::uint64_t kProcessBytes = 6 * kMiB;   // the program, its libraries and stacks (5 MiB measured)
+inline constexpr std::uint64_t kProcessBytes = 10 * kMiB;  // the program, its libraries, stacks and heap (a 1-cylinder 16x16 render: 12 MiB)
 inline constexpr std::uint64_t kRenderBytes = 1 * kMiB;    // the render's threads and small allocations
 inline constexpr std::uint64_t kWriterBytes = 6 * kMiB;    // the writer's thread and the file's header
 inline constexpr std::uint64_t kVulkanBytes = 112 * kMiB;  // the loader, lavapipe, LLVM, the pipeline, the lane slots

@@ -20,7 +20,7 @@ public:
         : binary_(binary), consumed_(consumed), out_(out) {}
 
     // The wide node standing for binary inner node `inner`, and those below it: its index.
-    std::uint32_t lay_out(const kernel::BvhNode &inner) {
+    std::uint32_t lay_out(const kernel::BvhNode inner) {  // a copy: its own slot may be given back
         forget_before(inner.first);
         std::uint32_t children[4] = {inner.first, inner.first + 1};
         int count = 2;

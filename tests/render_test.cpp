@@ -89,9 +89,11 @@ TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
     vulkan.wide_layout = false;
     // Vulkan's pixel buffer: a chunk of 2^18 pixel records, 12 MiB.
     const std::uint64_t chunk = pages((std::uint64_t(1) << 18) * record);
-    EXPECT_EQ(estimate_memory(n, image, vulkan).render, e.render - wide + nodes + kVulkanBytes + chunk);
-    RenderShape built = vulkan;  // the BVH as built: 110000 nodes
+    // Before the build the shader's features are not known: the full shader's compile is counted.
+    EXPECT_EQ(estimate_memory(n, image, vulkan).render, e.render - wide + nodes + kVulkanBytes + kFullShaderBytes + chunk);
+    RenderShape built = vulkan;  // the BVH as built: 110000 nodes, and the plain shader
     built.bvh_nodes = 110000;
+    built.full_shader = false;
     EXPECT_EQ(estimate_memory(n, image, built).render,
               e.render - wide + kVulkanBytes + chunk + pages(110000 * sizeof(kernel::BvhNode)));
     RenderShape held = cpu;  // the caller's scene kept: beside its device form throughout
@@ -103,7 +105,7 @@ TEST(ResourceLimits, MemoryEstimateFollowsTheDesign) {
     EXPECT_EQ(estimate_memory(n, image, whole).load, e.load - kParserBytes + pages(18500000));
     RenderShape check{.bands_held = 2, .vulkan = true, .wide_layout = true, .compares = true};
     EXPECT_EQ(estimate_memory(0, image, check).render,
-              kProcessBytes + kRenderBytes + kVulkanBytes + chunk + 2 * pages(1000000 * record) +
+              kProcessBytes + kRenderBytes + kVulkanBytes + kFullShaderBytes + chunk + 2 * pages(1000000 * record) +
                   pages(1000000 * kCompareBytesPerPixel));
     EXPECT_EQ(estimate_memory(0, image, check).encode, 0u);  // no image is written
 }

@@ -97,7 +97,7 @@ std::uint64_t MemoryEstimate::peak() const {
 
 MemoryEstimate estimate_memory(std::uint64_t n, const ImageDesc &image, const RenderShape &shape) {
     const std::uint64_t pixels = std::uint64_t(image.width) * std::uint64_t(image.height);
-    const std::uint64_t vulkan = shape.vulkan ? kVulkanBytes : 0;
+    const std::uint64_t vulkan = !shape.vulkan ? 0 : kVulkanBytes + (shape.full_shader ? kFullShaderBytes : 0);
     const std::uint64_t scene_bytes = pages(n * kSceneBytesPerCylinder);
     const std::uint64_t device = pages(n * (kDeviceBytesPerCylinder + (shape.shapes ? kShapeBytesPerCylinder : 0)));
     const std::uint64_t node_count = shape.bvh_nodes != 0 ? shape.bvh_nodes : 2 * n;

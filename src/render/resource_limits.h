@@ -28,6 +28,9 @@ inline constexpr std::uint64_t kProcessBytes = 10 * kMiB;  // the program, its l
 inline constexpr std::uint64_t kRenderBytes = 1 * kMiB;    // the render's threads and small allocations
 inline constexpr std::uint64_t kWriterBytes = 6 * kMiB;    // the writer's thread and the file's header
 inline constexpr std::uint64_t kVulkanBytes = 112 * kMiB;  // the loader, lavapipe, LLVM, the pipeline, the lane slots
+// lavapipe's compile of the shader with the figure's features, at its height, over the
+// plain one's: 1-cylinder scenes at 64x64 peak at 168 MiB against 104.
+inline constexpr std::uint64_t kFullShaderBytes = 64 * kMiB;
 inline constexpr std::uint64_t kParserBytes = 2 * kMiB;    // a thread's parser of 256 KiB chunks (scene_file.cpp)
 inline constexpr std::uint64_t kIndexBytesPerTextByte = 1; // simdjson's index of a file read in one piece
 inline constexpr std::uint64_t kSceneBytesPerCylinder = sizeof(CylinderDesc);
@@ -51,6 +54,7 @@ struct RenderShape {
     bool scene_held = false;             // the scene's cylinders live on (a scene the caller keeps)
     bool png = true;                     // the image is encoded as a PNG, else a PFM
     bool vulkan = true;                  // a Vulkan renderer is made
+    bool full_shader = true;             // its shader has the figure's features (layout.h: FEATURE_*): unknown before the build
     // The most pixels one Vulkan dispatch writes (vulkan_renderer.h: kChunkPixels): its
     // pixel buffer, in host memory on lavapipe, beside the band.
     std::uint64_t vulkan_chunk_pixels = std::uint64_t(1) << 18;

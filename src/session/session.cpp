@@ -110,6 +110,7 @@ void check_limits(const api::Scene::Data &data, const SceneSettings &settings, c
 std::uint64_t estimate_with(RenderShape shape, std::uint64_t cylinders, const ImageDesc &image,
                             const DeviceScene &scene) {
     shape.bvh_nodes = scene.frame.node_count;  // the binary nodes may be gone (add_wide_layout)
+    shape.full_shader = scene_features(scene) != 0;
     shape.wide_nodes = scene.wide.nodes.size();
     return estimate_memory(cylinders, image, shape).peak();
 }

@@ -17,7 +17,9 @@ add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wpedantic -W
 # there: every binary, spirv_embed (run by the build itself) included, is checked.
 option(CYLCAST_SANITIZE "Build with AddressSanitizer, LeakSanitizer and UBSan (gcc)" OFF)
 if(CYLCAST_SANITIZE)
-  set(sanitize_flags -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # float-cast-overflow (a float out of an integer's range converted to it) is not in
+  # gcc's "undefined", as it is in clang's, which the fuzzers build with.
+  set(sanitize_flags -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_compile_options(${sanitize_flags})
   add_link_options(${sanitize_flags})
 endif()

@@ -276,6 +276,19 @@ TEST(Bvh, AllCylindersIdentical) {
     expect_plain_loop_on_every_pixel(s);
 }
 
+// Centroids a subnormal float apart (as in a tractogram the fuzzer made): their bins a
+// unit would overflow the float, so the builder does not bin along such a spread (an
+// infinite bin index is undefined behaviour, which UBSan reports).
+TEST(Bvh, CentroidsSpreadBySubnormalFloats) {
+    Scene s = test::empty_scene(32, 24);
+    s.lights = {{{-0.3f, -1, -0.4f}, {1, 1, 1}}};
+    for (int i = 0; i < 200; ++i) {
+        const float tiny = float(i % 2) * 1e-39f;
+        s.cylinders.push_back(test::cylinder({tiny, -1, 0}, {tiny, 1, 0}, 0.3f + 0.001f * float(i % 3)));
+    }
+    expect_plain_loop_on_every_pixel(s);
+}
+
 // Centroids on one line, overlapping: splits along one axis only.
 TEST(Bvh, AllOnOneLine) {
     Scene s = test::empty_scene(48, 32);

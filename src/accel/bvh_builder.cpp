@@ -9,9 +9,7 @@
 #include <experimental/simd>
 #include <limits>
 #include <stdexcept>
-#include <functional>
 #include <future>
-#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -121,10 +119,15 @@ struct Binning {
     V4 lo{0.0f};
     V4 scale{0.0f};  // bins per unit of doubled centroid; 0 on an axis with no extent
 
-    int bin_of(int axis, float centroid2) const {
-        return std::clamp(int((centroid2 - lo[axis]) * scale[axis]), 0, used - 1);
-    }
+    // The bin and the plane the partition uses take the same float operations on the
+    // same centroid, so every cylinder goes to the side its bin was counted on.
+    int bin_of(int axis, float centroid2) const { return slot((centroid2 - lo[axis]) * scale[axis]); }
+    int slot(float at) const { return at > 0 ? (at < float(used) ? int(at) : used - 1) : 0; }
 };
+
+// Centroids spread less than this along an axis are not binned along it: it parts
+// nothing that matters, and the bins a unit would overflow the float.
+constexpr float kLeastSpread = 1e-30f;
 
 struct Split {
     int axis = -1;  // -1: no plane
@@ -190,14 +193,15 @@ void Builder::bin(const Range &range, Binning &binning) const {
     binning.used = int(std::min<std::size_t>(kBins, range.size()));
     binning.lo = range.centroids.lo;
     for (int axis = 0; axis < 3; ++axis) {
-        binning.scale[axis] = extent[axis] > 0 ? float(binning.used) / extent[axis] : 0;
+        binning.scale[axis] = extent[axis] > kLeastSpread ? float(binning.used) / extent[axis] : 0;
         for (int b = 0; b < binning.used; ++b) binning.bins[axis][b] = Bin{};
     }
     for (std::size_t i = range.begin; i < range.end; ++i) {
-        const Box4 box = Rough(cylinders_[i]).box();
-        const V4 at = (box.lo + box.hi - binning.lo) * binning.scale;
+        const Rough c(cylinders_[i]);
+        const Box4 box = c.box();
+        const V4 at = (c.centroid2() - binning.lo) * binning.scale;
         for (int axis = 0; axis < 3; ++axis) {
-            Bin &b = binning.bins[axis][std::clamp(int(at[axis]), 0, binning.used - 1)];
+            Bin &b = binning.bins[axis][binning.slot(at[axis])];
             b.bounds.grow(box);
             ++b.count;
         }

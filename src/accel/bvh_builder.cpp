@@ -345,6 +345,21 @@ std::uint32_t Builder::build(std::uint32_t slot, std::uint32_t &next, const Rang
     return count;
 }
 
+// body(i) for i in [0, n), in `threads` contiguous runs.
+template <class Body>
+void parallel_for(std::size_t n, unsigned threads, Body body) {
+    auto run = [&](std::size_t t) {
+        for (std::size_t i = n * t / threads; i < n * (t + 1) / threads; ++i) body(i);
+    };
+    std::vector<std::jthread> pool;
+    for (unsigned t = 1; t < threads && n >= 4096; ++t) pool.emplace_back(run, t);
+    if (pool.empty()) {
+        for (std::size_t i = 0; i < n; ++i) body(i);
+        return;
+    }
+    run(0);
+}
+
 // The gaps closed, in place: each node moves down by the gaps before it, and so does
 // each inner node's first child. Children come after their parents, and a pair of
 // children never has a gap between them, so every node moves to where a node already
@@ -380,9 +395,8 @@ std::uint32_t compact(NodeArray &nodes, std::uint32_t end, std::vector<Gap> gaps
 // Every node's exact box: a leaf's the union of its cylinders' (cylinder_bounds), an
 // inner node's the union of its children's, made from the last node to the first.
 // Leaves first, on every thread.
-template <class ParallelFor>
-void refit(NodeArray &nodes, const LargeVector<kernel::Cylinder> &cylinders, double reach, ParallelFor &&parallel_for) {
-    parallel_for(nodes.size(), [&](std::size_t i) {
+void refit(NodeArray &nodes, const LargeVector<kernel::Cylinder> &cylinders, double reach, unsigned threads) {
+    parallel_for(nodes.size(), threads, [&](std::size_t i) {
         kernel::BvhNode &node = nodes[i];
         if (node.count == 0) return;
         Box box = cylinder_bounds(cylinders[node.first], reach);
@@ -423,21 +437,6 @@ void count_levels(Bvh &bvh) {
         stack.push_back({node.first + 1, p.depth + 1});
         stack.push_back({node.first, p.depth + 1});
     }
-}
-
-// body(i) for i in [0, n), in `threads` contiguous runs.
-template <class Body>
-void parallel_for(std::size_t n, unsigned threads, Body body) {
-    auto run = [&](std::size_t t) {
-        for (std::size_t i = n * t / threads; i < n * (t + 1) / threads; ++i) body(i);
-    };
-    std::vector<std::jthread> pool;
-    for (unsigned t = 1; t < threads && n >= 4096; ++t) pool.emplace_back(run, t);
-    if (pool.empty()) {
-        for (std::size_t i = 0; i < n; ++i) body(i);
-        return;
-    }
-    run(0);
 }
 
 }  // namespace
@@ -487,7 +486,7 @@ Bvh build_bvh(LargeVector<kernel::Cylinder> &cylinders, LargeVector<kernel::Segm
     }
     bvh.nodes.resize(compact(bvh.nodes, next, builder.gaps));
     forget_tail(bvh.nodes);
-    refit(bvh.nodes, cylinders, reach, [&](std::size_t n, auto body) { parallel_for(n, threads, body); });
+    refit(bvh.nodes, cylinders, reach, threads);
     count_levels(bvh);
     // split() falls back to the median before the limit: the walks' stacks rely on it.
     if (bvh.depth > kernel::BVH_MAX_DEPTH) throw std::logic_error("the BVH is deeper than BVH_MAX_DEPTH");

@@ -120,7 +120,7 @@ DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> compile_compute_pi
 
 // lavapipe's compile of the full shader (LLVM) frees about 90 MiB of heap as it ends,
 // which glibc keeps for reuse: handed back, it no longer stands beside the scene's
-// arrays and the render's buffers (10^7 tractogram segments: peak 904 to 867 MiB).
+// arrays and the render's buffers (10^7 tractogram segments: peak 904 to 841 MiB).
 DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> make_compute_pipeline(const Device &device,
                                                                   VkPipelineLayout layout, std::uint32_t features) {
     DeviceHandle<VkPipeline, &VolkDeviceTable::vkDestroyPipeline> pipeline =

@@ -208,23 +208,27 @@ if(NOT CYLCAST_TESTS)
   return()
 endif()
 
-add_executable(cylcast_bench bench/bench.cpp)
-target_link_libraries(cylcast_bench PRIVATE cylcast_core CLI11::CLI11)
+# The benchmarks measure the plain build; no test runs them, so the sanitized builds,
+# which only run the tests, leave them out (CI's minutes).
+if(NOT CYLCAST_SANITIZE AND NOT CYLCAST_SANITIZE_THREAD)
+  add_executable(cylcast_bench bench/bench.cpp)
+  target_link_libraries(cylcast_bench PRIVATE cylcast_core CLI11::CLI11)
 
-add_executable(cylcast_import_bench bench/import_bench.cpp)
-target_link_libraries(cylcast_import_bench PRIVATE cylcast_api)
+  add_executable(cylcast_import_bench bench/import_bench.cpp)
+  target_link_libraries(cylcast_import_bench PRIVATE cylcast_api)
 
-add_executable(cylcast_share_bench bench/share_bench.cpp)
-target_link_libraries(cylcast_share_bench PRIVATE cylcast_api)
+  add_executable(cylcast_share_bench bench/share_bench.cpp)
+  target_link_libraries(cylcast_share_bench PRIVATE cylcast_api)
 
-# The Embree 3 peer of bench/peers.py. Optional: cylcast itself does not need Embree,
-# so a machine without it still builds everything else.
-find_package(embree 3 QUIET)
-if(embree_FOUND)
-  add_executable(embree_cylinders bench/embree_cylinders.cpp)
-  target_link_libraries(embree_cylinders PRIVATE embree simdjson::simdjson PkgConfig::STB Threads::Threads)
-else()
-  message(STATUS "embree 3 not found: bench/embree_cylinders.cpp is not built")
+  # The Embree 3 peer of bench/peers.py. Optional: cylcast itself does not need Embree,
+  # so a machine without it still builds everything else.
+  find_package(embree 3 QUIET)
+  if(embree_FOUND)
+    add_executable(embree_cylinders bench/embree_cylinders.cpp)
+    target_link_libraries(embree_cylinders PRIVATE embree simdjson::simdjson PkgConfig::STB Threads::Threads)
+  else()
+    message(STATUS "embree 3 not found: bench/embree_cylinders.cpp is not built")
+  endif()
 endif()
 
 # --- Tests -----------------------------------------------------------------------

@@ -1,6 +1,7 @@
 #!/bin/sh
-# Builds everything with AddressSanitizer, LeakSanitizer and UBSan in build-asan/
-# and runs the whole test suite there, then the concurrency tests under
+# Builds the library, the commands and the tests (not the benchmarks) with
+# AddressSanitizer, LeakSanitizer and UBSan in build-asan/ and runs the whole test
+# suite there, then the concurrency tests under
 # ThreadSanitizer in build-tsan/. Any report fails the run: UBSan halts at the first
 # finding, LSan turns a leak into a non-zero exit, TSan exits with 66.
 set -eu

@@ -599,11 +599,15 @@ TEST_F(Cli, CheckOfABadSceneIsExitTwo) {
 
 // A scene that keeps cylcast busy for minutes: identical cylinders defeat the BVH,
 // so every pixel that meets them walks all of them. Minutes on many fast cores too
-// (the estimate test needs more than one), in rows short enough that progress, and
-// so the estimate, comes within a second or two, even under the sanitizers.
+// (the estimate test needs more than one: 16 min on one thread here, 13 min on
+// lavapipe's two), in rows short enough that progress, and so the estimate, comes
+// within a second or two of the render's start, even under the sanitizers. The
+// estimate comes after the sampled profile of the frame's work (render/work_profile.h),
+// a 256th of the render: more cylinders would only make every test that waits for it
+// slower (under ASan, 345 s for the estimate test with twice as many).
 std::string endless_scene() {
     std::string cylinders;
-    for (int i = 0; i < 40000; ++i) {
+    for (int i = 0; i < 20000; ++i) {
         cylinders += std::string(i ? "," : "") + R"({"base": [-1, -1, 0], "top": [1, 1, 0], "radius": 1.5})";
     }
     return R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "fov": 20}, "image": {"width": 320, "height": 3840},
@@ -1267,9 +1271,9 @@ double cpu_seconds(pid_t pid) {
 // terminal too; --quiet silences it. Both runs are on one thread, so that CPU time
 // measures how far a run has come, however loaded the machine, and is never more
 // than the time it has run: the first is stopped once it has told its estimate, and
-// the quiet one may use twice the CPU time that took, and a second more (RLIMIT_CPU:
-// the kernel then ends it with SIGXCPU), well past the point where it would have
-// told it; it must have said nothing.
+// the quiet one may use half as much CPU time again as that took, and a second more
+// (RLIMIT_CPU: the kernel then ends it with SIGXCPU), well past the point where it
+// would have told it; it must have said nothing.
 TEST_F(Cli, LongRendersTellTheirEstimate) {
     fs::path scene = write("endless.json", endless_scene());
     const std::vector<std::string> args{"render", scene.string(), "-o", path("out.png"), "--backend", "cpu",
@@ -1290,7 +1294,7 @@ TEST_F(Cli, LongRendersTellTheirEstimate) {
     quiet.push_back("--quiet");
     pid = start(quiet);
     ASSERT_GT(pid, 0);
-    const rlimit cpu{rlim_t(2 * telling + 1), RLIM_INFINITY}, no_core{0, 0};
+    const rlimit cpu{rlim_t(1.5 * telling + 1), RLIM_INFINITY}, no_core{0, 0};
     EXPECT_EQ(prlimit(pid, RLIMIT_CORE, &no_core, nullptr), 0);
     EXPECT_EQ(prlimit(pid, RLIMIT_CPU, &cpu, nullptr), 0);
     int status = 0;

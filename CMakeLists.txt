@@ -42,6 +42,9 @@ find_package(simdjson 3.0 REQUIRED)
 find_path(GEMMI_INCLUDE_DIR gemmi/mmread.hpp REQUIRED)
 find_path(PEGTL_INCLUDE_DIR tao/pegtl.hpp REQUIRED)
 find_package(ZLIB REQUIRED)
+# Highway (libhwy-dev) compiles the CPU's wide walk for each SIMD target and picks one
+# at run time (cpu/wide_walk.cpp).
+find_package(hwy REQUIRED)
 
 # The path from scene bytes to the device layout and its BVH: all that the fuzz target needs.
 set(scene_sources src/scene/scene_file.cpp src/scene/json_diagnosis.cpp src/scene/framing.cpp src/scene/materials.cpp
@@ -149,6 +152,7 @@ add_library(cylcast_core STATIC
   src/render/resource_limits.cpp
   src/render/work_profile.cpp
   src/cpu/cpu_renderer.cpp
+  src/cpu/wide_walk.cpp
   src/vulkan/volk.cpp
   src/vulkan/vk_check.cpp
   src/vulkan/vk_context.cpp
@@ -166,7 +170,7 @@ target_include_directories(cylcast_core SYSTEM PUBLIC ${VOLK_INCLUDE_DIR} PRIVAT
 # No Vulkan prototypes anywhere: every vk* name is volk's function pointer.
 target_compile_definitions(cylcast_core PUBLIC VK_NO_PROTOTYPES)
 target_link_libraries(cylcast_core PUBLIC glm::glm Vulkan::Headers nlohmann_json::nlohmann_json
-                                          PkgConfig::STB PkgConfig::HDF5 Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson PkgConfig::DEFLATE ZLIB::ZLIB)
+                                          PkgConfig::STB PkgConfig::HDF5 Threads::Threads ${CMAKE_DL_LIBS} PRIVATE simdjson::simdjson PkgConfig::DEFLATE ZLIB::ZLIB hwy::hwy)
 # Position-independent and hidden, so that the shared libcylcast.so below can hold it
 # and export only the public API.
 set_target_properties(cylcast_core PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden

@@ -12,14 +12,15 @@
 set -eu
 
 # gemmi-dev (with tao-pegtl-dev) and zlib1g-dev read molecules; libhdf5-dev reads and
-# writes the HDF5 cylinder table (import/hdf5.h). glslang-tools compiles the shader and
+# writes the HDF5 cylinder table (import/hdf5.h); libhwy-dev (Highway) vectorizes the CPU's
+# walk of the BVH. glslang-tools compiles the shader and
 # spirv-tools' spirv-opt takes the dead code out of its plain build (CMakeLists.txt);
 # mesa-vulkan-drivers is lavapipe, Vulkan on a machine with no GPU.
 # pybind11-dev, python3-dev and python3-numpy build the Python module.
 user="build-essential cmake pkg-config
   mesa-vulkan-drivers libvulkan-dev libvulkan-volk-dev glslang-tools spirv-tools
   libglm-dev libstb-dev libdeflate-dev nlohmann-json3-dev libsimdjson-dev libcli11-dev
-  gemmi-dev tao-pegtl-dev zlib1g-dev libhdf5-dev
+  gemmi-dev tao-pegtl-dev zlib1g-dev libhdf5-dev libhwy-dev
   pybind11-dev python3-dev python3-numpy"
 # Open MPI's development package brings gfortran with it: not for every user.
 mpi="libopenmpi-dev openmpi-bin"

@@ -70,7 +70,7 @@ void expect_wide_layout_of(const DeviceScene &scene) {
         const k::WideNode &node = wide.nodes[ref];
         EXPECT_EQ(reinterpret_cast<std::uintptr_t>(&node) % 64, 0u);
         EXPECT_GE(std::popcount(node.used), 2);
-        for (int c = 0; c < 4; ++c) {
+        for (int c = 0; c < k::WIDE_CHILDREN; ++c) {
             if (!(node.used >> c & 1u)) continue;
             glm::vec3 lo(node.lo[0][c], node.lo[1][c], node.lo[2][c]), hi(node.hi[0][c], node.hi[1][c], node.hi[2][c]);
             EXPECT_TRUE(std::any_of(scene.nodes.begin(), scene.nodes.end(),
@@ -460,7 +460,7 @@ TEST(Bvh, WideningThatConsumesTheBinaryNodesGivesTheSameLayout) {
     EXPECT_TRUE(binary.empty());
     EXPECT_EQ(kept.root, consumed.root);
     EXPECT_TRUE(same_bytes(kept.nodes, consumed.nodes));
-    EXPECT_GT(kept.nodes.size(), scene.nodes.size() / 8);
+    EXPECT_GT(kept.nodes.size(), scene.nodes.size() / 12);  // about one wide node for nine binary ones
 }
 
 }  // namespace

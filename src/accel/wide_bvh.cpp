@@ -22,16 +22,9 @@ public:
     // The wide node standing for binary inner node `inner`, and those below it: its index.
     std::uint32_t lay_out(const kernel::BvhNode inner) {  // a copy: its own slot may be given back
         forget_before(inner.first);
-        std::uint32_t children[4] = {inner.first, inner.first + 1};
+        std::uint32_t children[kernel::WIDE_CHILDREN] = {inner.first, inner.first + 1};
         int count = 2;
-        while (count < 4) {
-            int open = -1;
-            for (int k = 0; k < count; ++k) {
-                if (binary_[children[k]].count == 0 &&
-                    (open < 0 || half_area(binary_[children[k]]) > half_area(binary_[children[open]])))
-                    open = k;
-            }
-            if (open < 0) break;
+        for (int open; count < kernel::WIDE_CHILDREN && (open = next_to_open(children, count)) >= 0;) {
             std::uint32_t first = binary_[children[open]].first;
             children[open] = first;
             children[count++] = first + 1;
@@ -39,8 +32,8 @@ public:
         const auto index = std::uint32_t(out_.size());
         out_.emplace_back();
         kernel::WideNode node{};
-        kernel::BvhNode child[4];
-        int runs[4], inner_children = 0;
+        kernel::BvhNode child[kernel::WIDE_CHILDREN];
+        int runs[kernel::WIDE_CHILDREN], inner_children = 0;
         for (int k = 0; k < count; ++k) {
             child[k] = binary_[children[k]];
             for (int axis = 0; axis < 3; ++axis) {
@@ -51,8 +44,8 @@ public:
             if (child[k].count == 0) runs[inner_children++] = k;
             node.used |= 1u << k;
         }
-        for (int k = count; k < 4; ++k) node.child[k] = kernel::NO_NODE;
-        for (int r = 1; r < inner_children; ++r) {  // at most four: sorted by insertion
+        for (int k = count; k < kernel::WIDE_CHILDREN; ++k) node.child[k] = kernel::NO_NODE;
+        for (int r = 1; r < inner_children; ++r) {  // at most eight: sorted by insertion
             for (int q = r; q > 0 && child[runs[q]].first < child[runs[q - 1]].first; --q) std::swap(runs[q], runs[q - 1]);
         }
         for (int r = 0; r < inner_children; ++r) node.child[runs[r]] = lay_out(child[runs[r]]);
@@ -61,6 +54,36 @@ public:
     }
 
 private:
+    // Which of a wide node's children to open next (its two children take its slot and
+    // a free one), or -1 where all are leaves. The lowest subtree first, up to a height
+    // of kLowest: one left unopened becomes a wide node of its own, with two or three
+    // children where it is low. Among equals, the largest box, as in Embree's and
+    // tinybvh's layouts. The largest box alone left half the slots empty: at 10^6
+    // random cylinders, 239k wide nodes against 121k, and the CPU trace 1.78 s
+    // against 1.58 s.
+    int next_to_open(const std::uint32_t *children, int count) const {
+        int open = -1, open_height = 0;
+        for (int k = 0; k < count; ++k) {
+            const kernel::BvhNode &c = binary_[children[k]];
+            if (c.count != 0) continue;
+            const int h = height(children[k], kLowest);
+            if (open < 0 || h < open_height || (h == open_height && half_area(c) > half_area(binary_[children[open]]))) {
+                open = k;
+                open_height = h;
+            }
+        }
+        return open;
+    }
+
+    static constexpr int kLowest = 3;
+    // The height of node n's subtree (a leaf's is 0), or limit + 1 where it is more.
+    int height(std::uint32_t n, int limit) const {
+        if (binary_[n].count != 0) return 0;
+        if (limit == 0) return 1;
+        const std::uint32_t f = binary_[n].first;
+        return 1 + std::max(height(f, limit - 1), height(f + 1, limit - 1));
+    }
+
     void forget_before(std::uint32_t node) {
         if (consumed_ == nullptr || node < forgotten_ + kForgetStep) return;
         forget_front(*consumed_, node);

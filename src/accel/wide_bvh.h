@@ -1,8 +1,8 @@
 // The CPU's layout of the hierarchy: the binary tree of bvh_builder.h collapsed into
-// nodes of four children (kernel::WideNode, walked by kernel/wide_walk.h). Each node
-// takes the place of a binary node and its descendants down to four of them, the
-// largest opened first, as in Embree's and tinybvh's 4-wide layouts. Same boxes, same
-// leaves: only how many a fetch brings changes.
+// nodes of eight children (kernel::WideNode, walked by cpu/wide_walk.cpp). Each node
+// takes the place of a binary node and its descendants down to eight of them, the
+// lowest subtrees opened first (wide_bvh.cpp says why). Same boxes, same leaves: only
+// how many a fetch brings changes.
 #pragma once
 
 #include "accel/bvh_builder.h"

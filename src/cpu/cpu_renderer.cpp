@@ -14,8 +14,9 @@ namespace {
 // by what the processor has (GCC's target clones, an ifunc): the same IEEE operations
 // in each, none contracted (-ffp-contract=off), so every version gives the same bits;
 // AVX2 and AVX-512's encodings took 5% off the trace of 10^6 random cylinders
-// (cylcast render --stats). The kernel is inlined whole into each version (INLINE;
-// kernel/wide_walk.h says where its walks are not). Not under ThreadSanitizer: GCC 12
+// (cylcast render --stats). The kernel is inlined whole into each version (INLINE),
+// but for the wide walk, which Highway compiles for each target (cpu/wide_walk.cpp),
+// called once a ray. Not under ThreadSanitizer: GCC 12
 // instruments the clones' resolver, which the loader runs before the sanitizer's
 // runtime is set up, and every program then crashes at start.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)

@@ -3,7 +3,7 @@
 // double precision, the reference the tests measure the single-precision math against.
 #pragma once
 
-#include <experimental/simd>
+#include <cstddef>
 #include <stdexcept>
 
 #include "kernel/bridge.h"

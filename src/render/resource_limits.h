@@ -37,7 +37,7 @@ inline constexpr std::uint64_t kSceneBytesPerCylinder = sizeof(CylinderDesc);
 inline constexpr std::uint64_t kDeviceBytesPerCylinder = 48;   // kernel::Cylinder
 inline constexpr std::uint64_t kShapeBytesPerCylinder = 32;    // kernel::SegmentShape, where a scene has shapes but capsules
 inline constexpr std::uint64_t kBvhNodeBytes = 32;             // at most 2 nodes a cylinder
-inline constexpr std::uint64_t kWideBytesPerBinaryNode = 24;   // the wide layout: 23 MB for 35 MB of binary nodes
+inline constexpr std::uint64_t kWideBytesPerBinaryNode = 29;   // the 8-wide layout: 31 MB for 35 MB of binary nodes
 inline constexpr std::uint64_t kBandBytesPerPixel = kPixelRecordBytes;  // kernel::PixelOut
 // check's comparison of a band (image/frame_compare.cpp): two id arrays, a mask, and
 // the two renders' images of one AOV at a time.

@@ -1,0 +1,197 @@
+// The CPU's walk of the wide layout (kernel/wide_walk.h says what it is), compiled by
+// Highway once for each SIMD target it knows (foreach_target.h includes this file
+// again for each) and chosen by what the processor has on the first call. An 8-lane
+// box test is one instruction a plane with AVX2 or AVX-512, two halves with SSE4 or
+// NEON. The operations are box_entry's (kernel/bvh.h), lane by lane, none contracted
+// (-ffp-contract=off), so every target meets the same children; the step at a
+// cylinder is the shared one, inlined here (hits.h: test_cylinder).
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "cpu/wide_walk.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "kernel/kernel.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace cylcast::kernel::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+// Eight lanes where the target has them, else four, twice.
+using Lanes8 = hn::CappedTag<real, WIDE_CHILDREN>;
+
+// The ray of RaySlabs, each component in every lane.
+struct RayLanes {
+    hn::Vec<Lanes8> origin[3];
+    hn::Vec<Lanes8> inverse[3];
+};
+
+RayLanes ray_lanes(const Ray &ray) {
+    const Lanes8 d;
+    const RaySlabs slabs = ray_slabs(ray);
+    RayLanes out;
+    for (int axis = 0; axis < 3; ++axis) {
+        out.origin[axis] = hn::Set(d, slabs.origin[axis]);
+        out.inverse[axis] = hn::Set(d, slabs.inverse[axis]);
+    }
+    return out;
+}
+
+// Bit k for each child the ray meets at some 0 <= t <= tmax; entry[k] its entry.
+uint meet_children(const WideNode &node, const RayLanes &r, real tmax, real entry[WIDE_CHILDREN]) {
+    const Lanes8 d;
+    constexpr int kLanes = int(hn::MaxLanes(d));
+    static_assert(WIDE_CHILDREN % kLanes == 0, "whole vectors a node");
+    uint bits = 0u;
+    for (int first = 0; first < WIDE_CHILDREN; first += kLanes) {
+        hn::Vec<Lanes8> near_t[3], far_t[3];
+        for (int axis = 0; axis < 3; ++axis) {
+            auto a = (hn::Load(d, node.lo[axis] + first) - r.origin[axis]) * r.inverse[axis];
+            auto b = (hn::Load(d, node.hi[axis] + first) - r.origin[axis]) * r.inverse[axis];
+            near_t[axis] = hn::Min(a, b);
+            far_t[axis] = hn::Max(a, b);
+        }
+        auto enter = hn::Max(hn::Max(near_t[0], near_t[1]), hn::Max(near_t[2], hn::Zero(d)));
+        auto exit = hn::Min(hn::Min(far_t[0], far_t[1]), hn::Min(far_t[2], hn::Set(d, tmax)));
+        hn::StoreU(enter, d, entry + first);
+        uint8_t met[8] = {};
+        hn::StoreMaskBits(d, enter <= exit, met);
+        bits |= uint(met[0]) << first;
+    }
+    return bits & node.used;
+}
+
+// The nodes a walk has still to visit, with the ray's entry into each. Each level of
+// the wide tree (at most as deep as the binary one) stacks at most seven, the last one
+// eight before it takes one back.
+struct Pending {
+    uint node;
+    real entry;
+};
+constexpr int kPendingSize = (WIDE_CHILDREN - 1) * int(BVH_MAX_DEPTH) + 1;
+
+[[noreturn]] void overflowed() {
+    throw std::logic_error("the wide BVH walk's stack overflowed");
+}
+
+Pending pending_child(const WideNode &node, uint k, const real entry[WIDE_CHILDREN]) {
+    return Pending{node.child[k], entry[k]};
+}
+
+// Nearest first for a camera ray: the met children by entry, the nearest visited next
+// and the others stacked, the farthest lowest. One or two met children, the most
+// common, take no sort.
+int stack_met_children(const WideNode &node, uint bits, const real entry[WIDE_CHILDREN], Pending *pending, int depth,
+                       Pending &next) {
+    const Pending first = pending_child(node, uint(hwy::Num0BitsBelowLS1Bit_Nonzero32(bits)), entry);
+    bits &= bits - 1u;
+    if (bits == 0u) {
+        next = first;
+        return depth;
+    }
+    const Pending second = pending_child(node, uint(hwy::Num0BitsBelowLS1Bit_Nonzero32(bits)), entry);
+    bits &= bits - 1u;
+    const int count = 2 + int(hwy::PopCount(bits));
+    if (depth + count - 1 > kPendingSize) overflowed();
+    if (bits == 0u) {
+        const bool second_nearer = second.entry < first.entry;
+        pending[depth++] = second_nearer ? first : second;
+        next = second_nearer ? second : first;
+        return depth;
+    }
+    Pending met[WIDE_CHILDREN];
+    int sorted = 0;
+    auto insert = [&](Pending p) {  // met by decreasing entry
+        int at = sorted++;
+        for (; at > 0 && met[at - 1].entry < p.entry; --at) met[at] = met[at - 1];
+        met[at] = p;
+    };
+    insert(first);
+    insert(second);
+    for (; bits != 0u; bits &= bits - 1u) insert(pending_child(node, uint(hwy::Num0BitsBelowLS1Bit_Nonzero32(bits)), entry));
+    for (int k = 0; k + 1 < count; ++k) pending[depth++] = met[k];
+    next = met[count - 1];
+    return depth;
+}
+
+void leaf_range(uint leaf, uint &first, uint &end) {
+    first = leaf & NODE_FIRST_MASK;
+    end = first + ((leaf >> NODE_COUNT_SHIFT) & 3u) + 1u;
+}
+
+// The nearest hit of a camera ray: walk_limit (bvh.h) skips what lies beyond it.
+void walk_nearest(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
+    const RayLanes r = ray_lanes(ray);
+    Pending pending[kPendingSize];
+    int depth = 0;
+    Pending at{scene.wide_root, real(0)};
+    for (;;) {
+        if (at.entry <= task.hit_t) {
+            if (at.node >= NODE_LEAF_BIT) {
+                uint first, end;
+                leaf_range(at.node, first, end);
+                for (uint i = first; i < end; ++i) test_cylinder(scene, stack, ray, scene.cylinders[i], i, task);
+            } else {
+                const WideNode &node = scene.wide[at.node];
+                HWY_ALIGN real entry[WIDE_CHILDREN];
+                const uint bits = meet_children(node, r, task.hit_t, entry);
+                if (bits != 0u) {
+                    depth = stack_met_children(node, bits, entry, pending, depth, at);
+                    continue;
+                }
+            }
+        }
+        if (depth == 0) return;
+        at = pending[--depth];
+    }
+}
+
+// Whether anything blocks a shadow or occlusion ray before its reach: any order will
+// do, and the first blocker ends it.
+bool walk_blocked(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
+    const RayLanes r = ray_lanes(ray);
+    uint pending[kPendingSize];
+    int depth = 0;
+    uint at = scene.wide_root;
+    for (;;) {
+        if (at >= NODE_LEAF_BIT) {
+            uint first, end;
+            leaf_range(at, first, end);
+            for (uint i = first; i < end; ++i) {
+                test_cylinder(scene, stack, ray, scene.cylinders[i], i, task);
+                if (task.cosine == real(0)) return true;
+            }
+        } else {
+            const WideNode &node = scene.wide[at];
+            HWY_ALIGN real entry[WIDE_CHILDREN];
+            uint bits = meet_children(node, r, task.reach, entry);
+            if (depth + WIDE_CHILDREN > kPendingSize) overflowed();
+            for (; bits != 0u; bits &= bits - 1u) pending[depth++] = node.child[hwy::Num0BitsBelowLS1Bit_Nonzero32(bits)];
+        }
+        if (depth == 0) return false;
+        at = pending[--depth];
+    }
+}
+
+void WalkWide(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
+    if (task.phase == PHASE_NEAREST) {
+        walk_nearest(scene, stack, ray, task);
+    } else if (walk_blocked(scene, stack, ray, task)) {
+        task.cosine = real(0);
+    }
+}
+
+}  // namespace cylcast::kernel::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace cylcast::kernel {
+
+HWY_EXPORT(WalkWide);
+
+void walk_wide(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
+    HWY_DYNAMIC_DISPATCH(WalkWide)(scene, stack, ray, task);
+}
+
+}  // namespace cylcast::kernel
+#endif

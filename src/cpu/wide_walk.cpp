@@ -26,7 +26,7 @@ struct RayLanes {
     hn::Vec<Lanes8> inverse[3];
 };
 
-RayLanes ray_lanes(const Ray &ray) {
+HWY_INLINE RayLanes ray_lanes(const Ray &ray) {
     const Lanes8 d;
     const RaySlabs slabs = ray_slabs(ray);
     RayLanes out;
@@ -38,7 +38,7 @@ RayLanes ray_lanes(const Ray &ray) {
 }
 
 // Bit k for each child the ray meets at some 0 <= t <= tmax; entry[k] its entry.
-uint meet_children(const WideNode &node, const RayLanes &r, real tmax, real entry[WIDE_CHILDREN]) {
+HWY_INLINE uint meet_children(const WideNode &node, const RayLanes &r, real tmax, real entry[WIDE_CHILDREN]) {
     const Lanes8 d;
     constexpr int kLanes = int(hn::MaxLanes(d));
     static_assert(WIDE_CHILDREN % kLanes == 0, "whole vectors a node");
@@ -70,19 +70,19 @@ struct Pending {
 };
 constexpr int kPendingSize = (WIDE_CHILDREN - 1) * int(BVH_MAX_DEPTH) + 1;
 
-[[noreturn]] void overflowed() {
+[[noreturn]] static void overflowed() {
     throw std::logic_error("the wide BVH walk's stack overflowed");
 }
 
-Pending pending_child(const WideNode &node, uint k, const real entry[WIDE_CHILDREN]) {
+HWY_INLINE Pending pending_child(const WideNode &node, uint k, const real entry[WIDE_CHILDREN]) {
     return Pending{node.child[k], entry[k]};
 }
 
 // Nearest first for a camera ray: the met children by entry, the nearest visited next
 // and the others stacked, the farthest lowest. One or two met children, the most
 // common, take no sort.
-int stack_met_children(const WideNode &node, uint bits, const real entry[WIDE_CHILDREN], Pending *pending, int depth,
-                       Pending &next) {
+HWY_INLINE int stack_met_children(const WideNode &node, uint bits, const real entry[WIDE_CHILDREN], Pending *pending,
+                                  int depth, Pending &next) {
     const Pending first = pending_child(node, uint(hwy::Num0BitsBelowLS1Bit_Nonzero32(bits)), entry);
     bits &= bits - 1u;
     if (bits == 0u) {
@@ -114,13 +114,13 @@ int stack_met_children(const WideNode &node, uint bits, const real entry[WIDE_CH
     return depth;
 }
 
-void leaf_range(uint leaf, uint &first, uint &end) {
+HWY_INLINE void leaf_range(uint leaf, uint &first, uint &end) {
     first = leaf & NODE_FIRST_MASK;
     end = first + ((leaf >> NODE_COUNT_SHIFT) & 3u) + 1u;
 }
 
 // The nearest hit of a camera ray: walk_limit (bvh.h) skips what lies beyond it.
-void walk_nearest(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
+static void walk_nearest(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
     const RayLanes r = ray_lanes(ray);
     Pending pending[kPendingSize];
     int depth = 0;
@@ -148,7 +148,7 @@ void walk_nearest(const SceneData &scene, TraversalStack &stack, const Ray &ray,
 
 // Whether anything blocks a shadow or occlusion ray before its reach: any order will
 // do, and the first blocker ends it.
-bool walk_blocked(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
+static bool walk_blocked(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
     const RayLanes r = ray_lanes(ray);
     uint pending[kPendingSize];
     int depth = 0;

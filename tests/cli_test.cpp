@@ -598,16 +598,16 @@ TEST_F(Cli, CheckOfABadSceneIsExitTwo) {
 }
 
 // A scene that keeps cylcast busy for minutes: identical cylinders defeat the BVH,
-// so every pixel that meets them walks all of them. Minutes on many fast cores too
-// (the estimate test needs more than one: 16 min on one thread here, 13 min on
-// lavapipe's two), in rows short enough that progress, and so the estimate, comes
-// within a second or two of the render's start, even under the sanitizers. The
-// estimate comes after the sampled profile of the frame's work (render/work_profile.h),
-// a 256th of the render: more cylinders would only make every test that waits for it
-// slower (under ASan, 345 s for the estimate test with twice as many).
-std::string endless_scene() {
+// so every pixel that meets them walks all of them, in rows short enough that
+// progress, and so the estimate, comes within a second or two of the render's start,
+// even under the sanitizers. The estimate comes after the sampled profile of the
+// frame's work (render/work_profile.h), a 256th of the render, so a test waits for it
+// in proportion to the cylinders: under ASan the estimate test took 345 s with 40000.
+// 10000 keep one thread busy for 8 min here; 20000, for a render on every core of a
+// machine, 16 min on one thread and 13 min on lavapipe's two.
+std::string endless_scene(int cylinder_count) {
     std::string cylinders;
-    for (int i = 0; i < 20000; ++i) {
+    for (int i = 0; i < cylinder_count; ++i) {
         cylinders += std::string(i ? "," : "") + R"({"base": [-1, -1, 0], "top": [1, 1, 0], "radius": 1.5})";
     }
     return R"({"camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "fov": 20}, "image": {"width": 320, "height": 3840},
@@ -618,7 +618,7 @@ std::string endless_scene() {
 // estimate), with exit 130, and leaves the file that was there untouched. A render
 // that did not stop would run for minutes, past ctest's TIMEOUT.
 TEST_F(Cli, InterruptStopsCleanlyAndWritesNothing) {
-    fs::path scene = write("endless.json", endless_scene());
+    fs::path scene = write("endless.json", endless_scene(20000));
     for (const char *backend : {"vulkan", "cpu"}) {
         write("out.png", "the previous image");
         int err = -1;
@@ -765,7 +765,7 @@ TEST_F(Cli, ProgressBarOnlyOnATerminal) {
     EXPECT_EQ(file.err, "");
     // A longer render shows the time left once half a second has gone by; it is
     // stopped once the bar says so.
-    fs::path endless = write("endless.json", endless_scene());
+    fs::path endless = write("endless.json", endless_scene(10000));
     const int master = posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
     ASSERT_GE(master, 0);
     ASSERT_EQ(grantpt(master), 0);
@@ -1275,7 +1275,7 @@ double cpu_seconds(pid_t pid) {
 // (RLIMIT_CPU: the kernel then ends it with SIGXCPU), well past the point where it
 // would have told it; it must have said nothing.
 TEST_F(Cli, LongRendersTellTheirEstimate) {
-    fs::path scene = write("endless.json", endless_scene());
+    fs::path scene = write("endless.json", endless_scene(10000));  // on one thread
     const std::vector<std::string> args{"render", scene.string(), "-o", path("out.png"), "--backend", "cpu",
                                         "--threads", "1"};
     const std::string line = "cylcast: this render will take about ";

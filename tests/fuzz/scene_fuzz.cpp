@@ -19,6 +19,7 @@
 // Built by scripts/fuzz.sh (-DCYLCAST_FUZZ=ON).
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstddef>
@@ -31,6 +32,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <system_error>
+#include <vector>
 
 #include "render/frame_setup.h"
 #include "scene/json_diagnosis.h"
@@ -186,10 +189,22 @@ void shares_make_the_whole(const std::optional<cylcast::Scene> &whole, unsigned 
     if (whole && next != whole->cylinders.size()) std::abort();
 }
 
+// The files as_file writes, one an extension, taken away when the fuzzer exits (a
+// finding aborts, and leaves its file beside the input libFuzzer saved).
+struct TemporaryFiles {
+    std::vector<std::filesystem::path> paths;
+    ~TemporaryFiles() {
+        std::error_code ignored;
+        for (const std::filesystem::path &path : paths) std::filesystem::remove(path, ignored);
+    }
+};
+
 // The text as a file, for the readers of files in shares.
 std::filesystem::path as_file(std::string_view text, const char *extension) {
+    static TemporaryFiles written;
     const std::filesystem::path path = std::filesystem::temp_directory_path() /
         ("cylcast_scene_fuzz_" + std::to_string(::getpid()) + extension);
+    if (std::find(written.paths.begin(), written.paths.end(), path) == written.paths.end()) written.paths.push_back(path);
     std::ofstream(path, std::ios::binary | std::ios::trunc).write(text.data(), std::streamsize(text.size()));
     return path;
 }

@@ -177,10 +177,18 @@ k::PixelOut plain_loop_pixel(const DeviceScene &scene, const std::vector<k::Cyli
     return out;
 }
 
+void expect_plain_loop_on_every_pixel(const DeviceScene &scene);
+
 // The CPU backend (the wide walk) and the binary walk the shader runs, each against
-// the plain loop, on every pixel.
+// the plain loop, on every pixel, over a tree shaped for either walk.
 void expect_plain_loop_on_every_pixel(const Scene &s) {
-    DeviceScene scene = prepare_scene(s);
+    for (TreeFor tree : {TreeFor::binary_walk, TreeFor::wide_walk}) {
+        SCOPED_TRACE(tree == TreeFor::wide_walk ? "the tree for the wide walk" : "the tree for the binary walk");
+        expect_plain_loop_on_every_pixel(prepare_scene(s, 0, true, 0, tree));
+    }
+}
+
+void expect_plain_loop_on_every_pixel(const DeviceScene &scene) {
     expect_well_formed(scene);
     Frame frame = CpuRenderer(2).render(scene);
     std::vector<k::Cylinder> cylinders = file_order(scene);
@@ -260,6 +268,18 @@ TEST(Bvh, CapsulesAloneKeepNoShapesAndGiveThePlainLoopsHits) {
     for (const k::Cylinder &c : scene.cylinders) ASSERT_NE(c.flags & k::CYLINDER_CAPSULE, 0u);
     EXPECT_EQ(scene_features(scene) & (k::FEATURE_SHAPES | k::FEATURE_SHAPE_RECORDS), k::FEATURE_SHAPES);
     expect_shapes_plain_loop(scene);
+}
+
+// The tree for the CPU's wide walk counts a node at one cylinder test, not two
+// (accel/bvh_builder.cpp: box_cost): its leaves are smaller, so it has more nodes.
+TEST(Bvh, TreeForTheWideWalkHasSmallerLeaves) {
+    const Scene s = test::random_scene(20000, 100, 4, 4, 25);
+    const DeviceScene binary = prepare_scene(s, 0, true, 0, TreeFor::binary_walk);
+    const DeviceScene wide = prepare_scene(s, 0, true, 0, TreeFor::wide_walk);
+    expect_well_formed(binary);
+    expect_well_formed(wide);
+    EXPECT_GT(wide.nodes.size(), binary.nodes.size() * 13 / 10) << binary.nodes.size();
+    EXPECT_GT(wide.wide.nodes.size(), binary.wide.nodes.size());
 }
 
 TEST(Bvh, RandomScenesWithTubes) {

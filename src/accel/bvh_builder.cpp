@@ -17,11 +17,19 @@ namespace cylcast {
 namespace {
 
 // Binned SAH: 12 bins per axis are within a few percent of a full sweep in the
-// literature, at a fraction of its cost. A box test costs about a third of a
-// cylinder test; counted at 2 here, leaves gather 1-4 cylinders (1.1 M nodes for
-// 10^6 random cylinders rather than 2.0 M at 0.3), renders as fast and builds faster.
+// literature, at a fraction of its cost.
 constexpr int kBins = 12;
-constexpr float kBoxCost = 2.0f;
+
+// A node's cost against a cylinder test's, by the walk the tree is for. The shader
+// walks the binary nodes a pass at a time, and fuller leaves are faster there: at 2,
+// leaves gather 1-4 cylinders (1.1 M nodes for 10^6 random cylinders), and lavapipe's
+// trace takes 4.14-4.29 s against 4.57-4.75 s at 1 (streamlines 6.67-6.87 s against
+// 7.06-7.52 s). The CPU tests a wide node's eight boxes in one instruction, and
+// smaller leaves pay there: at 1 (2.0 M nodes), 1.33 s against 1.44-1.47 s, and on the
+// streamlines 2.49-2.52 s against 2.91-2.95 s; at 0.5 or 1.5, no faster.
+float box_cost(TreeFor walk) {
+    return walk == TreeFor::wide_walk ? 1.0f : 2.0f;
+}
 // Subtrees this large are built on a thread of their own.
 constexpr std::size_t kParallelSize = 32768;
 
@@ -149,8 +157,9 @@ struct Gap {
 // noted as a gap, which compact() closes.
 class Builder {
 public:
-    Builder(kernel::Cylinder *cylinders, kernel::SegmentShape *shapes, kernel::BvhNode *nodes, unsigned threads)
-        : cylinders_(cylinders), shapes_(shapes), nodes_(nodes), spare_threads_(int(threads) - 1) {}
+    Builder(kernel::Cylinder *cylinders, kernel::SegmentShape *shapes, kernel::BvhNode *nodes, unsigned threads,
+            float box_cost)
+        : cylinders_(cylinders), shapes_(shapes), nodes_(nodes), box_cost_(box_cost), spare_threads_(int(threads) - 1) {}
 
     // Builds the subtree of `range` at `slot`, numbering its descendants from `next`;
     // returns how many nodes it has.
@@ -174,6 +183,7 @@ private:
     kernel::Cylinder *cylinders_;
     kernel::SegmentShape *shapes_;  // one a cylinder, kept in step; null where the scene has none
     kernel::BvhNode *nodes_;
+    const float box_cost_;
     std::atomic<int> spare_threads_;
     std::mutex gaps_mutex_;
 };
@@ -209,7 +219,7 @@ void Builder::bin(const Range &range, Binning &binning) const {
 }
 
 // The cheapest plane of the binning, by the surface-area heuristic.
-Split best_split(const Binning &binning, float parent_area) {
+Split best_split(const Binning &binning, float parent_area, float box_cost) {
     Split best;
     for (int axis = 0; axis < 3; ++axis) {
         if (binning.scale[axis] == 0) continue;
@@ -231,7 +241,7 @@ Split best_split(const Binning &binning, float parent_area) {
             left.grow(bins[b].bounds);
             count += bins[b].count;
             if (count == 0 || right_count[b + 1] == 0) continue;
-            float cost = kBoxCost + (left.half_area() * float(count) + right_area[b + 1] * float(right_count[b + 1])) /
+            float cost = box_cost + (left.half_area() * float(count) + right_area[b + 1] * float(right_count[b + 1])) /
                                         std::max(parent_area, 1e-30f);
             if (cost < best.cost) best = {axis, b, cost};
         }
@@ -270,7 +280,7 @@ bool Builder::split(const Range &range, unsigned depth, Range &left, Range &righ
     Binning binning;
     if (!near_limit) {
         bin(range, binning);
-        plane = best_split(binning, range.bounds.half_area());
+        plane = best_split(binning, range.bounds.half_area(), box_cost_);
     }
     if (n <= kMaxLeafSize && (plane.axis < 0 || plane.cost >= float(n))) return false;  // a leaf is best
     if (plane.axis >= 0) {
@@ -468,7 +478,7 @@ Box cylinder_bounds(const kernel::Cylinder &c, double reach) {
 }
 
 Bvh build_bvh(LargeVector<kernel::Cylinder> &cylinders, LargeVector<kernel::SegmentShape> *shapes, unsigned threads,
-              double reach) {
+              double reach, TreeFor walk) {
     Bvh bvh;
     if (cylinders.empty()) return bvh;
     if (shapes != nullptr && shapes->size() != cylinders.size()) throw std::logic_error("shapes do not match cylinders");
@@ -476,7 +486,8 @@ Bvh build_bvh(LargeVector<kernel::Cylinder> &cylinders, LargeVector<kernel::Segm
     // At most 2n - 1 nodes and the padding; left uninitialised, so pages never used are
     // never touched.
     bvh.nodes.resize(2 * cylinders.size());
-    Builder builder(cylinders.data(), shapes != nullptr ? shapes->data() : nullptr, bvh.nodes.data(), threads);
+    Builder builder(cylinders.data(), shapes != nullptr ? shapes->data() : nullptr, bvh.nodes.data(), threads,
+                    box_cost(walk));
     std::uint32_t next = kFirstPair;
     builder.build(0, next, builder.bounded(0, cylinders.size()), 0);
     if (bvh.nodes[0].count != 0) {

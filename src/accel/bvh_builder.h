@@ -45,9 +45,14 @@ static_assert(kMaxLeafSize >= 1 && kMaxLeafSize - 1 <= (~0u >> kernel::NODE_COUN
               "a node reference keeps a leaf's count - 1 in two bits (kernel/layout.h)");
 static_assert(kMaxLeafSize + 1 <= kernel::LEAF_PASSES, "the loop budget counts a leaf's passes (kernel/trace.h)");
 
+// The walk a tree is shaped for: the shader's binary one (and any walk of both), or
+// the CPU's wide one, which smaller leaves suit (bvh_builder.cpp: box_cost). Either
+// tree gives every walk the same hits.
+enum class TreeFor { binary_walk, wide_walk };
+
 // Puts the cylinders in the order the leaves name them, and `shapes`, where given (one a
 // cylinder), in the same order. `threads` 0: one per hardware thread.
 Bvh build_bvh(LargeVector<kernel::Cylinder> &cylinders, LargeVector<kernel::SegmentShape> *shapes = nullptr,
-              unsigned threads = 0, double reach = 0);
+              unsigned threads = 0, double reach = 0, TreeFor walk = TreeFor::binary_walk);
 
 }  // namespace cylcast

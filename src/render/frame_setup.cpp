@@ -152,7 +152,7 @@ constexpr std::size_t kForgetStep = std::size_t(1) << 16;
 // axis' ends' coordinates), so boxes are padded for the largest of those.
 void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc> &cylinders,
                      const LargeVector<std::uint32_t> &indices, LargeVector<CylinderDesc> *consumed, unsigned threads,
-                     bool wide_layout, float reach, DeviceScene &out) {
+                     bool wide_layout, float reach, TreeFor tree, DeviceScene &out) {
     out.cylinders.reserve(cylinders.size());
     const bool shaped = std::any_of(cylinders.begin(), cylinders.end(), [](const CylinderDesc &c) { return !c.plain(); });
     const bool records = needs_shape_records(cylinders);
@@ -179,7 +179,7 @@ void build_hierarchy(const SceneSettings &scene, const LargeVector<CylinderDesc>
     out.materials = materials.weights();
     if (consumed != nullptr) release(*consumed);
     out.reach = reach;
-    Bvh bvh = build_bvh(out.cylinders, records ? &out.shapes : nullptr, threads, reach);
+    Bvh bvh = build_bvh(out.cylinders, records ? &out.shapes : nullptr, threads, reach, tree);
     out.nodes = std::move(bvh.nodes);
     if (wide_layout) add_wide_layout(out);
     out.bvh_depth = bvh.depth;
@@ -242,13 +242,13 @@ std::vector<std::uint32_t> light_texels(const DeviceScene &scene) {
     return texels;
 }
 
-DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout, float reach) {
-    return prepare_scene(scene, scene.cylinders, scene.indices, &scene.cylinders, threads, wide_layout, reach);
+DeviceScene prepare_scene(Scene scene, unsigned threads, bool wide_layout, float reach, TreeFor tree) {
+    return prepare_scene(scene, scene.cylinders, scene.indices, &scene.cylinders, threads, wide_layout, reach, tree);
 }
 
 DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &cylinders,
                           const LargeVector<std::uint32_t> &indices, LargeVector<CylinderDesc> *consumed,
-                          unsigned threads, bool wide_layout, float reach) {
+                          unsigned threads, bool wide_layout, float reach, TreeFor tree) {
     if (!indices.empty() && indices.size() != cylinders.size()) {
         throw std::logic_error("a share's indices do not match its cylinders");
     }
@@ -277,7 +277,7 @@ DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &
 
     reach = std::max(reach, ray_origin_reach(scene.camera, scene.image));
     if (scene.whole) reach = std::max(reach, scene.whole->reach);  // rays from other shares' hits
-    build_hierarchy(scene, cylinders, indices, consumed, threads, wide_layout, reach, out);
+    build_hierarchy(scene, cylinders, indices, consumed, threads, wide_layout, reach, tree, out);
     f.node_count = unsigned(out.nodes.size());
     f.root = out.nodes.empty() ? kernel::NO_NODE : kernel::node_ref(out.nodes[0]);
     return out;

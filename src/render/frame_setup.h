@@ -52,13 +52,15 @@ void keep_centre_rays_only(SceneSettings &scene);
 // A scene without a camera is framed first (scene/framing.h). The boxes are padded
 // for rays that start at coordinates up to `reach` (ray_origin_reach), and at least
 // for the scene's own camera: a turntable passes the largest of all its frames.
-DeviceScene prepare_scene(Scene scene, unsigned threads = 0, bool wide_layout = true, float reach = 0);
+// `tree`: the walk the BVH is shaped for (accel/bvh_builder.h), any walk's hits the same.
+DeviceScene prepare_scene(Scene scene, unsigned threads = 0, bool wide_layout = true, float reach = 0,
+                          TreeFor tree = TreeFor::binary_walk);
 // The same from the settings and the cylinders apart (with a share's scene-file
 // indices: Scene::indices); `consumed`, where given (the
 // cylinders themselves, which nothing reads after), is freed once converted.
 DeviceScene prepare_scene(SceneSettings scene, const LargeVector<CylinderDesc> &cylinders,
                           const LargeVector<std::uint32_t> &indices, LargeVector<CylinderDesc> *consumed,
-                          unsigned threads, bool wide_layout, float reach);
+                          unsigned threads, bool wide_layout, float reach, TreeFor tree = TreeFor::binary_walk);
 // The largest coordinate of a ray that starts on the cylinder (at a hit).
 float origin_reach(const CylinderDesc &cylinder);
 // The largest coordinate of any camera ray's origin under `camera`.

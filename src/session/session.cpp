@@ -48,6 +48,14 @@ unsigned thread_count(unsigned threads) {
     return threads != 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
 }
 
+// The walk the BVH is shaped for (accel/bvh_builder.h): the renderer's where it is made
+// already; else the CPU's unless Vulkan was asked for, as auto, whose choice is made
+// beside the build, renders on the CPU backend wherever there is no GPU.
+TreeFor tree_for(const Renderer *renderer, Backend asked) {
+    if (renderer != nullptr) return renderer->walks_wide_layout() ? TreeFor::wide_walk : TreeFor::binary_walk;
+    return asked == Backend::vulkan ? TreeFor::binary_walk : TreeFor::wide_walk;
+}
+
 // --view, checked like a scene's numbers.
 ViewOptions view_options(const api::View &view) {
     ViewOptions options{.orthographic = view.orthographic, .margin = view.margin};
@@ -425,7 +433,8 @@ api::RenderReport RenderSession::render(const api::Scene &scene, bool consume, c
         aov == Aov::object || outline ? object_ids(data.scene, options_.exchange) : std::vector<std::uint32_t>{};
     if (outline) outline->objects = objects;
     auto *consumed = consume ? const_cast<LargeVector<CylinderDesc> *>(&cylinders) : nullptr;
-    DeviceScene device = prepare_scene(settings, cylinders, data.scene.indices, consumed, options_.threads, false, reach);
+    DeviceScene device = prepare_scene(settings, cylinders, data.scene.indices, consumed, options_.threads, false, reach,
+                                       tree_for(renderer.get(), internal(options_.backend)));
     // Rows weighed for the time left; a scene split's rank holds a share of the
     // cylinders, and bands handed in are not rendered here, so they count pixels.
     std::optional<WorkProfile> profile;

@@ -30,6 +30,7 @@ constexpr int kBins = 12;
 float box_cost(TreeFor walk) {
     return walk == TreeFor::wide_walk ? 1.0f : 2.0f;
 }
+
 // Subtrees this large are built on a thread of their own.
 constexpr std::size_t kParallelSize = 32768;
 

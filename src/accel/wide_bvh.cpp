@@ -23,11 +23,14 @@ public:
     std::uint32_t lay_out(const kernel::BvhNode inner) {  // a copy: its own slot may be given back
         forget_before(inner.first);
         std::uint32_t children[kernel::WIDE_CHILDREN] = {inner.first, inner.first + 1};
+        int heights[kernel::WIDE_CHILDREN] = {height(inner.first, kLowest), height(inner.first + 1, kLowest)};
         int count = 2;
-        for (int open; count < kernel::WIDE_CHILDREN && (open = next_to_open(children, count)) >= 0;) {
+        for (int open; count < kernel::WIDE_CHILDREN && (open = next_to_open(children, heights, count)) >= 0;) {
             std::uint32_t first = binary_[children[open]].first;
             children[open] = first;
-            children[count++] = first + 1;
+            heights[open] = height(first, kLowest);
+            children[count] = first + 1;
+            heights[count++] = height(first + 1, kLowest);
         }
         const auto index = std::uint32_t(out_.size());
         out_.emplace_back();
@@ -61,12 +64,13 @@ private:
     // tinybvh's layouts. The largest box alone left half the slots empty: at 10^6
     // random cylinders, 239k wide nodes against 121k, and the CPU trace 1.78 s
     // against 1.58 s.
-    int next_to_open(const std::uint32_t *children, int count) const {
+    // heights[k]: height(children[k], kLowest), kept beside the children as they are opened.
+    int next_to_open(const std::uint32_t *children, const int *heights, int count) const {
         int open = -1, open_height = 0;
         for (int k = 0; k < count; ++k) {
             const kernel::BvhNode &c = binary_[children[k]];
             if (c.count != 0) continue;
-            const int h = height(children[k], kLowest);
+            const int h = heights[k];
             if (open < 0 || h < open_height || (h == open_height && half_area(c) > half_area(binary_[children[open]]))) {
                 open = k;
                 open_height = h;

@@ -44,7 +44,11 @@ public:
                 node.hi[axis][k] = child[k].hi[axis];
             }
             node.child[k] = kernel::node_ref(child[k]);
-            if (child[k].count == 0) runs[inner_children++] = k;
+            if (child[k].count == 0) {
+                runs[inner_children++] = k;
+            } else {
+                node.leaves |= 1u << k;
+            }
             node.used |= 1u << k;
         }
         for (int k = count; k < kernel::WIDE_CHILDREN; ++k) node.child[k] = kernel::NO_NODE;

@@ -178,9 +178,14 @@ static bool walk_blocked(const SceneData &scene, TraversalStack &stack, const Ra
         } else {
             const WideNode &node = scene.wide[at];
             HWY_ALIGN real entry[WIDE_CHILDREN];
-            uint bits = meet_children(node, r, task.reach, entry);
+            const uint bits = meet_children(node, r, task.reach, entry);
             if (depth + WIDE_CHILDREN > kPendingSize) overflowed();
-            for (; bits != 0u; bits &= bits - 1u) pending[depth++] = node.child[hwy::Num0BitsBelowLS1Bit_Nonzero32(bits)];
+            // The met leaves stacked last, so tested first: a blocker among them ends
+            // the walk before any subtree beside them is opened.
+            for (uint inner = bits & ~node.leaves; inner != 0u; inner &= inner - 1u)
+                pending[depth++] = node.child[hwy::Num0BitsBelowLS1Bit_Nonzero32(inner)];
+            for (uint leaves = bits & node.leaves; leaves != 0u; leaves &= leaves - 1u)
+                pending[depth++] = node.child[hwy::Num0BitsBelowLS1Bit_Nonzero32(leaves)];
         }
         if (depth == 0) return false;
         at = pending[--depth];

@@ -16,7 +16,8 @@ struct alignas(64) WideNode {
     real hi[3][WIDE_CHILDREN];
     uint child[WIDE_CHILDREN];  // node references (layout.h), inner ones into the wide array
     uint used;                  // bit k: child k exists (an empty slot's box is all zeros)
-    uint pad[7];
+    uint leaves;                // bit k: child k is a leaf
+    uint pad[6];
 };
 static_assert(sizeof(WideNode) == 256, "four cache lines");
 static_assert(offsetof(WideNode, hi) == 96 && offsetof(WideNode, child) == 192, "32-byte aligned rows");

@@ -70,8 +70,10 @@ void expect_wide_layout_of(const DeviceScene &scene) {
         const k::WideNode &node = wide.nodes[ref];
         EXPECT_EQ(reinterpret_cast<std::uintptr_t>(&node) % 64, 0u);
         EXPECT_GE(std::popcount(node.used), 2);
+        EXPECT_EQ(node.leaves & ~node.used, 0u);
         for (int c = 0; c < k::WIDE_CHILDREN; ++c) {
             if (!(node.used >> c & 1u)) continue;
+            EXPECT_EQ(node.leaves >> c & 1u, node.child[c] >= k::NODE_LEAF_BIT ? 1u : 0u);
             glm::vec3 lo(node.lo[0][c], node.lo[1][c], node.lo[2][c]), hi(node.hi[0][c], node.hi[1][c], node.hi[2][c]);
             EXPECT_TRUE(std::any_of(scene.nodes.begin(), scene.nodes.end(),
                                     [&](const k::BvhNode &b) { return b.lo == lo && b.hi == hi; }));

@@ -181,8 +181,9 @@ k::PixelOut plain_loop_pixel(const DeviceScene &scene, const std::vector<k::Cyli
 
 void expect_plain_loop_on_every_pixel(const DeviceScene &scene);
 
-// The CPU backend (the wide walk) and the binary walk the shader runs, each against
-// the plain loop, on every pixel, over a tree shaped for either walk.
+// The CPU backend (camera rays in packets through the wide layout), the wide walk a
+// ray at a time, and the binary walk the shader runs, each against the plain loop, on
+// every pixel, over a tree shaped for either walk.
 void expect_plain_loop_on_every_pixel(const Scene &s) {
     for (TreeFor tree : {TreeFor::binary_walk, TreeFor::wide_walk}) {
         SCOPED_TRACE(tree == TreeFor::wide_walk ? "the tree for the wide walk" : "the tree for the binary walk");
@@ -194,22 +195,50 @@ void expect_plain_loop_on_every_pixel(const DeviceScene &scene) {
     expect_well_formed(scene);
     Frame frame = CpuRenderer(2).render(scene);
     std::vector<k::Cylinder> cylinders = file_order(scene);
-    const k::SceneData binary = scene.data(true);
+    const k::SceneData binary = scene.data(true), wide = scene.data();
+    ASSERT_NE(wide.wide, nullptr);
     k::TraversalStack stack;
-    std::size_t wide_differing = 0, binary_differing = 0, hits = 0;
+    std::size_t packet_differing = 0, wide_differing = 0, binary_differing = 0, hits = 0;
     for (unsigned y = 0; y < frame.height; ++y) {
         for (unsigned x = 0; x < frame.width; ++x) {
             k::PixelOut expected = plain_loop_pixel(scene, cylinders, x, y);
-            k::PixelOut walked{};
+            k::PixelOut walked{}, alone{};
             k::trace_pixel(binary, stack, scene.frame, x, y, walked);
-            wide_differing += std::memcmp(&expected, &frame.pixels[y * frame.width + x], sizeof expected) != 0;
+            k::trace_pixel(wide, stack, scene.frame, x, y, alone);
+            packet_differing += std::memcmp(&expected, &frame.pixels[y * frame.width + x], sizeof expected) != 0;
+            wide_differing += std::memcmp(&expected, &alone, sizeof expected) != 0;
             binary_differing += std::memcmp(&expected, &walked, sizeof expected) != 0;
             hits += expected.id != 0;
         }
     }
+    EXPECT_EQ(packet_differing, 0u);
     EXPECT_EQ(wide_differing, 0u);
     EXPECT_EQ(binary_differing, 0u);
     EXPECT_GT(hits, 0u);
+}
+
+// Camera rays in packets (cpu/cpu_renderer.cpp: PixelPacket), each pass's together,
+// with several samples, occlusion rays and a row that does not fill its last packet:
+// every pixel the bits of its task traced alone.
+TEST(Bvh, PacketsGiveEachPixelItsOwnBits) {
+    Scene s = test::random_scene(3000, 100, 61, 37, 26);
+    s.image.spp = 4;
+    s.occlusion.samples = 4;
+    const DeviceScene scene = prepare_scene(s, 0, true, 0, TreeFor::wide_walk);
+    const Frame frame = CpuRenderer(2).render(scene);
+    const k::SceneData wide = scene.data();
+    k::TraversalStack stack;
+    std::size_t differing = 0, hits = 0;
+    for (unsigned y = 0; y < frame.height; ++y) {
+        for (unsigned x = 0; x < frame.width; ++x) {
+            k::PixelOut alone{};
+            k::trace_pixel(wide, stack, scene.frame, x, y, alone);
+            differing += std::memcmp(&alone, &frame.pixels[y * frame.width + x], sizeof alone) != 0;
+            hits += alone.id != 0;
+        }
+    }
+    EXPECT_EQ(differing, 0u);
+    EXPECT_GT(hits, frame.width * frame.height / 8);
 }
 
 // Shapes in a BVH: each walk finds the nearest hit that every shape tested in file
@@ -286,7 +315,7 @@ TEST(Bvh, TreeForTheWideWalkHasSmallerLeaves) {
 
 TEST(Bvh, RandomScenesWithTubes) {
     expect_plain_loop_on_every_pixel(test::random_scene(3000, 100, 64, 48, 21));
-    expect_plain_loop_on_every_pixel(test::random_scene(200, 50, 64, 48, 22, 3));
+    expect_plain_loop_on_every_pixel(test::random_scene(200, 50, 61, 48, 22, 3));
 }
 
 // One box holds them all and no plane splits them: the builder must still bound the

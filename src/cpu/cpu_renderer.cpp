@@ -25,12 +25,93 @@ namespace {
 #define CYLCAST_TRACE_VERSIONS
 #endif
 
+// Pixels taken eight at a time where the scene has the wide layout, their tasks in
+// step: each round, the camera rays due are walked together (kernel::walk_wide_packet),
+// sharing each node's fetch and box tests, and the shadow and occlusion rays alone,
+// as packets of them, from hits far apart, were slower (docs/benchmark.md). Each task
+// then goes on from its walk as trace_pixel's does (trace.h: run_pass), so each pixel
+// is the same bits.
+constexpr unsigned kPacket = 8;
+
+class PixelPacket {
+public:
+    [[gnu::always_inline]] PixelPacket(const kernel::SceneData &data, kernel::TraversalStack &stack,
+                                       const kernel::FrameParams &frame, unsigned px, unsigned py, unsigned count,
+                                       kernel::PixelOut *out)
+        : data_(data), stack_(stack), frame_(frame), px_(px), py_(py), count_(count), out_(out) {
+        for (unsigned k = 0; k < count_; ++k) kernel::start_task(frame_, task_[k]);
+    }
+
+    [[gnu::always_inline]] void trace() {
+        while (aim()) {
+            walk();
+            for (unsigned k = 0; k < count_; ++k) {
+                if (!due_[k]) continue;
+                kernel::end_walk(task_[k]);
+                kernel::finish_walk(data_, stack_, frame_, px_ + k, py_, camera_[k], task_[k], out_[k]);
+            }
+        }
+    }
+
+private:
+    // The tasks due in this round, and their rays; false once every task is done. A
+    // camera ray of a later pass waits for the others to reach that pass, so that
+    // each pass's camera rays are walked in one packet.
+    [[gnu::always_inline]] bool aim() {
+        unsigned lowest = ~0u;
+        for (unsigned k = 0; k < count_; ++k) {
+            if (task_[k].phase != kernel::PHASE_DONE) lowest = std::min(lowest, task_[k].pass);
+        }
+        for (unsigned k = 0; k < count_; ++k) {
+            const kernel::TaskState &t = task_[k];
+            due_[k] = t.phase != kernel::PHASE_DONE && (t.phase != kernel::PHASE_NEAREST || t.pass == lowest);
+            if (!due_[k]) continue;
+            camera_[k] = kernel::camera_ray_of_pass(frame_, px_ + k, py_, t.pass);
+            ray_[k] = kernel::walked_ray(camera_[k], t);
+        }
+        return lowest != ~0u;
+    }
+
+    // The round's walks: none where a task's is over before it starts (trace.h).
+    [[gnu::always_inline]] void walk() {
+        kernel::Ray rays[kPacket];
+        kernel::TaskState *tasks[kPacket];
+        int n = 0;
+        for (unsigned k = 0; k < count_; ++k) {
+            kernel::TaskState &t = task_[k];
+            if (!due_[k] || t.node == kernel::NO_NODE) continue;
+            if (t.phase != kernel::PHASE_NEAREST) {
+                kernel::walk_wide(data_, stack_, ray_[k], t);
+                continue;
+            }
+            rays[n] = ray_[k];
+            tasks[n++] = &t;
+        }
+        if (n != 0) kernel::walk_wide_packet(data_, stack_, rays, tasks, n);
+    }
+
+    const kernel::SceneData &data_;
+    kernel::TraversalStack &stack_;
+    const kernel::FrameParams &frame_;
+    const unsigned px_, py_, count_;
+    kernel::PixelOut *out_;
+    kernel::TaskState task_[kPacket];
+    bool due_[kPacket] = {};
+    kernel::Ray camera_[kPacket], ray_[kPacket];
+};
+
 // A row, given up early when the render is cancelled: one pixel of a pathological
 // scene can take a second, a row of them minutes.
 CYLCAST_TRACE_VERSIONS
 void trace_row(const DeviceScene &scene, unsigned py, const RenderControl &control, kernel::PixelOut *row) {
     kernel::SceneData data = scene.data();
     kernel::TraversalStack stack;
+    if (data.wide != nullptr && scene.frame.mode != kernel::MODE_RAYS) {
+        for (unsigned px = 0; px < scene.width() && !control.cancelled(); px += kPacket) {
+            PixelPacket(data, stack, scene.frame, px, py, std::min(kPacket, scene.width() - px), row + px).trace();
+        }
+        return;
+    }
     for (unsigned px = 0; px < scene.width() && !control.cancelled(); ++px) {
         kernel::trace_pixel(data, stack, scene.frame, px, py, row[px]);
     }

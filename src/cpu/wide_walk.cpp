@@ -192,6 +192,139 @@ static bool walk_blocked(const SceneData &scene, TraversalStack &stack, const Ra
     }
 }
 
+// Camera rays walked together, a lane each, as Embree's packets are: a node's fetch
+// serves every ray still walking, and each child's box is tested against all lanes in
+// one instruction a plane. A lane that misses a box is masked off below it, not split
+// from the others. Each lane meets and skips boxes by its own entries and nearest hit
+// so far, with the single walk's arithmetic (min and max in place of the sign, which
+// lanes need not share), so each ray tests every cylinder whose boxes hold a hit
+// nearer than its nearest, and finds the same least (t, index).
+using RayMask = hn::Mask<Lanes8>;
+
+struct PacketPending {
+    uint node;
+    uint lanes;  // bit l: lane l met the node's box
+    HWY_ALIGN real entry[WIDE_CHILDREN];
+};
+
+struct PacketRays {
+    hn::Vec<Lanes8> origin_over_d[3];
+    hn::Vec<Lanes8> inverse[3];
+};
+
+HWY_INLINE uint lane_bits(RayMask m) {
+    uint8_t bits[8] = {};
+    hn::StoreMaskBits(Lanes8(), m, bits);
+    return bits[0];
+}
+
+// Lanes beyond `count` walk a copy of the first ray and meet nothing.
+HWY_INLINE PacketRays packet_rays(const Ray *rays, int count) {
+    const Lanes8 d;
+    HWY_ALIGN real origin_over_d[3][WIDE_CHILDREN], inverse[3][WIDE_CHILDREN];
+    for (int lane = 0; lane < int(hn::MaxLanes(d)); ++lane) {
+        const RaySlabs slabs = ray_slabs(rays[lane < count ? lane : 0]);
+        for (int axis = 0; axis < 3; ++axis) {
+            inverse[axis][lane] = slabs.inverse[axis];
+            origin_over_d[axis][lane] = slabs.origin[axis] * slabs.inverse[axis];
+        }
+    }
+    PacketRays out;
+    for (int axis = 0; axis < 3; ++axis) {
+        out.origin_over_d[axis] = hn::Load(d, origin_over_d[axis]);
+        out.inverse[axis] = hn::Load(d, inverse[axis]);
+    }
+    return out;
+}
+
+// Child k's box against every lane: the lanes of `walking` that meet it before their
+// nearest hit so far, their entries in entry.
+HWY_INLINE uint packet_meets(const WideNode &node, int k, const PacketRays &r, hn::Vec<Lanes8> hit_t, uint walking,
+                             real *entry) {
+    const Lanes8 d;
+    hn::Vec<Lanes8> enter = hn::Zero(d), exit = hit_t;
+    for (int axis = 0; axis < 3; ++axis) {
+        const auto a = hn::MulSub(hn::Set(d, node.lo[axis][k]), r.inverse[axis], r.origin_over_d[axis]);
+        const auto b = hn::MulSub(hn::Set(d, node.hi[axis][k]), r.inverse[axis], r.origin_over_d[axis]);
+        enter = hn::Max(enter, hn::Min(a, b));
+        exit = hn::Min(exit, hn::Max(a, b));
+    }
+    hn::Store(enter, d, entry);
+    return lane_bits(enter <= exit) & walking;
+}
+
+// The packet's rays and their nearest hits so far, a lane each.
+struct Packet {
+    const Ray *rays;
+    TaskState *const *tasks;
+    PacketRays r;
+    HWY_ALIGN real hit[WIDE_CHILDREN];  // tasks[lane]->hit_t, 0 past the packet's lanes
+    hn::Vec<Lanes8> hit_t;
+};
+
+// A leaf's cylinders tested by each lane that reaches it.
+HWY_INLINE void packet_leaf(const SceneData &scene, TraversalStack &stack, Packet &p, uint leaf, uint walking) {
+    uint first, end;
+    leaf_range(leaf, first, end);
+    for (uint lanes = walking; lanes != 0u; lanes &= lanes - 1u) {
+        const uint lane = uint(hwy::Num0BitsBelowLS1Bit_Nonzero32(lanes));
+        for (uint i = first; i < end; ++i) test_cylinder(scene, stack, p.rays[lane], scene.cylinders[i], i, *p.tasks[lane]);
+        p.hit[lane] = p.tasks[lane]->hit_t;
+    }
+    p.hit_t = hn::Load(Lanes8(), p.hit);
+}
+
+// Stacks the children of an inner node that some walking lane meets, the farthest
+// lowest by the entry of the lowest lane that meets each; returns the new depth.
+HWY_INLINE int stack_packet_children(const WideNode &node, const Packet &p, uint walking, PacketPending *pending,
+                                     int depth) {
+    if (depth + WIDE_CHILDREN > kPendingSize) overflowed();
+    const int base = depth;
+    real nearest[WIDE_CHILDREN];
+    for (uint used = node.used; used != 0u; used &= used - 1u) {
+        const int k = hwy::Num0BitsBelowLS1Bit_Nonzero32(used);
+        PacketPending &child = pending[depth];
+        child.lanes = packet_meets(node, k, p.r, p.hit_t, walking, child.entry);
+        if (child.lanes == 0u) continue;
+        child.node = node.child[k];
+        nearest[depth - base] = child.entry[hwy::Num0BitsBelowLS1Bit_Nonzero32(child.lanes)];
+        for (int at = depth; at > base && nearest[at - 1 - base] < nearest[at - base]; --at) {
+            std::swap(pending[at], pending[at - 1]);
+            std::swap(nearest[at - base], nearest[at - 1 - base]);
+        }
+        ++depth;
+    }
+    return depth;
+}
+
+static void walk_packet(const SceneData &scene, TraversalStack &stack, const Ray *rays, TaskState *const *tasks,
+                        int count) {
+    const Lanes8 d;
+    Packet p{rays, tasks, packet_rays(rays, count), {}, hn::Zero(d)};
+    for (int lane = 0; lane < count; ++lane) p.hit[lane] = tasks[lane]->hit_t;
+    p.hit_t = hn::Load(d, p.hit);
+    PacketPending pending[kPendingSize];
+    int depth = 0;
+    PacketPending at{scene.wide_root, (1u << count) - 1u, {}};
+    for (;;) {
+        const uint walking = lane_bits(hn::Load(d, at.entry) <= p.hit_t) & at.lanes;
+        if (walking != 0u && at.node >= NODE_LEAF_BIT) {
+            packet_leaf(scene, stack, p, at.node, walking);
+        } else if (walking != 0u) {
+            depth = stack_packet_children(scene.wide[at.node], p, walking, pending, depth);
+        }
+        if (depth == 0) return;
+        at = pending[--depth];
+    }
+}
+
+void WalkWidePacket(const SceneData &scene, TraversalStack &stack, const Ray *rays, TaskState *const *tasks, int count) {
+    const int lanes = int(hn::MaxLanes(Lanes8()));
+    for (int first = 0; first < count; first += lanes) {
+        walk_packet(scene, stack, rays + first, tasks + first, std::min(lanes, count - first));
+    }
+}
+
 void WalkWide(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
     if (task.phase == PHASE_NEAREST) {
         walk_nearest(scene, stack, ray, task);
@@ -207,9 +340,14 @@ HWY_AFTER_NAMESPACE();
 namespace cylcast::kernel {
 
 HWY_EXPORT(WalkWide);
+HWY_EXPORT(WalkWidePacket);
 
 void walk_wide(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task) {
     HWY_DYNAMIC_DISPATCH(WalkWide)(scene, stack, ray, task);
+}
+
+void walk_wide_packet(const SceneData &scene, TraversalStack &stack, const Ray *rays, TaskState *const *tasks, int count) {
+    HWY_DYNAMIC_DISPATCH(WalkWidePacket)(scene, stack, rays, tasks, count);
 }
 
 }  // namespace cylcast::kernel

@@ -25,6 +25,9 @@ static_assert(offsetof(WideNode, hi) == 96 && offsetof(WideNode, child) == 192, 
 // The whole walk of `ray` for the task's phase (cpu/wide_walk.cpp): a camera ray's
 // nearest hit, or whether a shadow or occlusion ray is blocked (task.cosine 0).
 void walk_wide(const SceneData &scene, TraversalStack &stack, const Ray &ray, TaskState &task);
+// The nearest hits of `count` camera rays, rays[k] for *tasks[k], walked together in
+// packets of the SIMD width: each finds the hit it would find alone.
+void walk_wide_packet(const SceneData &scene, TraversalStack &stack, const Ray *rays, TaskState *const *tasks, int count);
 
 // The walk trace.h asks for (run_pass): the wide one, to the end in one go, where the
 // scene has it; else a pass's worth of the binary one. Returns the loop passes spent.

@@ -11,6 +11,8 @@ foreach(name kernel shapes scene scene_keys cylinder_rules accel image render cp
   add_dependencies(${name}_test cylcast)
   gtest_discover_tests(${name}_test TEST_FILTER "-*LargestScene*" PROPERTIES TIMEOUT 600 DISCOVERY_TIMEOUT 60)
 endforeach()
+# accel_test runs the CPU's walks on each SIMD target Highway compiled them for.
+target_link_libraries(accel_test PRIVATE hwy::hwy)
 
 # The command line's own text: src/cli/progress.cpp is compiled into the test, as into
 # the executable, whichever library it may or may not be part of.

@@ -10,6 +10,8 @@
 #include <numbers>
 #include <random>
 
+#include <hwy/targets.h>
+
 #include "accel/bvh_builder.h"
 #include "accel/wide_bvh.h"
 #include "cpu/cpu_renderer.h"
@@ -239,6 +241,27 @@ TEST(Bvh, PacketsGiveEachPixelItsOwnBits) {
     }
     EXPECT_EQ(differing, 0u);
     EXPECT_GT(hits, frame.width * frame.height / 8);
+}
+
+// The CPU's walks compiled for each SIMD target (cpu/wide_walk.cpp: 16 lanes, 8, 4 or
+// one, fused multiply-subtract or not) give the same bits as the one this processor
+// picks, packets and single rays alike.
+TEST(Bvh, EverySimdTargetGivesTheSameBits) {
+    Scene s = test::random_scene(3000, 100, 45, 29, 27);
+    s.image.spp = 2;
+    s.occlusion.samples = 2;
+    const DeviceScene scene = prepare_scene(s, 0, true, 0, TreeFor::wide_walk);
+    const Frame chosen = CpuRenderer(2).render(scene);
+    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    EXPECT_GE(targets.size(), 2u);
+    for (std::int64_t target : targets) {
+        SCOPED_TRACE(hwy::TargetName(target));
+        hwy::SetSupportedTargetsForTest(target);
+        const Frame frame = CpuRenderer(2).render(scene);
+        hwy::SetSupportedTargetsForTest(0);
+        ASSERT_EQ(frame.pixels.size(), chosen.pixels.size());
+        EXPECT_EQ(std::memcmp(frame.pixels.data(), chosen.pixels.data(), chosen.pixels.size() * sizeof(k::PixelOut)), 0);
+    }
 }
 
 // Shapes in a BVH: each walk finds the nearest hit that every shape tested in file

@@ -25,13 +25,13 @@ namespace {
 #define CYLCAST_TRACE_VERSIONS
 #endif
 
-// Pixels taken eight at a time where the scene has the wide layout, their tasks in
-// step: each round, the camera rays due are walked together (kernel::walk_wide_packet),
-// sharing each node's fetch and box tests, and the shadow and occlusion rays alone,
-// as packets of them, from hits far apart, were slower (docs/benchmark.md). Each task
-// then goes on from its walk as trace_pixel's does (trace.h: run_pass), so each pixel
-// is the same bits.
-constexpr unsigned kPacket = 8;
+// Pixels taken sixteen at a time where the scene has the wide layout, their tasks in
+// step: each round, the camera rays due are walked together (kernel::walk_wide_packet:
+// one packet of 16 with AVX-512, two of 8 with AVX2), sharing each node's fetch and
+// box tests, and the shadow and occlusion rays alone, as packets of them, from hits
+// far apart, were slower (docs/benchmark.md). Each task then goes on from its walk as
+// trace_pixel's does (trace.h: run_pass), so each pixel is the same bits.
+constexpr unsigned kPacket = 16;
 
 class PixelPacket {
 public:

@@ -219,14 +219,19 @@ void expect_plain_loop_on_every_pixel(const DeviceScene &scene) {
     EXPECT_GT(hits, 0u);
 }
 
+// A random scene with `samples` colour samples a pixel and occlusion rays a sample.
+DeviceScene sampled_scene(int width, int height, int samples, unsigned seed) {
+    Scene s = test::random_scene(3000, 100, width, height, seed);
+    s.image.spp = samples;
+    s.occlusion.samples = samples;
+    return prepare_scene(s, 0, true, 0, TreeFor::wide_walk);
+}
+
 // Camera rays in packets (cpu/cpu_renderer.cpp: PixelPacket), each pass's together,
 // with several samples, occlusion rays and a row that does not fill its last packet:
 // every pixel the bits of its task traced alone.
 TEST(Bvh, PacketsGiveEachPixelItsOwnBits) {
-    Scene s = test::random_scene(3000, 100, 61, 37, 26);
-    s.image.spp = 4;
-    s.occlusion.samples = 4;
-    const DeviceScene scene = prepare_scene(s, 0, true, 0, TreeFor::wide_walk);
+    const DeviceScene scene = sampled_scene(61, 37, 4, 26);
     const Frame frame = CpuRenderer(2).render(scene);
     const k::SceneData wide = scene.data();
     k::TraversalStack stack;
@@ -247,10 +252,7 @@ TEST(Bvh, PacketsGiveEachPixelItsOwnBits) {
 // one, fused multiply-subtract or not) give the same bits as the one this processor
 // picks, packets and single rays alike.
 TEST(Bvh, EverySimdTargetGivesTheSameBits) {
-    Scene s = test::random_scene(3000, 100, 45, 29, 27);
-    s.image.spp = 2;
-    s.occlusion.samples = 2;
-    const DeviceScene scene = prepare_scene(s, 0, true, 0, TreeFor::wide_walk);
+    const DeviceScene scene = sampled_scene(45, 29, 2, 27);
     const Frame chosen = CpuRenderer(2).render(scene);
     const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
     EXPECT_GE(targets.size(), 2u);

@@ -199,6 +199,7 @@ static bool walk_blocked(const SceneData &scene, TraversalStack &stack, const Ra
 // so far, with the single walk's arithmetic (min and max in place of the sign, which
 // lanes need not share), so each ray tests every cylinder whose boxes hold a hit
 // nearer than its nearest, and finds the same least (t, index).
+
 // Sixteen lanes with AVX-512 (6% faster than eight at 10^6 random), eight with AVX2.
 constexpr int kPacketMost = 16;
 using PacketLanes = hn::CappedTag<real, kPacketMost>;

@@ -50,6 +50,14 @@ HWY_INLINE RayLanes ray_lanes(const Ray &ray) {
     return out;
 }
 
+// Bit l for each lane of `m` that is set (at most 16 lanes).
+template <class D>
+HWY_INLINE uint lane_bits(D d, hn::Mask<D> m) {
+    uint8_t bits[8] = {};
+    hn::StoreMaskBits(d, m, bits);
+    return uint(bits[0]) | uint(bits[1]) << 8;
+}
+
 // Bit k for each child the ray meets at some 0 <= t <= tmax; entry[k] its entry.
 HWY_INLINE uint meet_children(const WideNode &node, const RayLanes &r, real tmax, real entry[WIDE_CHILDREN]) {
     const Lanes8 d;
@@ -68,9 +76,7 @@ HWY_INLINE uint meet_children(const WideNode &node, const RayLanes &r, real tmax
         auto enter = hn::Max(hn::Max(near_t[0], near_t[1]), hn::Max(near_t[2], hn::Zero(d)));
         auto exit = hn::Min(hn::Min(far_t[0], far_t[1]), hn::Min(far_t[2], hn::Set(d, tmax)));
         hn::StoreU(enter, d, entry + first);
-        uint8_t met[8] = {};
-        hn::StoreMaskBits(d, enter <= exit, met);
-        bits |= uint(met[0]) << first;
+        bits |= lane_bits(d, enter <= exit) << first;
     }
     return bits & node.used;
 }
@@ -203,7 +209,6 @@ static bool walk_blocked(const SceneData &scene, TraversalStack &stack, const Ra
 // Sixteen lanes with AVX-512 (6% faster than eight at 10^6 random), eight with AVX2.
 constexpr int kPacketMost = 16;
 using PacketLanes = hn::CappedTag<real, kPacketMost>;
-using RayMask = hn::Mask<PacketLanes>;
 
 struct PacketPending {
     uint node;
@@ -215,12 +220,6 @@ struct PacketRays {
     hn::Vec<PacketLanes> origin_over_d[3];
     hn::Vec<PacketLanes> inverse[3];
 };
-
-HWY_INLINE uint lane_bits(RayMask m) {
-    uint8_t bits[8] = {};
-    hn::StoreMaskBits(PacketLanes(), m, bits);
-    return uint(bits[0]) | uint(bits[1]) << 8;
-}
 
 // Lanes beyond `count` walk a copy of the first ray and meet nothing.
 HWY_INLINE PacketRays packet_rays(const Ray *rays, int count) {
@@ -254,7 +253,7 @@ HWY_INLINE uint packet_meets(const WideNode &node, int k, const PacketRays &r, h
         exit = hn::Min(exit, hn::Max(a, b));
     }
     hn::Store(enter, d, entry);
-    return lane_bits(enter <= exit) & walking;
+    return lane_bits(d, enter <= exit) & walking;
 }
 
 // The packet's rays and their nearest hits so far, a lane each.
@@ -311,7 +310,7 @@ static void walk_packet(const SceneData &scene, TraversalStack &stack, const Ray
     int depth = 0;
     PacketPending at{scene.wide_root, (1u << count) - 1u, {}};
     for (;;) {
-        const uint walking = lane_bits(hn::Load(d, at.entry) <= p.hit_t) & at.lanes;
+        const uint walking = lane_bits(d, hn::Load(d, at.entry) <= p.hit_t) & at.lanes;
         if (walking != 0u && at.node >= NODE_LEAF_BIT) {
             packet_leaf(scene, stack, p, at.node, walking);
         } else if (walking != 0u) {
